@@ -1,0 +1,27 @@
+# BFT: the paper's bowl feeder with three tangentially-oriented electromagnets, "bowl with spare
+# parts" case (Mucchi, Di Gregorio, Dalpiaz 2013, Tables 1-3). SI units; angles in degrees
+# only where the name ends in _deg. A ROS 2 params file: the core and the node both read it.
+feeder_model_node:
+  ros__parameters:
+    architecture: tangential
+    base_mass: 104.0                   # kg, m_b
+    bowl_mass: 28.0                    # kg, m_p (bowl + support, without parts)
+    parts_mass: 3.6                    # kg, spare parts in the bowl
+    base_inertia: 2.15                 # kg m^2, J_b
+    bowl_inertia: 0.70                 # kg m^2, J_p
+    spring_stiffness: 566000.0         # N/m, k_s of one leaf spring (566 N/mm)
+    spring_count: 3                    # n_s
+    spring_radius: 0.188               # m, r_p = r_b
+    spring_angle_deg: 75.0             # deg, phi_z
+    spring_twist_deg: 4.0              # deg, phi_tp = phi_tb
+    mount_count: 3                     # n_m
+    mount_radius: 0.165                # m, r_m
+    mount_stiffness_vertical: 180000.0 # N/m, k_m,v of one mount
+    mount_stiffness_horizontal: 49000.0 # N/m, k_m,h of one mount
+    magnet_count: 3                    # n_e
+    magnet_radius: 0.150               # m, r_e
+    magnet_force: 116.0                # N, F_e,t amplitude of one magnet
+    modal_damping: [0.029, 0.014, 0.032] # zeta_1..3 (Table 1)
+    # Node settings (ignored by the core)
+    frame_id: feeder_base
+    publish_rate: 0.0                  # Hz; 0 = publish on change only

@@ -1,0 +1,26 @@
+# BFV: the paper's bowl feeder with two vertically-oriented electromagnets, "bowl with spare
+# parts" case (Mucchi, Di Gregorio, Dalpiaz 2013, Tables 1-3). SI units; angles in degrees
+# only where the name ends in _deg. A ROS 2 params file: the core and the node both read it.
+feeder_model_node:
+  ros__parameters:
+    architecture: vertical
+    base_mass: 39.0                    # kg, m_b
+    bowl_mass: 24.0                    # kg, m_p (bowl + support, without parts)
+    parts_mass: 5.1                    # kg, spare parts in the bowl
+    base_inertia: 0.62                 # kg m^2, J_b
+    bowl_inertia: 0.75                 # kg m^2, J_p
+    spring_stiffness: 350000.0         # N/m, k_s of one leaf spring (350 N/mm)
+    spring_count: 4                    # n_s
+    spring_radius: 0.1605              # m, r_p = r_b
+    spring_angle_deg: 105.0            # deg, phi_z
+    spring_twist_deg: 6.0              # deg, phi_tp = phi_tb
+    mount_count: 3                     # n_m
+    mount_radius: 0.155                # m, r_m
+    mount_stiffness_vertical: 180000.0 # N/m, k_m,v of one mount
+    mount_stiffness_horizontal: 50000.0 # N/m, k_m,h of one mount
+    magnet_count: 2                    # n_e
+    magnet_force: 325.0                # N, F_e,v amplitude of one magnet
+    modal_damping: [0.046, 0.048, 0.013] # zeta_1..3 (Table 1)
+    # Node settings (ignored by the core)
+    frame_id: feeder_base
+    publish_rate: 0.0                  # Hz; 0 = publish on change only

@@ -1,0 +1,22 @@
+"""The error types of feeder_model.
+
+Every invalid input that reaches the core ends in one of these, with a message meant for a
+person: it names the offending key (or command) and value, and says what is wrong. No numpy or
+scipy exception escapes the core for bad input.
+"""
+
+
+class FeederModelError(ValueError):
+    """Base class of every error raised by feeder_model for bad input."""
+
+
+class FeederConfigError(FeederModelError):
+    """A feeder parameter set (file, mapping or override) is invalid.
+
+    The message starts with ``key=value:`` whenever a single key is at fault, e.g.
+    ``spring_angle_deg=90.0: within 1 deg of 90 deg, tan(phi_z) is singular``.
+    """
+
+
+class DriveCommandError(FeederModelError):
+    """A drive command (frequency or magnet force) is not finite, not positive or absurd."""

@@ -1,0 +1,28 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>feeder_model</name>
+  <version>0.1.0</version>
+  <description>Elastodynamic model of vibratory bowl feeders (Mucchi, Di Gregorio, Dalpiaz 2013):
+    natural frequencies, bowl and base accelerations and floor forces, as a pure-Python core,
+    an rclpy node and an offline command line.</description>
+  <maintainer email="maintainers@users.noreply.example">feeder_model developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-matplotlib</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

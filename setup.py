@@ -1,0 +1,43 @@
+"""feeder_model: an ament_python ROS 2 package that also installs with pip into a plain venv."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "feeder_model"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    description="Elastodynamic model of vibratory bowl feeders (Mucchi et al. 2013) "
+                "with a ROS 2 node and an offline command line",
+    long_description=open("README.md", encoding="utf-8").read(),
+    long_description_content_type="text/markdown",
+    license="Apache-2.0",
+    python_requires=">=3.10",
+    packages=find_packages(exclude=["tests", "tests.*", "bench", "bench.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
+    ],
+    install_requires=["numpy", "scipy", "PyYAML", "setuptools"],
+    extras_require={
+        # The ROS 2 Jazzy wheels from PyPI. Not a hard requirement, so that a user with apt ROS
+        # (whose rclpy comes from /opt/ros/jazzy) does not get a second rclpy.
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
+        "plot": ["matplotlib"],
+        "test": ["pytest", "hypothesis", "matplotlib"],
+        "bench": ["control"],
+    },
+    zip_safe=True,
+    maintainer="feeder_model developers",
+    maintainer_email="maintainers@users.noreply.example",
+    tests_require=["pytest"],
+    entry_points={
+        "console_scripts": [
+            "feeder-model = feeder_model.cli:main",
+            "feeder_model_node = feeder_model.node:main",
+        ],
+    },
+)
