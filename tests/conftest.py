@@ -1,0 +1,22 @@
+"""Shared fixtures: the paper's two feeders, loaded from the shipped presets."""
+
+import pytest
+
+import feeder_model
+
+
+@pytest.fixture(scope="session")
+def bfv():
+    """The paper's BFV (vertical magnets), bowl with spare parts."""
+    return feeder_model.load("bfv")
+
+
+@pytest.fixture(scope="session")
+def bft():
+    """The paper's BFT (tangential magnets), bowl with spare parts."""
+    return feeder_model.load("bft")
+
+
+@pytest.fixture(scope="session")
+def feeders(bfv, bft):
+    return {"bfv": bfv, "bft": bft}
