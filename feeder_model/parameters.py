@@ -276,7 +276,7 @@ def validate_value(name: str, value: Any) -> Any:
         return tuple(_check_number(spec, item, f"{name}[{i}]") for i, item in enumerate(items))
     number = _check_number(spec, value, name)
     if name in ("spring_angle_deg", "spring_twist_deg"):
-        if abs(abs(number) - 90.0) < SINGULAR_ANGLE_MARGIN_DEG:
+        if abs(abs(number) - 90.0) <= SINGULAR_ANGLE_MARGIN_DEG:
             symbol = "tan(phi_z)" if name == "spring_angle_deg" else "1/cos(phi_tp)"
             raise _fail(name, value, f"within {SINGULAR_ANGLE_MARGIN_DEG:g} deg of 90 deg, "
                                      f"{symbol} is singular")

@@ -1,0 +1,129 @@
+"""The feeder-model command line: JSON shapes, tables, and one-line errors with exit status 2."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+import feeder_model
+from feeder_model.cli import main
+
+
+def run_cli(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_modes_json_shape_and_values(capsys):
+    status, out, _ = run_cli(capsys, "modes", "bfv", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert set(data) == {"natural_frequencies_hz", "mode_shapes", "modal_masses"}
+    assert [round(f, 1) for f in data["natural_frequencies_hz"]] == [8.0, 14.1, 52.0]  # Table 4
+    assert [set(m) for m in data["mode_shapes"]] == [{"zb", "theta_b", "zp", "theta_p"}] * 3
+    assert data["mode_shapes"][2]["theta_b"] == pytest.approx(28.4, abs=0.1)  # Table 5
+    assert len(data["modal_masses"]) == 3 and all(m > 0 for m in data["modal_masses"])
+
+
+def test_predict_json_matches_the_api(capsys):
+    status, out, _ = run_cli(capsys, "predict", "bft", "--frequency", "49.3", "--amplitude",
+                             "116", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert set(data) == {"frequency_hz", "magnet_force_n", "natural_frequencies_hz",
+                         "displacement", "phase_deg", "acceleration", "floor_force"}
+    assert set(data["acceleration"]) == {"base_vertical", "base_tangential", "base_angular",
+                                         "bowl_vertical", "bowl_tangential", "bowl_angular"}
+    assert set(data["floor_force"]) == {"vertical", "tangential", "torque"}
+    assert data == json.loads(json.dumps(feeder_model.load("bft").predict(49.3, 116).to_dict()))
+
+
+def test_predict_amplitude_scales_linearly(capsys):
+    _, one, _ = run_cli(capsys, "predict", "bfv", "--frequency", "49", "--amplitude", "100",
+                        "--json")
+    _, three, _ = run_cli(capsys, "predict", "bfv", "--frequency", "49", "--amplitude", "300",
+                          "--json")
+    a, b = json.loads(one), json.loads(three)
+    assert b["floor_force"]["vertical"] == pytest.approx(3 * a["floor_force"]["vertical"])
+
+
+def test_set_override_changes_the_model(capsys):
+    _, out, _ = run_cli(capsys, "predict", "bfv", "--frequency", "49", "--json",
+                        "--set", "spring_angle_deg=100")
+    # Section 4: with Phi_z = 100 deg the vertical floor force is 56 N peak-to-peak.
+    assert 2 * json.loads(out)["floor_force"]["vertical"] == pytest.approx(56, rel=0.01)
+
+
+def test_human_readable_tables(capsys):
+    status, out, _ = run_cli(capsys, "modes", "bft")
+    assert status == 0 and "mode 3" in out and "52.58" in out
+    status, out, _ = run_cli(capsys, "predict", "bfv", "--frequency", "49")
+    assert status == 0 and "bowl_vertical" in out and "floor force" in out
+
+
+def test_config_path_works_like_a_preset(capsys):
+    path = feeder_model.config_files.resolve_config("bfv")
+    _, by_path, _ = run_cli(capsys, "modes", str(path), "--json")
+    _, by_name, _ = run_cli(capsys, "modes", "bfv", "--json")
+    assert by_path == by_name
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["predict", "bfv", "--frequency", "nan"], "frequency_hz=nan"),
+    (["predict", "bfv", "--frequency", "inf"], "frequency_hz=inf"),
+    (["predict", "bfv", "--frequency", "-3"], "frequency_hz=-3.0"),
+    (["predict", "bfv", "--frequency", "49", "--amplitude", "0"], "magnet_force_n=0.0"),
+    (["modes", "bfv", "--set", "spring_angle_deg=90"], "spring_angle_deg=90"),
+    (["modes", "bfv", "--set", "base_mass=-39"], "base_mass=-39"),
+    (["modes", "bfv", "--set", "nonsense=1"], "nonsense: unknown parameter"),
+    (["modes", "bfv", "--set", "novalue"], "KEY=VALUE"),
+    (["modes", "no_such_preset"], "no such file or preset"),
+    (["predict", "bfv"], "--frequency"),
+    (["predict", "bfv", "--frequency", "abc"], "invalid float value"),
+])
+def test_bad_input_one_line_exit_2(capsys, argv, fragment):
+    with pytest.raises(SystemExit) if argv[-1] in ("bfv", "abc") else _nothing():
+        status, out, err = run_cli(capsys, *argv)
+        assert status == 2
+        assert fragment in err and len(err.strip().splitlines()) == 1
+        return
+    out, err = capsys.readouterr()
+    assert fragment in err and len(err.strip().splitlines()) == 1
+
+
+class _nothing:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_console_entry_point_no_traceback_and_status_2(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("feeder_model_node: {ros__parameters: [")
+    for argv in (["modes", str(bad)], ["modes", str(tmp_path)],
+                 ["predict", "bfv", "--frequency", "nan"]):
+        proc = subprocess.run([sys.executable, "-m", "feeder_model.cli", *argv],
+                              capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2, proc.stderr
+        assert "Traceback" not in proc.stderr
+        assert proc.stderr.startswith("feeder-model: error: ")
+        assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_json_output_is_finite(capsys):
+    _, out, _ = run_cli(capsys, "predict", "bft", "--frequency", "52.586", "--json")
+    def walk(v):
+        if isinstance(v, dict):
+            for x in v.values():
+                walk(x)
+        elif isinstance(v, list):
+            for x in v:
+                walk(x)
+        else:
+            assert not isinstance(v, float) or math.isfinite(v)
+    walk(json.loads(out))
