@@ -33,7 +33,6 @@ setup(
     zip_safe=True,
     maintainer="feeder_model developers",
     maintainer_email="maintainers@users.noreply.example",
-    tests_require=["pytest"],
     entry_points={
         "console_scripts": [
             "feeder-model = feeder_model.cli:main",

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Set up .venv (see setup_venv.sh) and run the whole test suite: core, CLI, analysis, the ROS 2
+# node in-process and cross-process over DDS on loopback, and the colcon build/test of the
+# package. Extra arguments go to pytest (e.g. -k node, --soak).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+venv=$("$root/scripts/setup_venv.sh")
+cd "$root"
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export PYTHONDONTWRITEBYTECODE=1
+exec "$venv/bin/python" -m pytest -p no:cacheprovider "$@"
