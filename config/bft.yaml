@@ -1,7 +1,7 @@
 # BFT: the paper's bowl feeder with three tangentially-oriented electromagnets, "bowl with spare
 # parts" case (Mucchi, Di Gregorio, Dalpiaz 2013, Tables 1-3). SI units; angles in degrees
 # only where the name ends in _deg. A ROS 2 params file: the core and the node both read it.
-feeder_model_node:
+/**/feeder_model_node:  # any namespace (-r __ns:=/line1/feeder_a); the node name must match
   ros__parameters:
     architecture: tangential
     base_mass: 104.0                   # kg, m_b

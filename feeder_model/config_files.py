@@ -25,15 +25,15 @@ from typing import Iterable, Mapping, Optional, Union
 import yaml
 
 from .errors import FeederConfigError
+from .node_settings import NODE_SETTING_NAMES
 from .parameters import FeederParameters, parameters_from_mapping
 
 DEFAULT_NODE_NAME = "feeder_model_node"
 PACKAGE_NAME = "feeder_model"
 
-#: Keys a params file may carry for the ROS node that are not feeder parameters. The node
-#: declares and validates them (see ``feeder_model.node_settings``); the core skips them.
-NODE_SETTINGS = ("frame_id", "publish_rate", "resonance_warning_band", "stale_timeout",
-                 "use_sim_time")
+#: Keys a params file may carry for the ROS node that are not feeder parameters: the node's
+#: own settings (declared and validated by the node) and ROS's standard ``use_sim_time``.
+NODE_SETTINGS = NODE_SETTING_NAMES + ("use_sim_time",)
 
 PathLike = Union[str, os.PathLike]
 

@@ -1,0 +1,37 @@
+"""Operating-point checks shared by the node's diagnostics and the tools (pure Python)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+
+@dataclass(frozen=True)
+class ResonanceMargin:
+    """Where a drive frequency sits relative to the nearest natural frequency.
+
+    Attributes
+    ----------
+    mode : int
+        1-based index of the nearest mode.
+    natural_frequency_hz : float
+        Its natural frequency (Hz).
+    relative_distance : float
+        ``(f - f_n) / f_n``: negative below resonance (dimensionless).
+    """
+
+    mode: int
+    natural_frequency_hz: float
+    relative_distance: float
+
+    def within(self, band: float) -> bool:
+        """True if ``|f - f_n| / f_n <= band`` (a band of 0 never matches)."""
+        return band > 0.0 and abs(self.relative_distance) <= band
+
+
+def resonance_margin(natural_frequencies_hz: Sequence[float], frequency_hz: float) -> ResonanceMargin:
+    """The nearest natural frequency to ``frequency_hz`` in relative terms."""
+    best = min(range(len(natural_frequencies_hz)),
+               key=lambda j: abs(frequency_hz / natural_frequencies_hz[j] - 1.0))
+    fn = natural_frequencies_hz[best]
+    return ResonanceMargin(best + 1, fn, frequency_hz / fn - 1.0)
