@@ -1,0 +1,342 @@
+"""The ROS 2 node in-process: node and test client on one executor, real rclpy and DDS."""
+
+import math
+
+import pytest
+
+from ros_support import Recorder, RosHarness  # noqa: I100  (skips the module without rclpy)
+
+import feeder_model  # noqa: E402
+from feeder_model.config_files import resolve_config  # noqa: E402
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue  # noqa: E402
+from rcl_interfaces.srv import SetParameters  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
+
+from feeder_model.node import LATCHED_QOS, FeederModelNode  # noqa: E402
+from feeder_model.parameters import PARAMETER_SPECS  # noqa: E402
+
+NS = "/line1/feeder_a"
+pytestmark = pytest.mark.ros
+
+
+class NodeUnderTest:
+    """A FeederModelNode in namespace NS with a client that records every output topic."""
+
+    def __init__(self, config="bfv", extra_args=(), params_file=None):
+        path = params_file or resolve_config(config)
+        self.ros = RosHarness(["--ros-args", "--params-file", str(path), "-r", f"__ns:={NS}",
+                               *extra_args])
+        self.node = self.ros.add(FeederModelNode(context=self.ros.context))
+        self.client = self.ros.client()
+        c = self.client
+        self.bowl = Recorder(c, AccelStamped, f"{NS}/prediction/bowl_acceleration", 1000)
+        self.base = Recorder(c, AccelStamped, f"{NS}/prediction/base_acceleration", 1000)
+        self.force = Recorder(c, WrenchStamped, f"{NS}/prediction/floor_force", 1000)
+        self.response = Recorder(c, Float64MultiArray, f"{NS}/prediction/response", 1000)
+        self.modes = Recorder(c, Float64MultiArray, f"{NS}/prediction/natural_frequencies",
+                              LATCHED_QOS)
+        self.diagnostics = Recorder(c, DiagnosticArray, "/diagnostics", 1000)
+        self.frequency_pub = c.create_publisher(Float64, f"{NS}/drive/frequency", 100)
+        self.amplitude_pub = c.create_publisher(Float64, f"{NS}/drive/amplitude", 100)
+        assert self.ros.spin_until(lambda: len(self.modes) >= 1
+                                   and self.frequency_pub.get_subscription_count() == 1
+                                   and self.amplitude_pub.get_subscription_count() == 1)
+
+    def drive(self, frequency=None, amplitude=None, expect_prediction=True):
+        before = len(self.response)
+        if amplitude is not None:
+            self.amplitude_pub.publish(Float64(data=float(amplitude)))
+        if frequency is not None:
+            self.frequency_pub.publish(Float64(data=float(frequency)))
+        if expect_prediction:
+            assert self.ros.spin_until(lambda: len(self.response) > before
+                                       and len(self.force) == len(self.response)
+                                       and len(self.bowl) == len(self.response)
+                                       and len(self.base) == len(self.response))
+        else:
+            self.ros.spin_for(0.3)
+
+    def set_parameters(self, *parameters):
+        """Call the node's set_parameters service like `ros2 param set` does."""
+        service = self.client.create_client(SetParameters, f"{NS}/feeder_model_node/set_parameters")
+        assert service.wait_for_service(timeout_sec=5.0)
+        request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters])
+        future = service.call_async(request)
+        assert self.ros.spin_until(future.done)
+        self.client.destroy_client(service)
+        return future.result().results
+
+    def errors(self):
+        return [s for a in self.diagnostics.messages for s in a.status
+                if s.level == DiagnosticStatus.ERROR]
+
+    def close(self):
+        self.ros.close()
+
+
+@pytest.fixture()
+def bfv_node():
+    harness = NodeUnderTest("bfv")
+    yield harness
+    harness.close()
+
+
+def assert_messages_equal_core(harness, model, frequency, force=None):
+    p = model.predict(frequency, force)
+    a = p.accelerations
+    bowl, base = harness.bowl.last.accel, harness.base.last.accel
+    for got, want in ((bowl.linear.z, a["bowl_vertical"]), (bowl.linear.y, a["bowl_tangential"]),
+                      (bowl.angular.z, a["bowl_angular"]), (base.linear.z, a["base_vertical"]),
+                      (base.linear.y, a["base_tangential"]), (base.angular.z, a["base_angular"])):
+        assert got == pytest.approx(want, rel=1e-9, abs=0)
+    assert (bowl.linear.x, bowl.angular.x, bowl.angular.y) == (0.0, 0.0, 0.0)
+    wrench = harness.force.last.wrench
+    f = p.floor_forces
+    assert wrench.force.z == pytest.approx(f["vertical"], rel=1e-9)
+    assert wrench.force.y == pytest.approx(f["tangential"], rel=1e-9)
+    assert wrench.torque.z == pytest.approx(f["torque"], rel=1e-9)
+    data = list(harness.response.last.data)
+    assert len(data) == 8
+    for i, value in enumerate(p.response):
+        assert complex(data[2 * i], data[2 * i + 1]) == pytest.approx(value, rel=1e-9)
+
+
+def test_predictions_on_every_topic_equal_the_core(bfv_node):
+    model = feeder_model.load("bfv")
+    bfv_node.drive(frequency=49.0)
+    assert_messages_equal_core(bfv_node, model, 49.0)
+    assert bfv_node.bowl.last.header.frame_id == "feeder_base"
+    dims = bfv_node.response.last.layout.dim
+    assert [d.size for d in dims] == [4, 2] and "theta_p" in dims[0].label and "im" in dims[1].label
+    bfv_node.drive(frequency=30.0)
+    assert_messages_equal_core(bfv_node, model, 30.0)
+
+
+def test_stamp_comes_from_the_node_clock(bfv_node):
+    before = bfv_node.node.get_clock().now().nanoseconds
+    bfv_node.drive(frequency=49.0)
+    stamp = bfv_node.bowl.last.header.stamp
+    ns = stamp.sec * 10 ** 9 + stamp.nanosec
+    assert before <= ns <= bfv_node.node.get_clock().now().nanoseconds
+    assert bfv_node.force.last.header.stamp == stamp
+
+
+def test_no_prediction_before_the_first_valid_frequency(bfv_node):
+    bfv_node.drive(amplitude=200.0, expect_prediction=False)
+    bfv_node.drive(frequency=math.nan, expect_prediction=False)
+    assert len(bfv_node.response) == 0 and len(bfv_node.bowl) == 0
+    assert bfv_node.node.prediction is None
+
+
+def test_amplitude_command_scales_the_prediction(bfv_node):
+    model = feeder_model.load("bfv")
+    bfv_node.drive(frequency=49.0)
+    assert_messages_equal_core(bfv_node, model, 49.0, model.params.magnet_force)
+    bfv_node.drive(amplitude=650.0)  # republished with the new force
+    assert_messages_equal_core(bfv_node, model, 49.0, 650.0)
+    assert bfv_node.force.last.wrench.force.z == pytest.approx(
+        2 * model.predict(49.0).floor_forces["vertical"], rel=1e-9)
+
+
+def test_late_subscriber_gets_the_natural_frequencies(bfv_node):
+    bfv_node.ros.spin_for(0.2)
+    late = Recorder(bfv_node.client, Float64MultiArray,
+                    f"{NS}/prediction/natural_frequencies", LATCHED_QOS)
+    assert bfv_node.ros.spin_until(lambda: len(late) == 1)
+    assert list(late.last.data) == pytest.approx(list(feeder_model.load("bfv").natural_frequencies),
+                                                 rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 0.0, -49.0, 1e308, 5e-324, 1e5])
+def test_bad_frequency_gives_error_diagnostic_and_keeps_the_prediction(bfv_node, bad):
+    bfv_node.drive(frequency=49.0)
+    kept = bfv_node.node.prediction
+    count = len(bfv_node.response)
+    bfv_node.drive(frequency=bad, expect_prediction=False)
+    assert bfv_node.ros.spin_until(lambda: len(bfv_node.errors()) >= 1)
+    error = bfv_node.errors()[-1]
+    assert "drive/frequency" in error.message and "frequency_hz" in error.message
+    assert len(bfv_node.response) == count  # nothing published for a rejected command
+    assert bfv_node.node.prediction is kept
+    bfv_node.drive(frequency=50.0)  # and the node still works
+    assert_messages_equal_core(bfv_node, feeder_model.load("bfv"), 50.0)
+
+
+@pytest.mark.parametrize("bad", [math.nan, -325.0, 0.0, math.inf, 1e300])
+def test_bad_amplitude_is_rejected(bfv_node, bad):
+    bfv_node.drive(frequency=49.0)
+    bfv_node.drive(amplitude=bad, expect_prediction=False)
+    assert bfv_node.ros.spin_until(lambda: len(bfv_node.errors()) >= 1)
+    assert "magnet_force_n" in bfv_node.errors()[-1].message
+    bfv_node.drive(frequency=49.0)
+    assert_messages_equal_core(bfv_node, feeder_model.load("bfv"), 49.0)  # default force kept
+
+
+@pytest.mark.parametrize("name, value, fragment", [
+    ("spring_angle_deg", 90.0, "singular"),
+    ("base_mass", -39.0, "base_mass"),
+    ("modal_damping", [0.01, 0.02, 1.5], "modal_damping"),
+    ("architecture", "diagonal", "architecture"),
+    ("bowl_mass", math.nan, "bowl_mass"),
+])
+def test_rejected_parameter_update_keeps_the_old_model(bfv_node, name, value, fragment):
+    bfv_node.drive(frequency=49.0)
+    old_model, modes_before = bfv_node.node.model, len(bfv_node.modes)
+    results = bfv_node.set_parameters(Parameter(name, value=value))
+    assert not results[0].successful and fragment in results[0].reason
+    assert bfv_node.node.model is old_model
+    bfv_node.ros.spin_for(0.2)
+    assert len(bfv_node.modes) == modes_before
+    bfv_node.drive(frequency=49.0)
+    assert_messages_equal_core(bfv_node, feeder_model.load("bfv"), 49.0)
+
+
+def test_accepted_parameter_update_rebuilds_and_republishes(bfv_node):
+    bfv_node.drive(frequency=49.0)
+    count = len(bfv_node.response)
+    results = bfv_node.set_parameters(Parameter("spring_angle_deg", value=100.0))
+    assert results[0].successful
+    modified = feeder_model.load("bfv", {"spring_angle_deg": 100.0})
+    assert bfv_node.ros.spin_until(lambda: len(bfv_node.response) > count
+                                   and len(bfv_node.modes) >= 2)
+    assert list(bfv_node.modes.last.data) == pytest.approx(list(modified.natural_frequencies))
+    assert_messages_equal_core(bfv_node, modified, 49.0)
+    # Section 4 of the paper: 56 N vertical peak-to-peak into the floor with Phi_z = 100 deg.
+    assert 2 * bfv_node.force.last.wrench.force.z == pytest.approx(56.0, rel=0.01)
+
+
+def test_integer_value_for_a_double_parameter_is_accepted_at_runtime(bfv_node):
+    service_param = ParameterMsg(name="base_mass", value=ParameterValue(
+        type=ParameterType.PARAMETER_INTEGER, integer_value=40))
+    results = bfv_node.set_parameters(Parameter.from_parameter_msg(service_param))
+    assert results[0].successful
+    assert bfv_node.node.get_parameter("base_mass").value == 40.0
+    assert bfv_node.node.get_parameter("base_mass").type_ == Parameter.Type.DOUBLE
+    assert bfv_node.node.model.params.base_mass == 40.0
+
+
+def test_integer_yaml_value_in_the_params_file_works(tmp_path):
+    text = resolve_config("bfv").read_text().replace("base_mass: 39.0", "base_mass: 39")
+    text = text.replace("modal_damping: [0.046, 0.048, 0.013]", "modal_damping: [0, 0, 0]")
+    assert "base_mass: 39 " in text and "[0, 0, 0]" in text
+    path = tmp_path / "int.yaml"
+    path.write_text(text)
+    harness = NodeUnderTest(params_file=path)
+    try:
+        params = harness.node.model.params
+        assert params.base_mass == 39.0 and params.modal_damping == (0.0, 0.0, 0.0)
+        assert harness.node.get_parameter("base_mass").type_ == Parameter.Type.DOUBLE
+    finally:
+        harness.close()
+
+
+def test_unknown_key_in_the_params_file_refuses_to_start(tmp_path):
+    text = resolve_config("bfv").read_text().replace("bowl_mass:", "bowl_mas:")
+    path = tmp_path / "typo.yaml"
+    path.write_text(text)
+    ros = RosHarness(["--ros-args", "--params-file", str(path)])
+    try:
+        with pytest.raises(feeder_model.FeederConfigError, match="bowl_mas: unknown parameter"):
+            FeederModelNode(context=ros.context)
+    finally:
+        ros.close()
+
+
+def test_invalid_value_in_the_params_file_refuses_to_start(tmp_path):
+    text = resolve_config("bfv").read_text().replace("spring_angle_deg: 105.0",
+                                                     "spring_angle_deg: 90.0")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    ros = RosHarness(["--ros-args", "--params-file", str(path)])
+    try:
+        with pytest.raises(feeder_model.FeederConfigError, match="spring_angle_deg=90.0"):
+            FeederModelNode(context=ros.context)
+    finally:
+        ros.close()
+
+
+def test_diagnostics_ok_then_warn_near_resonance(bfv_node):
+    bfv_node.drive(frequency=49.0)  # 5.8 % below mode 3: outside the 2 % band
+    bfv_node.node._publish_diagnostics()
+    assert bfv_node.ros.spin_until(lambda: bfv_node.diagnostics.last is not None)
+    bfv_node.ros.spin_for(0.1)
+    status = bfv_node.diagnostics.last.status[0]
+    assert status.level == DiagnosticStatus.OK
+    keys = {kv.key: kv.value for kv in status.values}
+    assert float(keys["drive_frequency_hz"]) == 49.0 and keys["nearest_mode"] == "3"
+    bfv_node.drive(frequency=51.5)  # 1.0 % below 52.03 Hz
+    count = len(bfv_node.diagnostics)
+    bfv_node.node._publish_diagnostics()
+    assert bfv_node.ros.spin_until(lambda: len(bfv_node.diagnostics) > count)
+    status = bfv_node.diagnostics.last.status[0]
+    assert status.level == DiagnosticStatus.WARN and "mode 3" in status.message
+
+
+def test_diagnostics_warn_when_commands_go_stale():
+    harness = NodeUnderTest("bft", extra_args=["-p", "stale_timeout:=0.2"])
+    try:
+        harness.drive(frequency=45.0)
+        harness.ros.spin_for(0.4)
+        harness.node._publish_diagnostics()
+        assert harness.ros.spin_until(
+            lambda: any("stale" in s.message for a in harness.diagnostics.messages
+                        for s in a.status if s.level == DiagnosticStatus.WARN))
+    finally:
+        harness.close()
+
+
+def test_publish_rate_republishes_the_last_prediction():
+    harness = NodeUnderTest("bfv", extra_args=["-p", "publish_rate:=50.0"])
+    try:
+        harness.drive(frequency=49.0)
+        count = len(harness.bowl)
+        harness.ros.spin_for(0.5)
+        assert len(harness.bowl) - count >= 10  # ~25 expected at 50 Hz
+        assert harness.bowl.last.accel.linear.z == pytest.approx(
+            feeder_model.load("bfv").predict(49.0).accelerations["bowl_vertical"], rel=1e-9)
+    finally:
+        harness.close()
+
+
+def test_use_sim_time_stamps_with_the_simulated_clock():
+    from rosgraph_msgs.msg import Clock
+    harness = NodeUnderTest("bfv", extra_args=["-p", "use_sim_time:=true"])
+    try:
+        clock_pub = harness.client.create_publisher(Clock, "/clock", 10)
+        sim = Clock()
+        sim.clock.sec, sim.clock.nanosec = 1234, 500
+        assert harness.ros.spin_until(lambda: clock_pub.get_subscription_count() >= 1)
+        clock_pub.publish(sim)
+        assert harness.ros.spin_until(
+            lambda: harness.node.get_clock().now().nanoseconds == 1234 * 10 ** 9 + 500)
+        harness.drive(frequency=49.0)
+        assert (harness.bowl.last.header.stamp.sec, harness.bowl.last.header.stamp.nanosec) == (
+            1234, 500)
+    finally:
+        harness.close()
+
+
+def test_every_core_parameter_is_declared_with_units_and_range(bfv_node):
+    for spec in PARAMETER_SPECS:
+        descriptor = bfv_node.node.describe_parameter(spec.name)
+        if spec.unit:
+            assert f"[{spec.unit}]" in descriptor.description, spec.name
+        if spec.kind == "float":
+            assert descriptor.floating_point_range, spec.name
+            assert descriptor.floating_point_range[0].to_value == spec.high
+        if spec.kind == "int":
+            assert descriptor.integer_range[0].from_value == spec.low
+
+
+def test_frame_id_parameter_sets_the_header():
+    harness = NodeUnderTest("bfv", extra_args=["-p", "frame_id:=feeder_a_base"])
+    try:
+        harness.drive(frequency=49.0)
+        assert harness.bowl.last.header.frame_id == "feeder_a_base"
+        assert harness.force.last.header.frame_id == "feeder_a_base"
+    finally:
+        harness.close()
