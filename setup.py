@@ -37,6 +37,7 @@ setup(
         "console_scripts": [
             "feeder-model = feeder_model.cli:main",
             "feeder_model_node = feeder_model.node:main",
+            "feeder_model_demo = feeder_model.demo_client:main",
         ],
     },
 )

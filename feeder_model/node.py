@@ -168,6 +168,7 @@ class FeederModelNode(Node):
         self._last_rejection: Optional[str] = None
         self._accepted = 0
         self._rejected = 0
+        self._near_resonance = False
 
         self._bowl_pub = self.create_publisher(AccelStamped, "prediction/bowl_acceleration",
                                                PREDICTION_QOS)
@@ -310,9 +311,17 @@ class FeederModelNode(Node):
 
     def _command_accepted(self) -> None:
         self._accepted += 1
+        recovered = self._last_rejection is not None
         self._last_rejection = None
         self._last_command_time = self.get_clock().now()
         self._predict_and_publish()
+        # Diagnostics go out once a second, and at once when the level changes (entering or
+        # leaving the resonance band, recovering from a rejected command).
+        near = resonance_margin(self._model.natural_frequencies, self._frequency_hz).within(
+            self._settings["resonance_warning_band"])
+        if recovered or near != self._near_resonance:
+            self._near_resonance = near
+            self._publish_diagnostics()
 
     def _reject(self, topic: str, exc: Exception) -> None:
         self._rejected += 1

@@ -24,7 +24,7 @@ want="$extras $(cat "$root/setup.py" "$root/setup.cfg" "$root/package.xml" "$0" 
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "installing feeder_model[$extras] and colcon into $venv" >&2
   # (pip's "Location ... is ignored" lines come from this machine's pip config: noise)
-  quiet() { "$@" 2>&1 | grep -v "is ignored: it is neither a file nor a directory" >&2; return "${PIPESTATUS[0]}"; }
+  quiet() { "$@" 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" >&2 || true; }; }
   quiet "$venv/bin/python" -m pip install --quiet --upgrade pip
   colcon=()
   [ "${FEEDER_MODEL_NO_ROS:-0}" = 1 ] || colcon=(colcon-core colcon-ros colcon-python-setup-py
