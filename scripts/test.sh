@@ -8,4 +8,6 @@ venv=$("$root/scripts/setup_venv.sh")
 cd "$root"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export PYTHONDONTWRITEBYTECODE=1
+# The node tests are part of the suite: a missing rclpy is a failure here, not a skip.
+export FEEDER_MODEL_REQUIRE_ROS=${FEEDER_MODEL_REQUIRE_ROS:-1}
 exec "$venv/bin/python" -m pytest -p no:cacheprovider "$@"
