@@ -274,13 +274,19 @@ def validate_value(name: str, value: Any) -> Any:
         if len(items) != spec.length:
             raise _fail(name, value, f"must be a list of {spec.length} numbers, got {len(items)}")
         return tuple(_check_number(spec, item, f"{name}[{i}]") for i, item in enumerate(items))
-    number = _check_number(spec, value, name)
-    if name in ("spring_angle_deg", "spring_twist_deg"):
-        if abs(abs(number) - 90.0) <= SINGULAR_ANGLE_MARGIN_DEG:
+    if name in ("spring_angle_deg", "spring_twist_deg") and _is_real(value):
+        # Checked before the range: "singular" says more than "out of range" at +-90 deg.
+        if abs(abs(float(value)) - 90.0) <= SINGULAR_ANGLE_MARGIN_DEG:
             symbol = "tan(phi_z)" if name == "spring_angle_deg" else "1/cos(phi_tp)"
             raise _fail(name, value, f"within {SINGULAR_ANGLE_MARGIN_DEG:g} deg of 90 deg, "
                                      f"{symbol} is singular")
-    return number
+    return _check_number(spec, value, name)
+
+
+def _is_real(value: Any) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and not (isinstance(value, int) and abs(value) > 1e300)
+            and math.isfinite(float(value)))
 
 
 def unknown_key_error(key: Any) -> FeederConfigError:
