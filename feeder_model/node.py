@@ -34,6 +34,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 from .config_files import DEFAULT_NODE_NAME
@@ -45,10 +46,17 @@ from .monitoring import resonance_margin
 from .node_settings import NODE_SETTING_DEFAULTS, NODE_SETTING_SPECS, validate_setting
 from .parameters import PARAMETER_SPECS, SPECS_BY_NAME, ParameterSpec, parameters_from_mapping
 
-COMMAND_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                         history=HistoryPolicy.KEEP_LAST)
+#: Drive commands: reliable and KEEP_ALL, so that a burst faster than the node can predict is
+#: queued and answered, never dropped silently (every rejected command gets its ERROR
+#: diagnostic). An integrator who prefers "latest wins" sets e.g.
+#: ``qos_overrides./line1/feeder_a/drive/frequency.subscription.history: keep_last`` and
+#: ``....depth: 1`` in the params file (the subscriptions accept QoS overrides).
+COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_ALL)
 PREDICTION_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                             history=HistoryPolicy.KEEP_LAST)
+DIAGNOSTICS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                             history=HistoryPolicy.KEEP_LAST)
 #: Latched: late subscribers get the current natural frequencies (they must be
 #: transient-local too).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -169,6 +177,7 @@ class FeederModelNode(Node):
         self._accepted = 0
         self._rejected = 0
         self._near_resonance = False
+        self._diagnostic_name = f"{self.get_fully_qualified_name()}: feeder model"
 
         self._bowl_pub = self.create_publisher(AccelStamped, "prediction/bowl_acceleration",
                                                PREDICTION_QOS)
@@ -180,11 +189,14 @@ class FeederModelNode(Node):
                                                    PREDICTION_QOS)
         self._modes_pub = self.create_publisher(Float64MultiArray,
                                                 "prediction/natural_frequencies", LATCHED_QOS)
-        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", PREDICTION_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._make_messages()
 
-        self.create_subscription(Float64, "drive/frequency", self._on_frequency, COMMAND_QOS)
-        self.create_subscription(Float64, "drive/amplitude", self._on_amplitude, COMMAND_QOS)
+        overrides = QoSOverridingOptions.with_default_policies()
+        self.create_subscription(Float64, "drive/frequency", self._on_frequency, COMMAND_QOS,
+                                 qos_overriding_options=overrides)
+        self.create_subscription(Float64, "drive/amplitude", self._on_amplitude, COMMAND_QOS,
+                                 qos_overriding_options=overrides)
 
         self.add_pre_set_parameters_callback(self._coerce_parameters)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -329,7 +341,16 @@ class FeederModelNode(Node):
         self.get_logger().error(f"rejected command on {topic}: {exc} "
                                 f"({self._rejected} rejected so far; keeping the last valid "
                                 "prediction)", throttle_duration_sec=1.0)
-        self._publish_diagnostics()
+        # One ERROR diagnostic per rejected command, kept lean (a flood of garbage must not
+        # cost more than the predictions); the full status follows on the 1 Hz timer.
+        array = DiagnosticArray()
+        array.header.stamp = self.get_clock().now().to_msg()
+        array.status = [DiagnosticStatus(
+            level=DiagnosticStatus.ERROR, name=self._diagnostic_name,
+            hardware_id=self._settings["frame_id"], message=f"rejected {self._last_rejection}",
+            values=[KeyValue(key="commands_rejected", value=str(self._rejected)),
+                    KeyValue(key="commands_accepted", value=str(self._accepted))])]
+        self._diag_pub.publish(array)
 
     # -------------------------------------------------------------- publishing
     def _make_messages(self) -> None:
@@ -386,7 +407,7 @@ class FeederModelNode(Node):
     def diagnostic_status(self) -> DiagnosticStatus:
         """The node's status: OK, WARN (near resonance, stale) or ERROR (rejected command)."""
         model, prediction = self._model, self._prediction
-        status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: feeder model",
+        status = DiagnosticStatus(name=self._diagnostic_name,
                                   hardware_id=self._settings["frame_id"])
         values = [("architecture", model.params.architecture),
                   ("natural_frequencies_hz",
@@ -468,6 +489,11 @@ def main(args=None) -> int:
         message = str(exc).strip().replace("\n", " ")
         rclpy.logging.get_logger(DEFAULT_NODE_NAME).fatal(f"invalid parameters: {message}")
         status = 1
+    except Exception:  # noqa: BLE001
+        # SIGINT/SIGTERM shut the context down while a callback was publishing: rcl then
+        # raises "publisher's context is invalid". That is a clean shutdown, not a crash.
+        if node is None or rclpy.ok(context=node.context):
+            raise
     finally:
         if node is not None:
             node.destroy_node()

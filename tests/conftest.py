@@ -20,3 +20,14 @@ def bft():
 @pytest.fixture(scope="session")
 def feeders(bfv, bft):
     return {"bfv": bfv, "bft": bft}
+
+
+def pytest_addoption(parser):
+    parser.addoption("--soak", action="store_true", default=False,
+                     help="run the long soak tests (60 s at 500 Hz) instead of their short form")
+
+
+@pytest.fixture(scope="session")
+def soak(request):
+    """True when the long soak versions were asked for with --soak."""
+    return request.config.getoption("--soak")

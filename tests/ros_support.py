@@ -5,9 +5,15 @@ from __future__ import annotations
 import itertools
 import os
 import random
+import shutil
+import signal
+import subprocess
+import sys
 import time
 
 import pytest
+
+from feeder_model.config_files import resolve_config
 
 if os.environ.get("FEEDER_MODEL_REQUIRE_ROS") == "1":
     import rclpy  # noqa: F401  - the test command installs ROS: missing rclpy is a failure
@@ -81,3 +87,41 @@ class Recorder:
 
     def __len__(self):
         return len(self.messages)
+
+
+def node_command():
+    """The ``feeder_model_node`` console script of this environment (pip install)."""
+    script = shutil.which("feeder_model_node", path=os.path.dirname(sys.executable))
+    assert script, "feeder_model_node console script not installed next to this python"
+    return [script]
+
+
+class NodeProcess:
+    """A feeder_model_node process with its own params file and namespace."""
+
+    def __init__(self, domain_id, config="bfv", namespace="/line1/feeder_a", extra=(),
+                 params_file=None):
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+        path = params_file or resolve_config(config)
+        args = [*node_command(), "--ros-args", "--params-file", str(path)]
+        if namespace:
+            args += ["-r", f"__ns:={namespace}"]
+        self.proc = subprocess.Popen([*args, *extra], env=env, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
+
+    def stop(self, sig=signal.SIGINT, timeout=10.0):
+        """Send ``sig``; return (exit status, seconds to exit, stdout, stderr)."""
+        start = time.monotonic()
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        try:
+            out, err = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, err = self.proc.communicate()
+        return self.proc.returncode, time.monotonic() - start, out, err
+
+    def wait(self, timeout=30.0):
+        out, err = self.proc.communicate(timeout=timeout)
+        return self.proc.returncode, out, err

@@ -1,15 +1,12 @@
 """The node as its own process (the installed console script), driven over DDS on loopback."""
 
 import os
-import shutil
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
 
-from ros_support import Recorder, RosHarness, next_domain_id  # noqa: I100
+from ros_support import NodeProcess, Recorder, RosHarness, next_domain_id  # noqa: I100
 
 import feeder_model  # noqa: E402
 from feeder_model.config_files import resolve_config  # noqa: E402
@@ -21,44 +18,6 @@ from rclpy.parameter import Parameter  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
 
 pytestmark = pytest.mark.ros
-
-
-def node_command():
-    """The ``feeder_model_node`` console script of this environment (pip install)."""
-    script = shutil.which("feeder_model_node", path=os.path.dirname(sys.executable))
-    assert script, "feeder_model_node console script not installed next to this python"
-    return [script]
-
-
-class NodeProcess:
-    """A feeder_model_node process with its own params file and namespace."""
-
-    def __init__(self, domain_id, config="bfv", namespace="/line1/feeder_a", extra=(),
-                 params_file=None):
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
-        path = params_file or resolve_config(config)
-        args = [*node_command(), "--ros-args", "--params-file", str(path)]
-        if namespace:
-            args += ["-r", f"__ns:={namespace}"]
-        self.proc = subprocess.Popen([*args, *extra], env=env, stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True)
-
-    def stop(self, sig=signal.SIGINT, timeout=10.0):
-        """Send ``sig``; return (exit status, seconds to exit, stdout, stderr)."""
-        start = time.monotonic()
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-        try:
-            out, err = self.proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out, err = self.proc.communicate()
-        return self.proc.returncode, time.monotonic() - start, out, err
-
-    def wait(self, timeout=30.0):
-        out, err = self.proc.communicate(timeout=timeout)
-        return self.proc.returncode, out, err
 
 
 class Client:
