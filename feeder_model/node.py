@@ -53,9 +53,11 @@ from .parameters import PARAMETER_SPECS, SPECS_BY_NAME, ParameterSpec, parameter
 #: ``....depth: 1`` in the params file (the subscriptions accept QoS overrides).
 COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_ALL)
-PREDICTION_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+#: Predictions: reliable, and deep enough (1 s at 1 kHz) that a reliable subscriber which lags
+#: behind a burst still gets every prediction.
+PREDICTION_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                             history=HistoryPolicy.KEEP_LAST)
-DIAGNOSTICS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+DIAGNOSTICS_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST)
 #: Latched: late subscribers get the current natural frequencies (they must be
 #: transient-local too).

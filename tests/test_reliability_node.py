@@ -1,0 +1,337 @@
+"""The node under attack, cross-process over real DDS: floods of garbage, a soak, parameter
+updates under load, signals during a flood. Figures are printed (run with -s to see them)."""
+
+import math
+import signal
+import time
+
+import pytest
+
+from ros_support import NodeProcess, Recorder, RosHarness, next_domain_id  # noqa: I100
+
+import feeder_model  # noqa: E402
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
+from rcl_interfaces.srv import SetParameters  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
+
+pytestmark = pytest.mark.ros
+NS = "/attack/feeder"
+DEEP = QoSProfile(depth=200000, history=HistoryPolicy.KEEP_LAST,
+                  reliability=ReliabilityPolicy.RELIABLE)
+ERROR = DiagnosticStatus.ERROR[0] if isinstance(DiagnosticStatus.ERROR, bytes) else DiagnosticStatus.ERROR
+INVALID = [math.nan, math.inf, -math.inf, 0.0, -0.0, -49.0, -1e308, 1e308, 5e-324, 2.2e-308,
+           1e5]
+
+
+def level(status):
+    return status.level[0] if isinstance(status.level, (bytes, bytearray)) else status.level
+
+
+def rss_kib(pid):
+    with open(f"/proc/{pid}/status") as status:
+        for line in status:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    raise AssertionError("no VmRSS")
+
+
+class Attacker:
+    """A client that records everything the node publishes, with deep queues."""
+
+    def __init__(self, domain_id):
+        self.ros = RosHarness(domain_id=domain_id)
+        node = self.node = self.ros.client("attacker")
+        self.bowl = Recorder(node, AccelStamped, f"{NS}/prediction/bowl_acceleration", DEEP)
+        self.base = Recorder(node, AccelStamped, f"{NS}/prediction/base_acceleration", DEEP)
+        self.force = Recorder(node, WrenchStamped, f"{NS}/prediction/floor_force", DEEP)
+        self.response = Recorder(node, Float64MultiArray, f"{NS}/prediction/response", DEEP)
+        self.diagnostics = Recorder(node, DiagnosticArray, "/diagnostics", DEEP)
+        self.frequency = node.create_publisher(Float64, f"{NS}/drive/frequency", DEEP)
+        self.amplitude = node.create_publisher(Float64, f"{NS}/drive/amplitude", DEEP)
+        assert self.ros.spin_until(lambda: self.frequency.get_subscription_count() >= 1
+                                   and self.amplitude.get_subscription_count() >= 1
+                                   and len(self.diagnostics) >= 1, 30.0)
+
+    def errors(self):
+        return [s for a in self.diagnostics.messages for s in a.status if level(s) == ERROR]
+
+    def counters(self):
+        """(accepted, rejected) from the newest diagnostic that carries them."""
+        for array in reversed(self.diagnostics.messages):
+            for status in array.status:
+                values = {kv.key: kv.value for kv in status.values}
+                if "commands_rejected" in values:
+                    return int(values["commands_accepted"]), int(values["commands_rejected"])
+        return 0, 0
+
+    def wait_counted(self, total, timeout):
+        return self.ros.spin_until(lambda: sum(self.counters()) >= total, timeout)
+
+    def wait_predictions(self, count, timeout=30.0):
+        """Until every prediction topic has ``count`` messages."""
+        return self.ros.spin_until(lambda: min(len(self.bowl), len(self.base), len(self.force),
+                                               len(self.response)) >= count, timeout)
+
+    def all_outputs_finite(self):
+        for msg in self.bowl.messages + self.base.messages:
+            a = msg.accel
+            values = (a.linear.x, a.linear.y, a.linear.z, a.angular.x, a.angular.y, a.angular.z)
+            if not all(math.isfinite(v) for v in values):
+                return False
+        for msg in self.force.messages:
+            w = msg.wrench
+            if not all(math.isfinite(v) for v in (w.force.x, w.force.y, w.force.z, w.torque.x,
+                                                  w.torque.y, w.torque.z)):
+                return False
+        return all(math.isfinite(v) for msg in self.response.messages for v in msg.data)
+
+    def close(self):
+        self.ros.close()
+
+
+def flood_values(count, valid=(48.0, 49.0, 50.5)):
+    """``count`` commands, valid and invalid interleaved (7 of every 10 invalid)."""
+    values = []
+    for i in range(count):
+        values.append(valid[i % len(valid)] if i % 10 in (0, 4, 8) else INVALID[i % len(INVALID)])
+    return values
+
+
+def assert_prediction_equals_core(attacker, model, frequency):
+    p = model.predict(frequency)
+    assert attacker.bowl.last.accel.linear.z == p.accelerations["bowl_vertical"]
+    assert attacker.base.last.accel.linear.y == p.accelerations["base_tangential"]
+    assert attacker.force.last.wrench.force.z == p.floor_forces["vertical"]
+    data = attacker.response.last.data
+    assert [complex(data[2 * i], data[2 * i + 1]) for i in range(4)] == list(p.response)
+
+
+def test_flood_of_20000_mixed_commands(capsys):
+    domain = next_domain_id()
+    node = NodeProcess(domain, "bfv", NS)
+    attacker = Attacker(domain)
+    model = feeder_model.load("bfv")
+    try:
+        values = flood_values(20000)
+        invalid = sum(1 for v in values if not (math.isfinite(v) and 1e-3 <= v <= 1e4))
+        start = time.monotonic()
+        msg = Float64()
+        for value in values:  # full speed: no pause between commands
+            msg.data = value
+            attacker.frequency.publish(msg)
+        sent_s = time.monotonic() - start
+        assert attacker.wait_counted(len(values), 240.0), attacker.counters()
+        handled_s = time.monotonic() - start
+        assert attacker.wait_predictions(len(values) - invalid), [
+            len(r) for r in (attacker.bowl, attacker.base, attacker.force, attacker.response)]
+        attacker.ros.spin_for(0.5)
+        accepted, rejected = attacker.counters()
+        assert (accepted, rejected) == (len(values) - invalid, invalid)
+        errors = attacker.errors()
+        # One ERROR diagnostic per rejected command, each numbered by the node's counter.
+        numbered = {int(kv.value) for e in errors for kv in e.values
+                    if kv.key == "commands_rejected" and e.message.startswith("rejected")}
+        assert numbered >= set(range(1, invalid + 1)), sorted(set(range(1, invalid + 1)) - numbered)[:20]
+        assert all("rejected drive/frequency: frequency_hz=" in e.message for e in errors)
+        assert len(attacker.bowl) == len(values) - invalid  # one prediction per valid command
+        assert attacker.all_outputs_finite()
+        assert node.proc.poll() is None  # still up
+        last_valid = [v for v in values if math.isfinite(v) and 1e-3 <= v <= 1e4][-1]
+        assert_prediction_equals_core(attacker, model, last_valid)  # last valid prediction kept
+        attacker.frequency.publish(Float64(data=47.25))  # first valid command afterwards
+        assert attacker.wait_predictions(len(values) - invalid + 1)
+        assert_prediction_equals_core(attacker, model, 47.25)
+    finally:
+        attacker.close()
+        status, stop_s, out, err = node.stop(signal.SIGINT)
+    assert status == 0 and "Traceback" not in err
+    log_lines = sum(1 for line in err.splitlines() if "rejected command" in line)
+    assert log_lines <= handled_s + 3  # throttled: about one line a second, not one per command
+    with capsys.disabled():
+        print(f"\n[flood] {len(values)} commands sent in {sent_s:.2f} s, {invalid} invalid, "
+              f"all handled after {handled_s:.2f} s; {len(errors)} ERROR diagnostics, "
+              f"{log_lines} log lines; exit {status} in {stop_s:.2f} s")
+
+
+def test_soak_of_valid_commands_at_500_hz(capsys, soak):
+    duration = 60.0 if soak else 6.0
+    domain = next_domain_id()
+    node = NodeProcess(domain, "bft", NS)
+    attacker = Attacker(domain)
+    model = feeder_model.load("bft")
+    try:
+        msg = Float64()
+        sent = 0
+
+        def stream(seconds, rate=500.0):
+            nonlocal sent
+            period = 1.0 / rate
+            start = time.monotonic()
+            next_time = start
+            while time.monotonic() - start < seconds:
+                msg.data = 45.0 + 0.001 * (sent % 5000)
+                attacker.frequency.publish(msg)
+                sent += 1
+                next_time += period
+                while time.monotonic() < next_time:
+                    attacker.ros.executor.spin_once(timeout_sec=0.0)
+
+        stream(2.0)  # warm-up: allocator, DDS history, caches
+        attacker.wait_predictions(sent, 10.0)
+        rss_start = rss_kib(node.proc.pid)
+        stream(duration)
+        assert attacker.wait_predictions(sent, 30.0)
+        rss_end = rss_kib(node.proc.pid)
+        growth_mib = (rss_end - rss_start) / 1024
+        assert len(attacker.bowl) == sent  # none lost
+        assert attacker.all_outputs_finite()
+        assert growth_mib < 10.0
+        assert_prediction_equals_core(attacker, model, msg.data)
+    finally:
+        attacker.close()
+        status, stop_s, out, err = node.stop(signal.SIGTERM)
+    assert status == 0 and "Traceback" not in err
+    with capsys.disabled():
+        print(f"\n[soak] {sent} commands at 500 Hz over {duration + 2:.0f} s, "
+              f"{len(attacker.bowl)} predictions, RSS {rss_start / 1024:.1f} -> "
+              f"{rss_end / 1024:.1f} MiB ({growth_mib:+.2f} MiB); exit {status} in {stop_s:.2f} s")
+
+
+def test_parameter_updates_under_load_are_atomic(capsys):
+    domain = next_domain_id()
+    node = NodeProcess(domain, "bfv", NS)
+    attacker = Attacker(domain)
+    service = attacker.node.create_client(SetParameters, f"{NS}/feeder_model_node/set_parameters")
+    assert service.wait_for_service(timeout_sec=10.0)
+    updates = [("spring_angle_deg", 100.0), ("spring_angle_deg", 90.0), ("base_mass", 45.0),
+               ("base_mass", -1.0), ("spring_angle_deg", 110.0), ("modal_damping", [0.1, 0.1, 2.0]),
+               ("spring_stiffness", 4.0e5), ("bowl_mass", math.nan), ("spring_angle_deg", 105.0),
+               ("architecture", "tangential"), ("magnet_force", 400.0), ("spring_twist_deg", 90.0)]
+    mapping = feeder_model.load_parameters("bfv").to_mapping()
+    states = [feeder_model.FeederModel.from_mapping(mapping)]  # every model ever in force
+    frequencies = []
+    pending = None
+    results = []
+    try:
+        msg = Float64()
+        for step in range(1200):  # ~6 s of commands at ~200 Hz, an update every ~100 commands
+            msg.data = 46.0 + 0.005 * step
+            frequencies.append(msg.data)
+            attacker.frequency.publish(msg)
+            if step % 100 == 50 and pending is None and len(results) < len(updates):
+                name, value = updates[len(results)]
+                pending = (name, value, service.call_async(SetParameters.Request(
+                    parameters=[Parameter(name, value=value).to_parameter_msg()])))
+            end = time.monotonic() + 0.005
+            while time.monotonic() < end:
+                attacker.ros.executor.spin_once(timeout_sec=0.001)
+            if pending is not None and pending[2].done():
+                name, value, future = pending
+                ok = future.result().results[0].successful
+                results.append((name, value, ok))
+                if ok:
+                    mapping = dict(mapping, **{name: value})
+                    states.append(feeder_model.FeederModel.from_mapping(mapping))
+                pending = None
+        assert attacker.wait_predictions(len(frequencies), 30.0)
+        if pending is not None:
+            assert attacker.ros.spin_until(pending[2].done)
+            name, value, future = pending
+            if future.result().results[0].successful:
+                mapping = dict(mapping, **{name: value})
+                states.append(feeder_model.FeederModel.from_mapping(mapping))
+        attacker.ros.spin_for(0.5)
+    finally:
+        attacker.close()
+        status, _, _, err = node.stop()
+    assert status == 0 and "Traceback" not in err
+    accepted = [r for r in results if r[2]]
+    rejected = [r for r in results if not r[2]]
+    assert {r[0] for r in rejected} >= {"spring_angle_deg", "base_mass"}
+    assert len(accepted) >= 4 and len(rejected) >= 4
+    for name, value, ok in results:  # every invalid update was refused
+        is_valid = not ((name == "spring_angle_deg" and value == 90.0) or
+                        (name == "spring_twist_deg" and value == 90.0) or
+                        (name == "base_mass" and value < 0) or
+                        (name == "bowl_mass" and math.isnan(value)) or
+                        (name == "modal_damping") or (name == "architecture"))
+        assert ok == is_valid, (name, value)
+    # Every published prediction (bowl, base, floor force, response of one publish) comes from
+    # one model in force, at the current or the next commanded frequency: none mixes two.
+    counts = {len(attacker.bowl), len(attacker.base), len(attacker.force), len(attacker.response)}
+    assert len(counts) == 1
+    cursor = -1
+    for k in range(len(attacker.bowl)):
+        bowl, base = attacker.bowl.messages[k], attacker.base.messages[k]
+        force, response = attacker.force.messages[k], attacker.response.messages[k]
+        assert bowl.header.stamp == base.header.stamp == force.header.stamp
+        observed = (bowl.accel.linear.z, bowl.accel.linear.y, base.accel.linear.z,
+                    base.accel.linear.y, force.wrench.force.z, force.wrench.force.y,
+                    *response.data)
+        match = None
+        for index in (cursor + 1, cursor):
+            if not 0 <= index < len(frequencies):
+                continue
+            for model in states:
+                p = model.predict(frequencies[index])
+                a, f = p.accelerations, p.floor_forces
+                expected = (a["bowl_vertical"], a["bowl_tangential"], a["base_vertical"],
+                            a["base_tangential"], f["vertical"], f["tangential"],
+                            *[part for z in p.response for part in (z.real, z.imag)])
+                if all(math.isclose(o, e, rel_tol=1e-12, abs_tol=0) for o, e in
+                       zip(observed, expected)):
+                    match = index
+                    break
+            if match is not None:
+                break
+        assert match is not None, f"prediction {k} matches no single model in force"
+        cursor = match
+    with capsys.disabled():
+        print(f"\n[updates] {len(frequencies)} commands, {len(attacker.bowl)} predictions, "
+              f"{len(accepted)} updates accepted, {len(rejected)} rejected, {len(states)} models "
+              "in force: every prediction from exactly one of them")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_during_a_flood_exits_0_within_2_s_and_restart_is_identical(capsys, sig):
+    domain = next_domain_id()
+    node = NodeProcess(domain, "bfv", NS)
+    attacker = Attacker(domain)
+    try:
+        attacker.frequency.publish(Float64(data=49.0))
+        assert attacker.ros.spin_until(lambda: len(attacker.bowl) == 1)
+        attacker.ros.spin_for(0.2)
+        first = (attacker.bowl.last.accel.linear.z, attacker.force.last.wrench.force.y,
+                 tuple(attacker.response.last.data))
+        msg = Float64()
+        for value in flood_values(8000):
+            msg.data = value
+            attacker.frequency.publish(msg)
+        attacker.ros.spin_for(0.3)  # the node is busy with the backlog
+        status, stop_s, out, err = node.stop(sig, timeout=10.0)
+    finally:
+        attacker.close()
+    assert status == 0, err[-2000:]
+    assert "Traceback" not in err + out
+    assert stop_s < 2.0
+    # Restart with the same params: the same predictions, to the bit.
+    domain = next_domain_id()
+    again = NodeProcess(domain, "bfv", NS)
+    attacker = Attacker(domain)
+    try:
+        attacker.frequency.publish(Float64(data=49.0))
+        assert attacker.ros.spin_until(lambda: len(attacker.bowl) == 1)
+        attacker.ros.spin_for(0.2)
+        assert (attacker.bowl.last.accel.linear.z, attacker.force.last.wrench.force.y,
+                tuple(attacker.response.last.data)) == first
+    finally:
+        attacker.close()
+        restart_status = again.stop()[0]
+    assert restart_status == 0
+    with capsys.disabled():
+        print(f"\n[shutdown] {signal.Signals(sig).name} during a flood: exit {status} in "
+              f"{stop_s:.2f} s")
