@@ -1,8 +1,6 @@
 """The node as its own process (the installed console script), driven over DDS on loopback."""
 
-import os
 import signal
-import time
 
 import pytest
 
