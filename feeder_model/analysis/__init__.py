@@ -1,0 +1,37 @@
+"""Design and analysis toolkit on the feeder model (offline; no ROS, matplotlib only for plots).
+
+One module per job, each returning frozen dataclasses with ``to_dict()`` (SI, zero-to-peak
+unless a key ends in ``_pp``):
+
+================  =====================================================================
+:mod:`.sweep`         frequency sweeps, CSV (:func:`run_sweep`)
+:mod:`.validation`    the paper's Tables 4-6, floor forces, design studies (:func:`validate`)
+:mod:`.compare`       design what-ifs, baseline vs modified (:func:`compare`)
+:mod:`.studies`       the paper's two BFV design studies (:func:`paper_study`)
+:mod:`.sensitivity`   normalized sensitivities d ln y / d ln p (:func:`sensitivity`)
+:mod:`.tuning`        drive frequency and magnet force for a target (:func:`tune`)
+:mod:`.calibration`   least-squares fit to measurements (:func:`calibrate`)
+:mod:`.measured`      the measured-data file format (:func:`read_measured`)
+:mod:`.impact`        mount stiffness from impact tests (:func:`impact_stiffness`)
+:mod:`.frf`           point inertances and the FRF-sum of the paper's Fig. 4
+:mod:`.param_files`   writing ROS 2 params files
+:mod:`.plots`         PNG figures (imports matplotlib lazily)
+:mod:`.cli_commands`  the ``feeder-model`` subcommands
+================  =====================================================================
+"""
+
+from .errors import AnalysisError
+from .frf import frf_sum, point_inertance
+from .quantities import OperatingPoint, operating_point
+from .sweep import SweepResult, frequency_grid, run_sweep
+
+__all__ = [
+    "AnalysisError",
+    "OperatingPoint",
+    "SweepResult",
+    "frequency_grid",
+    "frf_sum",
+    "operating_point",
+    "point_inertance",
+    "run_sweep",
+]
