@@ -20,18 +20,29 @@ unless a key ends in ``_pp``):
 ================  =====================================================================
 """
 
+from .compare import Comparison, apply_changes, compare, compare_changes
 from .errors import AnalysisError
 from .frf import frf_sum, point_inertance
 from .quantities import OperatingPoint, operating_point
+from .studies import DesignStudy, paper_study
 from .sweep import SweepResult, frequency_grid, run_sweep
+from .validation import ValidationReport, validate
 
 __all__ = [
     "AnalysisError",
+    "Comparison",
+    "DesignStudy",
     "OperatingPoint",
     "SweepResult",
+    "ValidationReport",
+    "apply_changes",
+    "compare",
+    "compare_changes",
     "frequency_grid",
     "frf_sum",
     "operating_point",
+    "paper_study",
     "point_inertance",
     "run_sweep",
+    "validate",
 ]
