@@ -24,8 +24,10 @@ from .compare import Comparison, apply_changes, compare, compare_changes
 from .errors import AnalysisError
 from .frf import frf_sum, point_inertance
 from .quantities import OperatingPoint, operating_point
+from .sensitivity import SensitivityResult, sensitivity
 from .studies import DesignStudy, paper_study
 from .sweep import SweepResult, frequency_grid, run_sweep
+from .tuning import TuningResult, tune
 from .validation import ValidationReport, validate
 
 __all__ = [
@@ -33,7 +35,9 @@ __all__ = [
     "Comparison",
     "DesignStudy",
     "OperatingPoint",
+    "SensitivityResult",
     "SweepResult",
+    "TuningResult",
     "ValidationReport",
     "apply_changes",
     "compare",
@@ -44,5 +48,7 @@ __all__ = [
     "paper_study",
     "point_inertance",
     "run_sweep",
+    "sensitivity",
+    "tune",
     "validate",
 ]
