@@ -20,9 +20,12 @@ unless a key ends in ``_pp``):
 ================  =====================================================================
 """
 
+from .calibration import CalibrationResult, calibrate
 from .compare import Comparison, apply_changes, compare, compare_changes
 from .errors import AnalysisError
 from .frf import frf_sum, point_inertance
+from .impact import ImpactStiffness, impact_stiffness, single_dof_stiffness
+from .measured import Observation, parse_measured, read_measured
 from .quantities import OperatingPoint, operating_point
 from .sensitivity import SensitivityResult, sensitivity
 from .studies import DesignStudy, paper_study
@@ -31,24 +34,10 @@ from .tuning import TuningResult, tune
 from .validation import ValidationReport, validate
 
 __all__ = [
-    "AnalysisError",
-    "Comparison",
-    "DesignStudy",
-    "OperatingPoint",
-    "SensitivityResult",
-    "SweepResult",
-    "TuningResult",
-    "ValidationReport",
-    "apply_changes",
-    "compare",
-    "compare_changes",
-    "frequency_grid",
-    "frf_sum",
-    "operating_point",
-    "paper_study",
-    "point_inertance",
-    "run_sweep",
-    "sensitivity",
-    "tune",
-    "validate",
+    "AnalysisError", "CalibrationResult", "Comparison", "DesignStudy", "ImpactStiffness",
+    "Observation", "OperatingPoint", "SensitivityResult", "SweepResult", "TuningResult",
+    "ValidationReport", "apply_changes", "calibrate", "compare", "compare_changes",
+    "frequency_grid", "frf_sum", "impact_stiffness", "operating_point", "paper_study",
+    "parse_measured", "point_inertance", "read_measured", "run_sweep", "sensitivity",
+    "single_dof_stiffness", "tune", "validate",
 ]

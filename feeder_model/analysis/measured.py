@@ -1,0 +1,224 @@
+"""The measured-data file of ``feeder-model calibrate``: format and reader.
+
+A YAML mapping; every section is optional but at least one observation is required. SI units;
+accelerations zero-to-peak unless given as ``value_pp``::
+
+    # Natural frequencies of modes 1-3 in ascending order (Hz); null skips a mode.
+    natural_frequencies_hz: [7.7, 15.3, 50.1]
+    # Optional standard uncertainty of each (Hz): one number or a list; default 1 % of each.
+    frequency_sigma_hz: 0.2
+
+    # Optional mode-shape ratios (e.g. from an experimental modal analysis).
+    mode_ratios:
+      - mode: 3               # 1, 2 or 3
+        ratio: zp/zb          # zp/zb, theta_b/zb, theta_p/zb or theta_p/theta_b
+        value: -1.16          # (theta/z ratios in rad/m)
+        sigma: 0.06           # optional; default 5 % of |value|
+
+    # Optional operating accelerations.
+    accelerations:
+      - frequency_hz: 49.0
+        quantity: bowl_vertical     # an acceleration key (bowl_tangential, base_vertical...)
+        value: 21.0                 # zero-to-peak; or value_pp: 42.0 (peak-to-peak)
+        unit: m/s^2                 # optional: m/s^2 (default), g, rad/s^2
+        magnet_force: 325.0         # optional (N); default the parameter file's
+        sigma: 2.0                  # optional, in the same unit; default 10 % of the value
+
+Each observation enters the least squares as ``(model - measured) / sigma``. Any problem is a
+:class:`~feeder_model.errors.FeederConfigError` naming the file and the key.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from ..config_files import read_yaml
+from ..errors import FeederConfigError
+from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
+
+RATIOS = {"zp/zb": (2, 0), "theta_b/zb": (1, 0), "theta_p/zb": (3, 0),
+          "theta_p/theta_b": (3, 1)}
+RATIO_UNITS = {"zp/zb": "-", "theta_b/zb": "rad/m", "theta_p/zb": "rad/m",
+               "theta_p/theta_b": "-"}
+STANDARD_GRAVITY = 9.80665
+DEFAULT_FREQUENCY_SIGMA = 0.01
+DEFAULT_RATIO_SIGMA = 0.05
+DEFAULT_ACCELERATION_SIGMA = 0.10
+_TOP_KEYS = ("natural_frequencies_hz", "frequency_sigma_hz", "mode_ratios", "accelerations")
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One measured quantity.
+
+    Attributes
+    ----------
+    kind : str
+        ``"frequency"``, ``"ratio"`` or ``"acceleration"``.
+    label : str
+        For tables, e.g. ``natural_frequency_3``, ``mode3 zp/zb``.
+    unit : str
+    value : float
+        Measured value (SI, zero-to-peak for accelerations).
+    sigma : float
+        Standard uncertainty (same unit), > 0.
+    mode : int or None
+        Mode number for frequencies and ratios.
+    ratio : str or None
+        One of :data:`RATIOS`.
+    frequency_hz, magnet_force : float or None
+        Operating point of an acceleration.
+    quantity : str or None
+        Acceleration key.
+    """
+
+    kind: str
+    label: str
+    unit: str
+    value: float
+    sigma: float
+    mode: Optional[int] = None
+    ratio: Optional[str] = None
+    frequency_hz: Optional[float] = None
+    magnet_force: Optional[float] = None
+    quantity: Optional[str] = None
+
+    def to_dict(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if v is not None}
+
+
+def _number(source, key, value, positive=True, nonzero=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise FeederConfigError(f"{source}: {key}={value!r}: must be a finite number")
+    if positive and value <= 0:
+        raise FeederConfigError(f"{source}: {key}={value!r}: must be positive")
+    if nonzero and value == 0:
+        raise FeederConfigError(f"{source}: {key}={value!r}: must be nonzero")
+    return float(value)
+
+
+def _mapping(source, key, item):
+    if not isinstance(item, dict):
+        raise FeederConfigError(f"{source}: {key}: each entry must be a mapping, "
+                                f"got {type(item).__name__}")
+    return item
+
+
+def _unknown(source, key, item, allowed):
+    extra = sorted(set(item) - set(allowed))
+    if extra:
+        raise FeederConfigError(f"{source}: {key}.{extra[0]}: unknown key "
+                                f"(allowed: {', '.join(allowed)})")
+
+
+def parse_measured(document, source: str = "measured data") -> tuple:
+    """Validate a measured-data mapping and return its :class:`Observation` tuple.
+
+    Raises
+    ------
+    FeederConfigError
+        Naming ``source`` and the offending key.
+    """
+    if not isinstance(document, dict):
+        raise FeederConfigError(f"{source}: expected a mapping with natural_frequencies_hz, "
+                                f"mode_ratios and/or accelerations, got {type(document).__name__}")
+    _unknown(source, "", document, _TOP_KEYS)
+    observations = []
+    freqs = document.get("natural_frequencies_hz")
+    if freqs is not None:
+        if not isinstance(freqs, list) or not 1 <= len(freqs) <= 3:
+            raise FeederConfigError(f"{source}: natural_frequencies_hz: must be a list of 1-3 "
+                                    "frequencies (Hz) of modes 1, 2, 3 (null skips a mode)")
+        sigmas = document.get("frequency_sigma_hz")
+        if sigmas is not None and not isinstance(sigmas, list):
+            sigmas = [sigmas] * len(freqs)
+        if sigmas is not None and len(sigmas) != len(freqs):
+            raise FeederConfigError(f"{source}: frequency_sigma_hz: needs one value per "
+                                    f"frequency ({len(freqs)})")
+        for j, value in enumerate(freqs):
+            if value is None:
+                continue
+            key = f"natural_frequencies_hz[{j}]"
+            f = _number(source, key, value)
+            sigma = DEFAULT_FREQUENCY_SIGMA * f if sigmas is None or sigmas[j] is None else \
+                _number(source, f"frequency_sigma_hz[{j}]", sigmas[j])
+            observations.append(Observation("frequency", f"natural_frequency_{j + 1}", "Hz", f,
+                                            sigma, mode=j + 1))
+    elif "frequency_sigma_hz" in document:
+        raise FeederConfigError(f"{source}: frequency_sigma_hz: given without "
+                                "natural_frequencies_hz")
+    for i, item in enumerate(document.get("mode_ratios") or []):
+        key = f"mode_ratios[{i}]"
+        item = _mapping(source, key, item)
+        _unknown(source, key, item, ("mode", "ratio", "value", "sigma"))
+        mode = item.get("mode")
+        if mode not in (1, 2, 3) or isinstance(mode, bool):
+            raise FeederConfigError(f"{source}: {key}.mode={mode!r}: must be 1, 2 or 3")
+        ratio = item.get("ratio")
+        if ratio not in RATIOS:
+            raise FeederConfigError(f"{source}: {key}.ratio={ratio!r}: must be one of "
+                                    f"{', '.join(RATIOS)}")
+        if "value" not in item:
+            raise FeederConfigError(f"{source}: {key}.value: missing")
+        value = _number(source, f"{key}.value", item["value"], positive=False, nonzero=True)
+        sigma = DEFAULT_RATIO_SIGMA * abs(value) if item.get("sigma") is None else \
+            _number(source, f"{key}.sigma", item["sigma"])
+        observations.append(Observation("ratio", f"mode{mode} {ratio}", RATIO_UNITS[ratio],
+                                        value, sigma, mode=mode, ratio=ratio))
+    units = dict(zip(ACCELERATION_KEYS, ACCELERATION_UNITS))
+    for i, item in enumerate(document.get("accelerations") or []):
+        key = f"accelerations[{i}]"
+        item = _mapping(source, key, item)
+        _unknown(source, key, item, ("frequency_hz", "quantity", "value", "value_pp", "unit",
+                                     "magnet_force", "sigma"))
+        quantity = item.get("quantity")
+        if quantity not in units:
+            raise FeederConfigError(f"{source}: {key}.quantity={quantity!r}: must be one of "
+                                    f"{', '.join(ACCELERATION_KEYS)}")
+        if "frequency_hz" not in item:
+            raise FeederConfigError(f"{source}: {key}.frequency_hz: missing")
+        frequency = _number(source, f"{key}.frequency_hz", item["frequency_hz"])
+        if ("value" in item) == ("value_pp" in item):
+            raise FeederConfigError(f"{source}: {key}: give exactly one of value "
+                                    "(zero-to-peak) and value_pp (peak-to-peak)")
+        if "value" in item:
+            value = _number(source, f"{key}.value", item["value"])
+        else:
+            value = 0.5 * _number(source, f"{key}.value_pp", item["value_pp"])
+        unit = item.get("unit", units[quantity])
+        allowed_units = ("g", units[quantity]) if units[quantity] == "m/s^2" else (units[quantity],)
+        if unit not in allowed_units:
+            raise FeederConfigError(f"{source}: {key}.unit={unit!r}: must be one of "
+                                    f"{', '.join(allowed_units)} for {quantity}")
+        scale = STANDARD_GRAVITY if unit == "g" else 1.0
+        sigma = DEFAULT_ACCELERATION_SIGMA * value if item.get("sigma") is None else \
+            _number(source, f"{key}.sigma", item["sigma"])
+        force = None if item.get("magnet_force") is None else \
+            _number(source, f"{key}.magnet_force", item["magnet_force"])
+        observations.append(Observation(
+            "acceleration", f"{quantity} at {frequency:g} Hz", units[quantity], value * scale,
+            sigma * scale, frequency_hz=frequency, magnet_force=force, quantity=quantity))
+    if not observations:
+        raise FeederConfigError(f"{source}: no observations: give natural_frequencies_hz, "
+                                "mode_ratios or accelerations")
+    return tuple(observations)
+
+
+def read_measured(path) -> tuple:
+    """Read and validate a measured-data file (see the module docstring for the format).
+
+    Raises
+    ------
+    FeederConfigError
+        For a missing, unreadable or malformed file, naming the file and the key.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FeederConfigError(f"{path}: no such measured-data file")
+    document = read_yaml(path)
+    if document is None:
+        raise FeederConfigError(f"{path}: the file is empty")
+    return parse_measured(document, str(path))
