@@ -1,0 +1,513 @@
+"""The analysis subcommands of ``feeder-model``: sweep, validate, compare, sensitivity, tune,
+calibrate, impact-stiffness.
+
+Registered on import through :func:`feeder_model.cli.command` (``cli.py`` imports this module if
+it exists). Parsing and printing only: the work is done by the modules of
+:mod:`feeder_model.analysis`. ``--json`` output is SI and zero-to-peak unless a key ends in
+``_pp``; plain output is readable tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import textwrap
+
+from ..cli import add_config_arguments, add_json_argument, command, model_from_args, \
+    print_json
+from ..config_files import parse_overrides
+from ..errors import FeederConfigError
+from ..model import load
+from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
+from .errors import AnalysisError
+
+G = 9.80665
+_UNITS = dict(zip(ACCELERATION_KEYS + FLOOR_FORCE_KEYS, ACCELERATION_UNITS + FLOOR_FORCE_UNITS))
+
+
+def _raw(parser: argparse.ArgumentParser, *parts: str) -> None:
+    """Set a pre-formatted epilog from text blocks (each dedented on its own)."""
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = "\n".join(textwrap.dedent(p).strip("\n") for p in parts).strip()
+
+
+def _file_format(doc: str, end: str = "") -> str:
+    """The example block after ``::`` in a module docstring."""
+    block = doc.split("::", 1)[1]
+    if end:
+        block = block.split(end, 1)[0]
+    return textwrap.dedent(block).strip("\n")
+
+
+def format_table(headers, rows, title: str = "") -> str:
+    """A plain text table: text columns left-aligned, numbers right-aligned, floats ``%.6g``."""
+    def cell(value):
+        return f"{value:.6g}" if isinstance(value, float) else str(value)
+
+    def numeric(text):
+        try:
+            float(text.replace("%", "").replace(" ", ""))
+            return True
+        except ValueError:
+            return text == ""
+
+    text_rows = [[cell(v) for v in row] for row in rows]
+    widths = [max([len(h)] + [len(r[i]) for r in text_rows]) for i, h in enumerate(headers)]
+    right = [all(numeric(r[i]) for r in text_rows) for i in range(len(headers))]
+    lines = [title] if title else []
+    lines.append("  ".join(h.rjust(w) if a else h.ljust(w)
+                           for h, w, a in zip(headers, widths, right)).rstrip())
+    lines.append("  ".join("-" * w for w in widths))
+    lines.extend("  ".join(c.rjust(w) if a else c.ljust(w)
+                           for c, w, a in zip(r, widths, right)).rstrip() for r in text_rows)
+    return "\n".join(lines)
+
+
+def _pct(value) -> str:
+    if value is None:
+        return ""
+    return "0.0 %" if abs(value) < 5e-4 else f"{100 * value:+.1f} %"
+
+
+# ----------------------------------------------------------------------- sweep
+def _sweep_arguments(parser):
+    add_config_arguments(parser)
+    parser.add_argument("--start", type=float, required=True, metavar="HZ",
+                        help="first drive frequency (Hz)")
+    parser.add_argument("--stop", type=float, required=True, metavar="HZ",
+                        help="last drive frequency (Hz)")
+    parser.add_argument("--points", type=int, default=2001, metavar="N",
+                        help="number of frequencies (default 2001)")
+    parser.add_argument("--log", action="store_true", help="logarithmic spacing")
+    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
+                        help="force amplitude of one magnet (N); default: magnet_force")
+    parser.add_argument("--csv", metavar="FILE", help="write every quantity as CSV "
+                                                      "(header row 'name [unit]')")
+    parser.add_argument("--plot", metavar="FILE.png", help="write a PNG plot")
+    _raw(parser, """
+        Every response quantity across the band (zero-to-peak, SI): displacement amplitude and
+        phase of zb, theta_b, zp, theta_p; the six accelerations; the floor forces. The CSV has
+        one header row 'name [unit]'; its mode_marker column holds j on the row nearest to
+        natural frequency j. Example:
+          feeder-model sweep bfv --start 1 --stop 200 --points 20000 --log --plot sweep.png
+        """)
+
+
+@command("sweep", "frequency sweep of every response quantity (CSV, plot)", _sweep_arguments)
+def run_sweep_command(args) -> int:
+    from .sweep import run_sweep
+    model = model_from_args(args)
+    result = run_sweep(model, args.start, args.stop, args.points, args.log, args.amplitude)
+    files = {}
+    if args.csv:
+        files["csv"] = str(result.write_csv(args.csv))
+    if args.plot:
+        from .plots import plot_sweep
+        title = f"{args.config}: {model.params.architecture} feeder"
+        files["plot"] = str(plot_sweep(result, args.plot, title))
+    if args.json:
+        data = result.to_dict()
+        data["files"] = files
+        print_json(data)
+        return 0
+    f = result.frequency_hz
+    print(f"{args.config}: {model.params.architecture} feeder, {len(f)} frequencies "
+          f"{f[0]:g}-{f[-1]:g} Hz ({result.spacing}), {result.sweep.magnet_force_n:g} N per "
+          "magnet (zero-to-peak amplitudes)")
+    rows = [[f"mode {j + 1}", fn, "yes" if j + 1 in result.modes_in_band else "no"]
+            for j, fn in enumerate(result.natural_frequencies_hz)]
+    print(format_table(["", "f_n [Hz]", "in band"], rows))
+    print()
+    rows = []
+    for key, (fp, value) in result.peaks.items():
+        rows.append([key, _UNITS[key], value, fp])
+    print(format_table(["quantity", "unit", "peak", "at [Hz]"], rows, "peaks over the band"))
+    for kind, path in files.items():
+        print(f"wrote {kind}: {path}")
+    return 0
+
+
+# ----------------------------------------------------------------------- validate
+def _validate_arguments(parser):
+    parser.add_argument("--out", metavar="DIR",
+                        help="write DIR/validation.md and the PNG figures")
+    parser.add_argument("--figures", metavar="DIR",
+                        help="put the figures in DIR instead (linked by relative path)")
+    add_json_argument(parser)
+    _raw(parser, """
+        Reproduces the paper's Table 4 (natural frequencies), Table 5 (mode shapes), Table 6
+        (operating accelerations), the section-4 floor forces (nominal and phi_z = 100 deg) and
+        both design studies, for the BFT and BFV presets, side by side with the paper's
+        numbers. Accelerations and floor forces are compared peak-to-peak (the reading the
+        paper's numbers support); tangential accelerations at r_m (base) and r_p (bowl).
+        Without --out the Markdown is printed (without figures).
+        """)
+
+
+@command("validate", "the model against the paper's tables (Markdown report, figures)",
+         _validate_arguments)
+def run_validate(args) -> int:
+    from .validation import validate
+    report = validate()
+    files = {}
+    if args.figures and not args.out:
+        raise AnalysisError("validate: --figures needs --out DIR for the Markdown")
+    if args.out:
+        files = {k: str(v) for k, v in report.write(args.out, args.figures).items()}
+    if args.json:
+        data = report.to_dict()
+        data["files"] = files
+        print_json(data)
+        return 0
+    if files:
+        print("\n".join(f"- {line}" for line in report.findings))
+        print()
+        for kind, path in files.items():
+            print(f"wrote {kind}: {path}")
+    else:
+        print(report.to_markdown())
+    return 0
+
+
+# ----------------------------------------------------------------------- compare
+def _compare_arguments(parser):
+    parser.add_argument("config", metavar="CONFIG",
+                        help="baseline params file (YAML) or preset name (bfv, bft)")
+    parser.add_argument("--set", dest="overrides", metavar="KEY=VALUE", action="append",
+                        default=[], help="modified design: set a parameter (repeatable)")
+    parser.add_argument("--scale", dest="scales", metavar="KEY=FACTOR", action="append",
+                        default=[], help="modified design: multiply a parameter (repeatable), "
+                                         "e.g. --scale base_mass=2 for +100 %%")
+    parser.add_argument("--frequency", type=float, metavar="HZ", help="drive frequency (Hz)")
+    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
+                        help="force amplitude of one magnet (N); default: each design's "
+                             "magnet_force")
+    parser.add_argument("--paper-study", choices=("spring-angle", "mass-stiffness"),
+                        help="rerun one of the paper's BFV design studies (at 49 Hz) and "
+                             "compare with its stated outcome")
+    add_json_argument(parser)
+    _raw(parser, """
+        Baseline (CONFIG as is) vs modified (CONFIG with --set / --scale): natural frequencies,
+        mode 3 and its ratios zp/zb and theta_p/theta_b (the paper's measure of how much the
+        bowl's motion is amplified relative to the base's), accelerations and floor forces
+        (zero-to-peak), and the change of each. A --scale factor multiplies the value itself
+        (also for angles). Examples:
+          feeder-model compare bfv --frequency 49 --set spring_angle_deg=100
+          feeder-model compare bfv --frequency 49 --scale base_mass=2 --scale base_inertia=2 \\
+              --scale spring_stiffness=1.5
+          feeder-model compare bfv --paper-study mass-stiffness
+        """)
+
+
+def _print_comparison(comparison, title):
+    changes = comparison.parameter_changes
+    print(title)
+    if changes:
+        rows = [[k, v["baseline"], v["modified"]] for k, v in changes.items()]
+        print(format_table(["parameter", "baseline", "modified"], rows))
+    print()
+    rows = [[n, u, b, m, d, _pct(r)] for n, u, b, m, d, r in comparison.rows()]
+    print(format_table(["quantity", "unit", "baseline", "modified", "change", "change %"], rows,
+                       f"at {comparison.baseline.frequency_hz:g} Hz (zero-to-peak amplitudes)"))
+
+
+@command("compare", "design what-if: baseline vs modified parameters side by side",
+         _compare_arguments)
+def run_compare(args) -> int:
+    from .compare import compare_changes, parse_scales
+    from .studies import paper_study
+    model = load(args.config)
+    if args.paper_study:
+        if args.overrides or args.scales or args.frequency is not None or args.amplitude:
+            raise AnalysisError("--paper-study: the study defines the changes and the drive "
+                                "(49 Hz); do not combine it with --set, --scale, --frequency "
+                                "or --amplitude")
+        study = paper_study(args.paper_study, model)
+        if args.json:
+            print_json(study.to_dict())
+            return 0
+        _print_comparison(study.comparison, f"{args.config}: paper design study "
+                                            f"'{study.name}': {study.title}")
+        print()
+        rows = [[c.quantity, c.unit, c.paper, c.model, _pct(c.relative_difference),
+                 c.convention] for c in study.checks]
+        print(format_table(["paper's stated outcome", "unit", "paper", "model", "difference",
+                            "convention"], rows, "the paper vs the model"))
+        print()
+        for note in study.notes:
+            print(textwrap.fill(note, 100, initial_indent="- ", subsequent_indent="  "))
+        return 0
+    if args.frequency is None:
+        raise AnalysisError("compare: --frequency HZ is required (or use --paper-study)")
+    comparison = compare_changes(model, args.frequency, parse_overrides(args.overrides),
+                                 parse_scales(args.scales), args.amplitude)
+    if args.json:
+        print_json(comparison.to_dict())
+        return 0
+    _print_comparison(comparison, f"{args.config}: baseline vs modified design")
+    return 0
+
+
+# ----------------------------------------------------------------------- sensitivity
+def _sensitivity_arguments(parser):
+    add_config_arguments(parser)
+    parser.add_argument("--frequency", type=float, required=True, metavar="HZ",
+                        help="drive frequency (Hz)")
+    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
+                        help="force amplitude of one magnet (N); default: magnet_force")
+    parser.add_argument("--step", type=float, default=1e-4, metavar="H",
+                        help="log-space finite-difference step (default 1e-4)")
+    _raw(parser, """
+        Normalized sensitivities S = d ln(output) / d ln(parameter): the percentage change of
+        the output per percent change of the parameter, by central finite differences in log
+        space. Angles are perturbed in their value in degrees (1 % of 105 deg = 1.05 deg);
+        counts are treated as continuous. Rows are ranked by their largest |S|.
+        Columns: f1-f3 natural frequencies; a_bowl_v, a_bowl_t bowl vertical and tangential
+        accelerations; F_floor_v, F_floor_t vertical and tangential floor forces.
+        """)
+
+
+@command("sensitivity", "ranked normalized sensitivities d ln y / d ln p at a drive",
+         _sensitivity_arguments)
+def run_sensitivity(args) -> int:
+    from .sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
+    model = model_from_args(args)
+    result = sensitivity(model, args.frequency, args.amplitude, step=args.step)
+    if args.json:
+        print_json(result.to_dict())
+        return 0
+    print(f"{args.config}: d ln(output) / d ln(parameter) at {result.frequency_hz:g} Hz, "
+          f"{result.magnet_force_n:g} N per magnet")
+    rows = [[p.name, f"{p.value:.6g}", p.unit,
+             *(f"{p.values[k]:+.3f}" for k in OUTPUTS)] for p in result.parameters]
+    print(format_table(["parameter", "value", "unit", *(SHORT_LABELS[k] for k in OUTPUTS)], rows))
+    print()
+    rows = [[SHORT_LABELS[k], k, v] for k, v in result.outputs.items()]
+    print(format_table(["column", "output", "value (SI, zero-to-peak)"], rows))
+    return 0
+
+
+# ----------------------------------------------------------------------- tune
+def _tune_arguments(parser):
+    from .tuning import DEFAULT_LOAD_CHANGE, DEFAULT_MIN_MARGIN, DEFAULT_QUANTITY, \
+        DEFAULT_TARGET, OBJECTIVES, TARGET_QUANTITIES
+    add_config_arguments(parser)
+    parser.add_argument("--band", type=float, nargs=2, required=True, metavar=("LO", "HI"),
+                        help="the magnets' drive frequency band (Hz)")
+    parser.add_argument("--target-bowl-accel", type=float, default=DEFAULT_TARGET,
+                        metavar="M_S2", help="target amplitude of --quantity, zero-to-peak "
+                                             f"(default {DEFAULT_TARGET:g} m/s^2 = 1 g)")
+    parser.add_argument("--quantity", choices=TARGET_QUANTITIES, default=DEFAULT_QUANTITY,
+                        help=f"the target acceleration (default {DEFAULT_QUANTITY})")
+    parser.add_argument("--objective", choices=OBJECTIVES, default="floor-force",
+                        help="minimize the floor force (default) or the magnet force")
+    parser.add_argument("--max-force", type=float, metavar="N",
+                        help="largest force amplitude of one magnet (N); default no limit")
+    parser.add_argument("--min-margin", type=float, default=DEFAULT_MIN_MARGIN,
+                        metavar="FRACTION", help="least relative distance to every natural "
+                                                 f"frequency (default {DEFAULT_MIN_MARGIN:g})")
+    parser.add_argument("--load-change", type=float, default=DEFAULT_LOAD_CHANGE,
+                        metavar="FRACTION", help="parts-mass change of the robustness check "
+                                                 f"(default {DEFAULT_LOAD_CHANGE:g} = +/-"
+                                                 f"{100 * DEFAULT_LOAD_CHANGE:g} %%)")
+    parser.add_argument("--load-radius", type=float, metavar="M",
+                        help="radius of the parts' inertia change (m); default spring_radius, "
+                             "0 for a mass-only change")
+    parser.add_argument("--max-load-effect", type=float, metavar="FRACTION",
+                        help="largest allowed relative change of the target acceleration under "
+                             "the load change; default no limit")
+    parser.add_argument("--plot", metavar="FILE.png", help="plot the trade-off across the band")
+    _raw(parser, """
+        The drive frequency within the band and the magnet force that reach the target bowl
+        acceleration with the least floor force (sqrt(F_v^2 + F_t^2)) or the least magnet
+        force. Linear model: force needed = target / (response per newton), a 1-D search.
+        Default target quantity: bowl_vertical, which decides whether parts leave the track
+        (throw number a_v / g); near mode 3 the tangential follows in a nearly fixed ratio.
+        The margin is the relative distance to the nearest natural frequency; the load effect
+        is the change of the target acceleration when the parts mass changes by
+        +/- --load-change (its inertia at --load-radius), at the tuned drive.
+        Example: feeder-model tune bfv --band 45 55 --target-bowl-accel 12 --max-force 400
+        """)
+
+
+@command("tune", "drive frequency and magnet force for a target bowl acceleration",
+         _tune_arguments)
+def run_tune(args) -> int:
+    from .tuning import tune
+    model = model_from_args(args)
+    result = tune(model, args.band, target=args.target_bowl_accel, quantity=args.quantity,
+                  objective=args.objective, max_force=args.max_force,
+                  min_margin=args.min_margin, load_change=args.load_change,
+                  load_radius=args.load_radius, max_load_effect=args.max_load_effect)
+    files = {}
+    if args.plot:
+        from .plots import plot_tuning
+        files["plot"] = str(plot_tuning(result, args.plot, f"{args.config}: drive tuning"))
+    if args.json:
+        data = result.to_dict()
+        data["files"] = files
+        print_json(data)
+        return 0
+    b = result.best
+    unit = _UNITS[result.quantity]
+    limit = "no limit" if result.max_force_n is None else f"<= {result.max_force_n:g} N"
+    print(f"{args.config}: target {result.quantity} = {result.target:g} {unit} (zero-to-peak), "
+          f"band {result.band_hz[0]:g}-{result.band_hz[1]:g} Hz, objective {result.objective}, "
+          f"magnet force {limit}, margin >= {100 * result.min_margin:g} %")
+    print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in
+                                                   result.natural_frequencies_hz))
+    print()
+    rows = [["drive frequency", "Hz", b.frequency_hz],
+            ["magnet force (one magnet)", "N", b.magnet_force_n]]
+    rows += [[k, _UNITS[k], v] for k, v in result.acceleration.items()]
+    rows += [[f"floor {k}", _UNITS[k], v] for k, v in b.floor_force.items()]
+    rows += [["margin to mode %d" % b.nearest_mode, "-", _pct(b.margin).lstrip("+")]]
+    if b.load_effect:
+        rows += [[f"{result.quantity}, parts mass {k}", "-", _pct(v)]
+                 for k, v in b.load_effect.items()]
+    print(format_table(["tuned drive", "unit", "value"], rows))
+    print()
+    rows = []
+    for p in result.table:
+        load = "" if p.worst_load_effect is None else f"{100 * p.worst_load_effect:.1f} %"
+        rows.append([f"{p.frequency_hz:.4g}", p.magnet_force_n, p.floor_force_total,
+                     f"{100 * p.margin:.1f} % (mode {p.nearest_mode})", load,
+                     "yes" if p.feasible else "no"])
+    print(format_table(["f [Hz]", "force [N]", "floor [N]", "margin", "load effect",
+                        "allowed"], rows, "trade-off across the band"))
+    print()
+    for line in result.explanation:
+        print(textwrap.fill(line, 100, initial_indent="- ", subsequent_indent="  "))
+    for kind, path in files.items():
+        print(f"wrote {kind}: {path}")
+    return 0
+
+
+# ----------------------------------------------------------------------- calibrate
+def _calibrate_arguments(parser):
+    from .calibration import DEFAULT_FIT, DEFAULT_PRIOR_WIDTH
+    add_config_arguments(parser)
+    parser.add_argument("--measured", required=True, metavar="FILE",
+                        help="measured data (YAML, format below)")
+    parser.add_argument("--fit", nargs="+", action="extend", metavar="KEY",
+                        help=f"parameters to fit (default: {' '.join(DEFAULT_FIT)})")
+    parser.add_argument("--prior-width", type=float, default=DEFAULT_PRIOR_WIDTH,
+                        metavar="FACTOR", help="factor that is one standard deviation of the "
+                                               f"prior on each parameter (default "
+                                               f"{DEFAULT_PRIOR_WIDTH:g})")
+    parser.add_argument("--no-prior", action="store_true",
+                        help="plain least squares, no prior toward the starting values")
+    parser.add_argument("--out", metavar="FILE.yaml",
+                        help="write the calibrated parameters as a ROS 2 params file")
+    from .measured import __doc__ as measured_doc
+    _raw(parser, """
+        Fits the chosen parameters (log space, bounds from the parameter ranges) to measured
+        natural frequencies, mode-shape ratios and operating accelerations by weighted least
+        squares, with a weak prior toward the starting values, as the paper tuned its model.
+        Prints the fitted values, the residuals and a params file ready to use. Residuals are
+        (model - measured) / sigma; modes are matched in ascending order of frequency.
+
+        Measured-data file (YAML):
+        """, _file_format(measured_doc, "Each observation"))
+
+
+@command("calibrate", "fit parameters to measured natural frequencies (and more)",
+         _calibrate_arguments)
+def run_calibrate(args) -> int:
+    from .calibration import DEFAULT_FIT, calibrate
+    from .measured import read_measured
+    from .param_files import node_settings, render_params_file, write_text
+    model = model_from_args(args)
+    observations = read_measured(args.measured)
+    fit = tuple(args.fit) if args.fit else DEFAULT_FIT
+    result = calibrate(model, observations, fit, None if args.no_prior else args.prior_width)
+    header = [f"Calibrated by feeder-model calibrate: {args.config} fitted to {args.measured}",
+              f"Fitted: {', '.join(fit)}; RMS normalized residual {result.rms_before:.3g} -> "
+              f"{result.rms_after:.3g}"]
+    text = render_params_file(result.model.params, header, node_settings(args.config))
+    files = {}
+    if args.out:
+        files["params"] = str(write_text(args.out, text))
+    if args.json:
+        data = result.to_dict()
+        data["params_file"] = text
+        data["files"] = files
+        print_json(data)
+        return 0
+    print(f"{args.config}: calibrated to {args.measured} ({len(observations)} observations)")
+    rows = []
+    for p in result.parameters:
+        u = "" if p.uncertainty is None else f"{100 * p.uncertainty:.1f} %"
+        rows.append([p.name, p.unit, p.initial, p.fitted, _pct(p.change), u,
+                     "AT BOUND" if p.at_bound else ""])
+    print(format_table(["parameter", "unit", "initial", "fitted", "change", "+/- (1 sigma)", ""],
+                       rows))
+    print()
+    rows = [[r.observation.label, r.observation.unit, r.observation.value, r.initial, r.fitted,
+             _pct(r.relative), f"{r.normalized:+.3g}"] for r in result.residuals]
+    print(format_table(["observation", "unit", "measured", "initial model", "fitted model",
+                        "error", "residual/sigma"], rows))
+    print(f"RMS normalized residual: {result.rms_before:.4g} -> {result.rms_after:.4g}"
+          f" ({'converged' if result.success else 'NOT converged'}: {result.message})")
+    if result.determined < len(result.parameters):
+        combo = ", ".join(f"{v:+.2f} ln {k}" for k, v in result.weakest_combination.items()
+                          if abs(v) > 0.05)
+        print(textwrap.fill(
+            f"Note: the data determine only {result.determined} of the "
+            f"{len(result.parameters)} fitted parameters' combinations; the prior fixes the "
+            f"rest (least determined: {combo}). Add observations (mode ratios, accelerations) "
+            "or fit fewer parameters.", 100))
+    print()
+    if files:
+        print(f"wrote params file: {files['params']}")
+    else:
+        print(text, end="")
+    return 0
+
+
+# ----------------------------------------------------------------------- impact-stiffness
+def _impact_arguments(parser):
+    parser.add_argument("--mass", type=float, action="append", default=[], metavar="KG",
+                        help="specimen mass of one test (kg), repeatable")
+    parser.add_argument("--frequency", type=float, action="append", default=[], metavar="HZ",
+                        help="measured natural frequency of the same test (Hz), repeatable")
+    parser.add_argument("--file", metavar="FILE", help="tests from a YAML file (format below)")
+    parser.add_argument("--direction", choices=("vertical", "horizontal"),
+                        help="the test direction (names the mount parameter)")
+    add_json_argument(parser)
+    from .impact import __doc__ as impact_doc
+    _raw(parser, """
+        Section 3.3 of the paper: a specimen of known mass on one mount is a 1-DOF system, so
+        k = m (2 pi f_n)^2; repeated tests with other masses are averaged. Example:
+          feeder-model impact-stiffness --mass 10 --frequency 21.35 --mass 20 --frequency 15.1
+
+        Tests file (YAML):
+        """, _file_format(impact_doc))
+
+
+@command("impact-stiffness", "mount stiffness from impact tests, k = m (2 pi fn)^2",
+         _impact_arguments)
+def run_impact(args) -> int:
+    from .impact import impact_stiffness, read_impact_file
+    if args.file:
+        if args.mass or args.frequency:
+            raise FeederConfigError("impact-stiffness: give --file or --mass/--frequency pairs, "
+                                    "not both")
+        result = read_impact_file(args.file)
+        if args.direction:
+            result = type(result)(result.tests, args.direction)
+    else:
+        result = impact_stiffness(args.mass, args.frequency, args.direction)
+    if args.json:
+        print_json(result.to_dict())
+        return 0
+    rows = [[i + 1, t.mass_kg, t.frequency_hz, t.stiffness] for i, t in enumerate(result.tests)]
+    print(format_table(["test", "mass [kg]", "f_n [Hz]", "k [N/m]"], rows,
+                       "impact tests: k = m (2 pi f_n)^2"))
+    print(f"mean stiffness: {result.stiffness:.6g} N/m"
+          + (f" (std {result.std:.3g} N/m, spread {100 * result.spread:.1f} %)"
+             if len(result.tests) > 1 else ""))
+    if result.parameter:
+        print(f"use as: --set {result.parameter}={result.stiffness:.6g}")
+    if result.warning:
+        print(f"warning: {result.warning}")
+    return 0

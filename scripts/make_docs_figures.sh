@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Regenerate the analysis figures in docs/img/ and the validation report docs/validation.md
+# (the README's "Design and analysis toolkit" section shows them). Uses .venv (scripts/setup_venv.sh).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+fm() { "$root/.venv/bin/feeder-model" "$@"; }
+mkdir -p docs/img
+fm sweep bfv --start 1 --stop 200 --points 4000 --log --plot docs/img/sweep_bfv.png > /dev/null
+fm tune bfv --band 45 55 --target-bowl-accel 12 --max-force 400 --plot docs/img/tune_bfv.png \
+    > /dev/null
+fm validate --out docs --figures docs/img > /dev/null
+ls -l docs/img docs/validation.md
