@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import feeder_model
-from feeder_model.analysis import paper_study, sensitivity, tune
+from feeder_model.analysis import paper_study, sensitivity
 from feeder_model.cli import main
 
 COMMANDS = ("sweep", "validate", "compare", "sensitivity", "tune", "calibrate",
@@ -151,6 +151,7 @@ def test_impact_stiffness_cli(capsys):
     (["compare", "bfv", "--set", "base_mass=1"], "--frequency HZ is required"),
     (["compare", "bfv", "--paper-study", "spring-angle", "--set", "base_mass=1"],
      "do not combine"),
+    (["compare", "bft", "--paper-study", "spring-angle"], "CONFIG must be the bfv preset"),
     (["sensitivity", "bfv", "--frequency", "nan"], "frequency_hz=nan"),
     (["tune", "bfv", "--band", "45", "55", "--max-force", "5"], "above max_force=5 N"),
     (["tune", "bfv", "--band", "55", "45"], "must be below"),

@@ -1,7 +1,6 @@
 """Normalized sensitivities against independent finite differences and analytic limits."""
 
 import json
-import math
 
 import pytest
 

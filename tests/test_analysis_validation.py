@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-import feeder_model
 from feeder_model import paper
 from feeder_model.analysis import frf_sum, point_inertance, validate
 
@@ -72,7 +71,8 @@ def test_markdown_holds_paper_and_model_numbers_and_conventions(report, bfv, bft
                  f"{bft.natural_frequencies[2]:.2f}", f"{bfv.mode_shapes[1, 2]:.4g}",
                  f"{2 * bft.predict(49.3).accelerations['bowl_tangential'] / 9.81:.3g}"):
         assert text in md, text
-    for value in (paper.TABLE6_NUMERICAL_G["bfv"]["theta_p"], paper.TABLE4_EXPERIMENTAL_HZ["bft"][1],
+    for value in (paper.TABLE6_NUMERICAL_G["bfv"]["theta_p"],
+                  paper.TABLE4_EXPERIMENTAL_HZ["bft"][1],
                   paper.FLOOR_FORCES_BFV_N[105.0]["tangential"],
                   paper.DESIGN_STUDY_BFV["mode3_frequency_hz"]):
         assert f"| {value:.4g} |" in md, value

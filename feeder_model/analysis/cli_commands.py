@@ -221,6 +221,11 @@ def run_compare(args) -> int:
             raise AnalysisError("--paper-study: the study defines the changes and the drive "
                                 "(49 Hz); do not combine it with --set, --scale, --frequency "
                                 "or --amplitude")
+        if model.params != load("bfv").params:
+            raise AnalysisError(f"--paper-study {args.paper_study}: the paper's design studies "
+                                f"are on its BFV; CONFIG must be the bfv preset (got "
+                                f"{args.config!r}, which differs); use --set/--scale for "
+                                "what-ifs on other feeders")
         study = paper_study(args.paper_study, model)
         if args.json:
             print_json(study.to_dict())

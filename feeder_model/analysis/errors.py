@@ -12,4 +12,4 @@ from ..errors import FeederModelError
 
 
 class AnalysisError(FeederModelError):
-    """An analysis request that cannot be met (bad grid, infeasible constraints, unwritable file)."""
+    """An analysis request that cannot be met (bad grid, infeasible constraints, file errors)."""

@@ -29,7 +29,7 @@ SPREAD_WARNING = 0.10
 
 
 def single_dof_stiffness(mass_kg: float, frequency_hz: float) -> float:
-    """``k = m (2 pi f_n)^2`` (N/m) of a mass ``m`` (kg) on a spring with natural frequency ``f_n``."""
+    """``k = m (2 pi f_n)^2`` (N/m): a mass ``m`` (kg) whose natural frequency is ``f_n`` (Hz)."""
     return mass_kg * (2.0 * math.pi * frequency_hz) ** 2
 
 

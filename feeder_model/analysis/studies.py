@@ -150,8 +150,9 @@ def _spring_angle(model: FeederModel) -> DesignStudy:
         f"change by {_pct(accel['bowl_vertical'])} and {_pct(accel['bowl_tangential'])}. Per "
         f"unit of bowl acceleration the floor forces change by {_pct(per_accel['vertical'])} "
         f"(vertical force per bowl vertical acceleration) and {_pct(per_accel['tangential'])} "
-        "(tangential per tangential). That is the base's momentum balance, m_b zb'' + m_p zp'' = "
-        "-n_m k_mv zb (and its torque analogue): at a given drive frequency the floor force per "
+        "(tangential per tangential). That is the momentum balance of base and bowl, "
+        "m_b zb'' + m_p zp'' = -n_m k_mv zb (and its torque analogue): at a given drive "
+        "frequency the floor force per "
         "unit of bowl acceleration depends on the base mass, inertia and mounts only, not on "
         "the springs. In the model the reduction is a smaller bowl motion; restoring it with a "
         "larger magnet force brings the floor forces back.",
@@ -216,7 +217,8 @@ def _mass_stiffness(model: FeederModel) -> DesignStudy:
         f"Mode 3: the model gives {new.natural_frequencies_hz[2]:.2f} Hz "
         f"({_pct(checks[1].model)} from nominal), the paper {f3_paper:g} Hz "
         f"({_pct(checks[1].paper)}): both keep it 'approximately constant', but they differ by "
-        f"{new.natural_frequencies_hz[2] - f3_paper:+.2f} Hz ({_pct(checks[0].relative_difference)}).",
+        f"{new.natural_frequencies_hz[2] - f3_paper:+.2f} Hz "
+        f"({_pct(checks[0].relative_difference)}).",
         f"Eigenvector: the model gives (1, {new.mode3_shape[1]:.1f}, {new.mode3_shape[2]:.2f}, "
         f"{new.mode3_shape[3]:.1f}), the paper (1, {shape[1]:g}, {shape[2]:g}, {shape[3]:g}): "
         f"|zp| agrees ({mag(checks[3])}), |theta_b| and |theta_p| differ by {mag(checks[2])} "

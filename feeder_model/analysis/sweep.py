@@ -13,7 +13,6 @@ The computation is the core's vectorized :meth:`~feeder_model.FeederModel.sweep`
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -197,9 +196,3 @@ def result_from_sweep(sweep: Sweep, spacing: str) -> SweepResult:
     return SweepResult(sweep=sweep, spacing=spacing, modes_in_band=tuple(in_band),
                        mode_marker=marker, peaks=peaks)
 
-
-def nearest_mode(natural_frequencies_hz, frequency_hz: float) -> tuple:
-    """``(mode number 1-3, relative distance |f - f_j| / f_j)`` of the mode nearest ``f``."""
-    distances = [abs(frequency_hz - fn) / fn for fn in natural_frequencies_hz]
-    j = int(np.argmin(distances))
-    return j + 1, float(distances[j]) if math.isfinite(distances[j]) else math.inf

@@ -10,7 +10,7 @@ Objectives
 ``floor-force`` (default)
     Least floor force, ``sqrt(F_v^2 + F_t^2)`` of the vertical and tangential forces the paper
     reports. At a given drive frequency the floor force per unit of bowl acceleration is set by
-    the base's momentum balance (base mass, inertia and mounts), and it falls as the drive
+    the momentum balance of base and bowl (base mass, inertia and mounts), and it falls as the drive
     frequency rises above the mount modes; so this objective prefers high frequencies.
 ``magnet-force``
     Least magnet force: the frequency closest to a resonance the constraints allow.
@@ -355,7 +355,8 @@ def tune(model: FeederModel, band, target: float = DEFAULT_TARGET,
     other = "magnet-force" if objective == "floor-force" else "floor-force"
     alternatives = {f"least {other.replace('-', ' ')}": optimum(other)}
     if min_margin > 0:
-        alternatives["least magnet force, no margin (resonant drive)"] = optimum("magnet-force", 0.0)
+        alternatives["least magnet force, no margin (resonant drive)"] = optimum("magnet-force",
+                                                                                 0.0)
     table_f = np.linspace(lo, hi, 11)
     table = tuple(ev.point(float(f), feasible) for f in table_f)
     prediction = model.predict(best.frequency_hz, best.magnet_force_n)
@@ -406,7 +407,8 @@ def _with_explanation(r: TuningResult) -> TuningResult:
     b = r.best
     lines = [
         f"Tuned drive: {b.frequency_hz:.3f} Hz with {b.magnet_force_n:.4g} N per magnet gives "
-        f"{r.quantity} = {r.target:.4g} (zero-to-peak); floor forces {b.floor_force['vertical']:.4g} N "
+        f"{r.quantity} = {r.target:.4g} (zero-to-peak); floor forces "
+        f"{b.floor_force['vertical']:.4g} N "
         f"vertical, {b.floor_force['tangential']:.4g} N tangential; {100 * b.margin:.1f} % from "
         f"mode {b.nearest_mode} ({r.natural_frequencies_hz[b.nearest_mode - 1]:.2f} Hz).",
     ]

@@ -201,7 +201,8 @@ def _table5(name: str, model: FeederModel) -> list:
                 if inconsistent:
                     note = (f"inconsistent with eq. (4): theta_b + a (zb - zp) with the paper's "
                             f"printed theta_b = {table[1][j]:g}, zp = {table[2][j]:g} gives "
-                            f"{from_printed:.3g}, with the model's zp = {shapes[2, j]:.4f} it gives "
+                            f"{from_printed:.3g}, with the model's zp = {shapes[2, j]:.4f} it "
+                            f"gives "
                             f"{shapes[3, j]:.3g}; the printed {published:g} matches neither")
             unit = "-" if coordinate == "zp" else "rad/m"
             rows.append(ValidationRow("table5", name, f"mode {j + 1} {coordinate}", unit,
