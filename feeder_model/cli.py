@@ -185,4 +185,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # Run as `python -m feeder_model.cli`, this file is `__main__`, a second copy of the module:
+    # the analysis commands register in `feeder_model.cli`, so run that one's main.
+    from feeder_model.cli import main as _package_main
+    sys.exit(_package_main())
