@@ -127,3 +127,18 @@ def test_json_output_is_finite(capsys):
         else:
             assert not isinstance(v, float) or math.isfinite(v)
     walk(json.loads(out))
+
+
+def test_module_entry_point_has_the_analysis_subcommands():
+    proc = subprocess.run([sys.executable, "-m", "feeder_model.cli", "sweep", "bfv", "--start",
+                           "40", "--stop", "60", "--points", "11", "--json"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)
+
+
+def test_output_into_a_closed_pipe_ends_without_traceback():
+    proc = subprocess.run(f"{sys.executable} -m feeder_model.cli sweep bft --start 1 --stop 200 "
+                          "--points 5000 --json | head -1", shell=True, capture_output=True, text=True,
+                          timeout=60)
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
