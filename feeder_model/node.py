@@ -20,7 +20,9 @@ Publishes
 
 from __future__ import annotations
 
+import array
 import difflib
+import functools
 import sys
 from typing import Optional
 
@@ -30,7 +32,7 @@ from geometry_msgs.msg import AccelStamped, WrenchStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -38,7 +40,7 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 from .config_files import DEFAULT_NODE_NAME
-from .drive import check_frequency, check_magnet_force
+from .drive import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency, check_magnet_force
 from .errors import DriveCommandError, FeederConfigError, FeederModelError
 from .matrices import COORDINATES
 from .model import FeederModel
@@ -65,6 +67,8 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD_S = 1.0
+#: main() wakes at least this often to check for shutdown (s).
+SPIN_TIMEOUT_S = 1.0
 #: Optional feeder parameters are ROS doubles where 0.0 means "not set" (use the default).
 UNSET = 0.0
 RESPONSE_LAYOUT = (("coordinate: zb [m], theta_b [rad], zp [m], theta_p [rad]", 4, 8),
@@ -126,6 +130,30 @@ def coerce_parameter(parameter: Parameter, kind: str) -> Parameter:
 _KINDS = {**{s.name: s.kind for s in PARAMETER_SPECS}, **{s.name: s.kind for s in NODE_SETTING_SPECS}}
 
 
+def _quiet_at_shutdown(callback):
+    """Under :func:`spin` (``feeder_model_node``), a callback that a shutdown interrupts ends
+    quietly: Ctrl-C's KeyboardInterrupt is re-raised by spin() once the callback has returned,
+    and "publisher's context is invalid" from a publish that SIGINT/SIGTERM raced is dropped.
+
+    Without it the EventsExecutor would log either as a FATAL callback error, with a stack,
+    before main() saw it (main() treats both as a clean exit, as before). Outside spin() (a
+    node in someone else's executor) the callback is called as is.
+    """
+    @functools.wraps(callback)
+    def wrapper(self, *args):
+        if not self._spun_by_main:
+            return callback(self, *args)
+        try:
+            return callback(self, *args)
+        except KeyboardInterrupt:
+            self._interrupt_pending = True
+        except Exception:  # noqa: BLE001 - re-raised unless the context is gone
+            if self.context.ok():
+                raise
+        return None
+    return wrapper
+
+
 def _default_value(spec: ParameterSpec):
     if spec.name in NODE_SETTING_DEFAULTS:
         return NODE_SETTING_DEFAULTS[spec.name]
@@ -152,6 +180,8 @@ class FeederModelNode(Node):
     """
 
     def __init__(self, node_name: str = DEFAULT_NODE_NAME, **kwargs):
+        self._spun_by_main = False  # see _quiet_at_shutdown
+        self._interrupt_pending = False
         super().__init__(node_name, **kwargs)
         self._check_overrides()
         for spec in PARAMETER_SPECS + NODE_SETTING_SPECS:
@@ -300,15 +330,20 @@ class FeederModelNode(Node):
             self._publish_timer = self.create_timer(1.0 / rate, self._republish)
 
     # -------------------------------------------------------------- commands
+    @_quiet_at_shutdown
     def _on_frequency(self, msg: Float64) -> None:
-        try:
-            frequency = check_frequency(msg.data)
-        except DriveCommandError as exc:
-            self._reject("drive/frequency", exc)
-            return
+        frequency = msg.data
+        # The common case in one comparison (NaN and inf fail it); the rest gets the full check.
+        if not (type(frequency) is float and MIN_FREQUENCY_HZ <= frequency <= MAX_FREQUENCY_HZ):
+            try:
+                frequency = check_frequency(frequency)
+            except DriveCommandError as exc:
+                self._reject("drive/frequency", exc)
+                return
         self._frequency_hz = frequency
         self._command_accepted()
 
+    @_quiet_at_shutdown
     def _on_amplitude(self, msg: Float64) -> None:
         try:
             force = check_magnet_force(msg.data)
@@ -324,15 +359,21 @@ class FeederModelNode(Node):
             self._last_command_time = self.get_clock().now()
 
     def _command_accepted(self) -> None:
+        # One clock reading: the time of the command is the stamp of its prediction.
+        now = self.get_clock().now()
+        self._predict_and_publish(now)
+        # Book-keeping after the predictions are out (one callback: nothing runs in between).
         self._accepted += 1
         recovered = self._last_rejection is not None
         self._last_rejection = None
-        self._last_command_time = self.get_clock().now()
-        self._predict_and_publish()
+        self._last_command_time = now
         # Diagnostics go out once a second, and at once when the level changes (entering or
-        # leaving the resonance band, recovering from a rejected command).
-        near = resonance_margin(self._model.natural_frequencies, self._frequency_hz).within(
-            self._settings["resonance_warning_band"])
+        # leaving the resonance band, recovering from a rejected command). Within the band of
+        # the nearest mode <=> within the band of any mode (resonance_margin(...).within).
+        band = self._settings["resonance_warning_band"]
+        frequency = self._frequency_hz
+        near = band > 0.0 and any(abs(frequency / fn - 1.0) <= band
+                                  for fn in self._model.natural_frequencies)
         if recovered or near != self._near_resonance:
             self._near_resonance = near
             self._publish_diagnostics()
@@ -363,41 +404,53 @@ class FeederModelNode(Node):
         self._response_msg = Float64MultiArray()
         self._response_msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=stride)
                                          for label, size, stride in RESPONSE_LAYOUT]
+        # Refilled in place for each prediction: no list, no conversion by the data setter.
+        self._response_msg.data = array.array("d", bytes(8 * 8))
+        self._frame_id = None  # the frame last written into the headers
 
-    def _predict_and_publish(self) -> None:
+    def _predict_and_publish(self, now=None) -> None:
         model = self._model  # one reference: the whole prediction comes from one model
         force = self._commanded_force_n
         self._prediction = model.predict(self._frequency_hz, force)
-        self._publish_prediction(self._prediction)
+        self._publish_prediction(self._prediction, now)
 
+    @_quiet_at_shutdown
     def _republish(self) -> None:
         if self._prediction is not None:
             self._publish_prediction(self._prediction)
 
-    def _publish_prediction(self, prediction) -> None:
-        stamp = self.get_clock().now().to_msg()
+    def _publish_prediction(self, prediction, now=None) -> None:
+        """Fill the preallocated messages and publish, bowl acceleration first.
+
+        ``now`` is the clock reading of the command (default: read the clock).
+        """
+        stamp = (self.get_clock().now() if now is None else now).to_msg()
+        bowl, base, wrench = self._bowl_msg, self._base_msg, self._force_msg
         frame = self._settings["frame_id"]
+        if frame != self._frame_id:  # the frame is a setting: rewritten only when it changes
+            bowl.header.frame_id = base.header.frame_id = wrench.header.frame_id = frame
+            self._frame_id = frame
         (base_v, base_t, base_a, bowl_v, bowl_t, bowl_a) = prediction.acceleration
-        for msg, (vertical, tangential, angular) in (
-                (self._bowl_msg, (bowl_v, bowl_t, bowl_a)),
-                (self._base_msg, (base_v, base_t, base_a))):
-            msg.header.stamp = stamp
-            msg.header.frame_id = frame
-            msg.accel.linear.z = vertical
-            msg.accel.linear.y = tangential
-            msg.accel.angular.z = angular
-        wrench = self._force_msg
+        bowl.header.stamp = stamp
+        accel = bowl.accel
+        accel.linear.z = bowl_v
+        accel.linear.y = bowl_t
+        accel.angular.z = bowl_a
+        self._bowl_pub.publish(bowl)
+        base.header.stamp = stamp
+        accel = base.accel
+        accel.linear.z = base_v
+        accel.linear.y = base_t
+        accel.angular.z = base_a
+        self._base_pub.publish(base)
         wrench.header.stamp = stamp
-        wrench.header.frame_id = frame
-        wrench.wrench.force.z, wrench.wrench.force.y, wrench.wrench.torque.z = prediction.floor_force
-        data = []
-        for value in prediction.response:
-            data.append(value.real)
-            data.append(value.imag)
-        self._response_msg.data = data
-        self._bowl_pub.publish(self._bowl_msg)
-        self._base_pub.publish(self._base_msg)
+        w = wrench.wrench
+        w.force.z, w.force.y, w.torque.z = prediction.floor_force
         self._force_pub.publish(wrench)
+        zb, theta_b, zp, theta_p = prediction.response
+        data = self._response_msg.data
+        data[0], data[1], data[2], data[3] = zb.real, zb.imag, theta_b.real, theta_b.imag
+        data[4], data[5], data[6], data[7] = zp.real, zp.imag, theta_p.real, theta_p.imag
         self._response_pub.publish(self._response_msg)
 
     def _publish_natural_frequencies(self) -> None:
@@ -450,6 +503,7 @@ class FeederModelNode(Node):
         status.values = [KeyValue(key=k, value=v) for k, v in values]
         return status
 
+    @_quiet_at_shutdown
     def _publish_diagnostics(self) -> None:
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
@@ -468,6 +522,42 @@ class FeederModelNode(Node):
         return self._prediction
 
 
+def make_executor(context=None):
+    """The executor of :func:`main`: rclpy's ``EventsExecutor`` where rclpy has one, else
+    ``SingleThreadedExecutor``.
+
+    The EventsExecutor dispatches each DDS event from C++ instead of rebuilding a wait set in
+    Python for every callback: at 1 kHz of commands it halves the node's CPU (see bench/).
+    """
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:  # rclpy without it (older Jazzy patch releases)
+        return SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
+
+
+def spin(node: FeederModelNode, executor) -> None:
+    """Spin ``node`` until its context shuts down (SIGTERM, rclpy.shutdown()) or Ctrl-C.
+
+    ``spin_once`` with a timeout, in a loop: rclpy 7.1.6's EventsExecutor busy-waits holding
+    the GIL in ``spin()`` and in ``spin_once()`` without a timeout (no callback runs, SIGINT
+    is not served), so ``rclpy.spin(node, executor=...)`` cannot be used with it. A Ctrl-C
+    that lands inside one of the node's callbacks is raised here as KeyboardInterrupt once the
+    callback has returned, as the SingleThreadedExecutor would, rather than logged by the
+    EventsExecutor as a FATAL callback error.
+    """
+    executor.add_node(node)
+    node._spun_by_main = True
+    try:
+        while executor.context.ok():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            if node._interrupt_pending:
+                raise KeyboardInterrupt
+    finally:
+        node._spun_by_main = False
+        executor.remove_node(node)
+
+
 def main(args=None) -> int:
     """Entry point of ``feeder_model_node``: spin until Ctrl-C or SIGTERM; exit status.
 
@@ -484,7 +574,7 @@ def main(args=None) -> int:
     status = 0
     try:
         node = FeederModelNode()
-        rclpy.spin(node)
+        spin(node, make_executor())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (FeederModelError, ParameterException) as exc:
