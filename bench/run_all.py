@@ -26,9 +26,19 @@ from pathlib import Path
 BENCH = Path(__file__).resolve().parent
 ROOT = BENCH.parent
 if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+    # Appended: a PYTHONPATH=<another tree> run benchmarks that tree's feeder_model.
+    sys.path.append(str(ROOT))
 
 from bench import core_bench  # noqa: E402
+
+
+def _commit(tree: Path, path: str) -> str:
+    """Short commit of ``tree``, ``+dirty`` if ``path`` in it has uncommitted changes."""
+    def git(*args):
+        return subprocess.run(["git", "-C", str(tree), *args], capture_output=True,
+                              text=True).stdout.strip()
+    return git("rev-parse", "--short", "HEAD") + ("+dirty" if git("status", "--porcelain", "--",
+                                                                   path) else "")
 
 
 def machine() -> dict:
@@ -54,18 +64,12 @@ def machine() -> dict:
         info["rclpy"] = version("ros-jazzy-rclpy")
     except Exception:  # noqa: BLE001 - apt ROS: no distribution metadata
         info["rclpy"] = None
-    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
-                            capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--",
-                            "feeder_model", "bench"], capture_output=True, text=True).stdout
-    info["commit"] = commit + ("+dirty" if dirty.strip() else "")
     import feeder_model
-    info["feeder_model_from"] = str(Path(feeder_model.__file__).parent)
+    tree = Path(feeder_model.__file__).resolve().parent.parent
+    info["feeder_model_from"] = str(tree)
+    info["commit"] = _commit(tree, "feeder_model")
+    info["bench_commit"] = _commit(ROOT, "bench")
     return info
-
-
-def _fmt(x, unit="", digits=3):
-    return f"{x:.{digits}g}{unit}" if isinstance(x, (int, float)) else str(x)
 
 
 def summary(results: dict) -> str:
