@@ -405,33 +405,46 @@ def _median(runs, key) -> float:
 
 
 # ---------------------------------------------------------------------- the section
-def bench_node(pings: int = 2000, throughput_s: float = 10.0, startups: int = 3,
+def _start_all(client: Client, targets, domain_id: int) -> None:
+    for target in targets:
+        target.start(domain_id)
+    for target in targets:
+        if not client.spin_until(target.discovered, 30.0):
+            raise RuntimeError(f"{target.name} not discovered:\n{target.process.output()}")
+    client.spin_for(0.5)
+
+
+def bench_node(pings: int = 3000, throughput_s: float = 10.0, startups: int = 3,
                compare_executors: bool = True, domain_id=None) -> dict:
-    """Sections 3 and 4: the feeder node against the relay, same client, same run."""
+    """Sections 3 and 4: the feeder node against the relay, same client, same run.
+
+    Phases: start-up (one process at a time, relay and node alternating); latency with the
+    node, the relay and the 4-topic relay alive, ``pings`` each, interleaved; 1 kHz throughput
+    of each in turn; then, with ``compare_executors``, the node and the relay under the other
+    executor too (a third as many pings, half as long at 1 kHz).
+    """
     domain_id = private_domain_id() if domain_id is None else domain_id
     executor = node_executor_kind()
+    other = "single" if executor == "events" else "events"
     client = Client(domain_id)
     node = Target(client, "node", "node", "/bench/node", node_command("/bench/node"))
     relay = Target(client, "relay", "relay", "/bench/relay",
                    relay_command("/bench/relay", executor))
+    relay_all = Target(client, "relay_all_topics", "relay", "/bench/relay_all_topics",
+                       relay_command("/bench/relay_all_topics", executor, all_topics=True),
+                       topics=4)
+    others = [Target(client, f"node_{other}", "node", f"/bench/node_{other}",
+                     node_command(f"/bench/node_{other}", other)),
+              Target(client, f"relay_{other}", "relay", f"/bench/relay_{other}",
+                     relay_command(f"/bench/relay_{other}", other))] if compare_executors else []
+    targets = [node, relay, relay_all, *others]
     results = {"domain_id": domain_id, "node_executor": executor, "relay_executor": executor,
                "client": "rclpy node, EventsExecutor, RELIABLE KEEP_LAST 100",
                "node_qos": {"commands": f"RELIABLE {COMMAND_QOS.history.name} "
                                         f"{COMMAND_QOS.depth}",
                             "predictions": f"RELIABLE {PREDICTION_QOS.history.name} "
                                            f"{PREDICTION_QOS.depth}"}}
-    relay_all = Target(client, "relay_all_topics", "relay", "/bench/relay_all_topics",
-                       relay_command("/bench/relay_all_topics", executor, all_topics=True),
-                       topics=4)
-    targets = [node, relay, relay_all]
-    other = "single" if executor == "events" else "events"
-    if compare_executors:
-        targets += [Target(client, f"node_{other}", "node", f"/bench/node_{other}",
-                           node_command(f"/bench/node_{other}", other)),
-                    Target(client, f"relay_{other}", "relay", f"/bench/relay_{other}",
-                           relay_command(f"/bench/relay_{other}", other))]
     try:
-        # Start-up first, one process at a time, relay and node alternating.
         runs = {"relay": [], "node": []}
         for _ in range(startups):
             for target in (relay, node):
@@ -443,21 +456,22 @@ def bench_node(pings: int = 2000, throughput_s: float = 10.0, startups: int = 3,
                 "median_after_discovery_ms": _median(r, "first_prediction_after_discovery_ms"),
                 "first_command_answered": sum(x["answered_command"] == 0 for x in r)}
                 for name, r in runs.items()}
-        # Latency: all alive, pings alternating between them.
-        for target in targets:
-            target.start(domain_id)
-        for target in targets:
-            if not client.spin_until(target.discovered, 30.0):
-                raise RuntimeError(f"{target.name} not discovered:\n{target.process.output()}")
-        client.spin_for(0.5)
-        results["latency"] = measure_latency(client, targets, pings)
-        # Throughput: one process at a time (the others idle); the extra baselines for half as
-        # long.
+        main = [node, relay, relay_all]
+        _start_all(client, main, domain_id)
+        results["latency"] = measure_latency(client, main, pings)
         if throughput_s > 0:
-            results["throughput"] = {
-                t.name: measure_throughput(client, t, seconds=throughput_s if t in (node, relay)
-                                           else throughput_s / 2) for t in targets}
-        results["memory_kib"] = {t.name: t.process.memory_kib() for t in targets}
+            results["throughput"] = {t.name: measure_throughput(
+                client, t, seconds=throughput_s if t is not relay_all else throughput_s / 2)
+                for t in main}
+        if others:
+            _start_all(client, others, domain_id)
+            results["latency_executor_round"] = measure_latency(client, [node, relay, *others],
+                                                                max(pings // 3, 100))
+            if throughput_s > 0:
+                results["throughput"].update({t.name: measure_throughput(
+                    client, t, seconds=throughput_s / 2) for t in others})
+        results["memory_kib"] = {t.name: t.process.memory_kib() for t in targets
+                                 if t.process is not None}
     finally:
         results["exit_status"] = {t.name: t.process.stop() for t in targets
                                   if t.process is not None}
@@ -481,11 +495,12 @@ def bench_node(pings: int = 2000, throughput_s: float = 10.0, startups: int = 3,
         ratios["cpu_at_1khz_vs_relay_all_topics"] = (
             tp["node"]["cpu_percent_of_one_core"]
             / tp["relay_all_topics"]["cpu_percent_of_one_core"])
-    if compare_executors:
+    if others:
+        round_ = results["latency_executor_round"]
         results["executor_comparison"] = comparison = {"main_uses": executor, "other": other}
         for kind in ("node", "relay"):
             comparison[f"{kind}_latency_median_other_vs_main"] = (
-                lat[f"{kind}_{other}"]["median_us"] / lat[kind]["median_us"])
+                round_[f"{kind}_{other}"]["median_us"] / round_[kind]["median_us"])
             if throughput_s > 0:
                 tp = results["throughput"]
                 comparison[f"{kind}_cpu_at_1khz_other_vs_main"] = (

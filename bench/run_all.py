@@ -182,7 +182,7 @@ def main(argv=None) -> int:
         from bench import ros_bench
         section("node", ros_bench.bench_node,
                 compare_executors=not args.no_executor_comparison,
-                **({"pings": 200, "throughput_s": 1.0, "startups": 1} if quick else {}))
+                **({"pings": 300, "throughput_s": 1.0, "startups": 1} if quick else {}))
     results["total_seconds"] = time.monotonic() - t0
     text = summary(results)
     results["summary"] = text.splitlines()
