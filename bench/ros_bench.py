@@ -414,7 +414,7 @@ def _start_all(client: Client, targets, domain_id: int) -> None:
     client.spin_for(0.5)
 
 
-def bench_node(pings: int = 3000, throughput_s: float = 10.0, startups: int = 3,
+def bench_node(pings: int = 3000, throughput_s: float = 10.0, startups: int = 5,
                compare_executors: bool = True, domain_id=None) -> dict:
     """Sections 3 and 4: the feeder node against the relay, same client, same run.
 
