@@ -24,9 +24,9 @@ from .outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry, Predic
 from .parameters import FeederParameters
 
 TWO_PI = 2.0 * math.pi
-#: Points per block of a sweep: the block's temporaries (~2 MB) stay in the L2 cache, so a
-#: sweep reads the frequencies and writes its outputs once instead of streaming ~20 temporary
-#: arrays of the full length through memory.
+#: Points per block of a sweep: the block's temporaries (~1.4 MB) stay in a 2 MB L2 cache, so
+#: a sweep reads the frequencies and writes its outputs once instead of streaming ~20
+#: temporary arrays of the full length through memory (4096-16384 measure the same).
 SWEEP_BLOCK = 8192
 _new_object = object.__new__
 
