@@ -67,8 +67,8 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD_S = 1.0
-#: main() wakes at least this often to check for shutdown (s).
-SPIN_TIMEOUT_S = 1.0
+#: main() wakes at least this often to check for shutdown (s): SIGTERM is served within it.
+SPIN_TIMEOUT_S = 0.1
 #: Optional feeder parameters are ROS doubles where 0.0 means "not set" (use the default).
 UNSET = 0.0
 RESPONSE_LAYOUT = (("coordinate: zb [m], theta_b [rad], zp [m], theta_p [rad]", 4, 8),
