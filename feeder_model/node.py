@@ -42,7 +42,6 @@ from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 from .config_files import DEFAULT_NODE_NAME
 from .drive import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency, check_magnet_force
 from .errors import DriveCommandError, FeederConfigError, FeederModelError
-from .matrices import COORDINATES
 from .model import FeederModel
 from .monitoring import resonance_margin
 from .node_settings import NODE_SETTING_DEFAULTS, NODE_SETTING_SPECS, validate_setting

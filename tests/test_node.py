@@ -234,26 +234,16 @@ def test_integer_yaml_value_in_the_params_file_works(tmp_path):
         harness.close()
 
 
-def test_unknown_key_in_the_params_file_refuses_to_start(tmp_path):
-    text = resolve_config("bfv").read_text().replace("bowl_mass:", "bowl_mas:")
-    path = tmp_path / "typo.yaml"
-    path.write_text(text)
-    ros = RosHarness(["--ros-args", "--params-file", str(path)])
-    try:
-        with pytest.raises(feeder_model.FeederConfigError, match="bowl_mas: unknown parameter"):
-            FeederModelNode(context=ros.context)
-    finally:
-        ros.close()
-
-
-def test_invalid_value_in_the_params_file_refuses_to_start(tmp_path):
-    text = resolve_config("bfv").read_text().replace("spring_angle_deg: 105.0",
-                                                     "spring_angle_deg: 90.0")
+@pytest.mark.parametrize("old, new, message", [
+    ("bowl_mass:", "bowl_mas:", "bowl_mas: unknown parameter"),
+    ("spring_angle_deg: 105.0", "spring_angle_deg: 90.0", "spring_angle_deg=90.0"),
+], ids=["unknown-key", "invalid-value"])
+def test_bad_params_file_refuses_to_start_in_process(tmp_path, old, new, message):
     path = tmp_path / "bad.yaml"
-    path.write_text(text)
+    path.write_text(resolve_config("bfv").read_text().replace(old, new))
     ros = RosHarness(["--ros-args", "--params-file", str(path)])
     try:
-        with pytest.raises(feeder_model.FeederConfigError, match="spring_angle_deg=90.0"):
+        with pytest.raises(feeder_model.FeederConfigError, match=message):
             FeederModelNode(context=ros.context)
     finally:
         ros.close()
