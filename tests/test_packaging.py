@@ -1,0 +1,48 @@
+"""A regular (non-editable) pip install: console scripts, configs in share/, presets found."""
+
+import os
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def prefix(tmp_path_factory):
+    target = tmp_path_factory.mktemp("prefix")
+    wheels = tmp_path_factory.mktemp("wheels")
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
+                            str(wheels), str(ROOT)],
+                           capture_output=True, text=True, timeout=300)
+    assert build.returncode == 0, build.stderr[-2000:]
+    wheel = next(wheels.glob("feeder_model-*.whl"))
+    install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q",
+                              "--prefix", str(target), str(wheel)],
+                             capture_output=True, text=True, timeout=300)
+    assert install.returncode == 0, install.stderr[-2000:]
+    return target
+
+
+def test_wheel_installs_configs_and_console_scripts(prefix):
+    assert (prefix / "share" / "feeder_model" / "config" / "bfv.yaml").is_file()
+    assert (prefix / "share" / "feeder_model" / "package.xml").is_file()
+    scripts = {p.name for p in (prefix / "bin").iterdir()}
+    assert {"feeder-model", "feeder_model_node", "feeder_model_demo"} <= scripts
+
+
+def test_presets_resolve_from_the_installed_prefix(prefix):
+    purelib = sysconfig.get_path("purelib", vars={"base": str(prefix), "platbase": str(prefix)})
+    env = dict(os.environ, PYTHONPATH=purelib)
+    env.pop("FEEDER_MODEL_CONFIG_DIR", None)
+    env.pop("AMENT_PREFIX_PATH", None)
+    probe = ("import feeder_model, feeder_model.config_files as c; "
+             "print(feeder_model.__file__); print(c.resolve_config('bft'))")
+    out = subprocess.run([sys.executable, "-c", probe], cwd="/", env=env, capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    module, preset = out.stdout.split()
+    assert module.startswith(str(prefix)) and preset.startswith(str(prefix / "share"))
