@@ -21,7 +21,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 stamp="$venv/.feeder_model_installed"
 want="$extras $(cat "$root/setup.py" "$root/setup.cfg" "$root/package.xml" "$0" | sha256sum | cut -c1-16)"
-if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || [ ! -x "$venv/bin/feeder-model" ]; then
   echo "installing feeder_model[$extras] and colcon into $venv" >&2
   # (pip's "Location ... is ignored" lines come from this machine's pip config: noise)
   quiet() { "$@" 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" >&2 || true; }; }

@@ -20,8 +20,9 @@ def prefix(tmp_path_factory):
                            capture_output=True, text=True, timeout=300)
     assert build.returncode == 0, build.stderr[-2000:]
     wheel = next(wheels.glob("feeder_model-*.whl"))
+    # --ignore-installed: install beside, never uninstall, the package of this environment
     install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q",
-                              "--prefix", str(target), str(wheel)],
+                              "--ignore-installed", "--prefix", str(target), str(wheel)],
                              capture_output=True, text=True, timeout=300)
     assert install.returncode == 0, install.stderr[-2000:]
     return target
@@ -32,6 +33,12 @@ def test_wheel_installs_configs_and_console_scripts(prefix):
     assert (prefix / "share" / "feeder_model" / "package.xml").is_file()
     scripts = {p.name for p in (prefix / "bin").iterdir()}
     assert {"feeder-model", "feeder_model_node", "feeder_model_demo"} <= scripts
+
+
+def test_the_environment_keeps_its_own_install(prefix):
+    out = subprocess.run([sys.executable, "-m", "pip", "show", "feeder_model"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, "the test's pip install removed the environment's feeder_model"
 
 
 def test_presets_resolve_from_the_installed_prefix(prefix):
