@@ -21,7 +21,6 @@ Publishes
 from __future__ import annotations
 
 import array
-import difflib
 import functools
 import sys
 from typing import Optional
@@ -45,7 +44,8 @@ from .errors import DriveCommandError, FeederConfigError, FeederModelError
 from .model import FeederModel
 from .monitoring import resonance_margin
 from .node_settings import NODE_SETTING_DEFAULTS, NODE_SETTING_SPECS, validate_setting
-from .parameters import PARAMETER_SPECS, SPECS_BY_NAME, ParameterSpec, parameters_from_mapping
+from .parameters import (PARAMETER_SPECS, SPECS_BY_NAME, ParameterSpec, parameters_from_mapping,
+                         unknown_key_error)
 
 #: Drive commands: reliable and KEEP_ALL, so that a burst faster than the node can predict is
 #: queued and answered, never dropped silently (every rejected command gets its ERROR
@@ -256,9 +256,7 @@ class FeederModelNode(Node):
         known = set(_KINDS) | {"use_sim_time"}
         for name in list(overrides):
             if name not in known and not name.startswith("qos_overrides."):
-                close = difflib.get_close_matches(name, list(_KINDS), n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
-                raise FeederConfigError(f"{name}: unknown parameter{hint}")
+                raise unknown_key_error(name, _KINDS)
             if name in _KINDS:
                 overrides[name] = coerce_parameter(overrides[name], _KINDS[name])
 

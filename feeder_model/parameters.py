@@ -289,9 +289,10 @@ def _is_real(value: Any) -> bool:
             and math.isfinite(float(value)))
 
 
-def unknown_key_error(key: Any) -> FeederConfigError:
-    """The error for a key that is not a feeder parameter, with the closest known key."""
-    close = difflib.get_close_matches(str(key), list(SPECS_BY_NAME), n=1)
+def unknown_key_error(key: Any, known=None) -> FeederConfigError:
+    """The error for an unknown key, with the closest of ``known`` (default: the feeder keys)."""
+    close = difflib.get_close_matches(str(key), list(SPECS_BY_NAME if known is None else known),
+                                      n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else ""
     return FeederConfigError(f"{key}: unknown parameter{hint}")
 

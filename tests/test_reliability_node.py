@@ -296,17 +296,22 @@ def test_parameter_updates_under_load_are_atomic(capsys):
               "in force: every prediction from exactly one of them")
 
 
+def prediction_at_49_hz(attacker):
+    """Drive a fresh node at 49 Hz; its first prediction as a tuple of exact values."""
+    attacker.frequency.publish(Float64(data=49.0))
+    assert attacker.ros.spin_until(lambda: len(attacker.bowl) == 1)
+    assert attacker.wait_predictions(1)
+    return (attacker.bowl.last.accel.linear.z, attacker.force.last.wrench.force.y,
+            tuple(attacker.response.last.data))
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_signal_during_a_flood_exits_0_within_2_s_and_restart_is_identical(capsys, sig):
     domain = next_domain_id()
     node = NodeProcess(domain, "bfv", NS)
     attacker = Attacker(domain)
     try:
-        attacker.frequency.publish(Float64(data=49.0))
-        assert attacker.ros.spin_until(lambda: len(attacker.bowl) == 1)
-        attacker.ros.spin_for(0.2)
-        first = (attacker.bowl.last.accel.linear.z, attacker.force.last.wrench.force.y,
-                 tuple(attacker.response.last.data))
+        first = prediction_at_49_hz(attacker)
         msg = Float64()
         for value in flood_values(8000):
             msg.data = value
@@ -323,11 +328,7 @@ def test_signal_during_a_flood_exits_0_within_2_s_and_restart_is_identical(capsy
     again = NodeProcess(domain, "bfv", NS)
     attacker = Attacker(domain)
     try:
-        attacker.frequency.publish(Float64(data=49.0))
-        assert attacker.ros.spin_until(lambda: len(attacker.bowl) == 1)
-        attacker.ros.spin_for(0.2)
-        assert (attacker.bowl.last.accel.linear.z, attacker.force.last.wrench.force.y,
-                tuple(attacker.response.last.data)) == first
+        assert prediction_at_49_hz(attacker) == first
     finally:
         attacker.close()
         restart_status = again.stop()[0]

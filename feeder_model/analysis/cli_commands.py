@@ -12,8 +12,8 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from ..cli import add_config_arguments, add_json_argument, command, model_from_args, \
-    print_json
+from ..cli import (add_config_arguments, add_json_argument, add_predict_arguments, command,
+                   model_from_args, print_json)
 from ..config_files import parse_overrides
 from ..errors import FeederConfigError
 from ..model import load
@@ -254,11 +254,7 @@ def run_compare(args) -> int:
 
 # ----------------------------------------------------------------------- sensitivity
 def _sensitivity_arguments(parser):
-    add_config_arguments(parser)
-    parser.add_argument("--frequency", type=float, required=True, metavar="HZ",
-                        help="drive frequency (Hz)")
-    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
-                        help="force amplitude of one magnet (N); default: magnet_force")
+    add_predict_arguments(parser)  # CONFIG, --set, --json, --frequency, --amplitude
     parser.add_argument("--step", type=float, default=1e-4, metavar="H",
                         help="log-space finite-difference step (default 1e-4)")
     _raw(parser, """
