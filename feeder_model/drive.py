@@ -16,19 +16,22 @@ from .errors import DriveCommandError
 #: own modes (~100-200 Hz); up to 10 kHz is accepted, anything beyond is a wrong unit or garbage.
 MIN_FREQUENCY_HZ = 1e-3
 MAX_FREQUENCY_HZ = 1e4
-#: Accepted magnet force amplitudes (N). Real feeders use 10 N to a few kN per magnet.
-MIN_MAGNET_FORCE_N = 1e-6
+#: Accepted magnet force amplitudes (N), for the ``magnet_force`` parameter and the drive
+#: commands alike. Real feeders use 10 N to a few kN per magnet; 0 is "drive off" (a line
+#: controller switching the magnets off), which predicts zero motion.
+MIN_MAGNET_FORCE_N = 0.0
 MAX_MAGNET_FORCE_N = 1e6
 
 
-def _check(name: str, value, low: float, high: float, unit: str) -> float:
+def _check(name: str, value, low: float, high: float, unit: str, zero_ok: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise DriveCommandError(f"{name}={value!r}: must be a number ({unit})")
     number = float(value)
     if not math.isfinite(number):
         raise DriveCommandError(f"{name}={number!r}: must be finite")
-    if number <= 0.0:
-        raise DriveCommandError(f"{name}={number!r}: must be positive")
+    if number < 0.0 or (number == 0.0 and not zero_ok):
+        raise DriveCommandError(f"{name}={number!r}: must be positive"
+                                + (" or 0 (drive off)" if zero_ok else ""))
     if not low <= number <= high:
         raise DriveCommandError(f"{name}={number!r}: outside [{low:g}, {high:g}] {unit}")
     return number
@@ -40,8 +43,10 @@ def check_frequency(frequency_hz) -> float:
 
 
 def check_magnet_force(magnet_force_n) -> float:
-    """A valid magnet force amplitude as float (N); :class:`DriveCommandError` otherwise."""
-    return _check("magnet_force_n", magnet_force_n, MIN_MAGNET_FORCE_N, MAX_MAGNET_FORCE_N, "N")
+    """A valid magnet force amplitude as float (N), 0 = drive off; :class:`DriveCommandError`
+    otherwise."""
+    return _check("magnet_force_n", magnet_force_n, MIN_MAGNET_FORCE_N, MAX_MAGNET_FORCE_N, "N",
+                  zero_ok=True)
 
 
 def check_frequencies(frequencies_hz) -> np.ndarray:

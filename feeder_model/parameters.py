@@ -17,9 +17,18 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional
 
+from .drive import MAX_MAGNET_FORCE_N, MIN_MAGNET_FORCE_N
 from .errors import FeederConfigError
 
 ARCHITECTURES = ("vertical", "tangential")
+
+#: Smallest modal damping ratio accepted (dimensionless): with zeta = 0 a drive at a natural
+#: frequency divides by zero, and one hair off it gives absurd amplitudes (1e13 m/s^2).
+MIN_DAMPING_RATIO = 1e-3
+#: Default validity limit of the rigid-body model (Hz). The paper's modal tests (Fig. 4, 0-180
+#: Hz) show the first flexible modes of the bowl itself above 100 Hz ("the high frequency range
+#: [is governed] only by bowl flexibility"); the model has no such modes.
+DEFAULT_RIGID_BODY_LIMIT_HZ = 100.0
 
 #: Half-width of the forbidden band around 90 deg for the spring angle and the twist (deg).
 SINGULAR_ANGLE_MARGIN_DEG = 1.0
@@ -143,12 +152,14 @@ class FeederParameters:
     magnet_count: int = _spec("magnet_count", "int", "", "Number of electromagnets n_e", **_COUNT)
     magnet_force: float = _spec(
         "magnet_force", "float", "N",
-        "Force amplitude F_e of one electromagnet (zero-to-peak)", low=0.0, low_open=True,
-        high=1e6)
+        "Force amplitude F_e of one electromagnet (zero-to-peak; 0 = drive off)",
+        low=MIN_MAGNET_FORCE_N, high=MAX_MAGNET_FORCE_N)
     modal_damping: tuple = _spec(
         "modal_damping", "float_list", "",
-        "Modal damping ratios zeta_1..3 of the modes in ascending frequency, each in [0, 1)",
-        low=0.0, high=0.999, length=3)
+        "Modal damping ratios zeta_1..3 of the modes in ascending frequency, each in "
+        "[0.001, 0.999] (an undamped mode would answer a drive at its resonance with an "
+        "infinite amplitude; no feeder of steel and rubber has less than 0.1 %)",
+        low=MIN_DAMPING_RATIO, high=0.999, length=3)
     magnet_radius: Optional[float] = _spec(
         "magnet_radius", "float", "m",
         "Radius r_e of the electromagnets (required by 'tangential', unused by 'vertical')",
@@ -161,6 +172,11 @@ class FeederParameters:
         "bowl_sensor_radius", "float", "m",
         "Radius at which the bowl tangential acceleration is reported (default spring_radius)",
         required=False, **_RADIUS)
+    rigid_body_limit_hz: Optional[float] = _spec(
+        "rigid_body_limit_hz", "float", "Hz",
+        "Highest drive frequency the rigid-body model is trusted at: above it the bowl's own "
+        f"flexible modes (paper Fig. 4) are not modelled (default {DEFAULT_RIGID_BODY_LIMIT_HZ:g})",
+        required=False, low=1.0, high=1e4)
 
     # ----------------------------------------------------------------- derived quantities
     @property
@@ -172,6 +188,13 @@ class FeederParameters:
     def base_sensor_radius_m(self) -> float:
         """Radius of the base tangential acceleration (m), default ``mount_radius``."""
         return self.mount_radius if self.base_sensor_radius is None else self.base_sensor_radius
+
+    @property
+    def rigid_body_limit(self) -> float:
+        """Validity limit of the rigid-body model (Hz), default
+        :data:`DEFAULT_RIGID_BODY_LIMIT_HZ`."""
+        return (DEFAULT_RIGID_BODY_LIMIT_HZ if self.rigid_body_limit_hz is None
+                else self.rigid_body_limit_hz)
 
     @property
     def bowl_sensor_radius_m(self) -> float:
