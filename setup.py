@@ -35,7 +35,7 @@ setup(
     maintainer_email="maintainers@users.noreply.example",
     entry_points={
         "console_scripts": [
-            "feeder-model = feeder_model.cli:main",
+            "feeder-model = feeder_model.cli.main:main",
             "feeder_model_node = feeder_model.node:main",
             "feeder_model_demo = feeder_model.demo_client:main",
         ],

@@ -75,7 +75,8 @@ def test_config_path_works_like_a_preset(capsys):
     (["predict", "bfv", "--frequency", "nan"], "frequency_hz=nan"),
     (["predict", "bfv", "--frequency", "inf"], "frequency_hz=inf"),
     (["predict", "bfv", "--frequency", "-3"], "frequency_hz=-3.0"),
-    (["predict", "bfv", "--frequency", "49", "--amplitude", "0"], "magnet_force_n=0.0"),
+    # 0 N is "drive off" (a valid force); a negative one is bad input.
+    (["predict", "bfv", "--frequency", "49", "--amplitude", "-1"], "magnet_force_n=-1.0"),
     (["modes", "bfv", "--set", "spring_angle_deg=90"], "spring_angle_deg=90"),
     (["modes", "bfv", "--set", "base_mass=-39"], "base_mass=-39"),
     (["modes", "bfv", "--set", "nonsense=1"], "nonsense: unknown parameter"),

@@ -14,7 +14,7 @@ SCRIPT = textwrap.dedent("""
         sys.modules[name] = None  # any import of it raises ImportError
     import feeder_model
     core = sorted(m.name for m in pkgutil.walk_packages(feeder_model.__path__, "feeder_model.")
-                  if m.name not in {front_ends!r})
+                  if m.name not in {front_ends!r} and not m.name.endswith(".__main__"))
     for name in core:
         importlib.import_module(name)
     loaded = [m for m in sys.modules if m.split(".")[0] in ROS and sys.modules[m] is not None]

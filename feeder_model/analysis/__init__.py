@@ -16,7 +16,6 @@ unless a key ends in ``_pp``):
 :mod:`.frf`           point inertances and the FRF-sum of the paper's Fig. 4
 :mod:`.param_files`   writing ROS 2 params files
 :mod:`.plots`         PNG figures (imports matplotlib lazily)
-:mod:`.cli_commands`  the ``feeder-model`` subcommands
 ================  =====================================================================
 """
 

@@ -1,10 +1,10 @@
 """The analysis subcommands of ``feeder-model``: sweep, validate, compare, sensitivity, tune,
 calibrate, impact-stiffness.
 
-Registered on import through :func:`feeder_model.cli.command` (``cli.py`` imports this module if
-it exists). Parsing and printing only: the work is done by the modules of
-:mod:`feeder_model.analysis`. ``--json`` output is SI and zero-to-peak unless a key ends in
-``_pp``; plain output is readable tables.
+Listed in :data:`COMMANDS` (collected by :mod:`feeder_model.cli.main`). Parsing and printing
+only: the work is done by the modules of :mod:`feeder_model.analysis`, imported inside each
+``run`` so that ``--help`` stays fast. ``--json`` output is SI and zero-to-peak unless a key
+ends in ``_pp``; plain output is readable tables.
 """
 
 from __future__ import annotations
@@ -12,15 +12,14 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from ..cli import (add_config_arguments, add_json_argument, add_predict_arguments, command,
-                   model_from_args, print_json)
+from ..analysis.errors import AnalysisError
 from ..config_files import parse_overrides
 from ..errors import FeederConfigError
 from ..model import load
 from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .errors import AnalysisError
+from .common import (Command, add_config_arguments, add_json_argument, add_predict_arguments,
+                     format_table, model_from_args, print_json)
 
-G = 9.80665
 _UNITS = dict(zip(ACCELERATION_KEYS + FLOOR_FORCE_KEYS, ACCELERATION_UNITS + FLOOR_FORCE_UNITS))
 
 
@@ -36,30 +35,6 @@ def _file_format(doc: str, end: str = "") -> str:
     if end:
         block = block.split(end, 1)[0]
     return textwrap.dedent(block).strip("\n")
-
-
-def format_table(headers, rows, title: str = "") -> str:
-    """A plain text table: text columns left-aligned, numbers right-aligned, floats ``%.6g``."""
-    def cell(value):
-        return f"{value:.6g}" if isinstance(value, float) else str(value)
-
-    def numeric(text):
-        try:
-            float(text.replace("%", "").replace(" ", ""))
-            return True
-        except ValueError:
-            return text == ""
-
-    text_rows = [[cell(v) for v in row] for row in rows]
-    widths = [max([len(h)] + [len(r[i]) for r in text_rows]) for i, h in enumerate(headers)]
-    right = [all(numeric(r[i]) for r in text_rows) for i in range(len(headers))]
-    lines = [title] if title else []
-    lines.append("  ".join(h.rjust(w) if a else h.ljust(w)
-                           for h, w, a in zip(headers, widths, right)).rstrip())
-    lines.append("  ".join("-" * w for w in widths))
-    lines.extend("  ".join(c.rjust(w) if a else c.ljust(w)
-                           for c, w, a in zip(r, widths, right)).rstrip() for r in text_rows)
-    return "\n".join(lines)
 
 
 def _pct(value) -> str:
@@ -92,16 +67,15 @@ def _sweep_arguments(parser):
         """)
 
 
-@command("sweep", "frequency sweep of every response quantity (CSV, plot)", _sweep_arguments)
 def run_sweep_command(args) -> int:
-    from .sweep import run_sweep
+    from ..analysis.sweep import run_sweep
     model = model_from_args(args)
     result = run_sweep(model, args.start, args.stop, args.points, args.log, args.amplitude)
     files = {}
     if args.csv:
         files["csv"] = str(result.write_csv(args.csv))
     if args.plot:
-        from .plots import plot_sweep
+        from ..analysis.plots import plot_sweep
         title = f"{args.config}: {model.params.architecture} feeder"
         files["plot"] = str(plot_sweep(result, args.plot, title))
     if args.json:
@@ -143,10 +117,8 @@ def _validate_arguments(parser):
         """)
 
 
-@command("validate", "the model against the paper's tables (Markdown report, figures)",
-         _validate_arguments)
 def run_validate(args) -> int:
-    from .validation import validate
+    from ..analysis.validation import validate
     report = validate()
     files = {}
     if args.figures and not args.out:
@@ -210,11 +182,9 @@ def _print_comparison(comparison, title):
                        f"at {comparison.baseline.frequency_hz:g} Hz (zero-to-peak amplitudes)"))
 
 
-@command("compare", "design what-if: baseline vs modified parameters side by side",
-         _compare_arguments)
 def run_compare(args) -> int:
-    from .compare import compare_changes, parse_scales
-    from .studies import paper_study
+    from ..analysis.compare import compare_changes, parse_scales
+    from ..analysis.studies import paper_study
     model = load(args.config)
     if args.paper_study:
         if args.overrides or args.scales or args.frequency is not None or args.amplitude:
@@ -267,10 +237,8 @@ def _sensitivity_arguments(parser):
         """)
 
 
-@command("sensitivity", "ranked normalized sensitivities d ln y / d ln p at a drive",
-         _sensitivity_arguments)
 def run_sensitivity(args) -> int:
-    from .sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
+    from ..analysis.sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
     model = model_from_args(args)
     result = sensitivity(model, args.frequency, args.amplitude, step=args.step)
     if args.json:
@@ -289,7 +257,7 @@ def run_sensitivity(args) -> int:
 
 # ----------------------------------------------------------------------- tune
 def _tune_arguments(parser):
-    from .tuning import DEFAULT_LOAD_CHANGE, DEFAULT_MIN_MARGIN, DEFAULT_QUANTITY, \
+    from ..analysis.tuning import DEFAULT_LOAD_CHANGE, DEFAULT_MIN_MARGIN, DEFAULT_QUANTITY, \
         DEFAULT_TARGET, OBJECTIVES, TARGET_QUANTITIES
     add_config_arguments(parser)
     parser.add_argument("--band", type=float, nargs=2, required=True, metavar=("LO", "HI"),
@@ -330,10 +298,8 @@ def _tune_arguments(parser):
         """)
 
 
-@command("tune", "drive frequency and magnet force for a target bowl acceleration",
-         _tune_arguments)
 def run_tune(args) -> int:
-    from .tuning import tune
+    from ..analysis.tuning import tune
     model = model_from_args(args)
     result = tune(model, args.band, target=args.target_bowl_accel, quantity=args.quantity,
                   objective=args.objective, max_force=args.max_force,
@@ -341,7 +307,7 @@ def run_tune(args) -> int:
                   load_radius=args.load_radius, max_load_effect=args.max_load_effect)
     files = {}
     if args.plot:
-        from .plots import plot_tuning
+        from ..analysis.plots import plot_tuning
         files["plot"] = str(plot_tuning(result, args.plot, f"{args.config}: drive tuning"))
     if args.json:
         data = result.to_dict()
@@ -385,7 +351,7 @@ def run_tune(args) -> int:
 
 # ----------------------------------------------------------------------- calibrate
 def _calibrate_arguments(parser):
-    from .calibration import DEFAULT_FIT, DEFAULT_PRIOR_WIDTH
+    from ..analysis.calibration import DEFAULT_FIT, DEFAULT_PRIOR_WIDTH
     add_config_arguments(parser)
     parser.add_argument("--measured", required=True, metavar="FILE",
                         help="measured data (YAML, format below)")
@@ -399,7 +365,7 @@ def _calibrate_arguments(parser):
                         help="plain least squares, no prior toward the starting values")
     parser.add_argument("--out", metavar="FILE.yaml",
                         help="write the calibrated parameters as a ROS 2 params file")
-    from .measured import __doc__ as measured_doc
+    from ..analysis.measured import __doc__ as measured_doc
     _raw(parser, """
         Fits the chosen parameters (log space, bounds from the parameter ranges) to measured
         natural frequencies, mode-shape ratios and operating accelerations by weighted least
@@ -411,12 +377,10 @@ def _calibrate_arguments(parser):
         """, _file_format(measured_doc, "Each observation"))
 
 
-@command("calibrate", "fit parameters to measured natural frequencies (and more)",
-         _calibrate_arguments)
 def run_calibrate(args) -> int:
-    from .calibration import DEFAULT_FIT, calibrate
-    from .measured import read_measured
-    from .param_files import node_settings, render_params_file, write_text
+    from ..analysis.calibration import DEFAULT_FIT, calibrate
+    from ..analysis.measured import read_measured
+    from ..analysis.param_files import node_settings, render_params_file, write_text
     model = model_from_args(args)
     observations = read_measured(args.measured)
     fit = tuple(args.fit) if args.fit else DEFAULT_FIT
@@ -475,7 +439,7 @@ def _impact_arguments(parser):
     parser.add_argument("--direction", choices=("vertical", "horizontal"),
                         help="the test direction (names the mount parameter)")
     add_json_argument(parser)
-    from .impact import __doc__ as impact_doc
+    from ..analysis.impact import __doc__ as impact_doc
     _raw(parser, """
         Section 3.3 of the paper: a specimen of known mass on one mount is a 1-DOF system, so
         k = m (2 pi f_n)^2; repeated tests with other masses are averaged. Example:
@@ -485,10 +449,8 @@ def _impact_arguments(parser):
         """, _file_format(impact_doc))
 
 
-@command("impact-stiffness", "mount stiffness from impact tests, k = m (2 pi fn)^2",
-         _impact_arguments)
 def run_impact(args) -> int:
-    from .impact import impact_stiffness, read_impact_file
+    from ..analysis.impact import impact_stiffness, read_impact_file
     if args.file:
         if args.mass or args.frequency:
             raise FeederConfigError("impact-stiffness: give --file or --mass/--frequency pairs, "
@@ -512,3 +474,21 @@ def run_impact(args) -> int:
     if result.warning:
         print(f"warning: {result.warning}")
     return 0
+
+
+COMMANDS = (
+    Command("sweep", "frequency sweep of every response quantity (CSV, plot)",
+            _sweep_arguments, run_sweep_command),
+    Command("validate", "the model against the paper's tables (Markdown report, figures)",
+            _validate_arguments, run_validate),
+    Command("compare", "design what-if: baseline vs modified parameters side by side",
+            _compare_arguments, run_compare),
+    Command("sensitivity", "ranked normalized sensitivities d ln y / d ln p at a drive",
+            _sensitivity_arguments, run_sensitivity),
+    Command("tune", "drive frequency and magnet force for a target bowl acceleration",
+            _tune_arguments, run_tune),
+    Command("calibrate", "fit parameters to measured natural frequencies (and more)",
+            _calibrate_arguments, run_calibrate),
+    Command("impact-stiffness", "mount stiffness from impact tests, k = m (2 pi fn)^2",
+            _impact_arguments, run_impact),
+)

@@ -1,0 +1,123 @@
+"""Pieces shared by every ``feeder-model`` command module: arguments, loading, printing.
+
+A command module exposes ``COMMANDS: tuple[Command, ...]`` and builds its arguments from the
+helpers here (CONFIG, ``--set``, ``--json``); :mod:`feeder_model.cli.main` collects them. This
+module imports nothing from the command modules, so there is no import cycle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from ..config_files import parse_overrides, preset_names
+from ..model import FeederModel, load
+
+PROG = "feeder-model"
+#: Exit status for bad input (argparse's own status for usage errors).
+EXIT_BAD_INPUT = 2
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand of ``feeder-model``.
+
+    Attributes
+    ----------
+    name : str
+        The subcommand's name on the command line (``predict``).
+    help : str
+        One line for ``feeder-model --help`` (also the subcommand's description).
+    add_arguments : callable
+        ``add_arguments(parser)`` adds the subcommand's arguments to its sub-parser.
+    run : callable
+        ``run(args) -> int`` does the work and returns the exit status; it raises
+        :class:`~feeder_model.errors.FeederModelError` for bad input (printed as one line,
+        exit :data:`EXIT_BAD_INPUT`).
+    """
+
+    name: str
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """CONFIG, ``--set`` and ``--json``, common to every subcommand on one feeder."""
+    presets = ", ".join(preset_names()) or "bfv, bft"
+    parser.add_argument("config", metavar="CONFIG",
+                        help=f"params file (YAML) or preset name ({presets})")
+    parser.add_argument("--set", dest="overrides", metavar="KEY=VALUE", action="append",
+                        default=[], help="override a parameter (repeatable), e.g. "
+                                         "--set spring_angle_deg=100")
+    add_json_argument(parser)
+
+
+def add_json_argument(parser: argparse.ArgumentParser) -> None:
+    """``--json``: machine-readable output."""
+    parser.add_argument("--json", action="store_true",
+                        help="machine-readable JSON (SI units, zero-to-peak amplitudes)")
+
+
+def add_predict_arguments(parser: argparse.ArgumentParser) -> None:
+    """The config arguments plus ``--frequency HZ`` and ``--amplitude N``."""
+    add_config_arguments(parser)
+    parser.add_argument("--frequency", type=float, required=True, metavar="HZ",
+                        help="drive frequency (Hz)")
+    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
+                        help="force amplitude of one magnet (N); default: magnet_force")
+
+
+def model_from_args(args: argparse.Namespace) -> FeederModel:
+    """The model named by CONFIG with the ``--set`` overrides applied."""
+    return load(args.config, parse_overrides(args.overrides))
+
+
+def print_json(data) -> None:
+    """Print ``data`` as indented JSON; NaN or infinity is a bug, so it raises."""
+    print(json.dumps(data, indent=2, allow_nan=False))
+
+
+def _is_number(text: str) -> bool:
+    """Whether a table cell reads as a number (``%`` and spaces aside); empty counts too."""
+    if text == "":
+        return True
+    try:
+        float(text.replace("%", "").replace(" ", ""))
+    except ValueError:
+        return False
+    return True
+
+
+def format_table(headers: Sequence[str], rows: Sequence[Sequence], title: str = "") -> str:
+    """A plain text table: text columns left-aligned, number columns right-aligned.
+
+    Parameters
+    ----------
+    headers : sequence of str
+        Column headers (a number column's header is right-aligned too).
+    rows : sequence of sequences
+        Cells; floats print as ``%.6g``, anything else with ``str``. A column is a number
+        column when every cell in it reads as a number (or is empty).
+    title : str, optional
+        A line above the table.
+    """
+    def cell(value):
+        return f"{value:.6g}" if isinstance(value, float) else str(value)
+
+    text_rows = [[cell(v) for v in row] for row in rows]
+    widths = [max([len(h)] + [len(r[i]) for r in text_rows]) for i, h in enumerate(headers)]
+    right = [bool(text_rows) and all(_is_number(r[i]) for r in text_rows)
+             for i in range(len(headers))]
+
+    def line(cells):
+        return "  ".join(c.rjust(w) if a else c.ljust(w)
+                         for c, w, a in zip(cells, widths, right)).rstrip()
+
+    lines = [title] if title else []
+    lines.append(line(headers))
+    lines.append("  ".join("-" * w for w in widths))
+    lines.extend(line(r) for r in text_rows)
+    return "\n".join(lines)

@@ -1,0 +1,76 @@
+"""The core subcommands of ``feeder-model``: ``modes`` and ``predict``. Parse, call, print."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..matrices import COORDINATE_UNITS, COORDINATES
+from ..model import FeederModel
+from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
+from .common import (Command, add_config_arguments, add_predict_arguments, format_table,
+                     model_from_args, print_json)
+
+
+# ----------------------------------------------------------------------- modes
+def modes_data(model: FeederModel) -> dict:
+    """The JSON shape of ``feeder-model modes --json``."""
+    shapes = model.mode_shapes
+    return {
+        "natural_frequencies_hz": list(model.natural_frequencies),
+        "mode_shapes": [{k: float(shapes[i, j]) for i, k in enumerate(COORDINATES)}
+                        for j in range(shapes.shape[1])],
+        "modal_masses": [float(m) for m in model.modal_masses],
+    }
+
+
+def run_modes(args: argparse.Namespace) -> int:
+    """``feeder-model modes``: natural frequencies, mode shapes and modal masses."""
+    model = model_from_args(args)
+    data = modes_data(model)
+    if args.json:
+        print_json(data)
+        return 0
+    headers = ["", *(f"mode {j + 1}" for j in range(3))]
+    rows = [["f_n [Hz]", *data["natural_frequencies_hz"]]]
+    rows += [[f"{k} [{u}]", *(float(model.mode_shapes[i, j]) for j in range(3))]
+             for i, (k, u) in enumerate(zip(COORDINATES, COORDINATE_UNITS))]
+    rows.append(["M_j [kg]", *data["modal_masses"]])
+    print(format_table(headers, rows, f"{args.config}: {model.params.architecture} feeder, "
+                                      "mode shapes normalized to zb = 1"))
+    return 0
+
+
+# ----------------------------------------------------------------------- predict
+def run_predict(args: argparse.Namespace) -> int:
+    """``feeder-model predict``: the steady-state response at one drive frequency."""
+    model = model_from_args(args)
+    prediction = model.predict(args.frequency, args.amplitude)
+    data = prediction.to_dict()
+    if args.json:
+        print_json(data)
+        return 0
+    g = 9.80665
+    print(f"{args.config}: {model.params.architecture} feeder at {prediction.frequency_hz:g} Hz, "
+          f"{prediction.magnet_force_n:g} N per magnet (zero-to-peak amplitudes)")
+    print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in model.natural_frequencies))
+    print()
+    rows = [[k, u, data["displacement"][k], data["phase_deg"][k]]
+            for k, u in zip(COORDINATES, COORDINATE_UNITS)]
+    print(format_table(["coordinate", "unit", "amplitude", "phase [deg]"], rows))
+    print()
+    rows = [[k, u, data["acceleration"][k],
+             f"{data['acceleration'][k] / g:.3g} g" if u == "m/s^2" else ""]
+            for k, u in zip(ACCELERATION_KEYS, ACCELERATION_UNITS)]
+    print(format_table(["acceleration", "unit", "amplitude", ""], rows))
+    print()
+    rows = [[k, u, data["floor_force"][k]] for k, u in zip(FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS)]
+    print(format_table(["floor force", "unit", "amplitude"], rows))
+    return 0
+
+
+COMMANDS = (
+    Command("modes", "natural frequencies, mode shapes (zb = 1) and modal masses",
+            add_config_arguments, run_modes),
+    Command("predict", "steady-state response at one drive frequency", add_predict_arguments,
+            run_predict),
+)
