@@ -29,6 +29,9 @@ setup(
         "plot": ["matplotlib"],
         "test": ["pytest", "hypothesis", "matplotlib"],
         "bench": ["control"],
+        # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
+        "mcap": ["mcap", "mcap-ros2-support"],
+        "progress": ["tqdm"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",
