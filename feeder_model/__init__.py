@@ -5,7 +5,7 @@ imports nothing from ROS.
 """
 
 from .config_files import load_parameters, preset_names
-from .errors import DriveCommandError, FeederConfigError, FeederModelError
+from .errors import DriveCommandError, FeederConfigError, FeederModelError, SimulationError
 from .model import FeederModel, load
 from .outputs import Prediction, Sweep
 from .parameters import PARAMETER_SPECS, FeederParameters, parameters_from_mapping
@@ -15,5 +15,5 @@ __version__ = "0.1.0"
 __all__ = [
     "DriveCommandError", "FeederConfigError", "FeederModel", "FeederModelError",
     "FeederParameters", "PARAMETER_SPECS", "Prediction", "Sweep", "load", "load_parameters",
-    "parameters_from_mapping", "preset_names", "__version__",
+    "parameters_from_mapping", "preset_names", "SimulationError", "__version__",
 ]

@@ -20,3 +20,11 @@ class FeederConfigError(FeederModelError):
 
 class DriveCommandError(FeederModelError):
     """A drive command (frequency or magnet force) is not finite, not positive or absurd."""
+
+
+class SimulationError(FeederModelError):
+    """A time-domain run is ill-posed: duration, sample rate, waveform, ramp or schedule.
+
+    The message starts with the argument and its value, e.g. ``sample_rate_hz=50.0: below twice
+    the highest significant harmonic of the drive (98 Hz)``.
+    """

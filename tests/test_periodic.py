@@ -1,0 +1,95 @@
+"""Periodic steady state by harmonic superposition and settling time (feeder_model.periodic),
+against predict, the long-run simulation, statics and the simulated start-up."""
+
+import math
+
+import numpy as np
+import pytest
+
+import feeder_model
+from feeder_model.periodic import periodic_steady_state, settling_time
+
+
+@pytest.fixture(scope="module")
+def bfv():
+    return feeder_model.load("bfv")
+
+
+def test_sine_steady_state_is_predict(bfv):
+    """For the sine drive the only harmonic is n = 1 and its phasors are predict's response; the
+    peaks over a cycle are predict's zero-to-peak amplitudes. Catches a harmonic summed at the
+    wrong frequency or a factor 2 in the cosine series."""
+    p = bfv.predict(49.0)
+    s = periodic_steady_state(bfv, 49.0)
+    assert s.harmonics["displacement"]["zp"][1] == pytest.approx(p.response[2], rel=1e-12)
+    for key, value in p.accelerations.items():
+        assert s.peak["acceleration"][key] == pytest.approx(value, rel=1e-6)
+        assert s.rms["acceleration"][key] == pytest.approx(value / math.sqrt(2), rel=1e-12)
+    assert s.peak["floor_force"]["vertical"] == pytest.approx(p.floor_forces["vertical"], rel=1e-6)
+
+
+@pytest.mark.parametrize("waveform", ["half_wave", "full_wave"])
+def test_harmonic_superposition_equals_long_simulation(bfv, waveform):
+    """After 12 s from rest the simulation is periodic and equals the superposition of the
+    harmonics through the receptance, to 1e-5 of the peak, for every output group. Catches a
+    harmonic with the wrong phase or frequency and the simulation of a waveform's mean."""
+    s = periodic_steady_state(bfv, 49.0, waveform=waveform)
+    run = bfv.simulate(12.0, 20_000.0, 49.0, waveform=waveform)
+    tail = run.time > 11.9
+    for group in ("displacement", "acceleration", "floor_force"):
+        for key, signal in getattr(run, group).items():
+            expected = s.at(group, key, run.time[tail])
+            assert np.max(np.abs(signal[tail] - expected)) < 1e-5 * s.peak[group][key], key
+
+
+def test_half_wave_static_part(bfv):
+    """The mean magnet force F/4 is internal (base and bowl pulled together): the floor sees no
+    mean force, and the mean gap is n_e F/4 over the springs' stiffness s = n_s k_s / cos^2 phi_z
+    (statics, K q = Q F/4). Full wave: F/2."""
+    p = bfv.params
+    s_springs = p.spring_count * p.spring_stiffness / math.cos(math.radians(p.spring_angle_deg)) ** 2
+    for waveform, mean_force in (("half_wave", 0.25), ("full_wave", 0.5)):
+        s = periodic_steady_state(bfv, 49.0, waveform=waveform)
+        assert abs(s.mean["floor_force"]["vertical"]) < 1e-9
+        gap = s.mean["displacement"]["zb"] - s.mean["displacement"]["zp"]
+        assert gap == pytest.approx(p.magnet_count * mean_force * 325.0 / s_springs, rel=1e-9)
+
+
+def test_half_wave_rms_from_parseval(bfv):
+    """The RMS of the force harmonics is the RMS of max(0, cos)^2 F: F sqrt(3/16) (int of cos^4
+    over the half period). Catches a missing 1/2 of the n >= 1 terms."""
+    s = periodic_steady_state(bfv, 49.0, waveform="half_wave")
+    c = s.force_harmonics
+    rms = math.sqrt(c[0] ** 2 + 0.5 * np.sum(c[1:] ** 2))
+    assert rms == pytest.approx(325.0 * math.sqrt(3 / 16), rel=1e-7)
+
+
+@pytest.mark.parametrize("waveform", ["sine", "half_wave", "full_wave"])
+def test_settling_time_equals_simulated(bfv, waveform):
+    """The settling time from the modal decay (closed form) equals the last time the simulated
+    bowl vertical acceleration differs from the periodic steady state by more than 2 % of its
+    peak, to one sample (50 us). Catches a decay rate other than zeta omega, a deviation taken
+    from the wrong initial state, and a criterion on the envelope instead of the signal."""
+    result = settling_time(bfv, 49.0, waveform=waveform)
+    run = bfv.simulate(3.0, 20_000.0, 49.0, waveform=waveform)
+    s = periodic_steady_state(bfv, 49.0, waveform=waveform)
+    dev = np.abs(run.acceleration["bowl_vertical"] - s.at("acceleration", "bowl_vertical",
+                                                          run.time))
+    last = run.time[np.flatnonzero(dev > 0.02 * s.peak["acceleration"]["bowl_vertical"])[-1]]
+    assert last <= result.settling_time_s <= last + 1 / 20_000.0
+    assert 0.5 < result.settling_time_s < 1.5   # e^{-2.33 t}: about 1 s for the BFV at 49 Hz
+
+
+def test_settling_time_from_a_state_after_a_ramp(bfv):
+    """From the simulated state at the end of a 0.5 s ramp, the modal decay gives the same
+    settling time as the simulation itself."""
+    run = bfv.simulate(3.0, 20_000.0, 49.0, ramp_s=0.5)
+    i = int(np.searchsorted(run.time, 0.5))
+    state = ([run.displacement[k][i] for k in ("zb", "theta_b", "zp")],
+             [run.velocity[k][i] for k in ("zb", "theta_b", "zp")])
+    result = settling_time(bfv, 49.0, start_time_s=run.time[i], state=state)
+    s = periodic_steady_state(bfv, 49.0)
+    dev = np.abs(run.acceleration["bowl_vertical"] - s.at("acceleration", "bowl_vertical",
+                                                          run.time))
+    last = run.time[np.flatnonzero(dev > 0.02 * s.peak["acceleration"]["bowl_vertical"])[-1]]
+    assert last <= result.settling_time_s <= last + 1 / 20_000.0

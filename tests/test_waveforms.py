@@ -1,0 +1,86 @@
+"""Drive waveforms, phase and schedules (feeder_model.waveforms) against their definitions and
+Fourier analysis done here by FFT."""
+
+import math
+
+import numpy as np
+import pytest
+
+from feeder_model import SimulationError
+from feeder_model.waveforms import (DriveSchedule, drive_program, harmonic_coefficients,
+                                    highest_significant_harmonic, read_schedule, waveform_values)
+
+
+@pytest.mark.parametrize("waveform", ["sine", "half_wave", "full_wave"])
+def test_harmonic_coefficients_equal_fft_of_the_waveform(waveform):
+    """The closed-form cosine series equals an FFT of w(phi) (to 1e-9 for the first 12 orders).
+    Catches a wrong sign or factor in -4 sin(n pi/2) / (pi n (n^2 - 4))."""
+    n = 1 << 16
+    phi = 2 * np.pi * np.arange(n) / n
+    spectrum = np.fft.rfft(waveform_values(waveform, phi)) / n
+    fft_cosine = np.concatenate(([spectrum[0].real], 2 * spectrum[1:12].real))
+    assert harmonic_coefficients(waveform, 11) == pytest.approx(fft_cosine, abs=1e-9)
+    assert np.max(np.abs(spectrum[1:12].imag)) < 1e-12   # even in phi: a cosine series
+
+
+def test_half_wave_numbers_of_the_issue():
+    """half_wave: mean 0.25, fundamental 4/(3 pi) = 0.424, 2nd 0.25, 3rd 4/(15 pi) = 0.085, no
+    even harmonic above the 2nd; full_wave: mean 1/2, 2nd 1/2, nothing else."""
+    c = harmonic_coefficients("half_wave", 8)
+    assert c[:4] == pytest.approx([0.25, 4 / (3 * math.pi), 0.25, 4 / (15 * math.pi)], rel=1e-14)
+    assert c[4] == 0.0 and c[6] == 0.0 and c[8] == 0.0
+    assert harmonic_coefficients("full_wave", 4) == pytest.approx([0.5, 0, 0.5, 0, 0])
+
+
+def test_highest_significant_harmonic():
+    """Significant: >= 1 % of the peak force. half_wave's 5th is 4/(105 pi) = 1.2 %, its 7th
+    0.4 %; full_wave vibrates at 2f only."""
+    assert [highest_significant_harmonic(w) for w in ("sine", "half_wave", "full_wave")] == \
+        [1, 5, 2]
+
+
+def test_schedule_phase_is_the_exact_integral():
+    """Phase of a piecewise-linear frequency = 2 pi x trapezoid areas (hand-computed: 0 -> 1 s
+    40 -> 60 Hz is 50 cycles, then 60 Hz for 0.5 s is 30 more). Before the first row the first
+    row's values hold."""
+    s = DriveSchedule.from_rows([(0.5, 40.0, 100.0), (1.5, 60.0, 200.0)])
+    assert s.phase_at(np.array([0.5, 1.5, 2.0])) / (2 * math.pi) == pytest.approx(
+        [20.0, 70.0, 100.0], rel=1e-14)
+    assert s.force_at(np.array([0.0, 1.0, 3.0])) == pytest.approx([100.0, 150.0, 200.0])
+
+
+@pytest.mark.parametrize("rows,start", [
+    ([], "schedule: no rows"),
+    ([(0.0, 49.0)], "schedule row 1: [0.0, 49.0]: expected three finite numbers"),
+    ([(0.0, "x", 1.0)], "schedule row 1: [0.0, 'x', 1.0]: expected three numbers"),
+    ([(0.0, 49.0, 100.0), (0.0, 50.0, 100.0)], "schedule row 2: time_s=0.0: times must "
+                                               "increase strictly"),
+    ([(-1.0, 49.0, 100.0)], "schedule row 1: time_s=-1.0: must not be negative"),
+    ([(0.0, -49.0, 100.0)], "schedule row 1: frequency_hz=-49.0"),
+    ([(0.0, 49.0, float("nan"))], "schedule row 1: [0.0, 49.0, nan]: expected three finite"),
+])
+def test_malformed_schedules(rows, start):
+    with pytest.raises(SimulationError) as info:
+        DriveSchedule.from_rows(rows)
+    assert str(info.value).startswith(start)
+
+
+def test_schedule_csv_header_comments_and_line_numbers(tmp_path):
+    path = tmp_path / "s.csv"
+    path.write_text("# sweep\ntime_s,frequency_hz,force_n\n0,40,100\n2,60,100\n")
+    s = read_schedule(path)
+    assert s.time_s.tolist() == [0.0, 2.0] and s.frequency_hz.tolist() == [40.0, 60.0]
+    path.write_text("time_s,frequency_hz,force_n\n0,40,100\n1,abc,100\n")
+    with pytest.raises(SimulationError, match=r"line 3: \['1', 'abc', '100'\]: expected three"):
+        read_schedule(path)
+    with pytest.raises(SimulationError, match="cannot read"):
+        read_schedule(tmp_path / "missing.csv")
+
+
+def test_program_envelope_ramp_times_schedule():
+    """The soft start multiplies the schedule's force: at t = 0.5 s of a 1 s ramp on 100 -> 300
+    N over 2 s, 0.5 x 150 N."""
+    program = drive_program("sine", None, 0.0, ramp_s=1.0,
+                            schedule=[(0.0, 49.0, 100.0), (2.0, 49.0, 300.0)])
+    assert program.envelope_at(np.array([0.5, 1.0, 3.0])) == pytest.approx([75.0, 200.0, 300.0])
+    assert program.settled_from_s == 2.0
