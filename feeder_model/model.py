@@ -269,6 +269,37 @@ class FeederModel:
             multiply(theta_b, k_torsional, out=torque[start:stop])
         return response
 
+    # ------------------------------------------------------------------ time domain
+    def simulate(self, duration_s: float, sample_rate_hz: float, frequency_hz=None,
+                 magnet_force: Optional[float] = None, waveform: str = "sine",
+                 ramp_s: float = 0.0, schedule=None, progress=None):
+        """Response from rest to a drive waveform, ramp or schedule (signed signals).
+
+        See :func:`feeder_model.time_domain.simulate` (parameters, units, errors).
+        """
+        from .time_domain import simulate
+        return simulate(self, duration_s, sample_rate_hz, frequency_hz, magnet_force,
+                        waveform, ramp_s, schedule, progress)
+
+    def periodic_steady_state(self, frequency_hz: float, magnet_force: Optional[float] = None,
+                              waveform: str = "sine"):
+        """Periodic steady state of a drive waveform by harmonic superposition.
+
+        See :func:`feeder_model.periodic.periodic_steady_state`.
+        """
+        from .periodic import periodic_steady_state
+        return periodic_steady_state(self, frequency_hz, magnet_force, waveform)
+
+    def settling_time(self, frequency_hz: float, magnet_force: Optional[float] = None,
+                      waveform: str = "sine", tolerance: float = 0.02) -> float:
+        """Settling time from rest (s): bowl vertical within ``tolerance`` of its steady state.
+
+        See :func:`feeder_model.periodic.settling_time`.
+        """
+        from .periodic import settling_time
+        return settling_time(self, frequency_hz, magnet_force, waveform,
+                             tolerance).settling_time_s
+
     def __repr__(self) -> str:
         fn = ", ".join(f"{f:.2f}" for f in self.natural_frequencies)
         return f"FeederModel({self.params.architecture}, natural frequencies [{fn}] Hz)"
