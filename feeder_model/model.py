@@ -305,7 +305,8 @@ class FeederModel:
         return f"FeederModel({self.params.architecture}, natural frequencies [{fn}] Hz)"
 
 
-def load(path_or_preset: PathLike, overrides: Optional[Mapping] = None) -> FeederModel:
+def load(path_or_preset: PathLike, overrides: Optional[Mapping] = None,
+         node: Optional[str] = None) -> FeederModel:
     """Load a feeder model from a params file or a preset name (``"bfv"``, ``"bft"``).
 
     Parameters
@@ -314,10 +315,13 @@ def load(path_or_preset: PathLike, overrides: Optional[Mapping] = None) -> Feede
         A ROS 2 params file / flat YAML file, or a shipped preset name.
     overrides : Mapping, optional
         Parameter values replacing the file's.
+    node : str, optional
+        The node of a params file with several feeder nodes: a fully qualified node name or
+        a namespace (see :func:`feeder_model.config_files.load_parameters`).
 
     Raises
     ------
     FeederConfigError
         For any problem with the file or the parameters (the message names the key).
     """
-    return FeederModel(load_parameters(path_or_preset, overrides))
+    return FeederModel(load_parameters(path_or_preset, overrides, node))

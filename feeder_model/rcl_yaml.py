@@ -190,6 +190,30 @@ for _tag in _YAML11:
 RclSafeLoader.yaml_implicit_resolvers = {}
 
 
-def load_yaml(text: str) -> object:
-    """Parse YAML text with :class:`RclSafeLoader` (raises ``yaml.YAMLError`` if malformed)."""
-    return yaml.load(text, Loader=RclSafeLoader)  # noqa: S506 - a SafeLoader subclass
+class RclNumbersLoader(RclSafeLoader):
+    """:class:`RclSafeLoader` that also reads YAML's ``null``/``~`` as ``None``: for the
+    package's own data files (measured data), whose format uses null for "not measured";
+    rcl itself reads ``null`` as the string "null"."""
+
+    _NULLS = frozenset(("null", "Null", "NULL", "~"))
+
+    def resolve(self, kind, value, implicit):
+        if (kind is ScalarNode and implicit[0] and value in self._NULLS
+                and not (self._is_key and self._is_key[-1])):
+            return "tag:yaml.org,2002:null"
+        return super().resolve(kind, value, implicit)
+
+
+def load_yaml(text: str, nulls: bool = False) -> object:
+    """Parse YAML text with :class:`RclSafeLoader` (raises ``yaml.YAMLError`` if malformed).
+
+    Parameters
+    ----------
+    text : str
+        The YAML document.
+    nulls : bool
+        Read plain ``null``/``~`` as ``None`` (:class:`RclNumbersLoader`) instead of as
+        strings as rcl does.
+    """
+    loader = RclNumbersLoader if nulls else RclSafeLoader
+    return yaml.load(text, Loader=loader)  # noqa: S506 - a SafeLoader subclass

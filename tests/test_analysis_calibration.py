@@ -77,7 +77,7 @@ def test_params_file_round_trip(tmp_path, bfv):
     path = tmp_path / "calibrated.yaml"
     path.write_text(text)
     document = yaml.safe_load(text)
-    section = document["feeder_model_node"]["ros__parameters"]
+    section = document["/**/feeder_model_node"]["ros__parameters"]  # any namespace
     assert section["frame_id"] == "feeder_base"  # node settings carried over
     assert isinstance(section["base_mass"], float) and isinstance(section["spring_count"], int)
     loaded = feeder_model.load(str(path))

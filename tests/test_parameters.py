@@ -166,10 +166,14 @@ def test_modal_damping_must_be_three_ratios_in_0_1(bfv_mapping, damping):
     assert _error_for(bfv_mapping).startswith("modal_damping")
 
 
-def test_zero_damping_and_zero_parts_are_physical(bfv_mapping):
-    bfv_mapping.update(modal_damping=[0, 0, 0], parts_mass=0)
+def test_zero_parts_is_physical_and_damping_has_a_floor(bfv_mapping):
+    """An empty bowl is a valid feeder; zero damping is not (an undamped resonance would
+    divide by zero at f = f_n): the floor is 0.1 %, and 0 is refused naming the entry."""
+    bfv_mapping.update(modal_damping=[0.001, 0.001, 0.001], parts_mass=0)
     params = parameters_from_mapping(bfv_mapping)
-    assert params.modal_damping == (0.0, 0.0, 0.0) and params.parts_mass == 0.0
+    assert params.modal_damping == (0.001, 0.001, 0.001) and params.parts_mass == 0.0
+    bfv_mapping.update(modal_damping=[0, 0.01, 0.01])
+    assert _error_for(bfv_mapping).startswith("modal_damping[0]=0")
 
 
 @pytest.mark.parametrize("value", ["horizontal", "", 1, None])
@@ -205,7 +209,8 @@ def test_bad_drive_frequency_is_rejected(bfv, frequency):
         bfv.predict(frequency)
 
 
-@pytest.mark.parametrize("force", [math.nan, math.inf, 0.0, -325.0, 5e-324, 1e308])
+# 0 N is "drive off" (valid); a negative, non-finite or absurd force is not.
+@pytest.mark.parametrize("force", [math.nan, math.inf, -325.0, -5e-324, 1e308])
 def test_bad_magnet_force_is_rejected(bfv, force):
     with pytest.raises(feeder_model.DriveCommandError, match="magnet_force_n"):
         bfv.predict(49.0, force)

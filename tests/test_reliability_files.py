@@ -15,7 +15,7 @@ CASES = {
                        "malformed YAML", "parse"),
     "empty-file": ("", "empty", "architecture"),
     "other-node": (BFV_TEXT.replace("/**/feeder_model_node:", "conveyor_node:"),
-                   "no parameters for node 'feeder_model_node'", "architecture"),
+                   "no parameters for node /feeder_model_node", "architecture"),
     "not-a-mapping": ("- 1\n- 2\n", "expected a mapping", "parse"),
     "wrong-type": (BFV_TEXT.replace("base_mass: 39.0", "base_mass: heavy"), "base_mass",
                    "base_mass"),

@@ -218,7 +218,8 @@ def read_measured(path) -> tuple:
     path = Path(path)
     if not path.is_file():
         raise FeederConfigError(f"{path}: no such measured-data file")
-    document = read_yaml(path)
+    # Numbers as in a params file (35e4 is a number, "35e4" a string); null = not measured.
+    document = read_yaml(path, nulls=True)
     if document is None:
         raise FeederConfigError(f"{path}: the file is empty")
     return parse_measured(document, str(path))

@@ -12,8 +12,8 @@ from typing import Iterable, Mapping, Optional
 
 import yaml
 
-from ..config_files import DEFAULT_NODE_NAME, NODE_SETTINGS, _node_section, read_yaml, \
-    resolve_config
+from ..config_files import DEFAULT_NODE_NAME, read_node_parameters
+from ..errors import FeederConfigError
 from ..parameters import PARAMETER_SPECS, FeederParameters
 from .errors import AnalysisError
 
@@ -30,19 +30,19 @@ def yaml_scalar(value) -> str:
     return text.replace("\n...\n", "").strip()
 
 
-def node_settings(path_or_preset) -> dict:
-    """The node-only settings (``frame_id``, ...) of a params file, to carry them over."""
+def node_settings(path_or_preset, node: Optional[str] = None) -> dict:
+    """The node-only settings (``frame_id``, ...) of a params file for one node (see
+    :func:`~feeder_model.config_files.read_node_parameters`), to carry them over."""
     try:
-        document = read_yaml(resolve_config(path_or_preset))
-        section = _node_section(document, DEFAULT_NODE_NAME, str(path_or_preset))
-    except Exception:  # noqa: BLE001 - settings are a convenience; the params file loaded
+        loaded = read_node_parameters(path_or_preset, node)
+    except FeederConfigError:  # settings are a convenience; the caller reports the file
         return {}
-    return {k: v for k, v in section.items() if k in NODE_SETTINGS}
+    return dict(loaded.split.node_settings)
 
 
 def render_params_file(params: FeederParameters, header: Iterable[str] = (),
                        settings: Optional[Mapping] = None,
-                       node_name: str = DEFAULT_NODE_NAME) -> str:
+                       node_name: str = f"/**/{DEFAULT_NODE_NAME}") -> str:
     """The parameter set as a ROS 2 params file (text).
 
     Parameters
@@ -53,10 +53,12 @@ def render_params_file(params: FeederParameters, header: Iterable[str] = (),
     settings : Mapping, optional
         Node-only settings to append (see :data:`~feeder_model.config_files.NODE_SETTINGS`).
     node_name : str
-        The node section name.
+        The node section name; the default ``/**/feeder_model_node`` (as the shipped presets)
+        applies to a ``feeder_model_node`` in any namespace (a bare ``feeder_model_node``
+        would apply only in the root namespace).
     """
     lines = [f"# {line}".rstrip() for line in header]
-    lines += [f"{node_name}:", "  ros__parameters:"]
+    lines += [f"{yaml_scalar(node_name)}:", "  ros__parameters:"]
     mapping = params.to_mapping()
     for spec in PARAMETER_SPECS:
         if spec.name not in mapping:

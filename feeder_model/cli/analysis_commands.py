@@ -17,8 +17,9 @@ from ..config_files import parse_overrides
 from ..errors import FeederConfigError
 from ..model import load
 from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .common import (Command, add_config_arguments, add_json_argument, add_predict_arguments,
-                     format_table, model_from_args, print_json)
+from .common import (Command, add_config_arguments, add_config_file_arguments,
+                     add_json_argument, add_predict_arguments, format_table, model_from_args,
+                     print_json)
 
 _UNITS = dict(zip(ACCELERATION_KEYS + FLOOR_FORCE_KEYS, ACCELERATION_UNITS + FLOOR_FORCE_UNITS))
 
@@ -142,8 +143,7 @@ def run_validate(args) -> int:
 
 # ----------------------------------------------------------------------- compare
 def _compare_arguments(parser):
-    parser.add_argument("config", metavar="CONFIG",
-                        help="baseline params file (YAML) or preset name (bfv, bft)")
+    add_config_file_arguments(parser, "baseline params file")
     parser.add_argument("--set", dest="overrides", metavar="KEY=VALUE", action="append",
                         default=[], help="modified design: set a parameter (repeatable)")
     parser.add_argument("--scale", dest="scales", metavar="KEY=FACTOR", action="append",
@@ -185,7 +185,7 @@ def _print_comparison(comparison, title):
 def run_compare(args) -> int:
     from ..analysis.compare import compare_changes, parse_scales
     from ..analysis.studies import paper_study
-    model = load(args.config)
+    model = model_from_args(args, {})
     if args.paper_study:
         if args.overrides or args.scales or args.frequency is not None or args.amplitude:
             raise AnalysisError("--paper-study: the study defines the changes and the drive "
@@ -388,7 +388,7 @@ def run_calibrate(args) -> int:
     header = [f"Calibrated by feeder-model calibrate: {args.config} fitted to {args.measured}",
               f"Fitted: {', '.join(fit)}; RMS normalized residual {result.rms_before:.3g} -> "
               f"{result.rms_after:.3g}"]
-    text = render_params_file(result.model.params, header, node_settings(args.config))
+    text = render_params_file(result.model.params, header, node_settings(args.config, args.node))
     files = {}
     if args.out:
         files["params"] = str(write_text(args.out, text))

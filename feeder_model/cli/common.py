@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Optional, Sequence
 
-from ..config_files import parse_overrides, preset_names
-from ..model import FeederModel, load
+from ..config_files import LoadedFile, parameters_from_file, parse_overrides, preset_names, \
+    read_node_parameters
+from ..model import FeederModel
 
 PROG = "feeder-model"
 #: Exit status for bad input (argparse's own status for usage errors).
@@ -44,14 +46,25 @@ class Command:
     run: Callable[[argparse.Namespace], int]
 
 
-def add_config_arguments(parser: argparse.ArgumentParser) -> None:
-    """CONFIG, ``--set`` and ``--json``, common to every subcommand on one feeder."""
+def add_config_file_arguments(parser: argparse.ArgumentParser,
+                              baseline: str = "params file") -> None:
+    """CONFIG and ``--node``: which feeder of which params file."""
     presets = ", ".join(preset_names()) or "bfv, bft"
     parser.add_argument("config", metavar="CONFIG",
-                        help=f"params file (YAML) or preset name ({presets})")
+                        help=f"{baseline} (YAML) or preset name ({presets})")
+    parser.add_argument("--node", metavar="NAME", default=None,
+                        help="the feeder node of a params file with several: its fully "
+                             "qualified name (/line1/feeder_a/feeder_model_node) or its "
+                             "namespace (/line1/feeder_a); sections apply as ROS applies them "
+                             "to that node")
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """CONFIG, ``--node``, ``--set`` and ``--json``, common to every subcommand on one feeder."""
+    add_config_file_arguments(parser)
     parser.add_argument("--set", dest="overrides", metavar="KEY=VALUE", action="append",
                         default=[], help="override a parameter (repeatable), e.g. "
-                                         "--set spring_angle_deg=100")
+                                         "--set spring_angle_deg=100 --set spring_stiffness=35e4")
     add_json_argument(parser)
 
 
@@ -70,9 +83,40 @@ def add_predict_arguments(parser: argparse.ArgumentParser) -> None:
                         help="force amplitude of one magnet (N); default: magnet_force")
 
 
-def model_from_args(args: argparse.Namespace) -> FeederModel:
-    """The model named by CONFIG with the ``--set`` overrides applied."""
-    return load(args.config, parse_overrides(args.overrides))
+_warned: set = set()
+
+
+def read_config(args: argparse.Namespace) -> LoadedFile:
+    """The params file CONFIG read for the ``--node`` feeder (see
+    :func:`~feeder_model.config_files.read_node_parameters`).
+
+    Unknown keys that only sections for every node (``/**``) set belong to other nodes of a
+    launch: one warning on stderr names them (once per file and node); an unknown key in
+    the feeder's own section is an error.
+    """
+    loaded = read_node_parameters(args.config, getattr(args, "node", None))
+    unknown = loaded.split.unknown_from_wildcard
+    if unknown and (loaded.path, loaded.node) not in _warned:
+        _warned.add((loaded.path, loaded.node))
+        print(f"{PROG}: warning: {loaded.path}: ignoring keys for other nodes in sections for "
+              f"every node: {', '.join(unknown)}", file=sys.stderr)
+    return loaded
+
+
+def model_from_args(args: argparse.Namespace,
+                    overrides: Optional[Mapping] = None) -> FeederModel:
+    """The model named by CONFIG (and ``--node``) with the overrides applied.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``config``, optionally ``node`` and ``overrides`` (``--set`` texts).
+    overrides : Mapping, optional
+        Parsed overrides to use instead of ``args.overrides`` (``{}`` for none).
+    """
+    if overrides is None:
+        overrides = parse_overrides(getattr(args, "overrides", []))
+    return FeederModel(parameters_from_file(read_config(args), overrides))
 
 
 def print_json(data) -> None:
