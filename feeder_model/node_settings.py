@@ -6,8 +6,10 @@ the node declares them with these specs.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Mapping
 
 from .errors import FeederConfigError
 from .parameters import ParameterSpec
@@ -45,3 +47,45 @@ def validate_setting(name: str, value: Any) -> Any:
     if not math.isfinite(number) or not spec.low <= number <= spec.high:
         raise FeederConfigError(f"{name}={value!r}: must be in {spec.range_text} {spec.unit}".rstrip())
     return number
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    """The node's own settings, validated (see :data:`NODE_SETTING_SPECS` for units).
+
+    Attributes
+    ----------
+    frame_id : str
+        frame_id of the stamped predictions.
+    publish_rate : float
+        Republishing rate of the last prediction (Hz), 0 = on change only.
+    resonance_warning_band : float
+        Relative band around each natural frequency that gives a WARN (dimensionless).
+    stale_timeout : float
+        Age of the last command that gives a WARN (s), 0 = never.
+    """
+
+    frame_id: str = NODE_SETTING_DEFAULTS["frame_id"]
+    publish_rate: float = NODE_SETTING_DEFAULTS["publish_rate"]
+    resonance_warning_band: float = NODE_SETTING_DEFAULTS["resonance_warning_band"]
+    stale_timeout: float = NODE_SETTING_DEFAULTS["stale_timeout"]
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping) -> "NodeSettings":
+        """Validated settings from a mapping of some of the setting names (others default).
+
+        Raises
+        ------
+        FeederConfigError
+            For an unknown name or an invalid value, naming it.
+        """
+        values = {}
+        for name, value in mapping.items():
+            if name not in _SPECS:
+                raise FeederConfigError(f"{name}: not a node setting")
+            values[name] = validate_setting(name, value)
+        return cls(**values)
+
+    def replace(self, **changes) -> "NodeSettings":
+        """A validated copy with some settings changed."""
+        return NodeSettings.from_mapping({**dataclasses.asdict(self), **changes})

@@ -1,0 +1,325 @@
+"""The prediction service: what a feeder-model node does, in pure Python (no ROS import).
+
+:class:`FeederService` holds the model in force, the drive state (commanded frequency and
+magnet force), the counters and the status, and decides what a drive command or a parameter
+update produces. The ROS front ends (``feeder_model_node``, the managed node, the line
+process) only translate: message fields in, :class:`CommandOutcome` and :class:`Status` out.
+Everything here is unit-tested without DDS.
+
+Times are seconds on the node's clock (ROS time or sim time), passed in by the caller, so the
+service never reads a clock itself.
+
+>>> import feeder_model
+>>> from feeder_model.service import FeederService, Level
+>>> service = FeederService(feeder_model.load("bfv"))
+>>> outcome = service.frequency_command(49.0, now_s=0.0)
+>>> round(outcome.prediction.floor_forces["vertical"], 1)
+65.4
+>>> service.status(now_s=0.1).level is Level.OK
+True
+>>> service.amplitude_command(float("nan"), now_s=0.2).rejection
+'drive/amplitude: magnet_force_n=nan: must be finite'
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Mapping, NamedTuple, Optional
+
+from .drive import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency, check_magnet_force
+from .errors import DriveCommandError
+from .model import FeederModel
+from .monitoring import resonance_margin
+from .node_settings import NodeSettings
+from .outputs import Prediction
+from .parameters import parameters_from_mapping
+
+#: At most this many per-command ERROR reports a second (a flood of garbage must not flood
+#: every diagnostics aggregator on the line); the counters stay exact and the full status
+#: follows on the periodic diagnostics.
+REJECTION_REPORTS_PER_S = 10.0
+FREQUENCY_TOPIC = "drive/frequency"
+AMPLITUDE_TOPIC = "drive/amplitude"
+
+
+class Level(enum.IntEnum):
+    """Status levels, with the values of ``diagnostic_msgs/DiagnosticStatus``."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+@dataclass(frozen=True)
+class Status:
+    """The service's status for diagnostics.
+
+    Attributes
+    ----------
+    level : Level
+    message : str
+        One line for people.
+    values : tuple of (str, str)
+        Key/value pairs (SI units in the key names).
+    """
+
+    level: Level
+    message: str
+    values: tuple
+
+
+class CommandOutcome(NamedTuple):
+    """What one drive command produced.
+
+    Attributes
+    ----------
+    prediction : Prediction or None
+        The new prediction to publish (None: nothing to publish).
+    rejection : str or None
+        Why the command was rejected (topic and reason); None if accepted.
+    report_rejection : bool
+        Publish a per-command ERROR now (False when rate-limited; see
+        :data:`REJECTION_REPORTS_PER_S`).
+    status_changed : bool
+        The status level changed (resonance band entered or left, recovery from a
+        rejection, validity limit crossed, drive switched on or off): publish the status now.
+    """
+
+    prediction: Optional[Prediction]
+    rejection: Optional[str]
+    report_rejection: bool
+    status_changed: bool
+
+
+@dataclass(frozen=True)
+class Update:
+    """A validated parameter update, ready for :meth:`FeederService.apply`.
+
+    Attributes
+    ----------
+    model : FeederModel or None
+        The new model (None: the feeder parameters are unchanged).
+    settings : NodeSettings
+        The settings in force after the update.
+    changed : tuple of str
+        The names that change.
+    """
+
+    model: Optional[FeederModel]
+    settings: NodeSettings
+    changed: tuple
+
+
+class FeederService:
+    """The state and the rules of a prediction node.
+
+    Parameters
+    ----------
+    model : FeederModel
+        The model in force at start.
+    settings : NodeSettings, optional
+        Node settings (defaults otherwise).
+    """
+
+    def __init__(self, model: FeederModel, settings: Optional[NodeSettings] = None):
+        self.model = model
+        self.settings = NodeSettings() if settings is None else settings
+        self.frequency_hz: Optional[float] = None
+        self.magnet_force_n: Optional[float] = None  # None: the magnet_force parameter
+        self.prediction: Optional[Prediction] = None
+        self.accepted = 0
+        self.rejected = 0
+        self.last_rejection: Optional[str] = None
+        self.last_command_s: Optional[float] = None
+        self._last_report_s = -math.inf
+        self._level_key = self._operating_key()
+
+    @classmethod
+    def from_mappings(cls, feeder: Mapping, settings: Mapping = ()) -> "FeederService":
+        """A service from a feeder-parameter mapping and a node-settings mapping (validated).
+
+        Raises
+        ------
+        FeederConfigError
+            Naming the first bad parameter or setting.
+        """
+        return cls(FeederModel(parameters_from_mapping(feeder)),
+                   NodeSettings.from_mapping(dict(settings)))
+
+    # ------------------------------------------------------------------ commands
+    def frequency_command(self, value, now_s: float) -> CommandOutcome:
+        """A ``drive/frequency`` command (Hz): predict, or reject keeping the last state."""
+        # The common case in one comparison (NaN and inf fail it); the rest gets the full check.
+        if not (type(value) is float and MIN_FREQUENCY_HZ <= value <= MAX_FREQUENCY_HZ):
+            try:
+                value = check_frequency(value)
+            except DriveCommandError as exc:
+                return self._reject(FREQUENCY_TOPIC, exc, now_s)
+        self.frequency_hz = value
+        return self._accept(now_s)
+
+    def amplitude_command(self, value, now_s: float) -> CommandOutcome:
+        """A ``drive/amplitude`` command (N per magnet, 0 = drive off)."""
+        try:
+            force = check_magnet_force(value)
+        except DriveCommandError as exc:
+            return self._reject(AMPLITUDE_TOPIC, exc, now_s)
+        self.magnet_force_n = force
+        return self._accept(now_s)
+
+    def _accept(self, now_s: float) -> CommandOutcome:
+        prediction = None
+        if self.frequency_hz is not None:
+            # One reference: the whole prediction comes from one model.
+            prediction = self.model.predict(self.frequency_hz, self.magnet_force_n)
+            self.prediction = prediction
+        self.accepted += 1
+        recovered = self.last_rejection is not None
+        self.last_rejection = None
+        self.last_command_s = now_s
+        return CommandOutcome(prediction, None, False, self._level_changed() or recovered)
+
+    def _reject(self, topic: str, exc: Exception, now_s: float) -> CommandOutcome:
+        self.rejected += 1
+        self.last_rejection = f"{topic}: {exc}"
+        report = now_s - self._last_report_s >= 1.0 / REJECTION_REPORTS_PER_S
+        if report:
+            self._last_report_s = now_s
+        return CommandOutcome(None, self.last_rejection, report, False)
+
+    # ------------------------------------------------------------------ parameter updates
+    def prepare(self, feeder: Optional[Mapping] = None, settings: Mapping = ()) -> Update:
+        """Validate a parameter update without changing anything (a ROS on-set callback).
+
+        Parameters
+        ----------
+        feeder : Mapping, optional
+            The complete prospective feeder-parameter mapping (None: unchanged).
+        settings : Mapping
+            Node settings that change.
+
+        Raises
+        ------
+        FeederModelError
+            Naming the parameter; the service is unchanged.
+        """
+        changed = tuple(sorted(settings))
+        new_settings = self.settings.replace(**settings) if settings else self.settings
+        model = None
+        if feeder is not None:
+            model = FeederModel(parameters_from_mapping(feeder))
+            changed += tuple(sorted(k for k, v in model.params.to_mapping().items()
+                                    if self.model.params.to_mapping().get(k) != v))
+        return Update(model, new_settings, changed)
+
+    def apply(self, update: Update) -> Optional[Prediction]:
+        """Put a prepared update in force (one reference swap each); the new prediction.
+
+        Returns the prediction for the current drive from the new model, or None when the
+        feeder parameters did not change or no frequency has been commanded.
+        """
+        self.settings = update.settings
+        if update.model is None:
+            self._level_key = self._operating_key()
+            return None
+        self.model = update.model
+        self._level_key = self._operating_key()
+        if self.frequency_hz is None:
+            return None
+        self.prediction = update.model.predict(self.frequency_hz, self.magnet_force_n)
+        return self.prediction
+
+    # ------------------------------------------------------------------ status
+    @property
+    def magnet_force_in_force_n(self) -> float:
+        """The force of the current drive (N): the last command, else the parameter."""
+        if self.magnet_force_n is None:
+            return self.model.params.magnet_force
+        return self.magnet_force_n
+
+    def _operating_key(self) -> tuple:
+        """What decides the status level of the operating point (resonance band, validity
+        limit, drive off), for noticing a change at once."""
+        f = self.frequency_hz
+        if f is None:
+            return (None,)
+        band = self.settings.resonance_warning_band
+        near = resonance_margin(self.model.natural_frequencies, f).within(band)
+        return (near, f > self.model.params.rigid_body_limit,
+                self.magnet_force_in_force_n == 0.0)
+
+    def _level_changed(self) -> bool:
+        key = self._operating_key()
+        if key != self._level_key:
+            self._level_key = key
+            return True
+        return False
+
+    def status(self, now_s: float, inactive: bool = False) -> Status:
+        """The status at ``now_s``: OK, WARN (resonance band, above the validity limit,
+        stale) or ERROR (the last command was rejected).
+
+        Parameters
+        ----------
+        now_s : float
+            The node's clock (s).
+        inactive : bool
+            A managed node that is not active: commands are not predicted (WARN).
+        """
+        model, prediction = self.model, self.prediction
+        values = [("architecture", model.params.architecture),
+                  ("natural_frequencies_hz",
+                   ", ".join(f"{f:.4g}" for f in model.natural_frequencies)),
+                  ("rigid_body_limit_hz", f"{model.params.rigid_body_limit:g}"),
+                  ("commands_accepted", str(self.accepted)),
+                  ("commands_rejected", str(self.rejected))]
+        level, message = Level.OK, f"waiting for {FREQUENCY_TOPIC}"
+        if prediction is not None:
+            margin = resonance_margin(model.natural_frequencies, prediction.frequency_hz)
+            acc, ff = prediction.accelerations, prediction.floor_forces
+            values += [("drive_frequency_hz", f"{prediction.frequency_hz:.6g}"),
+                       ("magnet_force_n", f"{prediction.magnet_force_n:.6g}"),
+                       ("bowl_vertical_acceleration_m_s2", f"{acc['bowl_vertical']:.6g}"),
+                       ("bowl_tangential_acceleration_m_s2", f"{acc['bowl_tangential']:.6g}"),
+                       ("base_vertical_acceleration_m_s2", f"{acc['base_vertical']:.6g}"),
+                       ("floor_force_vertical_n", f"{ff['vertical']:.6g}"),
+                       ("floor_force_tangential_n", f"{ff['tangential']:.6g}"),
+                       ("nearest_mode", str(margin.mode)),
+                       ("resonance_distance", f"{margin.relative_distance:+.4f}")]
+            f = prediction.frequency_hz
+            limit = model.params.rigid_body_limit
+            if prediction.magnet_force_n == 0.0:
+                message = f"drive off (magnet force 0 N) at {f:g} Hz: no motion"
+            else:
+                message = f"bowl {acc['bowl_vertical']:.3g} m/s^2 vertical at {f:g} Hz"
+            if f > limit:
+                level = Level.WARN
+                message = (f"drive {f:g} Hz above the rigid-body validity limit {limit:g} Hz "
+                           "(the bowl's own modes are not modelled): prediction not trusted")
+            elif margin.within(self.settings.resonance_warning_band):
+                level = Level.WARN
+                message = (f"drive {f:g} Hz within {100 * abs(margin.relative_distance):.2f} % "
+                           f"of mode {margin.mode} ({margin.natural_frequency_hz:.2f} Hz): "
+                           "fragile operating point")
+        timeout = self.settings.stale_timeout
+        if timeout > 0.0 and self.last_command_s is not None:
+            age = now_s - self.last_command_s
+            values.append(("seconds_since_last_command", f"{age:.3f}"))
+            if age > timeout and level < Level.WARN:
+                level, message = Level.WARN, (
+                    f"stale: no drive command for {age:.1f} s (stale_timeout {timeout:g} s)")
+        if self.last_rejection is not None:
+            level, message = Level.ERROR, f"rejected {self.last_rejection}"
+            values.append(("last_rejection", self.last_rejection))
+        if inactive:
+            level, message = Level.WARN, "inactive: drive commands are not predicted"
+        return Status(level, message, tuple(values))
+
+    def rejection_status(self) -> Status:
+        """The lean ERROR status of a rejected command (the counters, the reason)."""
+        return Status(Level.ERROR, f"rejected {self.last_rejection}",
+                      (("commands_rejected", str(self.rejected)),
+                       ("commands_accepted", str(self.accepted))))
