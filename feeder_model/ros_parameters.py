@@ -7,7 +7,6 @@ node, the line process, the virtual feeder). Translation only: validation is the
 from __future__ import annotations
 
 import os
-import re
 import sys
 from pathlib import Path
 from typing import Iterable, Mapping, Optional, Sequence
@@ -16,17 +15,14 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 
+from .config_files import (is_ros_own_parameter, is_ros_params_document, node_specific_keys,
+                           read_yaml, resolve_node_parameters)
 from .errors import FeederConfigError
 from .node_settings import NODE_SETTING_DEFAULTS, NODE_SETTING_SPECS
 from .parameters import PARAMETER_SPECS, ParameterSpec, unknown_key_error
 
 #: Optional feeder parameters are ROS doubles where 0.0 means "not set" (use the default).
 UNSET = 0.0
-#: Parameters that rclpy itself declares or reads on every node: a params file shared across a
-#: launch may set them for all nodes.
-RCLPY_PARAMETERS = ("use_sim_time", "start_type_description_service",
-                    "start_parameter_event_publisher")
-RCLPY_PARAMETER_PREFIXES = ("qos_overrides.",)
 _ROS_TYPE = {"float": Parameter.Type.DOUBLE, "int": Parameter.Type.INTEGER,
              "str": Parameter.Type.STRING, "float_list": Parameter.Type.DOUBLE_ARRAY}
 KINDS = {**{s.name: s.kind for s in PARAMETER_SPECS},
@@ -88,11 +84,6 @@ def coerce_parameters(parameters: Sequence[Parameter]) -> list:
     return [coerce_parameter(p, KINDS[p.name]) if p.name in KINDS else p for p in parameters]
 
 
-def is_ros_parameter(name: str) -> bool:
-    """True for parameters that belong to rclpy, not to the feeder."""
-    return name in RCLPY_PARAMETERS or name.startswith(RCLPY_PARAMETER_PREFIXES)
-
-
 def params_files_from_args(args: Optional[Sequence[str]] = None) -> list:
     """The ``--params-file`` paths among ROS arguments (default: ``sys.argv``)."""
     args = sys.argv if args is None else args
@@ -122,7 +113,7 @@ def check_overrides(node, overrides: dict, params_files: Iterable[str] = ()) -> 
         For an unknown key in a section that names this node.
     """
     unknown = [name for name in overrides
-               if name not in KINDS and not is_ros_parameter(name)]
+               if name not in KINDS and not is_ros_own_parameter(name)]
     if unknown:
         shared = wildcard_only_keys(params_files, node.get_fully_qualified_name())
         own = [name for name in unknown if name not in shared]
@@ -136,42 +127,22 @@ def check_overrides(node, overrides: dict, params_files: Iterable[str] = ()) -> 
             overrides[name] = coerce_parameter(overrides[name], KINDS[name])
 
 
-def _section_pattern(key: str):
-    """A regex for an rcl params-file node key: ``*`` one name token, ``/**`` any number of
-    namespace levels; relative keys are taken as absolute."""
-    key = key if key.startswith("/") else "/" + key
-    parts, out = key.split("/")[1:], ""
-    for part in parts:
-        if part == "**":
-            out += "(/[^/]+)*"
-        else:
-            out += "/" + re.escape(part).replace(r"\*", "[^/]*")
-    return re.compile(out + r"\Z")
-
-
 def wildcard_only_keys(params_files: Iterable[str], node_fqn: str) -> set:
-    """Keys that the params files give this node only through ``/**`` (every node).
+    """Keys that the params files give this node only through sections for every node
+    (``/**``, ``/ns/*``), resolved as rcl does (:mod:`feeder_model.config_files`).
 
-    A key in a section that names the node (its full name, ``/**/NAME``, ``/ns/*`` ...) is
-    the node's own, even if ``/**`` gives it too.
+    A key that a section naming the node (its full name, ``/**/NAME``) sets is the node's own.
     """
-    from .config_files import read_yaml  # pure-Python YAML reading of the core
     shared, own = set(), set()
     for path in params_files:
         try:
             document = read_yaml(Path(path))
         except FeederConfigError:
             continue  # rcl has read it already; nothing to learn here
-        if not isinstance(document, Mapping):
+        if not isinstance(document, Mapping) or not is_ros_params_document(document):
             continue
-        for key, section in document.items():
-            params = section.get("ros__parameters") if isinstance(section, Mapping) else None
-            if not isinstance(params, Mapping):
-                continue
-            if str(key) in ("/**", "**"):
-                shared.update(params)
-            elif _section_pattern(str(key)).match(node_fqn):
-                own.update(params)
+        shared.update(resolve_node_parameters(document, node_fqn))
+        own.update(node_specific_keys(document, node_fqn))
     return shared - own
 
 

@@ -1,8 +1,12 @@
 """Laws of physics that hold for any feeder, checked on both of the paper's feeders."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.linalg
+
+from feeder_model.model import FeederModel
 
 FEEDERS = ("bft", "bfv")
 
@@ -77,10 +81,16 @@ def test_eigenpairs_solve_the_generalized_problem(model):
     assert list(model.natural_frequencies) == sorted(model.natural_frequencies)
 
 
+def undamped_model(model):
+    """The model with zeta = 0, built past the validation (which refuses zeta < 0.1 % for
+    users): the identities below hold exactly only for the undamped equations."""
+    return FeederModel(dataclasses.replace(model.params, modal_damping=(0.0, 0.0, 0.0)))
+
+
 def test_vertical_momentum_balance_undamped(model):
     # Summing the zb and zp rows of eq. (12): mb zb'' + mp zp'' = -nm km,v zb. Without damping
     # the vertical floor force equals the vertical inertia force of the two bodies.
-    undamped = model.with_parameters(modal_damping=[0.0, 0.0, 0.0])
+    undamped = undamped_model(model)
     for f in (3.0, 20.0, 49.0):
         p = undamped.predict(f)
         w2 = (2 * np.pi * f) ** 2
@@ -93,7 +103,7 @@ def test_vertical_momentum_balance_undamped(model):
 
 
 def test_undamped_response_is_in_phase_or_in_antiphase(model):
-    undamped = model.with_parameters(modal_damping=[0.0, 0.0, 0.0])
+    undamped = undamped_model(model)
     for value in undamped.predict(30.0).response:
         assert abs(value.imag) <= 1e-12 * abs(value)
 

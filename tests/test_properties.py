@@ -64,7 +64,7 @@ def extreme_feeders(draw):
     for spec in PARAMETER_SPECS:
         if spec.kind in ("float", "int") and spec.name in mapping:
             mapping[spec.name] = spec_range_value(spec, draw)
-    mapping["modal_damping"] = draw(st.lists(st.floats(0.0, 0.999), min_size=3, max_size=3))
+    mapping["modal_damping"] = draw(st.lists(st.floats(0.001, 0.999), min_size=3, max_size=3))
     return mapping
 
 
@@ -140,8 +140,8 @@ def _physical(spec, value):
     """Values that are bad in general but physical for this key."""
     if spec.name == "spring_twist_deg" and value in (0.0, -1.0):
         return True
-    if spec.name == "parts_mass" and value == 0.0:
-        return True
+    if spec.name in ("parts_mass", "magnet_force") and value == 0.0:
+        return True  # an empty bowl; the drive off
     return False
 
 
@@ -187,8 +187,11 @@ def test_angles_within_1_deg_of_90_raise(offset, key, sign):
 
 @settings(max_examples=200, deadline=None)
 @given(st.integers(0, 2), st.one_of(st.floats(1.0, 1e300), st.floats(-1e300, -1e-300),
-                                   st.just(math.nan), st.just(math.inf)))
+                                   st.floats(0.0, 0.000999), st.just(math.nan),
+                                   st.just(math.inf)))
 def test_damping_outside_0_1_raises(index, bad):
+    # Below 0.1 % too: an undamped mode (the ZeroDivisionError of a drive at its resonance)
+    # or a nearly undamped one (1e13 m/s^2 a hair off it) is refused as a parameter.
     damping = [0.02, 0.02, 0.02]
     damping[index] = bad
     with pytest.raises(FeederConfigError, match=r"^modal_damping"):
