@@ -28,3 +28,11 @@ class SimulationError(FeederModelError):
     The message starts with the argument and its value, e.g. ``sample_rate_hz=50.0: below twice
     the highest significant harmonic of the drive (98 Hz)``.
     """
+
+
+class ConveyingError(FeederModelError):
+    """A conveying input (track geometry, friction, restitution, part pitch) is invalid.
+
+    The message starts with the argument or key and its value, e.g.
+    ``restitution=1.0: must be in [0, 1)``; a missing track parameter is named with its key.
+    """
