@@ -166,7 +166,7 @@ def test_bad_frequency_gives_error_diagnostic_and_keeps_the_prediction(bfv_node,
     assert_messages_equal_core(bfv_node, feeder_model.load("bfv"), 50.0)
 
 
-@pytest.mark.parametrize("bad", [math.nan, -325.0, 0.0, math.inf, 1e300])
+@pytest.mark.parametrize("bad", [math.nan, -325.0, -5e-324, math.inf, 1e300])
 def test_bad_amplitude_is_rejected(bfv_node, bad):
     bfv_node.drive(frequency=49.0)
     bfv_node.drive(amplitude=bad, expect_prediction=False)
@@ -176,18 +176,23 @@ def test_bad_amplitude_is_rejected(bfv_node, bad):
     assert_messages_equal_core(bfv_node, feeder_model.load("bfv"), 49.0)  # default force kept
 
 
-@pytest.mark.parametrize("name, value, fragment", [
-    ("spring_angle_deg", 90.0, "singular"),
-    ("base_mass", -39.0, "base_mass"),
-    ("modal_damping", [0.01, 0.02, 1.5], "modal_damping"),
-    ("architecture", "diagonal", "architecture"),
-    ("bowl_mass", math.nan, "bowl_mass"),
+# Every value is inside the ROS descriptor's range (or has no range), so it is the core that
+# refuses it, with its own wording: a node whose on-set callback forgot to validate would
+# accept them all.
+@pytest.mark.parametrize("name, value, reason", [
+    ("spring_angle_deg", 90.0, "spring_angle_deg=90.0: within 1 deg of 90 deg, tan(phi_z) is "
+                               "singular"),
+    ("modal_damping", [0.01, 0.02, 1.5], "modal_damping[2]=1.5: must be in [0.001, 0.999]"),
+    ("modal_damping", [0.0, 0.0, 0.0], "modal_damping[0]=0.0: must be in [0.001, 0.999]"),
+    ("architecture", "diagonal", "architecture='diagonal': must be one of vertical | tangential"),
+    ("architecture", "tangential",
+     "magnet_radius: missing, required by architecture='tangential'"),
 ])
-def test_rejected_parameter_update_keeps_the_old_model(bfv_node, name, value, fragment):
+def test_rejected_parameter_update_keeps_the_old_model(bfv_node, name, value, reason):
     bfv_node.drive(frequency=49.0)
     old_model, modes_before = bfv_node.node.model, len(bfv_node.modes)
     results = bfv_node.set_parameters(Parameter(name, value=value))
-    assert not results[0].successful and fragment in results[0].reason
+    assert not results[0].successful and results[0].reason == reason
     assert bfv_node.node.model is old_model
     bfv_node.ros.spin_for(0.2)
     assert len(bfv_node.modes) == modes_before
@@ -221,14 +226,14 @@ def test_integer_value_for_a_double_parameter_is_accepted_at_runtime(bfv_node):
 
 def test_integer_yaml_value_in_the_params_file_works(tmp_path):
     text = resolve_config("bfv").read_text().replace("base_mass: 39.0", "base_mass: 39")
-    text = text.replace("modal_damping: [0.046, 0.048, 0.013]", "modal_damping: [0, 0, 0]")
-    assert "base_mass: 39 " in text and "[0, 0, 0]" in text
+    text = text.replace("    frame_id: feeder_base", "    bowl_sensor_radius: 1\n    frame_id: feeder_base")
+    assert "base_mass: 39 " in text and "bowl_sensor_radius: 1\n" in text
     path = tmp_path / "int.yaml"
     path.write_text(text)
     harness = NodeUnderTest(params_file=path)
     try:
         params = harness.node.model.params
-        assert params.base_mass == 39.0 and params.modal_damping == (0.0, 0.0, 0.0)
+        assert params.base_mass == 39.0 and params.bowl_sensor_radius == 1.0
         assert harness.node.get_parameter("base_mass").type_ == Parameter.Type.DOUBLE
     finally:
         harness.close()
@@ -249,34 +254,90 @@ def test_bad_params_file_refuses_to_start_in_process(tmp_path, old, new, message
         ros.close()
 
 
-def test_diagnostics_ok_then_warn_near_resonance(bfv_node):
+def statuses(harness):
+    """Every diagnostic status of the node under test, in arrival order."""
+    name = f"{NS}/feeder_model_node: feeder model"
+    return [s for a in harness.diagnostics.messages for s in a.status if s.name == name]
+
+
+def test_diagnostics_warn_at_once_on_entering_and_ok_on_leaving_the_band(bfv_node):
+    # Bug caught: the immediate status on a level change never published (only the 1 Hz
+    # timer), or published before the prediction that caused it. Waits for the message on the
+    # topic, well before the 1 s timer could have sent it.
     bfv_node.drive(frequency=49.0)  # 5.8 % below mode 3: outside the 2 % band
-    bfv_node.node._publish_diagnostics()
-    assert bfv_node.ros.spin_until(lambda: bfv_node.diagnostics.last is not None)
-    bfv_node.ros.spin_for(0.1)
-    status = bfv_node.diagnostics.last.status[0]
+    assert bfv_node.ros.spin_until(lambda: len(statuses(bfv_node)) >= 1, 0.5)
+    status = statuses(bfv_node)[-1]
     assert status.level == DiagnosticStatus.OK
     keys = {kv.key: kv.value for kv in status.values}
     assert float(keys["drive_frequency_hz"]) == 49.0 and keys["nearest_mode"] == "3"
+    count = len(statuses(bfv_node))
     bfv_node.drive(frequency=51.5)  # 1.0 % below 52.03 Hz
-    count = len(bfv_node.diagnostics)
-    bfv_node.node._publish_diagnostics()
-    assert bfv_node.ros.spin_until(lambda: len(bfv_node.diagnostics) > count)
-    status = bfv_node.diagnostics.last.status[0]
-    assert status.level == DiagnosticStatus.WARN and "mode 3" in status.message
+    assert bfv_node.ros.spin_until(lambda: len(statuses(bfv_node)) > count, 0.5)
+    status = statuses(bfv_node)[count]
+    assert status.level == DiagnosticStatus.WARN and "mode 3 (52.03 Hz)" in status.message
+    count = len(statuses(bfv_node))
+    bfv_node.drive(frequency=49.0)
+    assert bfv_node.ros.spin_until(lambda: len(statuses(bfv_node)) > count, 0.5)
+    assert statuses(bfv_node)[count].level == DiagnosticStatus.OK
+
+
+def test_drive_off_predicts_zero_and_says_so(bfv_node):
+    # Issue 9, item 7: a line controller switching the magnets off (amplitude 0) got an ERROR
+    # and kept the last non-zero prediction.
+    bfv_node.drive(frequency=49.0)
+    assert bfv_node.force.last.wrench.force.z > 60.0
+    bfv_node.drive(amplitude=0.0)
+    assert bfv_node.force.last.wrench.force.z == 0.0
+    assert bfv_node.bowl.last.accel.linear.z == 0.0 and bfv_node.base.last.accel.linear.y == 0.0
+    assert bfv_node.ros.spin_until(lambda: "drive off" in statuses(bfv_node)[-1].message, 2.0)
+    assert statuses(bfv_node)[-1].level == DiagnosticStatus.OK and not bfv_node.errors()
+
+
+def test_drive_above_the_validity_limit_warns(bfv_node):
+    # Issue 9, item 9: 150 Hz is above the bowl's own modes (paper Fig. 4): not OK.
+    bfv_node.drive(frequency=150.0)
+    assert bfv_node.ros.spin_until(
+        lambda: statuses(bfv_node) and statuses(bfv_node)[-1].level == DiagnosticStatus.WARN,
+        2.0)
+    assert "rigid-body validity limit 100 Hz" in statuses(bfv_node)[-1].message
 
 
 def test_diagnostics_warn_when_commands_go_stale():
+    # The 1 Hz diagnostics timer reports the stale drive (no private call).
     harness = NodeUnderTest("bft", extra_args=["-p", "stale_timeout:=0.2"])
     try:
         harness.drive(frequency=45.0)
-        harness.ros.spin_for(0.4)
-        harness.node._publish_diagnostics()
         assert harness.ros.spin_until(
-            lambda: any("stale" in s.message for a in harness.diagnostics.messages
-                        for s in a.status if s.level == DiagnosticStatus.WARN))
+            lambda: any(s.level == DiagnosticStatus.WARN and "stale" in s.message
+                        for s in statuses(harness)), 5.0)
     finally:
         harness.close()
+
+
+def test_runtime_changes_of_the_node_settings(bfv_node):
+    # Bug caught: settings read once at start-up (publish_rate timer never made, frame_id
+    # cached, band frozen), or a setting change that rebuilds nothing but is reported applied.
+    bfv_node.drive(frequency=49.0)
+    results = bfv_node.set_parameters(Parameter("frame_id", value="feeder_a_base"),
+                                      Parameter("resonance_warning_band", value=0.1))
+    assert all(r.successful for r in results)
+    # the band now covers 49 Hz (5.8 % below mode 3): the status turns WARN at once
+    assert bfv_node.ros.spin_until(
+        lambda: statuses(bfv_node)[-1].level == DiagnosticStatus.WARN, 2.0)
+    bfv_node.drive(frequency=49.0)
+    assert bfv_node.bowl.last.header.frame_id == "feeder_a_base"
+    count = len(bfv_node.bowl)
+    assert bfv_node.set_parameters(Parameter("publish_rate", value=50.0))[0].successful
+    assert bfv_node.ros.spin_until(lambda: len(bfv_node.bowl) >= count + 10, 5.0)
+    assert bfv_node.set_parameters(Parameter("publish_rate", value=0.0))[0].successful
+    bfv_node.ros.spin_for(0.1)
+    count = len(bfv_node.bowl)
+    bfv_node.ros.spin_for(0.3)
+    assert len(bfv_node.bowl) == count  # republishing stopped
+    refused = bfv_node.set_parameters(Parameter("frame_id", value="with space"))
+    assert not refused[0].successful and "frame_id" in refused[0].reason
+    bfv_node.drive(frequency=49.0)
+    assert bfv_node.bowl.last.header.frame_id == "feeder_a_base"
 
 
 def test_publish_rate_republishes_the_last_prediction():
