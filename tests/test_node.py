@@ -30,7 +30,8 @@ class NodeUnderTest:
         path = params_file or resolve_config(config)
         self.ros = RosHarness(["--ros-args", "--params-file", str(path), "-r", f"__ns:={NS}",
                                *extra_args])
-        self.node = self.ros.add(FeederModelNode(context=self.ros.context))
+        self.node = self.ros.add(FeederModelNode(context=self.ros.context,
+                                                 params_files=[str(path)]))
         self.client = self.ros.client()
         c = self.client
         self.bowl = Recorder(c, AccelStamped, f"{NS}/prediction/bowl_acceleration", 1000)
@@ -391,3 +392,51 @@ def test_frame_id_parameter_sets_the_header():
         assert harness.force.last.header.frame_id == "feeder_a_base"
     finally:
         harness.close()
+
+
+def launch_wide_file(tmp_path, own_extra=""):
+    """A params file shared across a launch: a /** section for every node (rclpy's own
+    parameters and another node's key) before the feeder's own section."""
+    feeder = resolve_config("bfv").read_text().split("ros__parameters:", 1)[1]
+    path = tmp_path / "launch.yaml"
+    path.write_text("/**:\n  ros__parameters:\n    use_sim_time: false\n"
+                    "    start_type_description_service: true\n"
+                    "    controller_gain: 3.0\n"
+                    "/**/feeder_model_node:\n  ros__parameters:" + own_extra + feeder)
+    return path
+
+
+def test_a_launch_wide_params_file_starts_the_node_and_warns_once(tmp_path, capfd):
+    # Issue 9, item 5: rclpy's own parameters and another node's key in /** stopped start-up.
+    harness = NodeUnderTest(params_file=launch_wide_file(tmp_path))
+    try:
+        assert harness.node.model.params == feeder_model.load("bfv").params
+        harness.drive(frequency=49.0)
+        assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
+    finally:
+        harness.close()
+    err = capfd.readouterr().err
+    assert err.count("controller_gain") == 1 and "ignoring parameters given to every node" in err
+
+
+def test_a_typo_in_the_nodes_own_section_still_stops_it(tmp_path):
+    path = launch_wide_file(tmp_path, own_extra="\n    bowl_mas: 24.0")
+    ros = RosHarness(["--ros-args", "--params-file", str(path)])
+    try:
+        with pytest.raises(feeder_model.FeederConfigError,
+                           match="bowl_mas: unknown parameter .did you mean 'bowl_mass'"):
+            FeederModelNode(context=ros.context, params_files=[str(path)])
+    finally:
+        ros.close()
+
+
+def test_without_a_params_file_the_error_says_how_to_pass_one():
+    # Issue 9, item 10: the message was only "no value for node /feeder_model_node".
+    ros = RosHarness([])
+    try:
+        with pytest.raises(feeder_model.FeederConfigError) as info:
+            FeederModelNode(context=ros.context, params_files=[])
+        assert "--ros-args --params-file FILE" in str(info.value)
+        assert str(info.value).startswith("architecture: missing required parameter")
+    finally:
+        ros.close()
