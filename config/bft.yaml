@@ -22,6 +22,17 @@
     magnet_radius: 0.150               # m, r_e
     magnet_force: 116.0                # N, F_e,t amplitude of one magnet
     modal_damping: [0.029, 0.014, 0.032] # zeta_1..3 (Table 1)
+    # The track (conveying, feeder-model convey): assumed, the paper does not describe it.
+    # As the BFV's (track at the spring circle r_p, 3 deg helix, steel on steel, e 0.2, 20 mm
+    # parts + 5 mm gap), but wound the other way: the BFT's springs lean the other way
+    # (phi_z = 75 deg), so its bowl throws parts towards -theta_p and its helix must rise
+    # towards -theta_p, which is a negative track_angle_deg.
+    track_radius: 0.188                # m, r_t (= spring_radius)
+    track_angle_deg: -3.0              # deg, alpha, rising towards -theta_p
+    friction_coefficient: 0.4          # mu_k
+    static_friction_coefficient: 0.5   # mu_s
+    restitution: 0.2                   # e
+    part_pitch: 0.025                  # m, part length 20 mm + gap 5 mm
     # Node settings (ignored by the core)
     frame_id: feeder_base
     publish_rate: 0.0                  # Hz; 0 = publish on change only

@@ -21,6 +21,16 @@
     magnet_count: 2                    # n_e
     magnet_force: 325.0                # N, F_e,v amplitude of one magnet
     modal_damping: [0.046, 0.048, 0.013] # zeta_1..3 (Table 1)
+    # The track (conveying, feeder-model convey): assumed, the paper does not describe it.
+    # Helical track near the bowl's rim, taken at the spring circle r_p; alpha 3 deg, a usual
+    # bowl helix (2-3 deg); steel parts on a steel track, dry: mu_k 0.4, mu_s 0.5; a part
+    # landing on steel keeps a little bounce, e 0.2; 20 mm parts with a 5 mm gap.
+    track_radius: 0.1605               # m, r_t (= spring_radius)
+    track_angle_deg: 3.0               # deg, alpha, rising towards +theta_p
+    friction_coefficient: 0.4          # mu_k
+    static_friction_coefficient: 0.5   # mu_s
+    restitution: 0.2                   # e
+    part_pitch: 0.025                  # m, part length 20 mm + gap 5 mm
     # Node settings (ignored by the core)
     frame_id: feeder_base
     publish_rate: 0.0                  # Hz; 0 = publish on change only

@@ -506,3 +506,157 @@ def convey(frequency_hz: float, vertical: complex, tangential: complex, *,
         throw_number=throw_number(f, normal, abs(alpha_deg)), flight_fraction=flight,
         slide_fraction=slide, backward_slide_fraction=backward, period_cycles=period,
         transient_cycles=transient)
+
+
+# --------------------------------------------------------------------------- the feeder's track
+#: The track keys the conveying commands cannot do without (the others have defaults).
+REQUIRED_TRACK_KEYS = ("track_radius", "friction_coefficient", "part_pitch")
+
+
+@dataclass(frozen=True)
+class TrackParameters:
+    """The track of a feeder's parameter set, defaults applied (SI).
+
+    Attributes
+    ----------
+    radius : float
+        ``r_t`` (m).
+    angle_deg : float
+        Helix angle ``alpha`` (deg); 0 when not given.
+    friction, static_friction : float
+        ``mu_k`` and ``mu_s`` (``mu_s`` defaults to ``mu_k``).
+    restitution : float
+        ``e``; 0 when not given.
+    part_pitch : float
+        Track length per part (m).
+    """
+
+    radius: float
+    angle_deg: float
+    friction: float
+    static_friction: float
+    restitution: float
+    part_pitch: float
+
+
+def track_parameters(params) -> TrackParameters:
+    """The track of a :class:`~feeder_model.parameters.FeederParameters`.
+
+    Raises
+    ------
+    ConveyingError
+        Naming the first of :data:`REQUIRED_TRACK_KEYS` that is not set.
+    """
+    from .parameters import SPECS_BY_NAME
+    for key in REQUIRED_TRACK_KEYS:
+        if getattr(params, key, None) is None:
+            spec = SPECS_BY_NAME[key]
+            unit = f", {spec.unit}" if spec.unit else ""
+            raise ConveyingError(f"{key}: missing, required for conveying "
+                                 f"({spec.description}{unit}); set it in the params file or "
+                                 f"with --set {key}=VALUE")
+    friction = params.friction_coefficient
+    static = params.static_friction_coefficient
+    return TrackParameters(
+        radius=params.track_radius,
+        angle_deg=0.0 if params.track_angle_deg is None else params.track_angle_deg,
+        friction=friction, static_friction=friction if static is None else static,
+        restitution=0.0 if params.restitution is None else params.restitution,
+        part_pitch=params.part_pitch)
+
+
+@dataclass(frozen=True)
+class FeedResult:
+    """Conveying at one drive of a feeder: its track motion, the part's steady state, feed rate.
+
+    Attributes
+    ----------
+    frequency_hz, magnet_force_n : float
+        The drive (Hz, N zero-to-peak per magnet).
+    feed_rate : float
+        Parts per minute, ``60 * mean_velocity / part_pitch`` (negative: parts go down).
+    track_motion : TrackMotion
+        The bowl's motion at the track radius.
+    conveying : ConveyingResult
+        The part's steady state (velocity, regime, fractions, period).
+    """
+
+    frequency_hz: float
+    magnet_force_n: float
+    feed_rate: float
+    track_motion: TrackMotion
+    conveying: ConveyingResult
+
+    @property
+    def mean_velocity(self) -> float:
+        """Mean velocity up the track (m/s)."""
+        return self.conveying.mean_velocity
+
+    @property
+    def regime(self) -> str:
+        """``rest``, ``sliding`` or ``hopping``."""
+        return self.conveying.regime
+
+    @property
+    def throw_number(self) -> float:
+        """``Gamma = w^2 |u_n| / (g cos alpha)``."""
+        return self.conveying.throw_number
+
+    @property
+    def flight_fraction(self) -> float:
+        """Fraction of the steady period in flight."""
+        return self.conveying.flight_fraction
+
+    @property
+    def slide_fraction(self) -> float:
+        """Fraction of the steady period sliding."""
+        return self.conveying.slide_fraction
+
+    @property
+    def period_cycles(self) -> int:
+        """Drive periods per steady-state period (0: none found)."""
+        return self.conveying.period_cycles
+
+    def to_dict(self) -> dict:
+        """The JSON of ``feeder-model convey --json``."""
+        c = self.conveying
+        return {"frequency_hz": self.frequency_hz, "magnet_force_n": self.magnet_force_n,
+                "mean_velocity_m_s": c.mean_velocity, "feed_rate_parts_per_min": self.feed_rate,
+                "regime": c.regime, "throw_number": c.throw_number,
+                "flight_fraction": c.flight_fraction, "slide_fraction": c.slide_fraction,
+                "track_motion": self.track_motion.to_dict()}
+
+
+def convey_feeder(model, frequency_hz: float, magnet_force: Optional[float] = None,
+                  track: Optional[TrackParameters] = None) -> FeedResult:
+    """Conveying of a feeder model's track at one drive (see :meth:`FeederModel.convey`).
+
+    Parameters
+    ----------
+    model : FeederModel
+    frequency_hz : float
+        Drive frequency (Hz).
+    magnet_force : float, optional
+        Force amplitude of one magnet (N); default the parameter ``magnet_force``.
+    track : TrackParameters, optional
+        Default: :func:`track_parameters` of the model's parameters.
+
+    Raises
+    ------
+    ConveyingError
+        If a required track parameter is missing.
+    DriveCommandError
+        For a bad drive frequency or force.
+    """
+    if track is None:
+        track = track_parameters(model.params)
+    prediction = model.predict(frequency_hz, magnet_force)
+    _, _, zp, theta_p = prediction.response
+    tangential = track.radius * theta_p
+    result = convey(prediction.frequency_hz, zp, tangential, track_angle_deg=track.angle_deg,
+                    friction=track.friction, static_friction=track.static_friction,
+                    restitution=track.restitution)
+    return FeedResult(frequency_hz=prediction.frequency_hz,
+                      magnet_force_n=prediction.magnet_force_n,
+                      feed_rate=60.0 * result.mean_velocity / track.part_pitch,
+                      track_motion=track_motion(zp, tangential), conveying=result)

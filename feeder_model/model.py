@@ -300,6 +300,17 @@ class FeederModel:
         return settling_time(self, frequency_hz, magnet_force, waveform,
                              tolerance).settling_time_s
 
+    def convey(self, frequency_hz: float, magnet_force: Optional[float] = None):
+        """Parts on the track at one drive: mean velocity, feed rate, regime, track motion.
+
+        Uses the track parameters (``track_radius``, ``friction_coefficient``, ``part_pitch``;
+        optional ``track_angle_deg``, ``static_friction_coefficient``, ``restitution``); see
+        :func:`feeder_model.conveying.convey_feeder`. Raises
+        :class:`~feeder_model.errors.ConveyingError` naming a missing track key.
+        """
+        from .conveying import convey_feeder
+        return convey_feeder(self, frequency_hz, magnet_force)
+
     def __repr__(self) -> str:
         fn = ", ".join(f"{f:.2f}" for f in self.natural_frequencies)
         return f"FeederModel({self.params.architecture}, natural frequencies [{fn}] Hz)"

@@ -177,6 +177,34 @@ class FeederParameters:
         "Highest drive frequency the rigid-body model is trusted at: above it the bowl's own "
         f"flexible modes (paper Fig. 4) are not modelled (default {DEFAULT_RIGID_BODY_LIMIT_HZ:g})",
         required=False, low=1.0, high=1e4)
+    # The track (feeder_model.conveying): optional as a group. track_radius, friction_coefficient
+    # and part_pitch are required by the conveying commands (0 / unset = not given);
+    # track_angle_deg and restitution default to 0 (a level track, a plastic landing), so their
+    # legitimate value 0 means the same whether given or not.
+    track_radius: Optional[float] = _spec(
+        "track_radius", "float", "m",
+        "Radius r_t of the track the parts ride (conveying; x = r_t theta_p)",
+        required=False, **_RADIUS)
+    track_angle_deg: Optional[float] = _spec(
+        "track_angle_deg", "float", "deg",
+        "Helix angle alpha of the track, rising towards +theta_p (negative: the mirror helix, "
+        "rising towards -theta_p; default 0, level)", required=False, low=-30.0, high=30.0)
+    friction_coefficient: Optional[float] = _spec(
+        "friction_coefficient", "float", "",
+        "Kinetic Coulomb friction coefficient mu_k between part and track (conveying)",
+        required=False, low=0.0, low_open=True, high=10.0)
+    static_friction_coefficient: Optional[float] = _spec(
+        "static_friction_coefficient", "float", "",
+        "Static friction coefficient mu_s >= mu_k (default friction_coefficient)",
+        required=False, low=0.0, low_open=True, high=10.0)
+    restitution: Optional[float] = _spec(
+        "restitution", "float", "",
+        "Newton coefficient of restitution e of a part landing on the track, [0, 1) "
+        "(default 0)", required=False, low=0.0, high=0.999)
+    part_pitch: Optional[float] = _spec(
+        "part_pitch", "float", "m",
+        "Track length per part, part length plus gap (feed rate = velocity / pitch)",
+        required=False, low=1e-4, high=10.0)
 
     # ----------------------------------------------------------------- derived quantities
     @property
@@ -355,4 +383,9 @@ def parameters_from_mapping(mapping: Mapping) -> FeederParameters:
         values[spec.name] = validate_value(spec.name, mapping[spec.name])
     if values["architecture"] == "tangential" and values["magnet_radius"] is None:
         raise FeederConfigError("magnet_radius: missing, required by architecture='tangential'")
+    static, kinetic = values["static_friction_coefficient"], values["friction_coefficient"]
+    if static is not None and kinetic is not None and static < kinetic:
+        raise _fail("static_friction_coefficient", static,
+                    f"must be >= friction_coefficient ({kinetic:g}): static friction is never "
+                    "below kinetic")
     return FeederParameters(**values)
