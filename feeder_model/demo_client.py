@@ -20,10 +20,27 @@ from geometry_msgs.msg import AccelStamped, WrenchStamped
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from std_msgs.msg import Float64, Float64MultiArray
 
+from .constants import STANDARD_GRAVITY
 from .node import LATCHED_QOS
 
 LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
-G = 9.80665
+NODE_NAME = "feeder_model_node"
+
+
+def status_name(namespace: str, node_name: str = NODE_NAME) -> str:
+    """The name of the DiagnosticStatus the node publishes: ``"<fully qualified name>: feeder
+    model"`` (``/line1/feeder_model_node: feeder model``)."""
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    return f"{ns}/{node_name}: feeder model"
+
+
+def find_status(statuses, name: str):
+    """The status called ``name`` in a DiagnosticArray's ``status`` list, or None: other
+    feeders (and other nodes) publish on the same /diagnostics topic."""
+    for status in statuses:
+        if status.name == name:
+            return status
+    return None
 
 
 def level_name(level) -> str:
@@ -59,9 +76,14 @@ def run(args) -> int:
                              lambda m: latest.__setitem__("force", m), 10)
     node.create_subscription(Float64MultiArray, f"{ns}/prediction/natural_frequencies",
                              lambda m: latest.__setitem__("modes", list(m.data)), LATCHED_QOS)
-    node.create_subscription(DiagnosticArray, "/diagnostics",
-                             lambda m: latest.__setitem__("diag", m.status[0]) if m.status else None,
-                             10)
+    wanted = status_name(ns)
+
+    def on_diagnostics(message):
+        status = find_status(message.status, wanted)
+        if status is not None:
+            latest["diag"] = status
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
     frequency_pub = node.create_publisher(Float64, f"{ns}/drive/frequency", 10)
     amplitude_pub = node.create_publisher(Float64, f"{ns}/drive/amplitude", 10)
     executor = SingleThreadedExecutor()
@@ -95,7 +117,7 @@ def run(args) -> int:
             bowl, force = latest["bowl"].accel, latest["force"].wrench
             diag = latest.get("diag")
             level = level_name(diag.level) if diag else ""
-            print(f"{frequency:8.2f}  {bowl.linear.z:12.3f}  {bowl.linear.z / G:8.3f}  "
+            print(f"{frequency:8.2f}  {bowl.linear.z:12.3f}  {bowl.linear.z / STANDARD_GRAVITY:8.3f}  "
                   f"{bowl.linear.y:14.3f}  {force.force.z:10.2f}  {force.force.y:10.2f}  {level}")
         return 0
     finally:

@@ -13,8 +13,10 @@ Table 6 values, read off Figs. 7-8, are zero-to-peak.
 
 from __future__ import annotations
 
-#: Acceleration of gravity the paper's "g" is taken to be (m/s^2).
-G = 9.81
+#: The paper's "g" (m/s^2): its own rounding, used ONLY to turn the paper's tables (in g) into
+#: m/s^2 and back where they are reproduced. Everything else in the package uses
+#: :data:`feeder_model.constants.STANDARD_GRAVITY` (9.80665 m/s^2).
+PAPER_G = 9.81
 
 #: Drive frequencies of the operational tests, section 3.2 (Hz).
 DRIVE_FREQUENCY_HZ = {"bft": 49.3, "bfv": 49.0}

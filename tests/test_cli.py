@@ -143,3 +143,48 @@ def test_output_into_a_closed_pipe_ends_without_traceback():
                           "--points 5000 --json | head -1", shell=True, capture_output=True, text=True,
                           timeout=60)
     assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
+
+
+def _table(out, first_header):
+    """The lines of the table whose header row starts with ``first_header``: (header, rule,
+    rows), and the column spans read from the rule of dashes."""
+    lines = out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(first_header))
+    rule = lines[start + 1]
+    spans, col = [], 0
+    for dashes in rule.split("  "):
+        spans.append((col, col + len(dashes)))
+        col += len(dashes) + 2
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.strip():
+            break
+        rows.append(line.ljust(col))
+    return lines[start].ljust(col), rows, spans
+
+
+def test_modes_labels_the_zb_normalized_shapes_per_metre(capsys):
+    """Shapes are normalized to zb = 1 m: entries are m/m and rad/m, not m and rad."""
+    _, out, _ = run_cli(capsys, "modes", "bfv")
+    for label in ("zb [m/m]", "theta_b [rad/m]", "zp [m/m]", "theta_p [rad/m]"):
+        assert label in out
+    assert "zb [m] " not in out and "theta_b [rad] " not in out
+
+
+def test_predict_tables_align_text_left_and_numbers_right(capsys):
+    """Catches text columns right-aligned (names flush against the units) and a g column
+    without a header; the [g] value is the acceleration over standard gravity 9.80665."""
+    _, out, _ = run_cli(capsys, "predict", "bfv", "--frequency", "49")
+    header, rows, spans = _table(out, "acceleration")
+    assert header[spans[3][0]:spans[3][1]].strip() == "[g]"
+    for row in rows:
+        name = row[spans[0][0]:spans[0][1]]
+        assert name[0] != " ", row                             # text: left-aligned
+        for lo, hi in spans[2:]:
+            cell = row[lo:hi]
+            assert cell.strip() == "" or cell[-1] != " ", row  # numbers: right-aligned
+    bowl = next(r for r in rows if r.startswith("bowl_vertical"))
+    amplitude = float(bowl[spans[2][0]:spans[2][1]])
+    in_g = float(bowl[spans[3][0]:spans[3][1]])
+    assert in_g == pytest.approx(amplitude / 9.80665, rel=1e-5)
+    assert amplitude == pytest.approx(13.13, abs=0.01)      # README: 13.13 m/s^2 at 49 Hz

@@ -66,17 +66,17 @@ def test_bft_mode2_theta_p_printed_value_is_inconsistent_with_eq4(bft):
 
 def _pp_g(value_si: float) -> float:
     """Peak-to-peak in the paper's g from a zero-to-peak SI amplitude."""
-    return 2.0 * value_si / paper.G
+    return 2.0 * value_si / paper.PAPER_G
 
 
 def _table6_model(model, name, convention):
     p = model.predict(paper.DRIVE_FREQUENCY_HZ[name]).accelerations
     factor = 2.0 if convention == "peak_to_peak" else 1.0
     return {
-        "zb": factor * p["base_vertical"] / paper.G,
-        "zp": factor * p["bowl_vertical"] / paper.G,
-        "theta_b": factor * p["base_tangential"] / paper.G,
-        "theta_p": factor * p["bowl_tangential"] / paper.G,
+        "zb": factor * p["base_vertical"] / paper.PAPER_G,
+        "zp": factor * p["bowl_vertical"] / paper.PAPER_G,
+        "theta_b": factor * p["base_tangential"] / paper.PAPER_G,
+        "theta_p": factor * p["bowl_tangential"] / paper.PAPER_G,
     }
 
 
@@ -136,5 +136,67 @@ def test_table6_bfv_bowl_tangential_needs_twice_the_spring_radius(bfv):
     # 22.2 vs 28.4), yet Table 6 has the bowl's tangential acceleration above the base's. At
     # peak-to-peak the implied bowl sensor radius is ~0.33 m, about 2 r_p.
     angular = bfv.predict(49.0).accelerations["bowl_angular"]
-    implied_radius = paper.TABLE6_NUMERICAL_G["bfv"]["theta_p"] * paper.G / (2 * angular)
+    implied_radius = (paper.TABLE6_NUMERICAL_G["bfv"]["theta_p"] * paper.PAPER_G
+                      / (2 * angular))
     assert implied_radius == pytest.approx(2.05 * bfv.params.spring_radius, rel=0.05)
+
+
+# --------------------------------------------------------------------------- eq. (12), (18)
+# M, K and Q written out BY HAND from Tables 1-3 (model-reference.md), not from the code, with
+# the arithmetic in comments; 6 significant digits, so rel=1e-5. Catches: the parts load left
+# out of m_p, a sign of the Jp a coupling, cos instead of cos^2 in s, r_m instead of r_m^2,
+# degrees fed to tan/cos, the BFT's r_e a factor missing (or applied to the BFV).
+#
+# BFV: a = tan(105 deg) / (r_p cos 6 deg) = -3.732051 / (0.1605 x 0.9945219)
+#        = -3.732051 / 0.1596208 = -23.38074;  a^2 = 546.6588;  Jp a^2 = 0.75 x 546.6588 = 409.9941
+#      M11 = m_b + Jp a^2 = 39 + 409.9941 = 448.9941      M12 = Jp a = 0.75 x -23.38074 = -17.53555
+#      M22 = J_b + J_p = 0.62 + 0.75 = 1.37               M33 = (24 + 5.1) + 409.9941 = 439.0941
+#      s = n_s k_s / cos^2(105 deg) = 4 x 350000 / 0.06698730 = 2.089948e7
+#      K11 = s + n_m k_mv = 2.089948e7 + 3 x 180000 = 2.143948e7
+#      K22 = n_m k_mh r_m^2 = 3 x 50000 x 0.155^2 = 3603.75
+#      Q = n_e F_e (1, 0, -1) = 2 x 325 = 650 N (per newton of F_e: 2)
+# BFT: a = tan(75 deg) / (0.188 cos 4 deg) = 3.732051 / (0.188 x 0.9975641) = 3.732051 / 0.1875420
+#        = 19.89981;  a^2 = 396.0024;  Jp a^2 = 0.70 x 396.0024 = 277.2017
+#      M11 = 104 + 277.2017 = 381.2017   M12 = 0.70 x 19.89981 = 13.92987   M22 = 2.15 + 0.70 = 2.85
+#      M33 = (28 + 3.6) + 277.2017 = 308.8017
+#      s = 3 x 566000 / 0.06698730 = 2.534809e7;  K11 = 2.534809e7 + 3 x 180000 = 2.588809e7
+#      K22 = 3 x 49000 x 0.165^2 = 4002.075
+#      Q = n_e F_e r_e a (1, 0, -1) = 3 x 116 x 0.150 x 19.89981 = 1038.770 N (per newton: 8.954914)
+HAND_MATRICES = {
+    "bfv": {
+        "M": [[448.9941, -17.53555, -409.9941],
+              [-17.53555, 1.37, 17.53555],
+              [-409.9941, 17.53555, 439.0941]],
+        "K": [[2.143948e7, 0.0, -2.089948e7],
+              [0.0, 3603.75, 0.0],
+              [-2.089948e7, 0.0, 2.089948e7]],
+        "Q_per_newton": [2.0, 0.0, -2.0], "Q_at_Fe": 650.0,
+    },
+    "bft": {
+        "M": [[381.2017, 13.92987, -277.2017],
+              [13.92987, 2.85, -13.92987],
+              [-277.2017, -13.92987, 308.8017]],
+        "K": [[2.588809e7, 0.0, -2.534809e7],
+              [0.0, 4002.075, 0.0],
+              [-2.534809e7, 0.0, 2.534809e7]],
+        "Q_per_newton": [8.954914, 0.0, -8.954914], "Q_at_Fe": 1038.770,
+    },
+}
+
+
+@pytest.mark.parametrize("name", FEEDERS)
+def test_eq12_eq18_entries_computed_by_hand(feeders, name):
+    from feeder_model.matrices import excitation_per_newton, mass_matrix, stiffness_matrix
+    params = feeders[name].params
+    hand = HAND_MATRICES[name]
+    for computed, expected in ((mass_matrix(params), hand["M"]),
+                               (stiffness_matrix(params), hand["K"])):
+        for i in range(3):
+            for j in range(3):
+                if expected[i][j] == 0.0:
+                    assert computed[i, j] == 0.0, (i, j)
+                else:
+                    assert computed[i, j] == pytest.approx(expected[i][j], rel=1e-5), (i, j)
+    q = excitation_per_newton(params)
+    assert list(q) == pytest.approx(hand["Q_per_newton"], rel=1e-6)
+    assert q[0] * params.magnet_force == pytest.approx(hand["Q_at_Fe"], rel=1e-6)

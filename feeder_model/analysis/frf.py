@@ -22,11 +22,9 @@ import math
 import numpy as np
 
 from ..drive import check_frequencies
+from ..constants import STANDARD_GRAVITY  # inertances in g/N
 from ..matrices import dependent_twist_map
 from ..model import FeederModel
-
-#: Standard gravity used to express inertances in g/N (m/s^2).
-STANDARD_GRAVITY = 9.80665
 
 POINTS = ("base_vertical", "base_tangential", "bowl_vertical", "bowl_tangential")
 

@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..config_files import read_yaml
+from ..constants import STANDARD_GRAVITY
 from ..errors import FeederConfigError
 from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
 
@@ -43,7 +44,6 @@ RATIOS = {"zp/zb": (2, 0), "theta_b/zb": (1, 0), "theta_p/zb": (3, 0),
           "theta_p/theta_b": (3, 1)}
 RATIO_UNITS = {"zp/zb": "-", "theta_b/zb": "rad/m", "theta_p/zb": "rad/m",
                "theta_p/theta_b": "-"}
-STANDARD_GRAVITY = 9.80665
 DEFAULT_FREQUENCY_SIGMA = 0.01
 DEFAULT_RATIO_SIGMA = 0.05
 DEFAULT_ACCELERATION_SIGMA = 0.10

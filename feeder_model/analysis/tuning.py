@@ -43,6 +43,7 @@ from typing import Optional
 import numpy as np
 import scipy.optimize
 
+from ..constants import STANDARD_GRAVITY
 from ..drive import MAX_MAGNET_FORCE_N, MIN_MAGNET_FORCE_N, check_frequency
 from ..errors import DriveCommandError
 from ..model import FeederModel
@@ -53,7 +54,7 @@ OBJECTIVES = ("floor-force", "magnet-force")
 TARGET_QUANTITIES = tuple(k for k in ACCELERATION_KEYS if k.startswith("bowl_"))
 DEFAULT_QUANTITY = "bowl_vertical"
 #: Default target: 1 g zero-to-peak, the throw-number threshold of the vertical acceleration.
-DEFAULT_TARGET = 9.80665
+DEFAULT_TARGET = STANDARD_GRAVITY
 DEFAULT_MIN_MARGIN = 0.03
 DEFAULT_LOAD_CHANGE = 0.5
 DEFAULT_POINTS = 4001

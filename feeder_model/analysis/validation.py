@@ -11,7 +11,7 @@ is built, from the shipped presets ``bft`` and ``bfv``. Conventions (established
 * tangential accelerations are angular accelerations times the mount radius (base) and the
   spring radius (bowl);
 * drive frequencies 49.3 Hz (BFT) and 49 Hz (BFV), the paper's operational tests; ``g`` =
-  9.81 m/s^2 as the paper's;
+  :data:`feeder_model.paper.PAPER_G`, the paper's rounding;
 * mode shapes normalized to ``zb = 1`` (theta entries in rad/m).
 """
 
@@ -225,13 +225,13 @@ def _table6(name: str, model: FeederModel) -> list:
             where = "vertical"
         note = ""
         if (name, direction) == ("bfv", "theta_p"):
-            implied = paper.TABLE6_NUMERICAL_G[name][direction] * paper.G / (
+            implied = paper.TABLE6_NUMERICAL_G[name][direction] * paper.PAPER_G / (
                 2 * acc["bowl_angular"])
             note = (f"not reproduced at the spring radius: the paper's value needs a radius of "
                     f"{implied:.3f} m ({implied / p.spring_radius:.2f} r_p) at peak-to-peak")
         rows.append(ValidationRow(
             "table6", name, f"{direction} ({key})", "g", paper.TABLE6_NUMERICAL_G[name][direction],
-            2 * acc[key] / paper.G, f"peak-to-peak, {where}, {f:g} Hz",
+            2 * acc[key] / paper.PAPER_G, f"peak-to-peak, {where}, {f:g} Hz",
             experimental=paper.TABLE6_EXPERIMENTAL_G[name][direction], model_si=acc[key],
             note=note))
     return rows
@@ -317,7 +317,7 @@ def validate(models: Optional[dict] = None) -> ValidationReport:
         "own outputs (`model_si` in the JSON) are zero-to-peak SI. The paper's experimental "
         "Table 6 values, read off its Figs. 7-8, are zero-to-peak.",
         "Tangential accelerations: angular acceleration x mount radius r_m (base) and x spring "
-        "radius r_p (bowl); g = 9.81 m/s^2.",
+        f"radius r_p (bowl); g = {paper.PAPER_G:g} m/s^2 (the paper's).",
         f"Drive frequencies: {paper.DRIVE_FREQUENCY_HZ['bft']:g} Hz (BFT) and "
         f"{paper.DRIVE_FREQUENCY_HZ['bfv']:g} Hz (BFV), with the magnet forces of Table 3.",
     )

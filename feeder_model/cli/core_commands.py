@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..constants import STANDARD_GRAVITY
 from ..matrices import COORDINATE_UNITS, COORDINATES
 from ..model import FeederModel
 from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
@@ -32,7 +33,8 @@ def run_modes(args: argparse.Namespace) -> int:
         return 0
     headers = ["", *(f"mode {j + 1}" for j in range(3))]
     rows = [["f_n [Hz]", *data["natural_frequencies_hz"]]]
-    rows += [[f"{k} [{u}]", *(float(model.mode_shapes[i, j]) for j in range(3))]
+    # Shapes are normalized to zb = 1 m: displacements per metre of zb (m/m, rad/m).
+    rows += [[f"{k} [{u}/m]", *(float(model.mode_shapes[i, j]) for j in range(3))]
              for i, (k, u) in enumerate(zip(COORDINATES, COORDINATE_UNITS))]
     rows.append(["M_j [kg]", *data["modal_masses"]])
     print(format_table(headers, rows, f"{args.config}: {model.params.architecture} feeder, "
@@ -49,7 +51,6 @@ def run_predict(args: argparse.Namespace) -> int:
     if args.json:
         print_json(data)
         return 0
-    g = 9.80665
     print(f"{args.config}: {model.params.architecture} feeder at {prediction.frequency_hz:g} Hz, "
           f"{prediction.magnet_force_n:g} N per magnet (zero-to-peak amplitudes)")
     print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in model.natural_frequencies))
@@ -58,10 +59,11 @@ def run_predict(args: argparse.Namespace) -> int:
             for k, u in zip(COORDINATES, COORDINATE_UNITS)]
     print(format_table(["coordinate", "unit", "amplitude", "phase [deg]"], rows))
     print()
+    # The linear accelerations in units of standard gravity too (the throw-number scale).
     rows = [[k, u, data["acceleration"][k],
-             f"{data['acceleration'][k] / g:.3g} g" if u == "m/s^2" else ""]
+             data["acceleration"][k] / STANDARD_GRAVITY if u == "m/s^2" else ""]
             for k, u in zip(ACCELERATION_KEYS, ACCELERATION_UNITS)]
-    print(format_table(["acceleration", "unit", "amplitude", ""], rows))
+    print(format_table(["acceleration", "unit", "amplitude", "[g]"], rows))
     print()
     rows = [[k, u, data["floor_force"][k]] for k, u in zip(FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS)]
     print(format_table(["floor force", "unit", "amplitude"], rows))
