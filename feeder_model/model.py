@@ -156,7 +156,8 @@ class FeederModel:
         theta_b = force * (g10 * i0 + g11 * i1 + g12 * i2)
         zp = force * (g20 * i0 + g21 * i1 + g22 * i2)
         theta_p = force * (g30 * i0 + g31 * i1 + g32 * i2)
-        # The outputs of OutputGeometry.accelerations and .floor_forces, each |.| taken once.
+        # The outputs of OutputGeometry.accelerations and .floor_forces (the reference), each
+        # |.| taken once; tests/test_phases_and_outputs.py holds this copy to it (1e-12).
         abs_zb = abs(zb)
         abs_theta_b = abs(theta_b)
         base_angular = w2 * abs_theta_b
@@ -209,7 +210,8 @@ class FeederModel:
         interleaved complex array ``inverse``, whose float view (3, 2 n) times the real gain
         (4, 3) is the interleaved complex response. With ``outputs`` (the acceleration and
         floor-force dicts of preallocated arrays) the amplitudes and outputs of
-        :class:`OutputGeometry` are filled too, in the same block, from the same ``|.|``.
+        :class:`OutputGeometry` are filled too, in the same block, from the same ``|.|``
+        (held to OutputGeometry, the reference, by tests/test_phases_and_outputs.py).
         """
         n = f.shape[0]
         block = min(n, SWEEP_BLOCK)
