@@ -117,7 +117,8 @@ def run(args) -> int:
             bowl, force = latest["bowl"].accel, latest["force"].wrench
             diag = latest.get("diag")
             level = level_name(diag.level) if diag else ""
-            print(f"{frequency:8.2f}  {bowl.linear.z:12.3f}  {bowl.linear.z / STANDARD_GRAVITY:8.3f}  "
+            in_g = bowl.linear.z / STANDARD_GRAVITY
+            print(f"{frequency:8.2f}  {bowl.linear.z:12.3f}  {in_g:8.3f}  "
                   f"{bowl.linear.y:14.3f}  {force.force.z:10.2f}  {force.force.y:10.2f}  {level}")
         return 0
     finally:

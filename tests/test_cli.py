@@ -140,7 +140,8 @@ def test_module_entry_point_has_the_analysis_subcommands():
 
 def test_output_into_a_closed_pipe_ends_without_traceback():
     proc = subprocess.run(f"{sys.executable} -m feeder_model.cli sweep bft --start 1 --stop 200 "
-                          "--points 5000 --json | head -1", shell=True, capture_output=True, text=True,
+                          "--points 5000 --json | head -1", shell=True, capture_output=True,
+                          text=True,
                           timeout=60)
     assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
 
