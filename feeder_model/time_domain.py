@@ -48,6 +48,7 @@ n_m k_m,h r_m theta_b, torque = n_m k_m,h r_m^2 theta_b}, and ``drive_force`` (o
 
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass
 from typing import Callable, Optional
@@ -64,9 +65,24 @@ from .waveforms import (TWO_PI, DriveProgram, check_waveform, drive_program,
 
 #: Largest run accepted (samples): its signals take ~170 bytes a sample.
 MAX_SAMPLES = 20_000_000
-#: Samples per chunk of a run (progress granularity; bounds the temporaries).
-CHUNK = 1 << 16
+#: Samples per chunk of a run: the temporaries of a chunk (~2 MB) stay in cache (4096: 15 ms,
+#: 16384: 9.6 ms, 65536: 19 ms for 10 s at 10 kHz on this machine).
+CHUNK = 16384
 MAX_SAMPLE_RATE_HZ = 1e7
+#: Columns per matrix product: OpenBLAS runs a product of M N K <= 262144 on one thread, so
+#: the skinny products here never start threads that fight other processes for the cores
+#: (threaded, they took 5-10 times longer on a loaded 2-core machine).
+MATMUL_COLUMNS = 2048
+
+
+def _matmul(a: np.ndarray, b: np.ndarray, out: Optional[np.ndarray] = None) -> np.ndarray:
+    """``a @ b`` for a small ``a`` and a wide ``b``, in single-threaded column blocks."""
+    if out is None:
+        out = np.empty((a.shape[0], b.shape[1]))
+    for start in range(0, b.shape[1], MATMUL_COLUMNS):
+        stop = start + MATMUL_COLUMNS
+        np.matmul(a, b[:, start:stop], out=out[:, start:stop])
+    return out
 MAX_DURATION_S = 1e6
 
 
@@ -139,32 +155,28 @@ class SimulationResult(TimeSignals):
                 "drive_force": float(np.max(np.abs(self.drive_force[keep])))}
 
 
-def _quadratic_hold_weights(z: np.ndarray):
+def _quadratic_hold_weights(z: complex):
     """Weights of ``u(0), u(h/2), u(h)`` in ``int_0^1 exp(z (1 - s)) u(s h) ds``.
 
     With ``J_n = int_0^1 exp(z (1 - s)) s^n ds = n! (e^z - sum_{k<=n} z^k/k!) / z^(n+1)``
     (a series for small ``|z|``, where the closed form cancels) and the Lagrange basis of the
-    three points.
+    three points (``L0 = 2 s^2 - 3 s + 1``, ``Lm = 4 s - 4 s^2``, ``L1 = 2 s^2 - s``).
     """
-    z = np.asarray(z, dtype=complex)
-    small = np.abs(z) < 0.5
-    j = np.empty((3,) + z.shape, dtype=complex)
-    zs = np.where(small, z, 0.0)
-    for n in range(3):
-        # n! sum_k z^k / (k + n + 1)!, 25 terms: |z|^25/25! < 1e-32 for |z| < 0.5
-        term = np.full(z.shape, math.factorial(n) / math.factorial(n + 1), dtype=complex)
-        total = term.copy()
-        for k in range(1, 25):
-            term = term * zs / (k + n + 1)
-            total = total + term
-        j[n] = total
-    zl = np.where(small, 1.0, z)
-    em1 = np.expm1(zl)
-    closed = (em1 / zl, (em1 - zl) / zl ** 2, 2.0 * (em1 - zl - zl * zl / 2.0) / zl ** 3)
-    for n in range(3):
-        j[n] = np.where(small, j[n], closed[n])
-    j0, j1, j2 = j
-    # L0 = 2 s^2 - 3 s + 1, Lm = 4 s - 4 s^2, L1 = 2 s^2 - s
+    z = complex(z)
+    if abs(z) < 0.5:
+        j = []
+        for n in range(3):
+            # n! sum_k z^k / (k + n + 1)!, 25 terms: |z|^25 / 25! < 1e-32 for |z| < 0.5
+            term = math.factorial(n) / math.factorial(n + 1)
+            total = term
+            for k in range(1, 25):
+                term = term * z / (k + n + 1)
+                total += term
+            j.append(total)
+        j0, j1, j2 = j
+    else:
+        em1 = cmath.exp(z) - 1.0
+        j0, j1, j2 = em1 / z, (em1 - z) / z ** 2, 2.0 * (em1 - z - z * z / 2.0) / z ** 3
     return 2 * j2 - 3 * j1 + j0, 4 * j1 - 4 * j2, 2 * j2 - j1
 
 
@@ -182,6 +194,7 @@ class ModalIntegrator:
         self.sample_rate_hz = float(sample_rate_hz)
         self._y = np.zeros(3, dtype=complex)
         self.force = 0.0  # force of one magnet at the current sample (N)
+        self._history = None  # forces at the previous sample and midpoint (N), None: = force
         self._load(model)
 
     def _load(self, model) -> None:
@@ -201,14 +214,51 @@ class ModalIntegrator:
         self._p2 = p * p
         self._two_i_wd = 2j * wd
         self._b = b
-        w0, wm, w1 = _quadratic_hold_weights(p * h)
+        w0, wm, w1 = (np.array(w) for w in zip(*(_quadratic_hold_weights(z) for z in p * h)))
         c = b / self._two_i_wd * h
         self._lam = np.exp(p * h)
-        self._g = (c * w0, c * wm, c * w1)
+        # The step's drive d_k = g0 u[k-1] + gm u[k-1/2] + g1 u[k] (complex row G of each mode)
+        # enters y_k = lambda y_{k-1} + d_k. In real arithmetic each mode is one all-pole
+        # second-order filter 1 / (1 - 2 Re(lambda) z^-1 + |lambda|^2 z^-2), shared by Re y
+        # and Im y, fed by e = Re d_k - Re(lambda) Re d_{k-1} - Im(lambda) Im d_{k-1} and
+        # f = Im d_k - Re(lambda) Im d_{k-1} + Im(lambda) Re d_{k-1}: linear in the five
+        # force streams u[k-2], u[k-3/2], u[k-1], u[k-1/2], u[k] (matrix _fir, rows e_j, f_j).
+        hold = np.column_stack((c * w0, c * wm, c * w1))
+        self._hold = hold
+        lam = self._lam
+        fir = np.zeros((6, 5))
+        for j in range(3):
+            gr, gi = hold[j].real, hold[j].imag
+            fir[2 * j, 2:] += gr
+            fir[2 * j, :3] -= lam[j].real * gr + lam[j].imag * gi
+            fir[2 * j + 1, 2:] += gi
+            fir[2 * j + 1, :3] += -lam[j].real * gi + lam[j].imag * gr
+        self._fir = fir
+        self._denominators = [np.array([1.0, -2.0 * lam[j].real, abs(lam[j]) ** 2])
+                              for j in range(3)]
+        # Every output row is linear in (Re y, Im y) and the force (see OUTPUT_ROWS):
+        # eta = 2 Re y, eta' = 2 Re(p y), eta'' = b u + 2 Re(p^2 y)
+        def real_part_rows(factor):
+            # columns (Re y0, Im y0, Re y1, Im y1, Re y2, Im y2): 2 Re(factor_j y_j)
+            rows = np.empty((4, 6))
+            rows[:, 0::2] = 2.0 * self._phi4 * factor.real
+            rows[:, 1::2] = -2.0 * self._phi4 * factor.imag
+            return rows
+        q4 = real_part_rows(np.ones(3, dtype=complex))
+        v4 = real_part_rows(p)
+        a4 = real_part_rows(self._p2)
+        a4_force = self._phi4 @ b
         g = model.geometry
-        self._radii = (g.base_sensor_radius, g.bowl_sensor_radius)
-        self._mounts = (g.vertical_mount_stiffness, g.tangential_mount_stiffness,
+        rb, rp = g.base_sensor_radius, g.bowl_sensor_radius
+        kv, kt, ktor = (g.vertical_mount_stiffness, g.tangential_mount_stiffness,
                         g.torsional_mount_stiffness)
+        matrix = np.vstack((q4, v4, a4[0], rb * a4[1], a4[1], a4[2], rp * a4[3], a4[3],
+                            kv * q4[0], kt * q4[1], ktor * q4[1]))
+        force_column = np.concatenate((np.zeros(8), [a4_force[0], rb * a4_force[1], a4_force[1],
+                                                     a4_force[2], rp * a4_force[3], a4_force[3]],
+                                       np.zeros(3)))
+        # (17, 7): columns Re y0, Im y0, Re y1, Im y1, Re y2, Im y2, u
+        self._output_matrix = np.ascontiguousarray(np.column_stack((matrix, force_column)))
 
     # ------------------------------------------------------------------ state
     @property
@@ -223,6 +273,7 @@ class ModalIntegrator:
         eta = self._phi_t_mass @ np.asarray(q, dtype=float)
         eta_dot = self._phi_t_mass @ np.asarray(q_dot, dtype=float)
         self._y = (eta_dot - np.conj(self._p) * eta) / self._two_i_wd
+        self._history = None
 
     def set_model(self, model) -> None:
         """Swap the model, carrying ``q`` and ``q'`` over in physical coordinates."""
@@ -232,48 +283,66 @@ class ModalIntegrator:
 
     # ------------------------------------------------------------------ integration
     def advance(self, force_mid: np.ndarray, force: np.ndarray) -> np.ndarray:
-        """Integrate n steps; returns the complex modal coordinates (3, n) at the new samples.
+        """Integrate n steps; ``(Re y0, Im y0, Re y1, Im y1, Re y2, Im y2, u)``, shape (7, n).
 
         ``force_mid[k]`` is the force at the midpoint before new sample k, ``force[k]`` at the
         sample (N); the force at the current sample is :attr:`force`.
         """
         n = force.shape[0]
-        y = np.empty((3, n), dtype=complex)
-        previous = np.empty(n)
-        previous[0] = self.force
-        previous[1:] = force[:-1]
-        g0, gm, g1 = self._g
+        u_now = self.force
+        u_before, mid_before = self._history if self._history is not None else (u_now, u_now)
+        # y one step back, consistent with the history forces: y_{-1} = (y_0 - d_0) / lambda
+        d_now = self._hold @ np.array([u_before, mid_before, u_now])
+        y_back = (self._y - d_now) / self._lam
+        streams = np.empty((5, n))
+        streams[0, 0], streams[1, 0], streams[2, 0] = u_before, mid_before, u_now
+        if n > 1:
+            streams[0, 1] = u_now
+            streams[0, 2:] = force[:-2]
+            streams[1, 1:] = force_mid[:-1]
+            streams[2, 1:] = force[:-1]
+        streams[3] = force_mid
+        streams[4] = force
+        fir = _matmul(self._fir, streams)               # rows e0, f0, e1, f1, e2, f2
+        parts = np.empty((7, n))
+        parts[6] = force
         for j in range(3):
-            drive = g0[j] * previous + gm[j] * force_mid + g1[j] * force
-            # w[k] = drive[k] + lambda w[k-1], w[-1] = y_now: w[k] is y at new sample k
-            y[j], _ = lfilter([1.0], [1.0, -self._lam[j]], drive, zi=[self._lam[j] * self._y[j]])
-        self._y = y[:, -1].copy()
+            a = self._denominators[j]
+            y1, y2 = self._y[j], y_back[j]
+            zi = np.array([[-a[1] * y1.real - a[2] * y2.real, -a[2] * y1.real],
+                           [-a[1] * y1.imag - a[2] * y2.imag, -a[2] * y1.imag]])
+            parts[2 * j:2 * j + 2], _ = lfilter([1.0], a, fir[2 * j:2 * j + 2], axis=-1, zi=zi)
+        self._y = parts[0:6:2, -1] + 1j * parts[1:6:2, -1]
+        self._history = (float(streams[2, -1]), float(force_mid[-1]))
         self.force = float(force[-1])
-        return y
+        return parts
 
     def current(self) -> np.ndarray:
-        """The complex modal coordinates at the current sample, shape (3, 1)."""
-        return self._y[:, None].copy()
+        """``(Re y0, Im y0, Re y1, Im y1, Re y2, Im y2, u)`` at the current sample, (7, 1)."""
+        parts = np.empty((7, 1))
+        parts[0:6:2, 0] = self._y.real
+        parts[1:6:2, 0] = self._y.imag
+        parts[6, 0] = self.force
+        return parts
 
-    def signals(self, y: np.ndarray, force: np.ndarray) -> tuple:
-        """Displacements, velocities, accelerations and floor forces of modal states.
+    def outputs(self, parts: np.ndarray, out: Optional[np.ndarray] = None) -> np.ndarray:
+        """Every output signal (rows of :data:`OUTPUT_ROWS`) of :meth:`advance`'s (7, n)."""
+        return _matmul(self._output_matrix, parts, out=out)
 
-        Returns dicts keyed like :class:`TimeSignals` (arrays of ``force``'s length).
-        """
-        eta = 2.0 * y.real
-        eta_dot = 2.0 * (self._p[:, None] * y).real
-        eta_ddot = self._b[:, None] * force + 2.0 * (self._p2[:, None] * y).real
-        q4 = self._phi4 @ eta
-        v4 = self._phi4 @ eta_dot
-        a4 = self._phi4 @ eta_ddot
-        base_radius, bowl_radius = self._radii
-        kv, kt, ktor = self._mounts
-        displacement = dict(zip(COORDINATES, q4))
-        velocity = dict(zip(COORDINATES, v4))
-        acceleration = dict(zip(ACCELERATION_KEYS, (a4[0], base_radius * a4[1], a4[1],
-                                                    a4[2], bowl_radius * a4[3], a4[3])))
-        floor_force = dict(zip(FLOOR_FORCE_KEYS, (kv * q4[0], kt * q4[1], ktor * q4[1])))
-        return displacement, velocity, acceleration, floor_force
+
+#: The rows of :meth:`ModalIntegrator.outputs`: (group, key).
+OUTPUT_ROWS = (tuple(("displacement", k) for k in COORDINATES)
+               + tuple(("velocity", k) for k in COORDINATES)
+               + tuple(("acceleration", k) for k in ACCELERATION_KEYS)
+               + tuple(("floor_force", k) for k in FLOOR_FORCE_KEYS))
+
+
+def _signals_from_rows(time, rows, force, frequency, envelope, cls=None, **extra):
+    groups = {"displacement": {}, "velocity": {}, "acceleration": {}, "floor_force": {}}
+    for (group, key), row in zip(OUTPUT_ROWS, rows):
+        groups[group][key] = row
+    return (cls or TimeSignals)(time=time, drive_force=force, drive_frequency=frequency,
+                                drive_envelope=envelope, **groups, **extra)
 
 
 def check_sample_rate(sample_rate_hz) -> float:
@@ -390,8 +459,9 @@ class TimeStepper:
     def sample(self) -> TimeSignals:
         """The current sample as one-sample signals."""
         force = np.array([self._integrator.force])
-        return self._signals(np.array([self.time_s]), self._integrator.current(), force,
-                             np.array([self._frequency]), np.array([self._force]))
+        rows = self._integrator.outputs(self._integrator.current())
+        return _signals_from_rows(np.array([self.time_s]), rows, force,
+                                  np.array([self._frequency]), np.array([self._force]))
 
     def advance(self, n_samples: int, frequency_hz: Optional[float] = None,
                 magnet_force: Optional[float] = None) -> TimeSignals:
@@ -432,22 +502,27 @@ class TimeStepper:
         self._phase = float(math.fmod(phase[-1], TWO_PI))
         return signals
 
-    def advance_program(self, n_samples: int, program: DriveProgram) -> TimeSignals:
+    def advance_program(self, n_samples: int, program: DriveProgram,
+                        out: Optional[np.ndarray] = None) -> TimeSignals:
         """The next ``n_samples`` samples driven by ``program`` at absolute time.
 
         The program's phase replaces the stepper's (use it from time 0 for a whole run).
+        ``out``, a (17, n_samples) array, receives the output rows (:data:`OUTPUT_ROWS`).
         """
         n = self._check_count(n_samples)
         if program.waveform != self._waveform:
             self.set_waveform(program.waveform)
         h = 1.0 / self._rate
-        k = np.arange(self._index + 1, self._index + n + 1, dtype=float)
-        tau = np.concatenate((k - 0.5, k)) * h
+        # midpoints and samples interleaved: t = (index + 1/2 + i/2) h, i = 0 .. 2 n - 1
+        tau = np.arange(2 * n, dtype=float)
+        tau *= 0.5 * h
+        tau += (self._index + 0.5) * h
         envelope = program.envelope_at(tau)
         phase = program.phase_at(tau)
-        forces = envelope * waveform_values(self._waveform, phase)
-        frequency = program.frequency_at(tau[n:])
-        signals = self._step(n, forces[:n], forces[n:], frequency, envelope[n:])
+        forces = waveform_values(self._waveform, phase)
+        forces *= envelope
+        frequency = program.frequency_at(tau[1::2])
+        signals = self._step(n, forces[0::2], forces[1::2], frequency, envelope[1::2], out=out)
         self._frequency, self._force = float(frequency[-1]), float(envelope[-1])
         self._phase = float(math.fmod(phase[-1], TWO_PI))
         return signals
@@ -459,18 +534,12 @@ class TimeStepper:
                                   f"[1, {MAX_SAMPLES}]")
         return int(n_samples)
 
-    def _step(self, n, force_mid, force, frequency, envelope) -> TimeSignals:
-        y = self._integrator.advance(force_mid, force)
+    def _step(self, n, force_mid, force, frequency, envelope, out=None) -> TimeSignals:
+        parts = self._integrator.advance(force_mid, force)
         time = np.arange(self._index + 1, self._index + n + 1) / self._rate
         self._index += n
-        return self._signals(time, y, force, frequency, envelope)
-
-    def _signals(self, time, y, force, frequency, envelope) -> TimeSignals:
-        displacement, velocity, acceleration, floor_force = self._integrator.signals(y, force)
-        return TimeSignals(time=time, displacement=displacement, velocity=velocity,
-                           acceleration=acceleration, floor_force=floor_force,
-                           drive_force=force, drive_frequency=frequency,
-                           drive_envelope=envelope)
+        rows = self._integrator.outputs(parts, out=out)
+        return _signals_from_rows(time, rows, force, frequency, envelope)
 
 
 def sample_count(duration_s: float, sample_rate_hz: float) -> int:
@@ -533,26 +602,26 @@ def simulate(model, duration_s: float, sample_rate_hz: float, frequency_hz=None,
                               "the rate")
     stepper = TimeStepper(model, rate, float(program.frequency_at(0.0)),
                           float(program.envelope_at(0.0)), program.waveform, phase_rad=0.0)
-    chunks = [stepper.sample()]
+    rows = np.empty((len(OUTPUT_ROWS), total))
+    force = np.empty(total)
+    frequency = np.empty(total)
+    envelope = np.empty(total)
+    first = stepper.sample()
+    for i, (group, key) in enumerate(OUTPUT_ROWS):
+        rows[i, 0] = getattr(first, group)[key][0]
+    force[0], frequency[0], envelope[0] = (first.drive_force[0], first.drive_frequency[0],
+                                           first.drive_envelope[0])
     done = 1
     while done < total:
         n = min(CHUNK, total - done)
-        chunks.append(stepper.advance_program(n, program))
+        chunk = stepper.advance_program(n, program, out=rows[:, done:done + n])
+        force[done:done + n] = chunk.drive_force
+        frequency[done:done + n] = chunk.drive_frequency
+        envelope[done:done + n] = chunk.drive_envelope
         done += n
         if progress is not None:
             progress(done, total)
-
-    def join(name):
-        return np.concatenate([getattr(c, name) for c in chunks])
-
-    def join_dict(name):
-        return {k: np.concatenate([getattr(c, name)[k] for c in chunks])
-                for k in getattr(chunks[0], name)}
-    return SimulationResult(
-        time=np.arange(total) / rate,
-        displacement=join_dict("displacement"), velocity=join_dict("velocity"),
-        acceleration=join_dict("acceleration"), floor_force=join_dict("floor_force"),
-        drive_force=join("drive_force"), drive_frequency=join("drive_frequency"),
-        drive_envelope=join("drive_envelope"),
+    return _signals_from_rows(
+        np.arange(total) / rate, rows, force, frequency, envelope, cls=SimulationResult,
         sample_rate_hz=rate, waveform=program.waveform, ramp_s=program.ramp_s, program=program,
         natural_frequencies_hz=tuple(model.natural_frequencies))

@@ -260,14 +260,23 @@ class DriveProgram:
 
     def frequency_at(self, t) -> np.ndarray:
         """Drive frequency (Hz) at times ``t`` (s)."""
+        if len(self.schedule.time_s) == 1:
+            return np.full(np.shape(t), float(self.schedule.frequency_hz[0]))
         return self.schedule.frequency_at(t)
 
     def envelope_at(self, t) -> np.ndarray:
         """Peak force of one magnet (N) at times ``t``, soft start included."""
+        if len(self.schedule.time_s) == 1:  # constant force: no interpolation
+            force = float(self.schedule.force_n[0])
+            if self.ramp_s <= 0.0:
+                return np.full(np.shape(t), force)
+            return force * ramp_factor(self.ramp_s, t)
         return self.schedule.force_at(t) * ramp_factor(self.ramp_s, t)
 
     def phase_at(self, t) -> np.ndarray:
         """Drive phase (rad) at times ``t``."""
+        if len(self.schedule.time_s) == 1:  # constant frequency
+            return (TWO_PI * float(self.schedule.frequency_hz[0])) * np.asarray(t, dtype=float)
         return self.schedule.phase_at(t)
 
     def force_at(self, t) -> np.ndarray:

@@ -274,3 +274,19 @@ def test_bad_runs_raise_one_simulation_error(bfv, kwargs, start):
 def test_schedule_with_frequency_is_ambiguous(bfv):
     with pytest.raises(SimulationError, match=r"^frequency_hz=49.0: give either"):
         bfv.simulate(1.0, 5000.0, 49.0, schedule=[(0.0, 49.0, 100.0)])
+
+
+def test_time_domain_bench_runs_tiny():
+    """bench/time_domain_bench.py on 0.2 s: lsim of the 6-state model agrees with simulate (to
+    1e-3 of the peak, asserted inside) so the speed figure compares equal work. No timing."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "bench" / "time_domain_bench.py"
+    if not path.is_file():
+        pytest.skip("bench/ not in this tree")
+    spec = importlib.util.spec_from_file_location("feeder_model_time_domain_bench", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    r = bench.bench_time_domain(duration_s=0.2, rate_hz=10_000.0, repeats=1, lsim_repeats=1)
+    assert r["samples"] == 2001
+    assert max(r["agreement_worst_relative_error"].values()) < 1e-3
