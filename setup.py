@@ -20,6 +20,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
+        (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py"))),
     ],
     install_requires=["numpy", "scipy", "PyYAML", "setuptools"],
     extras_require={
@@ -41,6 +42,8 @@ setup(
             "feeder-model = feeder_model.cli.main:main",
             "feeder_model_node = feeder_model.node:main",
             "feeder_model_demo = feeder_model.demo_client:main",
+            "feeder_model_managed_node = feeder_model.managed_node:main",
+            "feeder_line = feeder_model.line:main",
         ],
     },
 )

@@ -131,9 +131,11 @@ class FeederInterface:
         self._reset_publish_timer()
         self._diagnostics_timer = node.create_timer(DIAGNOSTICS_PERIOD_S,
                                                     self.publish_diagnostics)
-        self._callbacks = (node.add_pre_set_parameters_callback(rp.coerce_parameters),
-                           node.add_on_set_parameters_callback(self.validate_parameters),
-                           node.add_post_set_parameters_callback(self.apply_parameters))
+        # rclpy's add_*_set_parameters_callback return None: keep the callbacks to remove them.
+        self._callbacks = (rp.coerce_parameters, self.validate_parameters, self.apply_parameters)
+        node.add_pre_set_parameters_callback(self._callbacks[0])
+        node.add_on_set_parameters_callback(self._callbacks[1])
+        node.add_post_set_parameters_callback(self._callbacks[2])
 
     def destroy(self) -> None:
         """Remove every entity this interface created on the node (the node lives on)."""

@@ -1,0 +1,107 @@
+"""Helpers for the managed-node and line tests: a console script as a process, and a client of a
+lifecycle node's services (ChangeState, GetState, GetAvailableTransitions) and its
+``transition_event`` topic, over DDS on loopback."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+from ros_support import Recorder  # noqa: I100  (skips without rclpy)
+
+from lifecycle_msgs.msg import Transition, TransitionEvent  # noqa: E402
+from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState  # noqa: E402
+from rcl_interfaces.srv import GetParameters, SetParameters  # noqa: E402
+
+
+def script(name):
+    """A console script of this environment (pip install -e .: scripts/setup_venv.sh)."""
+    path = shutil.which(name, path=os.path.dirname(sys.executable))
+    assert path, f"{name} console script not installed next to this python"
+    return path
+
+
+class ScriptProcess:
+    """A console script of the package as its own process on ``domain_id``."""
+
+    def __init__(self, domain_id, name, args):
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+        self.proc = subprocess.Popen([script(name), *map(str, args)], env=env,
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def stop(self, sig=signal.SIGINT, timeout=15.0):
+        """Send ``sig``; (exit status, seconds to exit, stdout, stderr)."""
+        start = time.monotonic()
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        try:
+            out, err = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, err = self.proc.communicate()
+        return self.proc.returncode, time.monotonic() - start, out, err
+
+    def wait(self, timeout=60.0):
+        out, err = self.proc.communicate(timeout=timeout)
+        return self.proc.returncode, out, err
+
+
+class LifecycleClient:
+    """The lifecycle services of node ``fqn`` (e.g. ``/line1/feeder_a/feeder_model_node``),
+    called as ``ros2 lifecycle`` does, and every message of its ``transition_event`` topic."""
+
+    def __init__(self, ros, node, fqn):
+        self.ros, self.node, self.fqn = ros, node, fqn
+        self.change = node.create_client(ChangeState, f"{fqn}/change_state")
+        self.get = node.create_client(GetState, f"{fqn}/get_state")
+        self.transitions = node.create_client(GetAvailableTransitions,
+                                              f"{fqn}/get_available_transitions")
+        self.set_params = node.create_client(SetParameters, f"{fqn}/set_parameters")
+        self.get_params = node.create_client(GetParameters, f"{fqn}/get_parameters")
+        self.events = Recorder(node, TransitionEvent, f"{fqn}/transition_event", 100)
+
+    def wait(self, timeout=60.0):
+        end = time.monotonic() + timeout
+        for client in (self.change, self.get, self.transitions, self.set_params):
+            assert self.ros.spin_until(client.service_is_ready, max(0.1, end - time.monotonic())), \
+                f"{client.srv_name} not available"
+
+    def _call(self, client, request, timeout=20.0):
+        future = client.call_async(request)
+        assert self.ros.spin_until(future.done, timeout), f"no answer from {client.srv_name}"
+        return future.result()
+
+    def set(self, transition, label=""):
+        """ChangeState by id (``Transition.TRANSITION_CONFIGURE``) or by label; success."""
+        request = ChangeState.Request()
+        request.transition.id = transition if isinstance(transition, int) else 0
+        request.transition.label = label or (transition if isinstance(transition, str) else "")
+        return self._call(self.change, request).success
+
+    def state(self):
+        return self._call(self.get, GetState.Request()).current_state.label
+
+    def available(self):
+        return sorted(t.transition.label for t in self._call(
+            self.transitions, GetAvailableTransitions.Request()).available_transitions)
+
+    def set_parameters(self, *parameters):
+        request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters])
+        return self._call(self.set_params, request).results
+
+    def get_parameter(self, name):
+        return self._call(self.get_params, GetParameters.Request(names=[name])).values[0]
+
+    def event_pairs(self):
+        return [(e.start_state.label, e.goal_state.label) for e in self.events.messages]
+
+
+__all__ = ["LifecycleClient", "ScriptProcess", "Transition", "script"]
