@@ -7,7 +7,8 @@
 
 Sections: 1 single prediction vs naive eigh-per-call; 2 sweep of 10^6 points vs python-control
 (and a numpy batched direct solve); 3 node latency and 1 kHz throughput vs a bare relay over
-DDS; 4 node start-up to the first prediction and peak memory. Ratios are the figures to quote
+DDS; 4 node start-up to the first prediction and peak memory; 5 time-domain simulate (10 s at
+10 kHz) vs scipy.signal.lsim. Ratios are the figures to quote
 (absolute times depend on the machine and its load, recorded in "machine").
 """
 
@@ -30,6 +31,7 @@ if str(ROOT) not in sys.path:
     sys.path.append(str(ROOT))
 
 from bench import core_bench  # noqa: E402
+from bench import time_domain_bench  # noqa: E402
 
 
 def _commit(tree: Path, path: str) -> str:
@@ -99,6 +101,8 @@ def summary(results: dict) -> str:
                     f"python-control {s['python_control']['points_per_s'] / 1e3:.0f} k points/s "
                     f"(timed on {s['python_control']['timed_points']:.0e} points, scaled)  "
                     f"[target >= 100x and >= 5 M/s: {'met' if s['met'] else 'NOT met'}]")
+    if results.get("time_domain"):
+        rows.append(time_domain_bench.summary_line(results["time_domain"]))
     n = results.get("node")
     if n:
         r, lat = n["ratios"], n["latency"]
@@ -177,6 +181,8 @@ def main(argv=None) -> int:
     section("sweep", core_bench.bench_sweep,
             **({"points": 20_000, "repeats": 3, "control_points": 2000, "control_repeats": 1}
                if quick else {}))
+    section("time_domain", time_domain_bench.bench_time_domain,
+            **({"duration_s": 1.0, "repeats": 1, "lsim_repeats": 1} if quick else {}))
     if not args.skip_ros:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         from bench import ros_bench
