@@ -379,32 +379,59 @@ def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
         k = len(records) - 1
         for p in range(1, min(k, MAX_PERIOD) + 1):
             old = records[k - p]
-            if (old[0] == mode and old[1] == sigma and abs(old[3] - s1) + abs(old[4] - h)
-                    + abs(old[5] - h1) <= state_tol):
+            if (old[0] == mode and old[1] == sigma and _distance(old, records[k]) <= state_tol
+                    and not _still_converging(records, k, p)):
                 velocity, flight, slide, back, _, _ = _averages(records, k - p, p)
                 return velocity, flight, slide, back, p, start_cycle + k - p
         cycles += 1
         if mode != _STICK and jumps < MAX_EXTRAPOLATIONS and len(records) >= 3:
-            # The same phase at the section three periods running, the normal state settled
-            # (a landing resets it) and only s' still converging geometrically: the map
-            # s' -> s' is smooth there, and Aitken's extrapolation jumps to its limit.
+            # The same phase at the section three periods running, converging geometrically
+            # along one direction (one dominant multiplier of the smooth map there): Aitken's
+            # extrapolation of the state (s', h, h') jumps to its limit.
             r0, r1, r2 = records[-3:]
-            d1, d2 = r1[3] - r0[3], r2[3] - r1[3]
-            if (r0[0] == r1[0] == mode and r0[1] == r1[1] == sigma and d1 != 0.0
-                    and abs(d2) < 0.9 * abs(d1)
-                    and abs(r2[4] - r1[4]) + abs(r2[5] - r1[5]) <= state_tol):
-                ratio = d2 / d1
-                target = s1 + d2 * ratio / (1.0 - ratio)
-                if (mode == _FLIGHT or sigma * target > 0.0) and abs(target - s1) > state_tol:
-                    s1 = target
-                    jumps += 1
-                    records = [(mode, sigma, s, s1, h, h1, 0.0, 0.0, 0.0)]
-                    start_cycle = cycles
+            if r0[0] == r1[0] == mode and r0[1] == r1[1] == sigma:
+                d1 = (r1[3] - r0[3], r1[4] - r0[4], r1[5] - r0[5])
+                d2 = (r2[3] - r1[3], r2[4] - r1[4], r2[5] - r1[5])
+                norm1 = d1[0] ** 2 + d1[1] ** 2 + d1[2] ** 2
+                norm2 = d2[0] ** 2 + d2[1] ** 2 + d2[2] ** 2
+                ratio = (d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]) / norm1 if norm1 else 1.0
+                residual = sum((b - ratio * a) ** 2 for a, b in zip(d1, d2))
+                if abs(ratio) < 0.95 and residual <= 1e-6 * norm2 and norm2 > state_tol ** 2:
+                    gain = ratio / (1.0 - ratio)
+                    target = (s1 + gain * d2[0], h + gain * d2[1], h1 + gain * d2[2])
+                    if ((mode == _FLIGHT and target[1] > 0.0)
+                            or (mode == _SLIDE and sigma * target[0] > 0.0)):
+                        s1, h, h1 = target
+                        jumps += 1
+                        records = [(mode, sigma, s, s1, h, h1, 0.0, 0.0, 0.0)]
+                        start_cycle = cycles
         if cycles >= max_cycles:
             half = len(records) // 2
             velocity, flight, slide, back, _, _ = _averages(records, half - 1,
                                                             len(records) - half)
             return velocity, flight, slide, back, 0, start_cycle + half
+
+
+def _distance(a: tuple, b: tuple) -> float:
+    """Distance of two section states (s', h, h')."""
+    return abs(a[3] - b[3]) + abs(a[4] - b[4]) + abs(a[5] - b[5])
+
+
+def _still_converging(records: list, k: int, p: int) -> bool:
+    """Whether a repeat after ``p`` periods is a transient still closing in on a shorter
+    period ``q`` (a divisor of ``p``): its ``q``-distance shrank over the last ``p`` periods.
+
+    An oscillating approach to a period-1 orbit (multiplier near -1) repeats after 2
+    periods long before it repeats after 1; a true period-2 orbit keeps its 1-distance.
+    """
+    for q in range(1, p):
+        if p % q or k - p - q < 0:
+            continue
+        now = _distance(records[k], records[k - q])
+        before = _distance(records[k - p], records[k - p - q])
+        if now < 0.5 * before:
+            return True
+    return False
 
 
 def _averages(records: list, first: int, period: int) -> tuple:

@@ -1,0 +1,370 @@
+"""Parts on the track (feeder_model.conveying): limits, onsets, closed forms, convergence.
+
+Every expected number comes from published theory or a closed form computed here, never from
+what the code printed: the onset criteria of Redford and Boothroyd (1967) / Boothroyd,
+*Assembly Automation and Product Design* ch. 3; the no-slip hopping solution (take-off at
+sin(phi0) = 1/Gamma, Delta from the landing equation solved with scipy's brentq); the
+one-period flight of the plastic bouncing ball; dimensional analysis; mirror symmetry.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import pytest
+from scipy.optimize import brentq
+
+import feeder_model
+from feeder_model import conveying
+from feeder_model.constants import STANDARD_GRAVITY as G
+from feeder_model.conveying import convey
+from feeder_model.conveying_fixed_step import fixed_step_velocity
+from feeder_model.errors import ConveyingError, FeederConfigError, FeederModelError
+from feeder_model.track import onsets, track_axes
+
+
+def straight_line(gamma, psi_deg, alpha_deg, frequency_hz):
+    """Bowl-axes amplitudes (vertical, tangential) of straight-line vibration at psi to the
+    track with throw number gamma (written out here, independently of track.py)."""
+    omega = 2 * math.pi * frequency_hz
+    psi, alpha = math.radians(psi_deg), math.radians(alpha_deg)
+    amplitude = gamma * G * math.cos(alpha) / (omega ** 2 * math.sin(psi))
+    along, normal = amplitude * math.cos(psi), amplitude * math.sin(psi)
+    tangential = along * math.cos(alpha) - normal * math.sin(alpha)
+    vertical = along * math.sin(alpha) + normal * math.cos(alpha)
+    return vertical, tangential
+
+
+def from_track_axes(along, normal, alpha_deg):
+    """Bowl-axes (vertical, tangential) of track-axes amplitudes (alpha >= 0)."""
+    a = math.radians(alpha_deg)
+    return along * math.sin(a) + normal * math.cos(a), along * math.cos(a) - normal * math.sin(a)
+
+
+def stick_hop_velocity(gamma, psi_deg, alpha_deg, frequency_hz):
+    """No-slip, plastic hopping (mu -> inf, e = 0): v = Delta^2 (cot psi - tan alpha)
+    g cos(alpha) / (4 pi omega), Delta the first positive root of
+    1/Gamma + Delta cos(phi0) - Delta^2 / (2 Gamma) = sin(phi0 + Delta), sin(phi0) = 1/Gamma."""
+    phi0 = math.asin(1.0 / gamma)
+
+    def landing(d):
+        return 1.0 / gamma + d * math.cos(phi0) - d * d / (2 * gamma) - math.sin(phi0 + d)
+
+    # landing(d) ~ d^3 cos(phi0) / 6 > 0 just after take-off; bracket its first sign change.
+    d = 1e-3
+    while landing(d + 1e-3) > 0:
+        d += 1e-3
+    delta = brentq(landing, d, d + 1e-3, xtol=1e-15)
+    omega = 2 * math.pi * frequency_hz
+    psi, alpha = math.radians(psi_deg), math.radians(alpha_deg)
+    velocity = (delta ** 2 * (1 / math.tan(psi) - math.tan(alpha)) / (4 * math.pi)
+                * G * math.cos(alpha) / omega)
+    return velocity, delta
+
+
+TEXTBOOK = dict(psi_deg=30.0, alpha_deg=3.0, mu=0.8)   # Boothroyd's exercise case
+
+
+# ----------------------------------------------------------------------------- onsets
+def test_textbook_onset_throw_numbers_from_the_general_criteria():
+    # Bug caught: the complex criteria w^2 |X +- mu N| > g (mu cos a +- sin a) coded with a
+    # sign slip (X - mu N forward) or without the gravity term: they would not reduce to
+    # Gamma > (mu + tan a)/(cot psi + mu) = 0.337 and (mu - tan a)/(cot psi - mu) = 0.802.
+    psi, alpha, mu = math.radians(30.0), math.radians(3.0), 0.8
+    forward = (mu + math.tan(alpha)) / (1 / math.tan(psi) + mu)
+    backward = (mu - math.tan(alpha)) / (1 / math.tan(psi) - mu)
+    assert round(forward, 3) == 0.337 and round(backward, 3) == 0.802
+    vertical, tangential = straight_line(1.0, 30.0, 3.0, 50.0)
+    along, normal = track_axes(vertical, tangential, 3.0)
+    factors = onsets(50.0, along, normal, 3.0, mu)
+    assert factors.forward_slip == pytest.approx(forward, rel=1e-12)
+    assert factors.backward_slip == pytest.approx(backward, rel=1e-12)
+    assert factors.hop == pytest.approx(1.0, rel=1e-12)
+
+
+def test_no_slip_below_the_forward_onset_is_exactly_zero_and_slides_forward_above():
+    # Bug caught: a stick test with mu_k instead of mu_s, or friction that creeps (a part
+    # that never slips must have exactly zero velocity, not a small drift).
+    onset = (0.8 + math.tan(math.radians(3))) / (1 / math.tan(math.radians(30)) + 0.8)
+    below = convey(50.0, *straight_line(0.999 * onset, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                   friction=0.6, static_friction=0.8, restitution=0.3)
+    assert below.mean_velocity == 0.0
+    assert below.regime == "rest" and below.slide_fraction == 0.0
+    above = convey(50.0, *straight_line(1.001 * onset, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                   friction=0.6, static_friction=0.8, restitution=0.3)
+    assert above.regime == "sliding"
+    assert above.mean_velocity > 0.0 and above.backward_slide_fraction == 0.0
+
+
+def test_backward_onset_of_pure_tangential_vibration_on_an_incline():
+    # Track-parallel vibration (N = 0): backward slip once w^2 |X| > g (mu_s cos a - sin a),
+    # before forward slip (g (mu_s cos a + sin a)). Bug caught: gravity's along-track
+    # component with the wrong sign (the part would slip forward first).
+    omega = 2 * math.pi * 50.0
+    a, mu = math.radians(3.0), 0.5
+    threshold = G * (mu * math.cos(a) - math.sin(a)) / omega ** 2   # |X| (m)
+    for factor, regime in ((0.999, "rest"), (1.001, "sliding")):
+        result = convey(50.0, *from_track_axes(factor * threshold, 0.0, 3.0),
+                        track_angle_deg=3.0, friction=mu)
+        assert result.regime == regime
+        if regime == "rest":
+            assert result.mean_velocity == 0.0
+        else:
+            assert result.mean_velocity < 0.0
+            assert result.backward_slide_fraction == result.slide_fraction > 0.0
+
+
+@pytest.mark.parametrize("direction", ["forward", "backward"])
+def test_elliptical_motion_onsets_follow_the_complex_criteria(direction):
+    # Out-of-phase motion: |X + mu N| != |X| + mu |N|, so only the complex criterion gives
+    # the onset. Bug caught: criteria on the amplitudes alone, ignoring the phase.
+    mu, alpha = 0.5, 2.0
+    a = math.radians(alpha)
+    omega = 2 * math.pi * 60.0
+    along = 1.0 if direction == "forward" else -1.0
+    normal = 0.35 * cmath.exp(1j * math.radians(50.0))
+    sign = 1.0 if direction == "forward" else -1.0
+    limit = G * (mu * math.cos(a) + sign * math.sin(a))
+    scale = limit / (omega ** 2 * abs(along + sign * mu * normal))   # m per unit shape
+    other = G * (mu * math.cos(a) - sign * math.sin(a)) / (
+        omega ** 2 * abs(along - sign * mu * normal))
+    assert other > 1.01 * scale                  # the other direction slips later
+    assert omega ** 2 * abs(normal) * scale < G * math.cos(a)   # and no hop
+    for factor, regime in ((0.999, "rest"), (1.001, "sliding")):
+        vertical, tangential = from_track_axes(factor * scale * along,
+                                               factor * scale * normal, alpha)
+        result = convey(60.0, vertical, tangential, track_angle_deg=alpha, friction=mu)
+        assert result.regime == regime
+        if regime == "sliding":
+            assert math.copysign(1.0, result.mean_velocity) == sign
+            fraction = (result.backward_slide_fraction if sign < 0 else
+                        result.slide_fraction - result.backward_slide_fraction)
+            assert fraction == result.slide_fraction
+
+
+def test_hop_onset_at_throw_number_one():
+    # Pure normal vibration of a level track: the part leaves it exactly when Gamma > 1.
+    # Bug caught: N = m (g cos a + u_n'') with the wrong sign of the track acceleration, or
+    # lift-off tested on the displacement.
+    omega = 2 * math.pi * 50.0
+    for gamma, regime in ((0.999, "rest"), (1.001, "hopping")):
+        result = convey(50.0, gamma * G / omega ** 2, 0.0, track_angle_deg=0.0, friction=0.5)
+        assert result.regime == regime
+        assert result.throw_number == pytest.approx(gamma, rel=1e-12)
+        assert (result.flight_fraction > 0.0) == (regime == "hopping")
+
+
+# ----------------------------------------------------------------------------- symmetry
+def test_pure_normal_vibration_of_a_level_track_conveys_nothing():
+    # Bug caught: coupling of the normal motion into the along-track equation (e.g. the
+    # landing impulse pushing the part one way, gravity's sin(alpha) at alpha = 0 != 0).
+    omega = 2 * math.pi * 50.0
+    result = convey(50.0, 2.5 * G / omega ** 2, 0.0, track_angle_deg=0.0, friction=0.4,
+                    static_friction=0.6, restitution=0.3)
+    assert result.regime == "hopping"
+    assert result.mean_velocity == 0.0
+
+
+@pytest.mark.parametrize("gamma", [0.7, 3.0])
+def test_mirror_symmetry_on_a_level_track(gamma):
+    # Reversing the tangential motion of a level track mirrors the part's motion: the
+    # velocity changes sign, forward and backward sliding swap. Bug caught: friction that
+    # does not oppose the relative velocity in one direction, a landing impulse with a sign.
+    omega = 2 * math.pi * 50.0
+    vertical = gamma * G / omega ** 2 * cmath.exp(0.4j)
+    tangential = 2.0 * abs(vertical)
+    kw = dict(track_angle_deg=0.0, friction=0.3, static_friction=0.5, restitution=0.3)
+    plus = convey(50.0, vertical, tangential, **kw)
+    minus = convey(50.0, vertical, -tangential, **kw)
+    assert plus.mean_velocity != 0.0
+    assert minus.mean_velocity == pytest.approx(-plus.mean_velocity, rel=1e-9)
+    assert minus.flight_fraction == pytest.approx(plus.flight_fraction, rel=1e-9, abs=1e-12)
+    assert minus.backward_slide_fraction == pytest.approx(
+        plus.slide_fraction - plus.backward_slide_fraction, rel=1e-9, abs=1e-12)
+
+
+def test_negative_track_angle_is_the_mirror_helix():
+    # track_angle_deg < 0: the helix rises towards -theta_p; up the track is then -x.
+    # Bug caught: a negative angle taken as a descending track (parts "up" = +theta_p).
+    vertical, tangential = straight_line(1.6, 25.0, 3.0, 50.0)
+    kw = dict(friction=0.4, static_friction=0.5, restitution=0.2)
+    rising_plus = convey(50.0, vertical, tangential, track_angle_deg=3.0, **kw)
+    rising_minus = convey(50.0, vertical, -tangential, track_angle_deg=-3.0, **kw)
+    assert rising_plus.mean_velocity > 0.0
+    assert rising_minus.mean_velocity == rising_plus.mean_velocity
+
+
+# ----------------------------------------------------------------------------- hopping
+@pytest.mark.parametrize("gamma, published_mm_s", [(1.2, 24.05), (2.0, 90.44)])
+def test_no_slip_hopping_limit(gamma, published_mm_s):
+    # mu -> inf, e = 0, straight-line vibration at psi = 30 deg, alpha = 3 deg, 50 Hz: the
+    # semi-analytic solution (brentq on the landing equation here). Bug caught: flight
+    # integrated in the track's frame without its acceleration, landing at the wrong root,
+    # the mean taken between event times instead of identical phases.
+    velocity, delta = stick_hop_velocity(gamma, 30.0, 3.0, 50.0)
+    assert velocity * 1e3 == pytest.approx(published_mm_s, abs=0.005)
+    result = convey(50.0, *straight_line(gamma, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                    friction=1e5, restitution=0.0)
+    assert result.regime == "hopping" and result.period_cycles == 1
+    assert result.mean_velocity == pytest.approx(velocity, rel=1e-4)
+    # mu = 1e5 still slips for ~1e-5 rad before each take-off (N -> 0): flight within 1e-4.
+    assert result.flight_fraction == pytest.approx(delta / (2 * math.pi), rel=1e-4)
+
+
+def test_one_period_flight_plateau_and_period_doubling():
+    # Plastic bouncing (e = 0, mu -> inf): the flight lasts exactly one period from
+    # Gamma = sqrt(1 + pi^2) = 3.30; above it the part lands while the track falls faster
+    # than g and leaves at once, at the phase where Gamma cos(phi) = pi: the velocity is
+    # v w / (g cos a) = pi (cot psi - tan a) whatever Gamma. That orbit's multiplier is
+    # 1 - sqrt(Gamma^2 - pi^2): stable up to Gamma = sqrt(4 + pi^2) = 3.72, then period 2.
+    # Bug caught: a landing during downward track acceleration > g treated as contact.
+    psi, alpha = math.radians(30.0), math.radians(3.0)
+    omega = 2 * math.pi * 50.0
+    plateau = math.pi * (1 / math.tan(psi) - math.tan(alpha)) * G * math.cos(alpha) / omega
+    velocity_at_onset, delta = stick_hop_velocity(math.sqrt(1 + math.pi ** 2) - 1e-9,
+                                                  30.0, 3.0, 50.0)
+    assert delta == pytest.approx(2 * math.pi, rel=1e-4)
+    assert velocity_at_onset == pytest.approx(plateau, rel=1e-4)
+    for gamma in (3.4, 3.65):
+        result = convey(50.0, *straight_line(gamma, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                        friction=1e5)
+        assert result.period_cycles == 1
+        assert result.flight_fraction == pytest.approx(1.0, abs=1e-4)
+        assert result.mean_velocity == pytest.approx(plateau, rel=1e-4)
+    doubled = convey(50.0, *straight_line(3.8, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                     friction=1e5)
+    assert doubled.period_cycles == 2
+
+
+def test_velocity_scales_with_frequency_through_the_dimensionless_groups():
+    # v w / (g cos a) depends only on Gamma, the amplitude ratio and phase, mu, alpha, e:
+    # the same case at 100 Hz (amplitudes / 4) has half the velocity. Bug caught: a
+    # frequency in Hz where rad/s belongs, a time step or tolerance in seconds.
+    vertical = 1.3e-4 * cmath.exp(0.3j)
+    tangential = 3.1e-4
+    kw = dict(track_angle_deg=2.5, friction=0.35, static_friction=0.45, restitution=0.25)
+    low = convey(50.0, vertical, tangential, **kw)
+    high = convey(100.0, vertical / 4, tangential / 4, **kw)
+    assert low.regime == "hopping"
+    assert high.mean_velocity == pytest.approx(low.mean_velocity / 2, rel=1e-9)
+    assert high.throw_number == pytest.approx(low.throw_number, rel=1e-12)
+    assert high.flight_fraction == pytest.approx(low.flight_fraction, rel=1e-9)
+
+
+# ----------------------------------------------------------------------------- convergence
+CONVERGENCE_CASES = {
+    # hopping with bounces (e > 0) and sliding, mu_s = mu_k (the fixed-step stick test)
+    "hopping": (straight_line(1.5, 30.0, 3.0, 50.0),
+                dict(track_angle_deg=3.0, friction=0.4, restitution=0.2)),
+    "sliding": (straight_line(0.8, 30.0, 3.0, 50.0),
+                dict(track_angle_deg=3.0, friction=0.4)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CONVERGENCE_CASES))
+def test_converged_to_a_tenth_of_a_percent(case, monkeypatch):
+    # 1. The event-driven solution moves by < 1e-5 when its tolerances shrink 100-fold
+    #    (root, steady-state, chatter). 2. An independent fixed-step (Moreau-Jean) run with
+    #    10^5 steps per period agrees to 1e-4 (it is first order: 10^4 steps miss by ~0.2 %).
+    # Bug caught: an event located loosely, a steady state declared before it is reached,
+    # the chatter cut off too early, a mean over a non-integer number of periods.
+    (vertical, tangential), kw = CONVERGENCE_CASES[case]
+    reference = convey(50.0, vertical, tangential, **kw).mean_velocity
+    monkeypatch.setattr(conveying, "ROOT_TOLERANCE", conveying.ROOT_TOLERANCE / 100)
+    monkeypatch.setattr(conveying, "STATE_TOLERANCE", conveying.STATE_TOLERANCE / 100)
+    monkeypatch.setattr(conveying, "CHATTER_PHASE", conveying.CHATTER_PHASE / 100)
+    tight = convey(50.0, vertical, tangential, **kw).mean_velocity
+    # (the root and state tolerances move it by < 1e-12; ending the chatter of ever smaller
+    # bounces at a 1e-5 rad flight instead of 1e-7 rad costs 2e-6 in the hopping case)
+    assert tight == pytest.approx(reference, rel=1e-5)
+    stepped = fixed_step_velocity(50.0, vertical, tangential, steps_per_period=100_000,
+                                  transient_periods=20, measured_periods=2, **kw)
+    assert stepped == pytest.approx(reference, rel=1e-4)
+
+
+# ----------------------------------------------------------------------------- inputs
+@pytest.mark.parametrize("argument, value", [
+    ("frequency_hz", 0.0), ("frequency_hz", math.nan), ("vertical", math.inf),
+    ("vertical", "1e-4"), ("tangential", complex(math.nan, 0)), ("track_angle_deg", 31.0),
+    ("track_angle_deg", True), ("friction", 0.0), ("friction", -0.3), ("friction", 2e6),
+    ("static_friction", 0.2), ("restitution", 1.0), ("restitution", -0.1),
+    ("tangential", 1.0),   # 1 m at 50 Hz: 10^4 g, beyond the model
+])
+def test_bad_values_raise_conveying_error_naming_the_argument(argument, value):
+    # Bug caught: a numpy/math exception (or a silent NaN) instead of a message for people.
+    kw = dict(frequency_hz=50.0, vertical=1e-4, tangential=3e-4, track_angle_deg=3.0,
+              friction=0.4)
+    kw[argument] = value
+    with pytest.raises(ConveyingError) as error:
+        convey(kw.pop("frequency_hz"), kw.pop("vertical"), kw.pop("tangential"), **kw)
+    assert str(error.value).startswith(f"{argument}=")
+    assert isinstance(error.value, FeederModelError) and isinstance(error.value, ValueError)
+
+
+# ----------------------------------------------------------------------------- the feeder
+def test_feeder_convey_uses_the_bowl_motion_at_the_track_radius():
+    # x = r_t theta_p and z = z_p of the model's own response; feed rate = 60 v / pitch.
+    # Bug caught: the sensor radius or theta_b used, z_b for the bowl, pitch in mm.
+    model = feeder_model.load("bfv")
+    result = model.convey(49.5)
+    prediction = model.predict(49.5)
+    _, _, zp, theta_p = prediction.response
+    p = model.params
+    assert result.track_motion.vertical_m == abs(zp)
+    assert result.track_motion.tangential_m == pytest.approx(p.track_radius * abs(theta_p),
+                                                             rel=1e-15)
+    expected = convey(49.5, zp, p.track_radius * theta_p, track_angle_deg=p.track_angle_deg,
+                      friction=p.friction_coefficient,
+                      static_friction=p.static_friction_coefficient,
+                      restitution=p.restitution)
+    assert result.mean_velocity == expected.mean_velocity
+    assert result.feed_rate == pytest.approx(60.0 * expected.mean_velocity / p.part_pitch,
+                                             rel=1e-15)
+    data = result.to_dict()
+    assert set(data) == {"frequency_hz", "magnet_force_n", "mean_velocity_m_s",
+                         "feed_rate_parts_per_min", "regime", "throw_number",
+                         "flight_fraction", "slide_fraction", "track_motion"}
+    assert set(data["track_motion"]) == {"vertical_m", "tangential_m", "phase_deg",
+                                         "vibration_angle_deg"}
+
+
+def test_track_motion_angle_and_phase_of_straight_line_vibration():
+    # In-phase x = 3 z: straight line at atan(1/3) = 18.43 deg, phase 0; anti-phase: -18.43
+    # deg, phase 180. Bug caught: the angle of the amplitudes without the phase's sign.
+    from feeder_model.track import track_motion
+    inphase = track_motion(1e-4 * cmath.exp(0.7j), 3e-4 * cmath.exp(0.7j))
+    assert inphase.vibration_angle_deg == pytest.approx(math.degrees(math.atan(1 / 3)),
+                                                        abs=1e-12)
+    assert inphase.phase_deg == pytest.approx(0.0, abs=1e-12)
+    anti = track_motion(1e-4, -3e-4)
+    assert anti.vibration_angle_deg == pytest.approx(-math.degrees(math.atan(1 / 3)),
+                                                     abs=1e-12)
+    assert anti.phase_deg == 180.0
+
+
+def test_missing_track_parameter_is_named():
+    # Without the track keys the vibration predictions work as before; conveying names the
+    # first missing key. Bug caught: an AttributeError/TypeError on None.
+    mapping = feeder_model.load("bfv").params.to_mapping()
+    del mapping["part_pitch"]
+    model = feeder_model.FeederModel.from_mapping(mapping)
+    assert model.predict(49.0).accelerations["bowl_vertical"] > 0
+    with pytest.raises(ConveyingError, match=r"^part_pitch: missing"):
+        model.convey(49.0)
+
+
+@pytest.mark.parametrize("key, value, fragment", [
+    ("static_friction_coefficient", 0.3, "must be >= friction_coefficient"),
+    ("restitution", 1.0, "must be in"),
+    ("track_angle_deg", -31.0, "must be in"),
+    ("friction_coefficient", 0.0, "must be > 0"),
+    ("track_radius", -0.1, "must be in"),
+])
+def test_track_parameters_are_validated_naming_the_key(key, value, fragment):
+    # Bug caught: a new key without its ParameterSpec range, or mu_s < mu_k accepted.
+    mapping = feeder_model.load("bfv").params.to_mapping()
+    mapping[key] = value
+    with pytest.raises(FeederConfigError) as error:
+        feeder_model.parameters_from_mapping(mapping)
+    assert str(error.value).startswith(f"{key}=") and fragment in str(error.value)
