@@ -1,0 +1,124 @@
+"""The lock-in demodulator (feeder_model.lockin) and the virtual feeder (feeder_model.
+virtual_feeder), without ROS: steady state against ``predict`` (acceleration = displacement
++ 180 deg), the half-wave drive's fundamental, the start-up transient of mode 3 (time constant
+1/(zeta omega)), the draining load (the model really swapped), the sensor noise, and the
+errors for bad settings."""
+
+import math
+import cmath
+
+import numpy as np
+import pytest
+
+import feeder_model
+from feeder_model.errors import FeederConfigError
+from feeder_model.lockin import LockIn, wrap_deg
+from feeder_model.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.waveforms import harmonic_coefficients
+
+
+def steady(model, frequency, force, waveform="sine", seconds=6.0):
+    vf = VirtualFeeder(model, SimSettings(waveform=waveform, initial_frequency=frequency))
+    vf.command_force(force)
+    for _ in range(int(seconds * 100)):
+        meas = vf.tick()
+    return meas
+
+
+@pytest.mark.parametrize("frequency", [45.0, 51.0, 52.03, 56.0])
+def test_steady_state_matches_predict(bfv, frequency):
+    """Bugs: a missing factor 2, e^{+i phi} instead of e^{-i phi} (phase sign), the phase of
+    the displacement instead of the acceleration (+180 deg), the wrong signal demodulated."""
+    meas = steady(bfv, frequency, 90.0)
+    p = bfv.predict(frequency, 90.0)
+    assert meas.vertical == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-3)
+    assert meas.tangential == pytest.approx(p.accelerations["bowl_tangential"], rel=1e-3)
+    phase_v = math.degrees(cmath.phase(p.response[2])) + 180.0
+    phase_t = math.degrees(cmath.phase(p.response[3])) + 180.0
+    assert abs(wrap_deg(meas.vertical_phase_deg - phase_v)) < 0.5
+    assert abs(wrap_deg(meas.tangential_phase_deg - phase_t)) < 0.5
+
+
+def test_half_wave_measures_the_fundamental(bfv):
+    """A half-wave drive's force has a mean of F/4 and a 2nd harmonic of F/4: a plain mean over
+    a window that is not a whole number of periods leaks them; the fundamental is
+    4/(3 pi) F (waveforms), so the measured amplitude is 4/(3 pi) of predict's."""
+    meas = steady(bfv, 51.0, 90.0, waveform="half_wave")
+    c1 = harmonic_coefficients("half_wave", 1)[1]
+    assert c1 == pytest.approx(4.0 / (3.0 * math.pi))
+    assert meas.vertical == pytest.approx(c1 * bfv.predict(51.0, 90.0).accelerations[
+        "bowl_vertical"], rel=1e-3)
+
+
+def test_window_of_fractional_periods_has_no_leakage():
+    """5 periods of 52.03 Hz at 5 kHz are 480.5 samples: a plain mean would leave the
+    e^{-2 i phi} term at ~1e-3; the Hann window keeps it below 1e-5."""
+    fs, f = 5000.0, 52.03
+    phi = 2 * np.pi * f * np.arange(3000) / fs + 0.3
+    amp, phase = LockIn(5).demodulate(2.5 * np.cos(phi + 1.0), phi, f, fs)
+    assert amp == pytest.approx(2.5, rel=1e-5)
+    assert phase == pytest.approx(1.0, abs=1e-5)
+
+
+def test_start_up_transient_has_the_mode_time_constant(bfv):
+    """At resonance from rest the bowl's amplitude rises as 1 - exp(-t / tau), tau =
+    1/(zeta_3 omega_3) = 0.235 s (ζ3 = 1.3 %, Table 1), seen through the lock-in window
+    (centre half a window back). Bug: a 'sim' that publishes the steady state at once."""
+    f3 = bfv.natural_frequencies[2]
+    tau = 1.0 / (bfv.basis.damping[2] * 2 * math.pi * f3)
+    assert tau == pytest.approx(0.235, abs=0.005)
+    vf = VirtualFeeder(bfv, SimSettings(initial_frequency=f3))
+    vf.command_force(50.0)
+    steady_amp = bfv.predict(f3, 50.0).accelerations["bowl_vertical"]
+    half_window = 0.5 * 5 / f3
+    out = [vf.tick() for _ in range(120)]
+    for meas in out[24::24]:
+        expected = 1.0 - math.exp(-(meas.time_s - half_window) / tau)
+        assert meas.vertical / steady_amp == pytest.approx(expected, abs=0.03)
+
+
+def test_parts_load_drains_and_the_model_follows(bfv):
+    """The parts mass falls at parts_mass_rate to parts_mass_min, and the stepper's model is
+    the one for the new mass (its mode 3 higher): the steady state then matches predict of
+    the drained feeder, not the full one (bug: set_model never called)."""
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=1.0, parts_mass_min=1.0,
+                                        initial_frequency=51.5))
+    vf.command_force(90.0)
+    masses = [vf.tick().parts_mass for _ in range(600)]
+    assert masses[99] == pytest.approx(5.1 - 1.0, abs=1e-9)
+    assert masses[-1] == 1.0
+    drained = bfv.with_parameters(parts_mass=1.0)
+    assert vf.model.natural_frequencies[2] == pytest.approx(drained.natural_frequencies[2])
+    meas = vf.tick()
+    assert meas.vertical == pytest.approx(drained.predict(51.5, 90.0).accelerations[
+        "bowl_vertical"], rel=1e-3)
+    full = bfv.predict(51.5, 90.0).accelerations["bowl_vertical"]
+    assert abs(meas.vertical / full - 1.0) > 0.02
+
+
+def test_sensor_noise_has_the_standard_deviation_asked(bfv):
+    """sensor_noise 0.1 m/s^2: the amplitudes scatter with that standard deviation around the
+    noise-free value, unbiased; the phase by about noise / amplitude rad."""
+    vf = VirtualFeeder(bfv, SimSettings(sensor_noise=0.1, initial_frequency=51.0, seed=3))
+    vf.command_force(90.0)
+    for _ in range(300):
+        vf.tick()
+    out = [vf.tick() for _ in range(3000)]
+    err = np.array([m.vertical - m.true_vertical for m in out])
+    assert np.std(err) == pytest.approx(0.1, rel=0.1)
+    assert abs(np.mean(err)) < 0.01
+    phases = np.array([m.vertical_phase_deg for m in out])
+    assert np.std(phases) == pytest.approx(math.degrees(0.1 / out[0].true_vertical), rel=0.15)
+
+
+@pytest.mark.parametrize("settings, words", [
+    ({"sensor_noise": -1.0}, "sensor_noise"),
+    ({"measurement_rate": 0.0}, "measurement_rate"),
+    ({"waveform": "square"}, "waveform"),
+    ({"measurment_rate": 10.0}, "unknown setting"),
+    ({"publish_clock": "yes"}, "publish_clock"),
+])
+def test_bad_settings_are_named(settings, words):
+    """Bad input: a one-line error naming the setting, never a traceback from deep inside."""
+    with pytest.raises(FeederConfigError, match=words):
+        SimSettings.from_mapping(settings)
