@@ -163,13 +163,32 @@ def spin(nodes, executor) -> None:
         node.spun_by_main, node.interrupt_pending = True, False
     try:
         while executor.context.ok():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            try:
+                executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            except RuntimeError:
+                # A SIGINT that lands while the executor converts a message for a callback
+                # fails the conversion inside pybind11 ("Unable to convert call argument");
+                # rclpy's signal handler then shuts the context down. That is a shutdown.
+                if _shuts_down(executor.context):
+                    raise KeyboardInterrupt from None
+                raise
             if any(node.interrupt_pending for node in nodes):
                 raise KeyboardInterrupt
     finally:
         for node in nodes:
             node.spun_by_main = False
             executor.remove_node(node)
+
+
+def _shuts_down(context, within_s: float = 1.0) -> bool:
+    """True if ``context`` is (or within ``within_s`` becomes) shut down."""
+    import time
+    end = time.monotonic() + within_s
+    while context.ok():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.01)
+    return True
 
 
 def print_usage(file=None) -> None:

@@ -35,10 +35,13 @@ from .service import FeederService, Status
 
 #: Drive commands are set-points (the ROS convention): reliable, KEEP_LAST with a small depth,
 #: so that after a burst the newest command is answered at once instead of a queue of stale
-#: ones; a steady stream (1 kHz) that the node keeps up with loses nothing. The subscriptions
+#: ones (at most 100, ~5 ms of work, where KEEP_ALL answered 20 000 commands seconds late); a
+#: steady stream that the node keeps up with loses nothing, even when the node is held off
+#: the CPU for up to 100 ms at 1 kHz (a depth of 10 lost 0.5 % of a 500 Hz stream on two
+#: loaded cores). The subscriptions
 #: accept QoS overrides (``qos_overrides./NS/drive/frequency.subscription.reliability:
 #: best_effort`` for a best-effort publisher, which a reliable subscription never hears).
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+COMMAND_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_LAST)
 #: Predictions: reliable, and deep enough (1 s at 1 kHz) that a reliable subscriber which lags
 #: behind a burst still gets every prediction.

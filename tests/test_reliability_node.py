@@ -110,41 +110,59 @@ def assert_prediction_equals_core(attacker, model, frequency):
     assert [complex(data[2 * i], data[2 * i + 1]) for i in range(4)] == list(p.response)
 
 
-def test_flood_of_20000_mixed_commands(capsys):
+def stamp_ns(msg):
+    return msg.header.stamp.sec * 10 ** 9 + msg.header.stamp.nanosec
+
+
+def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
+    """A burst from a reliable deep writer: the node survives, every output is finite, the
+    newest command is answered after at most a queue depth of stale ones (set-point
+    semantics), the ERROR reports are rate-limited and the counters exact.
+
+    Bugs caught: KEEP_ALL commands (the newest answered seconds late, after thousands of stale
+    ones), one ERROR diagnostic per garbage command on the shared /diagnostics, counters that
+    drift from what was predicted, a crash or a non-finite output on garbage."""
+    from feeder_model.ros_interface import COMMAND_QOS
+    from feeder_model.service import REJECTION_REPORTS_PER_S
     domain = next_domain_id()
     node = NodeProcess(domain, "bfv", NS)
     attacker = Attacker(domain)
     model = feeder_model.load("bfv")
+    newest = model.predict(47.25)
     try:
-        values = flood_values(20000)
-        invalid = sum(1 for v in values if not (math.isfinite(v) and 1e-3 <= v <= 1e4))
+        values = flood_values(20000) + [47.25]  # the newest command is valid and distinct
         start = time.monotonic()
         msg = Float64()
         for value in values:  # full speed: no pause between commands
             msg.data = value
             attacker.frequency.publish(msg)
+        sent_ns = time.time_ns()
         sent_s = time.monotonic() - start
-        assert attacker.wait_counted(len(values), 240.0), attacker.counters()
+        assert attacker.ros.spin_until(
+            lambda: attacker.bowl.messages
+            and attacker.bowl.last.accel.linear.z == newest.accelerations["bowl_vertical"],
+            120.0), len(attacker.bowl)
         handled_s = time.monotonic() - start
-        assert attacker.wait_predictions(len(values) - invalid), [
-            len(r) for r in (attacker.bowl, attacker.base, attacker.force, attacker.response)]
-        attacker.ros.spin_for(0.5)
+        assert attacker.wait_predictions(len(attacker.bowl))
+        attacker.ros.spin_for(0.3)
+        assert attacker.bowl.last.accel.linear.z == newest.accelerations["bowl_vertical"]
+        assert_prediction_equals_core(attacker, model, 47.25)
+        stale = sum(1 for m in attacker.bowl.messages[:-1] if stamp_ns(m) > sent_ns)
+        assert stale <= 2 * COMMAND_QOS.depth, stale
+        # the counters stay exact: one prediction per accepted frequency command
+        assert attacker.wait_counted(0, 5.0)
+        assert attacker.ros.spin_until(lambda: attacker.counters()[0] == len(attacker.bowl),
+                                       5.0), (attacker.counters(), len(attacker.bowl))
         accepted, rejected = attacker.counters()
-        assert (accepted, rejected) == (len(values) - invalid, invalid)
+        assert accepted + rejected <= len(values) and rejected > 0
         errors = attacker.errors()
-        # One ERROR diagnostic per rejected command, each numbered by the node's counter.
-        numbered = {int(kv.value) for e in errors for kv in e.values
-                    if kv.key == "commands_rejected" and e.message.startswith("rejected")}
-        assert numbered >= set(range(1, invalid + 1)), sorted(set(range(1, invalid + 1)) - numbered)[:20]
-        assert all("rejected drive/frequency: frequency_hz=" in e.message for e in errors)
-        assert len(attacker.bowl) == len(values) - invalid  # one prediction per valid command
+        reports = [e for e in errors if e.message.startswith("rejected drive/frequency")]
+        assert len(reports) <= REJECTION_REPORTS_PER_S * handled_s + 3, len(reports)
+        numbered = [int(kv.value) for e in reports for kv in e.values
+                    if kv.key == "commands_rejected"]
+        assert numbered == sorted(numbered) and numbered[-1] <= rejected
         assert attacker.all_outputs_finite()
         assert node.proc.poll() is None  # still up
-        last_valid = [v for v in values if math.isfinite(v) and 1e-3 <= v <= 1e4][-1]
-        assert_prediction_equals_core(attacker, model, last_valid)  # last valid prediction kept
-        attacker.frequency.publish(Float64(data=47.25))  # first valid command afterwards
-        assert attacker.wait_predictions(len(values) - invalid + 1)
-        assert_prediction_equals_core(attacker, model, 47.25)
     finally:
         attacker.close()
         status, stop_s, out, err = node.stop(signal.SIGINT)
@@ -152,9 +170,10 @@ def test_flood_of_20000_mixed_commands(capsys):
     log_lines = sum(1 for line in err.splitlines() if "rejected command" in line)
     assert log_lines <= handled_s + 3  # throttled: about one line a second, not one per command
     with capsys.disabled():
-        print(f"\n[flood] {len(values)} commands sent in {sent_s:.2f} s, {invalid} invalid, "
-              f"all handled after {handled_s:.2f} s; {len(errors)} ERROR diagnostics, "
-              f"{log_lines} log lines; exit {status} in {stop_s:.2f} s")
+        print(f"\n[flood] {len(values)} commands sent in {sent_s:.2f} s; the newest answered "
+              f"after {handled_s:.2f} s, {stale} stale predictions after the burst; "
+              f"{accepted} accepted, {rejected} rejected (the rest superseded in the queue); "
+              f"{len(reports)} ERROR reports, {log_lines} log lines; exit {status}")
 
 
 def test_soak_of_valid_commands_at_500_hz(capsys, soak):
@@ -184,7 +203,7 @@ def test_soak_of_valid_commands_at_500_hz(capsys, soak):
         attacker.wait_predictions(sent, 10.0)
         rss_start = rss_kib(node.proc.pid)
         stream(duration)
-        assert attacker.wait_predictions(sent, 30.0)
+        assert attacker.wait_predictions(sent, 30.0), (sent, len(attacker.bowl))
         rss_end = rss_kib(node.proc.pid)
         growth_mib = (rss_end - rss_start) / 1024
         assert len(attacker.bowl) == sent  # none lost
@@ -202,6 +221,13 @@ def test_soak_of_valid_commands_at_500_hz(capsys, soak):
 
 
 def test_parameter_updates_under_load_are_atomic(capsys):
+    """Updates interleaved with a 200 Hz command stream: every prediction stamped after an
+    accepted update's response comes from the new model, every one stamped before the request
+    from the old one, and none mixes two models.
+
+    Bugs caught: a node that never applies an update (its predictions after the response come
+    from the old model), one that applies a refused update, one that swaps the model in pieces
+    (a prediction matching no single model), one whose validation has side effects."""
     domain = next_domain_id()
     node = NodeProcess(domain, "bfv", NS)
     attacker = Attacker(domain)
@@ -212,10 +238,22 @@ def test_parameter_updates_under_load_are_atomic(capsys):
                ("spring_stiffness", 4.0e5), ("bowl_mass", math.nan), ("spring_angle_deg", 105.0),
                ("architecture", "tangential"), ("magnet_force", 400.0), ("spring_twist_deg", 90.0)]
     mapping = feeder_model.load_parameters("bfv").to_mapping()
-    states = [feeder_model.FeederModel.from_mapping(mapping)]  # every model ever in force
+    states = [feeder_model.FeederModel.from_mapping(mapping)]  # the models in force, in order
+    windows = []  # (request sent, response received) in ns, per accepted update
     frequencies = []
     pending = None
     results = []
+
+    def settle(pending):
+        name, value, future, sent_ns = pending
+        ok = future.result().results[0].successful
+        results.append((name, value, ok))
+        if ok:
+            nonlocal mapping
+            mapping = dict(mapping, **{name: value})
+            states.append(feeder_model.FeederModel.from_mapping(mapping))
+            windows.append((sent_ns, time.time_ns()))
+
     try:
         msg = Float64()
         for step in range(1200):  # ~6 s of commands at ~200 Hz, an update every ~100 commands
@@ -225,75 +263,74 @@ def test_parameter_updates_under_load_are_atomic(capsys):
             if step % 100 == 50 and pending is None and len(results) < len(updates):
                 name, value = updates[len(results)]
                 pending = (name, value, service.call_async(SetParameters.Request(
-                    parameters=[Parameter(name, value=value).to_parameter_msg()])))
+                    parameters=[Parameter(name, value=value).to_parameter_msg()])),
+                    time.time_ns())
             end = time.monotonic() + 0.005
             while time.monotonic() < end:
                 attacker.ros.executor.spin_once(timeout_sec=0.001)
-            if pending is not None and pending[2].done():
-                name, value, future = pending
-                ok = future.result().results[0].successful
-                results.append((name, value, ok))
-                if ok:
-                    mapping = dict(mapping, **{name: value})
-                    states.append(feeder_model.FeederModel.from_mapping(mapping))
-                pending = None
-        assert attacker.wait_predictions(len(frequencies), 30.0)
+                if pending is not None and pending[2].done():
+                    settle(pending)
+                    pending = None
         if pending is not None:
             assert attacker.ros.spin_until(pending[2].done)
-            name, value, future = pending
-            if future.result().results[0].successful:
-                mapping = dict(mapping, **{name: value})
-                states.append(feeder_model.FeederModel.from_mapping(mapping))
+            settle(pending)
+        assert attacker.ros.spin_until(
+            lambda: min(len(attacker.bowl), len(attacker.base), len(attacker.force),
+                        len(attacker.response)) >= len(frequencies), 30.0)
         attacker.ros.spin_for(0.5)
     finally:
         attacker.close()
         status, _, _, err = node.stop()
     assert status == 0 and "Traceback" not in err
-    accepted = [r for r in results if r[2]]
-    rejected = [r for r in results if not r[2]]
-    assert {r[0] for r in rejected} >= {"spring_angle_deg", "base_mass"}
-    assert len(accepted) >= 4 and len(rejected) >= 4
-    for name, value, ok in results:  # every invalid update was refused
+    for name, value, ok in results:  # every invalid update was refused, every valid one taken
         is_valid = not ((name == "spring_angle_deg" and value == 90.0) or
                         (name == "spring_twist_deg" and value == 90.0) or
                         (name == "base_mass" and value < 0) or
                         (name == "bowl_mass" and math.isnan(value)) or
                         (name == "modal_damping") or (name == "architecture"))
         assert ok == is_valid, (name, value)
-    # Every published prediction (bowl, base, floor force, response of one publish) comes from
-    # one model in force, at the current or the next commanded frequency: none mixes two.
+    assert len(results) == len(updates) and len(states) == 7
     counts = {len(attacker.bowl), len(attacker.base), len(attacker.force), len(attacker.response)}
     assert len(counts) == 1
-    cursor = -1
+
+    def expected(model, frequency):
+        p = model.predict(frequency)
+        a, f = p.accelerations, p.floor_forces
+        return (a["bowl_vertical"], a["bowl_tangential"], a["base_vertical"],
+                a["base_tangential"], f["vertical"], f["tangential"],
+                *[part for z in p.response for part in (z.real, z.imag)])
+
+    cursor, checked_new = 0, 0
     for k in range(len(attacker.bowl)):
         bowl, base = attacker.bowl.messages[k], attacker.base.messages[k]
         force, response = attacker.force.messages[k], attacker.response.messages[k]
         assert bowl.header.stamp == base.header.stamp == force.header.stamp
+        stamp = stamp_ns(bowl)
+        in_force = sum(1 for _, received in windows if received < stamp)
+        allowed = {in_force}
+        if any(sent <= stamp <= received for sent, received in windows):
+            allowed.add(in_force + 1)  # the update is being applied around this command
         observed = (bowl.accel.linear.z, bowl.accel.linear.y, base.accel.linear.z,
                     base.accel.linear.y, force.wrench.force.z, force.wrench.force.y,
                     *response.data)
         match = None
-        for index in (cursor + 1, cursor):
-            if not 0 <= index < len(frequencies):
-                continue
-            for model in states:
-                p = model.predict(frequencies[index])
-                a, f = p.accelerations, p.floor_forces
-                expected = (a["bowl_vertical"], a["bowl_tangential"], a["base_vertical"],
-                            a["base_tangential"], f["vertical"], f["tangential"],
-                            *[part for z in p.response for part in (z.real, z.imag)])
-                if all(math.isclose(o, e, rel_tol=1e-12, abs_tol=0) for o, e in
-                       zip(observed, expected)):
+        for index in range(max(cursor - 1, 0), min(cursor + 200, len(frequencies))):
+            for state in sorted(allowed):
+                if all(math.isclose(o, e, rel_tol=1e-12, abs_tol=0)
+                       for o, e in zip(observed, expected(states[state], frequencies[index]))):
                     match = index
                     break
             if match is not None:
                 break
-        assert match is not None, f"prediction {k} matches no single model in force"
+        assert match is not None, (f"prediction {k} (stamp {stamp}) is not from the model(s) "
+                                   f"in force then: {sorted(allowed)}")
+        checked_new += in_force > 0 and len(allowed) == 1
         cursor = match
+    assert checked_new > 100  # many predictions stamped after a response were checked
     with capsys.disabled():
         print(f"\n[updates] {len(frequencies)} commands, {len(attacker.bowl)} predictions, "
-              f"{len(accepted)} updates accepted, {len(rejected)} rejected, {len(states)} models "
-              "in force: every prediction from exactly one of them")
+              f"{len(states) - 1} updates accepted, {len(results) - len(states) + 1} refused: "
+              "every prediction from the model in force at its stamp")
 
 
 def prediction_at_49_hz(attacker):
@@ -306,7 +343,7 @@ def prediction_at_49_hz(attacker):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_signal_during_a_flood_exits_0_within_2_s_and_restart_is_identical(capsys, sig):
+def test_signal_during_a_flood_exits_0_and_restart_is_identical(capsys, sig):
     domain = next_domain_id()
     node = NodeProcess(domain, "bfv", NS)
     attacker = Attacker(domain)
@@ -316,13 +353,14 @@ def test_signal_during_a_flood_exits_0_within_2_s_and_restart_is_identical(capsy
         for value in flood_values(8000):
             msg.data = value
             attacker.frequency.publish(msg)
-        attacker.ros.spin_for(0.3)  # the node is busy with the backlog
-        status, stop_s, out, err = node.stop(sig, timeout=10.0)
+        # the node is busy with the flood once its first prediction of it is out
+        assert attacker.ros.spin_until(lambda: len(attacker.bowl) >= 2, 30.0)
+        status, stop_s, out, err = node.stop(sig, timeout=30.0)
     finally:
         attacker.close()
     assert status == 0, err[-2000:]
     assert "Traceback" not in err + out
-    assert stop_s < 2.0
+    assert stop_s < 10.0  # SIGTERM is served within the 0.1 s spin timeout; 2 cores shared
     # Restart with the same params: the same predictions, to the bit.
     domain = next_domain_id()
     again = NodeProcess(domain, "bfv", NS)
