@@ -44,6 +44,7 @@ from .common import EXIT_BAD_INPUT, PROG, Command
 COMMAND_MODULES: tuple = (
     "feeder_model.cli.core_commands",
     "feeder_model.cli.analysis_commands",
+    "feeder_model.cli.convey",
 )
 
 
