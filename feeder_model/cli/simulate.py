@@ -1,0 +1,258 @@
+"""``feeder-model simulate``: a time-domain run (start-up, ramp, waveform, schedule).
+
+Prints a summary (peaks over the run and in the periodic steady state, settling time) and
+writes, on request, the signals as CSV, a figure (accelerations in g against time with their
+spectrum, like the paper's Figs. 7-8) and a ROS 2 bag (MCAP). Parse, call, print.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..constants import STANDARD_GRAVITY
+from ..errors import SimulationError
+from ..matrices import COORDINATE_UNITS, COORDINATES
+from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
+from .common import Command, add_config_arguments, format_table, model_from_args, print_json
+
+DEFAULT_RATE_HZ = 10_000.0
+#: Runs with more samples than this (or any run written to a bag) show a progress bar.
+PROGRESS_SAMPLES = 200_000
+SCHEDULE_HELP = ("a CSV of rows time_s,frequency_hz,force_n (a header row and # comments are "
+                 "skipped); frequency and force are linear between rows and held after the "
+                 "last; replaces --frequency and --amplitude")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument("--frequency", type=float, default=None, metavar="HZ",
+                        help="drive frequency (Hz); required unless --schedule")
+    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
+                        help="peak force of one magnet (N); default: magnet_force")
+    parser.add_argument("--waveform", default="sine", metavar="W",
+                        help="sine (F cos phi, biased or permanent-magnet drive), half_wave "
+                             "(F max(0, cos phi)^2, half-wave rectified), full_wave "
+                             "(F cos^2 phi, unrectified AC: vibration at 2f); default sine")
+    parser.add_argument("--duration", type=float, default=5.0, metavar="S",
+                        help="length of the run from rest (s); default 5")
+    parser.add_argument("--rate", type=float, default=None, metavar="HZ",
+                        help="samples per second; default 10000, or 50 a period of the highest "
+                             "significant harmonic if more (that keeps the signals within 1e-3 "
+                             "of the exact solution)")
+    parser.add_argument("--ramp", type=float, default=0.0, metavar="S",
+                        help="linear soft start of the force (s); default 0 (switched on)")
+    parser.add_argument("--schedule", default=None, metavar="FILE", help=SCHEDULE_HELP)
+    parser.add_argument("--csv", default=None, metavar="PATH",
+                        help="write every signal, one row a sample, units in the header")
+    parser.add_argument("--plot", default=None, metavar="PATH",
+                        help="write a PNG: accelerations in g against time and their spectrum")
+    parser.add_argument("--mcap", default=None, metavar="PATH",
+                        help="write a ROS 2 bag (MCAP): /simulation/bowl_acceleration, "
+                             "/simulation/base_acceleration (AccelStamped), "
+                             "/simulation/floor_force (WrenchStamped), /simulation/drive_force, "
+                             "/simulation/drive_frequency (Float64); needs feeder_model[mcap]")
+
+
+class _Progress:
+    """A tqdm bar on stderr, shown only on a terminal (and only if tqdm is installed)."""
+
+    def __init__(self, total: int, label: str, wanted: bool):
+        self._bar = None
+        if not wanted:
+            return
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return
+        self._bar = tqdm(total=total, desc=label, unit="sample", unit_scale=True,
+                         file=sys.stderr, disable=None, leave=False)
+        self._done = 0
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._bar is not None:
+            self._bar.update(done - self._done)
+            self._done = done
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def default_rate(args) -> float:
+    """10 kHz, or 50 samples a period of the drive's highest significant harmonic if more."""
+    from ..waveforms import check_waveform, highest_significant_harmonic, read_schedule
+    if args.schedule is not None:
+        highest_drive = read_schedule(args.schedule).max_frequency_hz
+    elif args.frequency is not None and np.isfinite(args.frequency) and args.frequency > 0:
+        highest_drive = args.frequency
+    else:
+        return DEFAULT_RATE_HZ  # simulate() names the bad frequency
+    order = highest_significant_harmonic(check_waveform(args.waveform))
+    return float(max(DEFAULT_RATE_HZ, 50.0 * order * highest_drive))
+
+
+def summary_data(model, result, args) -> dict:
+    """The JSON of ``simulate --json``: run, peaks, steady state, settling time."""
+    from ..periodic import periodic_steady_state, settling_time
+    program = result.program
+    settled_from = program.settled_from_s
+    final_frequency = float(program.frequency_at(result.time[-1]))
+    final_force = float(program.envelope_at(max(result.time[-1], settled_from)))
+    steady = periodic_steady_state(model, final_frequency, final_force, result.waveform)
+    # Settling from the modal decay, from the first sample with the final drive in force.
+    start = int(np.searchsorted(result.time, settled_from - 1e-12))
+    settling = None
+    if start < len(result.time):
+        state = ([result.displacement[k][start] for k in COORDINATES[:3]],
+                 [result.velocity[k][start] for k in COORDINATES[:3]])
+        found = settling_time(model, final_frequency, final_force, result.waveform,
+                              start_time_s=float(result.time[start]), state=state,
+                              steady=steady).settling_time_s
+        if found <= result.time[start] and start > 0:
+            # already within the tolerance when the drive settled: the last sample outside it
+            reference = steady.at("acceleration", "bowl_vertical", result.time[:start + 1])
+            outside = np.flatnonzero(np.abs(result.acceleration["bowl_vertical"][:start + 1]
+                                            - reference)
+                                     > 0.02 * steady.peak["acceleration"]["bowl_vertical"])
+            found = float(result.time[outside[-1] + 1]) if outside.size else 0.0
+        settling = found
+    from ..waveforms import highest_significant_harmonic
+    highest = highest_significant_harmonic(result.waveform) * program.schedule.max_frequency_hz
+    steady_dict = steady.to_dict()
+    return {
+        "config": args.config,
+        "waveform": result.waveform,
+        "duration_s": float(result.time[-1]),
+        "sample_rate_hz": result.sample_rate_hz,
+        "samples": len(result),
+        "ramp_s": result.ramp_s,
+        "schedule": args.schedule,
+        "frequency_hz": final_frequency,
+        "magnet_force_n": final_force,
+        "natural_frequencies_hz": list(result.natural_frequencies_hz),
+        "samples_per_period_of_highest_harmonic": result.sample_rate_hz / highest,
+        "peak": result.peaks(),
+        "steady_state": {"frequency_hz": steady_dict["frequency_hz"],
+                         "magnet_force_n": steady_dict["magnet_force_n"],
+                         "peak": steady_dict["peak"], "rms": steady_dict["rms"],
+                         "mean": steady_dict["mean"], "harmonics": steady_dict["harmonics"]},
+        "steady_from_s": settled_from,
+        "settling_time_s": settling,
+        "settled_within_run": bool(settling is not None and settling <= result.time[-1]),
+        "settling_tolerance": 0.02,
+    }
+
+
+def csv_columns(result):
+    """``(header, column)`` pairs of the CSV, units in brackets."""
+    columns = [("time [s]", result.time)]
+    columns += [(f"{k} [{u}]", result.displacement[k]) for k, u in zip(COORDINATES,
+                                                                       COORDINATE_UNITS)]
+    columns += [(f"{k}_velocity [{u}/s]", result.velocity[k])
+                for k, u in zip(COORDINATES, COORDINATE_UNITS)]
+    columns += [(f"{k} [{u}]", result.acceleration[k]) for k, u in zip(ACCELERATION_KEYS,
+                                                                       ACCELERATION_UNITS)]
+    columns += [(f"floor_{k} [{u}]", result.floor_force[k]) for k, u in zip(FLOOR_FORCE_KEYS,
+                                                                            FLOOR_FORCE_UNITS)]
+    columns += [("drive_force [N]", result.drive_force),
+                ("drive_frequency [Hz]", result.drive_frequency),
+                ("drive_envelope [N]", result.drive_envelope)]
+    return columns
+
+
+def write_csv(result, path) -> Path:
+    """Every signal as CSV, one row a sample; raises SimulationError if it cannot write."""
+    path = Path(path)
+    columns = csv_columns(result)
+    table = np.column_stack([c for _, c in columns])
+    try:
+        with open(path, "w", encoding="utf-8", newline="") as stream:
+            stream.write(",".join(h for h, _ in columns) + "\n")
+            np.savetxt(stream, table, delimiter=",", fmt="%.10g")
+    except OSError as exc:
+        raise SimulationError(f"csv={str(path)!r}: cannot write: {exc.strerror or exc}") from None
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    """``feeder-model simulate``."""
+    model = model_from_args(args)
+    from ..time_domain import sample_count
+    if args.rate is None:
+        args.rate = default_rate(args)
+    total = sample_count(args.duration, args.rate) if args.duration > 0 and args.rate > 0 else 0
+    progress = _Progress(total, "simulate", total > PROGRESS_SAMPLES or args.mcap is not None)
+    try:
+        result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
+                                args.waveform, args.ramp, args.schedule, progress=progress)
+    finally:
+        progress.close()
+    data = summary_data(model, result, args)
+    if data["samples_per_period_of_highest_harmonic"] < 50:
+        print(f"feeder-model: warning: {data['samples_per_period_of_highest_harmonic']:.1f} "
+              "samples a period of the highest significant harmonic: below 50, the signals may "
+              "be off by more than 1e-3 of their peak", file=sys.stderr)
+    outputs = {}
+    if args.csv:
+        outputs["csv"] = str(write_csv(result, args.csv))
+    if args.plot:
+        from ..time_domain_plots import plot_simulation
+        outputs["plot"] = str(plot_simulation(result, args.plot, data,
+                                              title=f"{args.config}, {result.waveform}"))
+    if args.mcap:
+        from ..bags import write_mcap
+        bar = _Progress(len(result), "mcap", True)
+        try:
+            outputs["mcap"] = str(write_mcap(result, args.mcap, description={
+                "config": args.config, "waveform": result.waveform,
+                "sample_rate_hz": result.sample_rate_hz, "ramp_s": result.ramp_s,
+                "frequency_hz": args.frequency, "magnet_force_n": data["magnet_force_n"],
+                "schedule": args.schedule}, progress=bar))
+        finally:
+            bar.close()
+    data["outputs"] = outputs
+    if args.json:
+        print_json(data)
+        return 0
+    print_summary(data)
+    return 0
+
+
+def print_summary(data: dict) -> None:
+    settling = data["settling_time_s"]
+    print(f"{data['config']}: {data['waveform']} drive, {data['samples']} samples at "
+          f"{data['sample_rate_hz']:g} Hz ({data['duration_s']:g} s), final drive "
+          f"{data['frequency_hz']:g} Hz, {data['magnet_force_n']:g} N per magnet")
+    print("natural frequencies [Hz]: "
+          + ", ".join(f"{f:.2f}" for f in data["natural_frequencies_hz"]))
+    if settling is None:
+        print("settling time: the drive is still changing at the end of the run")
+    else:
+        verdict = "" if data["settled_within_run"] else " (after the end of the run)"
+        print(f"settling time (bowl vertical within 2 % of steady state): {settling:.3f} s"
+              f"{verdict}")
+    print()
+    peak, steady = data["peak"], data["steady_state"]
+    rows = []
+    for key, unit in zip(ACCELERATION_KEYS, ACCELERATION_UNITS):
+        run_peak, steady_peak = peak["acceleration"][key], steady["peak"]["acceleration"][key]
+        g = unit == "m/s^2"
+        rows.append([key, unit, run_peak, steady_peak, steady["rms"]["acceleration"][key],
+                     steady_peak / STANDARD_GRAVITY if g else ""])
+    for key, unit in zip(FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS):
+        rows.append([f"floor {key}", unit, peak["floor_force"][key],
+                     steady["peak"]["floor_force"][key], steady["rms"]["floor_force"][key], ""])
+    print(format_table(["signal", "unit", "peak over run", "steady peak", "steady RMS",
+                        "steady peak [g]"], rows))
+    for name, path in data.get("outputs", {}).items():
+        print(f"{name}: {path}")
+
+
+COMMANDS = (
+    Command("simulate", "time-domain run from rest: start-up, ramp, waveform, schedule; CSV, "
+                        "PNG, ROS 2 bag (MCAP)", add_arguments, run),
+)
