@@ -45,6 +45,7 @@ COMMAND_MODULES: tuple = (
     "feeder_model.cli.core_commands",
     "feeder_model.cli.analysis_commands",
     "feeder_model.cli.convey",
+    "feeder_model.cli.simulate",
 )
 
 
