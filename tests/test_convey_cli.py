@@ -1,0 +1,106 @@
+"""``feeder-model convey``: JSON keys and values, the sweep's CSV and PNG, one-line errors."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+import feeder_model
+from feeder_model.cli import main
+from feeder_model.constants import STANDARD_GRAVITY
+
+
+def run_cli(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_convey_json_keys_and_the_feed_rate(capsys):
+    # The issue's JSON keys, SI; the feed rate is 60 v / pitch of the params file's 25 mm.
+    # Bug caught: velocity in mm/s in the JSON, a feed rate per second, a missing key.
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "49.5", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert set(data) == {"frequency_hz", "magnet_force_n", "mean_velocity_m_s",
+                         "feed_rate_parts_per_min", "regime", "throw_number",
+                         "flight_fraction", "slide_fraction", "track_motion"}
+    assert data["frequency_hz"] == 49.5 and data["magnet_force_n"] == 325.0
+    assert data["feed_rate_parts_per_min"] == pytest.approx(
+        60.0 * data["mean_velocity_m_s"] / 0.025, rel=1e-12)
+    # Throw number from the track motion itself: w^2 |u_n| / (g cos a), u_n of the helix.
+    m = data["track_motion"]
+    a = math.radians(3.0)
+    phase = math.radians(m["phase_deg"])
+    normal = abs(-m["tangential_m"] * complex(math.cos(phase), math.sin(phase)) * math.sin(a)
+                 + m["vertical_m"] * math.cos(a))
+    omega = 2 * math.pi * 49.5
+    assert data["throw_number"] == pytest.approx(
+        omega ** 2 * normal / (STANDARD_GRAVITY * math.cos(a)), rel=1e-12)
+    assert data["regime"] == ("hopping" if data["throw_number"] > 1 else "sliding")
+
+
+def test_convey_amplitude_and_set(capsys):
+    # --amplitude is the force of one magnet; --set changes the track. A zero force (drive
+    # off) leaves the part at rest. Bug caught: --amplitude ignored, overrides not applied.
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "49.5", "--amplitude",
+                             "0", "--json")
+    assert status == 0 and json.loads(out)["regime"] == "rest"
+    assert json.loads(out)["mean_velocity_m_s"] == 0.0
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "49.5", "--set",
+                             "part_pitch=0.05", "--json")
+    direct = feeder_model.load("bfv", {"part_pitch": 0.05}).convey(49.5)
+    assert json.loads(out)["feed_rate_parts_per_min"] == pytest.approx(direct.feed_rate,
+                                                                       rel=1e-12)
+
+
+def test_convey_sweep_writes_csv_and_png(capsys, tmp_path):
+    # Bug caught: a CSV without units in its header, rows out of order, an empty figure.
+    csv_path, png_path = tmp_path / "c.csv", tmp_path / "c.png"
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--sweep", "48", "50", "5",
+                             "--amplitude-sweep", "200", "300", "2", "--csv", str(csv_path),
+                             "--plot", str(png_path))
+    assert status == 0 and "best Hz" in out
+    rows = list(csv.reader(csv_path.open()))
+    assert rows[0][:4] == ["frequency [Hz]", "magnet_force [N]", "mean_velocity [m/s]",
+                           "feed_rate [parts/min]"]
+    assert len(rows) == 1 + 10
+    model = feeder_model.load("bfv")
+    expected = model.convey(49.5, 300.0)
+    row = next(r for r in rows[1:] if float(r[0]) == 49.5 and float(r[1]) == 300.0)
+    assert float(row[2]) == pytest.approx(expected.mean_velocity, rel=1e-8)
+    assert row[4] == expected.regime
+    assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--frequency", "49", "--set", "track_radius=-1"], "track_radius=-1"),
+    (["--frequency", "0"], "frequency"),
+    ([], "--frequency: required"),
+    (["--sweep", "50", "45", "3"], "stop"),
+    (["--sweep", "45", "50", "2.5"], "POINTS=2.5"),
+    (["--frequency", "49", "--csv", "x.csv"], "need --sweep"),
+])
+def test_convey_bad_input_is_one_line_exit_2(capsys, argv, fragment):
+    # Bug caught: a traceback or exit 1 for bad input, a message that does not say what.
+    status, out, err = run_cli(capsys, "convey", "bfv", *argv)
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("feeder-model: error: ")
+    assert fragment in err
+
+
+def test_convey_names_a_missing_track_key(capsys, tmp_path):
+    # A params file without the track: vibration predictions work, convey names the key.
+    params = feeder_model.load("bfv").params.to_mapping()
+    for key in ("track_radius", "track_angle_deg", "friction_coefficient",
+                "static_friction_coefficient", "restitution", "part_pitch"):
+        params.pop(key)
+    path = tmp_path / "plain.yaml"
+    path.write_text("\n".join(f"{k}: {v!r}" if isinstance(v, str) else f"{k}: {v}"
+                              for k, v in params.items()).replace("'", ""))
+    assert run_cli(capsys, "predict", str(path), "--frequency", "49")[0] == 0
+    status, _, err = run_cli(capsys, "convey", str(path), "--frequency", "49")
+    assert status == 2 and "track_radius: missing" in err
