@@ -32,6 +32,7 @@ if str(ROOT) not in sys.path:
 
 from bench import core_bench  # noqa: E402
 from bench import time_domain_bench  # noqa: E402
+from bench import conveying_bench  # noqa: E402
 
 
 def _commit(tree: Path, path: str) -> str:
@@ -103,6 +104,8 @@ def summary(results: dict) -> str:
                     f"[target >= 100x and >= 5 M/s: {'met' if s['met'] else 'NOT met'}]")
     if results.get("time_domain"):
         rows.append(time_domain_bench.summary_line(results["time_domain"]))
+    if results.get("conveying"):
+        rows.append(conveying_bench.summary_line(results["conveying"]))
     n = results.get("node")
     if n:
         r, lat = n["ratios"], n["latency"]
@@ -183,6 +186,8 @@ def main(argv=None) -> int:
                if quick else {}))
     section("time_domain", time_domain_bench.bench_time_domain,
             **({"duration_s": 1.0, "repeats": 1, "lsim_repeats": 1} if quick else {}))
+    section("conveying", conveying_bench.bench_conveying,
+            **({"repeats": 30, "baseline_repeats": 1} if quick else {}))
     if not args.skip_ros:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         from bench import ros_bench
