@@ -440,3 +440,29 @@ def test_without_a_params_file_the_error_says_how_to_pass_one():
         assert str(info.value).startswith("architecture: missing required parameter")
     finally:
         ros.close()
+
+
+def test_a_best_effort_command_publisher_is_heard_with_the_documented_qos_override(tmp_path):
+    # Issue 9, item 11: a best-effort drive/* publisher gets nothing from a reliable
+    # subscription (DDS QoS compatibility); the README's topic table gives this override.
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    text = resolve_config("bfv").read_text().replace(
+        "    frame_id: feeder_base",
+        f"    qos_overrides:\n      {NS}/drive/frequency:\n        subscription:\n"
+        "          reliability: best_effort\n    frame_id: feeder_base")
+    path = tmp_path / "best_effort.yaml"
+    path.write_text(text)
+    harness = NodeUnderTest(params_file=path)
+    try:
+        best_effort = harness.client.create_publisher(
+            Float64, f"{NS}/drive/frequency",
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        assert harness.ros.spin_until(lambda: best_effort.get_subscription_count() == 1)
+        # DDS matches the endpoints asynchronously: resend until the node has heard one
+        assert harness.ros.spin_until(
+            lambda: best_effort.publish(Float64(data=49.0)) or len(harness.response) > 0, 10.0)
+        assert harness.ros.spin_until(lambda: len(harness.bowl) == len(harness.response)
+                                      and len(harness.force) == len(harness.response))
+        assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
+    finally:
+        harness.close()

@@ -1,10 +1,13 @@
 """The node as its own process (the installed console script), driven over DDS on loopback."""
 
+import os
 import signal
+import subprocess
 
 import pytest
 
-from ros_support import NodeProcess, Recorder, RosHarness, next_domain_id  # noqa: I100
+from ros_support import (NodeProcess, Recorder, RosHarness, next_domain_id,  # noqa: I100
+                         node_command)
 
 import feeder_model  # noqa: E402
 from feeder_model.config_files import resolve_config  # noqa: E402
@@ -141,8 +144,12 @@ def test_two_feeders_in_two_namespaces_without_crosstalk(domain_id):
             bfv_model.predict(49.0).accelerations["bowl_vertical"], rel=1e-9)
         assert b.bowl.last.accel.linear.z == pytest.approx(
             bft_model.predict(49.3).accelerations["bowl_vertical"], rel=1e-9)
-        assert len(b.bowl) == 1 and all(m.accel.linear.z == a.bowl.last.accel.linear.z
-                                        for m in a.bowl.messages[-1:])
+        # every message of each feeder is its own model's prediction (no crosstalk, no stray
+        # prediction from the other feeder's model or command)
+        bfv_expected = bfv_model.predict(49.0).accelerations["bowl_vertical"]
+        assert a.bowl.messages and all(
+            m.accel.linear.z == pytest.approx(bfv_expected, rel=1e-9) for m in a.bowl.messages)
+        assert len(b.bowl) == 1
     finally:
         a.close()
         results = [bfv.stop(), bft.stop()]
@@ -187,3 +194,21 @@ def test_missing_params_file_refuses_to_start(domain_id, tmp_path):
     status, out, err = NodeProcess(domain_id, params_file=tmp_path / "absent.yaml").wait()
     assert status != 0 and "Traceback" not in err + out
     assert "absent.yaml" in err + out
+
+
+def test_help_prints_usage_and_exits_0():
+    # Issue 9, item 10: --help started ROS and failed on the missing parameters.
+    result = subprocess.run([*node_command(), "--help"], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("usage: feeder_model_node --ros-args --params-file FILE")
+    assert "drive/frequency (std_msgs/Float64, Hz)" in result.stdout
+    assert "Traceback" not in result.stderr
+
+
+def test_no_params_file_says_how_to_pass_one(domain_id):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
+    result = subprocess.run(node_command(), capture_output=True, text=True, timeout=60, env=env)
+    assert result.returncode == 1
+    assert "--ros-args --params-file FILE" in result.stderr + result.stdout
+    assert "Traceback" not in result.stderr + result.stdout
