@@ -26,11 +26,9 @@
     # As the BFV's (track at the spring circle r_p, 3 deg helix, steel on steel, e 0.2, 20 mm
     # parts + 5 mm gap). The BFT's springs lean the other way (phi_z = 75 deg), so its bowl
     # throws parts towards -theta_p: a real BFT's helix rises towards -theta_p, which is
-    # track_angle_deg -3 (--set track_angle_deg=-3). The preset keeps +3 (parts go down the
-    # track, negative feed rate) until the ROS node's parameter range accepts a negative
-    # optional value (its descriptor clips the low end of optional floats to 0 = not set).
+    # track_angle_deg -3.
     track_radius: 0.188                # m, r_t (= spring_radius)
-    track_angle_deg: 3.0               # deg, alpha, rising towards +theta_p
+    track_angle_deg: -3.0              # deg, alpha < 0: rising towards -theta_p
     friction_coefficient: 0.4          # mu_k
     static_friction_coefficient: 0.5   # mu_s
     restitution: 0.2                   # e

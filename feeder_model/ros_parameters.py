@@ -42,7 +42,9 @@ def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
     if spec.choices:
         descriptor.additional_constraints = "one of: " + ", ".join(spec.choices)
     elif spec.kind == "float" and spec.low is not None:
-        low = UNSET if not spec.required else spec.low
+        # An optional parameter also takes 0.0 (= not set): the range must include it, and
+        # keeps a negative lower bound (track_angle_deg: the mirror helix).
+        low = min(UNSET, spec.low) if not spec.required else spec.low
         descriptor.floating_point_range = [
             FloatingPointRange(from_value=float(low), to_value=float(spec.high), step=0.0)]
         if spec.low_open or spec.name in ("spring_angle_deg", "spring_twist_deg"):

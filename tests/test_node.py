@@ -380,6 +380,10 @@ def test_every_core_parameter_is_declared_with_units_and_range(bfv_node):
         if spec.kind == "float":
             assert descriptor.floating_point_range, spec.name
             assert descriptor.floating_point_range[0].to_value == spec.high
+            # optional ones take 0.0 (= not set) too, and keep a negative bound (a clipped
+            # range refused the mirror helix track_angle_deg = -3 of the BFT preset)
+            low = spec.low if spec.required else min(0.0, spec.low)
+            assert descriptor.floating_point_range[0].from_value == low, spec.name
         if spec.kind == "int":
             assert descriptor.integer_range[0].from_value == spec.low
 
