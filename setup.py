@@ -44,6 +44,8 @@ setup(
             "feeder_model_demo = feeder_model.demo_client:main",
             "feeder_model_managed_node = feeder_model.managed_node:main",
             "feeder_line = feeder_model.line:main",
+            "feeder_sim_node = feeder_model.sim_node:main",
+            "feeder_controller_node = feeder_model.controller_node:main",
         ],
     },
 )
