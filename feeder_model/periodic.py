@@ -26,7 +26,7 @@ from .drive import check_frequency, check_magnet_force
 from .errors import SimulationError
 from .matrices import COORDINATES, dependent_twist_map
 from .outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
-from .waveforms import SIGNIFICANT_HARMONIC, TWO_PI, check_waveform, harmonic_coefficients
+from .waveforms import TWO_PI, check_waveform, harmonic_coefficients
 
 #: Harmonics summed (half_wave's c_n falls as 1/n^3: c_499 = 1e-8).
 MAX_ORDER = 499

@@ -10,7 +10,9 @@ coordinate ``y_j`` (``eta_j = 2 Re y_j``, ``eta_j' = 2 Re(p_j y_j)``, ``p_j`` th
 
     y[k+1] = lambda y[k] + g0 u[k] + gm u[k+1/2] + g1 u[k+1],     lambda = exp(p h),
 
-a first-order recursion run by :func:`scipy.signal.lfilter`. Its only error is the force's
+run in real arithmetic as one second-order all-pole filter per mode
+(:func:`scipy.signal.lfilter`, the poles ``lambda``, ``conj(lambda)``) fed by a short FIR of the
+force samples, in chunks of :data:`CHUNK` samples. Its only error is the force's
 interpolation error: fourth order in the step for smooth forces (a first-order hold would be
 second order, and 1.3e-3 low in amplitude at 50 samples per period). Accelerations come from
 the equations of motion at each sample (``eta'' = b u + 2 Re(p^2 y)``), not from
@@ -27,8 +29,9 @@ phase_rad=0.0)``
     - ``advance(n_samples, frequency_hz=None, magnet_force=None) -> TimeSignals``: the next
       ``n_samples`` samples; frequency and force go linearly from their current values to the
       given ones (None: unchanged) at the last new sample, the phase is their exact integral.
-    - ``advance_program(n_samples, program) -> TimeSignals``: the same, driven by a
-      :class:`~feeder_model.waveforms.DriveProgram` evaluated at absolute time.
+    - ``advance_program(n_samples, program, out=None) -> TimeSignals``: the same, driven by
+      a :class:`~feeder_model.waveforms.DriveProgram` evaluated at absolute time (``out``: a
+      (17, n) array for the output rows, :data:`OUTPUT_ROWS`).
     - ``sample() -> TimeSignals``: the current sample alone (e.g. sample 0 of a run).
     - ``set_model(model)``: a new model (e.g. another parts mass); ``q`` and ``q'`` carry
       over in physical coordinates.

@@ -47,7 +47,8 @@ def test_half_wave_static_part(bfv):
     mean force, and the mean gap is n_e F/4 over the springs' stiffness s = n_s k_s / cos^2 phi_z
     (statics, K q = Q F/4). Full wave: F/2."""
     p = bfv.params
-    s_springs = p.spring_count * p.spring_stiffness / math.cos(math.radians(p.spring_angle_deg)) ** 2
+    cos_z = math.cos(math.radians(p.spring_angle_deg))
+    s_springs = p.spring_count * p.spring_stiffness / cos_z ** 2
     for waveform, mean_force in (("half_wave", 0.25), ("full_wave", 0.5)):
         s = periodic_steady_state(bfv, 49.0, waveform=waveform)
         assert abs(s.mean["floor_force"]["vertical"]) < 1e-9

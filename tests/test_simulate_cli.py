@@ -3,7 +3,6 @@ steady state, the settling time), the CSV, PNG and MCAP read back, and one-line 
 
 import csv
 import json
-import math
 import subprocess
 import sys
 
