@@ -123,6 +123,8 @@ def test_bad_numeric_values_are_rejected_naming_the_key(bfv_mapping, key, bad):
     spec = SPECS_BY_NAME[key]
     if bad == 0.0 and spec.low is not None and spec.low <= 0.0 and not spec.low_open:
         pytest.skip(f"{key}=0 is physical")
+    if bad == -1.0 and spec.low is not None and spec.low <= -1.0:
+        pytest.skip(f"{key}=-1 is physical (its range is {spec.range_text})")
     if key == "spring_twist_deg" and bad in (-1.0, 0.0):
         pytest.skip("a negative or zero twist is physical")
     if bad is None and not spec.required:
