@@ -13,17 +13,20 @@ Topics (relative names, so ``-r __ns:=/line1/feeder_a`` and remapping work)
     ``prediction/bowl_acceleration``, ``prediction/base_acceleration``
     (geometry_msgs/AccelStamped), ``prediction/floor_force`` (geometry_msgs/WrenchStamped),
     ``prediction/response`` (std_msgs/Float64MultiArray), ``prediction/natural_frequencies``
-    (std_msgs/Float64MultiArray, transient-local) and ``/diagnostics``.
+    (std_msgs/Float64MultiArray, transient-local), with a track ``prediction/conveying``
+    (geometry_msgs/TwistStamped) and ``prediction/feed_rate`` (std_msgs/Float64, parts/min),
+    and ``/diagnostics``.
 """
 
 from __future__ import annotations
 
 import array
 import functools
+import time
 from typing import Callable, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import AccelStamped, WrenchStamped
+from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
@@ -55,6 +58,15 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD_S = 1.0
+#: Conveying (0.1-1 ms a point) is computed this long after the vibration of a command is out,
+#: for the newest prediction only: the vibration topics keep their latency, and a fast command
+#: stream supersedes conveying work instead of queueing it (at most ~1 ms in every 2 ms).
+CONVEYING_DELAY_S = 0.002
+#: After a conveying computation of d seconds the next one waits CONVEYING_BACKOFF * d: the
+#: conveying takes at most 5 % of the node's time (1 ms points: updates at up to ~50 Hz, far
+#: faster than a feed rate changes), so a command stream the node keeps up with without
+#: conveying is kept up with when it is on.
+CONVEYING_BACKOFF = 19.0
 RESPONSE_LAYOUT = (("coordinate: zb [m], theta_b [rad], zp [m], theta_p [rad]", 4, 8),
                    ("part: re, im", 2, 2))
 _LEVEL_BYTES = {0: DiagnosticStatus.OK, 1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR,
@@ -119,10 +131,12 @@ class FeederInterface:
         self._force_pub = make(WrenchStamped, "prediction/floor_force", PREDICTION_QOS)
         self._response_pub = make(Float64MultiArray, "prediction/response", PREDICTION_QOS)
         self._modes_pub = make(Float64MultiArray, "prediction/natural_frequencies", LATCHED_QOS)
+        self._conveying_pub = make(TwistStamped, "prediction/conveying", PREDICTION_QOS)
+        self._feed_rate_pub = make(Float64, "prediction/feed_rate", PREDICTION_QOS)
         # Diagnostics are not managed: an inactive managed node still says it is inactive.
         self._diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._publishers = (self._bowl_pub, self._base_pub, self._force_pub, self._response_pub,
-                            self._modes_pub)
+                            self._modes_pub, self._conveying_pub, self._feed_rate_pub)
         self._make_messages()
         overrides = QoSOverridingOptions.with_default_policies()
         self._subscriptions = (
@@ -134,6 +148,9 @@ class FeederInterface:
         self._reset_publish_timer()
         self._diagnostics_timer = node.create_timer(DIAGNOSTICS_PERIOD_S,
                                                     self.publish_diagnostics)
+        self._conveying_timer = node.create_timer(CONVEYING_DELAY_S, self._publish_conveying)
+        self._conveying_timer.cancel()  # armed by each prediction, fired once
+        self._conveying_allowed_at = 0.0  # time.monotonic() before which conveying waits
         # rclpy's add_*_set_parameters_callback return None: keep the callbacks to remove them.
         self._callbacks = (rp.coerce_parameters, self.validate_parameters, self.apply_parameters)
         node.add_pre_set_parameters_callback(self._callbacks[0])
@@ -146,7 +163,7 @@ class FeederInterface:
         node.remove_pre_set_parameters_callback(self._callbacks[0])
         node.remove_on_set_parameters_callback(self._callbacks[1])
         node.remove_post_set_parameters_callback(self._callbacks[2])
-        for timer in (self._publish_timer, self._diagnostics_timer):
+        for timer in (self._publish_timer, self._diagnostics_timer, self._conveying_timer):
             if timer is not None:
                 node.destroy_timer(timer)
         for subscription in self._subscriptions:
@@ -274,6 +291,33 @@ class FeederInterface:
         data[0], data[1], data[2], data[3] = zb.real, zb.imag, theta_b.real, theta_b.imag
         data[4], data[5], data[6], data[7] = zp.real, zp.imag, theta_p.real, theta_p.imag
         self._response_pub.publish(self._response_msg)
+        if self._conveying_timer.is_canceled() and self.service.conveys:
+            self._conveying_timer.reset()
+
+    @quiet_at_shutdown
+    def _publish_conveying(self) -> None:
+        """The parts' conveying of the newest prediction (deferred, see CONVEYING_DELAY_S)."""
+        started = time.monotonic()
+        if started < self._conveying_allowed_at:
+            return  # still backing off: the timer fires again in CONVEYING_DELAY_S
+        self._conveying_timer.cancel()
+        if not self.active:
+            return
+        feed = self.service.conveying()
+        if feed is None:
+            return
+        # At most 1 / (1 + CONVEYING_BACKOFF) of the node's time, whatever CPU it gets.
+        finished = time.monotonic()
+        self._conveying_allowed_at = finished + CONVEYING_BACKOFF * (finished - started)
+        msg = TwistStamped()
+        msg.header.stamp = self._now().to_msg()
+        msg.header.frame_id = self.service.settings.frame_id
+        msg.twist.linear.x = feed.mean_velocity
+        msg.twist.angular.z = self.service.parts_angular_velocity(feed)
+        self._conveying_pub.publish(msg)
+        self._feed_rate_pub.publish(Float64(data=feed.feed_rate))
+        if self.service.conveying_level_changed():
+            self.publish_diagnostics()
 
     def publish_natural_frequencies(self) -> None:
         msg = Float64MultiArray()

@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, NamedTuple, Optional
 
+from .conveying import REQUIRED_TRACK_KEYS, FeedResult, convey_feeder
 from .drive import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency, check_magnet_force
 from .errors import DriveCommandError
 from .model import FeederModel
@@ -42,6 +43,14 @@ from .parameters import parameters_from_mapping
 REJECTION_REPORTS_PER_S = 10.0
 FREQUENCY_TOPIC = "drive/frequency"
 AMPLITUDE_TOPIC = "drive/amplitude"
+
+
+def _warn(level, message: str, warning: str) -> tuple:
+    """The status after one more WARN reason: a first WARN replaces an OK message, a further
+    one is appended (an operator sees every reason at once)."""
+    if level < Level.WARN:
+        return Level.WARN, warning
+    return level, f"{message}; {warning}"
 
 
 class Level(enum.IntEnum):
@@ -136,6 +145,8 @@ class FeederService:
         self.last_command_s: Optional[float] = None
         self._last_report_s = -math.inf
         self._level_key = self._operating_key()
+        self.feed: Optional[FeedResult] = None  # conveying of self.prediction, once computed
+        self._feed_of = None  # the prediction self.feed belongs to
 
     @classmethod
     def from_mappings(cls, feeder: Mapping, settings: Mapping = ()) -> "FeederService":
@@ -232,6 +243,61 @@ class FeederService:
         self.prediction = update.model.predict(self.frequency_hz, self.magnet_force_n)
         return self.prediction
 
+    # ------------------------------------------------------------------ conveying
+    @property
+    def conveys(self) -> bool:
+        """True when the model has the track parameters that conveying needs."""
+        params = self.model.params
+        return all(getattr(params, key) is not None for key in REQUIRED_TRACK_KEYS)
+
+    def conveying(self) -> Optional[FeedResult]:
+        """The parts' conveying at the current prediction (computed once per prediction).
+
+        Returns None when no frequency has been commanded or the track is not configured.
+        ~0.1-1 ms (an event-driven solution of the part's motion): the ROS front ends call it
+        after the vibration is published, for the latest prediction only.
+        """
+        prediction = self.prediction
+        if prediction is None or not self.conveys:
+            return None
+        if self._feed_of is not prediction:
+            # predict() again inside (2 us): the same model, drive and numbers as prediction
+            self.feed = convey_feeder(self.model, prediction.frequency_hz,
+                                      prediction.magnet_force_n)
+            self._feed_of = prediction
+        return self.feed
+
+    def parts_angular_velocity(self, feed: FeedResult) -> float:
+        """The parts' mean angular velocity about the bowl axis (rad/s, positive along
+        +theta_p): the along-track velocity's horizontal part over the track radius. The track
+        rises towards +theta_p for track_angle_deg >= 0, towards -theta_p below 0."""
+        params = self.model.params
+        alpha = math.radians(params.track_angle_deg or 0.0)
+        direction = 1.0 if alpha >= 0.0 else -1.0
+        return direction * feed.mean_velocity * math.cos(alpha) / params.track_radius
+
+    def conveying_level_changed(self) -> bool:
+        """Whether the conveying WARN (backwards / not at all) started or ended with the
+        latest :meth:`conveying` (publish the status at once)."""
+        key = self._conveying_warning()
+        if key != getattr(self, "_conveying_key", None):
+            self._conveying_key = key
+            return True
+        return False
+
+    def _conveying_warning(self) -> Optional[str]:
+        """The conveying WARN message for the current prediction, or None."""
+        feed = self.feed if self._feed_of is self.prediction else None
+        if feed is None or feed.magnet_force_n == 0.0:
+            return None
+        if feed.regime == "rest" or feed.mean_velocity == 0.0:
+            return (f"parts do not move at {feed.frequency_hz:g} Hz (regime rest, throw number "
+                    f"{feed.throw_number:.3g})")
+        if feed.mean_velocity < 0.0:
+            return (f"parts convey backwards, {1e3 * feed.mean_velocity:.3g} mm/s "
+                    f"({feed.feed_rate:.3g} parts/min) at {feed.frequency_hz:g} Hz")
+        return None
+
     # ------------------------------------------------------------------ status
     @property
     def magnet_force_in_force_n(self) -> float:
@@ -304,13 +370,22 @@ class FeederService:
                 message = (f"drive {f:g} Hz within {100 * abs(margin.relative_distance):.2f} % "
                            f"of mode {margin.mode} ({margin.natural_frequency_hz:.2f} Hz): "
                            "fragile operating point")
+        feed = self.feed if (prediction is not None and self._feed_of is prediction) else None
+        if feed is not None:
+            values += [("conveying_regime", feed.regime),
+                       ("throw_number", f"{feed.throw_number:.4g}"),
+                       ("mean_part_velocity_m_s", f"{feed.mean_velocity:.6g}"),
+                       ("feed_rate_parts_per_min", f"{feed.feed_rate:.6g}")]
+            warning = self._conveying_warning()
+            if warning is not None:
+                level, message = _warn(level, message, warning)
         timeout = self.settings.stale_timeout
         if timeout > 0.0 and self.last_command_s is not None:
             age = now_s - self.last_command_s
             values.append(("seconds_since_last_command", f"{age:.3f}"))
-            if age > timeout and level < Level.WARN:
-                level, message = Level.WARN, (
-                    f"stale: no drive command for {age:.1f} s (stale_timeout {timeout:g} s)")
+            if age > timeout:
+                level, message = _warn(level, message, f"stale: no drive command for "
+                                                       f"{age:.1f} s (stale_timeout {timeout:g} s)")
         if self.last_rejection is not None:
             level, message = Level.ERROR, f"rejected {self.last_rejection}"
             values.append(("last_rejection", self.last_rejection))

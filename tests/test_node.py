@@ -470,3 +470,78 @@ def test_a_best_effort_command_publisher_is_heard_with_the_documented_qos_overri
         assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
     finally:
         harness.close()
+
+
+# ----------------------------------------------------------------------------- conveying
+def conveying_recorders(harness):
+    from geometry_msgs.msg import TwistStamped
+    harness.conveying = Recorder(harness.client, TwistStamped, f"{NS}/prediction/conveying", 1000)
+    harness.feed_rate = Recorder(harness.client, Float64, f"{NS}/prediction/feed_rate", 1000)
+    return harness
+
+
+def test_conveying_and_feed_rate_follow_each_command(bfv_node):
+    # Issue 10: the node publishes the parts' mean velocity and the feed rate of the model's
+    # track (BFV preset: r_t 0.1605 m, alpha 3 deg, pitch 25 mm). Bugs caught: conveying of a
+    # stale command, a feed rate not 60 v / pitch, angular velocity not v cos(alpha) / r_t.
+    conveying_recorders(bfv_node)
+    model = feeder_model.load("bfv")
+    for frequency in (49.0, 51.0):
+        bfv_node.drive(frequency=frequency)
+        expected = model.convey(frequency)
+        assert bfv_node.ros.spin_until(
+            lambda: bfv_node.feed_rate.messages
+            and bfv_node.feed_rate.last.data == pytest.approx(expected.feed_rate, rel=1e-12))
+        assert bfv_node.ros.spin_until(lambda: len(bfv_node.conveying) == len(bfv_node.feed_rate))
+        twist = bfv_node.conveying.last.twist
+        assert twist.linear.x == pytest.approx(expected.mean_velocity, rel=1e-12)
+        assert bfv_node.feed_rate.last.data == pytest.approx(
+            60.0 * twist.linear.x / 0.025, rel=1e-12)
+        assert twist.angular.z == pytest.approx(
+            twist.linear.x * math.cos(math.radians(3.0)) / 0.1605, rel=1e-12)
+        assert bfv_node.conveying.last.header.frame_id == "feeder_base"
+    assert bfv_node.ros.spin_until(
+        lambda: {kv.key: kv.value for kv in statuses(bfv_node)[-1].values}.get(
+            "conveying_regime") == "hopping", 3.0)
+
+
+@pytest.mark.parametrize("extra, frequency, fragment", [
+    ("    track_angle_deg: -3.0\n", 49.0, "parts convey backwards"),
+    ("", 30.0, "parts do not move at 30 Hz"),
+], ids=["backwards", "at-rest"])
+def test_conveying_backwards_or_not_at_all_warns(tmp_path, extra, frequency, fragment):
+    # The BFV throws its parts towards +theta_p: on a helix rising towards -theta_p they go
+    # down (-70 mm/s); at 30 Hz the bowl (0.5 g) does not move them at all.
+    text = resolve_config("bfv").read_text().replace(
+        "    track_angle_deg: 3.0               # deg, alpha, rising towards +theta_p\n", extra)
+    path = tmp_path / "track.yaml"
+    path.write_text(text)
+    harness = conveying_recorders(NodeUnderTest(params_file=path))
+    try:
+        harness.drive(frequency=frequency)
+        assert harness.ros.spin_until(
+            lambda: statuses(harness) and fragment in statuses(harness)[-1].message
+            and harness.conveying.messages, 3.0)
+        assert statuses(harness)[-1].level == DiagnosticStatus.WARN
+        if extra:
+            assert harness.conveying.last.twist.linear.x < -0.05
+        else:
+            assert harness.conveying.last.twist.linear.x == 0.0
+    finally:
+        harness.close()
+
+
+def test_without_a_track_no_conveying_is_published(tmp_path):
+    text = "\n".join(line for line in resolve_config("bfv").read_text().splitlines()
+                     if not line.strip().startswith(("track_", "friction", "static_friction",
+                                                     "restitution", "part_pitch")))
+    path = tmp_path / "no_track.yaml"
+    path.write_text(text + "\n")
+    harness = conveying_recorders(NodeUnderTest(params_file=path))
+    try:
+        harness.drive(frequency=49.0)
+        harness.ros.spin_for(0.2)
+        assert len(harness.conveying) == 0 and len(harness.feed_rate) == 0
+        assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
+    finally:
+        harness.close()

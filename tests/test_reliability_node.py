@@ -10,6 +10,7 @@ import pytest
 from ros_support import NodeProcess, Recorder, RosHarness, next_domain_id  # noqa: I100
 
 import feeder_model  # noqa: E402
+from feeder_model.config_files import resolve_config  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
@@ -374,3 +375,53 @@ def test_signal_during_a_flood_exits_0_and_restart_is_identical(capsys, sig):
     with capsys.disabled():
         print(f"\n[shutdown] {signal.Signals(sig).name} during a flood: exit {status} in "
               f"{stop_s:.2f} s")
+
+
+@pytest.mark.parametrize("track", [True, False], ids=["with-track", "without-track"])
+def test_a_fast_stream_loses_no_vibration_prediction_with_conveying_on(capsys, tmp_path, track):
+    """Conveying costs ~1 ms a point: computed per command it would make the node fall behind
+    a 500 Hz stream (2 ms a command on two shared cores). Deferred to the newest prediction
+    and held to 5 % of the node's time, every vibration prediction is still published, as
+    without a track (the baseline in the same run), and the last conveying is that of the
+    last command."""
+    from geometry_msgs.msg import TwistStamped
+    domain = next_domain_id()
+    path = tmp_path / "bfv.yaml"
+    text = resolve_config("bfv").read_text()
+    if not track:
+        text = "\n".join(line for line in text.splitlines() if not line.strip().startswith(
+            ("track_", "friction", "static_friction", "restitution", "part_pitch"))) + "\n"
+    path.write_text(text)
+    node = NodeProcess(domain, params_file=path, namespace=NS)  # the BFV preset has its track
+    attacker = Attacker(domain)
+    feed = Recorder(attacker.node, Float64, f"{NS}/prediction/feed_rate", DEEP)
+    conveying = Recorder(attacker.node, TwistStamped, f"{NS}/prediction/conveying", DEEP)
+    model = feeder_model.load("bfv")
+    try:
+        msg = Float64()
+        sent = 0
+        start = time.monotonic()
+        next_time = start
+        while sent < 2000:  # 4 s at 500 Hz
+            msg.data = 45.0 + 0.003 * sent
+            attacker.frequency.publish(msg)
+            sent += 1
+            next_time += 0.002
+            while time.monotonic() < next_time:
+                attacker.ros.executor.spin_once(timeout_sec=0.0)
+        assert attacker.wait_predictions(sent, 30.0), (sent, len(attacker.bowl))
+        if not track:
+            return
+        expected = model.convey(msg.data)
+        assert attacker.ros.spin_until(
+            lambda: feed.messages and feed.last.data == expected.feed_rate, 10.0)
+        assert conveying.last.twist.linear.x == expected.mean_velocity
+        assert len(attacker.bowl) == sent and len(feed) < sent
+        assert_prediction_equals_core(attacker, model, msg.data)
+    finally:
+        attacker.close()
+        status, _, _, err = node.stop()
+    assert status == 0 and "Traceback" not in err
+    with capsys.disabled():
+        print(f"\n[conveying] {sent} commands at 500 Hz: {len(attacker.bowl)} vibration "
+              f"predictions, {len(feed)} conveying updates (newest first)")
