@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Optional, Sequence
 
 
 @dataclass(frozen=True)
@@ -35,3 +35,16 @@ def resonance_margin(natural_frequencies_hz: Sequence[float], frequency_hz: floa
                key=lambda j: abs(frequency_hz / natural_frequencies_hz[j] - 1.0))
     fn = natural_frequencies_hz[best]
     return ResonanceMargin(best + 1, fn, frequency_hz / fn - 1.0)
+
+
+def validity_note(rigid_body_limit_hz: float, frequency_hz: float) -> Optional[str]:
+    """The warning for a drive above the rigid-body model's validity limit, or None.
+
+    The paper's modal tests (Fig. 4) show the bowl's own flexible modes above ~100 Hz; the
+    model has none, so its predictions there are not to be trusted.
+    """
+    if frequency_hz <= rigid_body_limit_hz:
+        return None
+    return (f"{frequency_hz:g} Hz is above the rigid-body validity limit {rigid_body_limit_hz:g} "
+            "Hz (rigid_body_limit_hz): the bowl's own modes are not modelled, the prediction "
+            "is not trusted")

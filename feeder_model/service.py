@@ -32,7 +32,7 @@ from .conveying import REQUIRED_TRACK_KEYS, FeedResult, convey_feeder
 from .drive import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency, check_magnet_force
 from .errors import DriveCommandError
 from .model import FeederModel
-from .monitoring import resonance_margin
+from .monitoring import resonance_margin, validity_note
 from .node_settings import NodeSettings
 from .outputs import Prediction
 from .parameters import parameters_from_mapping
@@ -361,10 +361,9 @@ class FeederService:
                 message = f"drive off (magnet force 0 N) at {f:g} Hz: no motion"
             else:
                 message = f"bowl {acc['bowl_vertical']:.3g} m/s^2 vertical at {f:g} Hz"
-            if f > limit:
-                level = Level.WARN
-                message = (f"drive {f:g} Hz above the rigid-body validity limit {limit:g} Hz "
-                           "(the bowl's own modes are not modelled): prediction not trusted")
+            note = validity_note(limit, f)
+            if note is not None:
+                level, message = Level.WARN, f"drive {note}"
             elif margin.within(self.settings.resonance_warning_band):
                 level = Level.WARN
                 message = (f"drive {f:g} Hz within {100 * abs(margin.relative_distance):.2f} % "

@@ -10,14 +10,16 @@ ends in ``_pp``; plain output is readable tables.
 from __future__ import annotations
 
 import argparse
+import sys
 import textwrap
 
 from ..analysis.errors import AnalysisError
 from ..config_files import parse_overrides
 from ..errors import FeederConfigError
 from ..model import load
+from ..monitoring import validity_note
 from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .common import (Command, add_config_arguments, add_config_file_arguments,
+from .common import (PROG, Command, add_config_arguments, add_config_file_arguments,
                      add_json_argument, add_predict_arguments, format_table, model_from_args,
                      print_json)
 
@@ -72,6 +74,9 @@ def run_sweep_command(args) -> int:
     from ..analysis.sweep import run_sweep
     model = model_from_args(args)
     result = run_sweep(model, args.start, args.stop, args.points, args.log, args.amplitude)
+    note = validity_note(model.params.rigid_body_limit, float(result.frequency_hz[-1]))
+    if note is not None:
+        print(f"{PROG}: warning: the band's top, {note}", file=sys.stderr)
     files = {}
     if args.csv:
         files["csv"] = str(result.write_csv(args.csv))

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..constants import STANDARD_GRAVITY
 from ..matrices import COORDINATE_UNITS, COORDINATES
 from ..model import FeederModel
+from ..monitoring import validity_note
 from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .common import (Command, add_config_arguments, add_predict_arguments, format_table,
+from .common import (PROG, Command, add_config_arguments, add_predict_arguments, format_table,
                      model_from_args, print_json)
 
 
@@ -47,6 +49,9 @@ def run_predict(args: argparse.Namespace) -> int:
     """``feeder-model predict``: the steady-state response at one drive frequency."""
     model = model_from_args(args)
     prediction = model.predict(args.frequency, args.amplitude)
+    note = validity_note(model.params.rigid_body_limit, prediction.frequency_hz)
+    if note is not None:
+        print(f"{PROG}: warning: {note}", file=sys.stderr)
     data = prediction.to_dict()
     if args.json:
         print_json(data)

@@ -1,0 +1,59 @@
+"""Regression tests of issue 9 for the command line: the undamped feeder, the validity limit,
+the drive off. Each failed on the code before the hardening."""
+
+import json
+
+import numpy as np
+import pytest
+
+import feeder_model
+from feeder_model.cli import main
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_an_undamped_feeder_is_refused_with_one_line_not_a_traceback(capsys):
+    # Before: ZeroDivisionError traceback (exit 1) at f = f3; sweep wrote NaN rows.
+    f3 = feeder_model.load("bfv").natural_frequencies[2]
+    for command in (["predict", "bfv", "--frequency", repr(f3)],
+                    ["sweep", "bfv", "--start", "40", "--stop", "60", "--points", "11",
+                     "--json"]):
+        status, out, err = run(capsys, *command, "--set", "modal_damping=[0,0,0]")
+        assert status == 2 and out == ""
+        assert err.count("\n") == 1 and "modal_damping[0]=0: must be in [0.001, 0.999]" in err
+
+
+def test_the_least_damping_at_the_exact_resonance_is_finite_json(capsys):
+    f3 = feeder_model.load("bfv", {"modal_damping": [0.046, 0.048, 0.001]}).natural_frequencies[2]
+    status, out, err = run(capsys, "predict", "bfv", "--frequency", repr(f3), "--set",
+                           "modal_damping=[0.046,0.048,0.001]", "--json")
+    assert status == 0
+    data = json.loads(out)  # allow_nan=False in the CLI: a NaN would have failed here
+    assert np.isfinite(list(data["acceleration"].values())).all()
+
+
+def test_a_drive_above_the_validity_limit_gets_a_note(capsys):
+    status, out, err = run(capsys, "predict", "bfv", "--frequency", "150", "--json")
+    assert status == 0 and json.loads(out)["frequency_hz"] == 150.0  # stdout stays JSON
+    assert "150 Hz is above the rigid-body validity limit 100 Hz" in err
+    status, out, err = run(capsys, "predict", "bfv", "--frequency", "99")
+    assert status == 0 and err == ""
+    status, out, err = run(capsys, "predict", "bfv", "--frequency", "150", "--set",
+                           "rigid_body_limit_hz=200")
+    assert status == 0 and err == ""
+    status, out, err = run(capsys, "sweep", "bfv", "--start", "1", "--stop", "150",
+                           "--points", "50")
+    assert status == 0 and "the band's top, 150 Hz is above" in err
+
+
+def test_drive_off_is_a_valid_amplitude_with_zero_motion(capsys):
+    status, out, err = run(capsys, "predict", "bfv", "--frequency", "49", "--amplitude", "0",
+                           "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert set(data["acceleration"].values()) == {0.0}
+    assert set(data["floor_force"].values()) == {0.0}
