@@ -267,9 +267,15 @@ def _tune_arguments(parser):
     add_config_arguments(parser)
     parser.add_argument("--band", type=float, nargs=2, required=True, metavar=("LO", "HI"),
                         help="the magnets' drive frequency band (Hz)")
-    parser.add_argument("--target-bowl-accel", type=float, default=DEFAULT_TARGET,
-                        metavar="M_S2", help="target amplitude of --quantity, zero-to-peak "
-                                             f"(default {DEFAULT_TARGET:g} m/s^2 = 1 g)")
+    from .tune_feed import EPILOG as FEED_EPILOG, add_feed_rate_arguments
+    targets = parser.add_mutually_exclusive_group()
+    targets.add_argument("--target-bowl-accel", type=float, default=DEFAULT_TARGET,
+                         metavar="M_S2", help="target amplitude of --quantity, zero-to-peak "
+                                              f"(default {DEFAULT_TARGET:g} m/s^2 = 1 g)")
+    targets.add_argument("--target-feed-rate", type=float, metavar="PARTS_PER_MIN",
+                         help="target feed rate up the track instead (needs the track "
+                              "parameters; see below)")
+    add_feed_rate_arguments(parser)
     parser.add_argument("--quantity", choices=TARGET_QUANTITIES, default=DEFAULT_QUANTITY,
                         help=f"the target acceleration (default {DEFAULT_QUANTITY})")
     parser.add_argument("--objective", choices=OBJECTIVES, default="floor-force",
@@ -300,11 +306,17 @@ def _tune_arguments(parser):
         is the change of the target acceleration when the parts mass changes by
         +/- --load-change (its inertia at --load-radius), at the tuned drive.
         Example: feeder-model tune bfv --band 45 55 --target-bowl-accel 12 --max-force 400
-        """)
+        """, FEED_EPILOG)
 
 
 def run_tune(args) -> int:
     from ..analysis.tuning import tune
+    if args.target_feed_rate is not None:
+        from .tune_feed import run_tune_feed_rate
+        return run_tune_feed_rate(args)
+    if (args.max_throw, args.frequency_points, args.force_points) != (None, None, None):
+        raise AnalysisError("--max-throw, --frequency-points and --force-points need "
+                            "--target-feed-rate")
     model = model_from_args(args)
     result = tune(model, args.band, target=args.target_bowl_accel, quantity=args.quantity,
                   objective=args.objective, max_force=args.max_force,
