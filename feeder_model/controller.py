@@ -85,7 +85,7 @@ class ControllerSettings:
     search_settle_s: float = 1.0             # s at the sweep's start before sweeping
     command_rate: float = 20.0               # Hz, drive commands per second
     amplitude_kp: float = 0.2                # (m/s^2)/(m/s^2)
-    amplitude_ki: float = 2.0                # 1/s
+    amplitude_ki: float = 1.0                # 1/s (stable with up to ~1 s of loop delay)
     frequency_bandwidth: float = 1.0         # rad/s, phase loop
     limit_hold_s: float = 1.0                # s at the force limit before "force-limited"
     loss_timeout_s: float = 0.5              # s without a measurement before "lost"
@@ -298,7 +298,6 @@ class Controller:
         elapsed = now_s - self._search_t0 - s.search_settle_s
         if elapsed < 0.0:
             return
-        span = (hi - lo) / s.search_rate
         # Record the frequency this measurement belongs to: the command in force.
         self._sweep.append((self.frequency_hz, amplitude))
         if self._direction > 0:
@@ -315,9 +314,20 @@ class Controller:
                 self._finish_search(now_s)
                 return
         self.frequency_hz = min(max(f, lo), hi)
-        _ = span
 
     def _finish_search(self, now_s: float) -> None:
+        lo, hi = self.search_band
+        edge = 0.02 * (hi - lo)
+        self._last_peaks = list(self._peaks)
+        if any(not (lo + edge < p < hi - edge) for p in self._peaks):
+            # a peak at the band's edge is no resonance (a start-up transient, a drive that
+            # came late, a mode outside the band): sweep again
+            self._searches = getattr(self, "_searches", 0) + 1
+            self._begin_search(now_s)
+            self.message += (f" (again: sweep peaks {self._peaks_text()} at the band's edge, "
+                             f"search {self._searches + 1})")
+            return
+        self._searches = 0
         f_res = 0.5 * (self._peaks[0] + self._peaks[1])
         self.resonance_found_hz = f_res
         modes = np.asarray(self.model.natural_frequencies)
@@ -331,6 +341,9 @@ class Controller:
         self._start_a0 = min(self.last_amplitude, self.settings.target_bowl_acceleration)
         self._integral = 0.0
         self._limited_since = None
+
+    def _peaks_text(self) -> str:
+        return ", ".join(f"{p:.3f}" for p in self._last_peaks)
 
     # ------------------------------------------------------------------ soft start
     def _start(self, now_s: float, amplitude: float, dt: float) -> None:
@@ -363,8 +376,9 @@ class Controller:
         limited = demand > s.max_force
         if limited:
             # anti-windup: hold the integrator where it puts the force at the limit
-            self._integral = min(self._integral,
-                                 s.max_force * g - setpoint - s.amplitude_kp * error)
+            # (the feed-forward and integral alone at the limit; the proportional term, with
+            # the large error of an unreachable target, keeps the force there, noise or not)
+            self._integral = min(self._integral, s.max_force * g - setpoint)
         elif demand < 0.0:
             self._integral = max(self._integral, -setpoint - s.amplitude_kp * error)
         self.force_n = min(max(demand, 0.0), s.max_force)

@@ -24,6 +24,7 @@ from typing import Optional
 from rclpy.node import Node
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import ros_parameters as rp
 from .controller import Controller, ControllerSettings, State
@@ -36,6 +37,11 @@ from .service import Level
 from .sim_node import MEASUREMENT_QOS, MODEL_NODE_NAME, declare_settings
 
 NODE_NAME = "feeder_controller_node"
+#: Measurements are used newest-first: a controller that falls behind (a busy machine) drops
+#: stale ones instead of acting on them late (a loop delay of 1 s would make the amplitude
+#: loop ring); the loops take the time between measurements from their stamps.
+CONTROL_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_LAST)
 WATCHDOG_PERIOD_S = 0.05
 DIAGNOSTICS_PERIOD_S = 1.0
 
@@ -77,9 +83,9 @@ class FeederControllerNode(Node):
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._DiagnosticArray = DiagnosticArray
         self.create_subscription(AccelStamped, "measurement/bowl_acceleration", self.on_accel,
-                                 MEASUREMENT_QOS)
+                                 CONTROL_QOS)
         self.create_subscription(Vector3Stamped, "measurement/bowl_phase", self.on_phase,
-                                 MEASUREMENT_QOS)
+                                 CONTROL_QOS)
         self.create_subscription(Float64MultiArray, "prediction/natural_frequencies",
                                  self.on_natural_frequencies, LATCHED_QOS)
         self._get_client = self.create_client(GetParameters,

@@ -13,7 +13,10 @@ Subscribes ``drive/frequency`` (std_msgs/Float64, Hz), ``drive/amplitude`` (std_
 N per magnet). Publishes ``measurement/bowl_acceleration`` (geometry_msgs/AccelStamped:
 ``linear.z`` vertical, ``linear.y`` tangential amplitude, m/s^2), ``measurement/bowl_phase``
 (geometry_msgs/Vector3Stamped: ``z``, ``y`` their phases relative to the drive force, deg),
-``simulation/parts_mass`` (std_msgs/Float64, kg, ground truth) and, with ``publish_clock``,
+``simulation/parts_mass`` (std_msgs/Float64, kg, ground truth), ``simulation/drive``
+(geometry_msgs/Vector3Stamped: ``x`` the drive frequency Hz, ``y`` the peak force of one
+magnet N, that the feeder ran at, at the end of the measurement window) and, with
+``publish_clock``,
 ``/clock`` (rosgraph_msgs/Clock: the feeder's time; run the other nodes with
 ``use_sim_time``). One measurement period of feeder time per tick of a wall timer at
 ``measurement_rate x real_time_factor``.
@@ -57,6 +60,7 @@ Topics (relative to the namespace):
   subscribes drive/frequency, drive/amplitude (std_msgs/Float64)
   publishes  measurement/bowl_acceleration (geometry_msgs/AccelStamped), measurement/bowl_phase
              (geometry_msgs/Vector3Stamped), simulation/parts_mass (std_msgs/Float64),
+             simulation/drive (geometry_msgs/Vector3Stamped: x Hz, y N),
              /clock with publish_clock
 """
 
@@ -116,10 +120,14 @@ class FeederSimNode(Node):
                                                 MEASUREMENT_QOS)
         self._mass_pub = self.create_publisher(Float64, "simulation/parts_mass",
                                                MEASUREMENT_QOS)
+        self._drive_msg = Vector3Stamped()
+        self._drive_pub = self.create_publisher(Vector3Stamped, "simulation/drive",
+                                                MEASUREMENT_QOS)
         self._clock_pub = (self.create_publisher(Clock, "/clock", CLOCK_QOS)
                            if self.settings.publish_clock else None)
-        self.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS)
-        self.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS)
+        self._drive_subs = (
+            self.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS),
+            self.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS))
         s = self.settings
         self._timer = self.create_timer(1.0 / (s.measurement_rate * s.real_time_factor),
                                         self.on_tick)
@@ -152,6 +160,14 @@ class FeederSimNode(Node):
 
     @quiet_at_shutdown
     def on_tick(self) -> None:
+        wanted = self.settings.wait_for_subscribers
+        if wanted:
+            if (self._phase_pub.get_subscription_count() < wanted
+                    or any(sub.get_publisher_count() == 0 for sub in self._drive_subs)):
+                return  # feeder time holds at 0 until the controller (and others) listen
+            self.get_logger().info(f"{wanted} subscriber(s) to measurement/bowl_phase "
+                                   "and a drive: feeder time starts")
+            self.settings = self.settings.replace(wait_for_subscribers=0)
         meas = self.sim.tick()
         if self._clock_pub is not None:
             seconds = meas.time_s
@@ -170,6 +186,10 @@ class FeederSimNode(Node):
         self._phase_pub.publish(p)
         self._mass_msg.data = meas.parts_mass
         self._mass_pub.publish(self._mass_msg)
+        d = self._drive_msg
+        d.header.stamp = stamp
+        d.vector.x, d.vector.y = meas.frequency_hz, meas.magnet_force_n
+        self._drive_pub.publish(d)
 
 
 def main(args=None) -> int:

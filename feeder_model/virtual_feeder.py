@@ -45,6 +45,8 @@ class SimSettings:
     initial_frequency: float = 50.0      # Hz, the drive before a drive/frequency command
     model_update_s: float = 0.1          # s between model swaps for the draining parts mass
     seed: int = 0                        # noise generator seed (reproducible runs)
+    wait_for_subscribers: int = 0        # node: feeder time starts once this many nodes
+                                         # subscribe measurement/bowl_phase
 
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "SimSettings":
@@ -84,6 +86,9 @@ class SimSettings:
         for name in ("sensor_noise", "parts_mass_rate", "parts_mass_min"):
             if getattr(self, name) < 0.0:
                 raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be >= 0")
+        if self.wait_for_subscribers < 0:
+            raise FeederConfigError(f"wait_for_subscribers={self.wait_for_subscribers!r}: "
+                                    "must be >= 0")
         if self.lockin_periods < 1:
             raise FeederConfigError(f"lockin_periods={self.lockin_periods!r}: must be >= 1")
         if self.sample_rate < 2.0 * self.measurement_rate:

@@ -1,0 +1,287 @@
+"""Issue 12's acceptance over DDS: feeder_model_node, feeder_sim_node and feeder_controller_node
+as three processes in one namespace on sim time (the sim publishes /clock at 10 x real time),
+the BFV (config/bfv.yaml) draining from 5.1 kg to 1.0 kg at 0.05 kg/s, target 10 m/s^2,
+band 45-56 Hz, max_force 400 N, sensor noise 0.1 m/s^2. The numbers are asserted from the
+recorded topics against the model: f_res(t) is the mode-3 natural frequency for the
+ground-truth parts mass (simulation/parts_mass) at the time of the command.
+
+Each recorded message is stamped with the feeder time of the newest measurement received
+before it (drive commands and estimates carry no header). Waits are for events (topics,
+diagnostics), each with a generous wall-clock bound."""
+
+import os
+import signal
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from tests.ros_support import RosHarness, next_domain_id  # noqa: F401  (skips without rclpy)
+
+import feeder_model  # noqa: E402
+from feeder_model.config_files import resolve_config  # noqa: E402
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from geometry_msgs.msg import AccelStamped, Vector3Stamped  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
+
+NS = "/line1/feeder_a"
+OFFSET = 0.02
+RATE = 100.0
+RTF = 10.0
+QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                 history=HistoryPolicy.KEEP_LAST)
+
+
+def script(name):
+    path = shutil.which(name, path=os.path.dirname(sys.executable))
+    assert path, f"{name} console script not installed next to this python (setup_venv.sh)"
+    return path
+
+
+class Proc:
+    def __init__(self, domain_id, name, *ros_args):
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+        self.proc = subprocess.Popen([script(name), "--ros-args", "-r", f"__ns:={NS}",
+                                      *ros_args], env=env, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True)
+
+    def stop(self, timeout=10.0):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+        try:
+            out, _ = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, _ = self.proc.communicate()
+        return self.proc.returncode, out
+
+
+class Log:
+    """Every message of the run with the feeder time of the newest measurement."""
+
+    def __init__(self, node):
+        self.t = 0.0
+        self.meas, self.mass, self.freq, self.force, self.estimate = [], [], [], [], []
+        self.prediction, self.diagnostics, self.drive = [], [], []
+        sub = node.create_subscription
+        sub(AccelStamped, f"{NS}/measurement/bowl_acceleration", self._on_meas, QOS)
+        sub(Float64, f"{NS}/simulation/parts_mass", lambda m: self.mass.append((self.t, m.data)),
+            QOS)
+        sub(Vector3Stamped, f"{NS}/simulation/drive", self._on_drive, QOS)
+        sub(Float64, f"{NS}/drive/frequency", lambda m: self.freq.append((self.t, m.data)), QOS)
+        sub(Float64, f"{NS}/drive/amplitude", lambda m: self.force.append((self.t, m.data)), QOS)
+        sub(Float64, f"{NS}/estimate/parts_mass",
+            lambda m: self.estimate.append((self.t, m.data)), QOS)
+        # the sim starts its clock once two nodes listen to it (wait_for_subscribers)
+        sub(Vector3Stamped, f"{NS}/measurement/bowl_phase", lambda m: None, QOS)
+        sub(AccelStamped, f"{NS}/prediction/bowl_acceleration", self._on_prediction, QOS)
+        sub(DiagnosticArray, "/diagnostics", self._on_diag, QOS)
+
+    def _on_meas(self, msg):
+        self.t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        self.meas.append((self.t, msg.accel.linear.z))
+
+    def _on_drive(self, msg):
+        s = msg.header.stamp
+        self.drive.append((s.sec + s.nanosec * 1e-9, msg.vector.x, msg.vector.y))
+
+    def _on_prediction(self, msg):
+        s = msg.header.stamp
+        self.prediction.append((s.sec + s.nanosec * 1e-9, msg.accel.linear.z, self.t))
+
+    def _on_diag(self, msg):
+        for status in msg.status:
+            if "feeder controller" in status.name:
+                values = {kv.key: kv.value for kv in status.values}
+                stamp = msg.header.stamp  # the controller's clock: feeder time
+                self.diagnostics.append((stamp.sec + stamp.nanosec * 1e-9, int.from_bytes(status.level, "little")
+                                         if isinstance(status.level, bytes) else status.level,
+                                         status.message, values))
+
+    def state_time(self, state):
+        for t, _, _, values in self.diagnostics:
+            if values.get("state") == state:
+                return t, values
+        return None, None
+
+    def array(self, name):
+        return np.array(getattr(self, name), dtype=float).reshape(-1, 2)
+
+
+def write_sim_file(tmp_path, **settings):
+    values = dict(measurement_rate=RATE, sensor_noise=0.1, parts_mass_rate=0.05,
+                  parts_mass_min=1.0, real_time_factor=RTF, publish_clock=True, seed=11,
+                  wait_for_subscribers=2)  # the controller and this recorder
+    values.update(settings)
+    lines = ["/**/feeder_sim_node:", "  ros__parameters:"]
+    lines += [f"    {k}: {str(v).lower() if isinstance(v, bool) else v}"
+              for k, v in values.items()]
+    path = tmp_path / "sim.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def run_three(tmp_path, sim_s, controller_args=(), sim_settings=None, stop_sim=False):
+    domain = next_domain_id()
+    harness = RosHarness(domain_id=domain)
+    log = Log(harness.client("loop_recorder"))
+    bfv = str(resolve_config("bfv"))
+    controller_file = str(resolve_config("controller_example"))
+    model = Proc(domain, "feeder_model_node", "--params-file", bfv, "-p", "use_sim_time:=true")
+    controller = Proc(domain, "feeder_controller_node", "--params-file", controller_file,
+                      "-p", "use_sim_time:=true", *controller_args)
+    sim = None
+    try:
+        # the controller has the prediction node's model: its diagnostics leave "waiting for"
+        assert harness.spin_until(lambda: any(not d[2].startswith("waiting for the model")
+                                              for d in log.diagnostics), 30.0), \
+            "controller never got the prediction node's parameters"
+        sim = Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file",
+                   str(write_sim_file(tmp_path, **(sim_settings or {}))))
+        # discovery takes a second or two of wall time: the run starts with the search
+        assert harness.spin_until(lambda: log.state_time("searching")[0] is not None, 30.0), \
+            "the controller never started its search"
+        end = log.state_time("searching")[0] + sim_s
+        wall = time.monotonic()
+        assert harness.spin_until(lambda: log.t >= end, 20.0 + 6.0 * sim_s / RTF), \
+            f"feeder time reached only {log.t:.1f} s of {end:.1f} s"
+        print(f"{sim_s:g} s of feeder time in {time.monotonic() - wall:.1f} s wall")
+        outputs = {}
+        if stop_sim:
+            sim_rc, outputs["sim"] = sim.stop()
+            assert sim_rc == 0
+            assert harness.spin_until(lambda: any(d[1] == 2 for d in log.diagnostics), 10.0), \
+                "no ERROR diagnostics after the measurement stopped"
+            assert harness.spin_until(lambda: log.force and log.force[-1][1] == 0.0, 15.0), \
+                "the force was not ramped down to 0"
+        dump = os.environ.get("FEEDER_LOOP_DUMP")
+        if dump:  # for looking at a run: the recorded series as .npz
+            np.savez(f"{dump}_{int(sim_s)}.npz", meas=log.array("meas"), mass=log.array("mass"),
+                     freq=log.array("freq"), force=log.array("force"),
+                     estimate=log.array("estimate"), prediction=np.array(log.prediction),
+                     drive=np.array(log.drive),
+                     diag_t=np.array([d[0] for d in log.diagnostics]),
+                     diag=np.array([d[2] for d in log.diagnostics]))
+        return log, outputs
+    finally:
+        for p in (sim, controller, model):
+            if p is not None:
+                p.stop()
+        harness.close()
+
+
+@pytest.fixture(scope="module")
+def loop(tmp_path_factory):
+    return run_three(tmp_path_factory.mktemp("loop"), 90.0, stop_sim=True)
+
+
+def f_res(parts_mass):
+    model = feeder_model.load("bfv")
+    cache = {}
+    out = []
+    for m in np.round(parts_mass, 3):
+        if m not in cache:
+            cache[m] = model.with_parameters(parts_mass=float(m)).natural_frequencies[2]
+        out.append(cache[m])
+    return np.array(out)
+
+
+def truth_at(log, times):
+    mass = log.array("mass")
+    return np.interp(times, mass[:, 0], mass[:, 1])
+
+
+def tracking_start(log):
+    t, _ = log.state_time("tracking")
+    assert t is not None, "the controller never reached tracking"
+    return t + 1.0
+
+
+def test_search_finds_the_resonance_over_dds(loop):
+    """Resonance from the search (the controller's diagnostics) within 0.3 Hz of mode 3 for
+    the parts mass at that time."""
+    log, _ = loop
+    t, values = log.state_time("starting")
+    assert t is not None
+    found = float(values["resonance_found_hz"])
+    assert abs(found - f_res(truth_at(log, [t]))[0]) < 0.3
+
+
+def test_amplitude_frequency_force_over_dds(loop):
+    """After the soft start (+1 s): measured amplitude (0.5 s means) within +-3 % of 10 m/s^2;
+    drive frequency within 0.1 % of f_res(t)(1 - offset), which moves 0.3 % over the drain;
+    force never above 400 N. Bugs: a frequency that holds, commands lost between the nodes,
+    stamps on the wrong clock."""
+    log, _ = loop
+    start = tracking_start(log)
+    meas = log.array("meas")
+    keep = meas[:, 0] >= start
+    assert meas[keep, 0].max() - start > 60.0
+    smooth = np.convolve(meas[:, 1], np.ones(50) / 50, mode="valid")[keep[49:]]
+    assert np.all(np.abs(smooth / 10.0 - 1.0) < 0.03), (smooth.min(), smooth.max())
+    freq = log.array("freq")
+    freq = freq[(freq[:, 0] >= start) & (freq[:, 0] <= meas[-1, 0])]
+    target = f_res(truth_at(log, freq[:, 0])) * (1.0 - OFFSET)
+    assert np.max(np.abs(freq[:, 1] / target - 1.0)) < 1e-3
+    assert target.max() / target.min() - 1.0 > 2.5e-3
+    assert log.array("force")[:, 1].max() <= 400.0
+
+
+def test_load_estimate_and_predictions_over_dds(loop):
+    """estimate/parts_mass within 0.5 kg of simulation/parts_mass (median), 1 kg worst; the
+    prediction node, kept in step through its parameter service, predicts the measured
+    amplitude within 5 % (bug: parts_mass never set, 5.1 kg for ever: ~15 % off at the end)."""
+    log, _ = loop
+    start = tracking_start(log)
+    est = log.array("estimate")
+    est = est[est[:, 0] >= start]
+    err = np.abs(est[:, 1] - truth_at(log, est[:, 0]))
+    assert np.median(err) < 0.5 and err.max() < 1.0, (np.median(err), err.max())
+    assert truth_at(log, [est[-1, 0]])[0] == pytest.approx(1.0)
+    pred = np.array(log.prediction)
+    meas = log.array("meas")
+    # received while the feeder ran (the sim's stop freezes /clock, and with it the stamps)
+    pred = pred[(pred[:, 2] >= start + 2.0) & (pred[:, 2] < meas[-1, 0])]
+    print("prediction stamp - feeder time at reception:",
+          np.percentile(pred[:, 0] - pred[:, 2], [0, 50, 100]))
+    ratios = []
+    for t, value, _ in pred[::20]:
+        window = (meas[:, 0] > t - 0.5) & (meas[:, 0] <= t)
+        ratios.append(value / np.mean(meas[window, 1]) - 1.0)
+    assert len(ratios) > 20
+    assert np.max(np.abs(ratios)) < 0.05, np.max(np.abs(ratios))
+
+
+def test_losing_the_measurement_is_an_error_and_ramps_down(loop):
+    """The sim stopped: ERROR 'lost' in the diagnostics and drive/amplitude ramps down to 0
+    (never up) from the operating force."""
+    log, _ = loop
+    lost = [d for d in log.diagnostics if d[1] == 2]
+    assert lost and "lost" in lost[0][2]
+    forces = np.array([f for t, f in log.force if t >= log.t - 1e-9])  # after the stop
+    tail = forces[np.argmax(forces):]
+    assert tail[0] > 50.0 and tail[-1] == 0.0
+    assert np.all(np.diff(tail) <= 1e-9)
+
+
+def test_unreachable_target_warns_force_limited_over_dds(tmp_path):
+    """30 m/s^2 with max_force 200 N: a force-limited WARN, and the force held at the limit
+    (no oscillation), the amplitude steady."""
+    log, _ = run_three(tmp_path, 35.0, ("-p", "target_bowl_acceleration:=30.0",
+                                        "-p", "max_force:=200.0",
+                                        "-p", "estimate_load:=false"),
+                       sim_settings={"parts_mass_rate": 0.0})
+    warn = [d for d in log.diagnostics if d[1] == 1]
+    assert warn and "force-limited" in warn[0][2]
+    force = log.array("force")
+    late = force[:, 0] > log.t - 5.0
+    assert late.sum() > 20 and np.all(force[late, 1] == 200.0)
+    meas = log.array("meas")
+    late = meas[:, 0] > log.t - 5.0
+    assert np.std(meas[late, 1]) < 0.3        # noise 0.1 m/s^2; a limit cycle is metres/s^2
