@@ -187,3 +187,54 @@ def test_inactive_status_says_so(service):
     service.frequency_command(49.0, 0.0)
     status = service.status(0.0, inactive=True)
     assert status.level is Level.WARN and status.message.startswith("inactive")
+
+
+# ----------------------------------------------------------------------------- conveying
+def test_conveying_of_the_current_prediction_is_the_core_and_computed_once(service, bfv):
+    # Bug caught: conveying of a stale prediction, or recomputed (1 ms) for every status.
+    assert service.conveying() is None  # no frequency yet
+    service.frequency_command(51.0, 0.0)
+    feed = service.conveying()
+    assert feed.feed_rate == bfv.convey(51.0).feed_rate
+    assert feed.feed_rate == pytest.approx(60.0 * feed.mean_velocity / 0.025, rel=1e-12)
+    assert service.conveying() is feed
+    service.frequency_command(49.0, 0.1)
+    assert service.conveying() is not feed
+    assert service.conveying().feed_rate == bfv.convey(49.0).feed_rate
+
+
+def test_the_parts_angular_velocity_is_the_horizontal_track_velocity_over_the_radius():
+    # r_t = 0.1605 m, alpha = +3 deg: omega_z = v cos(alpha) / r_t, positive along +theta_p;
+    # on the mirror helix (alpha = -3 deg, rising towards -theta_p) up the track is -theta_p.
+    for alpha, sign in ((3.0, 1.0), (-3.0, -1.0)):
+        service = FeederService(feeder_model.load("bfv", {"track_angle_deg": alpha}))
+        service.frequency_command(51.0, 0.0)
+        feed = service.conveying()
+        assert service.parts_angular_velocity(feed) == pytest.approx(
+            sign * feed.mean_velocity * math.cos(math.radians(3.0)) / 0.1605, rel=1e-12)
+
+
+def test_no_track_no_conveying():
+    mapping = feeder_model.load("bfv").params.to_mapping()
+    del mapping["track_radius"]
+    service = FeederService.from_mappings(mapping)
+    service.frequency_command(49.0, 0.0)
+    assert not service.conveys and service.conveying() is None
+    assert "conveying_regime" not in dict(service.status(0.0).values)
+
+
+def test_conveying_warnings_join_the_other_reasons():
+    # BFV at 30 Hz: 0.5 g, the parts rest (Gamma < 1, no slip); a stale drive too. Both
+    # reasons in one message (an operator sees every reason at once).
+    service = FeederService(feeder_model.load("bfv"), NodeSettings(stale_timeout=1.0))
+    service.frequency_command(30.0, 0.0)
+    service.conveying()
+    assert service.conveying_level_changed()
+    status = service.status(5.0)
+    assert status.level is Level.WARN
+    assert status.message.startswith("parts do not move at 30 Hz (regime rest")
+    assert "; stale: no drive command for 5.0 s" in status.message
+    assert dict(status.values)["conveying_regime"] == "rest"
+    service.amplitude_command(0.0, 5.1)  # drive off: not moving is intended, no WARN
+    service.conveying()
+    assert service.status(5.2).level is Level.OK
