@@ -210,6 +210,7 @@ def test_search_finds_the_resonance_over_dds(loop):
     t, values = log.state_time("starting")
     assert t is not None
     found = float(values["resonance_found_hz"])
+    print(f"search {found:.3f} Hz, true {f_res(truth_at(log, [t]))[0]:.3f} Hz")
     assert abs(found - f_res(truth_at(log, [t]))[0]) < 0.3
 
 
@@ -225,12 +226,18 @@ def test_amplitude_frequency_force_over_dds(loop):
     assert meas[keep, 0].max() - start > 60.0
     smooth = np.convolve(meas[:, 1], np.ones(50) / 50, mode="valid")[keep[49:]]
     assert np.all(np.abs(smooth / 10.0 - 1.0) < 0.03), (smooth.min(), smooth.max())
-    freq = log.array("freq")
-    freq = freq[(freq[:, 0] >= start) & (freq[:, 0] <= meas[-1, 0])]
-    target = f_res(truth_at(log, freq[:, 0])) * (1.0 - OFFSET)
-    assert np.max(np.abs(freq[:, 1] / target - 1.0)) < 1e-3
+    # the drive the feeder ran at (simulation/drive, stamped on the feeder's clock)
+    drive = np.array(log.drive)
+    run = drive[drive[:, 0] >= start]
+    target = f_res(truth_at(log, run[:, 0])) * (1.0 - OFFSET)
+    error = run[:, 1] / target - 1.0
+    print(f"amplitude (0.5 s means) {smooth.min():.3f}..{smooth.max():.3f} m/s^2; frequency "
+          f"error max {100 * np.max(np.abs(error)):.4f} %; force max {drive[:, 2].max():.1f} N")
+    assert np.max(np.abs(error)) < 1e-3
     assert target.max() / target.min() - 1.0 > 2.5e-3
+    assert np.max(np.abs(run[0, 1] / target - 1.0)) > 1e-3   # holding the frequency fails
     assert log.array("force")[:, 1].max() <= 400.0
+    assert drive[:, 2].max() <= 400.0
 
 
 def test_load_estimate_and_predictions_over_dds(loop):
@@ -242,6 +249,7 @@ def test_load_estimate_and_predictions_over_dds(loop):
     est = log.array("estimate")
     est = est[est[:, 0] >= start]
     err = np.abs(est[:, 1] - truth_at(log, est[:, 0]))
+    print(f"load estimate error median {np.median(err):.3f} kg, worst {err.max():.3f} kg")
     assert np.median(err) < 0.5 and err.max() < 1.0, (np.median(err), err.max())
     assert truth_at(log, [est[-1, 0]])[0] == pytest.approx(1.0)
     pred = np.array(log.prediction)
@@ -255,6 +263,7 @@ def test_load_estimate_and_predictions_over_dds(loop):
         window = (meas[:, 0] > t - 0.5) & (meas[:, 0] <= t)
         ratios.append(value / np.mean(meas[window, 1]) - 1.0)
     assert len(ratios) > 20
+    print(f"prediction / measurement - 1: worst {np.max(np.abs(ratios)):.4f}")
     assert np.max(np.abs(ratios)) < 0.05, np.max(np.abs(ratios))
 
 
