@@ -96,8 +96,12 @@ def test_installed_node_runs_like_ros2_run(workspace):
 
 def test_colcon_test_passes(workspace):
     env = dict(os.environ, FEEDER_MODEL_INSIDE_COLCON_TEST="1")
+    # The package's own tests under colcon's pytest step, as an apt ROS user runs them. The
+    # DDS tests (marker ros) already ran in this suite against the same code: running them
+    # twice would double the suite's time for no new check.
     result = subprocess.run([COLCON, "test", "--return-code-on-test-failure",
-                             "--event-handlers", "console_direct+"],
+                             "--event-handlers", "console_direct+",
+                             "--pytest-args", "-m", "not ros", "-q"],
                             cwd=workspace, capture_output=True, text=True, timeout=1200, env=env)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
     assert " passed" in result.stdout
