@@ -294,3 +294,38 @@ def test_unreachable_target_warns_force_limited_over_dds(tmp_path):
     meas = log.array("meas")
     late = meas[:, 0] > log.t - 5.0
     assert np.std(meas[late, 1]) < 0.3        # noise 0.1 m/s^2; a limit cycle is metres/s^2
+
+
+def run_once(name, *ros_args, timeout=30.0):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(next_domain_id()),
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    proc = subprocess.run([script(name), *ros_args], env=env, capture_output=True, text=True,
+                          timeout=timeout)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("name, args, words", [
+    ("feeder_sim_node", ["--params-file", "{sim}"], "no feeder parameters for "
+                                                    "/line1/feeder_a/feeder_model_node"),
+    ("feeder_sim_node", ["--params-file", "{bfv}", "-p", "sensor_noise:=-1.0"],
+     "sensor_noise=-1.0: must be >= 0"),
+    ("feeder_sim_node", ["--params-file", "{bfv}", "-p", "waveform:=square"], "waveform"),
+    ("feeder_controller_node", ["-p", "frequency_band:=[56.0, 45.0]"], "frequency_band"),
+    ("feeder_controller_node", ["-p", "search_force:=500.0"], "above max_force"),
+])
+def test_bad_settings_stop_the_node_with_one_line(tmp_path, name, args, words):
+    """Bad input: exit status 1 and one FATAL line naming the setting, no traceback (bugs: a
+    sim that starts with no feeder and crashes at its first tick, a traceback from deep in
+    the settings)."""
+    paths = {"sim": str(write_sim_file(tmp_path)), "bfv": str(resolve_config("bfv"))}
+    args = [a.format(**paths) for a in args]
+    status, output = run_once(name, "--ros-args", "-r", f"__ns:={NS}", *args)
+    assert status == 1, output
+    assert words in output and "invalid parameters" in output
+    assert "Traceback" not in output
+
+
+@pytest.mark.parametrize("name", ["feeder_sim_node", "feeder_controller_node"])
+def test_help(name):
+    status, output = run_once(name, "--help")
+    assert status == 0 and "usage:" in output and "Traceback" not in output
