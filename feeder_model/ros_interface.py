@@ -62,11 +62,21 @@ DIAGNOSTICS_PERIOD_S = 1.0
 #: for the newest prediction only: the vibration topics keep their latency, and a fast command
 #: stream supersedes conveying work instead of queueing it (at most ~1 ms in every 2 ms).
 CONVEYING_DELAY_S = 0.002
-#: After a conveying computation of d seconds the next one waits CONVEYING_BACKOFF * d: the
-#: conveying takes at most 5 % of the node's time (1 ms points: updates at up to ~50 Hz, far
-#: faster than a feed rate changes), so a command stream the node keeps up with without
-#: conveying is kept up with when it is on.
+#: After a conveying computation of d seconds the next one, of any feeder of this process,
+#: waits CONVEYING_BACKOFF * d: conveying takes at most 5 % of the process's time however
+#: many feeders it serves (1 ms points: updates at up to ~50 Hz, far faster than a feed rate
+#: changes), so a command stream the process keeps up with without conveying is kept up with
+#: when it is on. A feeder whose turn is deferred gets it with its next command or, at the
+#: latest, with its next diagnostics tick (1 s).
 CONVEYING_BACKOFF = 19.0
+
+
+class _ConveyingBudget:
+    """The process-wide time budget of the conveying computations."""
+
+    allowed_at = 0.0  # time.monotonic() before which no conveying starts
+
+
 RESPONSE_LAYOUT = (("coordinate: zb [m], theta_b [rad], zp [m], theta_p [rad]", 4, 8),
                    ("part: re, im", 2, 2))
 _LEVEL_BYTES = {0: DiagnosticStatus.OK, 1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR,
@@ -150,7 +160,7 @@ class FeederInterface:
                                                     self.publish_diagnostics)
         self._conveying_timer = node.create_timer(CONVEYING_DELAY_S, self._publish_conveying)
         self._conveying_timer.cancel()  # armed by each prediction, fired once
-        self._conveying_allowed_at = 0.0  # time.monotonic() before which conveying waits
+        self._conveying_pending = False  # the newest prediction's conveying is not out yet
         # rclpy's add_*_set_parameters_callback return None: keep the callbacks to remove them.
         self._callbacks = (rp.coerce_parameters, self.validate_parameters, self.apply_parameters)
         node.add_pre_set_parameters_callback(self._callbacks[0])
@@ -291,24 +301,25 @@ class FeederInterface:
         data[0], data[1], data[2], data[3] = zb.real, zb.imag, theta_b.real, theta_b.imag
         data[4], data[5], data[6], data[7] = zp.real, zp.imag, theta_p.real, theta_p.imag
         self._response_pub.publish(self._response_msg)
-        if self._conveying_timer.is_canceled() and self.service.conveys:
-            self._conveying_timer.reset()
+        if self.service.conveys:
+            self._conveying_pending = True
+            if self._conveying_timer.is_canceled():
+                self._conveying_timer.reset()
 
     @quiet_at_shutdown
     def _publish_conveying(self) -> None:
-        """The parts' conveying of the newest prediction (deferred, see CONVEYING_DELAY_S)."""
-        started = time.monotonic()
-        if started < self._conveying_allowed_at:
-            return  # still backing off: the timer fires again in CONVEYING_DELAY_S
+        """The parts' conveying of the newest prediction (deferred, see CONVEYING_DELAY_S and
+        CONVEYING_BACKOFF); also tried on each diagnostics tick while one is pending."""
         self._conveying_timer.cancel()
-        if not self.active:
+        started = time.monotonic()
+        if not (self._conveying_pending and self.active) or started < _ConveyingBudget.allowed_at:
             return
+        self._conveying_pending = False
         feed = self.service.conveying()
         if feed is None:
             return
-        # At most 1 / (1 + CONVEYING_BACKOFF) of the node's time, whatever CPU it gets.
         finished = time.monotonic()
-        self._conveying_allowed_at = finished + CONVEYING_BACKOFF * (finished - started)
+        _ConveyingBudget.allowed_at = finished + CONVEYING_BACKOFF * (finished - started)
         msg = TwistStamped()
         msg.header.stamp = self._now().to_msg()
         msg.header.frame_id = self.service.settings.frame_id
@@ -340,6 +351,8 @@ class FeederInterface:
 
     @quiet_at_shutdown
     def publish_diagnostics(self) -> None:
+        if self._conveying_pending:
+            self._publish_conveying()
         now = self._now()
         self._publish_status(self.service.status(now.nanoseconds * 1e-9,
                                                  inactive=not self.active), now)
