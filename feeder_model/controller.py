@@ -190,6 +190,9 @@ class Controller:
         self.resonance_found_hz: Optional[float] = None
         self.operating_hz: Optional[float] = None
         self._mode = 2
+        #: Natural frequencies to narrow the search with (the prediction node's topic);
+        #: None: the model's.
+        self.natural_frequencies = None
         self._last_command_s = -math.inf
         self._last_t: Optional[float] = None
         self.last_amplitude = math.nan
@@ -200,13 +203,16 @@ class Controller:
     def set_model(self, model) -> None:
         """The model changed outside (the prediction node's parameters)."""
         self._base_model = model
+        self.__dict__.pop("_models", None)
         self.model = model
         if not self.settings.estimate_load:
             self.parts_mass_estimate = float(model.params.parts_mass)
 
     def _start_search_range(self) -> None:
         lo, hi = self.settings.frequency_band
-        inside = [f for f in self.model.natural_frequencies if lo <= f <= hi]
+        modes = (self.model.natural_frequencies if self.natural_frequencies is None
+                 else self.natural_frequencies)
+        inside = [f for f in modes if lo <= f <= hi]
         if inside:
             m = self.settings.search_margin
             lo, hi = max(lo, min(inside) * (1 - m)), min(hi, max(inside) * (1 + m))
@@ -431,7 +437,7 @@ class Controller:
         estimate = self.invert_phase(self._freq_avg, measured)
         if estimate is not None:
             self.parts_mass_estimate = estimate
-            self.model = self._base_model.with_parameters(parts_mass=estimate)
+            self.model = self._model_for(estimate)
 
     def invert_phase(self, frequency_hz: float, phase_deg: float) -> Optional[float]:
         """The parts mass (kg) for which the model's acceleration phase at ``frequency_hz`` is
@@ -439,8 +445,7 @@ class Controller:
         base = self._base_model
 
         def residual(mass):
-            return wrap_deg(self.phase_at(frequency_hz, base.with_parameters(parts_mass=mass))
-                            - phase_deg)
+            return wrap_deg(self.phase_at(frequency_hz, self._model_for(mass)) - phase_deg)
         guess = self.parts_mass_estimate
         high = 10.0 * base.params.bowl_mass
         for width in (1.0, 4.0, high):
@@ -450,8 +455,20 @@ class Controller:
             except Exception:  # noqa: BLE001 - a parts mass the parameters refuse
                 continue
             if ra * rb <= 0.0 and abs(ra - rb) < 90.0:
-                return float(brentq(residual, a, b, xtol=1e-4))
+                return float(brentq(residual, a, b, xtol=1e-3))
         return None
+
+    def _model_for(self, parts_mass: float):
+        """The model for a parts mass, on a 1 g grid, cached (a model costs ~0.5 ms; an
+        estimate evaluates ~10, mostly the same ones as the last estimate's)."""
+        key = round(parts_mass, 3)
+        cache = self.__dict__.setdefault("_models", {})
+        model = cache.get(key)
+        if model is None:
+            if len(cache) > 2000:
+                cache.clear()
+            model = cache[key] = self._base_model.with_parameters(parts_mass=key)
+        return model
 
     def take_parameter_update(self, now_s: float) -> Optional[float]:
         """The parts mass to set on the prediction node now (None: in step already)."""

@@ -3,7 +3,7 @@ an rclpy node. It only translates: measurements in, drive commands and diagnosti
 
 It finds the model through the prediction node of its namespace: the feeder parameters from
 ``feeder_model_node/get_parameters`` (rcl_interfaces/GetParameters), the natural frequencies
-from ``prediction/natural_frequencies`` (latched, logged). With ``estimate_load`` it keeps the
+that narrow the resonance search from ``prediction/natural_frequencies`` (latched). With ``estimate_load`` it keeps the
 prediction node's ``parts_mass`` in step through ``feeder_model_node/set_parameters``.
 
 Subscribes ``measurement/bowl_acceleration`` (geometry_msgs/AccelStamped, ``linear.z``) and
@@ -94,6 +94,7 @@ class FeederControllerNode(Node):
                                               f"{MODEL_NODE_NAME}/set_parameters")
         self._GetParameters, self._SetParameters = GetParameters, SetParameters
         self._request_pending = False
+        self._natural_frequencies = None
         self.create_timer(WATCHDOG_PERIOD_S, self.on_watchdog, clock=self._steady)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self.publish_diagnostics, clock=self._steady)
         self.get_logger().info(
@@ -133,6 +134,7 @@ class FeederControllerNode(Node):
             return
         if self.controller is None:
             self.controller = Controller(model, self.settings)
+            self.controller.natural_frequencies = self._natural_frequencies
             self.get_logger().info(
                 "model from the prediction node: natural frequencies "
                 + ", ".join(f"{f:.3f}" for f in model.natural_frequencies) + " Hz")
@@ -141,6 +143,9 @@ class FeederControllerNode(Node):
 
     @quiet_at_shutdown
     def on_natural_frequencies(self, msg) -> None:
+        self._natural_frequencies = [float(f) for f in msg.data]
+        if self.controller is not None:
+            self.controller.natural_frequencies = self._natural_frequencies
         self.get_logger().info("prediction node's natural frequencies "
                                + ", ".join(f"{f:.3f}" for f in msg.data) + " Hz",
                                throttle_duration_sec=10.0)

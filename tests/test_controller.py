@@ -186,3 +186,37 @@ def test_lost_measurement_ramps_the_force_down(loop):
 def test_bad_settings_are_named(settings, words):
     with pytest.raises(FeederConfigError, match=words):
         ControllerSettings.from_mapping(settings)
+
+
+def test_frequency_tracking_does_not_need_the_load_estimate(bfv):
+    """Without estimate_load the controller keeps the prediction node's 5.1 kg, and still
+    follows the resonance within 0.1 %: at a fixed offset the phase phi* hardly depends on the
+    load (147.130 deg at 5.1 kg, 147.140 deg at 1.0 kg for the displacement), so the phase
+    loop tracks the real resonance, not the model's."""
+    phi = [bfv.with_parameters(parts_mass=m).predict(
+        bfv.with_parameters(parts_mass=m).natural_frequencies[2] * (1 - OFFSET), 1.0)
+        for m in (5.1, 1.0)]
+    assert abs(math.degrees(np.angle(phi[0].response[2]) - np.angle(phi[1].response[2]))) < 0.05
+    settings = ControllerSettings(estimate_load=False)
+    run, ctl = run_loop(bfv, 90.0, settings)
+    keep = after_start(run)
+    target = f_res(bfv, run["parts_mass"][keep]) * (1.0 - OFFSET)
+    assert np.max(np.abs(run["frequency"][keep] / target - 1.0)) < 1e-3
+    assert np.all(np.abs(run["true"][keep] / 10.0 - 1.0) < 0.03)
+    assert ctl.parts_mass_estimate == 5.1 and ctl.take_parameter_update(100.0) is None
+
+
+def test_search_band_narrowed_by_the_natural_frequencies(bfv):
+    """The band narrows to search_margin around the modes inside it: the model's (52.03 Hz)
+    or, when the prediction node's topic gave them, those."""
+    ctl = Controller(bfv, ControllerSettings())
+    ctl.on_measurement(0.0, 0.0, 0.0)
+    f3 = bfv.natural_frequencies[2]
+    assert ctl.search_band == pytest.approx((f3 * 0.95, f3 * 1.05))
+    ctl = Controller(bfv, ControllerSettings())
+    ctl.natural_frequencies = [8.0, 14.0, 55.0]
+    ctl.on_measurement(0.0, 0.0, 0.0)
+    assert ctl.search_band == pytest.approx((55.0 * 0.95, 56.0))
+    ctl = Controller(bfv, ControllerSettings(frequency_band=(20.0, 40.0)))
+    ctl.on_measurement(0.0, 0.0, 0.0)
+    assert ctl.search_band == (20.0, 40.0)   # no mode in the band: all of it
