@@ -4,7 +4,8 @@ import subprocess
 import sys
 import textwrap
 
-ROS_FRONT_ENDS = {"feeder_model.node", "feeder_model.demo_client"}
+ROS_FRONT_ENDS = {"feeder_model.node", "feeder_model.demo_client",
+                  "feeder_model.sim_node", "feeder_model.controller_node"}
 
 SCRIPT = textwrap.dedent("""
     import importlib, pkgutil, sys
