@@ -4,8 +4,10 @@ import subprocess
 import sys
 import textwrap
 
-ROS_FRONT_ENDS = {"feeder_model.node", "feeder_model.demo_client",
-                  "feeder_model.sim_node", "feeder_model.controller_node"}
+# The rclpy front ends and their translation layers; everything else is the core.
+ROS_FRONT_ENDS = {"feeder_model.node", "feeder_model.demo_client", "feeder_model.ros_interface",
+                  "feeder_model.ros_parameters", "feeder_model.managed_node",
+                  "feeder_model.line", "feeder_model.sim_node", "feeder_model.controller_node"}
 
 SCRIPT = textwrap.dedent("""
     import importlib, pkgutil, sys

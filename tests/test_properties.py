@@ -140,8 +140,10 @@ def _physical(spec, value):
     """Values that are bad in general but physical for this key."""
     if spec.name == "spring_twist_deg" and value in (0.0, -1.0):
         return True
-    if spec.name in ("parts_mass", "magnet_force") and value == 0.0:
-        return True  # an empty bowl; the drive off
+    if spec.name in ("parts_mass", "magnet_force", "restitution") and value == 0.0:
+        return True  # an empty bowl; the drive off; a plastic landing
+    if spec.name == "track_angle_deg" and value in (0.0, -1.0):
+        return True  # a level track; the mirror helix
     return False
 
 

@@ -315,7 +315,7 @@ def test_parameter_updates_under_load_are_atomic(capsys):
                     base.accel.linear.y, force.wrench.force.z, force.wrench.force.y,
                     *response.data)
         match = None
-        for index in range(max(cursor - 1, 0), min(cursor + 200, len(frequencies))):
+        for index in range(max(cursor - 1, 0), len(frequencies)):  # superseded: skipped
             for state in sorted(allowed):
                 if all(math.isclose(o, e, rel_tol=1e-12, abs_tol=0)
                        for o, e in zip(observed, expected(states[state], frequencies[index]))):
@@ -413,9 +413,10 @@ def test_a_fast_stream_loses_no_vibration_prediction_with_conveying_on(capsys, t
         if not track:
             return
         expected = model.convey(msg.data)
-        assert attacker.ros.spin_until(
-            lambda: feed.messages and feed.last.data == expected.feed_rate, 10.0)
-        assert conveying.last.twist.linear.x == expected.mean_velocity
+        assert attacker.ros.spin_until(  # the two topics arrive each in its own time
+            lambda: feed.messages and feed.last.data == expected.feed_rate
+            and conveying.messages
+            and conveying.last.twist.linear.x == expected.mean_velocity, 10.0)
         assert len(attacker.bowl) == sent and len(feed) < sent
         assert_prediction_equals_core(attacker, model, msg.data)
     finally:
