@@ -29,6 +29,8 @@ from geometry_msgs.msg import AccelStamped, Vector3Stamped  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
 
+pytestmark = pytest.mark.ros
+
 NS = "/line1/feeder_a"
 OFFSET = 0.02
 RATE = 100.0

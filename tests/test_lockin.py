@@ -122,3 +122,10 @@ def test_bad_settings_are_named(settings, words):
     """Bad input: a one-line error naming the setting, never a traceback from deep inside."""
     with pytest.raises(FeederConfigError, match=words):
         SimSettings.from_mapping(settings)
+
+
+def test_docstring_example():
+    """The module's example (a 3.0 amplitude at -0.5 rad) runs as written."""
+    import doctest
+    import feeder_model.lockin
+    assert doctest.testmod(feeder_model.lockin).failed == 0
