@@ -14,7 +14,10 @@ ROS translation. States (``diagnostics``):
     so the resonance is their mean.
 ``starting`` (OK)
     A soft start over ``soft_start_s``: the frequency goes linearly to
-    ``f_res (1 - resonance_offset)``, the amplitude set-point from 0 to the target.
+    ``f_res (1 - resonance_offset)``, the amplitude set-point from the search's last
+    measured amplitude to the target; the feed-forward leads the ramp by the resonant mode's
+    envelope time constant ``1/(zeta omega)``, without integral action (the integral would
+    wind up on the ramp's lag and overshoot).
 ``tracking`` (OK) / ``force-limited`` (WARN)
     Amplitude loop: ``F = (A_set + kp e + I) / g(f)``, ``e = A_set - A_meas``,
     ``I' = ki e``, ``g(f)`` the model's bowl acceleration per newton at ``f`` (the

@@ -11,7 +11,6 @@ import math
 import numpy as np
 import pytest
 
-import feeder_model
 from feeder_model.controller import Controller, ControllerSettings, State
 from feeder_model.errors import FeederConfigError
 from feeder_model.service import Level
