@@ -47,8 +47,13 @@ class NodeUnderTest:
                                    and self.frequency_pub.get_subscription_count() == 1
                                    and self.amplitude_pub.get_subscription_count() == 1)
 
+    def handled(self):
+        """Commands the node has taken (accepted or rejected), from its service."""
+        return self.node.service.accepted + self.node.service.rejected
+
     def drive(self, frequency=None, amplitude=None, expect_prediction=True):
-        before = len(self.response)
+        before, handled = len(self.response), self.handled()
+        sent = (amplitude is not None) + (frequency is not None)
         if amplitude is not None:
             self.amplitude_pub.publish(Float64(data=float(amplitude)))
         if frequency is not None:
@@ -59,7 +64,10 @@ class NodeUnderTest:
                                        and len(self.bowl) == len(self.response)
                                        and len(self.base) == len(self.response))
         else:
-            self.ros.spin_for(0.3)
+            # the event that the node has taken the commands, then what it would have
+            # published by now (same process, same executor: it is already in the queue)
+            assert self.ros.spin_until(lambda: self.handled() >= handled + sent)
+            self.ros.spin_for(0.05)
 
     def set_parameters(self, *parameters):
         """Call the node's set_parameters service like `ros2 param set` does."""

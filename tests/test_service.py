@@ -238,3 +238,16 @@ def test_conveying_warnings_join_the_other_reasons():
     service.amplitude_command(0.0, 5.1)  # drive off: not moving is intended, no WARN
     service.conveying()
     assert service.status(5.2).level is Level.OK
+
+
+def test_the_parameter_and_the_command_accept_the_same_forces(service):
+    # Issue 9, item 7: 1e-7 N was a valid magnet_force parameter but an invalid command.
+    from feeder_model.parameters import parameters_from_mapping
+    for force in (0.0, 1e-7, 1e6):
+        assert service.amplitude_command(force, 0.0).rejection is None
+        mapping = dict(service.model.params.to_mapping(), magnet_force=force)
+        assert parameters_from_mapping(mapping).magnet_force == force
+    for force in (-1e-7, 1.000001e6):
+        assert service.amplitude_command(force, 0.0).rejection is not None
+        with pytest.raises(FeederConfigError, match="^magnet_force"):
+            parameters_from_mapping(dict(service.model.params.to_mapping(), magnet_force=force))
