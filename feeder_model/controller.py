@@ -56,6 +56,12 @@ from .errors import FeederConfigError
 from .lockin import wrap_deg
 from .service import Level, Status
 
+#: Seconds of tracking before the load estimate starts averaging the phase (about four time
+#: constants 1/(zeta omega) of the BFV's mode 3).
+ESTIMATE_SETTLE_S = 1.0
+#: Measurements averaged for the first estimate (at 100 Hz and 0.1 m/s^2 noise on 10 m/s^2:
+#: 0.18 deg of phase, 0.2 kg); then every estimate_period_s.
+ESTIMATE_FIRST_SAMPLES = 10
 BOWL_VERTICAL = 3  # index of the bowl's vertical acceleration in Prediction.acceleration
 
 
@@ -425,15 +431,21 @@ class Controller:
     # ------------------------------------------------------------------ load estimate
     def _estimate(self, now_s: float, phase_deg: float, dt: float, phase_error: float) -> None:
         s = self.settings
+        if now_s - self._tracking_since < ESTIMATE_SETTLE_S:
+            return  # the frequency has just stopped ramping: the mode's transient is in it
         unit = cmath.exp(1j * math.radians(phase_deg))
         if self._phase_avg is None:
-            self._phase_avg, self._freq_avg = unit, self.frequency_hz
+            self._phase_avg, self._freq_avg, self._averaged = unit, self.frequency_hz, 1
         else:
-            a = min(1.0, dt / s.estimate_tau_s)
+            # a running mean until estimate_tau_s is covered, then a first-order low-pass: the
+            # first estimate comes after ESTIMATE_SETTLE_S + estimate_period_s, not 2 tau
+            self._averaged += 1
+            a = max(min(1.0, dt / s.estimate_tau_s), 1.0 / self._averaged)
             self._phase_avg += a * (unit - self._phase_avg)
             self._freq_avg += a * (self.frequency_hz - self._freq_avg)
-        if (now_s - self._tracking_since < s.estimate_tau_s
-                or now_s - self._last_estimate_s < s.estimate_period_s):
+        first = self._averaged == ESTIMATE_FIRST_SAMPLES
+        if not first and (self._averaged < ESTIMATE_FIRST_SAMPLES
+                          or now_s - self._last_estimate_s < s.estimate_period_s):
             return
         self._last_estimate_s = now_s
         measured = math.degrees(cmath.phase(self._phase_avg))
