@@ -88,11 +88,18 @@ def preset_directories() -> list:
     return found
 
 
+#: Shipped files that are examples for other nodes or several feeders, not feeder presets:
+#: ``line_example`` (a line for ``feeder_line``), ``sim_example``, ``controller_example``. They
+#: resolve by name like a preset, but are not listed as presets.
+EXAMPLE_SUFFIX = "_example"
+
+
 def preset_names() -> list:
-    """Names of the presets that can be loaded (``bfv``, ``bft``, ...)."""
+    """Names of the feeder presets that can be loaded (``bfv``, ``bft``, ...)."""
     names = set()
     for directory in preset_directories():
-        names.update(p.stem for p in directory.glob("*.yaml"))
+        names.update(p.stem for p in directory.glob("*.yaml")
+                     if not p.stem.endswith(EXAMPLE_SUFFIX))
     return sorted(names)
 
 

@@ -34,6 +34,9 @@ def test_presets_load_with_paper_values():
 def test_preset_resolves_from_source_checkout():
     assert any((d / "bft.yaml").is_file() for d in preset_directories())
     assert {"bfv", "bft"} <= set(feeder_model.preset_names())
+    # the shipped examples for other nodes are no feeder presets (they still resolve by name)
+    assert not any(name.endswith("_example") for name in feeder_model.preset_names())
+    assert feeder_model.config_files.resolve_config("line_example").name == "line_example.yaml"
 
 
 @pytest.mark.parametrize("node_key", ["feeder_model_node", "/**", "/line1/feeder_model_node"])
