@@ -4,55 +4,13 @@ lifecycle node's services (ChangeState, GetState, GetAvailableTransitions) and i
 
 from __future__ import annotations
 
-import os
-import shutil
-import signal
-import subprocess
-import sys
 import time
 
-from ros_support import Recorder  # noqa: I100  (skips without rclpy)
+from ros_support import Recorder, ScriptProcess, script  # noqa: I100,F401  (skips without rclpy)
 
 from lifecycle_msgs.msg import Transition, TransitionEvent  # noqa: E402
 from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState  # noqa: E402
 from rcl_interfaces.srv import GetParameters, SetParameters  # noqa: E402
-
-
-def script(name):
-    """A console script of this environment (pip install -e .: scripts/setup_venv.sh)."""
-    path = shutil.which(name, path=os.path.dirname(sys.executable))
-    assert path, f"{name} console script not installed next to this python"
-    return path
-
-
-class ScriptProcess:
-    """A console script of the package as its own process on ``domain_id``."""
-
-    def __init__(self, domain_id, name, args):
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen([script(name), *map(str, args)], env=env,
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-    def alive(self):
-        return self.proc.poll() is None
-
-    def stop(self, sig=signal.SIGINT, timeout=15.0):
-        """Send ``sig``; (exit status, seconds to exit, stdout, stderr)."""
-        start = time.monotonic()
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-        try:
-            out, err = self.proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out, err = self.proc.communicate()
-        return self.proc.returncode, time.monotonic() - start, out, err
-
-    def wait(self, timeout=60.0):
-        out, err = self.proc.communicate(timeout=timeout)
-        return self.proc.returncode, out, err
-
 
 class LifecycleClient:
     """The lifecycle services of node ``fqn`` (e.g. ``/line1/feeder_a/feeder_model_node``),

@@ -89,28 +89,35 @@ class Recorder:
         return len(self.messages)
 
 
+def script(name):
+    """A console script of this environment (pip install -e .: scripts/setup_venv.sh)."""
+    path = shutil.which(name, path=os.path.dirname(sys.executable))
+    assert path, f"{name} console script not installed next to this python (setup_venv.sh)"
+    return path
+
+
 def node_command():
     """The ``feeder_model_node`` console script of this environment (pip install)."""
-    script = shutil.which("feeder_model_node", path=os.path.dirname(sys.executable))
-    assert script, "feeder_model_node console script not installed next to this python"
-    return [script]
+    return [script("feeder_model_node")]
 
 
-class NodeProcess:
-    """A feeder_model_node process with its own params file and namespace."""
+class ScriptProcess:
+    """A console script of the package as its own process on ``domain_id`` (DDS on loopback).
 
-    def __init__(self, domain_id, config="bfv", namespace="/line1/feeder_a", extra=(),
-                 params_file=None):
+    ``merge_stderr``: stderr goes into stdout (one log in order).
+    """
+
+    def __init__(self, domain_id, name, args=(), merge_stderr=False):
         env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
                    ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
-        path = params_file or resolve_config(config)
-        args = [*node_command(), "--ros-args", "--params-file", str(path)]
-        if namespace:
-            args += ["-r", f"__ns:={namespace}"]
-        self.proc = subprocess.Popen([*args, *extra], env=env, stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True)
+        self.proc = subprocess.Popen(
+            [script(name), *map(str, args)], env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT if merge_stderr else subprocess.PIPE, text=True)
 
-    def stop(self, sig=signal.SIGINT, timeout=10.0):
+    def alive(self):
+        return self.proc.poll() is None
+
+    def stop(self, sig=signal.SIGINT, timeout=15.0):
         """Send ``sig``; return (exit status, seconds to exit, stdout, stderr)."""
         start = time.monotonic()
         if self.proc.poll() is None:
@@ -120,8 +127,20 @@ class NodeProcess:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             out, err = self.proc.communicate()
-        return self.proc.returncode, time.monotonic() - start, out, err
+        return self.proc.returncode, time.monotonic() - start, out, err or ""
 
-    def wait(self, timeout=30.0):
+    def wait(self, timeout=60.0):
         out, err = self.proc.communicate(timeout=timeout)
-        return self.proc.returncode, out, err
+        return self.proc.returncode, out, err or ""
+
+
+class NodeProcess(ScriptProcess):
+    """A feeder_model_node process with its own params file and namespace."""
+
+    def __init__(self, domain_id, config="bfv", namespace="/line1/feeder_a", extra=(),
+                 params_file=None):
+        path = params_file or resolve_config(config)
+        args = ["--ros-args", "--params-file", str(path)]
+        if namespace:
+            args += ["-r", f"__ns:={namespace}"]
+        super().__init__(domain_id, "feeder_model_node", [*args, *extra])

@@ -10,16 +10,14 @@ before it (drive commands and estimates carry no header). Waits are for events (
 diagnostics), each with a generous wall-clock bound."""
 
 import os
-import signal
-import shutil
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 
-from tests.ros_support import RosHarness, next_domain_id  # noqa: F401  (skips without rclpy)
+from ros_support import (RosHarness, ScriptProcess, next_domain_id,  # noqa: F401,I100
+                         script)  # (skips without rclpy)
 
 import feeder_model  # noqa: E402
 from feeder_model.config_files import resolve_config  # noqa: E402
@@ -39,29 +37,16 @@ QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 
 
-def script(name):
-    path = shutil.which(name, path=os.path.dirname(sys.executable))
-    assert path, f"{name} console script not installed next to this python (setup_venv.sh)"
-    return path
+class Proc(ScriptProcess):
+    """One node of the loop in namespace NS, stderr merged into its log."""
 
-
-class Proc:
     def __init__(self, domain_id, name, *ros_args):
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen([script(name), "--ros-args", "-r", f"__ns:={NS}",
-                                      *ros_args], env=env, stdout=subprocess.PIPE,
-                                     stderr=subprocess.STDOUT, text=True)
+        super().__init__(domain_id, name, ["--ros-args", "-r", f"__ns:={NS}", *ros_args],
+                         merge_stderr=True)
 
     def stop(self, timeout=10.0):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-        try:
-            out, _ = self.proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out, _ = self.proc.communicate()
-        return self.proc.returncode, out
+        status, _, out, _ = super().stop(timeout=timeout)
+        return status, out
 
 
 class Log:
