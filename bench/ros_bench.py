@@ -44,7 +44,10 @@ from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
 
 import feeder_model  # noqa: E402
 from feeder_model.config_files import resolve_config  # noqa: E402
-from feeder_model.node import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
+try:
+    from feeder_model.ros_interface import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
+except ImportError:  # an older tree (PYTHONPATH=<old tree>): the QoS lived in node.py
+    from feeder_model.node import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
 
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH))

@@ -279,7 +279,7 @@ def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
     the period and the transient (in drive periods).
     """
     x, n, sa, ca = track.x, track.n, track.sa, track.ca
-    mu_k, mu_s, tol = track.mu_k, track.mu_s, track.tol
+    mu_k, tol = track.mu_k, track.tol
     bound_h, abs_n = ca + abs(n), abs(n)
     phase = 0.0
     s = s1 = h = h1 = 0.0

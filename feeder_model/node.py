@@ -34,8 +34,7 @@ from .errors import FeederModelError
 from .model import FeederModel
 from .node_settings import NodeSettings
 from .parameters import parameters_from_mapping
-from .ros_interface import (COMMAND_QOS, DIAGNOSTICS_PERIOD_S, LATCHED_QOS,  # noqa: F401
-                            PREDICTION_QOS, FeederInterface)
+from .ros_interface import FeederInterface
 from .service import FeederService
 
 #: main() wakes at least this often to check for shutdown (s): SIGTERM is served within it.

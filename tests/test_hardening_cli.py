@@ -4,7 +4,6 @@ the drive off. Each failed on the code before the hardening."""
 import json
 
 import numpy as np
-import pytest
 
 import feeder_model
 from feeder_model.cli import main

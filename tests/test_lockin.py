@@ -10,7 +10,6 @@ import cmath
 import numpy as np
 import pytest
 
-import feeder_model
 from feeder_model.errors import FeederConfigError
 from feeder_model.lockin import LockIn, wrap_deg
 from feeder_model.virtual_feeder import SimSettings, VirtualFeeder

@@ -16,7 +16,8 @@ from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
 
-from feeder_model.node import LATCHED_QOS, FeederModelNode  # noqa: E402
+from feeder_model.node import FeederModelNode  # noqa: E402
+from feeder_model.ros_interface import LATCHED_QOS  # noqa: E402
 from feeder_model.parameters import PARAMETER_SPECS  # noqa: E402
 
 NS = "/line1/feeder_a"

@@ -460,13 +460,13 @@ def tune_feed_rate(model: FeederModel, target_feed_rate: float, band,
             cost = _cost(c, objective)
             return cost if math.isfinite(cost) else 10.0 * float(costs[i])
 
-        res = scipy.optimize.minimize_scalar(scalar, bounds=(left, right), method="bounded",
-                                             options={"xatol": 1e-5 * best.frequency_hz,
-                                                      "maxiter": 25})
+        # every point it tries is kept in ``tried``: the best of them is the refinement
+        scipy.optimize.minimize_scalar(scalar, bounds=(left, right), method="bounded",
+                                       options={"xatol": 1e-5 * best.frequency_hz,
+                                                "maxiter": 25})
         for c in tried.values():
             if _cost(c, objective) < _cost(best, objective):
                 best = c
-        del res
     if verify_step > 0:
         best = search.verify(best, verify_step)
         candidates = tuple(best if c.frequency_hz == best.frequency_hz else c
