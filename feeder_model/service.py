@@ -147,6 +147,7 @@ class FeederService:
         self._level_key = self._operating_key()
         self.feed: Optional[FeedResult] = None  # conveying of self.prediction, once computed
         self._feed_of = None  # the prediction self.feed belongs to
+        self._conveying_key = None  # the conveying WARN last reported
 
     @classmethod
     def from_mappings(cls, feeder: Mapping, settings: Mapping = ()) -> "FeederService":
@@ -222,8 +223,9 @@ class FeederService:
         model = None
         if feeder is not None:
             model = FeederModel(parameters_from_mapping(feeder))
-            changed += tuple(sorted(k for k, v in model.params.to_mapping().items()
-                                    if self.model.params.to_mapping().get(k) != v))
+            old, new = self.model.params.to_mapping(), model.params.to_mapping()
+            changed += tuple(sorted(k for k in old.keys() | new.keys()
+                                    if old.get(k) != new.get(k)))
         return Update(model, new_settings, changed)
 
     def apply(self, update: Update) -> Optional[Prediction]:
@@ -233,12 +235,10 @@ class FeederService:
         feeder parameters did not change or no frequency has been commanded.
         """
         self.settings = update.settings
-        if update.model is None:
-            self._level_key = self._operating_key()
-            return None
-        self.model = update.model
+        if update.model is not None:
+            self.model = update.model
         self._level_key = self._operating_key()
-        if self.frequency_hz is None:
+        if update.model is None or self.frequency_hz is None:
             return None
         self.prediction = update.model.predict(self.frequency_hz, self.magnet_force_n)
         return self.prediction
@@ -280,7 +280,7 @@ class FeederService:
         """Whether the conveying WARN (backwards / not at all) started or ended with the
         latest :meth:`conveying` (publish the status at once)."""
         key = self._conveying_warning()
-        if key != getattr(self, "_conveying_key", None):
+        if key != self._conveying_key:
             self._conveying_key = key
             return True
         return False

@@ -251,3 +251,12 @@ def test_the_parameter_and_the_command_accept_the_same_forces(service):
         assert service.amplitude_command(force, 0.0).rejection is not None
         with pytest.raises(FeederConfigError, match="^magnet_force"):
             parameters_from_mapping(dict(service.model.params.to_mapping(), magnet_force=force))
+
+
+def test_an_update_names_what_changes_including_a_key_that_is_unset(service):
+    # Bug caught: a removed optional key (track_radius unset) reported as no change.
+    mapping = dict(service.model.params.to_mapping())
+    del mapping["track_radius"]
+    mapping["base_mass"] = 40.0
+    update = service.prepare(feeder=mapping, settings={"frame_id": "a"})
+    assert update.changed == ("frame_id", "base_mass", "track_radius")
