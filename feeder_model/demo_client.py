@@ -21,7 +21,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .constants import STANDARD_GRAVITY
-from .node import LATCHED_QOS
+from .ros_interface import LATCHED_QOS
 
 LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 NODE_NAME = "feeder_model_node"
