@@ -502,7 +502,7 @@ COMMANDS = (
             _compare_arguments, run_compare),
     Command("sensitivity", "ranked normalized sensitivities d ln y / d ln p at a drive",
             _sensitivity_arguments, run_sensitivity),
-    Command("tune", "drive frequency and magnet force for a target bowl acceleration",
+    Command("tune", "drive frequency and magnet force for a target bowl acceleration or feed rate",
             _tune_arguments, run_tune),
     Command("calibrate", "fit parameters to measured natural frequencies (and more)",
             _calibrate_arguments, run_calibrate),
