@@ -24,39 +24,17 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import feeder_model  # noqa: E402
-from feeder_model.controller import Controller, ControllerSettings  # noqa: E402
-from feeder_model.virtual_feeder import SimSettings, VirtualFeeder  # noqa: E402
+from feeder_model.closed_loop import (ACCEPTANCE_CONTROLLER, resonance_of_load,  # noqa: E402
+                                      run_closed_loop)
 
-OFFSET = 0.02
+OFFSET = ACCEPTANCE_CONTROLLER.resonance_offset
 
 
 def run(duration_s: float = 90.0):
+    """The acceptance case of the loop, with the model's resonance for the true load."""
     model = feeder_model.load("bfv")
-    sim = VirtualFeeder(model, SimSettings(sensor_noise=0.1, parts_mass_rate=0.05,
-                                           parts_mass_min=1.0, seed=7))
-    ctl = Controller(model, ControllerSettings(
-        target_bowl_acceleration=10.0, frequency_band=(45.0, 56.0), max_force=400.0,
-        search_force=20.0, resonance_offset=OFFSET, soft_start_s=3.0, estimate_load=True))
-    rows = []
-    while sim.time_s < duration_s - 1e-9:
-        m = sim.tick()
-        cmd = ctl.on_measurement(m.time_s, m.vertical, m.vertical_phase_deg)
-        if cmd is not None:
-            sim.command_frequency(cmd.frequency_hz)
-            sim.command_force(cmd.magnet_force_n)
-        rows.append((m.time_s, m.vertical, m.true_vertical, m.frequency_hz, m.magnet_force_n,
-                     m.parts_mass, ctl.parts_mass_estimate, ctl.state.value))
-    cols = list(zip(*rows))
-    out = {k: np.array(v) for k, v in zip(("t", "measured", "true", "frequency", "force",
-                                           "parts_mass", "estimate"), cols[:7])}
-    out["state"] = np.array(cols[7])
-    cache = {}
-    f3 = []
-    for pm in np.round(out["parts_mass"], 4):
-        if pm not in cache:
-            cache[pm] = model.with_parameters(parts_mass=float(pm)).natural_frequencies[2]
-        f3.append(cache[pm])
-    out["f_res"] = np.array(f3)
+    out, ctl = run_closed_loop(model, duration_s)
+    out["f_res"] = resonance_of_load(model, out["parts_mass"])
     return out, ctl
 
 

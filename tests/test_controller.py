@@ -11,36 +11,18 @@ import math
 import numpy as np
 import pytest
 
+from feeder_model.closed_loop import resonance_of_load, run_closed_loop
 from feeder_model.controller import Controller, ControllerSettings, State
 from feeder_model.errors import FeederConfigError
 from feeder_model.service import Level
-from feeder_model.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.virtual_feeder import SimSettings
 
-OFFSET = 0.02
+OFFSET = 0.02  # the resonance_offset, independent of the loop's settings
 SETTLE_S = 1.0  # after the soft start: one second for the amplitude loop to take over
 
 
 def run_loop(model, duration_s=90.0, settings=None, sim=None):
-    vf = VirtualFeeder(model, sim or SimSettings(sensor_noise=0.1, parts_mass_rate=0.05,
-                                                 parts_mass_min=1.0, seed=7))
-    ctl = Controller(model, settings or ControllerSettings(
-        target_bowl_acceleration=10.0, frequency_band=(45.0, 56.0), max_force=400.0,
-        search_force=20.0, resonance_offset=OFFSET, soft_start_s=3.0, estimate_load=True))
-    rows = []
-    while vf.time_s < duration_s - 1e-9:
-        meas = vf.tick()
-        cmd = ctl.on_measurement(meas.time_s, meas.vertical, meas.vertical_phase_deg)
-        if cmd is not None:
-            vf.command_frequency(cmd.frequency_hz)
-            vf.command_force(cmd.magnet_force_n)
-        rows.append((meas.time_s, meas.vertical, meas.true_vertical, meas.frequency_hz,
-                     meas.magnet_force_n, meas.parts_mass, ctl.parts_mass_estimate,
-                     ctl.state.value))
-    cols = list(zip(*rows))
-    run = {k: np.array(v) for k, v in zip(
-        ("t", "measured", "true", "frequency", "force", "parts_mass", "estimate"), cols[:7])}
-    run["state"] = np.array(cols[7])
-    return run, ctl
+    return run_closed_loop(model, duration_s, sim, settings)
 
 
 @pytest.fixture(scope="module")
@@ -49,13 +31,7 @@ def loop(bfv):
 
 
 def f_res(model, parts_mass):
-    cache = {}
-    out = np.empty_like(parts_mass)
-    for i, m in enumerate(np.round(parts_mass, 4)):
-        if m not in cache:
-            cache[m] = model.with_parameters(parts_mass=float(m)).natural_frequencies[2]
-        out[i] = cache[m]
-    return out
+    return resonance_of_load(model, parts_mass)
 
 
 def after_start(run):
