@@ -46,13 +46,13 @@ import numpy as np
 import scipy.optimize
 
 from ..conveying import convey_feeder, track_parameters
-from ..drive import MAX_MAGNET_FORCE_N, check_frequency
+from ..drive import MAX_MAGNET_FORCE_N
 from ..errors import DriveCommandError
 from ..model import FeederModel
 from ..monitoring import ResonanceMargin, resonance_margin
 from ..track import onsets, track_axes
 from .errors import AnalysisError
-from .tuning import DEFAULT_MIN_MARGIN, OBJECTIVES
+from .tuning import DEFAULT_MIN_MARGIN, OBJECTIVES, check_band
 
 DEFAULT_POINTS = 41
 DEFAULT_FORCE_POINTS = 25
@@ -226,13 +226,7 @@ def _check_inputs(target, band, objective, max_force, max_throw, min_margin, poi
     target = _positive("target_feed_rate", target, " (parts/min, up the track)")
     if objective not in OBJECTIVES:
         raise AnalysisError(f"objective={objective!r}: must be one of {', '.join(OBJECTIVES)}")
-    try:
-        lo, hi = (float(v) for v in band)
-    except (TypeError, ValueError):
-        raise AnalysisError(f"band={band!r}: must be two frequencies LO HI (Hz)") from None
-    lo, hi = check_frequency(lo), check_frequency(hi)
-    if not lo < hi:
-        raise AnalysisError(f"band: LO={lo:g} Hz must be below HI={hi:g} Hz")
+    lo, hi = check_band(band)
     if max_force is not None and not (isinstance(max_force, (int, float))
                                       and math.isfinite(max_force) and max_force > 0):
         raise DriveCommandError(f"max_force={max_force!r}: must be a finite positive force (N)")

@@ -229,12 +229,9 @@ class _Evaluator:
             feasible=bool(feasible(a)[0]))
 
 
-def _check_inputs(band, target, quantity, objective, max_force, min_margin, load_change, points,
-                  load_radius, max_load_effect):
-    if quantity not in TARGET_QUANTITIES:
-        raise AnalysisError(f"quantity={quantity!r}: must be one of {', '.join(TARGET_QUANTITIES)}")
-    if objective not in OBJECTIVES:
-        raise AnalysisError(f"objective={objective!r}: must be one of {', '.join(OBJECTIVES)}")
+def check_band(band) -> tuple:
+    """A drive band ``(LO, HI)`` in Hz as two checked floats, LO < HI; AnalysisError naming
+    it otherwise."""
     try:
         lo, hi = (float(v) for v in band)
     except (TypeError, ValueError):
@@ -242,6 +239,16 @@ def _check_inputs(band, target, quantity, objective, max_force, min_margin, load
     lo, hi = check_frequency(lo), check_frequency(hi)
     if not lo < hi:
         raise AnalysisError(f"band: LO={lo:g} Hz must be below HI={hi:g} Hz")
+    return lo, hi
+
+
+def _check_inputs(band, target, quantity, objective, max_force, min_margin, load_change, points,
+                  load_radius, max_load_effect):
+    if quantity not in TARGET_QUANTITIES:
+        raise AnalysisError(f"quantity={quantity!r}: must be one of {', '.join(TARGET_QUANTITIES)}")
+    if objective not in OBJECTIVES:
+        raise AnalysisError(f"objective={objective!r}: must be one of {', '.join(OBJECTIVES)}")
+    lo, hi = check_band(band)
     if not (isinstance(target, (int, float)) and math.isfinite(target) and target > 0):
         raise AnalysisError(f"target={target!r}: the target acceleration must be a finite "
                             "positive number (zero-to-peak)")
