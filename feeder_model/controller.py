@@ -52,6 +52,7 @@ from typing import Mapping, NamedTuple, Optional
 import numpy as np
 from scipy.optimize import brentq
 
+from .node_settings_mapping import typed_settings
 from .errors import FeederConfigError
 from .lockin import wrap_deg
 from .service import Level, Status
@@ -106,28 +107,7 @@ class ControllerSettings:
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "ControllerSettings":
         """Validated settings; unknown keys and bad values raise :class:`FeederConfigError`."""
-        known = set(cls.__dataclass_fields__)
-        unknown = sorted(set(mapping) - known)
-        if unknown:
-            raise FeederConfigError(f"feeder_controller_node: unknown setting(s) "
-                                    f"{', '.join(unknown)}; known: {', '.join(sorted(known))}")
-        values = {}
-        for name, value in mapping.items():
-            default = getattr(cls, name)
-            if name == "frequency_band":
-                if (not isinstance(value, (list, tuple)) or len(value) != 2
-                        or not all(_is_number(v) for v in value)):
-                    raise FeederConfigError(f"frequency_band={value!r}: must be [min, max] Hz")
-                value = (float(value[0]), float(value[1]))
-            elif isinstance(default, bool):
-                if not isinstance(value, bool):
-                    raise FeederConfigError(f"{name}={value!r}: must be true or false")
-            elif not _is_number(value):
-                raise FeederConfigError(f"{name}={value!r}: must be a finite number")
-            else:
-                value = float(value)
-            values[name] = value
-        settings = cls(**values)
+        settings = typed_settings(cls, mapping, "feeder_controller_node")
         settings.check()
         return settings
 
@@ -154,11 +134,6 @@ class ControllerSettings:
 
     def replace(self, **changes) -> "ControllerSettings":
         return replace(self, **changes)
-
-
-def _is_number(value) -> bool:
-    return (not isinstance(value, bool) and isinstance(value, (int, float))
-            and math.isfinite(value))
 
 
 class Command(NamedTuple):

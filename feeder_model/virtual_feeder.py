@@ -23,6 +23,7 @@ from typing import Mapping, Optional
 import numpy as np
 
 from .drive import check_frequency, check_magnet_force
+from .node_settings_mapping import typed_settings
 from .errors import FeederConfigError, FeederModelError
 from .lockin import DEFAULT_PERIODS, LockIn, SampleBuffer
 from .time_domain import TimeStepper
@@ -51,29 +52,7 @@ class SimSettings:
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "SimSettings":
         """Validated settings; unknown keys and bad values raise :class:`FeederConfigError`."""
-        known = {f for f in cls.__dataclass_fields__}
-        unknown = sorted(set(mapping) - known)
-        if unknown:
-            raise FeederConfigError(f"feeder_sim_node: unknown setting(s) {', '.join(unknown)}; "
-                                    f"known: {', '.join(sorted(known))}")
-        values = {}
-        for name, value in mapping.items():
-            default = getattr(cls, name)
-            if isinstance(default, bool):
-                if not isinstance(value, bool):
-                    raise FeederConfigError(f"{name}={value!r}: must be true or false")
-            elif isinstance(default, int):
-                if isinstance(value, bool) or not isinstance(value, int):
-                    raise FeederConfigError(f"{name}={value!r}: must be an integer")
-            elif isinstance(default, float):
-                if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                        or not math.isfinite(value):
-                    raise FeederConfigError(f"{name}={value!r}: must be a finite number")
-                value = float(value)
-            elif not isinstance(value, str):
-                raise FeederConfigError(f"{name}={value!r}: must be a string")
-            values[name] = value
-        settings = cls(**values)
+        settings = typed_settings(cls, mapping, "feeder_sim_node")
         settings.check()
         return settings
 
