@@ -117,21 +117,23 @@ def test_tangential_needs_magnet_radius(bfv_mapping):
 
 
 NUMERIC = [s.name for s in PARAMETER_SPECS if s.kind in ("float", "int")]
+BAD_NUMBERS = [math.nan, math.inf, -math.inf, -1.0, 0.0, "12", True, None, [1.0], 1e300,
+               10 ** 400]
 
 
-@pytest.mark.parametrize("key", NUMERIC)
-@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, -1.0, 0.0, "12", True, None,
-                                 [1.0], 1e300, 10 ** 400])
-def test_bad_numeric_values_are_rejected_naming_the_key(bfv_mapping, key, bad):
+def _physical(key, value) -> bool:
+    """Values of BAD_NUMBERS that are in fact valid for ``key`` (left out of the table)."""
     spec = SPECS_BY_NAME[key]
-    if bad == 0.0 and spec.low is not None and spec.low <= 0.0 and not spec.low_open:
-        pytest.skip(f"{key}=0 is physical")
-    if bad == -1.0 and spec.low is not None and spec.low <= -1.0:
-        pytest.skip(f"{key}=-1 is physical (its range is {spec.range_text})")
-    if key == "spring_twist_deg" and bad in (-1.0, 0.0):
-        pytest.skip("a negative or zero twist is physical")
-    if bad is None and not spec.required:
-        pytest.skip("None unsets an optional parameter")
+    if value == 0.0 and spec.low is not None and spec.low <= 0.0 and not spec.low_open:
+        return True  # e.g. parts_mass = 0 (an empty bowl), magnet_force = 0 (drive off)
+    if value == -1.0 and spec.low is not None and spec.low <= -1.0:
+        return True  # e.g. spring_twist_deg, track_angle_deg (the mirror helix)
+    return value is None and not spec.required  # None unsets an optional parameter
+
+
+@pytest.mark.parametrize("key, bad", [(key, bad) for key in NUMERIC for bad in BAD_NUMBERS
+                                      if not _physical(key, bad)])
+def test_bad_numeric_values_are_rejected_naming_the_key(bfv_mapping, key, bad):
     bfv_mapping[key] = bad
     assert _error_for(bfv_mapping).startswith(f"{key}=")
 
