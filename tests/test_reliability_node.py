@@ -102,6 +102,34 @@ def flood_values(count, valid=(48.0, 49.0, 50.5)):
     return values
 
 
+def steady_stream(attacker, frequencies, rate_hz):
+    """Publish ``frequencies`` on drive/frequency at a steady ``rate_hz``, spinning the
+    attacker in between; the values sent.
+
+    Steady means no catch-up bursts: if the client itself is held up (a garbage collection
+    of a test process that has run hundreds of tests, another process on the core), the
+    schedule restarts from now instead of sending the missed commands at once, which would
+    be a burst, not the steady stream under test (set-points keep only the newest 100).
+    """
+    import gc
+    period = 1.0 / rate_hz
+    msg = Float64()
+    sent = []
+    gc.disable()  # the client's own pauses are not the node's
+    try:
+        next_time = time.monotonic()
+        for value in frequencies:
+            msg.data = value
+            attacker.frequency.publish(msg)
+            sent.append(value)
+            next_time = max(next_time + period, time.monotonic() - period)
+            while time.monotonic() < next_time:
+                attacker.ros.executor.spin_once(timeout_sec=0.0)
+    finally:
+        gc.enable()
+    return sent
+
+
 def assert_prediction_equals_core(attacker, model, frequency):
     p = model.predict(frequency)
     assert attacker.bowl.last.accel.linear.z == p.accelerations["bowl_vertical"]
@@ -184,39 +212,32 @@ def test_soak_of_valid_commands_at_500_hz(capsys, soak):
     attacker = Attacker(domain)
     model = feeder_model.load("bft")
     try:
-        msg = Float64()
-        sent = 0
+        sent = []
 
         def stream(seconds, rate=500.0):
-            nonlocal sent
-            period = 1.0 / rate
-            start = time.monotonic()
-            next_time = start
-            while time.monotonic() - start < seconds:
-                msg.data = 45.0 + 0.001 * (sent % 5000)
-                attacker.frequency.publish(msg)
-                sent += 1
-                next_time += period
-                while time.monotonic() < next_time:
-                    attacker.ros.executor.spin_once(timeout_sec=0.0)
+            count = int(seconds * rate)
+            sent.extend(steady_stream(attacker, [45.0 + 0.001 * ((len(sent) + i) % 5000)
+                                                 for i in range(count)], rate))
 
         stream(2.0)  # warm-up: allocator, DDS history, caches
-        attacker.wait_predictions(sent, 10.0)
+        attacker.wait_predictions(len(sent), 10.0)
         rss_start = rss_kib(node.proc.pid)
         stream(duration)
-        assert attacker.wait_predictions(sent, 30.0), (sent, len(attacker.bowl))
+        assert attacker.wait_predictions(len(sent), 30.0), (
+            len(sent), [len(r) for r in (attacker.bowl, attacker.base, attacker.force,
+                                         attacker.response)], attacker.counters())
         rss_end = rss_kib(node.proc.pid)
         growth_mib = (rss_end - rss_start) / 1024
-        assert len(attacker.bowl) == sent  # none lost
+        assert len(attacker.bowl) == len(sent)  # none lost
         assert attacker.all_outputs_finite()
         assert growth_mib < 10.0
-        assert_prediction_equals_core(attacker, model, msg.data)
+        assert_prediction_equals_core(attacker, model, sent[-1])
     finally:
         attacker.close()
         status, stop_s, out, err = node.stop(signal.SIGTERM)
     assert status == 0 and "Traceback" not in err
     with capsys.disabled():
-        print(f"\n[soak] {sent} commands at 500 Hz over {duration + 2:.0f} s, "
+        print(f"\n[soak] {len(sent)} commands at 500 Hz over {duration + 2:.0f} s, "
               f"{len(attacker.bowl)} predictions, RSS {rss_start / 1024:.1f} -> "
               f"{rss_end / 1024:.1f} MiB ({growth_mib:+.2f} MiB); exit {status} in {stop_s:.2f} s")
 
@@ -398,31 +419,21 @@ def test_a_fast_stream_loses_no_vibration_prediction_with_conveying_on(capsys, t
     conveying = Recorder(attacker.node, TwistStamped, f"{NS}/prediction/conveying", DEEP)
     model = feeder_model.load("bfv")
     try:
-        msg = Float64()
-        sent = 0
-        start = time.monotonic()
-        next_time = start
-        while sent < 2000:  # 4 s at 500 Hz
-            msg.data = 45.0 + 0.003 * sent
-            attacker.frequency.publish(msg)
-            sent += 1
-            next_time += 0.002
-            while time.monotonic() < next_time:
-                attacker.ros.executor.spin_once(timeout_sec=0.0)
-        assert attacker.wait_predictions(sent, 30.0), (sent, len(attacker.bowl))
+        sent = steady_stream(attacker, [45.0 + 0.003 * i for i in range(2000)], 500.0)  # 4 s
+        assert attacker.wait_predictions(len(sent), 30.0), (len(sent), len(attacker.bowl))
         if not track:
             return
-        expected = model.convey(msg.data)
+        expected = model.convey(sent[-1])
         assert attacker.ros.spin_until(  # the two topics arrive each in its own time
             lambda: feed.messages and feed.last.data == expected.feed_rate
             and conveying.messages
             and conveying.last.twist.linear.x == expected.mean_velocity, 10.0)
-        assert len(attacker.bowl) == sent and len(feed) < sent
-        assert_prediction_equals_core(attacker, model, msg.data)
+        assert len(attacker.bowl) == len(sent) and len(feed) < len(sent)
+        assert_prediction_equals_core(attacker, model, sent[-1])
     finally:
         attacker.close()
         status, _, _, err = node.stop()
     assert status == 0 and "Traceback" not in err
     with capsys.disabled():
-        print(f"\n[conveying] {sent} commands at 500 Hz: {len(attacker.bowl)} vibration "
+        print(f"\n[conveying] {len(sent)} commands at 500 Hz: {len(attacker.bowl)} vibration "
               f"predictions, {len(feed)} conveying updates (newest first)")
