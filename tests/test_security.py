@@ -44,8 +44,13 @@ def test_node_opens_no_yaml_but_its_params_file(tmp_path):
         bowl = Recorder(client, AccelStamped, "/sec/prediction/bowl_acceleration")
         pub = client.create_publisher(Float64, "/sec/drive/frequency", 10)
         assert ros.spin_until(lambda: pub.get_subscription_count() >= 1, 60.0)
-        pub.publish(Float64(data=49.3))
-        assert ros.spin_until(lambda: len(bowl) >= 1, 20.0)
+        # Discovery matches the two sides one at a time (slower still under strace): a single
+        # command sent as soon as the node is seen can be lost, so resend until answered.
+        for _ in range(40):
+            pub.publish(Float64(data=49.3))
+            if ros.spin_until(lambda: len(bowl) >= 1, 0.5):
+                break
+        assert len(bowl) >= 1
     finally:
         ros.close()
         for child in _children(proc.pid):
