@@ -468,7 +468,7 @@ def _land(track: _Track, phase: float, s1: float, h1: float) -> tuple:
 # --------------------------------------------------------------------------- public API
 def convey(frequency_hz: float, vertical: complex, tangential: complex, *,
            track_angle_deg: float, friction: float, static_friction: Optional[float] = None,
-           restitution: float = 0.0) -> ConveyingResult:
+           restitution: float = 0.0, max_cycles: int = MAX_CYCLES) -> ConveyingResult:
     """Mean conveying velocity of a part on a track in sinusoidal motion.
 
     Parameters
@@ -487,6 +487,10 @@ def convey(frequency_hz: float, vertical: complex, tangential: complex, *,
         Static coefficient ``mu_s >= mu_k``; default ``mu_k``.
     restitution : float
         Newton's coefficient of restitution ``e`` in [0, 1).
+    max_cycles : int
+        Drive periods simulated at most when no periodic steady state appears (chaotic
+        bouncing): the velocity is then the mean over the second half of them. A node that
+        must answer in bounded time passes fewer than :data:`MAX_CYCLES`.
 
     Returns
     -------
@@ -521,7 +525,9 @@ def convey(frequency_hz: float, vertical: complex, tangential: complex, *,
                         f"(<= {MAX_DIMENSIONLESS_AMPLITUDE:g} g)")
     a = math.radians(abs(alpha_deg))
     track = _Track(xd, nd, math.sin(a), math.cos(a), mu_k, mu_s, e)
-    velocity, flight, slide, backward, period, transient = _steady_state(track)
+    if isinstance(max_cycles, bool) or not isinstance(max_cycles, int) or max_cycles < 4:
+        raise ConveyingError(f"max_cycles={max_cycles!r}: must be an integer >= 4")
+    velocity, flight, slide, backward, period, transient = _steady_state(track, max_cycles)
     if flight > 0.0:
         regime = "hopping"
     elif slide > 0.0:
@@ -655,7 +661,8 @@ class FeedResult:
 
 
 def convey_feeder(model, frequency_hz: float, magnet_force: Optional[float] = None,
-                  track: Optional[TrackParameters] = None) -> FeedResult:
+                  track: Optional[TrackParameters] = None,
+                  max_cycles: int = MAX_CYCLES) -> FeedResult:
     """Conveying of a feeder model's track at one drive (see :meth:`FeederModel.convey`).
 
     Parameters
@@ -667,6 +674,8 @@ def convey_feeder(model, frequency_hz: float, magnet_force: Optional[float] = No
         Force amplitude of one magnet (N); default the parameter ``magnet_force``.
     track : TrackParameters, optional
         Default: :func:`track_parameters` of the model's parameters.
+    max_cycles : int
+        As in :func:`convey`.
 
     Raises
     ------
@@ -682,7 +691,7 @@ def convey_feeder(model, frequency_hz: float, magnet_force: Optional[float] = No
     tangential = track.radius * theta_p
     result = convey(prediction.frequency_hz, zp, tangential, track_angle_deg=track.angle_deg,
                     friction=track.friction, static_friction=track.static_friction,
-                    restitution=track.restitution)
+                    restitution=track.restitution, max_cycles=max_cycles)
     return FeedResult(frequency_hz=prediction.frequency_hz,
                       magnet_force_n=prediction.magnet_force_n,
                       feed_rate=60.0 * result.mean_velocity / track.part_pitch,

@@ -41,6 +41,11 @@ from .parameters import parameters_from_mapping
 #: every diagnostics aggregator on the line); the counters stay exact and the full status
 #: follows on the periodic diagnostics.
 REJECTION_REPORTS_PER_S = 10.0
+#: Drive periods the service's conveying simulates at most when the part's motion has no
+#: periodic steady state (chaotic bouncing; ``period_cycles`` 0): 200 bounds one computation
+#: to ~15 ms where the offline default (2000) took 140 ms at BFT 49.98 Hz and stalled a node's
+#: command stream. Periodic motions converge long before; only the chaotic mean is coarser.
+CONVEYING_MAX_CYCLES = 200
 FREQUENCY_TOPIC = "drive/frequency"
 AMPLITUDE_TOPIC = "drive/amplitude"
 
@@ -263,7 +268,8 @@ class FeederService:
         if self._feed_of is not prediction:
             # predict() again inside (2 us): the same model, drive and numbers as prediction
             self.feed = convey_feeder(self.model, prediction.frequency_hz,
-                                      prediction.magnet_force_n)
+                                      prediction.magnet_force_n,
+                                      max_cycles=CONVEYING_MAX_CYCLES)
             self._feed_of = prediction
         return self.feed
 

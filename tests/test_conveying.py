@@ -368,3 +368,9 @@ def test_track_parameters_are_validated_naming_the_key(key, value, fragment):
     with pytest.raises(FeederConfigError) as error:
         feeder_model.parameters_from_mapping(mapping)
     assert str(error.value).startswith(f"{key}=") and fragment in str(error.value)
+
+
+@pytest.mark.parametrize("bad", [3, 0, -1, 2.5, True, "200"])
+def test_max_cycles_must_be_an_integer_of_at_least_4(bad):
+    with pytest.raises(ConveyingError, match="^max_cycles="):
+        convey(50.0, 1e-4, 3e-4, track_angle_deg=3.0, friction=0.4, max_cycles=bad)

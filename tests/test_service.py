@@ -260,3 +260,20 @@ def test_an_update_names_what_changes_including_a_key_that_is_unset(service):
     mapping["base_mass"] = 40.0
     update = service.prepare(feeder=mapping, settings={"frame_id": "a"})
     assert update.changed == ("frame_id", "base_mass", "track_radius")
+
+
+def test_a_chaotic_part_motion_is_bounded_in_the_service():
+    # BFT at 49.98 Hz: the part's bouncing has no periodic steady state (period 0); offline
+    # convey runs 2000 drive periods (140 ms), which stalled a node's command stream past its
+    # queue of 100. The service stops at CONVEYING_MAX_CYCLES = 200 (mean of the second half),
+    # and the chaotic mean agrees with the long run to 0.1 %.
+    from feeder_model.service import CONVEYING_MAX_CYCLES
+    model = feeder_model.load("bft")
+    service = FeederService(model)
+    service.frequency_command(49.98, 0.0)
+    feed = service.conveying()
+    offline = model.convey(49.98)
+    assert (offline.conveying.period_cycles, offline.conveying.transient_cycles) == (0, 1000)
+    assert feed.conveying.period_cycles == 0
+    assert feed.conveying.transient_cycles == CONVEYING_MAX_CYCLES // 2 == 100
+    assert feed.feed_rate == pytest.approx(offline.feed_rate, rel=1e-3)
