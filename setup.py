@@ -40,12 +40,12 @@ setup(
     entry_points={
         "console_scripts": [
             "feeder-model = feeder_model.cli.main:main",
-            "feeder_model_node = feeder_model.node:main",
-            "feeder_model_demo = feeder_model.demo_client:main",
-            "feeder_model_managed_node = feeder_model.managed_node:main",
-            "feeder_line = feeder_model.line:main",
-            "feeder_sim_node = feeder_model.sim_node:main",
-            "feeder_controller_node = feeder_model.controller_node:main",
+            "feeder_model_node = feeder_model.ros.node:main",
+            "feeder_model_demo = feeder_model.ros.demo_client:main",
+            "feeder_model_managed_node = feeder_model.ros.managed_node:main",
+            "feeder_line = feeder_model.ros.line:main",
+            "feeder_sim_node = feeder_model.ros.sim_node:main",
+            "feeder_controller_node = feeder_model.ros.controller_node:main",
         ],
     },
 )

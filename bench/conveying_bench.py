@@ -4,7 +4,7 @@
 
 Operating point: the BFV preset at 50 Hz, 325 N (hopping, throw number 1.69, with bounces:
 e = 0.2). Baseline: the Moreau-Jean fixed-step simulation
-(:mod:`feeder_model.conveying_fixed_step`) at 10^4 steps per period, 30 transient + 6
+(:mod:`feeder_model.conveying.fixed_step`) at 10^4 steps per period, 30 transient + 6
 measured periods. Agreement is asserted first: the first-order baseline is within 0.5 % at
 10^4 steps (it converges to the event-driven solution as the step shrinks; see
 tests/test_conveying.py). Timed: ``FeederModel.convey`` (prediction, track motion, steady
@@ -23,7 +23,7 @@ if str(ROOT) not in sys.path:
     sys.path.append(str(ROOT))
 
 import feeder_model  # noqa: E402
-from feeder_model.conveying_fixed_step import fixed_step_velocity  # noqa: E402
+from feeder_model.conveying.fixed_step import fixed_step_velocity  # noqa: E402
 
 FREQUENCY_HZ = 50.0
 TARGET_MEDIAN_S = 2e-3

@@ -22,9 +22,9 @@ import numpy as np
 import scipy.linalg
 
 import feeder_model
-from feeder_model.matrices import (constraint_coefficient, excitation_per_newton, mass_matrix,
-                                   stiffness_matrix)
-from feeder_model.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
+from feeder_model.core.matrices import (constraint_coefficient, excitation_per_newton, mass_matrix,
+                                        stiffness_matrix)
+from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
 
 TWO_PI = 2.0 * math.pi
 
@@ -34,7 +34,7 @@ def naive_predict(params, frequency_hz: float, magnet_force_n: float):
     """Everything from scratch, per call: M, K, Q, the eigenproblem, the modal sum, the outputs.
 
     Returns ``(response (4,) complex, acceleration (6,), floor_force (3,))`` in the order of
-    :data:`~feeder_model.outputs.ACCELERATION_KEYS` and ``FLOOR_FORCE_KEYS``.
+    :data:`~feeder_model.core.outputs.ACCELERATION_KEYS` and ``FLOOR_FORCE_KEYS``.
     """
     mass = mass_matrix(params)
     stiffness = stiffness_matrix(params)

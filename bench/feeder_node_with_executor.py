@@ -1,8 +1,8 @@
 """The feeder node spun by a chosen executor, for the benchmark's executor comparison only.
 
-``feeder_model_node`` (``feeder_model.node:main``) is what the headline figures measure; this
-launcher runs the same :class:`~feeder_model.node.FeederModelNode` with the same
-:func:`feeder_model.node.spin` loop under ``--executor single|events`` to show what the
+``feeder_model_node`` (``feeder_model.ros.node:main``) is what the headline figures measure; this
+launcher runs the same :class:`~feeder_model.ros.node.FeederModelNode` with the same
+:func:`feeder_model.ros.node.spin` loop under ``--executor single|events`` to show what the
 executor choice costs or gains.
 
     python bench/feeder_node_with_executor.py --executor single --ros-args --params-file ...
@@ -16,13 +16,13 @@ import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
-from feeder_model.node import FeederModelNode
+from feeder_model.ros.node import FeederModelNode
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from relay_node import make_executor  # noqa: E402
 
 try:
-    from feeder_model.node import spin
+    from feeder_model.ros.node import spin
 except ImportError:  # a feeder_model from before node.spin (benchmarking an old tree)
     from relay_node import spin  # noqa: E402
 

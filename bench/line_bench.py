@@ -28,13 +28,13 @@ import numpy as np
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH.parent))
 
-from bench import ros_bench as rb  # noqa: E402
-from bench.ros_bench import Client, Process, Target, _stats_us  # noqa: E402
+from geometry_msgs.msg import AccelStamped  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
-from geometry_msgs.msg import AccelStamped  # noqa: E402
+from bench import ros_bench as rb  # noqa: E402
+from bench.ros_bench import Client, Process, Target, _stats_us  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
 
 MIB = 1024.0
 

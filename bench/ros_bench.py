@@ -43,15 +43,17 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
+
 try:
-    from feeder_model.ros_interface import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
+    from feeder_model.ros.interface import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
 except ImportError:  # an older tree (PYTHONPATH=<old tree>): the QoS lived in node.py
-    from feeder_model.node import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
+    from feeder_model.ros.node import COMMAND_QOS, PREDICTION_QOS  # noqa: E402
 
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH))
 from relay_node import make_executor  # noqa: E402
+
 #: The client's QoS: a controller's (reliable, keep last 100).
 CLIENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                         history=HistoryPolicy.KEEP_LAST)
@@ -70,7 +72,7 @@ def node_executor_kind() -> str:
 
     (A feeder_model without ``node.make_executor`` spun rclpy's default, single-threaded.)
     """
-    from feeder_model import node
+    from feeder_model.ros import node
     if not hasattr(node, "make_executor"):
         return "single"
     return "events" if type(node.make_executor()).__name__ == "EventsExecutor" else "single"
@@ -88,7 +90,7 @@ def node_command(namespace: str, executor=None):
 
 
 def relay_command(namespace: str, executor: str, all_topics: bool = False):
-    """The relay with the node's own QoS (read from feeder_model.node, so they cannot drift).
+    """The relay with the node's own QoS (read from feeder_model.ros.node, so they cannot drift).
 
     ``all_topics``: it also publishes the node's three other prediction topics per command.
     """

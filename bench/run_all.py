@@ -30,9 +30,9 @@ if str(ROOT) not in sys.path:
     # Appended: a PYTHONPATH=<another tree> run benchmarks that tree's feeder_model.
     sys.path.append(str(ROOT))
 
+from bench import conveying_bench  # noqa: E402
 from bench import core_bench  # noqa: E402
 from bench import time_domain_bench  # noqa: E402
-from bench import conveying_bench  # noqa: E402
 
 
 def _commit(tree: Path, path: str) -> str:

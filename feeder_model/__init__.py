@@ -1,14 +1,16 @@
 """feeder_model: the elastodynamic model of vibratory bowl feeders (Mucchi et al., 2013).
 
-The core (this package, except :mod:`feeder_model.node`) is pure Python on numpy and scipy and
-imports nothing from ROS.
+Laid out by concern, in layers that import only downwards (``core`` at the bottom, the rclpy
+front ends of ``ros`` at the top); everything outside ``feeder_model.ros`` is pure Python on
+numpy and scipy and imports nothing from ROS.
 """
 
-from .config_files import load_parameters, preset_names
-from .errors import DriveCommandError, FeederConfigError, FeederModelError, SimulationError
-from .model import FeederModel, load
-from .outputs import Prediction, Sweep
-from .parameters import PARAMETER_SPECS, FeederParameters, parameters_from_mapping
+from feeder_model.core.errors import (DriveCommandError, FeederConfigError, FeederModelError,
+                                      SimulationError)
+from feeder_model.core.outputs import Prediction, Sweep
+from feeder_model.core.parameters import PARAMETER_SPECS, FeederParameters, parameters_from_mapping
+from feeder_model.files.config_files import load_parameters, preset_names
+from feeder_model.model import FeederModel, load
 
 __version__ = "0.1.0"
 

@@ -16,12 +16,14 @@ from typing import Mapping, Optional
 
 import numpy as np
 
-from .config_files import PathLike, load_parameters
-from .drive import (MAX_FREQUENCY_HZ, MAX_MAGNET_FORCE_N, MIN_FREQUENCY_HZ, MIN_MAGNET_FORCE_N,
-                    check_frequencies, check_frequency, check_magnet_force)
-from .modal import ModalBasis, compute_modal_basis
-from .outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry, Prediction, Sweep
-from .parameters import FeederParameters
+from feeder_model.core.drive import (MAX_FREQUENCY_HZ, MAX_MAGNET_FORCE_N, MIN_FREQUENCY_HZ,
+                                     MIN_MAGNET_FORCE_N, check_frequencies, check_frequency,
+                                     check_magnet_force)
+from feeder_model.core.modal import ModalBasis, compute_modal_basis
+from feeder_model.core.outputs import (ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry,
+                                       Prediction, Sweep)
+from feeder_model.core.parameters import FeederParameters
+from feeder_model.files.config_files import PathLike, load_parameters
 
 TWO_PI = 2.0 * math.pi
 #: Points per block of a sweep: the block's temporaries (~1.4 MB) stay in a 2 MB L2 cache, so
@@ -79,7 +81,7 @@ class FeederModel:
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "FeederModel":
         """Build from a flat mapping of parameter values (validated)."""
-        from .parameters import parameters_from_mapping
+        from feeder_model.core.parameters import parameters_from_mapping
         return cls(parameters_from_mapping(mapping))
 
     def with_parameters(self, **changes) -> "FeederModel":
@@ -277,9 +279,9 @@ class FeederModel:
                  ramp_s: float = 0.0, schedule=None, progress=None):
         """Response from rest to a drive waveform, ramp or schedule (signed signals).
 
-        See :func:`feeder_model.time_domain.simulate` (parameters, units, errors).
+        See :func:`feeder_model.dynamics.time_domain.simulate` (parameters, units, errors).
         """
-        from .time_domain import simulate
+        from feeder_model.dynamics.time_domain import simulate
         return simulate(self, duration_s, sample_rate_hz, frequency_hz, magnet_force,
                         waveform, ramp_s, schedule, progress)
 
@@ -287,18 +289,18 @@ class FeederModel:
                               waveform: str = "sine"):
         """Periodic steady state of a drive waveform by harmonic superposition.
 
-        See :func:`feeder_model.periodic.periodic_steady_state`.
+        See :func:`feeder_model.dynamics.periodic.periodic_steady_state`.
         """
-        from .periodic import periodic_steady_state
+        from feeder_model.dynamics.periodic import periodic_steady_state
         return periodic_steady_state(self, frequency_hz, magnet_force, waveform)
 
     def settling_time(self, frequency_hz: float, magnet_force: Optional[float] = None,
                       waveform: str = "sine", tolerance: float = 0.02) -> float:
         """Settling time from rest (s): bowl vertical within ``tolerance`` of its steady state.
 
-        See :func:`feeder_model.periodic.settling_time`.
+        See :func:`feeder_model.dynamics.periodic.settling_time`.
         """
-        from .periodic import settling_time
+        from feeder_model.dynamics.periodic import settling_time
         return settling_time(self, frequency_hz, magnet_force, waveform,
                              tolerance).settling_time_s
 
@@ -307,10 +309,10 @@ class FeederModel:
 
         Uses the track parameters (``track_radius``, ``friction_coefficient``, ``part_pitch``;
         optional ``track_angle_deg``, ``static_friction_coefficient``, ``restitution``); see
-        :func:`feeder_model.conveying.convey_feeder`. Raises
-        :class:`~feeder_model.errors.ConveyingError` naming a missing track key.
+        :func:`feeder_model.conveying.solver.convey_feeder`. Raises
+        :class:`~feeder_model.core.errors.ConveyingError` naming a missing track key.
         """
-        from .conveying import convey_feeder
+        from feeder_model.conveying.solver import convey_feeder
         return convey_feeder(self, frequency_hz, magnet_force)
 
     def __repr__(self) -> str:
@@ -330,7 +332,7 @@ def load(path_or_preset: PathLike, overrides: Optional[Mapping] = None,
         Parameter values replacing the file's.
     node : str, optional
         The node of a params file with several feeder nodes: a fully qualified node name or
-        a namespace (see :func:`feeder_model.config_files.load_parameters`).
+        a namespace (see :func:`feeder_model.files.config_files.load_parameters`).
 
     Raises
     ------

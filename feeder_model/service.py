@@ -10,7 +10,8 @@ Times are seconds on the node's clock (ROS time or sim time), passed in by the c
 service never reads a clock itself.
 
 >>> import feeder_model
->>> from feeder_model.service import FeederService, Level
+>>> from feeder_model.core.status import Level
+>>> from feeder_model.service import FeederService
 >>> service = FeederService(feeder_model.load("bfv"))
 >>> outcome = service.frequency_command(49.0, now_s=0.0)
 >>> round(outcome.prediction.floor_forces["vertical"], 1)
@@ -23,19 +24,20 @@ True
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 from typing import Mapping, NamedTuple, Optional
 
-from .conveying import REQUIRED_TRACK_KEYS, FeedResult, convey_feeder
-from .drive import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency, check_magnet_force
-from .errors import DriveCommandError
-from .model import FeederModel
-from .monitoring import resonance_margin, validity_note
-from .node_settings import NodeSettings
-from .outputs import Prediction
-from .parameters import parameters_from_mapping
+from feeder_model.conveying.solver import REQUIRED_TRACK_KEYS, FeedResult, convey_feeder
+from feeder_model.core.drive import (MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency,
+                                     check_magnet_force)
+from feeder_model.core.errors import DriveCommandError
+from feeder_model.core.monitoring import resonance_margin, validity_note
+from feeder_model.core.node_settings import NodeSettings
+from feeder_model.core.outputs import Prediction
+from feeder_model.core.parameters import parameters_from_mapping
+from feeder_model.core.status import Level, Status
+from feeder_model.model import FeederModel
 
 #: At most this many per-command ERROR reports a second (a flood of garbage must not flood
 #: every diagnostics aggregator on the line); the counters stay exact and the full status
@@ -56,33 +58,6 @@ def _warn(level, message: str, warning: str) -> tuple:
     if level < Level.WARN:
         return Level.WARN, warning
     return level, f"{message}; {warning}"
-
-
-class Level(enum.IntEnum):
-    """Status levels, with the values of ``diagnostic_msgs/DiagnosticStatus``."""
-
-    OK = 0
-    WARN = 1
-    ERROR = 2
-    STALE = 3
-
-
-@dataclass(frozen=True)
-class Status:
-    """The service's status for diagnostics.
-
-    Attributes
-    ----------
-    level : Level
-    message : str
-        One line for people.
-    values : tuple of (str, str)
-        Key/value pairs (SI units in the key names).
-    """
-
-    level: Level
-    message: str
-    values: tuple
 
 
 class CommandOutcome(NamedTuple):

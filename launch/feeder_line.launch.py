@@ -29,7 +29,7 @@ def _feeders(params_file):
     """The feeder nodes' full names in the params file (as feeder_line reads them)."""
     from pathlib import Path
 
-    from feeder_model.config_files import feeder_node_names, read_yaml
+    from feeder_model.files.config_files import feeder_node_names, read_yaml
     return list(feeder_node_names(read_yaml(Path(params_file)), params_file))
 
 

@@ -19,9 +19,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import feeder_model  # noqa: E402
-from feeder_model.constants import STANDARD_GRAVITY as G  # noqa: E402
-from feeder_model.conveying import convey  # noqa: E402
-from feeder_model.conveying_map import conveying_map, plot_map  # noqa: E402
+from feeder_model.conveying.maps import conveying_map, plot_map  # noqa: E402
+from feeder_model.conveying.solver import convey  # noqa: E402
+from feeder_model.core.constants import STANDARD_GRAVITY as G  # noqa: E402
 
 IMG = ROOT / "docs" / "img"
 

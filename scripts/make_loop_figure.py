@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The README's figure of the virtual feeder and the reference controller (issue 12).
 
-Runs :class:`feeder_model.virtual_feeder.VirtualFeeder` and
-:class:`feeder_model.controller.Controller` in closed loop, in plain Python (what
+Runs :class:`feeder_model.control.virtual_feeder.VirtualFeeder` and
+:class:`feeder_model.control.controller.Controller` in closed loop, in plain Python (what
 tests/test_controller.py runs, and what the three nodes do over DDS): the BFV draining from
 5.1 kg to 1.0 kg at 0.05 kg/s, target 10 m/s^2, band 45-56 Hz, max force 400 N, sensor noise
 0.1 m/s^2, 90 s of feeder time. Plots amplitude, frequency (with f_res(t)(1 - offset), f_res(t)
@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import feeder_model  # noqa: E402
-from feeder_model.closed_loop import (ACCEPTANCE_CONTROLLER, resonance_of_load,  # noqa: E402
-                                      run_closed_loop)
+from feeder_model.control.closed_loop import (ACCEPTANCE_CONTROLLER,  # noqa: E402
+                                              resonance_of_load, run_closed_loop)
 
 OFFSET = ACCEPTANCE_CONTROLLER.resonance_offset
 

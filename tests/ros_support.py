@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from feeder_model.config_files import resolve_config
+from feeder_model.files.config_files import resolve_config
 
 if os.environ.get("FEEDER_MODEL_REQUIRE_ROS") == "1":
     import rclpy  # noqa: F401  - the test command installs ROS: missing rclpy is a failure

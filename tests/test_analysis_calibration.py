@@ -7,12 +7,12 @@ import pytest
 import yaml
 
 import feeder_model
-from feeder_model import paper
+from feeder_model.core import paper
 from feeder_model.analysis import (calibrate, impact_stiffness, parse_measured, read_measured,
                                    single_dof_stiffness)
 from feeder_model.analysis.impact import read_impact_file
 from feeder_model.analysis.param_files import node_settings, render_params_file
-from feeder_model.errors import FeederConfigError
+from feeder_model.core.errors import FeederConfigError
 
 
 @pytest.mark.parametrize("name", ["bfv", "bft"])

@@ -5,18 +5,18 @@ import math
 
 import pytest
 
-from feeder_model import paper
+from feeder_model.core import paper
 from feeder_model.analysis import (apply_changes, compare, compare_changes, operating_point,
                                    paper_study)
 from feeder_model.analysis.compare import parse_scales
-from feeder_model.errors import FeederConfigError
+from feeder_model.core.errors import FeederConfigError
 
 
 def test_spring_angle_study_reproduces_the_phi_z_100_floor_forces(bfv):
     study = paper_study("spring-angle", bfv)
     forces = study.comparison.modified.floor_force
     published = paper.FLOOR_FORCES_BFV_N[100.0]
-    # Peak-to-peak (the convention of feeder_model.paper): 56 N and 103 N within 1 %.
+    # Peak-to-peak (the convention of feeder_model.core.paper): 56 N and 103 N within 1 %.
     assert 2 * forces["vertical"] == pytest.approx(published["vertical"], rel=0.01)
     assert 2 * forces["tangential"] == pytest.approx(published["tangential"], rel=0.01)
     assert study.comparison.modified.natural_frequencies_hz != \

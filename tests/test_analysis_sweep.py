@@ -9,7 +9,7 @@ import pytest
 
 from feeder_model.analysis import AnalysisError, frequency_grid, run_sweep
 from feeder_model.analysis.plots import plot_sweep
-from feeder_model.errors import DriveCommandError
+from feeder_model.core.errors import DriveCommandError
 
 
 def test_linear_and_log_grids_hit_the_edges():

@@ -7,7 +7,7 @@ import pytest
 
 from feeder_model.analysis import AnalysisError, tune
 from feeder_model.analysis.plots import plot_tuning
-from feeder_model.errors import DriveCommandError
+from feeder_model.core.errors import DriveCommandError
 
 
 def _margin(model, f):

@@ -1,4 +1,4 @@
-"""The validation report: paper numbers from feeder_model.paper, model numbers computed."""
+"""The validation report: paper numbers from feeder_model.core.paper, model numbers computed."""
 
 import json
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from feeder_model import paper
+from feeder_model.core import paper
 from feeder_model.analysis import frf_sum, point_inertance, validate
 
 

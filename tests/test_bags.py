@@ -1,4 +1,4 @@
-"""ROS 2 bags (feeder_model.bags): MCAP written by the mcap writer, read back with the MCAP
+"""ROS 2 bags (feeder_model.files.bags): MCAP written by the mcap writer, read back with the MCAP
 project's own reader and mcap_ros2's CDR decoder, compared sample by sample with the run."""
 
 import re
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import feeder_model
-from feeder_model import bags
+from feeder_model.files import bags
 
 mcap_reader = pytest.importorskip("mcap.reader")
 ros2_decoder = pytest.importorskip("mcap_ros2.decoder")

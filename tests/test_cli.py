@@ -65,7 +65,7 @@ def test_human_readable_tables(capsys):
 
 
 def test_config_path_works_like_a_preset(capsys):
-    path = feeder_model.config_files.resolve_config("bfv")
+    path = feeder_model.files.config_files.resolve_config("bfv")
     _, by_path, _ = run_cli(capsys, "modes", str(path), "--json")
     _, by_name, _ = run_cli(capsys, "modes", "bfv", "--json")
     assert by_path == by_name

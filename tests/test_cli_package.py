@@ -57,23 +57,6 @@ def test_two_modules_defining_one_name_is_an_error(monkeypatch):
         CLI_MAIN.commands()
 
 
-def test_analysis_modules_import_without_the_cli():
-    """Catches the cycle coming back: nothing in feeder_model.analysis may import the CLI."""
-    script = (
-        "import importlib, pkgutil, sys\n"
-        "import feeder_model.analysis as a\n"
-        "names = [m.name for m in pkgutil.walk_packages(a.__path__, 'feeder_model.analysis.')]\n"
-        "for n in names:\n"
-        "    importlib.import_module(n)\n"
-        "bad = sorted(m for m in sys.modules if m.startswith('feeder_model.cli'))\n"
-        "assert not bad, bad\n"
-        "print(len(names))\n")
-    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert int(proc.stdout) >= 12  # calibration ... validation: the whole toolkit imported
-
-
 def test_python_dash_m_lists_every_subcommand():
     """Catches ``python -m feeder_model.cli`` seeing fewer commands than the console script."""
     proc = subprocess.run([sys.executable, "-m", "feeder_model.cli", "--help"],

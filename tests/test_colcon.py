@@ -53,7 +53,7 @@ def test_colcon_build_installs_executables_configs_and_index(workspace):
 
 def test_install_space_imports_the_installed_copy_and_finds_presets(workspace):
     out = subprocess.run(sourced(workspace, "cd / && python3 -c 'import feeder_model, "
-                                            "feeder_model.config_files as c; "
+                                            "feeder_model.files.config_files as c; "
                                             "print(feeder_model.__file__); "
                                             "print(c.resolve_config(\"bfv\"))'"),
                          capture_output=True, text=True, timeout=60,

@@ -17,13 +17,13 @@ import pytest
 
 import feeder_model
 from feeder_model.cli import main
-from feeder_model.config_files import (ROS_OWN_PARAMETERS, choose_node, defined_node_names,
+from feeder_model.files.config_files import (ROS_OWN_PARAMETERS, choose_node, defined_node_names,
                                        is_ros_own_parameter, load_parameters, node_sections,
                                        node_specific_keys, parse_override,
                                        preset_directories, resolve_config,
                                        resolve_node_parameters, split_parameters)
-from feeder_model.errors import FeederConfigError
-from feeder_model.rcl_yaml import load_yaml, rcl_scalar
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.files.rcl_yaml import load_yaml, rcl_scalar
 
 BFV_TEXT = resolve_config("bfv").read_text()
 FQN_A = "/line1/feeder_a/feeder_model_node"

@@ -2,7 +2,7 @@
 
 What rclpy gives a node (``Node._parameter_overrides``: rcl_yaml_param_parser's types, the
 sections rclpy applies to that node's fully qualified name, in its order) is the reference for
-:mod:`feeder_model.rcl_yaml` and :func:`feeder_model.config_files.resolve_node_parameters`;
+:mod:`feeder_model.files.rcl_yaml` and :func:`feeder_model.files.config_files.resolve_node_parameters`;
 a :class:`FeederModelNode` under a namespace must end up with the parameters the CLI reads.
 """
 
@@ -15,9 +15,9 @@ from ros_support import RosHarness  # noqa: I100  (skips the module without rclp
 
 import rclpy  # noqa: E402
 
-from feeder_model.config_files import (load_parameters, read_yaml,  # noqa: E402
+from feeder_model.files.config_files import (load_parameters, read_yaml,  # noqa: E402
                                        resolve_config, resolve_node_parameters)
-from feeder_model.rcl_yaml import load_yaml  # noqa: E402
+from feeder_model.files.rcl_yaml import load_yaml  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -122,7 +122,7 @@ def test_resolved_sections_match_rclpy(tmp_path, name, namespace):
 
 
 def _node_params(path, namespace):
-    from feeder_model.node import FeederModelNode
+    from feeder_model.ros.node import FeederModelNode
     ros = RosHarness(["--ros-args", "--params-file", str(path), "-r", f"__ns:={namespace}"])
     try:
         node = ros.add(FeederModelNode(context=ros.context))

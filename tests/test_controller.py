@@ -1,5 +1,5 @@
-"""The reference controller (feeder_model.controller) in closed loop with the virtual feeder
-(feeder_model.virtual_feeder), in a plain Python loop, no ROS: the acceptance numbers of
+"""The reference controller (feeder_model.control.controller) in closed loop with the virtual feeder
+(feeder_model.control.virtual_feeder), in a plain Python loop, no ROS: the acceptance numbers of
 issue 12 on the BFV (config/bfv.yaml) with its parts load draining from 5.1 kg to 1.0 kg at
 0.05 kg/s, target 10 m/s^2, band 45-56 Hz, max_force 400 N, sensor noise 0.1 m/s^2.
 
@@ -11,11 +11,11 @@ import math
 import numpy as np
 import pytest
 
-from feeder_model.closed_loop import resonance_of_load, run_closed_loop
-from feeder_model.controller import Controller, ControllerSettings, State
-from feeder_model.errors import FeederConfigError
+from feeder_model.control.closed_loop import resonance_of_load, run_closed_loop
+from feeder_model.control.controller import Controller, ControllerSettings, State
+from feeder_model.core.errors import FeederConfigError
 from feeder_model.service import Level
-from feeder_model.virtual_feeder import SimSettings
+from feeder_model.control.virtual_feeder import SimSettings
 
 OFFSET = 0.02  # the issue's resonance_offset, independent of the loop's settings
 SETTLE_S = 1.0  # after the soft start: one second for the amplitude loop to take over

@@ -10,7 +10,7 @@ import pytest
 
 import feeder_model
 from feeder_model.cli import main
-from feeder_model.constants import STANDARD_GRAVITY
+from feeder_model.core.constants import STANDARD_GRAVITY
 
 
 def run_cli(capsys, *argv):

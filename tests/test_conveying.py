@@ -1,4 +1,4 @@
-"""Parts on the track (feeder_model.conveying): limits, onsets, closed forms, convergence.
+"""Parts on the track (feeder_model.conveying.solver): limits, onsets, closed forms, convergence.
 
 Every expected number comes from published theory or a closed form computed here, never from
 what the code printed: the onset criteria of Redford and Boothroyd (1967) / Boothroyd,
@@ -16,12 +16,12 @@ import pytest
 from scipy.optimize import brentq
 
 import feeder_model
-from feeder_model import conveying
-from feeder_model.constants import STANDARD_GRAVITY as G
-from feeder_model.conveying import convey
-from feeder_model.conveying_fixed_step import fixed_step_velocity
-from feeder_model.errors import ConveyingError, FeederConfigError, FeederModelError
-from feeder_model.track import onsets, track_axes
+from feeder_model.conveying import solver as conveying
+from feeder_model.core.constants import STANDARD_GRAVITY as G
+from feeder_model.conveying.solver import convey
+from feeder_model.conveying.fixed_step import fixed_step_velocity
+from feeder_model.core.errors import ConveyingError, FeederConfigError, FeederModelError
+from feeder_model.conveying.track import onsets, track_axes
 
 
 def straight_line(gamma, psi_deg, alpha_deg, frequency_hz):
@@ -332,7 +332,7 @@ def test_feeder_convey_uses_the_bowl_motion_at_the_track_radius():
 def test_track_motion_angle_and_phase_of_straight_line_vibration():
     # In-phase x = 3 z: straight line at atan(1/3) = 18.43 deg, phase 0; anti-phase: -18.43
     # deg, phase 180. Bug caught: the angle of the amplitudes without the phase's sign.
-    from feeder_model.track import track_motion
+    from feeder_model.conveying.track import track_motion
     inphase = track_motion(1e-4 * cmath.exp(0.7j), 3e-4 * cmath.exp(0.7j))
     assert inphase.vibration_angle_deg == pytest.approx(math.degrees(math.atan(1 / 3)),
                                                         abs=1e-12)

@@ -6,8 +6,8 @@ from ros_support import RosHarness  # noqa: I100  (skips the module without rclp
 
 from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 
-from feeder_model.config_files import resolve_config  # noqa: E402
-from feeder_model.demo_client import find_status, status_name  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
+from feeder_model.ros.demo_client import find_status, status_name  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -23,7 +23,7 @@ def test_the_status_of_the_namespace_is_picked_among_others():
 
 def test_status_name_is_the_name_the_node_publishes():
     """Catches the demo's expected name drifting from the node's f"{fqn}: feeder model"."""
-    from feeder_model.node import FeederModelNode
+    from feeder_model.ros.node import FeederModelNode
     ros = RosHarness(["--ros-args", "--params-file", str(resolve_config("bfv")),
                       "-r", "__ns:=/line1/feeder_a"])
     try:

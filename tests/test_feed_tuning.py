@@ -16,7 +16,7 @@ import feeder_model
 from feeder_model.analysis import AnalysisError
 from feeder_model.analysis.feed_tuning import tune_feed_rate
 from feeder_model.cli import main
-from feeder_model.errors import ConveyingError
+from feeder_model.core.errors import ConveyingError
 
 BAND = (45.0, 51.0)
 

@@ -20,7 +20,7 @@ from ros_support import (RosHarness, ScriptProcess, next_domain_id,  # noqa: F40
                          script)  # (skips without rclpy)
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import AccelStamped, Vector3Stamped  # noqa: E402

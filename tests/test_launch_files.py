@@ -78,7 +78,7 @@ def test_every_executable_and_package_exists(path):
 def test_params_files_exist_and_define_feeders(path):
     """Catches a default params file that is missing from config/ (so not installed) or has no
     /<ns>/feeder_model_node section for the line."""
-    from feeder_model.config_files import feeder_node_names, read_yaml
+    from feeder_model.files.config_files import feeder_node_names, read_yaml
     yamls = {v for v in constants(ast.parse(path.read_text())).values()
              if isinstance(v, str) and v.endswith(".yaml")}
     yamls |= set(re.findall(r'"([\w.-]+\.yaml)"', path.read_text()))

@@ -10,9 +10,9 @@ from ros_support import Recorder, RosHarness, next_domain_id  # noqa: I100
 from lifecycle_support import LifecycleClient, ScriptProcess, Transition  # noqa: E402
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
-from feeder_model.line import UsageError, parse_options  # noqa: E402
-from feeder_model.ros_interface import LATCHED_QOS  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
+from feeder_model.ros.line import UsageError, parse_options  # noqa: E402
+from feeder_model.ros.interface import LATCHED_QOS  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import AccelStamped  # noqa: E402

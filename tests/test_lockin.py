@@ -1,4 +1,4 @@
-"""The lock-in demodulator (feeder_model.lockin) and the virtual feeder (feeder_model.
+"""The lock-in demodulator (feeder_model.control.lockin) and the virtual feeder (feeder_model.
 virtual_feeder), without ROS: steady state against ``predict`` (acceleration = displacement
 + 180 deg), the half-wave drive's fundamental, the start-up transient of mode 3 (time constant
 1/(zeta omega)), the draining load (the model really swapped), the sensor noise, and the
@@ -10,10 +10,10 @@ import cmath
 import numpy as np
 import pytest
 
-from feeder_model.errors import FeederConfigError
-from feeder_model.lockin import LockIn, wrap_deg
-from feeder_model.virtual_feeder import SimSettings, VirtualFeeder
-from feeder_model.waveforms import harmonic_coefficients
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.control.lockin import LockIn, wrap_deg
+from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.dynamics.waveforms import harmonic_coefficients
 
 
 def steady(model, frequency, force, waveform="sine", seconds=6.0):
@@ -126,5 +126,5 @@ def test_bad_settings_are_named(settings, words):
 def test_docstring_example():
     """The module's example (a 3.0 amplitude at -0.5 rad) runs as written."""
     import doctest
-    import feeder_model.lockin
-    assert doctest.testmod(feeder_model.lockin).failed == 0
+    import feeder_model.control.lockin
+    assert doctest.testmod(feeder_model.control.lockin).failed == 0

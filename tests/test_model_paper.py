@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from feeder_model import paper
-from feeder_model.matrices import COORDINATES
+from feeder_model.core import paper
+from feeder_model.core.matrices import COORDINATES
 
 FEEDERS = ("bft", "bfv")
 
@@ -186,7 +186,7 @@ HAND_MATRICES = {
 
 @pytest.mark.parametrize("name", FEEDERS)
 def test_eq12_eq18_entries_computed_by_hand(feeders, name):
-    from feeder_model.matrices import excitation_per_newton, mass_matrix, stiffness_matrix
+    from feeder_model.core.matrices import excitation_per_newton, mass_matrix, stiffness_matrix
     params = feeders[name].params
     hand = HAND_MATRICES[name]
     for computed, expected in ((mass_matrix(params), hand["M"]),

@@ -7,7 +7,7 @@ import pytest
 from ros_support import Recorder, RosHarness  # noqa: I100  (skips the module without rclpy)
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
@@ -16,9 +16,9 @@ from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
 
-from feeder_model.node import FeederModelNode  # noqa: E402
-from feeder_model.ros_interface import LATCHED_QOS  # noqa: E402
-from feeder_model.parameters import PARAMETER_SPECS  # noqa: E402
+from feeder_model.ros.node import FeederModelNode  # noqa: E402
+from feeder_model.ros.interface import LATCHED_QOS  # noqa: E402
+from feeder_model.core.parameters import PARAMETER_SPECS  # noqa: E402
 
 NS = "/line1/feeder_a"
 pytestmark = pytest.mark.ros

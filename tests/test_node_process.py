@@ -10,8 +10,8 @@ from ros_support import (NodeProcess, Recorder, RosHarness, next_domain_id,  # n
                          node_command)
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
-from feeder_model.ros_interface import LATCHED_QOS  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
+from feeder_model.ros.interface import LATCHED_QOS  # noqa: E402
 
 from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402

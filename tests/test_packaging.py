@@ -46,7 +46,7 @@ def test_presets_resolve_from_the_installed_prefix(prefix):
     env = dict(os.environ, PYTHONPATH=purelib)
     env.pop("FEEDER_MODEL_CONFIG_DIR", None)
     env.pop("AMENT_PREFIX_PATH", None)
-    probe = ("import feeder_model, feeder_model.config_files as c; "
+    probe = ("import feeder_model, feeder_model.files.config_files as c; "
              "print(feeder_model.__file__); print(c.resolve_config('bft'))")
     out = subprocess.run([sys.executable, "-c", probe], cwd="/", env=env, capture_output=True,
                          text=True, timeout=60)

@@ -7,8 +7,8 @@ import yaml
 
 import feeder_model
 from feeder_model import FeederConfigError, load_parameters, parameters_from_mapping
-from feeder_model.config_files import preset_directories, read_parameter_mapping, resolve_config
-from feeder_model.parameters import PARAMETER_SPECS, SPECS_BY_NAME
+from feeder_model.files.config_files import preset_directories, read_parameter_mapping, resolve_config
+from feeder_model.core.parameters import PARAMETER_SPECS, SPECS_BY_NAME
 
 
 @pytest.fixture()
@@ -36,7 +36,7 @@ def test_preset_resolves_from_source_checkout():
     assert {"bfv", "bft"} <= set(feeder_model.preset_names())
     # the shipped examples for other nodes are no feeder presets (they still resolve by name)
     assert not any(name.endswith("_example") for name in feeder_model.preset_names())
-    assert feeder_model.config_files.resolve_config("line_example").name == "line_example.yaml"
+    assert feeder_model.files.config_files.resolve_config("line_example").name == "line_example.yaml"
 
 
 @pytest.mark.parametrize("node_key", ["feeder_model_node", "/**", "/line1/feeder_model_node"])

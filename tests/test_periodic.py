@@ -1,4 +1,4 @@
-"""Periodic steady state by harmonic superposition and settling time (feeder_model.periodic),
+"""Periodic steady state by harmonic superposition and settling time (feeder_model.dynamics.periodic),
 against predict, the long-run simulation, statics and the simulated start-up."""
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import feeder_model
-from feeder_model.periodic import periodic_steady_state, settling_time
+from feeder_model.dynamics.periodic import periodic_steady_state, settling_time
 
 
 @pytest.fixture(scope="module")

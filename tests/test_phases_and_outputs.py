@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import feeder_model
-from feeder_model.matrices import COORDINATES, dependent_twist_map
-from feeder_model.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
+from feeder_model.core.matrices import COORDINATES, dependent_twist_map
+from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
 
 TWO_PI = 2.0 * math.pi
 

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 import feeder_model
 from feeder_model import FeederConfigError, FeederModel, parameters_from_mapping
-from feeder_model.config_files import read_parameter_mapping, resolve_config
-from feeder_model.parameters import PARAMETER_SPECS, SPECS_BY_NAME
+from feeder_model.files.config_files import read_parameter_mapping, resolve_config
+from feeder_model.core.parameters import PARAMETER_SPECS, SPECS_BY_NAME
 
 BFV = read_parameter_mapping(resolve_config("bfv"))
 BFT = read_parameter_mapping(resolve_config("bft"))

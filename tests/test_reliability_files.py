@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from feeder_model.config_files import resolve_config
+from feeder_model.files.config_files import resolve_config
 
 BFV_TEXT = resolve_config("bfv").read_text()
 

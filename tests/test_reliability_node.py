@@ -10,7 +10,7 @@ import pytest
 from ros_support import NodeProcess, Recorder, RosHarness, next_domain_id  # noqa: I100
 
 import feeder_model  # noqa: E402
-from feeder_model.config_files import resolve_config  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
@@ -151,7 +151,7 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
     Bugs caught: KEEP_ALL commands (the newest answered seconds late, after thousands of stale
     ones), one ERROR diagnostic per garbage command on the shared /diagnostics, counters that
     drift from what was predicted, a crash or a non-finite output on garbage."""
-    from feeder_model.ros_interface import COMMAND_QOS
+    from feeder_model.ros.interface import COMMAND_QOS
     from feeder_model.service import REJECTION_REPORTS_PER_S
     domain = next_domain_id()
     node = NodeProcess(domain, "bfv", NS)

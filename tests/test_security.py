@@ -11,7 +11,7 @@ import pytest
 
 from ros_support import Recorder, RosHarness, next_domain_id, node_command  # noqa: I100
 
-from feeder_model.config_files import resolve_config  # noqa: E402
+from feeder_model.files.config_files import resolve_config  # noqa: E402
 from geometry_msgs.msg import AccelStamped  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 

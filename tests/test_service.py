@@ -9,9 +9,10 @@ import math
 import pytest
 
 import feeder_model
-from feeder_model.errors import FeederConfigError
-from feeder_model.node_settings import NodeSettings
-from feeder_model.service import REJECTION_REPORTS_PER_S, FeederService, Level
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.node_settings import NodeSettings
+from feeder_model.core.status import Level
+from feeder_model.service import REJECTION_REPORTS_PER_S, FeederService
 
 
 @pytest.fixture()
@@ -242,7 +243,7 @@ def test_conveying_warnings_join_the_other_reasons():
 
 def test_the_parameter_and_the_command_accept_the_same_forces(service):
     # Issue 9, item 7: 1e-7 N was a valid magnet_force parameter but an invalid command.
-    from feeder_model.parameters import parameters_from_mapping
+    from feeder_model.core.parameters import parameters_from_mapping
     for force in (0.0, 1e-7, 1e6):
         assert service.amplitude_command(force, 0.0).rejection is None
         mapping = dict(service.model.params.to_mapping(), magnet_force=force)

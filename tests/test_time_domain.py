@@ -1,4 +1,4 @@
-"""Time domain (feeder_model.time_domain): the modal recursion against an independent ODE solve
+"""Time domain (feeder_model.dynamics.time_domain): the modal recursion against an independent ODE solve
 of M q'' + C q' + K q = Q u(t) (scipy's DOP853 on the 6-state first-order system, tight
 tolerances, the continuous force), its order of convergence, the steady state of ``predict``,
 the stepper's chunking, drive changes and model swaps, and the errors for bad runs."""
@@ -11,8 +11,8 @@ from scipy.integrate import solve_ivp
 
 import feeder_model
 from feeder_model import SimulationError
-from feeder_model.matrices import dependent_twist_map
-from feeder_model.time_domain import TimeStepper, sample_count, simulate
+from feeder_model.core.matrices import dependent_twist_map
+from feeder_model.dynamics.time_domain import TimeStepper, sample_count, simulate
 
 ACCEL_KEYS = ("base_vertical", "base_tangential", "base_angular",
               "bowl_vertical", "bowl_tangential", "bowl_angular")

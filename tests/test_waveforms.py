@@ -1,4 +1,4 @@
-"""Drive waveforms, phase and schedules (feeder_model.waveforms) against their definitions and
+"""Drive waveforms, phase and schedules (feeder_model.dynamics.waveforms) against their definitions and
 Fourier analysis done here by FFT."""
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from feeder_model import SimulationError
-from feeder_model.waveforms import (DriveSchedule, drive_program, harmonic_coefficients,
+from feeder_model.dynamics.waveforms import (DriveSchedule, drive_program, harmonic_coefficients,
                                     highest_significant_harmonic, read_schedule, waveform_values)
 
 

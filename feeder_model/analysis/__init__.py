@@ -19,18 +19,18 @@ unless a key ends in ``_pp``):
 ================  =====================================================================
 """
 
-from .calibration import CalibrationResult, calibrate
-from .compare import Comparison, apply_changes, compare, compare_changes
-from .errors import AnalysisError
-from .frf import frf_sum, point_inertance
-from .impact import ImpactStiffness, impact_stiffness, single_dof_stiffness
-from .measured import Observation, parse_measured, read_measured
-from .quantities import OperatingPoint, operating_point
-from .sensitivity import SensitivityResult, sensitivity
-from .studies import DesignStudy, paper_study
-from .sweep import SweepResult, frequency_grid, run_sweep
-from .tuning import TuningResult, tune
-from .validation import ValidationReport, validate
+from feeder_model.analysis.calibration import CalibrationResult, calibrate
+from feeder_model.analysis.compare import Comparison, apply_changes, compare, compare_changes
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.analysis.frf import frf_sum, point_inertance
+from feeder_model.analysis.impact import ImpactStiffness, impact_stiffness, single_dof_stiffness
+from feeder_model.analysis.measured import Observation, parse_measured, read_measured
+from feeder_model.analysis.quantities import OperatingPoint, operating_point
+from feeder_model.analysis.sensitivity import SensitivityResult, sensitivity
+from feeder_model.analysis.studies import DesignStudy, paper_study
+from feeder_model.analysis.sweep import SweepResult, frequency_grid, run_sweep
+from feeder_model.analysis.tuning import TuningResult, tune
+from feeder_model.analysis.validation import ValidationReport, validate
 
 __all__ = [
     "AnalysisError", "CalibrationResult", "Comparison", "DesignStudy", "ImpactStiffness",

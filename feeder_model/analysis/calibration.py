@@ -5,7 +5,7 @@ Method
 ------
 Weighted nonlinear least squares (:func:`scipy.optimize.least_squares`, trust-region
 reflective) in log space: the unknowns are ``x = ln p`` of the fitted parameters, bounded by
-their physical range from :data:`~feeder_model.parameters.PARAMETER_SPECS` (an angle also stays
+their physical range from :data:`~feeder_model.core.parameters.PARAMETER_SPECS` (an angle also stays
 on its side of 90 deg). The residuals are
 
 * ``(model - measured) / sigma`` for each observation (see :mod:`.measured`), and
@@ -30,12 +30,12 @@ from typing import Optional, Sequence
 import numpy as np
 import scipy.optimize
 
-from ..errors import FeederConfigError, FeederModelError
-from ..matrices import COORDINATES
-from ..model import FeederModel
-from ..parameters import SINGULAR_ANGLE_MARGIN_DEG, SPECS_BY_NAME
-from .errors import AnalysisError
-from .measured import RATIOS, Observation
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.analysis.measured import RATIOS, Observation
+from feeder_model.core.errors import FeederConfigError, FeederModelError
+from feeder_model.core.matrices import COORDINATES
+from feeder_model.core.parameters import SINGULAR_ANGLE_MARGIN_DEG, SPECS_BY_NAME
+from feeder_model.model import FeederModel
 
 #: Parameters fitted by default: the mounts' two stiffnesses, the spring stiffness, the bowl mass.
 DEFAULT_FIT = ("mount_stiffness_vertical", "mount_stiffness_horizontal", "spring_stiffness",
@@ -78,7 +78,7 @@ def check_fit_keys(params, keys: Sequence[str]) -> tuple:
     for key in keys:
         spec = SPECS_BY_NAME.get(key)
         if spec is None:
-            from ..parameters import unknown_key_error
+            from feeder_model.core.parameters import unknown_key_error
             raise unknown_key_error(key)
         if spec.kind != "float":
             raise FeederConfigError(f"--fit {key}: only scalar real parameters can be fitted "

@@ -12,11 +12,11 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Optional
 
-from ..config_files import parse_override
-from ..errors import FeederConfigError
-from ..model import FeederModel
-from ..parameters import SPECS_BY_NAME, FeederParameters, unknown_key_error
-from .quantities import SCALAR_UNITS, OperatingPoint, operating_point
+from feeder_model.analysis.quantities import SCALAR_UNITS, OperatingPoint, operating_point
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.parameters import SPECS_BY_NAME, FeederParameters, unknown_key_error
+from feeder_model.files.config_files import parse_override
+from feeder_model.model import FeederModel
 
 
 def parse_scales(items: Iterable[str]) -> dict:

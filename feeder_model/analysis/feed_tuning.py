@@ -5,13 +5,13 @@ Method
 ------
 The vibration model is linear in the magnet force ``F``, so at a drive frequency ``f`` the track
 motion, the bowl accelerations and the floor forces are ``F`` times their values per newton.
-The feed rate (:func:`feeder_model.conveying.convey_feeder`) is not: it is 0 below the slip
+The feed rate (:func:`feeder_model.conveying.solver.convey_feeder`) is not: it is 0 below the slip
 onset, grows through sliding, jumps in slope at the hop onset and is not monotonic in ``F``
 when hopping (period doubling, landings that skip cycles, irregular bouncing). So, at each
 frequency of a grid over the band (``points``, default 41):
 
 1. The force at which the part first moves, ``F_0`` (the least of the forward-slip,
-   backward-slip and hop onsets, :func:`feeder_model.track.onsets`, exact: below it the part
+   backward-slip and hop onsets, :func:`feeder_model.conveying.track.onsets`, exact: below it the part
    rests and the feed rate is exactly 0).
 2. A log grid of ``force_points`` forces (default 25) from ``F_0`` up to the least of
    ``max_force`` and the force giving the throw number ``max_throw`` (default 5: beyond
@@ -45,14 +45,14 @@ from typing import Optional
 import numpy as np
 import scipy.optimize
 
-from ..conveying import convey_feeder, track_parameters
-from ..drive import MAX_MAGNET_FORCE_N
-from ..errors import DriveCommandError
-from ..model import FeederModel
-from ..monitoring import ResonanceMargin, resonance_margin
-from ..track import onsets, track_axes
-from .errors import AnalysisError
-from .tuning import DEFAULT_MIN_MARGIN, OBJECTIVES, check_band
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.analysis.tuning import DEFAULT_MIN_MARGIN, OBJECTIVES, check_band
+from feeder_model.conveying.solver import convey_feeder, track_parameters
+from feeder_model.conveying.track import onsets, track_axes
+from feeder_model.core.drive import MAX_MAGNET_FORCE_N
+from feeder_model.core.errors import DriveCommandError
+from feeder_model.core.monitoring import ResonanceMargin, resonance_margin
+from feeder_model.model import FeederModel
 
 DEFAULT_POINTS = 41
 DEFAULT_FORCE_POINTS = 25

@@ -21,10 +21,10 @@ import math
 
 import numpy as np
 
-from ..drive import check_frequencies
-from ..constants import STANDARD_GRAVITY  # inertances in g/N
-from ..matrices import dependent_twist_map
-from ..model import FeederModel
+from feeder_model.core.constants import STANDARD_GRAVITY  # inertances in g/N
+from feeder_model.core.drive import check_frequencies
+from feeder_model.core.matrices import dependent_twist_map
+from feeder_model.model import FeederModel
 
 POINTS = ("base_vertical", "base_tangential", "bowl_vertical", "bowl_tangential")
 

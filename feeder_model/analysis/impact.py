@@ -20,8 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Sequence
 
-from ..config_files import read_yaml
-from ..errors import FeederConfigError
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.files.config_files import read_yaml
 
 DIRECTIONS = {"vertical": "mount_stiffness_vertical", "horizontal": "mount_stiffness_horizontal"}
 #: Relative spread of the repeated tests above which the result carries a warning.

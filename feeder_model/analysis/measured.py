@@ -25,7 +25,7 @@ accelerations zero-to-peak unless given as ``value_pp``::
         sigma: 2.0                  # optional, in the same unit; default 10 % of the value
 
 Each observation enters the least squares as ``(model - measured) / sigma``. Any problem is a
-:class:`~feeder_model.errors.FeederConfigError` naming the file and the key.
+:class:`~feeder_model.core.errors.FeederConfigError` naming the file and the key.
 """
 
 from __future__ import annotations
@@ -35,10 +35,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from ..config_files import read_yaml
-from ..constants import STANDARD_GRAVITY
-from ..errors import FeederConfigError
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
+from feeder_model.core.constants import STANDARD_GRAVITY
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
+from feeder_model.files.config_files import read_yaml
 
 RATIOS = {"zp/zb": (2, 0), "theta_b/zb": (1, 0), "theta_p/zb": (3, 0),
           "theta_p/theta_b": (3, 1)}

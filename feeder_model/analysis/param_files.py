@@ -12,10 +12,10 @@ from typing import Iterable, Mapping, Optional
 
 import yaml
 
-from ..config_files import DEFAULT_NODE_NAME, read_node_parameters
-from ..errors import FeederConfigError
-from ..parameters import PARAMETER_SPECS, FeederParameters
-from .errors import AnalysisError
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.parameters import PARAMETER_SPECS, FeederParameters
+from feeder_model.files.config_files import DEFAULT_NODE_NAME, read_node_parameters
 
 
 def yaml_scalar(value) -> str:
@@ -32,7 +32,7 @@ def yaml_scalar(value) -> str:
 
 def node_settings(path_or_preset, node: Optional[str] = None) -> dict:
     """The node-only settings (``frame_id``, ...) of a params file for one node (see
-    :func:`~feeder_model.config_files.read_node_parameters`), to carry them over."""
+    :func:`~feeder_model.files.config_files.read_node_parameters`), to carry them over."""
     try:
         loaded = read_node_parameters(path_or_preset, node)
     except FeederConfigError:  # settings are a convenience; the caller reports the file
@@ -51,7 +51,7 @@ def render_params_file(params: FeederParameters, header: Iterable[str] = (),
     header : iterable of str
         Comment lines for the top of the file (without ``#``).
     settings : Mapping, optional
-        Node-only settings to append (see :data:`~feeder_model.config_files.NODE_SETTINGS`).
+        Node-only settings to append (see :data:`~feeder_model.files.config_files.NODE_SETTINGS`).
     node_name : str
         The node section name; the default ``/**/feeder_model_node`` (as the shipped presets)
         applies to a ``feeder_model_node`` in any namespace (a bare ``feeder_model_node``

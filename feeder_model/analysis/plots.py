@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import AnalysisError
+from feeder_model.analysis.errors import AnalysisError
 
 DPI = 100
 _COLORS = {"bowl_vertical": "tab:blue", "bowl_tangential": "tab:orange",

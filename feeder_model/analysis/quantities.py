@@ -11,9 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-from ..matrices import COORDINATES
-from ..model import FeederModel
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
+from feeder_model.core.matrices import COORDINATES
+from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
+                                       FLOOR_FORCE_UNITS)
+from feeder_model.model import FeederModel
 
 #: Units of the mode-shape entries normalized to zb = 1 (zb in m): theta in rad/m, zp in m/m.
 MODE_SHAPE_UNITS = ("-", "rad/m", "-", "rad/m")
@@ -49,10 +50,10 @@ class OperatingPoint:
         Mode 3 ``(zb, theta_b, zp, theta_p)`` normalized to ``zb = 1`` (m/m, rad/m, m/m, rad/m),
         as in the paper's Table 5.
     acceleration : dict
-        Zero-to-peak accelerations by :data:`~feeder_model.outputs.ACCELERATION_KEYS`
+        Zero-to-peak accelerations by :data:`~feeder_model.core.outputs.ACCELERATION_KEYS`
         (m/s^2, rad/s^2).
     floor_force : dict
-        Zero-to-peak floor forces by :data:`~feeder_model.outputs.FLOOR_FORCE_KEYS` (N, N m).
+        Zero-to-peak floor forces by :data:`~feeder_model.core.outputs.FLOOR_FORCE_KEYS` (N, N m).
     """
 
     frequency_hz: float

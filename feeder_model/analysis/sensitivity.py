@@ -30,11 +30,11 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..errors import FeederConfigError
-from ..model import FeederModel
-from ..parameters import PARAMETER_SPECS, SPECS_BY_NAME, FeederParameters
-from .errors import AnalysisError
-from .quantities import SCALAR_UNITS, operating_point
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.analysis.quantities import SCALAR_UNITS, operating_point
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.parameters import PARAMETER_SPECS, SPECS_BY_NAME, FeederParameters
+from feeder_model.model import FeederModel
 
 #: Outputs of the sensitivity table (flat names of :data:`~.quantities.SCALAR_UNITS`).
 OUTPUTS = ("natural_frequency_1", "natural_frequency_2", "natural_frequency_3",

@@ -3,13 +3,13 @@
 ``spring-angle``
     Leaf-spring angle ``phi_z`` 105 -> 100 deg. The paper: floor forces 138 / 169 N (vertical /
     tangential) fall to 56 / 103 N. The model's peak-to-peak forces are compared (the
-    convention of :mod:`feeder_model.paper`).
+    convention of :mod:`feeder_model.core.paper`).
 ``mass-stiffness``
     Base mass and inertia +100 %, leaf-spring stiffness +50 %. The paper: mode 3 becomes
     (1, 28, -2.5, -55) at 50.8 Hz, "approximately constant", with the ratios zp/zb and
     theta_p/theta_b "approximately equal to 2".
 
-Every paper number comes from :mod:`feeder_model.paper`; every model number is computed here.
+Every paper number comes from :mod:`feeder_model.core.paper`; every model number is computed here.
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ from typing import Optional
 
 import scipy.optimize
 
-from .. import paper
-from ..errors import FeederConfigError
-from ..model import FeederModel, load
-from .compare import Comparison, compare, apply_changes
+from feeder_model.analysis.compare import Comparison, apply_changes, compare
+from feeder_model.core import paper
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.model import FeederModel, load
 
 STUDY_NAMES = ("spring-angle", "mass-stiffness")
 

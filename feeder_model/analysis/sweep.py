@@ -19,12 +19,12 @@ from typing import Optional
 
 import numpy as np
 
-from ..drive import check_frequency
-from ..matrices import COORDINATE_UNITS, COORDINATES
-from ..model import FeederModel
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from ..outputs import Sweep
-from .errors import AnalysisError
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.core.drive import check_frequency
+from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
+from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
+                                       FLOOR_FORCE_UNITS, Sweep)
+from feeder_model.model import FeederModel
 
 #: Largest number of points a sweep accepts (memory: ~200 bytes per point).
 MAX_POINTS = 10_000_000
@@ -180,7 +180,7 @@ def run_sweep(model: FeederModel, start_hz: float, stop_hz: float, points: int,
 
 
 def result_from_sweep(sweep: Sweep, spacing: str) -> SweepResult:
-    """Wrap a core :class:`~feeder_model.outputs.Sweep` with its mode markers and peaks."""
+    """Wrap a core :class:`~feeder_model.core.outputs.Sweep` with its mode markers and peaks."""
     f = sweep.frequency_hz
     marker = np.zeros(f.shape, dtype=int)
     in_band = []

@@ -43,12 +43,12 @@ from typing import Optional
 import numpy as np
 import scipy.optimize
 
-from ..constants import STANDARD_GRAVITY
-from ..drive import MAX_MAGNET_FORCE_N, MIN_MAGNET_FORCE_N, check_frequency
-from ..errors import DriveCommandError
-from ..model import FeederModel
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
-from .errors import AnalysisError
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.core.constants import STANDARD_GRAVITY
+from feeder_model.core.drive import MAX_MAGNET_FORCE_N, MIN_MAGNET_FORCE_N, check_frequency
+from feeder_model.core.errors import DriveCommandError
+from feeder_model.core.outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
+from feeder_model.model import FeederModel
 
 OBJECTIVES = ("floor-force", "magnet-force")
 TARGET_QUANTITIES = tuple(k for k in ACCELERATION_KEYS if k.startswith("bowl_"))

@@ -3,6 +3,6 @@
 ``python -m feeder_model.cli`` and the ``feeder-model`` console script run :func:`main`.
 """
 
-from .main import build_parser, main
+from feeder_model.cli.main import build_parser, main
 
 __all__ = ["build_parser", "main"]

@@ -2,6 +2,6 @@
 
 import sys
 
-from .main import main
+from feeder_model.cli.main import main
 
 sys.exit(main())

@@ -13,15 +13,16 @@ import argparse
 import sys
 import textwrap
 
-from ..analysis.errors import AnalysisError
-from ..config_files import parse_overrides
-from ..errors import FeederConfigError
-from ..model import load
-from ..monitoring import validity_note
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .common import (PROG, Command, add_config_arguments, add_config_file_arguments,
-                     add_json_argument, add_predict_arguments, format_table, model_from_args,
-                     print_json)
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_config_file_arguments,
+                                     add_json_argument, add_predict_arguments, format_table,
+                                     model_from_args, print_json)
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.monitoring import validity_note
+from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
+                                       FLOOR_FORCE_UNITS)
+from feeder_model.files.config_files import parse_overrides
+from feeder_model.model import load
 
 _UNITS = dict(zip(ACCELERATION_KEYS + FLOOR_FORCE_KEYS, ACCELERATION_UNITS + FLOOR_FORCE_UNITS))
 
@@ -71,7 +72,7 @@ def _sweep_arguments(parser):
 
 
 def run_sweep_command(args) -> int:
-    from ..analysis.sweep import run_sweep
+    from feeder_model.analysis.sweep import run_sweep
     model = model_from_args(args)
     result = run_sweep(model, args.start, args.stop, args.points, args.log, args.amplitude)
     note = validity_note(model.params.rigid_body_limit, float(result.frequency_hz[-1]))
@@ -81,7 +82,7 @@ def run_sweep_command(args) -> int:
     if args.csv:
         files["csv"] = str(result.write_csv(args.csv))
     if args.plot:
-        from ..analysis.plots import plot_sweep
+        from feeder_model.analysis.plots import plot_sweep
         title = f"{args.config}: {model.params.architecture} feeder"
         files["plot"] = str(plot_sweep(result, args.plot, title))
     if args.json:
@@ -124,7 +125,7 @@ def _validate_arguments(parser):
 
 
 def run_validate(args) -> int:
-    from ..analysis.validation import validate
+    from feeder_model.analysis.validation import validate
     report = validate()
     files = {}
     if args.figures and not args.out:
@@ -188,8 +189,8 @@ def _print_comparison(comparison, title):
 
 
 def run_compare(args) -> int:
-    from ..analysis.compare import compare_changes, parse_scales
-    from ..analysis.studies import paper_study
+    from feeder_model.analysis.compare import compare_changes, parse_scales
+    from feeder_model.analysis.studies import paper_study
     model = model_from_args(args, {})
     if args.paper_study:
         if args.overrides or args.scales or args.frequency is not None or args.amplitude:
@@ -243,7 +244,7 @@ def _sensitivity_arguments(parser):
 
 
 def run_sensitivity(args) -> int:
-    from ..analysis.sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
+    from feeder_model.analysis.sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
     model = model_from_args(args)
     result = sensitivity(model, args.frequency, args.amplitude, step=args.step)
     if args.json:
@@ -262,12 +263,14 @@ def run_sensitivity(args) -> int:
 
 # ----------------------------------------------------------------------- tune
 def _tune_arguments(parser):
-    from ..analysis.tuning import DEFAULT_LOAD_CHANGE, DEFAULT_MIN_MARGIN, DEFAULT_QUANTITY, \
-        DEFAULT_TARGET, OBJECTIVES, TARGET_QUANTITIES
+    from feeder_model.analysis.tuning import (DEFAULT_LOAD_CHANGE, DEFAULT_MIN_MARGIN,
+                                              DEFAULT_QUANTITY, DEFAULT_TARGET, OBJECTIVES,
+                                              TARGET_QUANTITIES)
     add_config_arguments(parser)
     parser.add_argument("--band", type=float, nargs=2, required=True, metavar=("LO", "HI"),
                         help="the magnets' drive frequency band (Hz)")
-    from .tune_feed import EPILOG as FEED_EPILOG, add_feed_rate_arguments
+    from feeder_model.cli.tune_feed import EPILOG as FEED_EPILOG
+    from feeder_model.cli.tune_feed import add_feed_rate_arguments
     targets = parser.add_mutually_exclusive_group()
     targets.add_argument("--target-bowl-accel", type=float, default=DEFAULT_TARGET,
                          metavar="M_S2", help="target amplitude of --quantity, zero-to-peak "
@@ -310,9 +313,9 @@ def _tune_arguments(parser):
 
 
 def run_tune(args) -> int:
-    from ..analysis.tuning import tune
+    from feeder_model.analysis.tuning import tune
     if args.target_feed_rate is not None:
-        from .tune_feed import run_tune_feed_rate
+        from feeder_model.cli.tune_feed import run_tune_feed_rate
         return run_tune_feed_rate(args)
     if (args.max_throw, args.frequency_points, args.force_points) != (None, None, None):
         raise AnalysisError("--max-throw, --frequency-points and --force-points need "
@@ -324,7 +327,7 @@ def run_tune(args) -> int:
                   load_radius=args.load_radius, max_load_effect=args.max_load_effect)
     files = {}
     if args.plot:
-        from ..analysis.plots import plot_tuning
+        from feeder_model.analysis.plots import plot_tuning
         files["plot"] = str(plot_tuning(result, args.plot, f"{args.config}: drive tuning"))
     if args.json:
         data = result.to_dict()
@@ -368,7 +371,7 @@ def run_tune(args) -> int:
 
 # ----------------------------------------------------------------------- calibrate
 def _calibrate_arguments(parser):
-    from ..analysis.calibration import DEFAULT_FIT, DEFAULT_PRIOR_WIDTH
+    from feeder_model.analysis.calibration import DEFAULT_FIT, DEFAULT_PRIOR_WIDTH
     add_config_arguments(parser)
     parser.add_argument("--measured", required=True, metavar="FILE",
                         help="measured data (YAML, format below)")
@@ -382,7 +385,7 @@ def _calibrate_arguments(parser):
                         help="plain least squares, no prior toward the starting values")
     parser.add_argument("--out", metavar="FILE.yaml",
                         help="write the calibrated parameters as a ROS 2 params file")
-    from ..analysis.measured import __doc__ as measured_doc
+    from feeder_model.analysis.measured import __doc__ as measured_doc
     _raw(parser, """
         Fits the chosen parameters (log space, bounds from the parameter ranges) to measured
         natural frequencies, mode-shape ratios and operating accelerations by weighted least
@@ -395,9 +398,9 @@ def _calibrate_arguments(parser):
 
 
 def run_calibrate(args) -> int:
-    from ..analysis.calibration import DEFAULT_FIT, calibrate
-    from ..analysis.measured import read_measured
-    from ..analysis.param_files import node_settings, render_params_file, write_text
+    from feeder_model.analysis.calibration import DEFAULT_FIT, calibrate
+    from feeder_model.analysis.measured import read_measured
+    from feeder_model.analysis.param_files import node_settings, render_params_file, write_text
     model = model_from_args(args)
     observations = read_measured(args.measured)
     fit = tuple(args.fit) if args.fit else DEFAULT_FIT
@@ -456,7 +459,7 @@ def _impact_arguments(parser):
     parser.add_argument("--direction", choices=("vertical", "horizontal"),
                         help="the test direction (names the mount parameter)")
     add_json_argument(parser)
-    from ..analysis.impact import __doc__ as impact_doc
+    from feeder_model.analysis.impact import __doc__ as impact_doc
     _raw(parser, """
         Section 3.3 of the paper: a specimen of known mass on one mount is a 1-DOF system, so
         k = m (2 pi f_n)^2; repeated tests with other masses are averaged. Example:
@@ -467,7 +470,7 @@ def _impact_arguments(parser):
 
 
 def run_impact(args) -> int:
-    from ..analysis.impact import impact_stiffness, read_impact_file
+    from feeder_model.analysis.impact import impact_stiffness, read_impact_file
     if args.file:
         if args.mass or args.frequency:
             raise FeederConfigError("impact-stiffness: give --file or --mass/--frequency pairs, "

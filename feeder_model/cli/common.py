@@ -13,9 +13,9 @@ import sys
 from dataclasses import dataclass
 from typing import Callable, Mapping, Optional, Sequence
 
-from ..config_files import LoadedFile, parameters_from_file, parse_overrides, preset_names, \
-    read_node_parameters
-from ..model import FeederModel
+from feeder_model.files.config_files import (LoadedFile, parameters_from_file, parse_overrides,
+                                             preset_names, read_node_parameters)
+from feeder_model.model import FeederModel
 
 PROG = "feeder-model"
 #: Exit status for bad input (argparse's own status for usage errors).
@@ -36,7 +36,7 @@ class Command:
         ``add_arguments(parser)`` adds the subcommand's arguments to its sub-parser.
     run : callable
         ``run(args) -> int`` does the work and returns the exit status; it raises
-        :class:`~feeder_model.errors.FeederModelError` for bad input (printed as one line,
+        :class:`~feeder_model.core.errors.FeederModelError` for bad input (printed as one line,
         exit :data:`EXIT_BAD_INPUT`).
     """
 
@@ -88,7 +88,7 @@ _warned: set = set()
 
 def read_config(args: argparse.Namespace) -> LoadedFile:
     """The params file CONFIG read for the ``--node`` feeder (see
-    :func:`~feeder_model.config_files.read_node_parameters`).
+    :func:`~feeder_model.files.config_files.read_node_parameters`).
 
     Unknown keys that only sections for every node (``/**``) set belong to other nodes of a
     launch: one warning on stderr names them (once per file and node); an unknown key in

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import argparse
 
-from .common import Command, add_config_arguments, format_table, model_from_args, print_json
-from ..errors import ConveyingError
+from feeder_model.cli.common import (Command, add_config_arguments, format_table, model_from_args,
+                                     print_json)
+from feeder_model.core.errors import ConveyingError
 
 
 def _add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -68,7 +69,7 @@ def _run(args: argparse.Namespace) -> int:
                            title=f"conveying at {result.frequency_hz:g} Hz, "
                                  f"{result.magnet_force_n:g} N per magnet"))
         return 0
-    from ..conveying_map import conveying_map, plot_map, write_csv
+    from feeder_model.conveying.maps import conveying_map, plot_map, write_csv
     if args.frequency is not None:
         raise ConveyingError("--frequency: give either --frequency or --sweep")
     start, stop, points = args.sweep

@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..constants import STANDARD_GRAVITY
-from ..matrices import COORDINATE_UNITS, COORDINATES
-from ..model import FeederModel
-from ..monitoring import validity_note
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .common import (PROG, Command, add_config_arguments, add_predict_arguments, format_table,
-                     model_from_args, print_json)
+from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_predict_arguments,
+                                     format_table, model_from_args, print_json)
+from feeder_model.core.constants import STANDARD_GRAVITY
+from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
+from feeder_model.core.monitoring import validity_note
+from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
+                                       FLOOR_FORCE_UNITS)
+from feeder_model.model import FeederModel
 
 
 # ----------------------------------------------------------------------- modes

@@ -15,7 +15,7 @@ Subcommands live in command modules, one per command group, listed in
    another command module, and nothing under :mod:`feeder_model.analysis` (or any other core
    module) may import :mod:`feeder_model.cli`.
 2. End it with ``COMMANDS: tuple[Command, ...] = (Command(name, help, add_arguments, run),
-   ...)``; ``run(args) -> int`` raises :class:`~feeder_model.errors.FeederModelError` for
+   ...)``; ``run(args) -> int`` raises :class:`~feeder_model.core.errors.FeederModelError` for
    bad input. Import heavy dependencies (matplotlib, scipy.optimize) inside ``run``.
 3. Append ``"feeder_model.cli.<group>"`` to :data:`COMMAND_MODULES` below and its command
    names to the expected list in ``tests/test_cli_package.py``.
@@ -36,9 +36,9 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from .. import __version__
-from ..errors import FeederModelError
-from .common import EXIT_BAD_INPUT, PROG, Command
+from feeder_model import __version__
+from feeder_model.cli.common import EXIT_BAD_INPUT, PROG, Command
+from feeder_model.core.errors import FeederModelError
 
 #: The command modules, in the order their subcommands appear in ``--help``.
 COMMAND_MODULES: tuple = (

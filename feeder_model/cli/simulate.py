@@ -13,11 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constants import STANDARD_GRAVITY
-from ..errors import SimulationError
-from ..matrices import COORDINATE_UNITS, COORDINATES
-from ..outputs import ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS, FLOOR_FORCE_UNITS
-from .common import Command, add_config_arguments, format_table, model_from_args, print_json
+from feeder_model.cli.common import (Command, add_config_arguments, format_table, model_from_args,
+                                     print_json)
+from feeder_model.core.constants import STANDARD_GRAVITY
+from feeder_model.core.errors import SimulationError
+from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
+from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
+                                       FLOOR_FORCE_UNITS)
 
 DEFAULT_RATE_HZ = 10_000.0
 #: Runs with more samples than this (or any run written to a bag) show a progress bar.
@@ -84,7 +86,8 @@ class _Progress:
 
 def default_rate(args) -> float:
     """10 kHz, or 50 samples a period of the drive's highest significant harmonic if more."""
-    from ..waveforms import check_waveform, highest_significant_harmonic, read_schedule
+    from feeder_model.dynamics.waveforms import (check_waveform, highest_significant_harmonic,
+                                                 read_schedule)
     if args.schedule is not None:
         highest_drive = read_schedule(args.schedule).max_frequency_hz
     elif args.frequency is not None and np.isfinite(args.frequency) and args.frequency > 0:
@@ -97,7 +100,7 @@ def default_rate(args) -> float:
 
 def summary_data(model, result, args) -> dict:
     """The JSON of ``simulate --json``: run, peaks, steady state, settling time."""
-    from ..periodic import periodic_steady_state, settling_time
+    from feeder_model.dynamics.periodic import periodic_steady_state, settling_time
     program = result.program
     settled_from = program.settled_from_s
     final_frequency = float(program.frequency_at(result.time[-1]))
@@ -120,7 +123,7 @@ def summary_data(model, result, args) -> dict:
                                      > 0.02 * steady.peak["acceleration"]["bowl_vertical"])
             found = float(result.time[outside[-1] + 1]) if outside.size else 0.0
         settling = found
-    from ..waveforms import highest_significant_harmonic
+    from feeder_model.dynamics.waveforms import highest_significant_harmonic
     highest = highest_significant_harmonic(result.waveform) * program.schedule.max_frequency_hz
     steady_dict = steady.to_dict()
     return {
@@ -181,7 +184,7 @@ def write_csv(result, path) -> Path:
 def run(args: argparse.Namespace) -> int:
     """``feeder-model simulate``."""
     model = model_from_args(args)
-    from ..time_domain import sample_count
+    from feeder_model.dynamics.time_domain import sample_count
     if args.rate is None:
         args.rate = default_rate(args)
     total = sample_count(args.duration, args.rate) if args.duration > 0 and args.rate > 0 else 0
@@ -200,11 +203,11 @@ def run(args: argparse.Namespace) -> int:
     if args.csv:
         outputs["csv"] = str(write_csv(result, args.csv))
     if args.plot:
-        from ..time_domain_plots import plot_simulation
+        from feeder_model.dynamics.plots import plot_simulation
         outputs["plot"] = str(plot_simulation(result, args.plot, data,
                                               title=f"{args.config}, {result.waveform}"))
     if args.mcap:
-        from ..bags import write_mcap
+        from feeder_model.files.bags import write_mcap
         bar = _Progress(len(result), "mcap", True)
         try:
             outputs["mcap"] = str(write_mcap(result, args.mcap, description={

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import textwrap
 
-from ..analysis.errors import AnalysisError
-from .common import format_table, model_from_args, print_json
+from feeder_model.analysis.errors import AnalysisError
+from feeder_model.cli.common import format_table, model_from_args, print_json
 
 EPILOG = """
     With --target-feed-rate PARTS_PER_MIN (instead of --target-bowl-accel): the drive
@@ -30,7 +30,8 @@ EPILOG = """
 def add_feed_rate_arguments(parser) -> None:
     """The feed-rate options of ``tune`` (``--target-feed-rate`` itself is added by ``tune``,
     in a group exclusive with ``--target-bowl-accel``)."""
-    from ..analysis.feed_tuning import DEFAULT_FORCE_POINTS, DEFAULT_MAX_THROW, DEFAULT_POINTS
+    from feeder_model.analysis.feed_tuning import (DEFAULT_FORCE_POINTS, DEFAULT_MAX_THROW,
+                                                   DEFAULT_POINTS)
     parser.add_argument("--max-throw", type=float, metavar="GAMMA",
                         help="with --target-feed-rate: largest throw number of the force scan "
                              f"(default {DEFAULT_MAX_THROW:g}; 1: sliding only)")
@@ -44,9 +45,9 @@ def add_feed_rate_arguments(parser) -> None:
 
 def run_tune_feed_rate(args) -> int:
     """Run ``tune`` in feed-rate mode; returns the exit status."""
-    from ..analysis.feed_tuning import (DEFAULT_FORCE_POINTS, DEFAULT_MAX_THROW,
-                                        DEFAULT_POINTS, tune_feed_rate)
-    from ..analysis.tuning import DEFAULT_LOAD_CHANGE, DEFAULT_QUANTITY
+    from feeder_model.analysis.feed_tuning import (DEFAULT_FORCE_POINTS, DEFAULT_MAX_THROW,
+                                                   DEFAULT_POINTS, tune_feed_rate)
+    from feeder_model.analysis.tuning import DEFAULT_LOAD_CHANGE, DEFAULT_QUANTITY
     unused = [name for name, used in (
         ("--quantity", args.quantity != DEFAULT_QUANTITY),
         ("--load-change", args.load_change != DEFAULT_LOAD_CHANGE),

@@ -1,0 +1,68 @@
+"""The virtual feeder and the reference controller in one plain-Python loop (no ROS).
+
+The loop of ``feeder_sim_node`` and ``feeder_controller_node`` without DDS: every measurement
+of :class:`~feeder_model.control.virtual_feeder.VirtualFeeder` goes to
+:class:`~feeder_model.control.controller.Controller`, whose commands drive the feeder. Deterministic
+(seeded noise), so the tests and the README's figure run the acceptance case of the virtual
+feeder issue with it.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from feeder_model.control.controller import Controller, ControllerSettings
+from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+
+#: The acceptance case: the BFV's parts load drains from 5.1 kg to 1.0 kg at 0.05 kg/s, sensor
+#: noise 0.1 m/s^2 (seeded) ...
+ACCEPTANCE_SIM = SimSettings(sensor_noise=0.1, parts_mass_rate=0.05, parts_mass_min=1.0, seed=7)
+#: ... target 10 m/s^2, band 45-56 Hz, 400 N, 2 % below the resonance.
+ACCEPTANCE_CONTROLLER = ControllerSettings(
+    target_bowl_acceleration=10.0, frequency_band=(45.0, 56.0), max_force=400.0,
+    search_force=20.0, resonance_offset=0.02, soft_start_s=3.0, estimate_load=True)
+RUN_KEYS = ("t", "measured", "true", "frequency", "force", "parts_mass", "estimate")
+
+
+def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] = None,
+                    controller: Optional[ControllerSettings] = None):
+    """Run the loop for ``duration_s`` of feeder time, one row per measurement.
+
+    Returns
+    -------
+    run : dict of ndarray
+        ``t`` (s), ``measured`` and ``true`` bowl vertical amplitude (m/s^2, with and without
+        sensor noise), ``frequency`` (Hz) and ``force`` (N) the feeder ran at, ``parts_mass``
+        (kg, truth), ``estimate`` (kg, the controller's), ``state`` (the controller's).
+    ctl : Controller
+        The controller at the end of the run.
+    """
+    feeder = VirtualFeeder(model, sim or ACCEPTANCE_SIM)
+    ctl = Controller(model, controller or ACCEPTANCE_CONTROLLER)
+    rows = []
+    while feeder.time_s < duration_s - 1e-9:
+        m = feeder.tick()
+        command = ctl.on_measurement(m.time_s, m.vertical, m.vertical_phase_deg)
+        if command is not None:
+            feeder.command_frequency(command.frequency_hz)
+            feeder.command_force(command.magnet_force_n)
+        rows.append((m.time_s, m.vertical, m.true_vertical, m.frequency_hz, m.magnet_force_n,
+                     m.parts_mass, ctl.parts_mass_estimate, ctl.state.value))
+    columns = list(zip(*rows))
+    run = {key: np.array(column) for key, column in zip(RUN_KEYS, columns)}
+    run["state"] = np.array(columns[len(RUN_KEYS)])
+    return run, ctl
+
+
+def resonance_of_load(model, parts_mass) -> np.ndarray:
+    """The model's mode-3 natural frequency (Hz) for each parts mass (kg; one model per mass
+    rounded to 0.1 g)."""
+    cache = {}
+    out = np.empty(np.shape(parts_mass))
+    for i, mass in enumerate(np.round(np.asarray(parts_mass, dtype=float), 4)):
+        if mass not in cache:
+            cache[mass] = model.with_parameters(parts_mass=float(mass)).natural_frequencies[2]
+        out[i] = cache[mass]
+    return out

@@ -1,0 +1,506 @@
+"""A reference feeder controller: resonance search, soft start, amplitude and resonance tracking.
+
+Pure Python (no ROS): :class:`Controller` receives lock-in measurements of the bowl's vertical
+acceleration (amplitude m/s^2, phase deg relative to the drive force) and returns drive
+commands (frequency Hz, peak force of one magnet N), as a frequency inverter with an
+accelerometer does. ``feeder_controller_node`` (:mod:`feeder_model.ros.controller_node`) is its
+ROS translation. States (``diagnostics``):
+
+``searching`` (OK)
+    A sweep up and then down across the band at ``search_force`` (the band narrowed to
+    ``search_margin`` around the model's natural frequencies inside it). The measured
+    amplitude peaks late on a sweep (the mode's time constant ``1/(zeta omega)`` and the
+    lock-in window): the peak of the up-sweep is high by as much as the down-sweep's is low,
+    so the resonance is their mean.
+``starting`` (OK)
+    A soft start over ``soft_start_s``: the frequency goes linearly to
+    ``f_res (1 - resonance_offset)``, the amplitude set-point from the search's last
+    measured amplitude to the target; the feed-forward leads the ramp by the resonant mode's
+    envelope time constant ``1/(zeta omega)``, without integral action (the integral would
+    wind up on the ramp's lag and overshoot).
+``tracking`` (OK) / ``force-limited`` (WARN)
+    Amplitude loop: ``F = (A_set + kp e + I) / g(f)``, ``e = A_set - A_meas``,
+    ``I' = ki e``, ``g(f)`` the model's bowl acceleration per newton at ``f`` (the
+    feed-forward), ``F`` clamped to ``[0, max_force]``; while clamped the integrator only
+    unwinds (anti-windup) and after ``limit_hold_s`` at the limit the state is
+    ``force-limited``: the force stays at the limit, no oscillation.
+    Frequency loop: the phase of the bowl acceleration relative to the force is, at
+    ``f = f_res (1 - offset)``, the model's ``phi*`` (from ``predict`` for the current
+    parts-mass estimate); the phase falls through resonance with slope ``s = dphi/df``, so
+    ``f' = -w_f (phi_meas - phi*) / s`` moves the drive to the offset point, within the band.
+``lost`` (ERROR)
+    No measurement for ``loss_timeout_s`` (:meth:`Controller.on_silence`, on a clock that
+    runs when the feeder's does not): the force ramps down to 0 over ``ramp_down_s``. The
+    next measurement starts a new search.
+
+With ``estimate_load``, the parts mass is estimated from the measured phase at the drive
+frequency (low-passed over ``estimate_tau_s``) by inverting the model's phase as a function
+of the parts mass (:func:`scipy.optimize.brentq`): near resonance the phase moves about
+1 deg per kg for the BFV, where its resonance moves only 0.07 % per kg.
+
+Times are seconds on the caller's clocks; the controller never reads a clock.
+"""
+
+from __future__ import annotations
+
+import cmath
+import enum
+import math
+from dataclasses import dataclass, replace
+from typing import Mapping, NamedTuple, Optional
+
+import numpy as np
+from scipy.optimize import brentq
+
+from feeder_model.control.lockin import wrap_deg
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.status import Level, Status
+from feeder_model.core.typed_settings import typed_settings
+
+#: Seconds of tracking before the load estimate starts averaging the phase (about four time
+#: constants 1/(zeta omega) of the BFV's mode 3).
+ESTIMATE_SETTLE_S = 1.0
+#: Measurements averaged for the first estimate (at 100 Hz and 0.1 m/s^2 noise on 10 m/s^2:
+#: 0.18 deg of phase, 0.2 kg); then every estimate_period_s.
+ESTIMATE_FIRST_SAMPLES = 10
+BOWL_VERTICAL = 3  # index of the bowl's vertical acceleration in Prediction.acceleration
+
+
+class State(enum.Enum):
+    WAITING = "waiting"
+    SEARCHING = "searching"
+    STARTING = "starting"
+    TRACKING = "tracking"
+    FORCE_LIMITED = "force-limited"
+    LOST = "lost"
+
+
+LEVELS = {State.WAITING: Level.OK, State.SEARCHING: Level.OK, State.STARTING: Level.OK,
+          State.TRACKING: Level.OK, State.FORCE_LIMITED: Level.WARN, State.LOST: Level.ERROR}
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """Settings of the controller (the ``feeder_controller_node`` section of a params file)."""
+
+    target_bowl_acceleration: float = 10.0   # m/s^2, vertical, zero-to-peak
+    frequency_band: tuple = (45.0, 56.0)     # Hz [min, max]
+    max_force: float = 400.0                 # N, one magnet
+    search_force: float = 20.0               # N
+    resonance_offset: float = 0.02           # relative distance below the resonance
+    soft_start_s: float = 3.0
+    estimate_load: bool = False
+    search_rate: float = 1.0                 # Hz/s, sweep speed
+    search_margin: float = 0.05              # relative half-width around the model's modes
+    search_settle_s: float = 1.0             # s at the sweep's start before sweeping
+    command_rate: float = 20.0               # Hz, drive commands per second
+    amplitude_kp: float = 0.2                # (m/s^2)/(m/s^2)
+    amplitude_ki: float = 1.0                # 1/s (stable with up to ~1 s of loop delay)
+    frequency_bandwidth: float = 1.0         # rad/s, phase loop
+    limit_hold_s: float = 1.0                # s at the force limit before "force-limited"
+    loss_timeout_s: float = 0.5              # s without a measurement before "lost"
+    ramp_down_s: float = 2.0                 # s, force to 0 when lost
+    estimate_tau_s: float = 2.0              # s, low-pass of the phase for the load estimate
+    estimate_period_s: float = 0.5           # s between load estimates
+    parameter_step: float = 0.02             # kg: update the prediction node past this change
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping) -> "ControllerSettings":
+        """Validated settings; unknown keys and bad values raise :class:`FeederConfigError`."""
+        settings = typed_settings(cls, mapping, "feeder_controller_node")
+        settings.check()
+        return settings
+
+    def check(self) -> None:
+        lo, hi = self.frequency_band
+        if not 0.0 < lo < hi:
+            raise FeederConfigError(f"frequency_band={list(self.frequency_band)!r}: must be "
+                                    "0 < min < max (Hz)")
+        for name in ("target_bowl_acceleration", "max_force", "search_force", "search_rate",
+                     "command_rate", "amplitude_ki", "frequency_bandwidth", "loss_timeout_s",
+                     "ramp_down_s", "estimate_tau_s", "estimate_period_s", "search_margin"):
+            if not getattr(self, name) > 0.0:
+                raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be positive")
+        for name in ("soft_start_s", "amplitude_kp", "limit_hold_s", "search_settle_s",
+                     "parameter_step"):
+            if getattr(self, name) < 0.0:
+                raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be >= 0")
+        if not 0.0 <= self.resonance_offset < 0.5:
+            raise FeederConfigError(f"resonance_offset={self.resonance_offset!r}: must be in "
+                                    "[0, 0.5)")
+        if self.search_force > self.max_force:
+            raise FeederConfigError(f"search_force={self.search_force!r}: above max_force "
+                                    f"({self.max_force:g} N)")
+
+    def replace(self, **changes) -> "ControllerSettings":
+        return replace(self, **changes)
+
+
+class Command(NamedTuple):
+    """A drive command: frequency (Hz) and peak force of one magnet (N)."""
+
+    frequency_hz: float
+    magnet_force_n: float
+
+
+def acceleration_phase_deg(prediction) -> float:
+    """The phase of the bowl's vertical acceleration relative to the force (deg): the
+    displacement's phase + 180 deg."""
+    return wrap_deg(math.degrees(cmath.phase(prediction.response[2])) + 180.0)
+
+
+class Controller:
+    """The reference controller (see the module docstring).
+
+    Parameters
+    ----------
+    model : FeederModel
+        The feeder model (the prediction node's); its parts mass is the initial estimate.
+    settings : ControllerSettings, optional
+    """
+
+    def __init__(self, model, settings: Optional[ControllerSettings] = None):
+        self.settings = ControllerSettings() if settings is None else settings
+        self.settings.check()
+        self._base_model = model
+        self.parts_mass_estimate = float(model.params.parts_mass)
+        self._sent_parts_mass = self.parts_mass_estimate
+        self._last_sent_s = -math.inf
+        self.model = model
+        self.state = State.WAITING
+        self.message = "waiting for measurements"
+        self.frequency_hz = float(self.settings.frequency_band[0])
+        self.force_n = 0.0
+        self.resonance_found_hz: Optional[float] = None
+        self.operating_hz: Optional[float] = None
+        self._mode = 2
+        #: Natural frequencies to narrow the search with (the prediction node's topic);
+        #: None: the model's.
+        self.natural_frequencies = None
+        self._last_command_s = -math.inf
+        self._last_t: Optional[float] = None
+        self.last_amplitude = math.nan
+        self.last_phase_deg = math.nan
+        self._start_search_range()
+
+    # ------------------------------------------------------------------ model
+    def set_model(self, model) -> None:
+        """The model changed outside (the prediction node's parameters)."""
+        self._base_model = model
+        self.__dict__.pop("_models", None)
+        self.model = model
+        if not self.settings.estimate_load:
+            self.parts_mass_estimate = float(model.params.parts_mass)
+
+    def _start_search_range(self) -> None:
+        lo, hi = self.settings.frequency_band
+        modes = (self.model.natural_frequencies if self.natural_frequencies is None
+                 else self.natural_frequencies)
+        inside = [f for f in modes if lo <= f <= hi]
+        if inside:
+            m = self.settings.search_margin
+            lo, hi = max(lo, min(inside) * (1 - m)), min(hi, max(inside) * (1 + m))
+        self.search_band = (lo, hi)
+
+    def gain(self, frequency_hz: float) -> float:
+        """The model's bowl vertical acceleration per newton at ``frequency_hz`` (m/s^2/N)."""
+        return self.model.predict(float(frequency_hz), 1.0).acceleration[BOWL_VERTICAL]
+
+    def phase_at(self, frequency_hz: float, model=None) -> float:
+        """The model's phase of the bowl's vertical acceleration at ``frequency_hz`` (deg)."""
+        return acceleration_phase_deg((model or self.model).predict(float(frequency_hz), 1.0))
+
+    @property
+    def model_resonance_hz(self) -> float:
+        return float(self.model.natural_frequencies[self._mode])
+
+    def target_phase_deg(self) -> float:
+        """``phi*``: the phase at ``f_res (1 - offset)`` for the current model."""
+        return self.phase_at(self.model_resonance_hz * (1.0 - self.settings.resonance_offset))
+
+    def _mode_tau_s(self) -> float:
+        """Time constant of the resonant mode's envelope, ``1 / (zeta omega_n)`` (s)."""
+        zeta = float(self.model.basis.damping[self._mode])
+        return 1.0 / (zeta * 2.0 * math.pi * self.model_resonance_hz)
+
+    def _phase_slope(self, frequency_hz: float) -> float:
+        df = 1e-3 * frequency_hz
+        return wrap_deg(self.phase_at(frequency_hz + df) - self.phase_at(frequency_hz - df)) \
+            / (2 * df)
+
+    # ------------------------------------------------------------------ measurements
+    def on_measurement(self, now_s: float, amplitude: float, phase_deg: float
+                       ) -> Optional[Command]:
+        """One lock-in measurement at ``now_s`` (feeder clock, s): the command to send now,
+        or None (commands go out at ``command_rate``)."""
+        dt = 0.0 if self._last_t is None else max(0.0, now_s - self._last_t)
+        self._last_t = now_s
+        self.last_amplitude, self.last_phase_deg = float(amplitude), float(phase_deg)
+        if not (math.isfinite(amplitude) and math.isfinite(phase_deg)):
+            return None
+        if self.state in (State.WAITING, State.LOST):
+            self._begin_search(now_s)
+        elif self.state is State.SEARCHING:
+            self._search(now_s, amplitude)
+        elif self.state is State.STARTING:
+            self._start(now_s, amplitude, dt)
+        else:
+            self._track(now_s, amplitude, phase_deg, dt)
+        if now_s - self._last_command_s >= 1.0 / self.settings.command_rate - 1e-9:
+            self._last_command_s = now_s
+            return Command(self.frequency_hz, self.force_n)
+        return None
+
+    def on_silence(self, silent_s: float) -> Optional[Command]:
+        """``silent_s`` seconds since the last measurement (a clock that runs when the
+        feeder's stops): past ``loss_timeout_s`` the state is ``lost`` and the force ramps
+        down; the command to send (None: nothing to do)."""
+        s = self.settings
+        if self.state is State.WAITING or silent_s < s.loss_timeout_s:
+            return None
+        if self.state is not State.LOST:
+            self._force_at_loss = self.force_n
+            self.state = State.LOST
+            self.message = (f"measurement lost: none for {silent_s:.2f} s "
+                            f"(loss_timeout_s {s.loss_timeout_s:g}); ramping the force down "
+                            f"from {self.force_n:.1f} N")
+        fraction = max(0.0, 1.0 - (silent_s - s.loss_timeout_s) / s.ramp_down_s)
+        self.force_n = self._force_at_loss * fraction
+        return Command(self.frequency_hz, self.force_n)
+
+    # ------------------------------------------------------------------ search
+    def _begin_search(self, now_s: float) -> None:
+        self._start_search_range()
+        self.state = State.SEARCHING
+        lo, hi = self.search_band
+        self.message = (f"searching the resonance {lo:.2f}-{hi:.2f} Hz at "
+                        f"{self.settings.search_force:g} N")
+        self._search_t0 = now_s
+        self._sweep = []          # (frequency, amplitude), up then down
+        self._peaks = []
+        self._direction = +1
+        self.frequency_hz = lo
+        self.force_n = self.settings.search_force
+
+    def _search(self, now_s: float, amplitude: float) -> None:
+        s = self.settings
+        lo, hi = self.search_band
+        elapsed = now_s - self._search_t0 - s.search_settle_s
+        if elapsed < 0.0:
+            return
+        # Record the frequency this measurement belongs to: the command in force.
+        self._sweep.append((self.frequency_hz, amplitude))
+        if self._direction > 0:
+            f = lo + s.search_rate * elapsed
+            if f >= hi:
+                self._peaks.append(_peak(self._sweep))
+                self._sweep, self._direction = [], -1
+                self._search_t0 = now_s - s.search_settle_s
+                f = hi
+        else:
+            f = hi - s.search_rate * elapsed
+            if f <= lo:
+                self._peaks.append(_peak(self._sweep))
+                self._finish_search(now_s)
+                return
+        self.frequency_hz = min(max(f, lo), hi)
+
+    def _finish_search(self, now_s: float) -> None:
+        lo, hi = self.search_band
+        edge = 0.02 * (hi - lo)
+        self._last_peaks = list(self._peaks)
+        if any(not (lo + edge < p < hi - edge) for p in self._peaks):
+            # a peak at the band's edge is no resonance (a start-up transient, a drive that
+            # came late, a mode outside the band): sweep again
+            self._searches = getattr(self, "_searches", 0) + 1
+            self._begin_search(now_s)
+            self.message += (f" (again: sweep peaks {self._peaks_text()} at the band's edge, "
+                             f"search {self._searches + 1})")
+            return
+        self._searches = 0
+        f_res = 0.5 * (self._peaks[0] + self._peaks[1])
+        self.resonance_found_hz = f_res
+        modes = np.asarray(self.model.natural_frequencies)
+        self._mode = int(np.argmin(np.abs(modes - f_res)))
+        self.operating_hz = f_res * (1.0 - self.settings.resonance_offset)
+        self.state = State.STARTING
+        self.message = (f"resonance found at {f_res:.3f} Hz (sweeps up {self._peaks[0]:.3f}, "
+                        f"down {self._peaks[1]:.3f}); soft start to {self.operating_hz:.3f} Hz")
+        self._start_t0 = now_s
+        self._start_f0 = self.frequency_hz
+        self._start_a0 = min(self.last_amplitude, self.settings.target_bowl_acceleration)
+        self._integral = 0.0
+        self._limited_since = None
+
+    def _peaks_text(self) -> str:
+        return ", ".join(f"{p:.3f}" for p in self._last_peaks)
+
+    # ------------------------------------------------------------------ soft start
+    def _start(self, now_s: float, amplitude: float, dt: float) -> None:
+        s = self.settings
+        x = 1.0 if s.soft_start_s == 0 else min(1.0, (now_s - self._start_t0) / s.soft_start_s)
+        self.frequency_hz = self._start_f0 + (self.operating_hz - self._start_f0) * x
+        rise = s.target_bowl_acceleration - self._start_a0
+        setpoint = self._start_a0 + rise * x
+        # The bowl's amplitude follows the force with the resonant mode's time constant
+        # tau = 1 / (zeta omega): the feed-forward of a ramp leads by tau (A + tau A'), and
+        # there is no integration (integrating the ramp's lag would overshoot at its end).
+        lead = 0.0 if x >= 1.0 or s.soft_start_s == 0 else self._mode_tau_s() * rise / s.soft_start_s
+        self._amplitude_loop(setpoint, amplitude, dt, now_s, integrate=False, lead=lead)
+        if x >= 1.0:
+            self.state = State.TRACKING
+            self.message = f"tracking {s.target_bowl_acceleration:g} m/s^2"
+            self._phase_avg = None
+            self._last_estimate_s = now_s
+            self._tracking_since = now_s
+
+    # ------------------------------------------------------------------ tracking
+    def _amplitude_loop(self, setpoint: float, amplitude: float, dt: float, now_s: float,
+                        integrate: bool = True, lead: float = 0.0) -> bool:
+        s = self.settings
+        g = self.gain(self.frequency_hz)
+        error = setpoint - amplitude
+        if integrate:
+            self._integral += s.amplitude_ki * error * dt
+        demand = (setpoint + lead + s.amplitude_kp * error + self._integral) / g
+        limited = demand > s.max_force
+        if limited:
+            # anti-windup: hold the integrator where it puts the force at the limit
+            # (the feed-forward and integral alone at the limit; the proportional term, with
+            # the large error of an unreachable target, keeps the force there, noise or not)
+            self._integral = min(self._integral, s.max_force * g - setpoint)
+        elif demand < 0.0:
+            self._integral = max(self._integral, -setpoint - s.amplitude_kp * error)
+        self.force_n = min(max(demand, 0.0), s.max_force)
+        return limited
+
+    def _track(self, now_s: float, amplitude: float, phase_deg: float, dt: float) -> None:
+        s = self.settings
+        limited = self._amplitude_loop(s.target_bowl_acceleration, amplitude, dt, now_s)
+        if limited:
+            if self._limited_since is None:
+                self._limited_since = now_s
+            if (self.state is State.TRACKING and now_s - self._limited_since >= s.limit_hold_s):
+                self.state = State.FORCE_LIMITED
+                self.message = (f"force-limited: {s.target_bowl_acceleration:g} m/s^2 needs "
+                                f"more than max_force {s.max_force:g} N at "
+                                f"{self.frequency_hz:.2f} Hz; holding {s.max_force:g} N "
+                                f"({amplitude:.2f} m/s^2)")
+        else:
+            self._limited_since = None
+            if self.state is State.FORCE_LIMITED:
+                self.state = State.TRACKING
+                self.message = f"tracking {s.target_bowl_acceleration:g} m/s^2"
+        # frequency: integral action on the phase error, within the band
+        target = self.target_phase_deg()
+        error = wrap_deg(phase_deg - target)
+        slope = self._phase_slope(self.frequency_hz)
+        if slope < 0.0:
+            lo, hi = s.frequency_band
+            f = self.frequency_hz - s.frequency_bandwidth * error / slope * dt
+            self.frequency_hz = min(max(f, lo), hi)
+        self.operating_hz = self.frequency_hz
+        if s.estimate_load:
+            self._estimate(now_s, phase_deg, dt, error)
+
+    # ------------------------------------------------------------------ load estimate
+    def _estimate(self, now_s: float, phase_deg: float, dt: float, phase_error: float) -> None:
+        s = self.settings
+        if now_s - self._tracking_since < ESTIMATE_SETTLE_S:
+            return  # the frequency has just stopped ramping: the mode's transient is in it
+        unit = cmath.exp(1j * math.radians(phase_deg))
+        if self._phase_avg is None:
+            self._phase_avg, self._freq_avg, self._averaged = unit, self.frequency_hz, 1
+        else:
+            # a running mean until estimate_tau_s is covered, then a first-order low-pass: the
+            # first estimate comes after ESTIMATE_SETTLE_S + estimate_period_s, not 2 tau
+            self._averaged += 1
+            a = max(min(1.0, dt / s.estimate_tau_s), 1.0 / self._averaged)
+            self._phase_avg += a * (unit - self._phase_avg)
+            self._freq_avg += a * (self.frequency_hz - self._freq_avg)
+        first = self._averaged == ESTIMATE_FIRST_SAMPLES
+        if not first and (self._averaged < ESTIMATE_FIRST_SAMPLES
+                          or now_s - self._last_estimate_s < s.estimate_period_s):
+            return
+        self._last_estimate_s = now_s
+        measured = math.degrees(cmath.phase(self._phase_avg))
+        estimate = self.invert_phase(self._freq_avg, measured)
+        if estimate is not None:
+            self.parts_mass_estimate = estimate
+            self.model = self._model_for(estimate)
+
+    def invert_phase(self, frequency_hz: float, phase_deg: float) -> Optional[float]:
+        """The parts mass (kg) for which the model's acceleration phase at ``frequency_hz`` is
+        ``phase_deg``, or None when no parts mass in [0, 10 x bowl mass] gives it."""
+        base = self._base_model
+
+        def residual(mass):
+            return wrap_deg(self.phase_at(frequency_hz, self._model_for(mass)) - phase_deg)
+        guess = self.parts_mass_estimate
+        high = 10.0 * base.params.bowl_mass
+        for width in (1.0, 4.0, high):
+            a, b = max(0.0, guess - width), min(high, guess + width)
+            try:
+                ra, rb = residual(a), residual(b)
+            except Exception:  # noqa: BLE001 - a parts mass the parameters refuse
+                continue
+            if ra * rb <= 0.0 and abs(ra - rb) < 90.0:
+                return float(brentq(residual, a, b, xtol=1e-3))
+        return None
+
+    def _model_for(self, parts_mass: float):
+        """The model for a parts mass, on a 1 g grid, cached (a model costs ~0.5 ms; an
+        estimate evaluates ~10, mostly the same ones as the last estimate's)."""
+        key = round(parts_mass, 3)
+        cache = self.__dict__.setdefault("_models", {})
+        model = cache.get(key)
+        if model is None:
+            if len(cache) > 2000:
+                cache.clear()
+            model = cache[key] = self._base_model.with_parameters(parts_mass=key)
+        return model
+
+    def take_parameter_update(self, now_s: float) -> Optional[float]:
+        """The parts mass to set on the prediction node now (None: in step already)."""
+        if not self.settings.estimate_load:
+            return None
+        if (abs(self.parts_mass_estimate - self._sent_parts_mass) >= self.settings.parameter_step
+                and now_s - self._last_sent_s >= self.settings.estimate_period_s):
+            self._sent_parts_mass = self.parts_mass_estimate
+            self._last_sent_s = now_s
+            return self.parts_mass_estimate
+        return None
+
+    # ------------------------------------------------------------------ status
+    def status(self) -> Status:
+        s = self.settings
+        values = [("state", self.state.value),
+                  ("drive_frequency_hz", f"{self.frequency_hz:.6g}"),
+                  ("magnet_force_n", f"{self.force_n:.6g}"),
+                  ("target_bowl_acceleration_m_s2", f"{s.target_bowl_acceleration:g}"),
+                  ("measured_bowl_acceleration_m_s2", f"{self.last_amplitude:.6g}"),
+                  ("measured_phase_deg", f"{self.last_phase_deg:.4f}"),
+                  ("parts_mass_estimate_kg", f"{self.parts_mass_estimate:.4f}")]
+        if self.resonance_found_hz is not None:
+            values.append(("resonance_found_hz", f"{self.resonance_found_hz:.4f}"))
+        return Status(LEVELS[self.state], self.message, tuple(values))
+
+
+def _peak(sweep) -> float:
+    """The frequency of the largest amplitude of a sweep: a parabola through the moving
+    average's points within 0.3 Hz of its maximum."""
+    f = np.array([p[0] for p in sweep])
+    a = np.array([p[1] for p in sweep])
+    if f.size < 5:
+        return float(f[np.argmax(a)]) if f.size else math.nan
+    k = 5
+    smooth = np.convolve(a, np.ones(k) / k, mode="same")
+    i = int(np.argmax(smooth[k:-k])) + k if f.size > 2 * k + 1 else int(np.argmax(smooth))
+    near = np.abs(f - f[i]) <= 0.3
+    if near.sum() >= 5 and np.ptp(f[near]) > 0:
+        c2, c1, _ = np.polyfit(f[near] - f[i], a[near], 2)
+        if c2 < 0:
+            offset = -c1 / (2 * c2)
+            if abs(offset) <= 0.3:
+                return float(f[i] + offset)
+    return float(f[i])

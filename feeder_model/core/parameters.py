@@ -1,0 +1,391 @@
+"""Feeder parameters: the one list of keys, the frozen dataclass, and its validation.
+
+The list of parameters lives here and only here: each field of :class:`FeederParameters`
+carries a :class:`ParameterSpec` in its metadata (unit, description, physical range), and the
+loader, the ROS node's declarations and the command line's ``--set`` all derive from
+:data:`PARAMETER_SPECS`.
+
+Units are SI (kg, m, N, N/m, kg m^2); angles are in degrees only where the name ends in
+``_deg``. The paper's symbols are given in each description.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Optional
+
+from feeder_model.core.drive import MAX_MAGNET_FORCE_N, MIN_MAGNET_FORCE_N
+from feeder_model.core.errors import FeederConfigError
+
+ARCHITECTURES = ("vertical", "tangential")
+
+#: Smallest modal damping ratio accepted (dimensionless): with zeta = 0 a drive at a natural
+#: frequency divides by zero, and one hair off it gives absurd amplitudes (1e13 m/s^2).
+MIN_DAMPING_RATIO = 1e-3
+#: Default validity limit of the rigid-body model (Hz). The paper's modal tests (Fig. 4, 0-180
+#: Hz) show the first flexible modes of the bowl itself above 100 Hz ("the high frequency range
+#: [is governed] only by bowl flexibility"); the model has no such modes.
+DEFAULT_RIGID_BODY_LIMIT_HZ = 100.0
+
+#: Half-width of the forbidden band around 90 deg for the spring angle and the twist (deg).
+SINGULAR_ANGLE_MARGIN_DEG = 1.0
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """What one feeder parameter is and which values it may take.
+
+    Attributes
+    ----------
+    name : str
+        Key in the parameter file, the dataclass field and the ROS parameter name.
+    kind : str
+        ``"float"``, ``"int"``, ``"str"`` or ``"float_list"``.
+    unit : str
+        SI unit (``""`` for dimensionless).
+    description : str
+        One line for people, with the paper's symbol.
+    low, high : float or None
+        Inclusive physical range; ``None`` where there is no bound. For ``float_list`` the
+        bounds apply to each element.
+    low_open : bool
+        The lower bound itself is excluded (e.g. masses must be > 0).
+    required : bool
+        The key must be present in a parameter file.
+    length : int or None
+        Required length of a ``float_list``.
+    choices : tuple of str
+        Allowed values of a ``str`` parameter.
+    """
+
+    name: str
+    kind: str
+    unit: str
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+    low_open: bool = False
+    required: bool = True
+    length: Optional[int] = None
+    choices: tuple = ()
+
+    @property
+    def range_text(self) -> str:
+        """The allowed range as text, for error messages and descriptions."""
+        if self.choices:
+            return " | ".join(self.choices)
+        lo = "-inf" if self.low is None else f"{self.low:g}"
+        hi = "inf" if self.high is None else f"{self.high:g}"
+        bracket = "(" if self.low_open else "["
+        return f"{bracket}{lo}, {hi}]"
+
+
+def _spec(name, kind, unit, description, **kw) -> Any:
+    """A dataclass field carrying its :class:`ParameterSpec` (optional ones default to None)."""
+    spec = ParameterSpec(name, kind, unit, description, **kw)
+    if spec.required:
+        return field(metadata={"spec": spec})
+    return field(default=None, metadata={"spec": spec})
+
+
+# Physical ranges: wide enough for any real bowl feeder, narrow enough that no combination can
+# overflow the matrices (a^2 Jp with a <= 57/r_p, see spring_angle_deg) or underflow the
+# eigenproblem.
+_MASS = dict(low=1e-3, high=1e5)  # kg
+_INERTIA = dict(low=1e-6, high=1e5)  # kg m^2
+_STIFFNESS = dict(low=1.0, high=1e10)  # N/m
+_RADIUS = dict(low=1e-3, high=10.0)  # m
+_COUNT = dict(low=1, high=100)
+
+
+@dataclass(frozen=True)
+class FeederParameters:
+    """Parameters of one vibratory bowl feeder (paper Tables 1-3), SI units.
+
+    Construct with :func:`parameters_from_mapping` or :func:`load_parameters` to get
+    validation; the dataclass itself is frozen and holds only validated values when built
+    through those functions.
+    """
+
+    architecture: str = _spec(
+        "architecture", "str", "",
+        "Electromagnet orientation: 'vertical' (BFV) or 'tangential' (BFT)",
+        choices=ARCHITECTURES)
+    base_mass: float = _spec("base_mass", "float", "kg", "Base mass m_b", **_MASS)
+    bowl_mass: float = _spec(
+        "bowl_mass", "float", "kg", "Bowl and bowl-support mass m_p, without parts", **_MASS)
+    parts_mass: float = _spec(
+        "parts_mass", "float", "kg", "Mass of the spare parts in the bowl, added to m_p",
+        low=0.0, high=1e5)
+    base_inertia: float = _spec(
+        "base_inertia", "float", "kg m^2", "Base moment of inertia J_b about the vertical axis",
+        **_INERTIA)
+    bowl_inertia: float = _spec(
+        "bowl_inertia", "float", "kg m^2",
+        "Bowl (with parts) moment of inertia J_p about the vertical axis", **_INERTIA)
+    spring_stiffness: float = _spec(
+        "spring_stiffness", "float", "N/m", "Stiffness k_s of one leaf spring", **_STIFFNESS)
+    spring_count: int = _spec("spring_count", "int", "", "Number of leaf springs n_s", **_COUNT)
+    spring_radius: float = _spec(
+        "spring_radius", "float", "m", "Radius r_p of the spring attachment on the bowl (= r_b)",
+        **_RADIUS)
+    spring_angle_deg: float = _spec(
+        "spring_angle_deg", "float", "deg",
+        "Leaf-spring angle phi_z to the horizontal (acute or obtuse, not within 1 deg of 90)",
+        low=1.0, high=179.0)
+    spring_twist_deg: float = _spec(
+        "spring_twist_deg", "float", "deg",
+        "Angle phi_tp of the spring cross-section to the radius (= phi_tb)",
+        low=-89.0, high=89.0)
+    mount_count: int = _spec("mount_count", "int", "", "Number of rubber mounts n_m", **_COUNT)
+    mount_radius: float = _spec(
+        "mount_radius", "float", "m", "Radius r_m of the circle of mounts", **_RADIUS)
+    mount_stiffness_vertical: float = _spec(
+        "mount_stiffness_vertical", "float", "N/m", "Vertical stiffness k_m,v of one mount",
+        **_STIFFNESS)
+    mount_stiffness_horizontal: float = _spec(
+        "mount_stiffness_horizontal", "float", "N/m", "Horizontal stiffness k_m,h of one mount",
+        **_STIFFNESS)
+    magnet_count: int = _spec("magnet_count", "int", "", "Number of electromagnets n_e", **_COUNT)
+    magnet_force: float = _spec(
+        "magnet_force", "float", "N",
+        "Force amplitude F_e of one electromagnet (zero-to-peak; 0 = drive off)",
+        low=MIN_MAGNET_FORCE_N, high=MAX_MAGNET_FORCE_N)
+    modal_damping: tuple = _spec(
+        "modal_damping", "float_list", "",
+        "Modal damping ratios zeta_1..3 of the modes in ascending frequency, each in "
+        "[0.001, 0.999] (an undamped mode would answer a drive at its resonance with an "
+        "infinite amplitude; no feeder of steel and rubber has less than 0.1 %)",
+        low=MIN_DAMPING_RATIO, high=0.999, length=3)
+    magnet_radius: Optional[float] = _spec(
+        "magnet_radius", "float", "m",
+        "Radius r_e of the electromagnets (required by 'tangential', unused by 'vertical')",
+        required=False, **_RADIUS)
+    base_sensor_radius: Optional[float] = _spec(
+        "base_sensor_radius", "float", "m",
+        "Radius at which the base tangential acceleration is reported (default mount_radius)",
+        required=False, **_RADIUS)
+    bowl_sensor_radius: Optional[float] = _spec(
+        "bowl_sensor_radius", "float", "m",
+        "Radius at which the bowl tangential acceleration is reported (default spring_radius)",
+        required=False, **_RADIUS)
+    rigid_body_limit_hz: Optional[float] = _spec(
+        "rigid_body_limit_hz", "float", "Hz",
+        "Highest drive frequency the rigid-body model is trusted at: above it the bowl's own "
+        f"flexible modes (paper Fig. 4) are not modelled (default {DEFAULT_RIGID_BODY_LIMIT_HZ:g})",
+        required=False, low=1.0, high=1e4)
+    # The track (feeder_model.conveying.solver): optional as a group. track_radius, friction_coefficient
+    # and part_pitch are required by the conveying commands (0 / unset = not given);
+    # track_angle_deg and restitution default to 0 (a level track, a plastic landing), so their
+    # legitimate value 0 means the same whether given or not.
+    track_radius: Optional[float] = _spec(
+        "track_radius", "float", "m",
+        "Radius r_t of the track the parts ride (conveying; x = r_t theta_p)",
+        required=False, **_RADIUS)
+    track_angle_deg: Optional[float] = _spec(
+        "track_angle_deg", "float", "deg",
+        "Helix angle alpha of the track, rising towards +theta_p (negative: the mirror helix, "
+        "rising towards -theta_p; default 0, level)", required=False, low=-30.0, high=30.0)
+    friction_coefficient: Optional[float] = _spec(
+        "friction_coefficient", "float", "",
+        "Kinetic Coulomb friction coefficient mu_k between part and track (conveying)",
+        required=False, low=0.0, low_open=True, high=10.0)
+    static_friction_coefficient: Optional[float] = _spec(
+        "static_friction_coefficient", "float", "",
+        "Static friction coefficient mu_s >= mu_k (default friction_coefficient)",
+        required=False, low=0.0, low_open=True, high=10.0)
+    restitution: Optional[float] = _spec(
+        "restitution", "float", "",
+        "Newton coefficient of restitution e of a part landing on the track, [0, 1) "
+        "(default 0)", required=False, low=0.0, high=0.999)
+    part_pitch: Optional[float] = _spec(
+        "part_pitch", "float", "m",
+        "Track length per part, part length plus gap (feed rate = velocity / pitch)",
+        required=False, low=1e-4, high=10.0)
+
+    # ----------------------------------------------------------------- derived quantities
+    @property
+    def bowl_total_mass(self) -> float:
+        """Bowl mass with the parts load, m_p + parts (kg)."""
+        return self.bowl_mass + self.parts_mass
+
+    @property
+    def base_sensor_radius_m(self) -> float:
+        """Radius of the base tangential acceleration (m), default ``mount_radius``."""
+        return self.mount_radius if self.base_sensor_radius is None else self.base_sensor_radius
+
+    @property
+    def rigid_body_limit(self) -> float:
+        """Validity limit of the rigid-body model (Hz), default
+        :data:`DEFAULT_RIGID_BODY_LIMIT_HZ`."""
+        return (DEFAULT_RIGID_BODY_LIMIT_HZ if self.rigid_body_limit_hz is None
+                else self.rigid_body_limit_hz)
+
+    @property
+    def bowl_sensor_radius_m(self) -> float:
+        """Radius of the bowl tangential acceleration (m), default ``spring_radius``."""
+        return self.spring_radius if self.bowl_sensor_radius is None else self.bowl_sensor_radius
+
+    def to_mapping(self) -> dict:
+        """The parameters as a plain mapping (the flat file format; unset optionals omitted)."""
+        out = {}
+        for spec in PARAMETER_SPECS:
+            value = getattr(self, spec.name)
+            if value is None:
+                continue
+            out[spec.name] = list(value) if spec.kind == "float_list" else value
+        return out
+
+    def replace(self, **changes) -> "FeederParameters":
+        """A validated copy with some parameters changed (raises :class:`FeederConfigError`)."""
+        mapping = self.to_mapping()
+        mapping.update(changes)
+        return parameters_from_mapping(mapping)
+
+
+#: The parameter list, in file order: the single source of truth for every front end.
+PARAMETER_SPECS: tuple = tuple(f.metadata["spec"] for f in dataclasses.fields(FeederParameters))
+SPECS_BY_NAME: dict = {spec.name: spec for spec in PARAMETER_SPECS}
+
+
+# --------------------------------------------------------------------------- validation
+def _fail(key: str, value: Any, reason: str) -> FeederConfigError:
+    return FeederConfigError(f"{key}={value!r}: {reason}")
+
+
+def _check_number(spec: ParameterSpec, value: Any, key: str) -> float:
+    """One real number within the spec's range, as float; raise naming ``key`` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _fail(key, value, f"must be a number ({spec.unit or 'dimensionless'}), "
+                                f"got {type(value).__name__}")
+    try:
+        number = float(value)
+    except OverflowError:  # a Python int too large for a double
+        raise _fail(key, value, "too large to be a number") from None
+    if not math.isfinite(number):
+        raise _fail(key, value, "must be finite")
+    if spec.low is not None:
+        if spec.low_open and number <= spec.low:
+            raise _fail(key, value, f"must be > {spec.low:g} {spec.unit}".rstrip())
+        if number < spec.low:
+            raise _fail(key, value,
+                        f"must be in {spec.range_text} {spec.unit}".rstrip())
+    if spec.high is not None and number > spec.high:
+        raise _fail(key, value, f"must be in {spec.range_text} {spec.unit}".rstrip())
+    return number
+
+
+def validate_value(name: str, value: Any) -> Any:
+    """Validate and normalize one parameter value on its own (no cross-key checks).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PARAMETER_SPECS`.
+    value : object
+        The raw value (from YAML, a ROS parameter or ``--set``).
+
+    Returns
+    -------
+    object
+        The normalized value: ``float``, ``int``, ``str`` or a tuple of floats; ``None`` for
+        an unset optional parameter.
+
+    Raises
+    ------
+    FeederConfigError
+        Naming the key and the value.
+    """
+    spec = SPECS_BY_NAME.get(name)
+    if spec is None:
+        raise unknown_key_error(name)
+    if value is None:
+        if spec.required:
+            raise _fail(name, value, "is required")
+        return None
+    if spec.kind == "str":
+        if not isinstance(value, str):
+            raise _fail(name, value, f"must be a string, one of {spec.range_text}")
+        if value not in spec.choices:
+            raise _fail(name, value, f"must be one of {spec.range_text}")
+        return value
+    if spec.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise _fail(name, value, f"must be an integer in [{spec.low:g}, {spec.high:g}]")
+        if not spec.low <= value <= spec.high:
+            raise _fail(name, value, f"must be an integer in [{spec.low:g}, {spec.high:g}]")
+        return int(value)
+    if spec.kind == "float_list":
+        if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__iter__"):
+            raise _fail(name, value, f"must be a list of {spec.length} numbers")
+        items = list(value)
+        if len(items) != spec.length:
+            raise _fail(name, value, f"must be a list of {spec.length} numbers, got {len(items)}")
+        return tuple(_check_number(spec, item, f"{name}[{i}]") for i, item in enumerate(items))
+    if name in ("spring_angle_deg", "spring_twist_deg") and _is_real(value):
+        # Checked before the range: "singular" says more than "out of range" at +-90 deg.
+        if abs(abs(float(value)) - 90.0) <= SINGULAR_ANGLE_MARGIN_DEG:
+            symbol = "tan(phi_z)" if name == "spring_angle_deg" else "1/cos(phi_tp)"
+            raise _fail(name, value, f"within {SINGULAR_ANGLE_MARGIN_DEG:g} deg of 90 deg, "
+                                     f"{symbol} is singular")
+    return _check_number(spec, value, name)
+
+
+def _is_real(value: Any) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and not (isinstance(value, int) and abs(value) > 1e300)
+            and math.isfinite(float(value)))
+
+
+def unknown_key_error(key: Any, known=None) -> FeederConfigError:
+    """The error for an unknown key, with the closest of ``known`` (default: the feeder keys)."""
+    close = difflib.get_close_matches(str(key), list(SPECS_BY_NAME if known is None else known),
+                                      n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return FeederConfigError(f"{key}: unknown parameter{hint}")
+
+
+def parameters_from_mapping(mapping: Mapping) -> FeederParameters:
+    """Validate a flat mapping of parameter values and build :class:`FeederParameters`.
+
+    Parameters
+    ----------
+    mapping : Mapping
+        Keys of :data:`PARAMETER_SPECS` to raw values. Unknown keys, missing required keys,
+        wrong types, non-finite or out-of-range values are all errors.
+
+    Returns
+    -------
+    FeederParameters
+
+    Raises
+    ------
+    FeederConfigError
+        Naming the first offending key and its value.
+    """
+    if not isinstance(mapping, Mapping):
+        raise FeederConfigError(
+            f"parameters must be a mapping of key: value, got {type(mapping).__name__}")
+    for key in mapping:
+        if key not in SPECS_BY_NAME:
+            raise unknown_key_error(key)
+    values = {}
+    for spec in PARAMETER_SPECS:
+        if spec.name not in mapping:
+            if spec.required:
+                raise FeederConfigError(f"{spec.name}: missing required parameter "
+                                        f"({spec.description}, {spec.unit or 'dimensionless'})")
+            values[spec.name] = None
+            continue
+        values[spec.name] = validate_value(spec.name, mapping[spec.name])
+    if values["architecture"] == "tangential" and values["magnet_radius"] is None:
+        raise FeederConfigError("magnet_radius: missing, required by architecture='tangential'")
+    static, kinetic = values["static_friction_coefficient"], values["friction_coefficient"]
+    if static is not None and kinetic is not None and static < kinetic:
+        raise _fail("static_friction_coefficient", static,
+                    f"must be >= friction_coefficient ({kinetic:g}): static friction is never "
+                    "below kinetic")
+    return FeederParameters(**values)

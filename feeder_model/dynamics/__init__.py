@@ -1,0 +1,1 @@
+"""The time domain: exact modal integration, drive waveforms, the periodic steady state."""

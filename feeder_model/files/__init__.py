@@ -1,0 +1,1 @@
+"""Files: params files as rcl reads them, presets, and ROS 2 bags (MCAP)."""

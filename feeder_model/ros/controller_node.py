@@ -1,0 +1,263 @@
+"""``feeder_controller_node``: the reference controller (:mod:`feeder_model.control.controller`) behind
+an rclpy node. It only translates: measurements in, drive commands and diagnostics out.
+
+It finds the model through the prediction node of its namespace: the feeder parameters from
+``feeder_model_node/get_parameters`` (rcl_interfaces/GetParameters), the natural frequencies
+that narrow the resonance search from ``prediction/natural_frequencies`` (latched). With ``estimate_load`` it keeps the
+prediction node's ``parts_mass`` in step through ``feeder_model_node/set_parameters``.
+
+Subscribes ``measurement/bowl_acceleration`` (geometry_msgs/AccelStamped, ``linear.z``) and
+``measurement/bowl_phase`` (geometry_msgs/Vector3Stamped, ``z``), paired by stamp; the stamps
+are the controller's clock for its loops (the feeder's time under ``/clock``). Publishes
+``drive/frequency``, ``drive/amplitude`` (std_msgs/Float64), ``estimate/parts_mass``
+(std_msgs/Float64, kg) and ``/diagnostics`` (states searching, starting, tracking OK;
+force-limited WARN; lost ERROR). A steady (wall) clock watches the measurements: when they
+stop, sim time stops too, so only a wall clock can notice and ramp the force down.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from typing import Optional
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from feeder_model.control.controller import Controller, ControllerSettings, State
+from feeder_model.core.errors import FeederModelError
+from feeder_model.core.parameters import PARAMETER_SPECS, parameters_from_mapping
+from feeder_model.core.status import Level
+from feeder_model.model import FeederModel
+from feeder_model.ros import parameters as rp
+from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_QOS, LATCHED_QOS,
+                                        quiet_at_shutdown, status_message)
+from feeder_model.ros.sim_node import MEASUREMENT_QOS, MODEL_NODE_NAME, declare_settings
+
+NODE_NAME = "feeder_controller_node"
+#: Measurements are used newest-first: a controller that falls behind (a busy machine) drops
+#: stale ones instead of acting on them late (a loop delay of 1 s would make the amplitude
+#: loop ring); the loops take the time between measurements from their stamps.
+CONTROL_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_LAST)
+WATCHDOG_PERIOD_S = 0.05
+DIAGNOSTICS_PERIOD_S = 1.0
+
+USAGE = """\
+usage: feeder_controller_node --ros-args -r __ns:=NS --params-file CONTROLLER.yaml
+       [-p use_sim_time:=true]
+
+A reference feeder controller: resonance search, soft start, constant bowl amplitude and
+resonance tracking (and a parts-load estimate) on the measurements of NS/feeder_sim_node or a
+real accelerometer, with the model of NS/feeder_model_node.
+
+Settings (section feeder_controller_node): {settings}
+"""
+
+
+class FeederControllerNode(Node):
+    """The reference controller node (see the module docstring)."""
+
+    def __init__(self, node_name: str = NODE_NAME, **kwargs):
+        super().__init__(node_name, **kwargs)
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import AccelStamped, Vector3Stamped
+        from rcl_interfaces.srv import GetParameters, SetParameters
+        from std_msgs.msg import Float64, Float64MultiArray
+        self._Float64 = Float64
+        self.settings = ControllerSettings.from_mapping(
+            declare_settings(self, ControllerSettings))
+        self.controller: Optional[Controller] = None
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._last_measurement_wall: Optional[float] = None
+        self._pending_accel = {}
+        self._last_level = None
+        self._last_state = None
+        self.diagnostic_name = f"{self.get_fully_qualified_name()}: feeder controller"
+        self._freq_pub = self.create_publisher(Float64, "drive/frequency", COMMAND_QOS)
+        self._amp_pub = self.create_publisher(Float64, "drive/amplitude", COMMAND_QOS)
+        self._estimate_pub = self.create_publisher(Float64, "estimate/parts_mass",
+                                                   MEASUREMENT_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        self._DiagnosticArray = DiagnosticArray
+        self.create_subscription(AccelStamped, "measurement/bowl_acceleration", self.on_accel,
+                                 CONTROL_QOS)
+        self.create_subscription(Vector3Stamped, "measurement/bowl_phase", self.on_phase,
+                                 CONTROL_QOS)
+        self.create_subscription(Float64MultiArray, "prediction/natural_frequencies",
+                                 self.on_natural_frequencies, LATCHED_QOS)
+        self._get_client = self.create_client(GetParameters,
+                                              f"{MODEL_NODE_NAME}/get_parameters")
+        self._set_client = self.create_client(SetParameters,
+                                              f"{MODEL_NODE_NAME}/set_parameters")
+        self._GetParameters, self._SetParameters = GetParameters, SetParameters
+        self._request_pending = False
+        self._natural_frequencies = None
+        self.create_timer(WATCHDOG_PERIOD_S, self.on_watchdog, clock=self._steady)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self.publish_diagnostics, clock=self._steady)
+        self.get_logger().info(
+            f"controller: target {self.settings.target_bowl_acceleration:g} m/s^2 in "
+            f"{self.settings.frequency_band[0]:g}-{self.settings.frequency_band[1]:g} Hz, "
+            f"max force {self.settings.max_force:g} N; waiting for "
+            f"{self._get_client.srv_name}")
+
+    @property
+    def node(self):  # for quiet_at_shutdown
+        return self
+
+    def _wall(self) -> float:
+        return self._steady.now().nanoseconds * 1e-9
+
+    # -------------------------------------------------------------- the model
+    def _request_model(self) -> None:
+        if self._request_pending or not self._get_client.service_is_ready():
+            return
+        self._request_pending = True
+        request = self._GetParameters.Request(names=[s.name for s in PARAMETER_SPECS])
+        self._get_client.call_async(request).add_done_callback(self._on_model)
+
+    def _on_model(self, future) -> None:
+        self._request_pending = False
+        try:
+            values = future.result().values
+            mapping = {}
+            for spec, value in zip(PARAMETER_SPECS, values):
+                core = rp.ros_value_to_core(spec, parameter_value_to_python(value))
+                if core is not None or spec.required:
+                    mapping[spec.name] = core
+            model = FeederModel(parameters_from_mapping(mapping))
+        except (FeederModelError, TypeError, AttributeError) as exc:
+            self.get_logger().error(f"cannot build the model from {self._get_client.srv_name}: "
+                                    f"{exc}", throttle_duration_sec=5.0)
+            return
+        if self.controller is None:
+            self.controller = Controller(model, self.settings)
+            self.controller.natural_frequencies = self._natural_frequencies
+            self.get_logger().info(
+                "model from the prediction node: natural frequencies "
+                + ", ".join(f"{f:.3f}" for f in model.natural_frequencies) + " Hz")
+        else:
+            self.controller.set_model(model)
+
+    @quiet_at_shutdown
+    def on_natural_frequencies(self, msg) -> None:
+        self._natural_frequencies = [float(f) for f in msg.data]
+        if self.controller is not None:
+            self.controller.natural_frequencies = self._natural_frequencies
+        self.get_logger().info("prediction node's natural frequencies "
+                               + ", ".join(f"{f:.3f}" for f in msg.data) + " Hz",
+                               throttle_duration_sec=10.0)
+
+    # -------------------------------------------------------------- measurements
+    @staticmethod
+    def _key(stamp):
+        return (stamp.sec, stamp.nanosec)
+
+    @quiet_at_shutdown
+    def on_accel(self, msg) -> None:
+        self._pending_accel[self._key(msg.header.stamp)] = msg.accel.linear.z
+        if len(self._pending_accel) > 50:
+            self._pending_accel.pop(next(iter(self._pending_accel)))
+
+    @quiet_at_shutdown
+    def on_phase(self, msg) -> None:
+        amplitude = self._pending_accel.pop(self._key(msg.header.stamp), None)
+        if amplitude is None:
+            return
+        self._last_measurement_wall = self._wall()
+        ctl = self.controller
+        if ctl is None:
+            self._request_model()
+            return
+        stamp = msg.header.stamp
+        now_s = stamp.sec + stamp.nanosec * 1e-9
+        command = ctl.on_measurement(now_s, amplitude, msg.vector.z)
+        if command is not None:
+            self._publish_command(command)
+            if ctl.settings.estimate_load:
+                self._estimate_pub.publish(self._Float64(data=ctl.parts_mass_estimate))
+        mass = ctl.take_parameter_update(now_s)
+        if mass is not None:
+            self._set_parts_mass(mass)
+        self._state_changed()
+
+    def _publish_command(self, command) -> None:
+        self._freq_pub.publish(self._Float64(data=float(command.frequency_hz)))
+        self._amp_pub.publish(self._Float64(data=float(command.magnet_force_n)))
+
+    def _set_parts_mass(self, mass: float) -> None:
+        if not self._set_client.service_is_ready():
+            return
+        request = self._SetParameters.Request(
+            parameters=[Parameter("parts_mass", Parameter.Type.DOUBLE,
+                                  float(mass)).to_parameter_msg()])
+        self._set_client.call_async(request).add_done_callback(self._on_set)
+
+    def _on_set(self, future) -> None:
+        try:
+            results = future.result().results
+        except Exception as exc:  # noqa: BLE001 - the prediction node went away
+            self.get_logger().warn(f"parts_mass update failed: {exc}",
+                                   throttle_duration_sec=5.0)
+            return
+        for result in results:
+            if not result.successful:
+                self.get_logger().warn(f"prediction node refused parts_mass: {result.reason}",
+                                       throttle_duration_sec=5.0)
+
+    # -------------------------------------------------------------- watchdog, status
+    @quiet_at_shutdown
+    def on_watchdog(self) -> None:
+        if self.controller is None:
+            self._request_model()
+            return
+        if self._last_measurement_wall is None:
+            return
+        command = self.controller.on_silence(self._wall() - self._last_measurement_wall)
+        if command is not None:
+            self._publish_command(command)
+        self._state_changed()
+
+    def _state_changed(self) -> None:
+        ctl = self.controller
+        if ctl.state is self._last_state:
+            return
+        self._last_state = ctl.state
+        logger = self.get_logger()
+        status = ctl.status()
+        if status.level is Level.ERROR:
+            logger.error(status.message)
+        elif status.level is Level.WARN:
+            logger.warn(status.message)
+        else:
+            logger.info(status.message)
+        self.publish_diagnostics()
+
+    @quiet_at_shutdown
+    def publish_diagnostics(self) -> None:
+        from feeder_model.core.status import Status
+        if self.controller is None:
+            status = Status(Level.OK, f"waiting for the model ({self._get_client.srv_name})",
+                            (("state", State.WAITING.value),))
+        else:
+            status = self.controller.status()
+        msg = self._DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [status_message(status, self.diagnostic_name, "")]
+        self._diag_pub.publish(msg)
+
+
+def main(args=None) -> int:
+    from feeder_model.ros.node import run_node, wants_help
+    if wants_help(sys.argv if args is None else args):
+        print(USAGE.format(settings=", ".join(f.name for f in
+                                              dataclasses.fields(ControllerSettings))), end="")
+        return 0
+    return run_node(FeederControllerNode, NODE_NAME, args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
+

@@ -1,0 +1,142 @@
+"""``feeder_model_demo``: a small ROS client that sweeps a running node's drive through resonance.
+
+It waits for ``prediction/natural_frequencies`` (latched), then publishes ``drive/frequency``
+steps and prints, for each, the predicted bowl acceleration, the floor force and the node's
+diagnostic level, as a line integrator would watch them::
+
+    feeder_model_node --ros-args --params-file config/bfv.yaml &
+    feeder_model_demo --start 40 --stop 60 --step 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import AccelStamped, WrenchStamped
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from std_msgs.msg import Float64, Float64MultiArray
+
+from feeder_model.core.constants import STANDARD_GRAVITY
+from feeder_model.ros.interface import LATCHED_QOS
+
+LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+NODE_NAME = "feeder_model_node"
+
+
+def status_name(namespace: str, node_name: str = NODE_NAME) -> str:
+    """The name of the DiagnosticStatus the node publishes: ``"<fully qualified name>: feeder
+    model"`` (``/line1/feeder_model_node: feeder model``)."""
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    return f"{ns}/{node_name}: feeder model"
+
+
+def find_status(statuses, name: str):
+    """The status called ``name`` in a DiagnosticArray's ``status`` list, or None: other
+    feeders (and other nodes) publish on the same /diagnostics topic."""
+    for status in statuses:
+        if status.name == name:
+            return status
+    return None
+
+
+def level_name(level) -> str:
+    """Name of a DiagnosticStatus level (a byte in rclpy)."""
+    value = level[0] if isinstance(level, (bytes, bytearray)) else int(level)
+    return LEVELS.get(value, str(value))
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="feeder_model_demo", description=__doc__.split("\n")[0])
+    parser.add_argument("--namespace", default="", help="namespace of the node, e.g. /line1")
+    parser.add_argument("--start", type=float, default=40.0, help="first drive frequency (Hz)")
+    parser.add_argument("--stop", type=float, default=60.0, help="last drive frequency (Hz)")
+    parser.add_argument("--step", type=float, default=1.0, help="frequency step (Hz)")
+    parser.add_argument("--amplitude", type=float, default=None,
+                        help="magnet force amplitude to command (N); default: the node's")
+    parser.add_argument("--timeout", type=float, default=30.0, help="wait for the node (s)")
+    return parser.parse_args(argv)
+
+
+def _frequencies(start, stop, step):
+    count = int(round((stop - start) / step)) + 1
+    return [start + i * step for i in range(max(count, 1))]
+
+
+def run(args) -> int:
+    node = rclpy.create_node("feeder_model_demo")
+    ns = args.namespace.rstrip("/")
+    latest = {}
+    node.create_subscription(AccelStamped, f"{ns}/prediction/bowl_acceleration",
+                             lambda m: latest.__setitem__("bowl", m), 10)
+    node.create_subscription(WrenchStamped, f"{ns}/prediction/floor_force",
+                             lambda m: latest.__setitem__("force", m), 10)
+    node.create_subscription(Float64MultiArray, f"{ns}/prediction/natural_frequencies",
+                             lambda m: latest.__setitem__("modes", list(m.data)), LATCHED_QOS)
+    wanted = status_name(ns)
+
+    def on_diagnostics(message):
+        status = find_status(message.status, wanted)
+        if status is not None:
+            latest["diag"] = status
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
+    frequency_pub = node.create_publisher(Float64, f"{ns}/drive/frequency", 10)
+    amplitude_pub = node.create_publisher(Float64, f"{ns}/drive/amplitude", 10)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+
+    def spin_until(predicate, timeout):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not predicate():
+            executor.spin_once(timeout_sec=0.02)
+        return predicate()
+
+    try:
+        if not spin_until(lambda: "modes" in latest and frequency_pub.get_subscription_count(),
+                          args.timeout):
+            print(f"feeder_model_demo: error: no feeder_model_node found in namespace "
+                  f"'{ns or '/'}' within {args.timeout:g} s", file=sys.stderr)
+            return 1
+        print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in latest["modes"]))
+        if args.amplitude is not None:
+            amplitude_pub.publish(Float64(data=args.amplitude))
+        print(f"{'drive Hz':>8}  {'bowl z m/s^2':>12}  {'bowl z g':>8}  {'bowl tan m/s^2':>14}  "
+              f"{'floor Fz N':>10}  {'floor Ft N':>10}  diagnostics")
+        for frequency in _frequencies(args.start, args.stop, args.step):
+            latest.pop("bowl", None)
+            latest.pop("force", None)
+            frequency_pub.publish(Float64(data=frequency))
+            if not spin_until(lambda: "bowl" in latest and "force" in latest, 5.0):
+                print(f"{frequency:8.2f}  (no prediction)")
+                continue
+            spin_until(lambda: False, 0.05)  # let the diagnostics of this step arrive
+            bowl, force = latest["bowl"].accel, latest["force"].wrench
+            diag = latest.get("diag")
+            level = level_name(diag.level) if diag else ""
+            in_g = bowl.linear.z / STANDARD_GRAVITY
+            print(f"{frequency:8.2f}  {bowl.linear.z:12.3f}  {in_g:8.3f}  "
+                  f"{bowl.linear.y:14.3f}  {force.force.z:10.2f}  {force.force.y:10.2f}  {level}")
+        return 0
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
+def main(argv=None) -> int:
+    """Entry point of ``feeder_model_demo``."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    rclpy.init()
+    try:
+        return run(args)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

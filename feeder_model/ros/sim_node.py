@@ -1,0 +1,205 @@
+"""``feeder_sim_node``: the virtual feeder (:mod:`feeder_model.control.virtual_feeder`) behind an rclpy
+node. It stands in for the drive and the feeder: it takes the drive commands the prediction
+node takes and publishes what an accelerometer with a lock-in on the drive reference measures.
+
+Started as ``feeder_sim_node --ros-args -r __ns:=NS --params-file FEEDER.yaml --params-file
+SIM.yaml``. The feeder is the prediction node's: the ``feeder_model_node`` sections of the
+params files, resolved for ``NS/feeder_model_node`` exactly as that node resolves them
+(:func:`feeder_model.files.config_files.resolve_node_parameters`, files in order, later wins). The
+node's own settings (:class:`~feeder_model.control.virtual_feeder.SimSettings`) come from its
+``feeder_sim_node`` sections.
+
+Subscribes ``drive/frequency`` (std_msgs/Float64, Hz), ``drive/amplitude`` (std_msgs/Float64,
+N per magnet). Publishes ``measurement/bowl_acceleration`` (geometry_msgs/AccelStamped:
+``linear.z`` vertical, ``linear.y`` tangential amplitude, m/s^2), ``measurement/bowl_phase``
+(geometry_msgs/Vector3Stamped: ``z``, ``y`` their phases relative to the drive force, deg),
+``simulation/parts_mass`` (std_msgs/Float64, kg, ground truth), ``simulation/drive``
+(geometry_msgs/Vector3Stamped: ``x`` the drive frequency Hz, ``y`` the peak force of one
+magnet N, that the feeder ran at, at the end of the measurement window) and, with
+``publish_clock``,
+``/clock`` (rosgraph_msgs/Clock: the feeder's time; run the other nodes with
+``use_sim_time``). One measurement period of feeder time per tick of a wall timer at
+``measurement_rate x real_time_factor``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+from typing import Optional, Sequence
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.core.errors import FeederConfigError, FeederModelError
+from feeder_model.core.parameters import parameters_from_mapping
+from feeder_model.files.config_files import read_yaml, resolve_node_parameters, split_parameters
+from feeder_model.model import FeederModel
+from feeder_model.ros import parameters as rp
+from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
+
+NODE_NAME = "feeder_sim_node"
+MODEL_NODE_NAME = "feeder_model_node"
+MEASUREMENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                             history=HistoryPolicy.KEEP_LAST)
+CLOCK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       history=HistoryPolicy.KEEP_LAST)
+
+USAGE = """\
+usage: feeder_sim_node --ros-args -r __ns:=NS --params-file FEEDER.yaml --params-file SIM.yaml
+
+A virtual vibratory bowl feeder: the time-domain model of the feeder that NS/feeder_model_node
+predicts, driven by drive/frequency and drive/amplitude, measured by a lock-in accelerometer.
+
+Settings (section feeder_sim_node): {settings}
+
+Topics (relative to the namespace):
+  subscribes drive/frequency, drive/amplitude (std_msgs/Float64)
+  publishes  measurement/bowl_acceleration (geometry_msgs/AccelStamped), measurement/bowl_phase
+             (geometry_msgs/Vector3Stamped), simulation/parts_mass (std_msgs/Float64),
+             simulation/drive (geometry_msgs/Vector3Stamped: x Hz, y N),
+             /clock with publish_clock
+"""
+
+
+def declare_settings(node, settings_class) -> dict:
+    """Declare every field of a settings dataclass as a dynamically typed parameter (so a
+    YAML ``100`` for a float passes), and return the values given (name -> value)."""
+    values = {}
+    for f in dataclasses.fields(settings_class):
+        default = f.default
+        if isinstance(default, tuple):
+            default = [float(v) for v in default]
+        node.declare_parameter(f.name, default, ParameterDescriptor(dynamic_typing=True))
+        value = node.get_parameter(f.name).value
+        if not isinstance(value, (str, bool, int, float)) and value is not None:
+            value = list(value)
+        values[f.name] = value
+    return values
+
+
+def model_from_params_files(files: Sequence[str], model_node_fqn: str) -> FeederModel:
+    """The prediction node's feeder from the params files, resolved for its full name."""
+    merged = {}
+    for path in files:
+        merged.update(resolve_node_parameters(read_yaml(Path(path)), model_node_fqn))
+    feeder = split_parameters(merged).feeder
+    if not feeder:
+        raise FeederConfigError(
+            f"no feeder parameters for {model_node_fqn} in the params files "
+            f"({', '.join(files) or 'none given'}): pass the prediction node's file, e.g. "
+            f"--params-file {rp.preset_hint()}")
+    return FeederModel(parameters_from_mapping(feeder))
+
+
+def model_node_fqn(node) -> str:
+    return node.get_namespace().rstrip("/") + "/" + MODEL_NODE_NAME
+
+
+class FeederSimNode(Node):
+    """The virtual feeder node (see the module docstring)."""
+
+    def __init__(self, node_name: str = NODE_NAME,
+                 params_files: Optional[Sequence[str]] = None, **kwargs):
+        super().__init__(node_name, **kwargs)
+        from geometry_msgs.msg import AccelStamped, Vector3Stamped
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Float64
+        files = rp.params_files_from_args() if params_files is None else params_files
+        self.settings = SimSettings.from_mapping(declare_settings(self, SimSettings))
+        model = model_from_params_files(files, model_node_fqn(self))
+        self.sim = VirtualFeeder(model, self.settings)
+        self._accel_msg, self._phase_msg = AccelStamped(), Vector3Stamped()
+        self._mass_msg, self._clock_msg = Float64(), Clock()
+        self._accel_pub = self.create_publisher(AccelStamped, "measurement/bowl_acceleration",
+                                                MEASUREMENT_QOS)
+        self._phase_pub = self.create_publisher(Vector3Stamped, "measurement/bowl_phase",
+                                                MEASUREMENT_QOS)
+        self._mass_pub = self.create_publisher(Float64, "simulation/parts_mass",
+                                               MEASUREMENT_QOS)
+        self._drive_msg = Vector3Stamped()
+        self._drive_pub = self.create_publisher(Vector3Stamped, "simulation/drive",
+                                                MEASUREMENT_QOS)
+        self._clock_pub = (self.create_publisher(Clock, "/clock", CLOCK_QOS)
+                           if self.settings.publish_clock else None)
+        self._drive_subs = (
+            self.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS),
+            self.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS))
+        s = self.settings
+        self._timer = self.create_timer(1.0 / (s.measurement_rate * s.real_time_factor),
+                                        self.on_tick)
+        self.get_logger().info(
+            f"virtual feeder for {model_node_fqn(self)}: natural frequencies "
+            + ", ".join(f"{f:.2f}" for f in model.natural_frequencies)
+            + f" Hz, parts {model.params.parts_mass:g} kg draining at {s.parts_mass_rate:g} "
+            f"kg/s to {s.parts_mass_min:g} kg; {s.measurement_rate:g} measurements/s at "
+            f"{s.real_time_factor:g} x real time" + (", publishing /clock" if s.publish_clock
+                                                     else ""))
+
+    @quiet_at_shutdown
+    def on_frequency(self, msg) -> None:
+        self._command(self.sim.command_frequency, "drive/frequency", msg.data)
+
+    @quiet_at_shutdown
+    def on_amplitude(self, msg) -> None:
+        self._command(self.sim.command_force, "drive/amplitude", msg.data)
+
+    def _command(self, apply, topic: str, value) -> None:
+        try:
+            apply(value)
+        except FeederModelError as exc:
+            self.get_logger().error(f"rejected command on {topic}: {exc} (keeping the last)",
+                                    throttle_duration_sec=1.0)
+
+    @property
+    def node(self):  # for quiet_at_shutdown
+        return self
+
+    @quiet_at_shutdown
+    def on_tick(self) -> None:
+        wanted = self.settings.wait_for_subscribers
+        if wanted:
+            if (self._phase_pub.get_subscription_count() < wanted
+                    or any(sub.get_publisher_count() == 0 for sub in self._drive_subs)):
+                return  # feeder time holds at 0 until the controller (and others) listen
+            self.get_logger().info(f"{wanted} subscriber(s) to measurement/bowl_phase "
+                                   "and a drive: feeder time starts")
+            self.settings = self.settings.replace(wait_for_subscribers=0)
+        meas = self.sim.tick()
+        if self._clock_pub is not None:
+            seconds = meas.time_s
+            stamp = self._clock_msg.clock
+            stamp.sec = int(seconds)
+            stamp.nanosec = int(round((seconds - int(seconds)) * 1e9)) % 1_000_000_000
+            self._clock_pub.publish(self._clock_msg)
+            stamp = self._clock_msg.clock
+        else:
+            stamp = self.get_clock().now().to_msg()
+        a, p = self._accel_msg, self._phase_msg
+        a.header.stamp = p.header.stamp = stamp
+        a.accel.linear.z, a.accel.linear.y = meas.vertical, meas.tangential
+        p.vector.z, p.vector.y = meas.vertical_phase_deg, meas.tangential_phase_deg
+        self._accel_pub.publish(a)
+        self._phase_pub.publish(p)
+        self._mass_msg.data = meas.parts_mass
+        self._mass_pub.publish(self._mass_msg)
+        d = self._drive_msg
+        d.header.stamp = stamp
+        d.vector.x, d.vector.y = meas.frequency_hz, meas.magnet_force_n
+        self._drive_pub.publish(d)
+
+
+def main(args=None) -> int:
+    from feeder_model.ros.node import run_node, wants_help
+    if wants_help(sys.argv if args is None else args):
+        print(USAGE.format(settings=", ".join(f.name for f in dataclasses.fields(SimSettings))),
+              end="")
+        return 0
+    return run_node(FeederSimNode, NODE_NAME, args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
