@@ -25,6 +25,8 @@ def feeders(bfv, bft):
 def pytest_addoption(parser):
     parser.addoption("--soak", action="store_true", default=False,
                      help="run the long soak tests (60 s at 500 Hz) instead of their short form")
+    parser.addoption("--colcon-full", action="store_true", default=False,
+                     help="run every non-DDS test again under colcon test (default: a subset)")
 
 
 @pytest.fixture(scope="session")

@@ -94,14 +94,21 @@ def test_installed_node_runs_like_ros2_run(workspace):
     assert "Traceback" not in err
 
 
-def test_colcon_test_passes(workspace):
+#: What colcon's pytest step runs by default: the paper's reproduction, the params files and
+#: presets as the install space finds them. The rest of the suite already
+#: ran against the same code in this session; ``--colcon-full`` runs every non-DDS test under
+#: colcon as well (as an apt ROS user's bare ``colcon test`` does; it doubles the suite's time).
+COLCON_SUBSET = ("tests/test_model_paper.py", "tests/test_config_files.py")
+
+
+def test_colcon_test_passes(workspace, request):
     env = dict(os.environ, FEEDER_MODEL_INSIDE_COLCON_TEST="1")
     # The package's own tests under colcon's pytest step, as an apt ROS user runs them. The
-    # DDS tests (marker ros) already ran in this suite against the same code: running them
-    # twice would double the suite's time for no new check.
+    # DDS tests (marker ros) already ran in this suite against the same code.
+    subset = () if request.config.getoption("--colcon-full") else COLCON_SUBSET
     result = subprocess.run([COLCON, "test", "--return-code-on-test-failure",
                              "--event-handlers", "console_direct+",
-                             "--pytest-args", "-m", "not ros", "-q"],
+                             "--pytest-args", "-m", "not ros", "-q", *subset],
                             cwd=workspace, capture_output=True, text=True, timeout=1200, env=env)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
     assert " passed" in result.stdout
