@@ -374,3 +374,78 @@ def test_track_parameters_are_validated_naming_the_key(key, value, fragment):
 def test_max_cycles_must_be_an_integer_of_at_least_4(bad):
     with pytest.raises(ConveyingError, match="^max_cycles="):
         convey(50.0, 1e-4, 3e-4, track_angle_deg=3.0, friction=0.4, max_cycles=bad)
+
+
+# ----------------------------------------------------------------------------- runaway
+def friction_angle_deg(mu):
+    return math.degrees(math.atan(mu))
+
+
+def test_runaway_just_above_the_friction_angle_with_the_drive_off():
+    # No vibration, mu_s = mu_k = 0.4, track 0.05 deg steeper than atan(0.4): a part released
+    # at rest slides down for ever at the constant acceleration g (sin a - mu cos a) (closed
+    # form of a block on an incline). Bugs caught: no runaway detection (a mean velocity that
+    # grows with the run is reported); the criterion against mu_s or with a wrong sign; the
+    # acceleration with mu_s, or sin/cos swapped.
+    alpha = friction_angle_deg(0.4) + 0.05
+    result = convey(50.0, 0.0, 0.0, track_angle_deg=alpha, friction=0.4)
+    a = math.radians(alpha)
+    assert result.regime == "runaway" and result.runaway
+    assert result.mean_velocity is None and result.dimensionless_velocity is None
+    assert result.mean_acceleration == pytest.approx(
+        -G * (math.sin(a) - 0.4 * math.cos(a)), rel=1e-12)
+    assert result.to_dict()["mean_velocity_m_s"] is None
+    mirror = convey(50.0, 0.0, 0.0, track_angle_deg=-alpha, friction=0.4)
+    assert mirror.regime == "runaway"
+
+
+def test_no_runaway_just_below_the_friction_angle_or_on_a_steep_track_that_holds():
+    # 0.05 deg below atan(mu_k) the part at rest stays at rest (|g sin a| < mu g cos a); with
+    # mu_k = 0.4 < tan(25 deg) < mu_s = 0.5 and the drive off static friction holds it: rest,
+    # velocity exactly 0. Bugs caught: a runaway flagged from tan a > mu_k alone (the part
+    # must be sliding), or from tan a >= mu_k, or a velocity threshold that fires at rest.
+    below = convey(50.0, 0.0, 0.0, track_angle_deg=friction_angle_deg(0.4) - 0.05,
+                   friction=0.4)
+    assert below.regime == "rest" and below.mean_velocity == 0.0
+    assert below.mean_acceleration is None
+    held = convey(50.0, 0.0, 0.0, track_angle_deg=25.0, friction=0.4, static_friction=0.5)
+    assert held.regime == "rest" and held.mean_velocity == 0.0
+
+
+def test_runaway_of_a_vibrated_part_agrees_with_the_fixed_step_reference():
+    # BFV at 50 Hz on a 25 deg track (mu_k 0.4 < tan 25 deg, throw number 0.86: always in
+    # contact). The independent Moreau-Jean stepper's mean velocity over periods 30-42 and
+    # 60-72 differs by the closed-form mean acceleration -g (sin a - mu_k cos a) times the
+    # 30 periods between them (the vibration only adds a bounded oscillation), and the solver
+    # says runaway with that acceleration. Bugs caught: the vibration's mean friction taken
+    # as mu_s or as anything but mu_k g cos a; a bound B too large to be reached (never
+    # detected) or a detection on a part that still stops.
+    model = feeder_model.load("bfv", {"track_angle_deg": 25.0})
+    p = model.params
+    prediction = model.predict(50.0)
+    _, _, zp, theta_p = prediction.response
+    kwargs = dict(track_angle_deg=25.0, friction=p.friction_coefficient,
+                  static_friction=p.static_friction_coefficient, restitution=p.restitution)
+    result = convey(50.0, zp, p.track_radius * theta_p, **kwargs)
+    a = math.radians(25.0)
+    closed_form = -G * (math.sin(a) - p.friction_coefficient * math.cos(a))
+    assert result.regime == "runaway" and result.mean_velocity is None
+    assert result.mean_acceleration == pytest.approx(closed_form, rel=1e-12)
+    early = fixed_step_velocity(50.0, zp, p.track_radius * theta_p, steps_per_period=4000,
+                                transient_periods=30, measured_periods=12, **kwargs)
+    late = fixed_step_velocity(50.0, zp, p.track_radius * theta_p, steps_per_period=4000,
+                               transient_periods=60, measured_periods=12, **kwargs)
+    assert (late - early) / (30 / 50.0) == pytest.approx(closed_form, rel=1e-6)
+
+
+@pytest.mark.parametrize("alpha", [30.0, -30.0, 27.0, 26.0])
+def test_hopping_and_sliding_runaways_of_the_issue_are_recognised(alpha):
+    # The issue's cases (BFV 50 Hz, 325 N; at -30 deg the part hops, throw number 5.6): no
+    # number for the velocity or the feed rate, in the API and in the JSON. Bug caught: the
+    # bound on the landing speed missing, so a hopping runaway is never proven and a
+    # growing "mean velocity" is reported (-45331.9 mm/s before the fix).
+    feed = feeder_model.load("bfv", {"track_angle_deg": alpha}).convey(50.0)
+    assert feed.regime == "runaway"
+    assert feed.mean_velocity is None and feed.feed_rate is None
+    data = feed.to_dict()
+    assert data["mean_velocity_m_s"] is None and data["feed_rate_parts_per_min"] is None

@@ -27,6 +27,20 @@ The periodic steady state is found on the Poincare section ``tau = 0 mod 2 pi``:
 with a repeat is the period (``period_cycles``), and the mean velocity is the distance covered
 between those identical phases divided by ``n`` periods. The part starts at rest on the track
 at phase 0 of the magnet force.
+
+**Runaway.** On a track steeper than the kinetic friction angle, ``tan a > mu_k``, a part that
+slides down without ever coming to rest relative to the track accelerates without bound: as
+long as its relative velocity keeps its sign, friction is ``mu_k`` times the normal impulse
+(at landings too), and the normal impulse per period is ``2 pi cos a`` on average (the normal
+motion is bounded; the track's acceleration averages to zero), so the mean acceleration along
+the track is ``-g (sin a - mu_k cos a) < 0``: no steady state, no mean velocity. Within one
+period the relative velocity can rise by at most ``B = 2 |x| + mu_k (2 |n| + (1 + e) L)``
+above its value at the section (``|x|``, ``|n|``: the track's acceleration amplitudes along
+and normal to the track; ``L``: a bound on the landing speed from the energy of a flight,
+0 when the part never lifts off). So a part at the section sliding down faster than ``B``
+never stops again: the solver reports regime ``runaway`` and no velocity. This is a proof,
+not a velocity threshold; a runaway it does not reach within ``max_cycles`` (a track angle
+barely above the friction angle) is reported as the run's mean.
 """
 
 from __future__ import annotations
@@ -41,7 +55,7 @@ from feeder_model.core.constants import STANDARD_GRAVITY
 from feeder_model.core.errors import ConveyingError
 
 TWO_PI = 2.0 * math.pi
-REGIMES = ("rest", "sliding", "hopping")
+REGIMES = ("rest", "sliding", "hopping", "runaway")
 
 #: Largest track angle |alpha| (deg) and the range of the friction coefficients accepted by
 #: :func:`convey` (values above 10 are for limit studies; the params file allows (0, 10]).
@@ -80,10 +94,13 @@ class ConveyingResult:
     ----------
     frequency_hz : float
         Drive frequency (Hz).
-    mean_velocity : float
-        Mean velocity along the track in the steady state (m/s), positive = up the track.
+    mean_velocity : float or None
+        Mean velocity along the track in the steady state (m/s), positive = up the track;
+        None for a runaway part (no steady state).
     regime : str
-        ``rest`` (never slips), ``sliding`` (slips, never leaves the track) or ``hopping``.
+        ``rest`` (never slips), ``sliding`` (slips, never leaves the track), ``hopping`` or
+        ``runaway`` (slides down a track steeper than the friction angle, never stopping:
+        accelerates without bound, see the module docstring).
     throw_number : float
         ``Gamma = w^2 |u_n| / (g cos alpha)``; the part hops when it exceeds 1.
     flight_fraction, slide_fraction : float
@@ -95,11 +112,14 @@ class ConveyingResult:
         landings skip cycles); 0 if no repeat was found within :data:`MAX_CYCLES` (chaotic
         bouncing): the velocity is then the mean over the second half of the run.
     transient_cycles : int
-        Drive periods before the steady state was reached.
+        Drive periods before the steady state was reached (runaway: before it was proven).
+    mean_acceleration : float or None
+        Runaway only: the part's mean acceleration along the track,
+        ``-g (sin|alpha| - mu_k cos|alpha|)`` (m/s^2, negative = down the track); else None.
     """
 
     frequency_hz: float
-    mean_velocity: float
+    mean_velocity: Optional[float]
     regime: str
     throw_number: float
     flight_fraction: float
@@ -107,21 +127,30 @@ class ConveyingResult:
     backward_slide_fraction: float
     period_cycles: int
     transient_cycles: int
+    mean_acceleration: Optional[float] = None
 
     @property
-    def dimensionless_velocity(self) -> float:
-        """``v w / g`` (the velocity in units of g / w)."""
+    def runaway(self) -> bool:
+        """Whether the part runs away down the track (no mean velocity)."""
+        return self.regime == "runaway"
+
+    @property
+    def dimensionless_velocity(self) -> Optional[float]:
+        """``v w / g`` (the velocity in units of g / w); None for a runaway."""
+        if self.mean_velocity is None:
+            return None
         return self.mean_velocity * TWO_PI * self.frequency_hz / STANDARD_GRAVITY
 
     def to_dict(self) -> dict:
-        """A JSON-ready mapping of every field."""
+        """A JSON-ready mapping of every field (``mean_velocity_m_s`` null for a runaway)."""
         return {"frequency_hz": self.frequency_hz, "mean_velocity_m_s": self.mean_velocity,
                 "regime": self.regime, "throw_number": self.throw_number,
                 "flight_fraction": self.flight_fraction,
                 "slide_fraction": self.slide_fraction,
                 "backward_slide_fraction": self.backward_slide_fraction,
                 "period_cycles": self.period_cycles,
-                "transient_cycles": self.transient_cycles}
+                "transient_cycles": self.transient_cycles,
+                "mean_acceleration_m_s2": self.mean_acceleration}
 
 
 # --------------------------------------------------------------------------- input checks
@@ -243,7 +272,8 @@ class _Track:
     """The dimensionless constants of one case (track axes, units g / w^2)."""
 
     __slots__ = ("x", "n", "sa", "ca", "mu_k", "mu_s", "e", "scale", "tol", "lift_tol",
-                 "w_forward", "c_forward", "w_backward", "c_backward", "w_lift", "c_lift")
+                 "w_forward", "c_forward", "w_backward", "c_backward", "w_lift", "c_lift",
+                 "runaway_speed")
 
     def __init__(self, x, n, sa, ca, mu_k, mu_s, e):
         self.x, self.n, self.sa, self.ca = x, n, sa, ca
@@ -255,6 +285,7 @@ class _Track:
         self.w_backward, self.c_backward = -x + mu_s * n, sa - mu_s * ca   # F - mu_s N
         self.w_lift, self.c_lift = n, -ca                                  # -N
         self.lift_tol = ROOT_TOLERANCE * (ca + abs(n))
+        self.runaway_speed = runaway_speed(x, n, sa, ca, mu_k, e)
 
     def normal_force(self, phase: float) -> float:
         """``N / (m g)`` of a part in contact at ``phase``."""
@@ -271,12 +302,40 @@ class _Track:
         return _STICK, 0
 
 
+def runaway_speed(x: complex, n: complex, sa: float, ca: float, mu_k: float,
+                  e: float) -> Optional[float]:
+    """The down-track relative speed (units of g / w) beyond which a part never stops again.
+
+    None unless the track is steeper than the kinetic friction angle (``sa > mu_k ca``).
+    Otherwise ``B = 2 |x| + mu_k (2 |n| + (1 + e) L)``: while the relative velocity ``s'``
+    stays negative, over a part of a period ``s'`` changes by
+    ``-(sa - mu_k ca) tau`` plus the track's tangential acceleration integrated (at most
+    ``2 |x|``) plus ``mu_k`` times the normal impulse less its mean, which is the change of
+    the normal relative velocity ``h'`` and the normal track acceleration integrated (at most
+    ``(1 + e) L + 2 |n|``). ``L`` bounds the landing speed relative to the track: a flight
+    starts at most ``|n| + e L`` fast (track velocity plus rebound) from at most ``|n|``
+    above the mean and lands at least ``|n|`` below it, so by energy
+    ``L = |n| + sqrt((|n| + e L)^2 + 4 ca |n|)``, the positive root of
+    ``(1 - e^2) L^2 - 2 (1 + e) |n| L - 4 ca |n| = 0``. Without lift-off (``|n| <= ca``)
+    ``L = 0``.
+    """
+    if not sa > mu_k * ca:
+        return None
+    a = abs(n)
+    landing = 0.0
+    if a > ca:
+        landing = (a * (1.0 + e) + math.sqrt((a * (1.0 + e)) ** 2
+                                             + 4.0 * (1.0 - e * e) * ca * a)) / (1.0 - e * e)
+    return 2.0 * abs(x) + mu_k * (2.0 * a + (1.0 + e) * landing)
+
+
 def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
     """Event-driven run to the periodic steady state.
 
     Returns ``(velocity, flight, slide, backward, period, transient)``: the velocity in units
-    of ``g / w``, the fractions of the period spent in flight, sliding and sliding backward,
-    the period and the transient (in drive periods).
+    of ``g / w`` (None for a runaway), the fractions of the period spent in flight, sliding
+    and sliding backward (runaway: of the last period), the period (0 for a runaway) and the
+    transient (in drive periods).
     """
     x, n, sa, ca = track.x, track.n, track.sa, track.ca
     mu_k, tol = track.mu_k, track.tol
@@ -376,6 +435,11 @@ def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
         phase = 0.0
         records.append((mode, sigma, s, s1, h, h1, t_flight, t_slide, t_back))
         t_flight = t_slide = t_back = 0.0
+        if (track.runaway_speed is not None and s1 < -track.runaway_speed
+                and (mode == _FLIGHT or (mode == _SLIDE and sigma < 0))):
+            last = records[-1]
+            return (None, last[6] / TWO_PI, last[7] / TWO_PI, last[8] / TWO_PI, 0,
+                    start_cycle + len(records) - 1)
         k = len(records) - 1
         for p in range(1, min(k, MAX_PERIOD) + 1):
             old = records[k - p]
@@ -495,7 +559,8 @@ def convey(frequency_hz: float, vertical: complex, tangential: complex, *,
     Returns
     -------
     ConveyingResult
-        Mean velocity (m/s, positive up the track), regime, fractions, period.
+        Mean velocity (m/s, positive up the track), regime, fractions, period; regime
+        ``runaway`` and no velocity for a part that slides down without bound.
 
     Raises
     ------
@@ -528,6 +593,13 @@ def convey(frequency_hz: float, vertical: complex, tangential: complex, *,
     if isinstance(max_cycles, bool) or not isinstance(max_cycles, int) or max_cycles < 4:
         raise ConveyingError(f"max_cycles={max_cycles!r}: must be an integer >= 4")
     velocity, flight, slide, backward, period, transient = _steady_state(track, max_cycles)
+    if velocity is None:
+        return ConveyingResult(
+            frequency_hz=f, mean_velocity=None, regime="runaway",
+            throw_number=throw_number(f, normal, abs(alpha_deg)), flight_fraction=flight,
+            slide_fraction=slide, backward_slide_fraction=backward, period_cycles=0,
+            transient_cycles=transient,
+            mean_acceleration=-STANDARD_GRAVITY * (math.sin(a) - mu_k * math.cos(a)))
     if flight > 0.0:
         regime = "hopping"
     elif slide > 0.0:
@@ -606,8 +678,9 @@ class FeedResult:
     ----------
     frequency_hz, magnet_force_n : float
         The drive (Hz, N zero-to-peak per magnet).
-    feed_rate : float
-        Parts per minute, ``60 * mean_velocity / part_pitch`` (negative: parts go down).
+    feed_rate : float or None
+        Parts per minute, ``60 * mean_velocity / part_pitch`` (negative: parts go down);
+        None for a runaway (regime ``runaway``: no mean velocity).
     track_motion : TrackMotion
         The bowl's motion at the track radius.
     conveying : ConveyingResult
@@ -616,19 +689,24 @@ class FeedResult:
 
     frequency_hz: float
     magnet_force_n: float
-    feed_rate: float
+    feed_rate: Optional[float]
     track_motion: TrackMotion
     conveying: ConveyingResult
 
     @property
-    def mean_velocity(self) -> float:
-        """Mean velocity up the track (m/s)."""
+    def mean_velocity(self) -> Optional[float]:
+        """Mean velocity up the track (m/s); None for a runaway."""
         return self.conveying.mean_velocity
 
     @property
     def regime(self) -> str:
-        """``rest``, ``sliding`` or ``hopping``."""
+        """``rest``, ``sliding``, ``hopping`` or ``runaway``."""
         return self.conveying.regime
+
+    @property
+    def runaway(self) -> bool:
+        """Whether the parts run away down the track (no mean velocity, no feed rate)."""
+        return self.conveying.runaway
 
     @property
     def throw_number(self) -> float:
@@ -651,7 +729,8 @@ class FeedResult:
         return self.conveying.period_cycles
 
     def to_dict(self) -> dict:
-        """The JSON of ``feeder-model convey --json``."""
+        """The JSON of ``feeder-model convey --json`` (velocity and feed rate null for a
+        runaway: regime ``runaway``)."""
         c = self.conveying
         return {"frequency_hz": self.frequency_hz, "magnet_force_n": self.magnet_force_n,
                 "mean_velocity_m_s": c.mean_velocity, "feed_rate_parts_per_min": self.feed_rate,
@@ -694,5 +773,6 @@ def convey_feeder(model, frequency_hz: float, magnet_force: Optional[float] = No
                     restitution=track.restitution, max_cycles=max_cycles)
     return FeedResult(frequency_hz=prediction.frequency_hz,
                       magnet_force_n=prediction.magnet_force_n,
-                      feed_rate=60.0 * result.mean_velocity / track.part_pitch,
+                      feed_rate=(None if result.mean_velocity is None
+                                 else 60.0 * result.mean_velocity / track.part_pitch),
                       track_motion=track_motion(zp, tangential), conveying=result)
