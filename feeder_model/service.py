@@ -251,7 +251,8 @@ class FeederService:
     def parts_angular_velocity(self, feed: FeedResult) -> float:
         """The parts' mean angular velocity about the bowl axis (rad/s, positive along
         +theta_p): the along-track velocity's horizontal part over the track radius. The track
-        rises towards +theta_p for track_angle_deg >= 0, towards -theta_p below 0."""
+        rises towards +theta_p for track_angle_deg >= 0, towards -theta_p below 0. Not for
+        a runaway (``feed.runaway``: no mean velocity)."""
         params = self.model.params
         alpha = math.radians(params.track_angle_deg or 0.0)
         direction = 1.0 if alpha >= 0.0 else -1.0
@@ -271,6 +272,13 @@ class FeederService:
         feed = self.feed if self._feed_of is self.prediction else None
         if feed is None or feed.magnet_force_n == 0.0:
             return None
+        if feed.runaway:
+            params = self.model.params
+            return (f"parts run away down the track at {feed.frequency_hz:g} Hz: the track "
+                    f"({abs(params.track_angle_deg or 0.0):g} deg) is steeper than the friction "
+                    f"angle atan(friction_coefficient={params.friction_coefficient:g}) = "
+                    f"{math.degrees(math.atan(params.friction_coefficient)):.3g} deg, mean "
+                    f"acceleration {feed.conveying.mean_acceleration:.3g} m/s^2: no feed rate")
         if feed.regime == "rest" or feed.mean_velocity == 0.0:
             return (f"parts do not move at {feed.frequency_hz:g} Hz (regime rest, throw number "
                     f"{feed.throw_number:.3g})")
@@ -353,9 +361,13 @@ class FeederService:
         feed = self.feed if (prediction is not None and self._feed_of is prediction) else None
         if feed is not None:
             values += [("conveying_regime", feed.regime),
-                       ("throw_number", f"{feed.throw_number:.4g}"),
-                       ("mean_part_velocity_m_s", f"{feed.mean_velocity:.6g}"),
-                       ("feed_rate_parts_per_min", f"{feed.feed_rate:.6g}")]
+                       ("throw_number", f"{feed.throw_number:.4g}")]
+            if feed.runaway:   # no mean velocity, no feed rate: never a number for them
+                values.append(("mean_part_acceleration_m_s2",
+                               f"{feed.conveying.mean_acceleration:.6g}"))
+            else:
+                values += [("mean_part_velocity_m_s", f"{feed.mean_velocity:.6g}"),
+                           ("feed_rate_parts_per_min", f"{feed.feed_rate:.6g}")]
             warning = self._conveying_warning()
             if warning is not None:
                 level, message = _warn(level, message, warning)

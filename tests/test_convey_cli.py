@@ -104,3 +104,56 @@ def test_convey_names_a_missing_track_key(capsys, tmp_path):
     assert run_cli(capsys, "predict", str(path), "--frequency", "49")[0] == 0
     status, _, err = run_cli(capsys, "convey", str(path), "--frequency", "49")
     assert status == 2 and "track_radius: missing" in err
+
+
+@pytest.mark.parametrize("alpha", ["30", "-30"])
+def test_convey_runaway_has_no_velocity_in_json_or_text(capsys, alpha):
+    # Issue 17 item 8: "mean velocity -45331.9 mm/s ... (chaotic)" on a 30 deg track (BFV
+    # mu_k 0.4, friction angle 21.8 deg). JSON: null velocity and feed rate, regime runaway;
+    # text: no number, the mean acceleration -g (sin 30 - 0.4 cos 30) = -1.506 m/s^2 (closed
+    # form). Bug caught: a number (or NaN, invalid JSON) printed for a velocity that grows
+    # with the averaging window.
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "50", "--set",
+                             f"track_angle_deg={alpha}", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert data["regime"] == "runaway"
+    assert data["mean_velocity_m_s"] is None and data["feed_rate_parts_per_min"] is None
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "50", "--set",
+                             f"track_angle_deg={alpha}")
+    assert status == 0
+    assert "none: parts run away down the track" in out and "mm/s" not in out
+    expected = -STANDARD_GRAVITY * (math.sin(math.radians(30)) - 0.4 * math.cos(math.radians(30)))
+    row = next(line for line in out.splitlines() if "mean acceleration" in line)
+    assert float(row.split()[2]) == pytest.approx(expected, rel=1e-5)
+
+
+def test_convey_sweep_through_runaway_writes_null_and_empty_cells(capsys, tmp_path):
+    # 24 deg: runaway at 45-46 Hz for the BFV (friction angle 21.8 deg). JSON null, CSV empty
+    # cells, the PNG still drawn. Bug caught: NaN in the JSON (invalid), "nan" in the CSV, a
+    # TypeError from None in the float arrays, the plot's axis limits from NaN.
+    csv_path, png = tmp_path / "c.csv", tmp_path / "c.png"
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--sweep", "45", "46", "2", "--set",
+                             "track_angle_deg=24", "--csv", str(csv_path), "--plot", str(png),
+                             "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert data["regime"] == [["runaway", "runaway"]]
+    assert data["mean_velocity_m_s"] == [[None, None]]
+    rows = list(csv.DictReader(csv_path.open()))
+    assert [r["mean_velocity [m/s]"] for r in rows] == ["", ""]
+    assert png.stat().st_size > 0
+
+
+def test_convey_above_the_validity_limit_warns_as_predict_does(capsys):
+    # Issue 17 item 18: predict warns above rigid_body_limit_hz (100 Hz for the BFV), convey
+    # said nothing. The same one line on stderr from both. Bug caught: convey without the
+    # warning, or a second wording of it.
+    status, _, predict_err = run_cli(capsys, "predict", "bfv", "--frequency", "120")
+    assert status == 0 and "above the rigid-body validity limit 100 Hz" in predict_err
+    status, _, convey_err = run_cli(capsys, "convey", "bfv", "--frequency", "120", "--json")
+    assert status == 0 and convey_err == predict_err
+    status, _, sweep_err = run_cli(capsys, "convey", "bfv", "--sweep", "90", "120", "2")
+    assert status == 0 and sweep_err == predict_err
+    status, _, err = run_cli(capsys, "convey", "bfv", "--frequency", "99")
+    assert err == ""

@@ -278,3 +278,25 @@ def test_a_chaotic_part_motion_is_bounded_in_the_service():
     assert feed.conveying.period_cycles == 0
     assert feed.conveying.transient_cycles == CONVEYING_MAX_CYCLES // 2 == 100
     assert feed.feed_rate == pytest.approx(offline.feed_rate, rel=1e-3)
+
+
+def test_runaway_parts_are_a_warn_with_no_velocity_or_feed_rate():
+    # Issue 17 item 8: BFV at 50 Hz on a 30 deg track (mu_k 0.4: friction angle 21.8 deg):
+    # the node published -11195 parts/min. Expected: WARN naming the runaway and the friction
+    # angle atan(0.4) = 21.8 deg, the mean acceleration -g (sin 30 - 0.4 cos 30) = -1.506
+    # m/s^2 (closed form), and no velocity or feed rate value. Bug caught: the runaway
+    # reported as a (growing) number, or only as "parts convey backwards".
+    service = FeederService(feeder_model.load("bfv", {"track_angle_deg": 30.0}))
+    service.frequency_command(50.0, 0.0)
+    feed = service.conveying()
+    assert feed.runaway and feed.feed_rate is None
+    assert service.conveying_level_changed()
+    status = service.status(0.1)
+    assert status.level is Level.WARN
+    assert status.message.startswith("parts run away down the track at 50 Hz")
+    assert "friction angle atan(friction_coefficient=0.4) = 21.8 deg" in status.message
+    values = dict(status.values)
+    assert values["conveying_regime"] == "runaway"
+    expected = -9.80665 * (math.sin(math.radians(30)) - 0.4 * math.cos(math.radians(30)))
+    assert float(values["mean_part_acceleration_m_s2"]) == pytest.approx(expected, rel=1e-5)
+    assert "mean_part_velocity_m_s" not in values and "feed_rate_parts_per_min" not in values

@@ -119,6 +119,15 @@ def model_from_args(args: argparse.Namespace,
     return FeederModel(parameters_from_file(read_config(args), overrides))
 
 
+def warn_validity(model: FeederModel, frequency_hz: float) -> None:
+    """The one warning (stderr) of a drive above the model's rigid-body validity limit, as
+    every command that predicts at a drive frequency prints it."""
+    from feeder_model.core.monitoring import validity_note
+    note = validity_note(model.params.rigid_body_limit, frequency_hz)
+    if note is not None:
+        print(f"{PROG}: warning: {note}", file=sys.stderr)
+
+
 def print_json(data) -> None:
     """Print ``data`` as indented JSON; NaN or infinity is a bug, so it raises."""
     print(json.dumps(data, indent=2, allow_nan=False))

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
 from feeder_model.cli.common import (Command, add_config_arguments, format_table, model_from_args,
-                                     print_json)
+                                     print_json, warn_validity)
 from feeder_model.core.errors import ConveyingError
 
 
@@ -34,6 +36,11 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="--sweep: write a PNG (regimes shaded)")
 
 
+def _nulls(values: np.ndarray) -> list:
+    """A map's array as JSON lists, NaN (a runaway: no velocity) as null."""
+    return [[None if np.isnan(v) else float(v) for v in row] for row in values]
+
+
 def _points(value: float, name: str) -> int:
     if value != int(value):
         raise ConveyingError(f"{name} POINTS={value:g}: must be an integer")
@@ -48,16 +55,24 @@ def _run(args: argparse.Namespace) -> int:
         if args.frequency is None:
             raise ConveyingError("--frequency: required (or --sweep START STOP POINTS)")
         result = model.convey(args.frequency, args.amplitude)
+        warn_validity(model, result.frequency_hz)
         if args.json:
             print_json(result.to_dict())
             return 0
         c, m = result.conveying, result.track_motion
-        period = ("" if c.period_cycles == 1 else
-                  f" (repeats every {c.period_cycles} drive periods: landings skip cycles)"
-                  if c.period_cycles > 1 else " (no periodic steady state found: chaotic)")
-        rows = [("mean velocity", c.mean_velocity * 1e3, "mm/s"),
-                ("feed rate", result.feed_rate, "parts/min"),
-                ("regime", c.regime + period, ""),
+        if c.runaway:
+            velocity = [("mean velocity", "none: parts run away down the track", ""),
+                        ("feed rate", "none", ""),
+                        ("regime", "runaway: the track is steeper than the friction angle", ""),
+                        ("mean acceleration", c.mean_acceleration, "m/s^2")]
+        else:
+            period = ("" if c.period_cycles == 1 else
+                      f" (repeats every {c.period_cycles} drive periods: landings skip cycles)"
+                      if c.period_cycles > 1 else " (no periodic steady state found: chaotic)")
+            velocity = [("mean velocity", c.mean_velocity * 1e3, "mm/s"),
+                        ("feed rate", result.feed_rate, "parts/min"),
+                        ("regime", c.regime + period, "")]
+        rows = [*velocity,
                 ("throw number", c.throw_number, ""),
                 ("flight fraction", c.flight_fraction, ""),
                 ("slide fraction", c.slide_fraction, ""),
@@ -83,6 +98,7 @@ def _run(args: argparse.Namespace) -> int:
     elif args.amplitude is not None:
         forces = (args.amplitude, args.amplitude, 1)
     result = conveying_map(model, frequencies, forces)
+    warn_validity(model, float(result.frequency_hz.max()))
     if args.csv:
         write_csv(result, args.csv)
     if args.plot:
@@ -90,8 +106,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"frequency_hz": result.frequency_hz.tolist(),
                     "magnet_force_n": result.magnet_force_n.tolist(),
-                    "mean_velocity_m_s": result.mean_velocity.tolist(),
-                    "feed_rate_parts_per_min": result.feed_rate.tolist(),
+                    "mean_velocity_m_s": _nulls(result.mean_velocity),
+                    "feed_rate_parts_per_min": _nulls(result.feed_rate),
                     "regime": result.regime.tolist(),
                     "throw_number": result.throw_number.tolist(),
                     "flight_fraction": result.flight_fraction.tolist(),
@@ -99,7 +115,11 @@ def _run(args: argparse.Namespace) -> int:
         return 0
     rows = []
     for i, force in enumerate(result.magnet_force_n):
-        j = int(abs(result.feed_rate[i]).argmax())
+        rates = np.abs(result.feed_rate[i])
+        if np.isnan(rates).all():   # every drive runs away: no velocity to show
+            rows.append((float(force), "-", "-", "-", "runaway"))
+            continue
+        j = int(np.nanargmax(rates))
         rows.append((float(force), float(result.frequency_hz[j]),
                      float(result.mean_velocity[i, j] * 1e3), float(result.feed_rate[i, j]),
                      result.regime[i, j]))

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
-from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_predict_arguments,
-                                     format_table, model_from_args, print_json)
+from feeder_model.cli.common import (Command, add_config_arguments, add_predict_arguments,
+                                     format_table, model_from_args, print_json, warn_validity)
 from feeder_model.core.constants import STANDARD_GRAVITY
 from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
-from feeder_model.core.monitoring import validity_note
 from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
                                        FLOOR_FORCE_UNITS)
 from feeder_model.model import FeederModel
@@ -50,9 +48,7 @@ def run_predict(args: argparse.Namespace) -> int:
     """``feeder-model predict``: the steady-state response at one drive frequency."""
     model = model_from_args(args)
     prediction = model.predict(args.frequency, args.amplitude)
-    note = validity_note(model.params.rigid_body_limit, prediction.frequency_hz)
-    if note is not None:
-        print(f"{PROG}: warning: {note}", file=sys.stderr)
+    warn_validity(model, prediction.frequency_hz)
     data = prediction.to_dict()
     if args.json:
         print_json(data)

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -29,7 +30,8 @@ class ConveyingMap:
     frequency_hz : ndarray, shape (F,)
     magnet_force_n : ndarray, shape (A,)
     mean_velocity, feed_rate, throw_number, flight_fraction, slide_fraction : ndarray (A, F)
-        m/s, parts/min, -, -, -.
+        m/s, parts/min, -, -, -; velocity and feed rate NaN where the parts run away (regime
+        ``runaway``: no mean velocity).
     regime : ndarray of str, shape (A, F)
     period_cycles : ndarray of int, shape (A, F)
     """
@@ -79,8 +81,8 @@ def conveying_map(model, frequencies: tuple, forces: Optional[tuple] = None) -> 
     for i, force in enumerate(a):
         for j, frequency in enumerate(f):
             r = convey_feeder(model, float(frequency), float(force), track)
-            out["mean_velocity"][i, j] = r.mean_velocity
-            out["feed_rate"][i, j] = r.feed_rate
+            out["mean_velocity"][i, j] = math.nan if r.runaway else r.mean_velocity
+            out["feed_rate"][i, j] = math.nan if r.runaway else r.feed_rate
             out["throw_number"][i, j] = r.throw_number
             out["flight_fraction"][i, j] = r.flight_fraction
             out["slide_fraction"][i, j] = r.slide_fraction
@@ -90,8 +92,14 @@ def conveying_map(model, frequencies: tuple, forces: Optional[tuple] = None) -> 
                         **out)
 
 
+def _cell(value: float) -> str:
+    """A CSV number; empty for NaN (a runaway has no velocity)."""
+    return "" if math.isnan(value) else f"{value:.9g}"
+
+
 def write_csv(result: ConveyingMap, path) -> Path:
-    """One row per drive: ``frequency [Hz], magnet_force [N], mean_velocity [m/s], ...``."""
+    """One row per drive: ``frequency [Hz], magnet_force [N], mean_velocity [m/s], ...``
+    (velocity and feed rate empty where the parts run away)."""
     path = Path(path)
     try:
         with path.open("w", newline="") as stream:
@@ -102,8 +110,8 @@ def write_csv(result: ConveyingMap, path) -> Path:
             for i, force in enumerate(result.magnet_force_n):
                 for j, frequency in enumerate(result.frequency_hz):
                     writer.writerow([f"{frequency:.9g}", f"{force:.9g}",
-                                     f"{result.mean_velocity[i, j]:.9g}",
-                                     f"{result.feed_rate[i, j]:.9g}", result.regime[i, j],
+                                     _cell(result.mean_velocity[i, j]),
+                                     _cell(result.feed_rate[i, j]), result.regime[i, j],
                                      f"{result.throw_number[i, j]:.9g}",
                                      f"{result.flight_fraction[i, j]:.9g}",
                                      f"{result.slide_fraction[i, j]:.9g}",
@@ -113,7 +121,8 @@ def write_csv(result: ConveyingMap, path) -> Path:
     return path
 
 
-REGIME_COLOURS = {"rest": "#dddddd", "sliding": "#cfe3f7", "hopping": "#f7dcc7"}
+REGIME_COLOURS = {"rest": "#dddddd", "sliding": "#cfe3f7", "hopping": "#f7dcc7",
+                  "runaway": "#f4b6b6"}
 
 
 def plot_map(result: ConveyingMap, path, title: str = "") -> Path:
@@ -145,8 +154,8 @@ def plot_map(result: ConveyingMap, path, title: str = "") -> Path:
     ax.axhline(0.0, color="grey", lw=0.6)
     twin = ax.twinx()
     lo, hi = ax.get_ylim()
-    pitch_ratio = (result.feed_rate[-1] / result.mean_velocity[-1])[
-        np.nonzero(result.mean_velocity[-1])]
+    moving = np.isfinite(result.mean_velocity[-1]) & (result.mean_velocity[-1] != 0.0)
+    pitch_ratio = (result.feed_rate[-1] / result.mean_velocity[-1])[moving]
     if pitch_ratio.size:
         ratio = float(pitch_ratio[0]) * 1e-3   # parts/min per mm/s
         twin.set_ylim(lo * ratio, hi * ratio)

@@ -321,6 +321,10 @@ class FeederInterface:
             return
         finished = time.monotonic()
         _ConveyingBudget.allowed_at = finished + CONVEYING_BACKOFF * (finished - started)
+        if feed.runaway:   # no mean velocity: nothing to publish, the diagnostics WARN
+            if self.service.conveying_level_changed():
+                self.publish_diagnostics()
+            return
         msg = TwistStamped()
         msg.header.stamp = self._now().to_msg()
         msg.header.frame_id = self.service.settings.frame_id
