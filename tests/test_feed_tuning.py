@@ -224,3 +224,30 @@ def test_cli_missing_track_key_exit_2(capsys, tmp_path, bfv):
                           "--target-feed-rate", "100")
     assert status == 2 and "track_radius: missing" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_tune_on_a_track_steeper_than_the_friction_angle_is_one_line(capsys):
+    # Issue 17 items 8 and 9: BFV on a 30 deg track (mu_k 0.4, mu_s 0.5 < tan 30 deg = 0.577:
+    # the part slips down at zero force, the onset of motion is 0) ran 151 s and ended in
+    # np.geomspace's "cannot include zero" traceback. Every drive runs away (regime runaway,
+    # no feed rate): the unreachable message says so, exit 2. Bugs caught: a geometric scan
+    # from the zero onset; a runaway's None feed rate compared with the target (TypeError),
+    # or a runaway counted as a feed rate.
+    status, out, err = _run(capsys, "tune", "bfv", "--band", "45", "51", "--target-feed-rate",
+                            "300", "--set", "track_angle_deg=30", "--frequency-points", "3",
+                            "--force-points", "4")
+    assert status == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1
+    assert "unreachable" in err and "run away down the track at every allowed drive" in err
+
+
+def test_runaway_drives_are_never_a_candidate(bfv):
+    # 23 deg (friction angle atan 0.4 = 21.8 deg): every scanned force runs away at 47 Hz;
+    # the candidate reports no feed rate and regime runaway instead of a number. Bug caught:
+    # the largest "rate" of the scan taken from a runaway (None or a growing mean).
+    model = feeder_model.load("bfv", {"track_angle_deg": 23.0})
+    from feeder_model.analysis.feed_tuning import _Search
+    search = _Search(model, 100.0, 2000.0, 5.0, 4, 0.0)
+    candidate = search.candidate(47.0)
+    assert not candidate.reachable
+    assert candidate.feed_rate is None and candidate.regime == "runaway"

@@ -31,6 +31,11 @@ existing :func:`~feeder_model.analysis.tuning.tune`'s: ``floor-force`` (default)
 natural frequency are not allowed (default 0.03, as in ``tune``). The best grid frequency is
 then refined by a bounded scalar search between its neighbours (kept only if it improves).
 
+Drives at which the parts run away down the track (regime ``runaway``: a track steeper than
+the friction angle, :mod:`feeder_model.conveying.solver`) have no feed rate: they never reach
+the target and are skipped (below the target for the bracketing). On such a track the force
+scan starts at the lower bound from the target velocity (the onset of motion is zero).
+
 Limitation: a crossing that rises above the target and falls back between two grid forces is
 not seen; raise ``force_points`` to resolve narrow windows. Cost: one conveying run is 0.1-3 ms;
 the default grid with refinement is about 41 x (<= 25 + ~10) runs, 1-3 s for the BFV preset.
@@ -78,10 +83,12 @@ class FeedCandidate:
     magnet_force_n : float or None
         Smallest force amplitude of one magnet reaching the target (N, zero-to-peak); None if
         no force of the scan reaches it.
-    feed_rate : float
-        The feed rate at that force (parts/min); if unreachable, the largest rate of the scan.
+    feed_rate : float or None
+        The feed rate at that force (parts/min); if unreachable, the largest rate of the scan
+        (None if the parts run away at every force of the scan).
     regime : str
-        ``rest``, ``sliding`` or ``hopping`` at that force.
+        ``rest``, ``sliding`` or ``hopping`` at that force (``runaway`` if every force of
+        the scan runs away).
     floor_force : dict or None
         Zero-to-peak ``vertical`` and ``tangential`` floor forces (N) and ``torque`` (N m);
         None if unreachable.
@@ -100,7 +107,7 @@ class FeedCandidate:
 
     frequency_hz: float
     magnet_force_n: Optional[float]
-    feed_rate: float
+    feed_rate: Optional[float]
     regime: str
     floor_force: Optional[dict]
     floor_force_total: Optional[float]
@@ -263,6 +270,10 @@ class _Search:
         self.runs += 1
         return convey_feeder(self.model, f, float(force), self.track)
 
+    def reaches(self, result) -> bool:
+        """Whether a conveying result reaches the target (a runaway never does)."""
+        return not result.runaway and result.feed_rate >= self.target
+
     def force_range(self, f):
         """``(F_start, F_max, unit prediction)`` of the scan at ``f`` (N).
 
@@ -287,17 +298,19 @@ class _Search:
 
     def best_rate(self, f) -> tuple:
         """``(feed rate, force)``: the largest feed rate of a log scan of ``force_points``
-        forces from the onset of motion to the scan's upper end (``(0, None)``: no motion)."""
-        _, top, _ = self.force_range(f)
-        onset = self.onset
-        if not (math.isfinite(onset) and top > onset):
+        forces from the onset of motion (if it is 0, the scan's lower bound) to the scan's
+        upper end (``(0, None)``: no motion; ``(None, None)``: the parts run away at every
+        force of the scan)."""
+        start, top, _ = self.force_range(f)
+        low = self.onset if self.onset > 0.0 else start
+        if not (math.isfinite(low) and top > low):
             return 0.0, None
         best = (-math.inf, None)
-        for force in np.geomspace(onset, top, self.force_points)[1:]:
-            rate = self.rate(f, force).feed_rate
-            if rate > best[0]:
-                best = (rate, float(force))
-        return best
+        for force in np.geomspace(low, top, self.force_points)[1:]:
+            r = self.rate(f, force)
+            if not r.runaway and r.feed_rate > best[0]:
+                best = (r.feed_rate, float(force))
+        return best if best[1] is not None else (None, None)
 
     def candidate(self, f) -> FeedCandidate:
         f = float(f)
@@ -308,13 +321,18 @@ class _Search:
         if math.isfinite(start) and top > start:
             forces = np.geomspace(start, top, self.force_points)
             lower = start   # the feed rate is exactly 0 below the onset
+            runaways = 0
             for force in forces[1:]:
                 r = self.rate(f, force)
-                if r.feed_rate >= self.target:
+                if self.reaches(r):
                     return self._refine(f, lower, float(force), r, unit, margin, allowed)
-                if r.feed_rate > best_rate or best_force is None:
+                if r.runaway:
+                    runaways += 1
+                elif r.feed_rate > best_rate or best_force is None:
                     best_rate, best_force, best_regime = r.feed_rate, float(force), r.regime
                 lower = float(force)
+            if runaways == forces.size - 1:
+                best_rate, best_regime = None, "runaway"
         return FeedCandidate(f, None, best_rate, best_regime, None, None, margin, allowed,
                              False, best_force)
 
@@ -329,7 +347,7 @@ class _Search:
         lower = start
         for force in np.geomspace(start, c.magnet_force_n, n + 1)[1:-1]:
             r = self.rate(c.frequency_hz, force)
-            if r.feed_rate >= self.target:
+            if self.reaches(r):
                 return self._refine(c.frequency_hz, lower, float(force), r, unit, c.resonance,
                                     c.allowed)
             lower = float(force)
@@ -342,7 +360,9 @@ class _Search:
         def g(force):
             if force not in cache:
                 cache[force] = self.rate(f, force)
-            return cache[force].feed_rate - target
+            r = cache[force]
+            # a runaway has no feed rate: below the target (as if at rest) for the bracket
+            return -target if r.runaway else r.feed_rate - target
 
         result = upper_result
         if g(lower) < 0.0:
@@ -439,7 +459,7 @@ def tune_feed_rate(model: FeederModel, target_feed_rate: float, band,
     if not np.isfinite(costs).any():
         allowed = [c.frequency_hz for c in candidates if c.allowed]
         best = max(((search.best_rate(f), f) for f in allowed), default=None,
-                   key=lambda item: item[0][0])
+                   key=lambda item: -math.inf if item[0][0] is None else item[0][0])
         raise AnalysisError(_unreachable(best, target, lo, hi, max_force, max_throw,
                                          min_margin))
     i = int(np.argmin(costs))
@@ -490,6 +510,9 @@ def _unreachable(best, target, lo, hi, max_force, max_throw, min_margin) -> str:
         return (f"{head}: every grid frequency is within min_margin={min_margin:g} of a "
                 "natural frequency")
     (rate, force), f = best
+    if force is None and rate is None:
+        return (f"{head}: the parts run away down the track at every allowed drive (the track "
+                "is steeper than the friction angle: regime runaway)")
     if force is None:
         return f"{head}: the parts do not move at any allowed frequency"
     return f"{head}: the best is {rate:.4g} parts/min at {f:.4g} Hz, {force:.4g} N"

@@ -100,7 +100,8 @@ def run_tune_feed_rate(args) -> int:
         rows.append([f"{c.frequency_hz:.4g}",
                      "" if c.magnet_force_n is None else c.magnet_force_n,
                      "" if c.floor_force_total is None else c.floor_force_total,
-                     f"{c.feed_rate:.4g}" + ("" if c.reachable else " (max)"), c.regime,
+                     ("none (runaway)" if c.feed_rate is None else
+                      f"{c.feed_rate:.4g}" + ("" if c.reachable else " (max)")), c.regime,
                      f"{100 * c.resonance.relative_distance:+.1f} %",
                      "yes" if c.allowed and c.reachable else "no"])
     print(format_table(["f [Hz]", "force [N]", "floor [N]", "feed [parts/min]", "regime",
