@@ -157,3 +157,21 @@ def test_convey_above_the_validity_limit_warns_as_predict_does(capsys):
     assert status == 0 and sweep_err == predict_err
     status, _, err = run_cli(capsys, "convey", "bfv", "--frequency", "99")
     assert err == ""
+
+
+def test_convey_sweep_refuses_an_unwritable_csv_before_the_sweep(capsys, tmp_path,
+                                                                  monkeypatch):
+    # Issue 17 item 14 (the same check as simulate's): a CSV in a missing directory is
+    # refused before the sweep runs. Bug caught: the map computed, then the write failing.
+    import feeder_model.conveying.maps as maps
+
+    def tripwire(*args, **kwargs):
+        raise AssertionError("the sweep ran before the output path was checked")
+
+    monkeypatch.setattr(maps, "conveying_map", tripwire)
+    missing = tmp_path / "no" / "c.csv"
+    status, out, err = run_cli(capsys, "convey", "bfv", "--sweep", "45", "52", "8", "--csv",
+                               str(missing))
+    assert status == 2 and out == ""
+    assert err.strip() == (f"feeder-model: error: --csv={str(missing)!r}: cannot write: "
+                           f"directory {str(missing.parent)!r} does not exist")

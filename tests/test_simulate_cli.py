@@ -134,3 +134,36 @@ def test_console_script_no_traceback_and_quiet_progress(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stderr == ""
     assert json.loads(proc.stdout)["samples"] == 300_001
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--duration", "inf"], "duration_s=inf: must be positive and finite (s)"),
+    (["--rate", "inf"], "sample_rate_hz=inf: must be positive and finite (Hz)"),
+])
+def test_infinite_duration_or_rate_is_one_line_exit_2(capsys, argv, message):
+    # Issue 17 item 10: --duration inf / --rate inf ended in an OverflowError traceback (the
+    # progress bar's sample count of an infinite run). Bug caught: the count computed before
+    # the run's own checks name the value.
+    status, out, err = run_cli(capsys, "simulate", "bfv", "--frequency", "49", *argv)
+    assert status == 2 and out == ""
+    assert err.strip() == f"feeder-model: error: {message}"
+
+
+@pytest.mark.parametrize("option", ["--csv", "--plot", "--mcap"])
+def test_unwritable_outputs_are_refused_before_the_run(capsys, tmp_path, monkeypatch, option):
+    # Issue 17 item 14: a path in a missing directory failed only after the run (28 s for a
+    # long one). The run must not start: FeederModel.simulate is replaced by a tripwire.
+    # Bug caught: the path checked when writing, after computing; a directory accepted.
+    def tripwire(*args, **kwargs):
+        raise AssertionError("simulate() ran before the output path was checked")
+
+    monkeypatch.setattr(feeder_model.FeederModel, "simulate", tripwire)
+    missing = tmp_path / "nonexistent" / "out.file"
+    status, out, err = run_cli(capsys, "simulate", "bfv", "--frequency", "49", "--duration",
+                               "60", option, str(missing))
+    assert status == 2 and out == ""
+    assert err.strip() == (f"feeder-model: error: {option}={str(missing)!r}: cannot write: "
+                           f"directory {str(missing.parent)!r} does not exist")
+    status, _, err = run_cli(capsys, "simulate", "bfv", "--frequency", "49", option,
+                             str(tmp_path))
+    assert status == 2 and err.strip().endswith("cannot write: is a directory")

@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Mapping, Optional, Sequence
 
+from feeder_model.core.errors import FeederModelError
 from feeder_model.files.config_files import (LoadedFile, parameters_from_file, parse_overrides,
                                              preset_names, read_node_parameters)
 from feeder_model.model import FeederModel
@@ -117,6 +120,31 @@ def model_from_args(args: argparse.Namespace,
     if overrides is None:
         overrides = parse_overrides(getattr(args, "overrides", []))
     return FeederModel(parameters_from_file(read_config(args), overrides))
+
+
+def check_output_path(option: str, path: Optional[str]) -> None:
+    """Refuse an output path that cannot be written, before any computing (one line naming
+    the option, the path and the reason). None: no output asked for.
+
+    Raises
+    ------
+    FeederModelError
+        The directory does not exist or is not writable, or the path is a directory.
+    """
+    if path is None:
+        return
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    reason = None
+    if target.is_dir():
+        reason = "is a directory"
+    elif not directory.is_dir():
+        reason = f"directory {str(directory)!r} does not exist"
+    elif not os.access(directory, os.W_OK | os.X_OK) or (target.exists()
+                                                          and not os.access(target, os.W_OK)):
+        reason = "permission denied"
+    if reason is not None:
+        raise FeederModelError(f"{option}={str(path)!r}: cannot write: {reason}")
 
 
 def warn_validity(model: FeederModel, frequency_hz: float) -> None:

@@ -14,8 +14,8 @@ import argparse
 
 import numpy as np
 
-from feeder_model.cli.common import (Command, add_config_arguments, format_table, model_from_args,
-                                     print_json, warn_validity)
+from feeder_model.cli.common import (Command, add_config_arguments, check_output_path,
+                                     format_table, model_from_args, print_json, warn_validity)
 from feeder_model.core.errors import ConveyingError
 
 
@@ -87,6 +87,8 @@ def _run(args: argparse.Namespace) -> int:
     from feeder_model.conveying.maps import conveying_map, plot_map, write_csv
     if args.frequency is not None:
         raise ConveyingError("--frequency: give either --frequency or --sweep")
+    check_output_path("--csv", args.csv)
+    check_output_path("--plot", args.plot)
     start, stop, points = args.sweep
     frequencies = (start, stop, _points(points, "--sweep"))
     forces = None

@@ -8,13 +8,14 @@ spectrum, like the paper's Figs. 7-8) and a ROS 2 bag (MCAP). Parse, call, print
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from feeder_model.cli.common import (Command, add_config_arguments, format_table, model_from_args,
-                                     print_json)
+from feeder_model.cli.common import (Command, add_config_arguments, check_output_path,
+                                     format_table, model_from_args, print_json)
 from feeder_model.core.constants import STANDARD_GRAVITY
 from feeder_model.core.errors import SimulationError
 from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
@@ -184,10 +185,14 @@ def write_csv(result, path) -> Path:
 def run(args: argparse.Namespace) -> int:
     """``feeder-model simulate``."""
     model = model_from_args(args)
+    for option in ("csv", "plot", "mcap"):   # before a run that may take minutes
+        check_output_path(f"--{option}", getattr(args, option))
     from feeder_model.dynamics.time_domain import sample_count
     if args.rate is None:
         args.rate = default_rate(args)
-    total = sample_count(args.duration, args.rate) if args.duration > 0 and args.rate > 0 else 0
+    sized = all(math.isfinite(v) and v > 0 for v in (args.duration, args.rate))
+    # (an infinite or non-positive duration or rate is named by simulate())
+    total = sample_count(args.duration, args.rate) if sized else 0
     progress = _Progress(total, "simulate", total > PROGRESS_SAMPLES or args.mcap is not None)
     try:
         result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
