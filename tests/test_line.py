@@ -258,3 +258,23 @@ def test_options_and_files_are_read():
                              "-r", "drive/frequency:=cmd"])
     assert (options.managed, options.autostart, options.skip_invalid) == (True, True, True)
     assert options.files == ["a.yaml", "b.yaml"]
+
+
+def test_skip_invalid_with_every_section_invalid_stops_start_up(tmp_path):
+    """Issue 17 item 12: with --skip-invalid and every section invalid the line kept running
+    with 0 feeders (INFO "0 feeders in one process: ;"). Expected: exit 1, an ERROR line per
+    skipped section and one line saying no feeder is left. Catches: a line of no feeders
+    spun for ever, reported as running."""
+    feeders = [("/line1/feeder_a", "bfv", {"base_mass": "-1.0"}),
+               ("/line1/feeder_b", "bft", {"parts_mass": "-2.0"})]
+    path = write_line(tmp_path / "all_bad.yaml", feeders)
+    status, out, err = ScriptProcess(next_domain_id(), "feeder_line",
+                                     ["--skip-invalid", "--ros-args", "--params-file",
+                                      path]).wait()
+    text = out + err
+    assert status == 1, text[-2000:]
+    errors = [line for line in text.splitlines() if line.startswith("[ERROR]")]
+    assert len(errors) == 2 and "base_mass" in errors[0] and "parts_mass" in errors[1]
+    fatal = [line for line in text.splitlines() if line.startswith("[FATAL]")]
+    assert len(fatal) == 1 and "every section is invalid (2 skipped" in fatal[0]
+    assert "0 feeders" not in text and "Traceback" not in text

@@ -15,7 +15,8 @@ Options (before ``--ros-args``)
     ``--autostart``     with ``--managed``: configure and activate every feeder at start-up.
     ``--skip-invalid``  a section whose parameters are invalid is skipped (logged, and
                         reported as ERROR on ``/diagnostics`` by the ``/feeder_line`` node)
-                        instead of stopping start-up.
+                        instead of stopping start-up; if every section is invalid, start-up
+                        stops (exit 1): a line of no feeders is not run.
 
 Without ``--skip-invalid`` a bad section stops start-up (exit 1) with one FATAL line naming
 the section and the parameter. At run time the feeders are independent: a rejected command or
@@ -186,7 +187,8 @@ def build_line(files: Sequence[str], managed: bool = False, autostart: bool = Fa
     Raises
     ------
     FeederConfigError
-        For a bad section (unless ``skip_invalid``): the message names the section first.
+        For a bad section (unless ``skip_invalid``): the message names the section first;
+        with ``skip_invalid``, when every section is invalid.
     """
     if managed:
         from feeder_model.ros.managed_node import FeederManagedNode as cls
@@ -214,6 +216,10 @@ def build_line(files: Sequence[str], managed: bool = False, autostart: bool = Fa
                 get_logger(NAME).error(f"skipped section {section}: {reason}")
                 continue
             line.feeders.append(node)
+        if not line.feeders:   # --skip-invalid with nothing left: no line to run
+            raise FeederConfigError(
+                f"--skip-invalid: every section is invalid ({len(line.skipped)} skipped: "
+                + ", ".join(line.skipped) + "): no feeder to run")
         line.status_node = LineStatusNode(line, context=context)
     except BaseException:
         for node in line.nodes:
