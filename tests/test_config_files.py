@@ -346,3 +346,26 @@ def test_calibrate_out_applies_in_any_namespace(tmp_path, capsys):
                            "--node", "/line1/feeder_a", "--json"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
+
+
+@pytest.mark.parametrize("text, first, second", [
+    ("/a/feeder_model_node:\n  ros__parameters: {base_mass: 40.0}\n"
+     "a/feeder_model_node:\n  ros__parameters: {base_mass: 50.0}\n",
+     "/a/feeder_model_node", "a/feeder_model_node"),
+    ("a/feeder_model_node:\n  ros__parameters: {base_mass: 40.0}\n"
+     "a:\n  feeder_model_node:\n    ros__parameters: {bowl_mass: 30.0}\n",
+     "a/feeder_model_node", "a/feeder_model_node"),
+    ("line1:\n  feeder_a:\n    feeder_model_node:\n      ros__parameters: {base_mass: 4.0}\n"
+     "  feeder_a/feeder_model_node:\n    ros__parameters: {base_mass: 5.0}\n",
+     "line1/feeder_a/feeder_model_node", "line1/feeder_a/feeder_model_node"),
+], ids=["leading-slash", "flat-then-nested", "nested-then-flat"])
+def test_one_node_written_twice_is_refused_like_a_repeated_key(text, first, second):
+    """Issue 17 item 13: both sections apply to the same node (rclpy prefixes '/' to a
+    relative name; nesting joins with '/'), so the later silently replaced the earlier's
+    values, while a literally repeated key is refused. Refused alike, naming both spellings.
+    Catches: sections keyed by their spelling (a silent last-wins merge)."""
+    with pytest.raises(FeederConfigError) as error:
+        node_sections(_doc(text), "line.yaml")
+    message = str(error.value)
+    assert message.startswith(f"line.yaml: {second!r}: the same node as the section {first!r}")
+    assert "write each node's section once" in message

@@ -220,9 +220,16 @@ def _walk(mapping: Mapping, prefix: str, out: dict, source: str) -> None:
                 raise FeederConfigError(f"{source}: {name}.{PARAMS_KEY} must be a mapping")
             flat: dict = {}
             _flatten(params, "", flat, source)
-            # rcl keeps one entry per name as written, at its first appearance; a later
-            # section of the same name updates that entry.
-            out.setdefault(name, {}).update(flat)
+            # One section per node: the same node written a second time, with or without
+            # the leading "/" or nested instead of flat, would silently replace the first
+            # one's values; refused like a literally repeated key.
+            for written in out:
+                if (written if written.startswith("/") else f"/{written}") == full:
+                    raise FeederConfigError(
+                        f"{source}: {name!r}: the same node as the section {written!r}, "
+                        "written a second time (spelled with/without the leading '/' or "
+                        "nested/flat): write each node's section once")
+            out[name] = flat
             others = {k: v for k, v in value.items() if k != PARAMS_KEY}
             if others:
                 raise FeederConfigError(f"{source}: {name}: unexpected keys beside "
