@@ -91,7 +91,7 @@ SECTION_FILES = {
 """,
     "relative-and-nested-names": """
 feeder_model_node: {ros__parameters: {root_only: 1}}
-line1/feeder_a/feeder_model_node: {ros__parameters: {relative: 2}}
+line1/feeder_b/feeder_model_node: {ros__parameters: {relative: 2}}
 line1:
   feeder_a:
     feeder_model_node:
