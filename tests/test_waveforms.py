@@ -84,3 +84,58 @@ def test_program_envelope_ramp_times_schedule():
                             schedule=[(0.0, 49.0, 100.0), (2.0, 49.0, 300.0)])
     assert program.envelope_at(np.array([0.5, 1.0, 3.0])) == pytest.approx([75.0, 200.0, 300.0])
     assert program.settled_from_s == 2.0
+
+
+def test_schedule_columns_are_read_by_their_header_names(tmp_path):
+    """Issue 17 item 15: header names were ignored, so reordered columns were misread
+    (frequency 100 Hz, force 40 N here). Catches: positional reading under a header."""
+    path = tmp_path / "s.csv"
+    path.write_text("# reordered\nforce_n,time_s,frequency_hz\n100,0,40\n200,2,60\n")
+    s = read_schedule(path)
+    assert s.time_s.tolist() == [0.0, 2.0]
+    assert s.frequency_hz.tolist() == [40.0, 60.0] and s.force_n.tolist() == [100.0, 200.0]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("time_s;frequency_hz;force_n\n0;40;100\n",
+     "line 1: 'time_s;frequency_hz;force_n': fields separated by ';': a schedule is "
+     "comma-separated"),
+    ("0;40;100\n1;50;100\n", "line 1: '0;40;100': fields separated by ';'"),
+    ("title\ntime_s,frequency_hz,force_n\n0,40,100\n",
+     "line 1: header ['title']: unknown 'title'; missing time_s, frequency_hz, force_n"),
+    ("time_s,frequency_hz,force_n\nunits,Hz,N\n0,40,100\n",
+     "line 2: ['units', 'Hz', 'N']: expected three numbers time_s,frequency_hz,force_n "
+     "(only the first line may be a header)"),
+    ("time_s,freq_hz,force_n\n0,40,100\n",
+     "line 1: header ['time_s', 'freq_hz', 'force_n']: unknown 'freq_hz'; missing "
+     "frequency_hz"),
+    ("time_s,time_s,force_n\n0,40,100\n",
+     "line 1: header ['time_s', 'time_s', 'force_n']: missing frequency_hz; repeated time_s"),
+])
+def test_schedule_lines_are_never_skipped_silently(tmp_path, text, message):
+    """Issue 17 item 15: any number of leading non-numeric lines were skipped (a
+    ';'-separated file then gave "no rows"). Catches: a header guessed from anything that is
+    not a number, or a ';' file read as one column."""
+    path = tmp_path / "s.csv"
+    path.write_text(text)
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value).startswith(f"schedule={str(path)!r} {message}")
+
+
+def test_what_is_held_before_a_late_first_row_is_said(tmp_path, capsys):
+    """Issue 17 item 15: a schedule starting after t = 0 was silently held. The program is
+    the first row's drive from 0 to its time (np.interp holds the end values), and the CLI
+    says so on stderr. Catches: a silent hold, or a drive off before the first row."""
+    path = tmp_path / "late.csv"
+    path.write_text("time_s,frequency_hz,force_n\n0.05,40,100\n0.1,45,150\n")
+    s = read_schedule(path)
+    assert s.held_before_first_row() == ("the schedule starts at t = 0.05 s: its first row "
+                                         "(40 Hz, 100 N) is held from t = 0")
+    assert s.frequency_at(0.0) == 40.0 and s.force_at(0.02) == 100.0
+    assert DriveSchedule.from_rows([(0.0, 40.0, 100.0)]).held_before_first_row() is None
+    from feeder_model.cli import main
+    assert main(["simulate", "bfv", "--schedule", str(path), "--duration", "0.2"]) == 0
+    err = capsys.readouterr().err
+    assert "feeder-model: note: the schedule starts at t = 0.05 s: its first row (40 Hz, " \
+           "100 N) is held from t = 0" in err

@@ -25,9 +25,10 @@ from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FL
 DEFAULT_RATE_HZ = 10_000.0
 #: Runs with more samples than this (or any run written to a bag) show a progress bar.
 PROGRESS_SAMPLES = 200_000
-SCHEDULE_HELP = ("a CSV of rows time_s,frequency_hz,force_n (a header row and # comments are "
-                 "skipped); frequency and force are linear between rows and held after the "
-                 "last; replaces --frequency and --amplitude")
+SCHEDULE_HELP = ("a CSV of rows time_s,frequency_hz,force_n (# comments skipped; an optional "
+                 "header row names these columns, in any order); frequency and force are "
+                 "linear between rows, the first row's held before it and the last's after; "
+                 "replaces --frequency and --amplitude")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -199,6 +200,9 @@ def run(args: argparse.Namespace) -> int:
                                 args.waveform, args.ramp, args.schedule, progress=progress)
     finally:
         progress.close()
+    held = result.program.schedule.held_before_first_row() if args.schedule else None
+    if held is not None:
+        print(f"feeder-model: note: {held}", file=sys.stderr)
     data = summary_data(model, result, args)
     if data["samples_per_period_of_highest_harmonic"] < 50:
         print(f"feeder-model: warning: {data['samples_per_period_of_highest_harmonic']:.1f} "

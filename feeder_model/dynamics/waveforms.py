@@ -210,40 +210,91 @@ class DriveSchedule:
         """The highest drive frequency of the program (Hz)."""
         return float(self.frequency_hz.max())
 
+    def held_before_first_row(self) -> Optional[str]:
+        """What the drive is before the first row's time, if that is after 0 (else None):
+        the first row's frequency and force, held from t = 0."""
+        t0 = float(self.time_s[0])
+        if t0 <= 0.0:
+            return None
+        return (f"the schedule starts at t = {t0:g} s: its first row ({self.frequency_hz[0]:g} "
+                f"Hz, {self.force_n[0]:g} N) is held from t = 0")
+
+
+#: The columns of a schedule CSV, in the order of a file without a header row.
+SCHEDULE_COLUMNS = ("time_s", "frequency_hz", "force_n")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
 
 def read_schedule(path) -> DriveSchedule:
-    """Read a schedule CSV: rows ``time_s, frequency_hz, force_n``.
+    """Read a schedule CSV: rows ``time_s, frequency_hz, force_n`` (s, Hz, N).
 
-    A header row (any row whose first field is not a number) and ``#`` comments are skipped;
-    the units are fixed (s, Hz, N). Raises :class:`SimulationError` for an unreadable file or a
-    malformed row (named by its line number).
+    Comma-separated; ``#`` comment lines and blank lines are skipped. An optional header row
+    (the first line that is not a comment, if its first field is not a number) names the
+    columns ``time_s``, ``frequency_hz`` and ``force_n`` in any order, and the columns are
+    read by those names; without one they are in that order. Every other line must be three
+    numbers. Before the first row's time the first row's frequency and force are held (see
+    :meth:`DriveSchedule.held_before_first_row`), after the last row the last's.
+
+    Raises
+    ------
+    SimulationError
+        For an unreadable file, a ``;``-separated one, a header that does not name the three
+        columns (each once), or a line that is not three numbers (named by its line number).
     """
     path = Path(path)
+    source = f"schedule={str(path)!r}"
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         reason = getattr(exc, "strerror", None) or exc
-        raise SimulationError(f"schedule={str(path)!r}: cannot read: {reason}") from None
-    rows = []
+        raise SimulationError(f"{source}: cannot read: {reason}") from None
+    rows, labels = [], []
+    order = None   # column index of each of SCHEDULE_COLUMNS
     for line_number, fields in enumerate(csv.reader(text.splitlines()), start=1):
         fields = [f.strip() for f in fields]
         if not fields or not any(fields) or fields[0].startswith("#"):
             continue
-        try:
-            float(fields[0])
-        except ValueError:
-            if not rows:
-                continue  # a header row
-            raise SimulationError(f"schedule={str(path)!r} line {line_number}: {fields!r}: "
-                                  "expected numbers time_s, frequency_hz, force_n") from None
-        rows.append((line_number, fields))
+        where = f"{source} line {line_number}"
+        if len(fields) == 1 and ";" in fields[0]:
+            raise SimulationError(f"{where}: {fields[0]!r}: fields separated by ';': a schedule "
+                                  "is comma-separated (time_s,frequency_hz,force_n)")
+        if order is None and not rows and not _is_number(fields[0]):
+            order = _header_order(fields, where)
+            continue
+        if not all(_is_number(f) for f in fields) or len(fields) != 3:
+            raise SimulationError(f"{where}: {fields!r}: expected three numbers "
+                                  + ",".join(SCHEDULE_COLUMNS)
+                                  + (" (only the first line may be a header)"
+                                     if not _is_number(fields[0]) else ""))
+        rows.append(fields if order is None else [fields[i] for i in order])
+        labels.append(f"line {line_number}")
     if not rows:
-        raise SimulationError(f"schedule={str(path)!r}: no rows (expected time_s, frequency_hz, "
-                              "force_n)")
-    schedule = DriveSchedule.from_rows([fields for _, fields in rows],
-                                       source=f"schedule={str(path)!r}",
-                                       labels=[f"line {n}" for n, _ in rows])
-    return schedule
+        raise SimulationError(f"{source}: no rows (expected time_s, frequency_hz, force_n)")
+    return DriveSchedule.from_rows(rows, source=source, labels=labels)
+
+
+def _header_order(fields: Sequence[str], where: str) -> list:
+    """The column index of each of :data:`SCHEDULE_COLUMNS` in a header row."""
+    names = [f.lower() for f in fields]
+    unknown = [f for f in names if f not in SCHEDULE_COLUMNS]
+    missing = [c for c in SCHEDULE_COLUMNS if c not in names]
+    repeated = sorted({f for f in names if names.count(f) > 1})
+    if unknown or missing or repeated:
+        problems = [f"unknown {', '.join(map(repr, unknown))}" if unknown else "",
+                    f"missing {', '.join(missing)}" if missing else "",
+                    f"repeated {', '.join(repeated)}" if repeated else ""]
+        raise SimulationError(f"{where}: header {list(fields)!r}: "
+                              + "; ".join(p for p in problems if p)
+                              + " (the columns are " + ",".join(SCHEDULE_COLUMNS)
+                              + ", in any order)")
+    return [names.index(c) for c in SCHEDULE_COLUMNS]
 
 
 @dataclass(frozen=True, eq=False)
