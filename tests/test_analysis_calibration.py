@@ -206,3 +206,47 @@ def test_impact_bad_file(tmp_path, content, fragment):
     with pytest.raises(FeederConfigError) as info:
         read_impact_file(path)
     assert str(path) in str(info.value) and fragment in str(info.value)
+
+
+@pytest.mark.parametrize("frequencies, fragment", [
+    ([50.1, 15.3, 7.7], "mode 2 (15.3 Hz) is below mode 1 (50.1 Hz)"),
+    ([7.7, None, 5.0], "mode 3 (5 Hz) is below mode 1 (7.7 Hz)"),
+])
+def test_descending_natural_frequencies_are_refused(frequencies, fragment):
+    # Issue 17 item 16: the model's modes are numbered in ascending frequency, so a measured
+    # list in descending order was matched mode by mode and fitted mode 1 towards 50 Hz.
+    # Bug caught: the order accepted (a calibration to nonsense, exit 0).
+    with pytest.raises(FeederConfigError) as info:
+        parse_measured({"natural_frequencies_hz": frequencies}, "m.yaml")
+    message = str(info.value)
+    assert message.startswith(f"m.yaml: natural_frequencies_hz={frequencies!r}: {fragment}")
+    assert "ascending order" in message
+
+
+def test_an_unconverged_fit_exits_1_and_writes_no_params_file(tmp_path, capsys):
+    # Issue 17 item 16: a fit stopped by the evaluation limit (scipy's least_squares status
+    # 0: "maximum number of function evaluations is exceeded"; 3 evaluations leave the BFV's
+    # Table 4 fit at RMS 0.013 against 0.0045 converged) wrote its params file, exit 0.
+    # Expected: exit 1, one error line, no file, unless --allow-unconverged. Bug caught: the
+    # success flag ignored by the command.
+    from feeder_model.cli import main
+    measured = tmp_path / "m.yaml"
+    measured.write_text("natural_frequencies_hz: [7.7, 15.3, 50.1]\n")
+    out = tmp_path / "calibrated.yaml"
+    argv = ["calibrate", "bfv", "--measured", str(measured), "--out", str(out),
+            "--max-evaluations", "3"]
+    assert main(argv) == 1
+    text, err = capsys.readouterr()
+    assert not out.exists() and "NOT converged" in text
+    assert err.strip().splitlines() == [
+        "feeder-model: error: calibrate: the fit did not converge (The maximum number of "
+        "function evaluations is exceeded.): no params file written (raise "
+        "--max-evaluations, fit fewer parameters, or pass --allow-unconverged to write it "
+        "anyway)"]
+    assert main(argv + ["--json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["success"] is False and data["params_file"] is None and data["files"] == {}
+    assert main(argv + ["--allow-unconverged"]) == 0 and out.exists()
+    capsys.readouterr()
+    assert main(argv[:-2]) == 0   # the default limit: converged, written
+    assert "(converged: " in capsys.readouterr().out

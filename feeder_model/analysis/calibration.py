@@ -41,6 +41,8 @@ from feeder_model.model import FeederModel
 DEFAULT_FIT = ("mount_stiffness_vertical", "mount_stiffness_horizontal", "spring_stiffness",
                "bowl_mass")
 DEFAULT_PRIOR_WIDTH = 2.0
+#: Model evaluations a fit may spend before it is declared not converged.
+DEFAULT_MAX_EVALUATIONS = 2000
 #: Widest range a fit may explore around a starting value, when the spec has no bound.
 _FREE_RANGE = 1e6
 
@@ -225,7 +227,8 @@ class CalibrationResult:
 
 def calibrate(model: FeederModel, observations: Sequence[Observation],
               fit: Sequence[str] = DEFAULT_FIT,
-              prior_width: Optional[float] = DEFAULT_PRIOR_WIDTH) -> CalibrationResult:
+              prior_width: Optional[float] = DEFAULT_PRIOR_WIDTH,
+              max_evaluations: int = DEFAULT_MAX_EVALUATIONS) -> CalibrationResult:
     """Fit parameters of ``model`` to observations by bounded least squares in log space.
 
     Parameters
@@ -239,6 +242,9 @@ def calibrate(model: FeederModel, observations: Sequence[Observation],
     prior_width : float or None
         Factor that counts as one standard deviation of the prior on each parameter (> 1);
         None for no prior.
+    max_evaluations : int
+        Model evaluations the least squares may spend (default
+        :data:`DEFAULT_MAX_EVALUATIONS`); a fit that needs more ends with ``success`` False.
 
     Returns
     -------
@@ -259,6 +265,9 @@ def calibrate(model: FeederModel, observations: Sequence[Observation],
     if prior_width is not None and not (isinstance(prior_width, (int, float))
                                         and math.isfinite(prior_width) and prior_width > 1):
         raise AnalysisError(f"prior_width={prior_width!r}: must be a factor > 1 (or none)")
+    if (isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int)
+            or max_evaluations < 1):
+        raise AnalysisError(f"max_evaluations={max_evaluations!r}: must be a positive integer")
     x0 = np.array([math.log(getattr(params, k)) for k in keys])
     bounds = np.array([_bounds(k, getattr(params, k)) for k in keys]).T
     x0 = np.clip(x0, bounds[0], bounds[1])
@@ -289,7 +298,7 @@ def calibrate(model: FeederModel, observations: Sequence[Observation],
     before = np.array([model_value(model, o) for o in observations])
     solution = scipy.optimize.least_squares(residuals, x0, bounds=bounds, method="trf",
                                             x_scale=1.0, diff_step=1e-6, xtol=1e-12,
-                                            ftol=1e-12, gtol=1e-12, max_nfev=2000)
+                                            ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)
     fitted_model = build(solution.x)
     if fitted_model is None:  # pragma: no cover - least_squares returns the best valid point
         raise AnalysisError("calibrate: the fit ended on an invalid parameter set")

@@ -147,6 +147,13 @@ def parse_measured(document, source: str = "measured data") -> tuple:
                 _number(source, f"frequency_sigma_hz[{j}]", sigmas[j])
             observations.append(Observation("frequency", f"natural_frequency_{j + 1}", "Hz", f,
                                             sigma, mode=j + 1))
+        given = [(o.mode, o.value) for o in observations if o.kind == "frequency"]
+        for (m0, f0), (m1, f1) in zip(given, given[1:]):
+            if f1 < f0:
+                raise FeederConfigError(
+                    f"{source}: natural_frequencies_hz={freqs!r}: mode {m1} ({f1:g} Hz) is below "
+                    f"mode {m0} ({f0:g} Hz): give them in ascending order of frequency (the "
+                    "model's modes are numbered so)")
     elif "frequency_sigma_hz" in document:
         raise FeederConfigError(f"{source}: frequency_sigma_hz: given without "
                                 "natural_frequencies_hz")

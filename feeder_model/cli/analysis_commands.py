@@ -15,8 +15,8 @@ import textwrap
 
 from feeder_model.analysis.errors import AnalysisError
 from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_config_file_arguments,
-                                     add_json_argument, add_predict_arguments, format_table,
-                                     model_from_args, print_json)
+                                     add_json_argument, add_predict_arguments, check_output_path,
+                                     format_table, model_from_args, print_json)
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.monitoring import validity_note
 from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
@@ -371,7 +371,8 @@ def run_tune(args) -> int:
 
 # ----------------------------------------------------------------------- calibrate
 def _calibrate_arguments(parser):
-    from feeder_model.analysis.calibration import DEFAULT_FIT, DEFAULT_PRIOR_WIDTH
+    from feeder_model.analysis.calibration import (DEFAULT_FIT, DEFAULT_MAX_EVALUATIONS,
+                                                   DEFAULT_PRIOR_WIDTH)
     add_config_arguments(parser)
     parser.add_argument("--measured", required=True, metavar="FILE",
                         help="measured data (YAML, format below)")
@@ -385,6 +386,12 @@ def _calibrate_arguments(parser):
                         help="plain least squares, no prior toward the starting values")
     parser.add_argument("--out", metavar="FILE.yaml",
                         help="write the calibrated parameters as a ROS 2 params file")
+    parser.add_argument("--max-evaluations", type=int, default=DEFAULT_MAX_EVALUATIONS,
+                        metavar="N", help="model evaluations the fit may spend (default "
+                                          f"{DEFAULT_MAX_EVALUATIONS})")
+    parser.add_argument("--allow-unconverged", action="store_true",
+                        help="print and write the params file of a fit that did not converge "
+                             "(otherwise: exit 1, no file written)")
     from feeder_model.analysis.measured import __doc__ as measured_doc
     _raw(parser, """
         Fits the chosen parameters (log space, bounds from the parameter ranges) to measured
@@ -404,20 +411,24 @@ def run_calibrate(args) -> int:
     model = model_from_args(args)
     observations = read_measured(args.measured)
     fit = tuple(args.fit) if args.fit else DEFAULT_FIT
-    result = calibrate(model, observations, fit, None if args.no_prior else args.prior_width)
+    if args.out:
+        check_output_path("--out", args.out)
+    result = calibrate(model, observations, fit, None if args.no_prior else args.prior_width,
+                       max_evaluations=args.max_evaluations)
+    refused = not result.success and not args.allow_unconverged
     header = [f"Calibrated by feeder-model calibrate: {args.config} fitted to {args.measured}",
               f"Fitted: {', '.join(fit)}; RMS normalized residual {result.rms_before:.3g} -> "
               f"{result.rms_after:.3g}"]
     text = render_params_file(result.model.params, header, node_settings(args.config, args.node))
     files = {}
-    if args.out:
+    if args.out and not refused:
         files["params"] = str(write_text(args.out, text))
     if args.json:
         data = result.to_dict()
-        data["params_file"] = text
+        data["params_file"] = None if refused else text
         data["files"] = files
         print_json(data)
-        return 0
+        return _unconverged(result) if refused else 0
     print(f"{args.config}: calibrated to {args.measured} ({len(observations)} observations)")
     rows = []
     for p in result.parameters:
@@ -442,11 +453,21 @@ def run_calibrate(args) -> int:
             f"rest (least determined: {combo}). Add observations (mode ratios, accelerations) "
             "or fit fewer parameters.", 100))
     print()
+    if refused:
+        return _unconverged(result)
     if files:
         print(f"wrote params file: {files['params']}")
     else:
         print(text, end="")
     return 0
+
+
+def _unconverged(result) -> int:
+    """The one error line of a fit that did not converge (no params file); exit 1."""
+    print(f"{PROG}: error: calibrate: the fit did not converge ({result.message}): no params "
+          "file written (raise --max-evaluations, fit fewer parameters, or pass "
+          "--allow-unconverged to write it anyway)", file=sys.stderr)
+    return 1
 
 
 # ----------------------------------------------------------------------- impact-stiffness
