@@ -56,3 +56,42 @@ def test_drive_off_is_a_valid_amplitude_with_zero_motion(capsys):
     data = json.loads(out)
     assert set(data["acceleration"].values()) == {0.0}
     assert set(data["floor_force"].values()) == {0.0}
+
+
+def test_set_errors_name_set_as_their_source_not_the_preset_file(capsys):
+    # Issue 17 item 17: "--set base_mass=-1" was reported as ".../config/bfv.yaml:
+    # base_mass=-1: ...", blaming the preset file for the command line's value. Bug caught:
+    # every error prefixed with the file; a cross-check caused by --set blamed on the file
+    # without saying which --set took part.
+    import pytest
+    cases = [
+        (["--set", "base_mass=-1"], "feeder-model: error: --set base_mass=-1: must be in"),
+        (["--set", "base_mas=3"], "feeder-model: error: --set base_mas: unknown parameter "
+                                  "(did you mean 'base_mass'?)"),
+        (["--set", "static_friction_coefficient=0.1"],
+         "feeder-model: error: --set static_friction_coefficient=0.1: must be >= "
+         "friction_coefficient (0.4)"),
+    ]
+    for argv, start in cases:
+        status, out, err = run(capsys, "predict", "bfv", "--frequency", "49", *argv)
+        assert status == 2 and out == "" and err.startswith(start), err
+    # the preset's own static 0.5 becomes invalid through --set friction_coefficient=0.6
+    status, _, err = run(capsys, "predict", "bfv", "--frequency", "49", "--set",
+                         "friction_coefficient=0.6")
+    assert status == 2 and "bfv.yaml: static_friction_coefficient=0.5" in err
+    assert err.rstrip().endswith("(with --set friction_coefficient=0.6)")
+    with pytest.raises(feeder_model.FeederConfigError, match="^overrides base_mass=-1.0: "):
+        feeder_model.load("bfv", {"base_mass": -1.0})
+
+
+def test_a_reversed_band_says_which_end_is_which(capsys):
+    # Issue 17 item 17: "band: LO=51 Hz must be below HI=45 Hz" reads as a false statement.
+    # Bug caught: the message naming the ends by the values' roles as if they were right.
+    status, _, err = run(capsys, "tune", "bfv", "--band", "51", "45")
+    assert status == 2
+    assert err.strip() == ("feeder-model: error: band=[51, 45] Hz: the low end 51 Hz must be "
+                           "below the high end 45 Hz")
+    status, _, err = run(capsys, "sweep", "bfv", "--start", "60", "--stop", "40")
+    assert status == 2
+    assert err.strip() == ("feeder-model: error: sweep band [60, 40] Hz: the start 60 Hz must "
+                           "be below the stop 40 Hz")

@@ -231,3 +231,58 @@ def test_parameters_fixed_while_unconfigured_then_validated_at_configure(tmp_pat
     assert status == 0, err
     errors = [line for line in (out + err).splitlines() if line.startswith("[ERROR]")]
     assert len(errors) == 2 and "base_mass" in errors[0] and "spring_angle_deg" in errors[1]
+
+
+def _managed_in_process(*ros_args, params_file=None):
+    """A managed node in this process (no DDS traffic needed) and its harness."""
+    from ros_support import RosHarness as Harness
+
+    from feeder_model.ros.managed_node import FeederManagedNode
+    path = str(params_file or resolve_config("bfv"))
+    ros = Harness(["--ros-args", "--params-file", path, *ros_args])
+    node = ros.add(FeederManagedNode(context=ros.context, params_files=[path]))
+    return ros, node
+
+
+def test_a_parameter_update_is_applied_once_with_the_core_model():
+    """Issue 17 item 17: the managed node logged "model updated (parts_mass, parts_mass)":
+    the integer coercion was a pre-set callback of the node and again of the interface, and
+    rclpy concatenates what each returns, so every update went through twice. Catches: a
+    second pre-set callback (the post-set callbacks see the parameter twice), and a model in
+    force other than the core's for the new load (natural frequencies of feeder_model.load)."""
+    ros, node = _managed_in_process()
+    try:
+        assert node.trigger_configure() is not None and node.state == "inactive"
+        seen = []
+        node.add_post_set_parameters_callback(lambda ps: seen.append([p.name for p in ps]))
+        assert node.set_parameters([Parameter("parts_mass", value=3)])[0].successful
+        assert seen == [["parts_mass"]]
+        expected = feeder_model.load("bfv", {"parts_mass": 3.0}).natural_frequencies
+        assert list(node.model.natural_frequencies) == pytest.approx(list(expected), rel=1e-12)
+        node.trigger_cleanup()
+        node.trigger_configure()   # a second interface: still one coercion in force
+        seen.clear()
+        assert node.set_parameters([Parameter("parts_mass", value=4.0)])[0].successful
+        assert seen == [["parts_mass"]]
+    finally:
+        ros.close()
+
+
+def test_a_bad_start_up_value_names_its_source(tmp_path):
+    """Issue 17 item 17: "(params file value 2.5)" was said of a `-p spring_count:=2.5`.
+    Catches: the source of a refused start-up value guessed instead of looked up."""
+    ros, node = _managed_in_process("-p", "spring_count:=2.5")
+    try:
+        error = str(node._parameter_error())
+        assert error.startswith("spring_count: ") and error.endswith("(-p value 2.5)")
+    finally:
+        ros.close()
+    path = tmp_path / "bad.yaml"
+    path.write_text(resolve_config("bfv").read_text().replace("spring_count: 4",
+                                                              "spring_count: 2.5"))
+    assert "spring_count: 2.5" in path.read_text()
+    ros, node = _managed_in_process(params_file=path)
+    try:
+        assert str(node._parameter_error()).endswith("(params file value 2.5)")
+    finally:
+        ros.close()

@@ -52,7 +52,8 @@ def frequency_grid(start_hz: float, stop_hz: float, points: int, log: bool = Fal
     start = check_frequency(start_hz)
     stop = check_frequency(stop_hz)
     if not start < stop:
-        raise AnalysisError(f"sweep band: start={start:g} Hz must be below stop={stop:g} Hz")
+        raise AnalysisError(f"sweep band [{start:g}, {stop:g}] Hz: the start {start:g} Hz must "
+                            f"be below the stop {stop:g} Hz")
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
         raise AnalysisError(f"points={points!r}: must be an integer >= 2")
     if not 2 <= points <= MAX_POINTS:

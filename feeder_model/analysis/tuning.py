@@ -238,7 +238,8 @@ def check_band(band) -> tuple:
         raise AnalysisError(f"band={band!r}: must be two frequencies LO HI (Hz)") from None
     lo, hi = check_frequency(lo), check_frequency(hi)
     if not lo < hi:
-        raise AnalysisError(f"band: LO={lo:g} Hz must be below HI={hi:g} Hz")
+        raise AnalysisError(f"band=[{lo:g}, {hi:g}] Hz: the low end {lo:g} Hz must be below "
+                            f"the high end {hi:g} Hz")
     return lo, hi
 
 

@@ -119,7 +119,7 @@ def model_from_args(args: argparse.Namespace,
     """
     if overrides is None:
         overrides = parse_overrides(getattr(args, "overrides", []))
-    return FeederModel(parameters_from_file(read_config(args), overrides))
+    return FeederModel(parameters_from_file(read_config(args), overrides, "--set"))
 
 
 def check_output_path(option: str, path: Optional[str]) -> None:

@@ -37,7 +37,7 @@ import yaml
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.node_settings import NODE_SETTING_NAMES
 from feeder_model.core.parameters import (SPECS_BY_NAME, FeederParameters, parameters_from_mapping,
-                                          unknown_key_error)
+                                          unknown_key_error, validate_value)
 from feeder_model.files.rcl_yaml import load_yaml, rcl_scalar
 
 DEFAULT_NODE_NAME = "feeder_model_node"
@@ -548,16 +548,34 @@ def read_parameter_mapping(path: Path, node: Optional[str] = None) -> dict:
     return dict(read_node_parameters(path, node).split.feeder)
 
 
-def parameters_from_file(loaded: LoadedFile, overrides: Optional[Mapping] = None
-                         ) -> FeederParameters:
-    """Validate :attr:`LoadedFile.split` ``.feeder`` with ``overrides`` applied."""
+def parameters_from_file(loaded: LoadedFile, overrides: Optional[Mapping] = None,
+                         overrides_source: str = "overrides") -> FeederParameters:
+    """Validate :attr:`LoadedFile.split` ``.feeder`` with ``overrides`` applied.
+
+    An error names its source: ``overrides_source`` (e.g. ``--set``) for a bad override
+    (unknown key, bad value, or a cross-check failing on an overridden key), else the file.
+    """
     mapping = dict(loaded.split.feeder)
-    if overrides:
-        mapping.update(overrides)
+    overrides = dict(overrides or {})
+    for key, value in overrides.items():
+        try:
+            if key not in SPECS_BY_NAME:
+                raise unknown_key_error(key)
+            validate_value(key, value)
+        except FeederConfigError as exc:
+            raise FeederConfigError(f"{overrides_source} {exc}") from None
+    mapping.update(overrides)
     try:
         return parameters_from_mapping(mapping)
     except FeederConfigError as exc:
-        raise FeederConfigError(f"{loaded.path}: {exc}") from None
+        culprit = re.match(r"[A-Za-z_]\w*", str(exc))
+        source = (overrides_source if culprit is not None and culprit.group() in overrides
+                  else loaded.path)
+        if source != loaded.path:
+            raise FeederConfigError(f"{source} {exc}") from None
+        given = "".join(f", {overrides_source} {k}={v!r}" for k, v in overrides.items())
+        raise FeederConfigError(f"{loaded.path}: {exc}"
+                                + (f" (with{given[1:]})" if given else "")) from None
 
 
 def load_parameters(path_or_preset: PathLike,

@@ -128,10 +128,14 @@ class FeederInterface:
     create_publisher : callable, optional
         ``node.create_publisher`` (default) or a lifecycle node's
         ``create_lifecycle_publisher``.
+    coerce : bool
+        Add the integer-to-double coercion as a pre-set callback (default). False for a node
+        that keeps its own in every state (the managed node): rclpy concatenates what each
+        pre-set callback returns, so a second one would apply every update twice.
     """
 
     def __init__(self, node, service: FeederService,
-                 create_publisher: Optional[Callable] = None):
+                 create_publisher: Optional[Callable] = None, coerce: bool = True):
         self.node = node
         self.service = service
         self.active = True  # a managed node gates commands and timers with this
@@ -163,15 +167,18 @@ class FeederInterface:
         self._conveying_timer.cancel()  # armed by each prediction, fired once
         self._conveying_pending = False  # the newest prediction's conveying is not out yet
         # rclpy's add_*_set_parameters_callback return None: keep the callbacks to remove them.
-        self._callbacks = (rp.coerce_parameters, self.validate_parameters, self.apply_parameters)
-        node.add_pre_set_parameters_callback(self._callbacks[0])
+        self._callbacks = (rp.coerce_parameters if coerce else None, self.validate_parameters,
+                           self.apply_parameters)
+        if coerce:
+            node.add_pre_set_parameters_callback(self._callbacks[0])
         node.add_on_set_parameters_callback(self._callbacks[1])
         node.add_post_set_parameters_callback(self._callbacks[2])
 
     def destroy(self) -> None:
         """Remove every entity this interface created on the node (the node lives on)."""
         node = self.node
-        node.remove_pre_set_parameters_callback(self._callbacks[0])
+        if self._callbacks[0] is not None:
+            node.remove_pre_set_parameters_callback(self._callbacks[0])
         node.remove_on_set_parameters_callback(self._callbacks[1])
         node.remove_post_set_parameters_callback(self._callbacks[2])
         for timer in (self._publish_timer, self._diagnostics_timer, self._conveying_timer):

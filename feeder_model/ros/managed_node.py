@@ -140,8 +140,11 @@ class FeederManagedNode(LifecycleNode):
             result = self._apply_descriptor(overrides[name], rp.descriptor_for(_SPECS[name]),
                                             check_read_only=False)
             if not result.successful:
+                value = overrides[name].value
+                source = rp.override_source(name, value, files,
+                                            self.get_fully_qualified_name())
                 errors[name] = FeederConfigError(
-                    f"{name}: {result.reason} (params file value {overrides[name].value!r})")
+                    f"{name}: {result.reason} ({source} value {value!r})")
                 del overrides[name]
         return errors
 
@@ -197,8 +200,11 @@ class FeederManagedNode(LifecycleNode):
             self.get_logger().error(f"configure failed: invalid parameters: {message}")
             return FAILURE
         self._service = service
+        # coerce=False: the node's own coercion (every state) is the only one; a second
+        # pre-set callback would double every update (rclpy concatenates their lists).
         self._interface = FeederInterface(self, service,
-                                          create_publisher=self.create_lifecycle_publisher)
+                                          create_publisher=self.create_lifecycle_publisher,
+                                          coerce=False)
         self._interface.active = False
         self.get_logger().info(
             f"configured: {service.model.params.architecture} feeder, natural frequencies "

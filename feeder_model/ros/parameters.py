@@ -129,6 +129,22 @@ def check_overrides(node, overrides: dict, params_files: Iterable[str] = ()) -> 
             overrides[name] = coerce_parameter(overrides[name], KINDS[name])
 
 
+def override_source(name: str, value, params_files: Iterable[str], node_fqn: str) -> str:
+    """Where a start-up value of the node came from, for messages: ``params file`` if a
+    params file gives the node this value of ``name`` (resolved as rcl does), else ``-p``
+    (a ``--ros-args -p NAME:=VALUE``)."""
+    for path in params_files:
+        try:
+            document = read_yaml(Path(path))
+        except FeederConfigError:
+            continue
+        if isinstance(document, Mapping) and is_ros_params_document(document):
+            given = resolve_node_parameters(document, node_fqn)
+            if name in given and given[name] == value:
+                return "params file"
+    return "-p"
+
+
 def wildcard_only_keys(params_files: Iterable[str], node_fqn: str) -> set:
     """Keys that the params files give this node only through sections for every node
     (``/**``, ``/ns/*``), resolved as rcl does (:mod:`feeder_model.files.config_files`).
