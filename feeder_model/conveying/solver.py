@@ -33,11 +33,10 @@ slides down without ever coming to rest relative to the track accelerates withou
 long as its relative velocity keeps its sign, friction is ``mu_k`` times the normal impulse
 (at landings too), and the normal impulse per period is ``2 pi cos a`` on average (the normal
 motion is bounded; the track's acceleration averages to zero), so the mean acceleration along
-the track is ``-g (sin a - mu_k cos a) < 0``: no steady state, no mean velocity. Within one
-period the relative velocity can rise by at most ``B = 2 |x| + mu_k (2 |n| + (1 + e) L)``
-above its value at the section (``|x|``, ``|n|``: the track's acceleration amplitudes along
-and normal to the track; ``L``: a bound on the landing speed from the energy of a flight,
-0 when the part never lifts off). So a part at the section sliding down faster than ``B``
+the track is ``-g (sin a - mu_k cos a) < 0``: no steady state, no mean velocity. From the
+section on, the relative velocity can never rise by more than a bound ``B`` (see
+:func:`runaway_speed`: the track's accelerations and a bound on the normal relative velocity
+from the energy of a flight). So a part at the section sliding down faster than ``B``
 never stops again: the solver reports regime ``runaway`` and no velocity. This is a proof,
 not a velocity threshold; a runaway it does not reach within ``max_cycles`` (a track angle
 barely above the friction angle) is reported as the run's mean.
@@ -304,29 +303,36 @@ class _Track:
 
 def runaway_speed(x: complex, n: complex, sa: float, ca: float, mu_k: float,
                   e: float) -> Optional[float]:
-    """The down-track relative speed (units of g / w) beyond which a part never stops again.
+    """The bound ``B0`` (units of g / w) of a runaway: a part at the Poincare section
+    (phase 0) with down-track relative velocity ``s' < -(B0 - mu_k h')`` never stops again.
 
     None unless the track is steeper than the kinetic friction angle (``sa > mu_k ca``).
-    Otherwise ``B = 2 |x| + mu_k (2 |n| + (1 + e) L)``: while the relative velocity ``s'``
-    stays negative, over a part of a period ``s'`` changes by
-    ``-(sa - mu_k ca) tau`` plus the track's tangential acceleration integrated (at most
-    ``2 |x|``) plus ``mu_k`` times the normal impulse less its mean, which is the change of
-    the normal relative velocity ``h'`` and the normal track acceleration integrated (at most
-    ``(1 + e) L + 2 |n|``). ``L`` bounds the landing speed relative to the track: a flight
-    starts at most ``|n| + e L`` fast (track velocity plus rebound) from at most ``|n|``
-    above the mean and lands at least ``|n|`` below it, so by energy
-    ``L = |n| + sqrt((|n| + e L)^2 + 4 ca |n|)``, the positive root of
-    ``(1 - e^2) L^2 - 2 (1 + e) |n| L - 4 ca |n| = 0``. Without lift-off (``|n| <= ca``)
-    ``L = 0``.
+    While ``s'`` stays negative, friction is ``mu_k`` times the normal impulse, so from the
+    section to any later phase ``tau``
+
+        s'(tau) - s'(0) = -(sa - mu_k ca) tau + Im(W (e^{i tau} - 1)) + mu_k (h'(tau) - h'(0))
+
+    with ``W = x - mu_k n`` (the normal impulse is ``h'(tau) - h'(0) + ca tau`` less the
+    track's normal acceleration integrated). The sinusoid is at most ``|W| - Im W`` and
+    ``h' <= H = 2 |n| + e L`` (the track's velocity amplitude twice plus a rebound), so
+    ``s'`` stays below ``s'(0) + B0 - mu_k h'(0)`` with ``B0 = |W| - Im W + mu_k H``: it
+    never reaches 0, and a period later it is ``2 pi (sa - mu_k ca)`` lower on average.
+    ``L`` bounds the landing speed relative to the track: a flight starts at most
+    ``|n| + e L`` fast (track velocity plus rebound) from at most ``|n|`` above the mean and
+    lands at least ``|n|`` below it, so by energy ``L = |n| + sqrt((|n| + e L)^2 + 4 ca |n|)``,
+    the positive root of ``(1 - e^2) L^2 - 2 (1 + e) |n| L - 4 ca |n| = 0``. Without
+    lift-off (``|n| <= ca``) ``H = 0``.
     """
     if not sa > mu_k * ca:
         return None
     a = abs(n)
-    landing = 0.0
+    ceiling = 0.0   # H: the largest normal relative velocity
     if a > ca:
         landing = (a * (1.0 + e) + math.sqrt((a * (1.0 + e)) ** 2
                                              + 4.0 * (1.0 - e * e) * ca * a)) / (1.0 - e * e)
-    return 2.0 * abs(x) + mu_k * (2.0 * a + (1.0 + e) * landing)
+        ceiling = 2.0 * a + e * landing
+    w = complex(x) - mu_k * complex(n)
+    return abs(w) - w.imag + mu_k * ceiling
 
 
 def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
@@ -435,7 +441,7 @@ def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
         phase = 0.0
         records.append((mode, sigma, s, s1, h, h1, t_flight, t_slide, t_back))
         t_flight = t_slide = t_back = 0.0
-        if (track.runaway_speed is not None and s1 < -track.runaway_speed
+        if (track.runaway_speed is not None and s1 < mu_k * h1 - track.runaway_speed
                 and (mode == _FLIGHT or (mode == _SLIDE and sigma < 0))):
             last = records[-1]
             return (None, last[6] / TWO_PI, last[7] / TWO_PI, last[8] / TWO_PI, 0,
