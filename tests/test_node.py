@@ -554,3 +554,35 @@ def test_without_a_track_no_conveying_is_published(tmp_path):
         assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
     finally:
         harness.close()
+
+
+def test_runaway_parts_warn_and_publish_no_velocity(tmp_path):
+    # Issue 17 item 8: on a 30 deg track (BFV mu_k 0.4: friction angle 21.8 deg) the node
+    # published -11195 parts/min, a "mean" that grows with the averaging window. Expected: a
+    # WARN naming the runaway and nothing on prediction/conveying or prediction/feed_rate.
+    # The publishers are counted in this process: the conveying would be published before
+    # the diagnostics of the same computation, so the WARN's arrival closes the window.
+    # Bugs caught: a number published for a runaway, or no WARN.
+    text = resolve_config("bfv").read_text().replace(
+        "    track_angle_deg: 3.0               # deg, alpha, rising towards +theta_p\n",
+        "    track_angle_deg: 30.0\n")
+    path = tmp_path / "steep.yaml"
+    path.write_text(text)
+    harness = conveying_recorders(NodeUnderTest(params_file=path))
+    published = []
+    interface = harness.node.interface
+    for publisher in (interface._conveying_pub, interface._feed_rate_pub):
+        publisher.publish = lambda msg, sent=published: sent.append(msg)
+    try:
+        harness.drive(frequency=50.0)
+        assert harness.ros.spin_until(
+            lambda: statuses(harness)
+            and statuses(harness)[-1].message.startswith("parts run away down the track "
+                                                         "at 50 Hz"), 5.0)
+        status = statuses(harness)[-1]
+        assert status.level == DiagnosticStatus.WARN
+        values = {kv.key: kv.value for kv in status.values}
+        assert values["conveying_regime"] == "runaway" and "feed_rate_parts_per_min" not in values
+        assert published == []
+    finally:
+        harness.close()
