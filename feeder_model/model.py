@@ -309,8 +309,10 @@ class FeederModel:
 
         Uses the track parameters (``track_radius``, ``friction_coefficient``, ``part_pitch``;
         optional ``track_angle_deg``, ``static_friction_coefficient``, ``restitution``); see
-        :func:`feeder_model.conveying.solver.convey_feeder`. Raises
-        :class:`~feeder_model.core.errors.ConveyingError` naming a missing track key.
+        :func:`feeder_model.conveying.solver.convey_feeder`. On a track steeper than the
+        friction angle the parts may run away (regime ``runaway``: mean velocity and feed
+        rate None). Raises :class:`~feeder_model.core.errors.ConveyingError` naming a missing
+        track key.
         """
         from feeder_model.conveying.solver import convey_feeder
         return convey_feeder(self, frequency_hz, magnet_force)
