@@ -286,3 +286,19 @@ def test_a_bad_start_up_value_names_its_source(tmp_path):
         assert str(node._parameter_error()).endswith("(params file value 2.5)")
     finally:
         ros.close()
+
+
+def test_a_node_section_written_twice_fails_configure(tmp_path):
+    """Issue 17 item 13 for the managed node: rclpy merges /line1/feeder_a/feeder_model_node
+    and line1/feeder_a/feeder_model_node silently (the later value wins); the node refuses
+    the file at configure, naming both spellings. Catches: the check only in the CLI."""
+    path = tmp_path / "twice.yaml"
+    text = resolve_config("bfv").read_text().replace("/**/feeder_model_node:", f"{FQN}:")
+    path.write_text(text + f"{FQN[1:]}:\n  ros__parameters:\n    base_mass: 50.0\n")
+    ros, node = _managed_in_process(params_file=path)
+    try:
+        error = str(node._parameter_error())
+        assert f"{FQN[1:]}': the same node as the section '{FQN}'" in error
+        assert node.trigger_configure() is not None and node.state == "unconfigured"
+    finally:
+        ros.close()

@@ -586,3 +586,21 @@ def test_runaway_parts_warn_and_publish_no_velocity(tmp_path):
         assert published == []
     finally:
         harness.close()
+
+
+def test_a_node_section_written_twice_is_refused_at_start_up(tmp_path):
+    # Issue 17 item 13: rclpy merges "/line1/feeder_a/feeder_model_node" and
+    # "line1/feeder_a/feeder_model_node" (the later base_mass 50 would win silently); the
+    # node refuses the file as it refuses a literally repeated key. Bug caught: the check
+    # only in the CLI's reader.
+    path = tmp_path / "twice.yaml"
+    fqn = f"{NS}/feeder_model_node"
+    text = resolve_config("bfv").read_text().replace("/**/feeder_model_node:", f"{fqn}:")
+    path.write_text(text + f"{fqn[1:]}:\n  ros__parameters:\n    base_mass: 50.0\n")
+    ros = RosHarness(["--ros-args", "--params-file", str(path), "-r", f"__ns:={NS}"])
+    try:
+        with pytest.raises(feeder_model.FeederConfigError,
+                           match=f"'{fqn[1:]}': the same node as the section '{fqn}'"):
+            FeederModelNode(context=ros.context, params_files=[str(path)])
+    finally:
+        ros.close()

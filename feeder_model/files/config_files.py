@@ -184,6 +184,11 @@ class NodeSection:
         return re.fullmatch(pattern, fully_qualified_node_name, flags=re.ASCII) is not None
 
 
+class DoubledSectionError(FeederConfigError):
+    """One node's section written twice in a params file (with and without the leading
+    ``/``, or flat and nested): rcl merges them silently, the later value winning."""
+
+
 _NAME_COMPONENT = re.compile(r"\w+|\*|\*\*", re.ASCII)
 
 
@@ -225,7 +230,7 @@ def _walk(mapping: Mapping, prefix: str, out: dict, source: str) -> None:
             # one's values; refused like a literally repeated key.
             for written in out:
                 if (written if written.startswith("/") else f"/{written}") == full:
-                    raise FeederConfigError(
+                    raise DoubledSectionError(
                         f"{source}: {name!r}: the same node as the section {written!r}, "
                         "written a second time (spelled with/without the leading '/' or "
                         "nested/flat): write each node's section once")

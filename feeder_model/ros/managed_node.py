@@ -122,6 +122,10 @@ class FeederManagedNode(LifecycleNode):
         errors = {}
         overrides = self._parameter_overrides
         try:
+            rp.check_params_files(files)
+        except FeederConfigError as exc:
+            errors["--params-file"] = exc   # no parameter update fixes the file
+        try:
             rp.check_overrides(self, overrides, files)
         except FeederConfigError:
             shared = rp.wildcard_only_keys(files, self.get_fully_qualified_name())

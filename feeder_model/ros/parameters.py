@@ -18,7 +18,8 @@ from rclpy.parameter import Parameter
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.node_settings import NODE_SETTING_DEFAULTS, NODE_SETTING_SPECS
 from feeder_model.core.parameters import PARAMETER_SPECS, ParameterSpec, unknown_key_error
-from feeder_model.files.config_files import (is_ros_own_parameter, is_ros_params_document,
+from feeder_model.files.config_files import (DoubledSectionError, is_ros_own_parameter,
+                                             is_ros_params_document, node_sections,
                                              node_specific_keys, read_yaml, resolve_node_parameters)
 
 #: Optional feeder parameters are ROS doubles where 0.0 means "not set" (use the default).
@@ -100,6 +101,27 @@ def params_files_from_args(args: Optional[Sequence[str]] = None) -> list:
     return files
 
 
+def check_params_files(params_files: Iterable[str]) -> None:
+    """Refuse a params file that writes one node's section twice (``/a/feeder_model_node``
+    and ``a/feeder_model_node``, or flat and nested): rcl merges them silently, the later
+    value winning, as it would not for a literally repeated key.
+
+    Raises
+    ------
+    DoubledSectionError
+        Naming the file and both spellings.
+    """
+    for path in params_files:
+        try:
+            document = read_yaml(Path(path))
+            if isinstance(document, Mapping):
+                node_sections(document, str(path))
+        except DoubledSectionError:
+            raise
+        except FeederConfigError:
+            continue  # rcl has read it already; its other rules are rcl's
+
+
 def check_overrides(node, overrides: dict, params_files: Iterable[str] = ()) -> None:
     """Refuse unknown keys meant for this node; accept integers for doubles (in place).
 
@@ -112,8 +134,10 @@ def check_overrides(node, overrides: dict, params_files: Iterable[str] = ()) -> 
     Raises
     ------
     FeederConfigError
-        For an unknown key in a section that names this node.
+        For an unknown key in a section that names this node, or a node's section written
+        twice (:func:`check_params_files`).
     """
+    check_params_files(params_files)
     unknown = [name for name in overrides
                if name not in KINDS and not is_ros_own_parameter(name)]
     if unknown:
@@ -139,7 +163,10 @@ def override_source(name: str, value, params_files: Iterable[str], node_fqn: str
         except FeederConfigError:
             continue
         if isinstance(document, Mapping) and is_ros_params_document(document):
-            given = resolve_node_parameters(document, node_fqn)
+            try:
+                given = resolve_node_parameters(document, node_fqn)
+            except FeederConfigError:
+                continue
             if name in given and given[name] == value:
                 return "params file"
     return "-p"
@@ -159,8 +186,11 @@ def wildcard_only_keys(params_files: Iterable[str], node_fqn: str) -> set:
             continue  # rcl has read it already; nothing to learn here
         if not isinstance(document, Mapping) or not is_ros_params_document(document):
             continue
-        shared.update(resolve_node_parameters(document, node_fqn))
-        own.update(node_specific_keys(document, node_fqn))
+        try:
+            shared.update(resolve_node_parameters(document, node_fqn))
+            own.update(node_specific_keys(document, node_fqn))
+        except FeederConfigError:
+            continue  # refused by check_params_files (a node's section written twice)
     return shared - own
 
 
