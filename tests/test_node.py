@@ -554,3 +554,53 @@ def test_without_a_track_no_conveying_is_published(tmp_path):
         assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
     finally:
         harness.close()
+
+
+def test_runaway_parts_warn_and_publish_no_velocity(tmp_path):
+    # Issue 17 item 8: on a 30 deg track (BFV mu_k 0.4: friction angle 21.8 deg) the node
+    # published -11195 parts/min, a "mean" that grows with the averaging window. Expected: a
+    # WARN naming the runaway and nothing on prediction/conveying or prediction/feed_rate.
+    # The publishers are counted in this process: the conveying would be published before
+    # the diagnostics of the same computation, so the WARN's arrival closes the window.
+    # Bugs caught: a number published for a runaway, or no WARN.
+    text = resolve_config("bfv").read_text().replace(
+        "    track_angle_deg: 3.0               # deg, alpha, rising towards +theta_p\n",
+        "    track_angle_deg: 30.0\n")
+    path = tmp_path / "steep.yaml"
+    path.write_text(text)
+    harness = conveying_recorders(NodeUnderTest(params_file=path))
+    published = []
+    interface = harness.node.interface
+    for publisher in (interface._conveying_pub, interface._feed_rate_pub):
+        publisher.publish = lambda msg, sent=published: sent.append(msg)
+    try:
+        harness.drive(frequency=50.0)
+        assert harness.ros.spin_until(
+            lambda: statuses(harness)
+            and statuses(harness)[-1].message.startswith("parts run away down the track "
+                                                         "at 50 Hz"), 5.0)
+        status = statuses(harness)[-1]
+        assert status.level == DiagnosticStatus.WARN
+        values = {kv.key: kv.value for kv in status.values}
+        assert values["conveying_regime"] == "runaway" and "feed_rate_parts_per_min" not in values
+        assert published == []
+    finally:
+        harness.close()
+
+
+def test_a_node_section_written_twice_is_refused_at_start_up(tmp_path):
+    # Issue 17 item 13: rclpy merges "/line1/feeder_a/feeder_model_node" and
+    # "line1/feeder_a/feeder_model_node" (the later base_mass 50 would win silently); the
+    # node refuses the file as it refuses a literally repeated key. Bug caught: the check
+    # only in the CLI's reader.
+    path = tmp_path / "twice.yaml"
+    fqn = f"{NS}/feeder_model_node"
+    text = resolve_config("bfv").read_text().replace("/**/feeder_model_node:", f"{fqn}:")
+    path.write_text(text + f"{fqn[1:]}:\n  ros__parameters:\n    base_mass: 50.0\n")
+    ros = RosHarness(["--ros-args", "--params-file", str(path), "-r", f"__ns:={NS}"])
+    try:
+        with pytest.raises(feeder_model.FeederConfigError,
+                           match=f"'{fqn[1:]}': the same node as the section '{fqn}'"):
+            FeederModelNode(context=ros.context, params_files=[str(path)])
+    finally:
+        ros.close()

@@ -37,7 +37,7 @@ import yaml
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.node_settings import NODE_SETTING_NAMES
 from feeder_model.core.parameters import (SPECS_BY_NAME, FeederParameters, parameters_from_mapping,
-                                          unknown_key_error)
+                                          unknown_key_error, validate_value)
 from feeder_model.files.rcl_yaml import load_yaml, rcl_scalar
 
 DEFAULT_NODE_NAME = "feeder_model_node"
@@ -184,6 +184,11 @@ class NodeSection:
         return re.fullmatch(pattern, fully_qualified_node_name, flags=re.ASCII) is not None
 
 
+class DoubledSectionError(FeederConfigError):
+    """One node's section written twice in a params file (with and without the leading
+    ``/``, or flat and nested): rcl merges them silently, the later value winning."""
+
+
 _NAME_COMPONENT = re.compile(r"\w+|\*|\*\*", re.ASCII)
 
 
@@ -220,9 +225,16 @@ def _walk(mapping: Mapping, prefix: str, out: dict, source: str) -> None:
                 raise FeederConfigError(f"{source}: {name}.{PARAMS_KEY} must be a mapping")
             flat: dict = {}
             _flatten(params, "", flat, source)
-            # rcl keeps one entry per name as written, at its first appearance; a later
-            # section of the same name updates that entry.
-            out.setdefault(name, {}).update(flat)
+            # One section per node: the same node written a second time, with or without
+            # the leading "/" or nested instead of flat, would silently replace the first
+            # one's values; refused like a literally repeated key.
+            for written in out:
+                if (written if written.startswith("/") else f"/{written}") == full:
+                    raise DoubledSectionError(
+                        f"{source}: {name!r}: the same node as the section {written!r}, "
+                        "written a second time (spelled with/without the leading '/' or "
+                        "nested/flat): write each node's section once")
+            out[name] = flat
             others = {k: v for k, v in value.items() if k != PARAMS_KEY}
             if others:
                 raise FeederConfigError(f"{source}: {name}: unexpected keys beside "
@@ -541,16 +553,34 @@ def read_parameter_mapping(path: Path, node: Optional[str] = None) -> dict:
     return dict(read_node_parameters(path, node).split.feeder)
 
 
-def parameters_from_file(loaded: LoadedFile, overrides: Optional[Mapping] = None
-                         ) -> FeederParameters:
-    """Validate :attr:`LoadedFile.split` ``.feeder`` with ``overrides`` applied."""
+def parameters_from_file(loaded: LoadedFile, overrides: Optional[Mapping] = None,
+                         overrides_source: str = "overrides") -> FeederParameters:
+    """Validate :attr:`LoadedFile.split` ``.feeder`` with ``overrides`` applied.
+
+    An error names its source: ``overrides_source`` (e.g. ``--set``) for a bad override
+    (unknown key, bad value, or a cross-check failing on an overridden key), else the file.
+    """
     mapping = dict(loaded.split.feeder)
-    if overrides:
-        mapping.update(overrides)
+    overrides = dict(overrides or {})
+    for key, value in overrides.items():
+        try:
+            if key not in SPECS_BY_NAME:
+                raise unknown_key_error(key)
+            validate_value(key, value)
+        except FeederConfigError as exc:
+            raise FeederConfigError(f"{overrides_source} {exc}") from None
+    mapping.update(overrides)
     try:
         return parameters_from_mapping(mapping)
     except FeederConfigError as exc:
-        raise FeederConfigError(f"{loaded.path}: {exc}") from None
+        culprit = re.match(r"[A-Za-z_]\w*", str(exc))
+        source = (overrides_source if culprit is not None and culprit.group() in overrides
+                  else loaded.path)
+        if source != loaded.path:
+            raise FeederConfigError(f"{source} {exc}") from None
+        given = "".join(f", {overrides_source} {k}={v!r}" for k, v in overrides.items())
+        raise FeederConfigError(f"{loaded.path}: {exc}"
+                                + (f" (with{given[1:]})" if given else "")) from None
 
 
 def load_parameters(path_or_preset: PathLike,
