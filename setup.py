@@ -33,6 +33,8 @@ setup(
         # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
+        # Tolerance studies: global sensitivity (Sobol indices) and a Dask cluster for scale.
+        "studies": ["SALib", "dask[distributed]", "tqdm"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",

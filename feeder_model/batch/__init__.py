@@ -1,0 +1,15 @@
+"""The model vectorized over many feeders: parameters as arrays, one operating point.
+
+:func:`evaluate` is the fast path of :class:`~feeder_model.model.FeederModel` for N feeders at
+once (tolerance studies, global sensitivity): the matrices of eq. (12), the generalized
+eigenproblem, the modal superposition of eq. (6) and the outputs of
+:class:`~feeder_model.core.outputs.OutputGeometry`, evaluated on arrays in chunks. The scalar
+model is the reference; ``tests/test_batch.py`` holds this path to it (1e-10 relative).
+"""
+
+from feeder_model.batch.arrays import ParameterArrays, parameter_arrays
+from feeder_model.batch.feed import feed_rates
+from feeder_model.batch.predict import CHUNK, BatchResult, evaluate, natural_frequencies
+
+__all__ = ["BatchResult", "CHUNK", "ParameterArrays", "evaluate", "feed_rates",
+           "natural_frequencies", "parameter_arrays"]

@@ -1,0 +1,182 @@
+"""``evaluate``: natural frequencies and the steady response at one drive of N feeders.
+
+The modal superposition of eq. (6), ``q = F sum_j gain_j / D_j`` with
+``D_j = w_j^2 - w^2 + 2 i zeta_j w_j w``, on arrays, and the accelerations and floor forces of
+:class:`~feeder_model.core.outputs.OutputGeometry` (the one source of those formulas: its
+methods run on arrays as they do on scalars).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional, Union
+
+import numpy as np
+
+from feeder_model.batch.arrays import ParameterArrays, parameter_arrays
+from feeder_model.batch.modal import compute_modal, zb_normalized
+from feeder_model.core.drive import check_frequency, check_magnet_force
+from feeder_model.core.errors import DriveCommandError
+from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry
+from feeder_model.core.parameters import FeederParameters
+from feeder_model.model import FeederModel
+
+TWO_PI = 2.0 * math.pi
+#: Feeders per chunk: the ~300 temporaries of a chunk (8 bytes each) stay in a 2 MB L2 cache.
+CHUNK = 4096
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """Natural frequencies and the steady response at one drive of N feeders.
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Drive frequency (Hz).
+    magnet_force_n : ndarray, shape (N,)
+        Force amplitude of one magnet of each feeder (N, zero-to-peak).
+    natural_frequencies : ndarray, shape (N, 3)
+        Modes 1-3, ascending (Hz).
+    accelerations : dict of ndarray
+        By :data:`~feeder_model.core.outputs.ACCELERATION_KEYS`, shape (N,), zero-to-peak
+        (m/s^2, rad/s^2).
+    floor_forces : dict of ndarray
+        By :data:`~feeder_model.core.outputs.FLOOR_FORCE_KEYS`, shape (N,), zero-to-peak
+        (N, N m).
+    response : ndarray, complex, shape (4, N)
+        Complex amplitudes of ``(zb, theta_b, zp, theta_p)`` (m, rad).
+    mode_shapes : ndarray or None, shape (N, 4, 3)
+        zb-normalized mode shapes (as ``FeederModel.mode_shapes``) when asked for.
+    """
+
+    frequency_hz: float
+    magnet_force_n: np.ndarray
+    natural_frequencies: np.ndarray
+    accelerations: dict
+    floor_forces: dict
+    response: np.ndarray
+    mode_shapes: Optional[np.ndarray] = None
+
+    def __len__(self) -> int:
+        return self.natural_frequencies.shape[0]
+
+
+def _parameters(base: Union[FeederModel, FeederParameters]) -> FeederParameters:
+    return base.params if isinstance(base, FeederModel) else base
+
+
+def _forces(params: FeederParameters, magnet_force, size: int) -> np.ndarray:
+    if magnet_force is None:
+        return np.full(size, params.magnet_force)
+    if np.ndim(magnet_force) == 0:
+        return np.full(size, check_magnet_force(magnet_force))
+    forces = np.asarray(magnet_force, dtype=float)
+    if forces.shape != (size,):
+        raise DriveCommandError(f"magnet_force: {forces.shape} values for {size} feeders")
+    bad = np.flatnonzero(~np.isfinite(forces) | (forces < 0.0))
+    if bad.size:
+        check_magnet_force(float(forces[bad[0]]))
+    if forces.size:
+        check_magnet_force(float(forces.max()))
+    return forces
+
+
+def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequency_hz: float,
+             magnet_force=None, *, mode_shapes: bool = False,
+             chunk: int = CHUNK) -> BatchResult:
+    """The model of :class:`~feeder_model.model.FeederModel` for N feeders at one drive.
+
+    Parameters
+    ----------
+    base : FeederModel or FeederParameters
+        The values of every parameter not in ``samples``.
+    samples : Mapping
+        ``{parameter: 1-D array of N}`` in the parameter's unit (counts as integral floats).
+    frequency_hz : float
+        Drive frequency (Hz).
+    magnet_force : float or array of N, optional
+        Force amplitude of one magnet (N); default the base's ``magnet_force``.
+    mode_shapes : bool
+        Also return the zb-normalized mode shapes, shape (N, 4, 3).
+    chunk : int
+        Feeders per vectorized chunk.
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    FeederConfigError
+        For an unknown key or a sample outside its physical range (naming the key).
+    DriveCommandError
+        For a bad drive frequency or force.
+    """
+    params = _parameters(base)
+    arrays = parameter_arrays(params, samples)
+    f = check_frequency(frequency_hz)
+    n = arrays.size
+    forces = _forces(params, magnet_force, n)
+    natural = np.empty((n, 3))
+    response = np.empty((4, n), dtype=complex)
+    accelerations = {key: np.empty(n) for key in ACCELERATION_KEYS}
+    floor_forces = {key: np.empty(n) for key in FLOOR_FORCE_KEYS}
+    shapes = np.empty((n, 4, 3)) if mode_shapes else None
+    omega = TWO_PI * f
+    w2 = omega * omega
+    two_zeta = 2.0 * np.asarray(params.modal_damping, dtype=float)[:, None]
+    for start in range(0, n, chunk):
+        stop = min(start + chunk, n)
+        part = arrays.chunk(start, stop)
+        modal = compute_modal(part)
+        wn = modal.omega_n
+        natural[start:stop] = (wn / TWO_PI).T
+        real = wn * wn - w2                     # Re D_j, (3, m)
+        imag = two_zeta * wn * omega            # Im D_j
+        norm = 1.0 / (real * real + imag * imag)
+        inverse = (real - 1j * imag) * norm     # 1 / D_j
+        gain = modal.gain
+        q = (gain[:, 0] * inverse[0] + gain[:, 1] * inverse[1]
+             + gain[:, 2] * inverse[2]) * forces[start:stop]
+        response[:, start:stop] = q
+        _outputs(part, omega, q, accelerations, floor_forces, start, stop)
+        if mode_shapes:
+            shapes[start:stop] = np.moveaxis(zb_normalized(modal.shapes), -1, 0)
+    return BatchResult(frequency_hz=f, magnet_force_n=forces, natural_frequencies=natural,
+                       accelerations=accelerations, floor_forces=floor_forces,
+                       response=response, mode_shapes=shapes)
+
+
+def output_geometry(p: ParameterArrays) -> OutputGeometry:
+    """The :class:`~feeder_model.core.outputs.OutputGeometry` of N feeders (array fields)."""
+    mount = p["mount_count"] * p["mount_stiffness_horizontal"]
+    return OutputGeometry(
+        base_sensor_radius=p.base_sensor_radius, bowl_sensor_radius=p.bowl_sensor_radius,
+        vertical_mount_stiffness=p["mount_count"] * p["mount_stiffness_vertical"],
+        tangential_mount_stiffness=mount * p["mount_radius"],
+        torsional_mount_stiffness=mount * p["mount_radius"] ** 2)
+
+
+def _outputs(part, omega, q, accelerations, floor_forces, start, stop) -> None:
+    geometry = output_geometry(part)
+    for key, value in zip(ACCELERATION_KEYS, geometry.accelerations(omega, q)):
+        accelerations[key][start:stop] = value
+    for key, value in zip(FLOOR_FORCE_KEYS, geometry.floor_forces(q)):
+        floor_forces[key][start:stop] = value
+
+
+def natural_frequencies(base: Union[FeederModel, FeederParameters], samples: Mapping, *,
+                        chunk: int = CHUNK) -> np.ndarray:
+    """Natural frequencies of N feeders, shape (N, 3), ascending (Hz): the modal part alone.
+
+    Parameters and errors as :func:`evaluate`.
+    """
+    arrays = parameter_arrays(_parameters(base), samples)
+    out = np.empty((arrays.size, 3))
+    for start in range(0, arrays.size, chunk):
+        stop = min(start + chunk, arrays.size)
+        out[start:stop] = compute_modal(arrays.chunk(start, stop),
+                                        with_gain=False).natural_frequencies_hz.T
+    return out

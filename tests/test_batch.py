@@ -1,0 +1,140 @@
+"""The batched model (feeder_model.batch) against the scalar FeederModel, the reference.
+
+Every assertion compares the vectorized fast path with FeederModel built feeder by feeder
+(scipy's generalized eigh, core/outputs.py's OutputGeometry) to 1e-10 relative.
+"""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import feeder_model
+from feeder_model.batch import evaluate, natural_frequencies
+from feeder_model.core.errors import FeederConfigError
+
+RTOL = 1e-10
+#: Parameters drawn log-uniformly within a factor e of the preset value.
+SCALED = ("base_mass", "bowl_mass", "parts_mass", "base_inertia", "bowl_inertia",
+          "spring_stiffness", "spring_radius", "mount_radius", "mount_stiffness_vertical",
+          "mount_stiffness_horizontal", "magnet_radius")
+
+
+def random_feeders(model, n, seed):
+    rng = np.random.default_rng(seed)
+    base = model.params.to_mapping()
+    samples = {k: base[k] * np.exp(rng.uniform(-1.0, 1.0, n)) for k in SCALED if k in base}
+    angle = rng.uniform(50.0, 130.0, n)
+    angle[np.abs(angle - 90.0) < 3.0] += 6.0
+    samples["spring_angle_deg"] = angle
+    samples["spring_twist_deg"] = rng.uniform(-30.0, 30.0, n)
+    samples["spring_count"] = rng.integers(2, 7, n).astype(float)
+    return samples
+
+
+def assert_matches_scalar(model, samples, frequency_hz, force):
+    """Every output of evaluate() equals FeederModel.with_parameters(...).predict()."""
+    result = evaluate(model, samples, frequency_hz, force)
+    n = len(result)
+    worst = 0.0
+    for i in range(n):
+        changes = {k: (int(v[i]) if k == "spring_count" else float(v[i]))
+                   for k, v in samples.items()}
+        scalar = model.with_parameters(**changes)
+        p = scalar.predict(frequency_hz, force)
+        expected = np.array([*scalar.natural_frequencies, *p.acceleration, *p.floor_force])
+        got = np.array([*result.natural_frequencies[i],
+                        *(result.accelerations[k][i] for k in p.accelerations),
+                        *(result.floor_forces[k][i] for k in p.floor_forces)])
+        worst = max(worst, float(np.max(np.abs(got - expected) / np.abs(expected))))
+    assert worst < RTOL
+
+
+@pytest.mark.parametrize("preset,seed", [("bfv", 1), ("bft", 2)])
+def test_batched_equals_scalar_on_random_feeders(preset, seed):
+    """5000 random feeders per architecture (10^4 in all): masses, inertias, stiffnesses,
+    radii within a factor e, spring angles 50-130 deg, twists +-30 deg, 2-6 springs, at a
+    drive between the modes. Catches any slip in the hand-written M, K, Q entries (e.g. a
+    missing J_p a^2 term, s without 1/cos^2 phi_z, Q without r_e a for the BFT), in the
+    Cholesky reduction, the eigensolver, mode ordering or the output geometry."""
+    model = feeder_model.load(preset)
+    assert_matches_scalar(model, random_feeders(model, 5000, seed), 33.0, 200.0)
+
+
+def _decoupled_twist_stiffness(model, mode, offset):
+    """k_m,h that puts the uncoupled base-twist mode at (1 + offset) x the `mode`-th mode of
+    the (zb, zp) block (solved with scipy, independently of both code paths)."""
+    p = model.params
+    c2 = np.cos(np.radians(p.spring_angle_deg)) ** 2
+    s = p.spring_count * p.spring_stiffness / c2
+    kv = p.mount_count * p.mount_stiffness_vertical
+    w2 = scipy.linalg.eigh(np.array([[s + kv, -s], [-s, s]]),
+                           np.diag([p.base_mass, p.bowl_total_mass]), eigvals_only=True)
+    twist_inertia = p.base_inertia + p.bowl_inertia
+    return w2[mode] * (1.0 + offset) ** 2 * twist_inertia / (p.mount_count * p.mount_radius ** 2)
+
+
+@pytest.mark.parametrize("preset", ["bfv", "bft"])
+def test_batched_equals_scalar_near_degenerate_modes(preset):
+    """Spring angle 1 deg from the horizontal and a light bowl inertia (a weak twist coupling
+    J_p a, a = tan(phi_z)/r_p) with the mount stiffness tuned so that the base-twist mode
+    sweeps through mode 1 or mode 3 of the (zb, zp) block: at each avoided crossing two modes
+    come within 1e-3 (relative) of each other, down to 1.3e-5. (Closer still, the problem
+    itself is ill-conditioned: at a gap of 1e-6 the pair's eigenvectors are only defined to
+    eps / gap = 1e-10 and the theta_b gains of the pair cancel to 1e-4, so any two correct
+    solvers differ by 1e-9.) Catches an eigensolver that loses precision
+    there (the trigonometric eigenvalues alone lose half the digits at a double root) or
+    mixes the two vectors of a near-degenerate pair (wrong damping per mode)."""
+    model = feeder_model.load(preset).with_parameters(spring_angle_deg=179.0,
+                                                      bowl_inertia=0.05, spring_radius=0.3)
+    offsets = np.concatenate([-np.logspace(-6, -2, 10), np.logspace(-6, -2, 10)])
+    k_h = [_decoupled_twist_stiffness(model, mode, d) for mode in (0, 1) for d in offsets]
+    samples = {"mount_stiffness_horizontal": np.array(k_h)}
+    f = natural_frequencies(model, samples)
+    gaps = np.min(np.diff(f, axis=1) / f[:, 1:], axis=1)
+    assert gaps[:20].min() < 1e-3 and gaps[20:].min() < 1e-3
+    for frequency in (f[:, 0].mean(), f[:, 2].mean(), 50.0):
+        assert_matches_scalar(model, samples, float(frequency), 100.0)
+
+
+def test_mode_shapes_match_the_scalar_model(bfv, bft):
+    """Mode shapes of 200 random feeders, each mode scaled by its largest entry (the zb = 1
+    scaling of Table 5 is ill-conditioned for a twist mode whose zb is 1e-8 of its theta_b,
+    in both paths alike). 1e-8: an eigenvector is only determined to eps ||A|| / gap, and
+    the random set has modes within 1e-4 of each other. Catches a wrong L^-T back-transform
+    or a theta_p row not from eq. (4) (errors of order 1)."""
+    for model, seed in ((bfv, 3), (bft, 4)):
+        samples = random_feeders(model, 200, seed)
+        shapes = evaluate(model, samples, 50.0, mode_shapes=True).mode_shapes
+        for i in range(200):
+            scalar = model.with_parameters(**{k: (int(v[i]) if k == "spring_count"
+                                                  else float(v[i]))
+                                              for k, v in samples.items()})
+            expected = scalar.mode_shapes
+            largest = np.abs(expected).argmax(axis=0)
+            pick = (largest, np.arange(3))
+            assert np.max(np.abs(shapes[i] / shapes[i][pick] - expected / expected[pick])) < 1e-8
+
+
+def test_paper_mode_shapes_zb_normalized(bfv):
+    """The BFV's zb = 1 shapes (Table 5 normalization) equal the scalar model's to 1e-10:
+    catches a batched normalization that differs from core/modal.py's."""
+    shapes = evaluate(bfv, {"spring_stiffness": np.array([350000.0])}, 50.0,
+                      mode_shapes=True).mode_shapes[0]
+    assert np.allclose(shapes, bfv.mode_shapes, rtol=1e-10, atol=0.0)
+
+
+def test_paper_natural_frequencies(bfv):
+    """The BFV preset's modes, 8.0, 14.1, 52.0 Hz (paper Table 4 and the model doctest)."""
+    f = natural_frequencies(bfv, {"spring_stiffness": np.array([350000.0])})
+    assert np.round(f[0], 1).tolist() == [8.0, 14.1, 52.0]
+
+
+def test_sample_outside_the_physical_range_is_an_error_naming_the_key(bfv):
+    """A negative stiffness drawn from a wide normal must not reach the eigensolver
+    (catches sampled values used without the ParameterSpec range check)."""
+    with pytest.raises(FeederConfigError, match=r"spring_stiffness=-1\.0: 1 of 3 sampled"):
+        evaluate(bfv, {"spring_stiffness": np.array([3e5, -1.0, 3e5])}, 50.0)
+    with pytest.raises(FeederConfigError, match="spring_stifness: unknown parameter"):
+        evaluate(bfv, {"spring_stifness": np.array([3e5])}, 50.0)
+    with pytest.raises(FeederConfigError, match="spring_count=4.5"):
+        evaluate(bfv, {"spring_count": np.array([4.5])}, 50.0)
