@@ -7,9 +7,9 @@ eigenproblem, the modal superposition of eq. (6) and the outputs of
 model is the reference; ``tests/test_batch.py`` holds this path to it (1e-10 relative).
 """
 
-from feeder_model.batch.arrays import ParameterArrays, parameter_arrays
+from feeder_model.batch.arrays import ParameterArrays, outside_physical_range, parameter_arrays
 from feeder_model.batch.feed import feed_rates
 from feeder_model.batch.predict import CHUNK, BatchResult, evaluate, natural_frequencies
 
 __all__ = ["BatchResult", "CHUNK", "ParameterArrays", "evaluate", "feed_rates",
-           "natural_frequencies", "parameter_arrays"]
+           "natural_frequencies", "outside_physical_range", "parameter_arrays"]

@@ -66,8 +66,11 @@ class ParameterArrays:
         return self.values.get("bowl_sensor_radius", self.values["spring_radius"])
 
 
-def _check_range(key: str, values: np.ndarray) -> None:
+def outside_physical_range(key: str, values: np.ndarray) -> np.ndarray:
+    """Mask of the values of parameter ``key`` outside its physical range (or not finite,
+    within 1 deg of 90 deg for the angles, not integral for the counts)."""
     spec = SPECS_BY_NAME[key]
+    values = np.asarray(values, dtype=float)
     bad = ~np.isfinite(values)
     if spec.low is not None:
         bad |= (values <= spec.low) if spec.low_open else (values < spec.low)
@@ -77,6 +80,12 @@ def _check_range(key: str, values: np.ndarray) -> None:
         bad |= np.abs(np.abs(values) - 90.0) <= SINGULAR_ANGLE_MARGIN_DEG
     if spec.kind == "int":
         bad |= values != np.round(values)
+    return bad
+
+
+def _check_range(key: str, values: np.ndarray) -> None:
+    spec = SPECS_BY_NAME[key]
+    bad = outside_physical_range(key, values)
     count = int(np.count_nonzero(bad))
     if count:
         first = float(values[np.flatnonzero(bad)[0]])

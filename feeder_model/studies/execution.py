@@ -1,0 +1,109 @@
+"""Where the chunks of a study run: in this process, on a local Dask cluster, or on a remote one.
+
+Chunks of samples are the tasks; results come back in chunk order, so the outcome does not
+depend on the number of workers. A local cluster (``workers=K``) listens on 127.0.0.1 only
+and is closed with the runner.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from typing import Callable, Optional, Sequence
+
+from feeder_model.studies.errors import StudyError
+
+#: Seconds to wait for a Dask scheduler to answer before giving up.
+CONNECT_TIMEOUT_S = 3.0
+MAX_WORKERS = 256
+
+
+class Runner:
+    """Runs ``function(chunk, **shared)`` over chunks and returns the results in order.
+
+    The base class runs them one after the other in this process.
+    """
+
+    workers = 1
+
+    def map(self, function: Callable, chunks: Sequence, shared: dict,
+            progress: Optional[Callable] = None) -> list:
+        """Results of every chunk, in order; ``progress(done, total)`` after each."""
+        results = []
+        for i, chunk in enumerate(chunks):
+            results.append(function(chunk, **shared))
+            if progress is not None:
+                progress(i + 1, len(chunks))
+        return results
+
+
+class DaskRunner(Runner):
+    """Runs the chunks as tasks of a dask.distributed client."""
+
+    def __init__(self, client):
+        self.client = client
+        self.workers = max(1, len(client.scheduler_info().get("workers", {})))
+
+    def map(self, function, chunks, shared, progress=None) -> list:
+        from distributed import as_completed
+        scattered = {k: self.client.scatter(v, broadcast=True) for k, v in shared.items()}
+        futures = [self.client.submit(function, chunk, pure=False, **scattered)
+                   for chunk in chunks]
+        done = 0
+        for _ in as_completed(futures):
+            done += 1
+            if progress is not None:
+                progress(done, len(chunks))
+        return self.client.gather(futures)
+
+
+def _check_address(address: str) -> str:
+    if not isinstance(address, str) or "://" not in address or address.endswith("://"):
+        raise StudyError(f"--scheduler={address!r}: expected an address like "
+                         "tcp://HOST:8786")
+    return address
+
+
+@contextlib.contextmanager
+def runner(workers: Optional[int] = None, scheduler: Optional[str] = None):
+    """The runner for ``--workers K`` (a local cluster), ``--scheduler ADDRESS`` or neither.
+
+    Raises
+    ------
+    StudyError
+        For both options, a worker count outside 1..256, or a scheduler that does not
+        answer within :data:`CONNECT_TIMEOUT_S`.
+    """
+    if workers is not None and scheduler is not None:
+        raise StudyError("--workers and --scheduler: give one or the other")
+    if workers is None and scheduler is None:
+        yield Runner()
+        return
+    from distributed import Client, LocalCluster
+    if scheduler is not None:
+        address = _check_address(scheduler)
+        try:
+            client = Client(address, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError, ValueError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise StudyError(f"--scheduler={address!r}: no Dask scheduler answers within "
+                             f"{CONNECT_TIMEOUT_S:g} s ({reason})") from None
+        try:
+            yield DaskRunner(client)
+        finally:
+            client.close()
+        return
+    if isinstance(workers, bool) or not isinstance(workers, int) or not \
+            1 <= workers <= MAX_WORKERS:
+        raise StudyError(f"--workers={workers!r}: must be an integer in [1, {MAX_WORKERS}]")
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=None,
+                           silence_logs=logging.ERROR)
+    try:
+        client = Client(cluster)
+        try:
+            yield DaskRunner(client)
+        finally:
+            client.close()
+    finally:
+        cluster.close()
