@@ -15,7 +15,7 @@ import textwrap
 
 from feeder_model.analysis.errors import AnalysisError
 from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_config_file_arguments,
-                                     add_json_argument, add_predict_arguments, format_table,
+                                     add_json_argument, format_table,
                                      model_from_args, print_json)
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.monitoring import validity_note
@@ -230,7 +230,13 @@ def run_compare(args) -> int:
 
 # ----------------------------------------------------------------------- sensitivity
 def _sensitivity_arguments(parser):
-    add_predict_arguments(parser)  # CONFIG, --set, --json, --frequency, --amplitude
+    from feeder_model.cli.studies import add_global_sensitivity_arguments
+    add_config_arguments(parser)
+    parser.add_argument("--frequency", type=float, default=None, metavar="HZ",
+                        help="drive frequency (Hz); required without --global")
+    parser.add_argument("--amplitude", type=float, default=None, metavar="N",
+                        help="force amplitude of one magnet (N); default: magnet_force")
+    add_global_sensitivity_arguments(parser)
     parser.add_argument("--step", type=float, default=1e-4, metavar="H",
                         help="log-space finite-difference step (default 1e-4)")
     _raw(parser, """
@@ -240,10 +246,25 @@ def _sensitivity_arguments(parser):
         counts are treated as continuous. Rows are ranked by their largest |S|.
         Columns: f1-f3 natural frequencies; a_bowl_v, a_bowl_t bowl vertical and tangential
         accelerations; F_floor_v, F_floor_t vertical and tangential floor forces.
+        With --global --spec TOL.yaml: Sobol first-order and total indices of mode 3, the bowl
+        accelerations, the floor forces (and, with --feed-rate, the feed rate) over the
+        spec's distributions at its operating point (docs/tolerances.md). JSON {output:
+        {parameter: {first, total, first_conf, total_conf}}}.
         """)
 
 
 def run_sensitivity(args) -> int:
+    if args.global_:
+        from feeder_model.cli.studies import run_global_sensitivity
+        return run_global_sensitivity(args)
+    for option, value in (("--spec", args.spec), ("--workers", args.workers),
+                          ("--scheduler", args.scheduler), ("--seed", args.seed)):
+        if value is not None:
+            raise AnalysisError(f"{option}: only with --global")
+    if args.feed_rate:
+        raise AnalysisError("--feed-rate: only with --global")
+    if args.frequency is None:
+        raise AnalysisError("--frequency: required (the drive frequency, Hz) unless --global")
     from feeder_model.analysis.sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
     model = model_from_args(args)
     result = sensitivity(model, args.frequency, args.amplitude, step=args.step)

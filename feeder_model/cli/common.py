@@ -119,6 +119,44 @@ def model_from_args(args: argparse.Namespace,
     return FeederModel(parameters_from_file(read_config(args), overrides))
 
 
+class Progress:
+    """A tqdm bar on stderr, shown only on a terminal (and only if tqdm is installed).
+
+    Parameters
+    ----------
+    total : int
+        Units of work.
+    label : str
+        The bar's description.
+    wanted : bool
+        False: no bar at all (e.g. a run too short to need one).
+    unit : str
+        What one unit of work is (``sample``, ``chunk``).
+    """
+
+    def __init__(self, total: int, label: str, wanted: bool, unit: str = "sample"):
+        self._bar = None
+        if not wanted:
+            return
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return
+        self._bar = tqdm(total=total, desc=label, unit=unit, unit_scale=True,
+                         file=sys.stderr, disable=None, leave=False)
+        self._done = 0
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._bar is not None:
+            self._bar.update(done - self._done)
+            self._done = done
+
+    def close(self) -> None:
+        """Remove the bar."""
+        if self._bar is not None:
+            self._bar.close()
+
+
 def print_json(data) -> None:
     """Print ``data`` as indented JSON; NaN or infinity is a bug, so it raises."""
     print(json.dumps(data, indent=2, allow_nan=False))

@@ -98,7 +98,7 @@ def runner(workers: Optional[int] = None, scheduler: Optional[str] = None):
         raise StudyError(f"--workers={workers!r}: must be an integer in [1, {MAX_WORKERS}]")
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address=None,
-                           silence_logs=logging.ERROR)
+                           silence_logs=logging.CRITICAL)
     try:
         client = Client(cluster)
         try:
