@@ -14,7 +14,9 @@ matrix in call overhead; this is the closed-form solver of D. Eberly, *A Robust 
    orthonormal vectors as accurate as its conditioning allows);
 4. each eigenvalue recomputed as the Rayleigh quotient ``y^T A y`` of its unit vector
    (second-order accurate, so a near-degenerate pair keeps full precision where the
-   trigonometric formula alone would lose half the digits), then sorted ascending.
+   trigonometric formula alone would lose half the digits). The order is known without a
+   sort: the isolated eigenvalue is the top or the bottom one, and the rotation returns the
+   pair in descending order.
 """
 
 from __future__ import annotations
@@ -71,7 +73,8 @@ def _complement(w):
 
 
 def _pair_vectors(a00, a01, a02, a11, a12, a22, w):
-    """The two unit eigenvectors orthogonal to the eigenvector ``w``.
+    """The two unit eigenvectors orthogonal to the eigenvector ``w``, the one of the larger
+    eigenvalue first.
 
     ``A`` restricted to the complement (U, V) of ``w`` is the symmetric 2x2
     ``[[m00, m01], [m01, m11]]``, diagonalized by the rotation of angle
@@ -126,14 +129,12 @@ def symmetric_eigen3(a00, a01, a02, a11, a12, a22):
     isolated = q + p * np.where(half_det >= 0.0, beta2, beta0)
     entries = (a00, a01, a02, a11, a12, a22)
     w_iso = _isolated_vector(*entries, isolated)
-    w_first, w_second = _pair_vectors(*entries, w_iso)
-    vectors = [np.asarray(w_iso), np.asarray(w_first), np.asarray(w_second)]
+    w_upper, w_lower = _pair_vectors(*entries, w_iso)
+    # The rotation gives the pair in descending order (its first vector has the larger
+    # Rayleigh quotient), and the isolated eigenvalue is the top or the bottom one.
+    top = half_det >= 0.0
+    vectors = [tuple(np.where(top, lo, i) for lo, i in zip(w_lower, w_iso)),
+               tuple(np.where(top, up, lo) for lo, up in zip(w_lower, w_upper)),
+               tuple(np.where(top, i, up) for i, up in zip(w_iso, w_upper))]
     values = [_dot(w, _matvec(*entries, w)) for w in vectors]
-    # Sort ascending by the Rayleigh quotients (a three-element sorting network).
-    for i, j in ((0, 1), (1, 2), (0, 1)):
-        swap = values[i] > values[j]
-        values[i], values[j] = np.where(swap, values[j], values[i]), np.where(swap, values[i],
-                                                                                values[j])
-        vectors[i], vectors[j] = (np.where(swap, vectors[j], vectors[i]),
-                                  np.where(swap, vectors[i], vectors[j]))
-    return np.stack(values) * scale, np.stack(vectors, axis=1)
+    return np.stack(values) * scale, np.array(vectors).transpose(1, 0, 2)

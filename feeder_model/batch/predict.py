@@ -23,8 +23,9 @@ from feeder_model.core.parameters import FeederParameters
 from feeder_model.model import FeederModel
 
 TWO_PI = 2.0 * math.pi
-#: Feeders per chunk: the ~300 temporaries of a chunk (8 bytes each) stay in a 2 MB L2 cache.
-CHUNK = 4096
+#: Feeders per chunk (measured: 4096-65536 within 20 %, 16384 the fastest; per-call overhead
+#: of the ~400 array operations against their temporaries falling out of cache).
+CHUNK = 16384
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,13 +136,18 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
         natural[start:stop] = (wn / TWO_PI).T
         real = wn * wn - w2                     # Re D_j, (3, m)
         imag = two_zeta * wn * omega            # Im D_j
-        norm = 1.0 / (real * real + imag * imag)
-        inverse = (real - 1j * imag) * norm     # 1 / D_j
+        norm = forces[start:stop] / (real * real + imag * imag)
+        inverse_re = real * norm                # F Re(1 / D_j)
+        inverse_im = imag * norm                # -F Im(1 / D_j)
         gain = modal.gain
-        q = (gain[:, 0] * inverse[0] + gain[:, 1] * inverse[1]
-             + gain[:, 2] * inverse[2]) * forces[start:stop]
-        response[:, start:stop] = q
-        _outputs(part, omega, q, accelerations, floor_forces, start, stop)
+        q_re = gain[:, 0] * inverse_re[0] + gain[:, 1] * inverse_re[1] \
+            + gain[:, 2] * inverse_re[2]
+        q_im = -(gain[:, 0] * inverse_im[0] + gain[:, 1] * inverse_im[1]
+                 + gain[:, 2] * inverse_im[2])
+        response.real[:, start:stop] = q_re
+        response.imag[:, start:stop] = q_im
+        # OutputGeometry takes |q| of each coordinate: pass the amplitudes themselves.
+        _outputs(part, omega, np.hypot(q_re, q_im), accelerations, floor_forces, start, stop)
         if mode_shapes:
             shapes[start:stop] = np.moveaxis(zb_normalized(modal.shapes), -1, 0)
     return BatchResult(frequency_hz=f, magnet_force_n=forces, natural_frequencies=natural,

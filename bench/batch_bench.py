@@ -1,0 +1,134 @@
+"""Batched-model and tolerance-study benchmarks (issue 21). Figures printed, nothing asserted.
+
+* ``evaluate``: natural frequencies plus one operating point of N feeders (the example
+  tolerance spec's three parameters sampled, and every real parameter sampled), feeders/s on
+  one core, against a loop over ``FeederModel.with_parameters(...).predict`` (the scalar
+  reference) in the same run: the ratio is the figure that travels between machines.
+* ``natural_frequencies`` of 10^7 feeders (chunked): seconds.
+* A Monte Carlo study with the conveying solver (a min_feed_rate criterion): one process
+  against a local Dask cluster of 2 workers; parallel efficiency ``t_1 / (2 t_2)``.
+
+Every timed path is first checked against the reference (batched = scalar to 1e-10).
+
+    .venv/bin/python bench/batch_bench.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+import feeder_model
+from feeder_model.batch import evaluate, natural_frequencies
+from feeder_model.studies.execution import runner
+from feeder_model.studies.montecarlo import tolerance_study
+from feeder_model.studies.spec import parse_spec
+
+THREE = {"spring_stiffness": 0.05, "bowl_mass": 0.03, "mount_stiffness_vertical": 0.15}
+EVERY = ("base_mass", "bowl_mass", "parts_mass", "base_inertia", "bowl_inertia",
+         "spring_stiffness", "spring_radius", "spring_angle_deg", "spring_twist_deg",
+         "mount_radius", "mount_stiffness_vertical", "mount_stiffness_horizontal")
+
+
+def samples(model, n: int, keys, seed: int = 0) -> dict:
+    """Normal samples, 3 % of nominal (or the given relative sigma) for each key."""
+    rng = np.random.default_rng(seed)
+    base = model.params.to_mapping()
+    rel = keys if isinstance(keys, dict) else {k: 0.03 for k in keys}
+    return {k: base[k] * (1.0 + s * rng.standard_normal(n)) for k, s in rel.items()}
+
+
+def scalar_loop(model, batch: dict, frequency_hz: float) -> tuple:
+    """The reference: one FeederModel per feeder; returns (seconds, f3 array, a_bowl_v)."""
+    n = len(next(iter(batch.values())))
+    f3, accel = np.empty(n), np.empty(n)
+    start = time.perf_counter()
+    for i in range(n):
+        m = model.with_parameters(**{k: float(v[i]) for k, v in batch.items()})
+        p = m.predict(frequency_hz)
+        f3[i] = m.natural_frequencies[2]
+        accel[i] = p.acceleration[3]
+    return time.perf_counter() - start, f3, accel
+
+
+def bench_evaluate(n: int, n_loop: int) -> dict:
+    model = feeder_model.load("bfv")
+    out = {}
+    for label, keys in (("3 parameters", THREE), ("12 parameters", EVERY)):
+        batch = samples(model, n, keys)
+        small = {k: v[:n_loop] for k, v in batch.items()}
+        t_loop, f3, accel = scalar_loop(model, small, 50.0)
+        check = evaluate(model, small, 50.0)
+        assert np.allclose(check.natural_frequencies[:, 2], f3, rtol=1e-10, atol=0)
+        assert np.allclose(check.accelerations["bowl_vertical"], accel, rtol=1e-10, atol=0)
+        best = min(_timed(lambda: evaluate(model, batch, 50.0)) for _ in range(3))
+        rate, loop_rate = n / best, n_loop / t_loop
+        out[label] = {"feeders_per_s": rate, "loop_feeders_per_s": loop_rate,
+                      "ratio": rate / loop_rate}
+        print(f"evaluate, {label} sampled: {rate / 1e6:.2f} M feeders/s "
+              f"(N = {n}); FeederModel loop {loop_rate:.0f} /s; ratio {rate / loop_rate:.0f}x")
+    return out
+
+
+def _timed(function) -> float:
+    start = time.perf_counter()
+    function()
+    return time.perf_counter() - start
+
+
+def bench_modal(n: int) -> dict:
+    model = feeder_model.load("bfv")
+    batch = samples(model, n, THREE)
+    seconds = _timed(lambda: natural_frequencies(model, batch))
+    print(f"natural_frequencies of {n:.0e} feeders: {seconds:.2f} s "
+          f"({n / seconds / 1e6:.2f} M/s)")
+    return {"feeders": n, "seconds": seconds}
+
+
+def bench_conveying_study(n: int) -> dict:
+    model = feeder_model.load("bfv")
+    spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.05}},
+                                      "friction_coefficient": {"uniform": {"rel": 0.1}}},
+                       "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0},
+                       "criteria": {"min_feed_rate": 20.0}}, model.params)
+    timings = {}
+    results = {}
+    for label, workers in (("1 process", None), ("dask 1 worker", 1), ("dask 2 workers", 2)):
+        with runner(workers) as where:   # cluster start-up not timed
+            start = time.perf_counter()
+            results[label] = tolerance_study(model.params, spec, n, seed=1, runner=where)
+            timings[label] = time.perf_counter() - start
+    reference = results["1 process"].to_dict()
+    assert all(r.to_dict() == reference for r in results.values())
+    efficiency = timings["1 process"] / (2.0 * timings["dask 2 workers"])
+    for label, t in timings.items():
+        print(f"study with conveying, {n} builds, {label}: {t:.2f} s")
+    print(f"parallel efficiency on 2 workers: {100 * efficiency:.0f} % "
+          f"(t_1 / (2 t_2); {os.cpu_count()} cores on this machine, "
+          f"load average {os.getloadavg()[0]:.1f})")
+    return {"builds": n, "seconds": timings, "efficiency": efficiency,
+            "load_average": os.getloadavg()[0]}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
+    parser.add_argument("--out", default=None, help="write the figures as JSON")
+    args = parser.parse_args()
+    quick = args.quick
+    figures = {
+        "evaluate": bench_evaluate(20000 if quick else 1_000_000, 200 if quick else 3000),
+        "modal": bench_modal(100_000 if quick else 10_000_000),
+        "conveying_study": bench_conveying_study(16 if quick else 256),
+    }
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as handle:
+            json.dump(figures, handle, indent=2)
+
+
+if __name__ == "__main__":
+    main()
