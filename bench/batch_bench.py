@@ -35,10 +35,11 @@ EVERY = ("base_mass", "bowl_mass", "parts_mass", "base_inertia", "bowl_inertia",
 
 
 def samples(model, n: int, keys, seed: int = 0) -> dict:
-    """Normal samples, 3 % of nominal (or the given relative sigma) for each key."""
+    """Normal samples, 3 % of nominal (0.5 % for the angles, or the given relative sigma)."""
     rng = np.random.default_rng(seed)
     base = model.params.to_mapping()
-    rel = keys if isinstance(keys, dict) else {k: 0.03 for k in keys}
+    rel = keys if isinstance(keys, dict) else {k: 0.005 if k.endswith("_deg") else 0.03
+                                               for k in keys}
     return {k: base[k] * (1.0 + s * rng.standard_normal(n)) for k, s in rel.items()}
 
 
@@ -66,11 +67,13 @@ def bench_evaluate(n: int, n_loop: int) -> dict:
         assert np.allclose(check.natural_frequencies[:, 2], f3, rtol=1e-10, atol=0)
         assert np.allclose(check.accelerations["bowl_vertical"], accel, rtol=1e-10, atol=0)
         best = min(_timed(lambda: evaluate(model, batch, 50.0)) for _ in range(3))
+        cpu = min(_cpu(lambda: evaluate(model, batch, 50.0)) for _ in range(3))
         rate, loop_rate = n / best, n_loop / t_loop
-        out[label] = {"feeders_per_s": rate, "loop_feeders_per_s": loop_rate,
-                      "ratio": rate / loop_rate}
-        print(f"evaluate, {label} sampled: {rate / 1e6:.2f} M feeders/s "
-              f"(N = {n}); FeederModel loop {loop_rate:.0f} /s; ratio {rate / loop_rate:.0f}x")
+        out[label] = {"feeders_per_s": rate, "feeders_per_cpu_s": n / cpu,
+                      "loop_feeders_per_s": loop_rate, "ratio": rate / loop_rate}
+        print(f"evaluate, {label} sampled: {rate / 1e6:.2f} M feeders/s wall, "
+              f"{n / cpu / 1e6:.2f} M per CPU second (N = {n}); FeederModel loop "
+              f"{loop_rate:.0f} /s; ratio {rate / loop_rate:.0f}x")
     return out
 
 
@@ -80,13 +83,22 @@ def _timed(function) -> float:
     return time.perf_counter() - start
 
 
+def _cpu(function) -> float:
+    """CPU seconds of the process (closer to an idle core's time on a shared machine)."""
+    start = time.process_time()
+    function()
+    return time.process_time() - start
+
+
 def bench_modal(n: int) -> dict:
     model = feeder_model.load("bfv")
     batch = samples(model, n, THREE)
+    start_cpu = time.process_time()
     seconds = _timed(lambda: natural_frequencies(model, batch))
-    print(f"natural_frequencies of {n:.0e} feeders: {seconds:.2f} s "
-          f"({n / seconds / 1e6:.2f} M/s)")
-    return {"feeders": n, "seconds": seconds}
+    cpu = time.process_time() - start_cpu
+    print(f"natural_frequencies of {n:.0e} feeders: {seconds:.2f} s wall, {cpu:.2f} CPU s "
+          f"({n / seconds / 1e6:.2f} M/s wall)")
+    return {"feeders": n, "seconds": seconds, "cpu_seconds": cpu}
 
 
 def bench_conveying_study(n: int) -> dict:

@@ -59,6 +59,20 @@ def _spec(args, model):
     return load_spec(args.spec, model.params)
 
 
+def _run_study(args, label: str, study):
+    """``(model, spec, study(model, spec, runner, progress))`` on the runner of
+    ``--workers``/``--scheduler``, with a progress bar on a terminal."""
+    from feeder_model.studies.execution import runner
+    model = model_from_args(args)
+    spec = _spec(args, model)
+    bar = _Bar(label, args)
+    with runner(args.workers, args.scheduler) as where:
+        try:
+            return model, spec, study(model, spec, where, bar)
+        finally:
+            bar.close()
+
+
 class _Bar:
     """Progress(done, total) that sizes the tqdm bar on its first call."""
 
@@ -87,16 +101,9 @@ def _tolerance_arguments(parser):
 
 
 def run_tolerance(args) -> int:
-    from feeder_model.studies.execution import runner
     from feeder_model.studies.montecarlo import tolerance_study
-    model = model_from_args(args)
-    spec = _spec(args, model)
-    bar = _Bar("tolerance", args)
-    with runner(args.workers, args.scheduler) as where:
-        try:
-            result = tolerance_study(model.params, spec, args.samples, args.seed, where, bar)
-        finally:
-            bar.close()
+    _, _, result = _run_study(args, "tolerance", lambda model, spec, where, bar: tolerance_study(
+        model.params, spec, args.samples, args.seed, where, bar))
     files = {}
     if args.csv:
         from feeder_model.studies.reports import write_csv
@@ -144,17 +151,11 @@ def add_global_sensitivity_arguments(parser) -> None:
 
 def run_global_sensitivity(args) -> int:
     """``sensitivity --global``."""
-    from feeder_model.studies.execution import runner
     from feeder_model.studies.sobol import global_sensitivity
-    model = model_from_args(args)
-    spec = _spec(args, model)
-    bar = _Bar("sobol", args)
-    with runner(args.workers, args.scheduler) as where:
-        try:
-            indices = global_sensitivity(model.params, spec, args.samples, args.seed, where,
-                                         feed=args.feed_rate, progress=bar)
-        finally:
-            bar.close()
+    _, spec, indices = _run_study(
+        args, "sobol", lambda model, spec, where, bar: global_sensitivity(
+            model.params, spec, args.samples, args.seed, where, feed=args.feed_rate,
+            progress=bar))
     if args.json:
         print_json(indices)
         return 0
