@@ -138,3 +138,15 @@ def test_sample_outside_the_physical_range_is_an_error_naming_the_key(bfv):
         evaluate(bfv, {"spring_stifness": np.array([3e5])}, 50.0)
     with pytest.raises(FeederConfigError, match="spring_count=4.5"):
         evaluate(bfv, {"spring_count": np.array([4.5])}, 50.0)
+
+
+def test_batched_feed_rate_equals_convey_feeder(bfv):
+    """Three builds of the BFV (springs -4 %, 0, +4 %) at 50 Hz: the feed rate of
+    evaluate(..., feed_rate=True) equals FeederModel.convey (the scalar conveying reference)
+    to 1e-10. Catches the track motion taken from the wrong coordinate (zb instead of zp),
+    without the track radius, or the pitch applied twice."""
+    stiffness = np.array([336000.0, 350000.0, 364000.0])
+    rates = evaluate(bfv, {"spring_stiffness": stiffness}, 50.0, 300.0, feed_rate=True).feed_rate
+    for k, rate in zip(stiffness, rates):
+        expected = bfv.with_parameters(spring_stiffness=float(k)).convey(50.0, 300.0).feed_rate
+        assert rate == pytest.approx(expected, rel=1e-10)

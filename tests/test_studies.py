@@ -296,3 +296,19 @@ def test_local_sensitivity_still_needs_a_frequency(capsys):
     assert "parameters" in json.loads(capsys.readouterr().out)
     assert main(["sensitivity", "bfv"]) == 2
     assert "--frequency: required" in capsys.readouterr().err
+
+
+def test_min_feed_rate_criterion_counts_the_slow_builds(bfv):
+    """12 builds with k_s +-5 % and a 150 parts/min minimum: a build fails exactly when the
+    scalar model's convey() gives less. Catches the feed rate of another build (chunks of 16
+    misaligned) or the criterion's inequality reversed."""
+    spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.05}}},
+                       "operating_point": {"frequency_hz": 50.0, "magnet_force": 300.0},
+                       "criteria": {"min_feed_rate": 150.0}}, bfv.params)
+    result = tolerance_study(bfv.params, spec, 20, seed=4)
+    for i in range(20):
+        k = float(result.samples["spring_stiffness"][i])
+        rate = bfv.with_parameters(spring_stiffness=k).convey(50.0, 300.0).feed_rate
+        assert result.outputs["feed_rate"][i] == pytest.approx(rate, rel=1e-10)
+        assert result.failed["min_feed_rate"][i] == (rate < 150.0)
+    assert 0 < result.failed["min_feed_rate"].sum() < 20

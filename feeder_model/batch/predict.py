@@ -15,6 +15,7 @@ from typing import Mapping, Optional, Union
 import numpy as np
 
 from feeder_model.batch.arrays import ParameterArrays, parameter_arrays
+from feeder_model.batch.feed import feed_rates
 from feeder_model.batch.modal import compute_modal, zb_normalized
 from feeder_model.core.drive import check_frequency, check_magnet_force
 from feeder_model.core.errors import DriveCommandError
@@ -50,6 +51,8 @@ class BatchResult:
         Complex amplitudes of ``(zb, theta_b, zp, theta_p)`` (m, rad).
     mode_shapes : ndarray or None, shape (N, 4, 3)
         zb-normalized mode shapes (as ``FeederModel.mode_shapes``) when asked for.
+    feed_rate : ndarray or None, shape (N,)
+        Parts/min up the track (:func:`~feeder_model.batch.feed.feed_rates`) when asked for.
     """
 
     frequency_hz: float
@@ -59,6 +62,7 @@ class BatchResult:
     floor_forces: dict
     response: np.ndarray
     mode_shapes: Optional[np.ndarray] = None
+    feed_rate: Optional[np.ndarray] = None
 
     def __len__(self) -> int:
         return self.natural_frequencies.shape[0]
@@ -85,7 +89,7 @@ def _forces(params: FeederParameters, magnet_force, size: int) -> np.ndarray:
 
 
 def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequency_hz: float,
-             magnet_force=None, *, mode_shapes: bool = False,
+             magnet_force=None, *, mode_shapes: bool = False, feed_rate: bool = False,
              chunk: int = CHUNK) -> BatchResult:
     """The model of :class:`~feeder_model.model.FeederModel` for N feeders at one drive.
 
@@ -101,6 +105,9 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
         Force amplitude of one magnet (N); default the base's ``magnet_force``.
     mode_shapes : bool
         Also return the zb-normalized mode shapes, shape (N, 4, 3).
+    feed_rate : bool
+        Also run the conveying solver for every feeder (slow: milliseconds each; needs the
+        track parameters).
     chunk : int
         Feeders per vectorized chunk.
 
@@ -114,6 +121,8 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
         For an unknown key or a sample outside its physical range (naming the key).
     DriveCommandError
         For a bad drive frequency or force.
+    ConveyingError
+        With ``feed_rate``, if a required track parameter is missing.
     """
     params = _parameters(base)
     arrays = parameter_arrays(params, samples)
@@ -150,9 +159,10 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
         _outputs(part, omega, np.hypot(q_re, q_im), accelerations, floor_forces, start, stop)
         if mode_shapes:
             shapes[start:stop] = np.moveaxis(zb_normalized(modal.shapes), -1, 0)
+    rates = feed_rates(arrays, f, response) if feed_rate else None
     return BatchResult(frequency_hz=f, magnet_force_n=forces, natural_frequencies=natural,
                        accelerations=accelerations, floor_forces=floor_forces,
-                       response=response, mode_shapes=shapes)
+                       response=response, mode_shapes=shapes, feed_rate=rates)
 
 
 def output_geometry(p: ParameterArrays) -> OutputGeometry:

@@ -87,6 +87,7 @@ def evaluate_builds(samples: Mapping, *, base: FeederParameters, spec: Tolerance
         out[f"floor_force_{key}"][valid] = values * scale
     out["magnet_force"][valid] = force
     if feed:
+        # The drive of each build is known only now (a target acceleration scales it).
         arrays = parameter_arrays(base, good)
         out["feed_rate"][valid] = feed_rates(arrays, result.frequency_hz,
                                              result.response * scale)
