@@ -312,3 +312,17 @@ def test_min_feed_rate_criterion_counts_the_slow_builds(bfv):
         assert result.outputs["feed_rate"][i] == pytest.approx(rate, rel=1e-10)
         assert result.failed["min_feed_rate"][i] == (rate < 150.0)
     assert 0 < result.failed["min_feed_rate"].sum() < 20
+
+
+def test_a_toleranced_magnet_force_drives_each_build(bfv):
+    """Magnet force 10 % normal, operating point frequency only: each build's bowl
+    acceleration is its own force times the scalar model's response to 1 N (linear model).
+    Catches a sampled force silently replaced by the config's 325 N."""
+    spec = parse_spec({"parameters": {"magnet_force": {"normal": {"sigma_rel": 0.1}}},
+                       "operating_point": {"frequency_hz": 50.0}}, bfv.params)
+    result = tolerance_study(bfv.params, spec, 500, seed=8)
+    per_newton = bfv.predict(50.0, 1.0).accelerations["bowl_vertical"]
+    force = result.samples["magnet_force"]
+    assert np.allclose(result.outputs["acceleration_bowl_vertical"], force * per_newton,
+                       rtol=1e-12, atol=0.0)
+    assert np.std(force) == pytest.approx(32.5, rel=0.1)

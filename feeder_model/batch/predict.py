@@ -102,7 +102,8 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
     frequency_hz : float
         Drive frequency (Hz).
     magnet_force : float or array of N, optional
-        Force amplitude of one magnet (N); default the base's ``magnet_force``.
+        Force amplitude of one magnet (N); default ``samples["magnet_force"]`` if sampled,
+        else the base's ``magnet_force``.
     mode_shapes : bool
         Also return the zb-normalized mode shapes, shape (N, 4, 3).
     feed_rate : bool
@@ -128,6 +129,8 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
     arrays = parameter_arrays(params, samples)
     f = check_frequency(frequency_hz)
     n = arrays.size
+    if magnet_force is None and "magnet_force" in samples:
+        magnet_force = arrays["magnet_force"]   # checked against its range already
     forces = _forces(params, magnet_force, n)
     natural = np.empty((n, 3))
     response = np.empty((4, n), dtype=complex)

@@ -60,7 +60,8 @@ class OperatingPoint:
     frequency_hz : float
         Drive frequency (Hz), e.g. 50 for a mains half-wave drive.
     magnet_force : float or None
-        Fixed force amplitude of one magnet (N); None with a target (or: the config's).
+        Fixed force amplitude of one magnet (N); None: the config's ``magnet_force`` (or
+        its toleranced value per build), or a target.
     target_bowl_acceleration : float or None
         Each build's force is set to reach this zero-to-peak acceleration of
         ``target_output`` (m/s^2), up to ``max_magnet_force``.
@@ -85,10 +86,11 @@ class Criteria:
     ----------
     mode3_window_hz : tuple or None
         ``(lo, hi)`` for mode 3 (Hz).
-    max_floor_force : dict
-        Floor-force key (``vertical``, ``tangential``) to its largest zero-to-peak value (N).
-    min_acceleration : dict
-        Acceleration key to its smallest zero-to-peak value (m/s^2).
+    max_floor_force : tuple
+        ``(floor-force key, largest zero-to-peak value N)`` pairs (keys ``vertical``,
+        ``tangential``).
+    min_acceleration : tuple
+        ``(acceleration key, smallest zero-to-peak value m/s^2)`` pairs.
     min_feed_rate : float or None
         Parts/min.
     """
@@ -173,6 +175,9 @@ def _distribution(name: str, entry, nominal: float) -> Distribution:
             sigma = _number(f"{path}.sigma", args["sigma"], positive=True)
         else:
             sigma = abs(mean) * _number(f"{path}.sigma_rel", args["sigma_rel"], positive=True)
+            if sigma <= 0.0:
+                raise _fail(f"{path}.mean", mean, "sigma_rel of a zero mean is no spread: "
+                                                  "give sigma")
         dist = Distribution("normal", mean, sigma)
     elif kind == "uniform":
         if "rel" in args or "plus_minus" in args:
@@ -180,6 +185,9 @@ def _distribution(name: str, entry, nominal: float) -> Distribution:
                 raise _fail(path, dict(args), "needs one of rel, plus_minus, or low and high")
             if "rel" in args:
                 half = abs(nominal) * _number(f"{path}.rel", args["rel"], positive=True)
+                if half <= 0.0:
+                    raise _fail(f"{path}.rel", args["rel"], "of a zero nominal is no spread: "
+                                                            "give plus_minus")
             else:
                 half = _number(f"{path}.plus_minus", args["plus_minus"], positive=True)
             lo, hi = nominal - half, nominal + half
@@ -236,8 +244,9 @@ def _operating_point(value, base: FeederParameters) -> OperatingPoint:
     for key in ("target_output", "max_magnet_force"):
         if key in op:
             raise StudyError(f"operating_point.{key}: only with target_bowl_acceleration")
-    force = _number("operating_point.magnet_force", op.get("magnet_force", base.magnet_force),
-                    nonnegative=True)
+    force = op.get("magnet_force")
+    if force is not None:
+        force = _number("operating_point.magnet_force", force, nonnegative=True)
     return OperatingPoint(frequency, force)
 
 
@@ -313,8 +322,14 @@ def parse_spec(mapping, base: FeederParameters) -> ToleranceSpec:
     if "operating_point" not in spec:
         raise StudyError("operating_point: missing (frequency_hz and magnet_force, or a "
                          "target_bowl_acceleration)")
-    return ToleranceSpec(tuple(parsed), _operating_point(spec["operating_point"], base),
-                         _criteria(spec.get("criteria", {})), out_of_range, retune, seed)
+    op = _operating_point(spec["operating_point"], base)
+    if "magnet_force" in params and (op.magnet_force is not None
+                                     or op.target_bowl_acceleration is not None):
+        raise StudyError("parameters.magnet_force: the operating point sets the force; a "
+                         "toleranced magnet force needs an operating point with "
+                         "frequency_hz only")
+    return ToleranceSpec(tuple(parsed), op, _criteria(spec.get("criteria", {})),
+                         out_of_range, retune, seed)
 
 
 def load_spec(path, base: FeederParameters) -> ToleranceSpec:
