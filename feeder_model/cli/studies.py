@@ -101,7 +101,8 @@ def _tolerance_arguments(parser):
 
 
 def run_tolerance(args) -> int:
-    from feeder_model.studies.montecarlo import tolerance_study
+    from feeder_model.studies.montecarlo import check_samples, tolerance_study
+    check_samples(args.samples)   # before a cluster starts
     _, _, result = _run_study(args, "tolerance", lambda model, spec, where, bar: tolerance_study(
         model.params, spec, args.samples, args.seed, where, bar))
     files = {}
@@ -151,7 +152,8 @@ def add_global_sensitivity_arguments(parser) -> None:
 
 def run_global_sensitivity(args) -> int:
     """``sensitivity --global``."""
-    from feeder_model.studies.sobol import global_sensitivity
+    from feeder_model.studies.sobol import check_base_samples, global_sensitivity
+    check_base_samples(args.samples)   # before a cluster starts
     _, spec, indices = _run_study(
         args, "sobol", lambda model, spec, where, bar: global_sensitivity(
             model.params, spec, args.samples, args.seed, where, feed=args.feed_rate,

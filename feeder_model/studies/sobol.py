@@ -30,7 +30,8 @@ CHUNK = 65536
 FEED_CHUNK = 16
 
 
-def _check_base_samples(n) -> int:
+def check_base_samples(n) -> int:
+    """A Saltelli base sample count: a power of 2 in [16, 2^24]."""
     if (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 16
             or n > 2 ** 24 or n & (n - 1)):
         raise StudyError(f"--samples={n!r}: the Saltelli base sample count must be a power "
@@ -62,7 +63,7 @@ def sobol_indices(distributions, function: Callable, n: int, seed: int = 0,
     """
     from SALib.analyze import sobol as analyze
     from SALib.sample import sobol as sample
-    n = _check_base_samples(n)
+    n = check_base_samples(n)
     names = [name for name, _ in distributions]
     problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
     u = sample.sample(problem, n, calc_second_order=False, seed=seed)
