@@ -57,7 +57,20 @@ class RetuneOption:
 
 @dataclass(frozen=True)
 class RetuneResult:
-    """What the measured mode 3 says and the options to reach the target."""
+    """What the measured mode 3 says and the options to reach the target.
+
+    Attributes
+    ----------
+    measured_f3_hz, target_f3_hz : float
+        Mode 3 of the build and where it should be (Hz).
+    drive_frequency_hz, magnet_force_n : float
+        The drive of the options' predicted accelerations (Hz, N per magnet).
+    spring_stiffness_nominal, spring_stiffness_inferred : float
+        Per spring (N/m): the config's, and the one that explains the measured mode 3.
+    options : tuple of RetuneOption
+        The build's own springs at other counts first, then new springs per count, each
+        group by distance to the target.
+    """
 
     measured_f3_hz: float
     target_f3_hz: float
