@@ -206,6 +206,42 @@ class FeederParameters:
         "Track length per part, part length plus gap (feed rate = velocity / pitch)",
         required=False, low=1e-4, high=10.0)
 
+    # The coil (feeder_model.electromagnet, the drive fed by a supply voltage): optional as a
+    # group, all of COIL_KEYS or none; gap_stop (default 0) and saturation_flux_density
+    # (default: no check) are optional within it.
+    coil_turns: Optional[int] = _spec(
+        "coil_turns", "int", "", "Turns N_e of the coil of one electromagnet (eq. 19)",
+        required=False, low=1, high=100000)
+    coil_resistance: Optional[float] = _spec(
+        "coil_resistance", "float", "ohm", "Resistance R_b of the coil of one electromagnet "
+        "(eq. 19)", required=False, low=0.0, low_open=True, high=1e4)
+    pole_area: Optional[float] = _spec(
+        "pole_area", "float", "m^2", "Pole face area S of one electromagnet (eq. 19)",
+        required=False, low=1e-6, high=1.0)
+    air_gap: Optional[float] = _spec(
+        "air_gap", "float", "m", "Air gap u between armature and pole at rest (eq. 19)",
+        required=False, low=1e-5, high=0.05)
+    iron_path_length: Optional[float] = _spec(
+        "iron_path_length", "float", "m",
+        "Length a of the magnetic path in iron (eq. 19; reluctance length a/mu_r + u)",
+        required=False, low=0.0, high=10.0)
+    iron_relative_permeability: Optional[float] = _spec(
+        "iron_relative_permeability", "float", "",
+        "Relative permeability mu_r of the iron path (eq. 19), >= 1",
+        required=False, low=1.0, high=1e6)
+    gap_stop: Optional[float] = _spec(
+        "gap_stop", "float", "m",
+        "Gap at which the armature strikes the pole (hammering; default 0)",
+        required=False, low=0.0, high=0.05)
+    saturation_flux_density: Optional[float] = _spec(
+        "saturation_flux_density", "float", "T",
+        "Flux density in the gap above which the linear magnetic circuit no longer holds "
+        "(a warning; default: not checked)", required=False, low=0.0, low_open=True, high=10.0)
+    supply_voltage: Optional[float] = _spec(
+        "supply_voltage", "float", "V",
+        "Amplitude U of the nominal supply voltage V = U cos(2 pi f t) of each coil",
+        required=False, low=0.0, high=1e5)
+
     # ----------------------------------------------------------------- derived quantities
     @property
     def bowl_total_mass(self) -> float:
@@ -229,6 +265,16 @@ class FeederParameters:
         """Radius of the bowl tangential acceleration (m), default ``spring_radius``."""
         return self.spring_radius if self.bowl_sensor_radius is None else self.bowl_sensor_radius
 
+    @property
+    def has_coil(self) -> bool:
+        """The coil group (:data:`COIL_KEYS`) is given."""
+        return self.coil_turns is not None
+
+    @property
+    def gap_stop_m(self) -> float:
+        """Gap at which the armature strikes (m), default 0."""
+        return 0.0 if self.gap_stop is None else self.gap_stop
+
     def to_mapping(self) -> dict:
         """The parameters as a plain mapping (the flat file format; unset optionals omitted)."""
         out = {}
@@ -245,6 +291,12 @@ class FeederParameters:
         mapping.update(changes)
         return parameters_from_mapping(mapping)
 
+
+#: The coil group: given all together or not at all (``gap_stop`` and
+#: ``saturation_flux_density`` are optional within it).
+COIL_KEYS = ("coil_turns", "coil_resistance", "pole_area", "air_gap", "iron_path_length",
+             "iron_relative_permeability", "supply_voltage")
+COIL_OPTIONAL_KEYS = ("gap_stop", "saturation_flux_density")
 
 #: The parameter list, in file order: the single source of truth for every front end.
 PARAMETER_SPECS: tuple = tuple(f.metadata["spec"] for f in dataclasses.fields(FeederParameters))
@@ -388,4 +440,23 @@ def parameters_from_mapping(mapping: Mapping) -> FeederParameters:
         raise _fail("static_friction_coefficient", static,
                     f"must be >= friction_coefficient ({kinetic:g}): static friction is never "
                     "below kinetic")
+    _check_coil_group(values)
     return FeederParameters(**values)
+
+
+def _check_coil_group(values: dict) -> None:
+    """All of :data:`COIL_KEYS` or none, and the gap at rest above the stop."""
+    given = [key for key in COIL_KEYS if values[key] is not None]
+    extras = [key for key in COIL_OPTIONAL_KEYS if values[key] is not None]
+    if not given and not extras:
+        return
+    missing = [key for key in COIL_KEYS if values[key] is None]
+    if missing:
+        present = (given or extras)[0]
+        raise FeederConfigError(
+            f"{missing[0]}: missing, the coil parameters go together ({present} is given; "
+            f"needed: {', '.join(COIL_KEYS)})")
+    stop = values["gap_stop"] or 0.0
+    if values["air_gap"] <= stop:
+        raise _fail("air_gap", values["air_gap"],
+                    f"must be > gap_stop ({stop:g} m): the armature would rest on the pole")

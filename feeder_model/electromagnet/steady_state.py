@@ -1,0 +1,418 @@
+"""Periodic steady state of the feeder fed by a supply voltage (the coupled coil and mechanics).
+
+Method: harmonic balance by alternating frequency and time (AFT), with the electrical part
+solved exactly in time. One period is sampled at :data:`SAMPLES_PER_PERIOD` points from a
+firing instant. Given the gap ``u(t)`` at the samples:
+
+1. the voltage equation ``d lambda/dt = V - R (a/mu_r + u) lambda / k`` is linear in the flux
+   linkage for a known gap: it is stepped exactly for a voltage linear over a step and the
+   step's mean reluctance (an exponential integrator, stable for any ``L/R``); the rectifier
+   clamps ``lambda >= 0`` and keeps the coil off from its extinction to the next firing; a
+   period with no extinction (continuous conduction) or the full-wave supply gets the
+   periodic initial flux from the linear period map, ``lambda_0 = B / (1 - P)``;
+2. the force ``F = lambda^2 / (2 k)`` of one magnet goes through an FFT and the receptance of
+   each harmonic (eq. 6, every mode) gives the exact periodic response of the mechanics
+   ``M q'' + C q' + K q = Q F``; the closure of the gap is ``Q . q / n_e``;
+3. the new gap ``u = air_gap - closure``.
+
+The map ``u -> u`` is iterated to its fixed point with Anderson acceleration (a few iterations:
+the gap changes the force only through the reluctance). The mechanical part is exact for the
+sampled force (no time-step error), the electrical part second-order in the step.
+
+After contact (the gap reaching ``gap_stop``) there is no periodic free motion: the model has
+no impact law. The reluctance then uses the gap clamped at the stop, the result says
+``hammering = True``, and its other values are those of a feeder passing through its stop:
+indicative only, a drive engineer must lower the voltage.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from feeder_model.core.errors import SimulationError
+from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
+from feeder_model.electromagnet.coil import (Coil, check_firing_angle, check_supply_voltage,
+                                             check_supply_waveform, coil_from_parameters)
+
+TWO_PI = 2.0 * math.pi
+#: Samples of one supply period (a power of two for the FFT; the electrical step error is
+#: below 1e-5 of the force at this count).
+SAMPLES_PER_PERIOD = 1024
+#: Convergence of the fixed point: largest change of the gap between iterations, as a fraction
+#: of the air gap at rest.
+GAP_TOLERANCE = 1e-10
+MAX_ITERATIONS = 200
+ANDERSON_MEMORY = 5
+#: The run from rest (for the first contact) is made when the steady travel of the gap
+#: exceeds this fraction of the distance to the stop: the start-up of a lightly damped feeder
+#: from rest overshoots its steady motion at most about twofold (the step of the mean force
+#: to twice its deflection, the beat of the vibration to twice its amplitude).
+STARTUP_CHECK_FRACTION = 1.0 / 3.0
+
+
+@dataclass(frozen=True, eq=False)
+class PeriodicSupplySolution:
+    """One period of the coupled steady state at the samples (SI arrays of one length n).
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times from the firing instant (s), over one supply period.
+    voltage_v, current_a, flux_linkage_wb, force_n, air_gap_m : ndarray
+        Voltage across one coil (V), its current (A), flux linkage (Wb), the force of one
+        magnet (N) and the gap (m).
+    displacement : ndarray, shape (4, n)
+        ``zb, theta_b, zp, theta_p`` (m, rad).
+    acceleration : ndarray, shape (4, n)
+        Their second derivatives (m/s^2, rad/s^2).
+    force_harmonics : ndarray
+        Complex amplitudes ``F_k`` of the force, ``F(t) = Re sum_k F_k exp(i k w t)`` (N).
+    iterations : int
+    converged : bool
+    """
+
+    time_s: np.ndarray
+    voltage_v: np.ndarray
+    current_a: np.ndarray
+    flux_linkage_wb: np.ndarray
+    force_n: np.ndarray
+    air_gap_m: np.ndarray
+    displacement: np.ndarray
+    acceleration: np.ndarray
+    force_harmonics: np.ndarray
+    iterations: int
+    converged: bool
+
+
+@dataclass(frozen=True)
+class SupplySteadyState:
+    """The feeder in periodic steady state under a supply voltage (SI units).
+
+    Attributes
+    ----------
+    frequency_hz, supply_voltage_v, waveform, firing_angle_deg
+        The supply.
+    current_peak_a, current_rms_a : float
+        Current of one coil.
+    force_peak_n, force_mean_n : float
+        Force of one magnet.
+    equivalent_magnet_force_n : float
+        Amplitude of the force's harmonic at the vibration frequency: the ``magnet_force`` a
+        sine-force prediction (``predict``) would need.
+    min_air_gap_m : float
+        Least gap over the period.
+    hammering : bool
+        The gap reaches ``gap_stop`` in steady state or in the run from rest.
+    first_contact_s : float or None
+        First contact in the run from rest at t = 0 (None: no contact, or not run because
+        the steady travel is below :data:`STARTUP_CHECK_FRACTION` of the stop distance).
+    electrical_power_w, copper_loss_w : float
+        Mean power drawn by all coils (V i) and lost in their resistance (R i^2).
+    flux_density_peak_t : float
+        Peak flux density in the gap, ``lambda / (N S)``.
+    saturated : bool
+        ``flux_density_peak_t`` above ``saturation_flux_density``.
+    vibration_frequency_hz : float
+        f for half-wave, 2 f for full-wave.
+    accelerations : dict
+        Peaks of the six accelerations of ``predict`` (m/s^2, rad/s^2).
+    floor_forces : dict
+        Peaks of the floor forces ``vertical`` (N), ``tangential`` (N), ``torque`` (N m).
+    converged : bool
+        The fixed point was reached (False only while hammering).
+    """
+
+    frequency_hz: float
+    supply_voltage_v: float
+    waveform: str
+    firing_angle_deg: float
+    current_peak_a: float
+    current_rms_a: float
+    force_peak_n: float
+    force_mean_n: float
+    equivalent_magnet_force_n: float
+    min_air_gap_m: float
+    hammering: bool
+    first_contact_s: Optional[float]
+    electrical_power_w: float
+    copper_loss_w: float
+    flux_density_peak_t: float
+    saturated: bool
+    vibration_frequency_hz: float
+    accelerations: dict
+    floor_forces: dict
+    converged: bool
+
+    def to_dict(self) -> dict:
+        """The JSON form: the keys of the issue (SI units)."""
+        return {
+            "current_peak_a": self.current_peak_a,
+            "current_rms_a": self.current_rms_a,
+            "force_peak_n": self.force_peak_n,
+            "force_mean_n": self.force_mean_n,
+            "equivalent_magnet_force_n": self.equivalent_magnet_force_n,
+            "min_air_gap_m": self.min_air_gap_m,
+            "hammering": self.hammering,
+            "first_contact_s": self.first_contact_s,
+            "electrical_power_w": self.electrical_power_w,
+            "copper_loss_w": self.copper_loss_w,
+            "flux_density_peak_t": self.flux_density_peak_t,
+            "vibration_frequency_hz": self.vibration_frequency_hz,
+            "accelerations": dict(self.accelerations),
+            "floor_forces": dict(self.floor_forces),
+        }
+
+
+def firing_phase(waveform: str, firing_angle_rad: float) -> float:
+    """Phase of ``V = U cos(phase)`` at which the coil starts conducting (rad).
+
+    Half-wave: ``alpha`` after the rising zero crossing (phase ``-pi/2``); full-wave: 0 (no
+    switching, any origin).
+    """
+    return -0.5 * math.pi + firing_angle_rad if waveform == "half_wave" else 0.0
+
+
+def _phi_weights(z: np.ndarray):
+    """``exp(-z)``, ``p1 = int_0^1 e^{-z(1-s)} ds``, ``p2 = int_0^1 s e^{-z(1-s)} ds``.
+
+    Series for small ``z``, where the closed forms cancel.
+    """
+    small = z < 1e-3
+    zs = np.where(small, 1.0, z)
+    p1 = np.where(small, 1.0 - z / 2.0 + z * z / 6.0, -np.expm1(-zs) / zs)
+    p2 = np.where(small, 0.5 - z / 6.0 + z * z / 24.0, (1.0 - p1) / zs)
+    return np.exp(-z), p1, p2
+
+
+def flux_over_period(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: float,
+                     rectified: bool) -> np.ndarray:
+    """Periodic flux linkage of one coil at the samples for a known periodic gap (Wb).
+
+    ``voltage`` and ``gap`` are the n samples of one period, the first at the firing instant
+    (V, m). The steps use the mean reluctance of their two ends (gap clamped at the stop) and a
+    voltage linear in between.
+    """
+    reluctance = coil.iron_length_m + np.maximum(gap, coil.gap_stop_m)
+    beta = coil.resistance_ohm * reluctance / coil.k                    # 1/s
+    beta_step = 0.5 * (beta + np.roll(beta, -1))
+    decay, p1, p2 = _phi_weights(beta_step * step_s)
+    v1 = np.roll(voltage, -1)
+    drive = step_s * (voltage * (p1 - p2) + v1 * p2)
+    a_list, b_list = decay.tolist(), drive.tolist()
+    n = len(a_list)
+    out = [0.0] * n
+    lam = 0.0
+    extinct = False
+    if rectified:
+        for m in range(n - 1):
+            lam = a_list[m] * lam + b_list[m]
+            if lam <= 0.0:
+                extinct = True
+                break
+            out[m + 1] = lam
+        if extinct:
+            return np.array(out)
+    # No extinction (or full-wave): lambda_n = P lambda_0 + B is linear; the periodic lambda_0
+    # is B / (1 - P); then the period once more from it.
+    product, lam = 1.0, 0.0
+    for m in range(n):
+        lam = a_list[m] * lam + b_list[m]
+        product *= a_list[m]
+    lam = lam / (1.0 - product)
+    out[0] = lam
+    for m in range(n - 1):
+        lam = a_list[m] * lam + b_list[m]
+        out[m + 1] = lam
+    return np.array(out)
+
+
+class _PeriodicProblem:
+    """The fixed point ``gap -> gap`` of one drive (see the module docstring)."""
+
+    def __init__(self, model, coil: Coil, frequency_hz: float, voltage_v: float, waveform: str,
+                 firing_angle_deg: float, samples: int = SAMPLES_PER_PERIOD):
+        self.coil = coil
+        self.n = samples
+        self.rectified = waveform == "half_wave"
+        omega = TWO_PI * frequency_hz
+        self.step = 1.0 / (frequency_hz * samples)
+        phase0 = firing_phase(waveform, math.radians(firing_angle_deg))
+        self.time = (phase0 / omega) + np.arange(samples) * self.step
+        self.voltage = voltage_v * np.cos(omega * self.time)
+        basis = model.basis
+        harmonics = np.arange(samples // 2 + 1)
+        omega_k = omega * harmonics
+        # Response per newton of one magnet: q = gain @ (1 / D(k w)) F_k (4 coordinates)
+        inverse = 1.0 / basis.modal_denominators(omega_k)               # (nb, 3)
+        self.response = basis.modal_gain @ inverse.T                    # (4, nb)
+        self.response[:, -1] = 0.0   # Nyquist bin: no real harmonic
+        direction = np.asarray(basis.excitation) / model.params.magnet_count
+        self.closure = direction @ self.response[:3]                    # (nb,)
+        self.omega_k = omega_k
+
+    def force(self, gap: np.ndarray):
+        flux = flux_over_period(self.coil, self.voltage, gap, self.step, self.rectified)
+        return flux, flux * flux / (2.0 * self.coil.k)
+
+    def __call__(self, gap: np.ndarray) -> np.ndarray:
+        _, force = self.force(gap)
+        spectrum = np.fft.rfft(force)
+        return self.coil.air_gap_m - np.fft.irfft(spectrum * self.closure, n=self.n)
+
+    def solve(self):
+        """Anderson-accelerated fixed point; ``(gap, iterations, converged)``."""
+        coil = self.coil
+        tolerance = GAP_TOLERANCE * coil.air_gap_m
+        x = np.full(self.n, coil.air_gap_m)
+        g = self(x)
+        xs, gs = [x], [g]
+        for iteration in range(1, MAX_ITERATIONS + 1):
+            residual = g - x
+            if np.max(np.abs(residual)) <= tolerance:
+                return g, iteration, True
+            if len(xs) > 1:
+                f_hist = np.array([gg - xx for xx, gg in zip(xs, gs)])   # (m, n)
+                d_f = np.diff(f_hist, axis=0)
+                d_g = np.diff(np.array(gs), axis=0)
+                gamma, *_ = np.linalg.lstsq(d_f.T, residual, rcond=None)
+                x = g - gamma @ d_g
+            else:
+                x = g
+            if not np.all(np.isfinite(x)):
+                break
+            g = self(x)
+            xs.append(x)
+            gs.append(g)
+            if len(xs) > ANDERSON_MEMORY + 1:
+                xs.pop(0)
+                gs.pop(0)
+        return g, MAX_ITERATIONS, False
+
+    def solution(self) -> PeriodicSupplySolution:
+        gap_guess, iterations, converged = self.solve()
+        flux, force = self.force(gap_guess)
+        spectrum = np.fft.rfft(force)
+        gap = self.coil.air_gap_m - np.fft.irfft(spectrum * self.closure, n=self.n)
+        displacement = np.fft.irfft(spectrum * self.response, n=self.n, axis=-1)
+        acceleration = np.fft.irfft(-(self.omega_k ** 2) * spectrum * self.response, n=self.n,
+                                    axis=-1)
+        reluctance = self.coil.iron_length_m + np.maximum(gap, self.coil.gap_stop_m)
+        current = flux * reluctance / self.coil.k
+        harmonics = spectrum * (2.0 / self.n)
+        harmonics[0] *= 0.5
+        return PeriodicSupplySolution(
+            time_s=self.time, voltage_v=self.voltage, current_a=current, flux_linkage_wb=flux,
+            force_n=force, air_gap_m=gap, displacement=displacement, acceleration=acceleration,
+            force_harmonics=harmonics, iterations=iterations, converged=converged)
+
+
+def periodic_supply_solution(model, frequency_hz: float, supply_voltage: float,
+                             waveform: str = "half_wave", firing_angle_deg: float = 0.0,
+                             samples: int = SAMPLES_PER_PERIOD) -> PeriodicSupplySolution:
+    """The sampled period of the coupled steady state (checked inputs; see the module)."""
+    from feeder_model.core.drive import check_frequency
+    coil = coil_from_parameters(model.params)
+    problem = _PeriodicProblem(model, coil, check_frequency(frequency_hz),
+                               check_supply_voltage(supply_voltage),
+                               check_supply_waveform(waveform),
+                               check_firing_angle(firing_angle_deg), samples)
+    return problem.solution()
+
+
+def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[float] = None, *,
+                        waveform: str = "half_wave",
+                        firing_angle_deg: float = 0.0) -> SupplySteadyState:
+    """Periodic steady state of a feeder fed by a supply voltage ``V = U cos(2 pi f t)``.
+
+    Parameters
+    ----------
+    model : FeederModel
+        With the coil parameters.
+    frequency_hz : float
+        Supply frequency f (Hz).
+    supply_voltage : float, optional
+        Amplitude U (V); default the ``supply_voltage`` parameter.
+    waveform : {"half_wave", "full_wave"}
+        Series diode / thyristor, or bipolar AC.
+    firing_angle_deg : float
+        Thyristor delay after the rising zero crossing, in [0, 180) deg (half-wave; 0 = diode).
+
+    Returns
+    -------
+    SupplySteadyState
+
+    Raises
+    ------
+    FeederConfigError
+        Without the coil parameters.
+    DriveCommandError
+        For a bad frequency, voltage, waveform or firing angle.
+    """
+    from feeder_model.core.drive import check_frequency
+    coil = coil_from_parameters(model.params)
+    f = check_frequency(frequency_hz)
+    voltage = check_supply_voltage(model.params.supply_voltage if supply_voltage is None
+                                   else supply_voltage)
+    waveform = check_supply_waveform(waveform)
+    alpha = check_firing_angle(firing_angle_deg)
+    if waveform == "full_wave" and alpha != 0.0:
+        from feeder_model.core.errors import DriveCommandError
+        raise DriveCommandError(f"firing_angle_deg={alpha!r}: the full-wave supply has no "
+                                "thyristor (0 only)")
+    solution = _PeriodicProblem(model, coil, f, voltage, waveform, alpha).solution()
+    current, force, gap = solution.current_a, solution.force_n, solution.air_gap_m
+    order = 1 if waveform == "half_wave" else 2
+    min_gap = float(np.min(gap))
+    travel = coil.air_gap_m - min_gap
+    stop_distance = coil.air_gap_m - coil.gap_stop_m
+    hammering = min_gap <= coil.gap_stop_m
+    if not solution.converged and not hammering:
+        raise SimulationError(
+            f"supply_voltage={voltage!r}: no periodic steady state found at {f:g} Hz after "
+            f"{solution.iterations} iterations")
+    first_contact = None
+    if hammering or travel > STARTUP_CHECK_FRACTION * stop_distance:
+        from feeder_model.electromagnet.transient import first_contact_from_rest
+        first_contact = first_contact_from_rest(model, f, voltage, waveform, alpha)
+        hammering = hammering or first_contact is not None
+    flux_density = float(np.max(np.abs(solution.flux_linkage_wb))) / (coil.turns
+                                                                     * coil.pole_area_m2)
+    saturated = coil.saturation_t is not None and flux_density > coil.saturation_t
+    if saturated:
+        warnings.warn(f"flux_density_peak_t={flux_density:.3g}: above saturation_flux_density "
+                      f"({coil.saturation_t:g} T), the linear magnetic circuit does not hold",
+                      RuntimeWarning, stacklevel=2)
+    accelerations, floor_forces = _output_peaks(model, solution)
+    n_e = coil.magnets
+    return SupplySteadyState(
+        frequency_hz=f, supply_voltage_v=voltage, waveform=waveform, firing_angle_deg=alpha,
+        current_peak_a=float(np.max(current)) if waveform == "half_wave"
+        else float(np.max(np.abs(current))),
+        current_rms_a=float(np.sqrt(np.mean(current ** 2))),
+        force_peak_n=float(np.max(force)), force_mean_n=float(np.mean(force)),
+        equivalent_magnet_force_n=float(abs(solution.force_harmonics[order])),
+        min_air_gap_m=min_gap, hammering=bool(hammering), first_contact_s=first_contact,
+        electrical_power_w=float(n_e * np.mean(solution.voltage_v * current)),
+        copper_loss_w=float(n_e * coil.resistance_ohm * np.mean(current ** 2)),
+        flux_density_peak_t=flux_density, saturated=bool(saturated),
+        vibration_frequency_hz=order * f, accelerations=accelerations,
+        floor_forces=floor_forces, converged=solution.converged)
+
+
+def _output_peaks(model, solution: PeriodicSupplySolution):
+    """Peaks over the period of the six accelerations and three floor forces of ``predict``."""
+    g = model.geometry
+    _, theta_b, _, _ = solution.displacement
+    a_zb, a_tb, a_zp, a_tp = solution.acceleration
+    signals = (a_zb, g.base_sensor_radius * a_tb, a_tb, a_zp, g.bowl_sensor_radius * a_tp, a_tp)
+    accelerations = {key: float(np.max(np.abs(s))) for key, s in zip(ACCELERATION_KEYS, signals)}
+    zb = solution.displacement[0]
+    floor = (g.vertical_mount_stiffness * zb, g.tangential_mount_stiffness * theta_b,
+             g.torsional_mount_stiffness * theta_b)
+    floor_forces = {key: float(np.max(np.abs(s))) for key, s in zip(FLOOR_FORCE_KEYS, floor)}
+    return accelerations, floor_forces

@@ -1,0 +1,190 @@
+"""The feeder fed by a supply voltage from rest: the coupled coil and mechanics in time.
+
+State: the three mass-normalized modal coordinates ``eta_j`` and their rates (the mechanics
+``M q'' + C q' + K q = Q F`` of :mod:`feeder_model.dynamics.time_domain`, decoupled) and the
+flux linkage ``lambda`` of one coil (every coil sees the same voltage and gap):
+
+    eta_j'' + 2 zeta_j w_j eta_j' + w_j^2 eta_j = b_j F,    F = lambda^2 / (2 k),
+    d lambda / dt = V(t) - R (a/mu_r + u) lambda / k,       u = air_gap - (b / n_e) . eta.
+
+Classical fourth-order Runge-Kutta in plain floats, with a step below 1/100 of the supply
+period, 1/5 of the fastest mode's period and half the coil's time constant. The supply
+``V = A(t) cos(phi(t))`` takes the soft start and schedules of
+:mod:`feeder_model.dynamics.waveforms` (the envelope is a voltage here). Half-wave: the coil
+starts conducting at the firing phase (``alpha`` after the rising zero crossing, located
+inside the step, where the step is split) and stops when its current returns to zero (a
+diode, ``alpha = 0``, conducts at once at t = 0 where V(0) > 0). The run stops at the first
+contact of the armature with its stop (the time interpolated in the step): the model has no
+impact law past it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from feeder_model.electromagnet.coil import coil_from_parameters
+
+TWO_PI = 2.0 * math.pi
+#: Steps per supply period at least (RK4 error below 1e-6 of the amplitudes).
+STEPS_PER_PERIOD = 200
+#: The run from rest for the first contact lasts this many of the slowest modal decay times
+#: 1 / (zeta_j w_j) (the start-up transient is then below e^-5 = 0.7 % of its start).
+DECAY_TIMES = 5.0
+
+
+@dataclass(frozen=True, eq=False)
+class SupplyRun:
+    """Samples of a run from rest under a supply (arrays of one length n, SI).
+
+    Attributes
+    ----------
+    time_s : ndarray
+    modal : ndarray, shape (6, n)
+        ``eta_0..2`` then ``eta_0..2'`` (mass-normalized modal coordinates).
+    flux_linkage_wb, current_a, voltage_v, force_n, air_gap_m : ndarray
+        One coil and one magnet.
+    first_contact_s : float or None
+        The armature reaching the stop (the run ends there), None without contact.
+    """
+
+    time_s: np.ndarray
+    modal: np.ndarray
+    flux_linkage_wb: np.ndarray
+    current_a: np.ndarray
+    voltage_v: np.ndarray
+    force_n: np.ndarray
+    air_gap_m: np.ndarray
+    first_contact_s: Optional[float]
+
+
+def modal_data(model):
+    """``(phi, b, omega_n, zeta)``: mass-normalized modes (3, 3), modal force per newton."""
+    basis = model.basis
+    phi = basis.mode_shapes[:3] / np.sqrt(basis.modal_masses)
+    b = phi.T @ basis.excitation
+    return phi, b, np.asarray(basis.omega_n, float), np.asarray(basis.damping, float)
+
+
+def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, waveform: str,
+                  firing_angle_deg: float, stop_at_contact: bool = True) -> SupplyRun:
+    """Integrate from rest at t = 0 (checked arguments; see the module docstring).
+
+    ``program`` is a :class:`~feeder_model.dynamics.waveforms.DriveProgram` whose envelope is
+    the voltage amplitude (V).
+    """
+    coil = coil_from_parameters(model.params)
+    _, b, wn, zeta = modal_data(model)
+    n_e = model.params.magnet_count
+    b0, b1, b2 = (float(x) for x in b)
+    c0, c1, c2 = (float(x) / n_e for x in b)
+    w0, w1, w2 = (float(x) ** 2 for x in wn)
+    d0, d1, d2 = (2.0 * float(z) * float(w) for z, w in zip(zeta, wn))
+    k, resistance = coil.k, coil.resistance_ohm
+    ell, gap0, stop = coil.iron_length_m, coil.air_gap_m, coil.gap_stop_m
+    inv_2k = 0.5 / k
+    rectified = waveform == "half_wave"
+    fire = -0.5 * math.pi + math.radians(firing_angle_deg)
+
+    total = int(math.floor(duration_s * sample_rate_hz * (1.0 + 1e-12))) + 1
+    h_out = 1.0 / sample_rate_hz
+    f_max = float(program.schedule.max_frequency_hz)
+    beta_max = resistance * (ell + 2.0 * gap0) / k
+    h_max = min(1.0 / (STEPS_PER_PERIOD * f_max), TWO_PI / float(wn[-1]) / 20.0,
+                0.5 / beta_max)
+    sub = max(1, int(math.ceil(h_out / h_max)))
+    h = h_out / sub
+    steps = (total - 1) * sub
+    grid = np.arange(steps + 1) * h
+    phase = program.phase_at(grid).tolist()
+    envelope = program.envelope_at(grid).tolist()
+
+    def voltage_at(m: int, s: float) -> float:
+        """V at fraction s of step m (phase and envelope linear in the step)."""
+        ph = phase[m] + s * (phase[m + 1] - phase[m])
+        return (envelope[m] + s * (envelope[m + 1] - envelope[m])) * math.cos(ph)
+
+    def deriv(e0, e1, e2, v0, v1, v2, lam, volt, on):
+        gap = gap0 - (c0 * e0 + c1 * e1 + c2 * e2)
+        force = lam * lam * inv_2k
+        a0 = b0 * force - d0 * v0 - w0 * e0
+        a1 = b1 * force - d1 * v1 - w1 * e1
+        a2 = b2 * force - d2 * v2 - w2 * e2
+        dl = (volt - resistance * (ell + max(gap, stop)) * lam / k) if on else 0.0
+        return v0, v1, v2, a0, a1, a2, dl
+
+    def rk4(state, m, s0, s1, on):
+        dt = (s1 - s0) * h
+        va, vm, vb = voltage_at(m, s0), voltage_at(m, 0.5 * (s0 + s1)), voltage_at(m, s1)
+        k1 = deriv(*state, va, on)
+        st = [x + 0.5 * dt * d for x, d in zip(state, k1)]
+        k2 = deriv(*st, vm, on)
+        st = [x + 0.5 * dt * d for x, d in zip(state, k2)]
+        k3 = deriv(*st, vm, on)
+        st = [x + dt * d for x, d in zip(state, k3)]
+        k4 = deriv(*st, vb, on)
+        return [x + dt / 6.0 * (p + 2.0 * q + 2.0 * r + w)
+                for x, p, q, r, w in zip(state, k1, k2, k3, k4)]
+
+    state = [0.0] * 7
+    on = (not rectified) or (firing_angle_deg == 0.0 and voltage_at(0, 0.0) > 0.0)
+    out = np.zeros((7, total))
+    first_contact = None
+    count = total
+    gap_prev = gap0
+    for m in range(steps):
+        if rectified and not on:
+            turns0 = math.floor((phase[m] - fire) / TWO_PI)
+            turns1 = math.floor((phase[m + 1] - fire) / TWO_PI)
+            if turns1 > turns0:  # the firing instant falls in this step: split it there
+                target = fire + TWO_PI * turns1
+                s = (target - phase[m]) / (phase[m + 1] - phase[m])
+                state = rk4(state, m, 0.0, s, False)
+                state[6] = 0.0
+                state = rk4(state, m, s, 1.0, True)
+                on = True
+            else:
+                state = rk4(state, m, 0.0, 1.0, False)
+        else:
+            state = rk4(state, m, 0.0, 1.0, on)
+        if rectified and on and state[6] <= 0.0:
+            state[6] = 0.0
+            on = False
+        gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
+        if gap <= stop:
+            first_contact = (m + (gap_prev - stop) / (gap_prev - gap)) * h
+            if stop_at_contact:
+                count = m // sub + 1
+                break
+        gap_prev = gap
+        if (m + 1) % sub == 0:
+            out[:, (m + 1) // sub] = state
+    out = out[:, :count]
+    time = np.arange(count) * h_out
+    eta = out[:3]
+    lam = out[6]
+    gap = gap0 - (np.array([c0, c1, c2]) @ eta)
+    current = lam * (ell + np.maximum(gap, stop)) / k
+    sample_phase = program.phase_at(time)
+    volt = program.envelope_at(time) * np.cos(sample_phase)
+    return SupplyRun(time_s=time, modal=out[:6], flux_linkage_wb=lam, current_a=current,
+                     voltage_v=volt, force_n=lam * lam * inv_2k, air_gap_m=gap,
+                     first_contact_s=first_contact)
+
+
+def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, waveform: str,
+                            firing_angle_deg: float) -> Optional[float]:
+    """First contact (s) of a run from rest at a constant supply, None within the start-up.
+
+    The run lasts :data:`DECAY_TIMES` slowest modal decay times (at least 20 periods).
+    """
+    from feeder_model.dynamics.waveforms import drive_program
+    _, _, wn, zeta = modal_data(model)
+    duration = max(20.0 / frequency_hz, DECAY_TIMES * float(np.max(1.0 / (zeta * wn))))
+    program = drive_program("sine", frequency_hz, supply_voltage)
+    rate = STEPS_PER_PERIOD * frequency_hz
+    return run_from_rest(model, duration, rate, program, waveform,
+                         firing_angle_deg).first_contact_s
