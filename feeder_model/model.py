@@ -275,15 +275,31 @@ class FeederModel:
 
     # ------------------------------------------------------------------ time domain
     def simulate(self, duration_s: float, sample_rate_hz: float, frequency_hz=None,
-                 magnet_force: Optional[float] = None, waveform: str = "sine",
-                 ramp_s: float = 0.0, schedule=None, progress=None):
+                 magnet_force: Optional[float] = None, waveform: Optional[str] = None,
+                 ramp_s: float = 0.0, schedule=None, progress=None, *,
+                 supply_voltage: Optional[float] = None, firing_angle_deg: float = 0.0):
         """Response from rest to a drive waveform, ramp or schedule (signed signals).
 
         See :func:`feeder_model.dynamics.time_domain.simulate` (parameters, units, errors).
+        With ``supply_voltage`` (V, amplitude) the magnets are driven by their coils fed by
+        that voltage (``waveform`` ``half_wave`` or ``full_wave``, ``firing_angle_deg`` for a
+        thyristor; the ramp and the schedule's third column act on the voltage): see
+        :func:`feeder_model.electromagnet.transient.simulate_supply`. ``waveform`` defaults
+        to ``sine`` for a force drive, ``half_wave`` for a supply.
         """
+        if supply_voltage is not None:
+            if magnet_force is not None:
+                from feeder_model.core.errors import SimulationError
+                raise SimulationError(f"magnet_force={magnet_force!r}: give either a magnet "
+                                      "force or a supply voltage, not both")
+            waveform = "half_wave" if waveform is None else waveform
+            from feeder_model.electromagnet.transient import simulate_supply
+            return simulate_supply(self, duration_s, sample_rate_hz, frequency_hz,
+                                   supply_voltage, waveform, firing_angle_deg, ramp_s, schedule,
+                                   progress)
         from feeder_model.dynamics.time_domain import simulate
         return simulate(self, duration_s, sample_rate_hz, frequency_hz, magnet_force,
-                        waveform, ramp_s, schedule, progress)
+                        "sine" if waveform is None else waveform, ramp_s, schedule, progress)
 
     def periodic_steady_state(self, frequency_hz: float, magnet_force: Optional[float] = None,
                               waveform: str = "sine"):
@@ -303,6 +319,17 @@ class FeederModel:
         from feeder_model.dynamics.periodic import settling_time
         return settling_time(self, frequency_hz, magnet_force, waveform,
                              tolerance).settling_time_s
+
+    def supply_steady_state(self, frequency_hz: float, supply_voltage: Optional[float] = None,
+                            *, waveform: str = "half_wave", firing_angle_deg: float = 0.0):
+        """Periodic steady state with the magnets fed by a supply voltage (coil and gap).
+
+        See :func:`feeder_model.electromagnet.steady_state.supply_steady_state`; needs the
+        coil parameters. ``supply_voltage`` (V, amplitude) defaults to the parameter.
+        """
+        from feeder_model.electromagnet.steady_state import supply_steady_state
+        return supply_steady_state(self, frequency_hz, supply_voltage, waveform=waveform,
+                                   firing_angle_deg=firing_angle_deg)
 
     def convey(self, frequency_hz: float, magnet_force: Optional[float] = None):
         """Parts on the track at one drive: mean velocity, feed rate, regime, track motion.

@@ -135,22 +135,23 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     first_contact = None
     count = total
     gap_prev = gap0
+    # the next firing phase not yet reached (the thyristor fires once a period)
+    next_fire = fire + TWO_PI * (math.floor((phase[0] - fire) / TWO_PI) + 1)
     for m in range(steps):
-        if rectified and not on:
-            turns0 = math.floor((phase[m] - fire) / TWO_PI)
-            turns1 = math.floor((phase[m + 1] - fire) / TWO_PI)
-            if turns1 > turns0:  # the firing instant falls in this step: split it there
-                target = fire + TWO_PI * turns1
-                s = (target - phase[m]) / (phase[m + 1] - phase[m])
+        fired = False
+        if rectified and phase[m + 1] >= next_fire:
+            s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
+            next_fire += TWO_PI
+            if not on:  # the firing instant falls in this step: split it there
                 state = rk4(state, m, 0.0, s, False)
                 state[6] = 0.0
                 state = rk4(state, m, s, 1.0, True)
-                on = True
+                on = fired = True
             else:
-                state = rk4(state, m, 0.0, 1.0, False)
+                state = rk4(state, m, 0.0, 1.0, True)
         else:
             state = rk4(state, m, 0.0, 1.0, on)
-        if rectified and on and state[6] <= 0.0:
+        if rectified and on and not fired and state[6] <= 0.0:
             state[6] = 0.0
             on = False
         gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
@@ -188,3 +189,122 @@ def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, w
     rate = STEPS_PER_PERIOD * frequency_hz
     return run_from_rest(model, duration, rate, program, waveform,
                          firing_angle_deg).first_contact_s
+
+
+def _supply_result_class():
+    from feeder_model.dynamics.time_domain import SimulationResult
+
+    @dataclass(frozen=True, eq=False)
+    class SupplySimulationResult(SimulationResult):
+        """A run from rest under a supply voltage: :class:`SimulationResult` plus the coil.
+
+        ``drive_force`` is the force of one magnet (N), ``drive_envelope`` the voltage
+        amplitude (V) and
+
+        Attributes
+        ----------
+        supply_voltage : ndarray
+            Voltage across each coil (V).
+        current : ndarray
+            Current of one coil (A).
+        air_gap : ndarray
+            Gap of each magnet (m).
+        first_contact_s : float or None
+            The armature reaching ``gap_stop``: the run ends there (None: no contact).
+        firing_angle_deg : float
+        """
+
+        supply_voltage: np.ndarray
+        current: np.ndarray
+        air_gap: np.ndarray
+        first_contact_s: Optional[float]
+        firing_angle_deg: float
+
+    return SupplySimulationResult
+
+
+#: The result type of :func:`simulate_supply` (a subclass of ``SimulationResult``).
+SupplySimulationResult = _supply_result_class()
+
+
+def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_hz=None,
+                    supply_voltage: Optional[float] = None, waveform: str = "half_wave",
+                    firing_angle_deg: float = 0.0, ramp_s: float = 0.0, schedule=None,
+                    progress=None) -> "SupplySimulationResult":
+    """Run from rest of a feeder whose coils are fed by a supply voltage.
+
+    Parameters
+    ----------
+    model : FeederModel
+        With the coil parameters.
+    duration_s, sample_rate_hz : float
+        Length of the run (s) and output samples per second (the integration step is finer
+        where needed: see the module docstring).
+    frequency_hz : float or None
+        Supply frequency (Hz); None when ``schedule`` gives it.
+    supply_voltage : float, optional
+        Voltage amplitude U (V); default the ``supply_voltage`` parameter. With a schedule
+        its third column is the voltage amplitude (V).
+    waveform : {"half_wave", "full_wave"}
+    firing_angle_deg : float
+        Thyristor delay after the rising zero crossing, [0, 180) deg.
+    ramp_s : float
+        Linear soft start of the voltage (s).
+    schedule : DriveSchedule, rows, CSV path or None
+    progress : callable, optional
+        Called once as ``progress(samples, samples)`` at the end.
+
+    Returns
+    -------
+    SupplySimulationResult
+        Signals up to the end of the run or the first contact.
+
+    Raises
+    ------
+    FeederConfigError, DriveCommandError, SimulationError
+        Without coil parameters; for a bad voltage, waveform, angle, duration, rate, ramp or
+        schedule.
+    """
+    from feeder_model.core.errors import DriveCommandError, SimulationError
+    from feeder_model.dynamics.time_domain import (MAX_DURATION_S, MAX_SAMPLES, ModalIntegrator,
+                                                   _positive, _signals_from_rows,
+                                                   check_sample_rate, sample_count)
+    from feeder_model.dynamics.waveforms import drive_program
+    from feeder_model.electromagnet.coil import (check_firing_angle, check_supply_voltage,
+                                                 check_supply_waveform)
+    coil_from_parameters(model.params)
+    duration = _positive("duration_s", duration_s, MAX_DURATION_S, "s")
+    rate = check_sample_rate(sample_rate_hz)
+    try:
+        voltage = check_supply_voltage(model.params.supply_voltage if supply_voltage is None
+                                       else supply_voltage)
+        waveform = check_supply_waveform(waveform)
+        alpha = check_firing_angle(firing_angle_deg)
+    except DriveCommandError as exc:
+        raise SimulationError(str(exc)) from None
+    program = drive_program("sine", frequency_hz, voltage, ramp_s, schedule)
+    if program.schedule.force_n.min() < 0:
+        raise SimulationError("schedule: a supply voltage amplitude is negative")
+    total = sample_count(duration, rate)
+    if total > MAX_SAMPLES:
+        raise SimulationError(f"duration_s={duration!r}, sample_rate_hz={rate!r}: {total} "
+                              f"samples, more than {MAX_SAMPLES}")
+    run = run_from_rest(model, duration, rate, program, waveform, alpha)
+    if progress is not None:
+        progress(len(run.time_s), total)
+    phi, _, wn, zeta = modal_data(model)
+    wd = wn * np.sqrt(1.0 - zeta * zeta)
+    p = -zeta * wn + 1j * wd
+    eta, eta_dot = run.modal[:3], run.modal[3:]
+    y = (eta_dot - np.conj(p)[:, None] * eta) / (2j * wd)[:, None]
+    parts = np.empty((7, len(run.time_s)))
+    parts[0:6:2], parts[1:6:2], parts[6] = y.real, y.imag, run.force_n
+    rows = ModalIntegrator(model, rate).outputs(parts)
+    time = run.time_s
+    return _signals_from_rows(
+        time, rows, run.force_n, program.frequency_at(time), program.envelope_at(time),
+        cls=SupplySimulationResult, sample_rate_hz=rate, waveform=waveform,
+        ramp_s=program.ramp_s, program=program,
+        natural_frequencies_hz=tuple(model.natural_frequencies),
+        supply_voltage=run.voltage_v, current=run.current_a, air_gap=run.air_gap_m,
+        first_contact_s=run.first_contact_s, firing_angle_deg=alpha)
