@@ -31,6 +31,20 @@
     static_friction_coefficient: 0.5   # mu_s
     restitution: 0.2                   # e
     part_pitch: 0.025                  # m, part length 20 mm + gap 5 mm
+    # The coil (feeder-model supply, the drive fed by a voltage): ASSUMED, the paper gives no
+    # coil data. A mains-fed magnet of this size: 800 turns, 18 ohm, an iron path of 0.25 m
+    # at mu_r 2000, the armature set 1.5 mm from the pole (makers set 1-1.5 mm); the pole
+    # area is then solved (scripts/choose_coil_parameters.py) so that 230 V mains, 50 Hz
+    # half-wave (U = 325.3 V), gives Table 3's 325 N at the vibration frequency, no hammering.
+    coil_turns: 800                    # N_e
+    coil_resistance: 18.0              # ohm, R_b
+    pole_area: 0.003756                # m^2, S (solved)
+    air_gap: 0.0015                    # m, u at rest
+    iron_path_length: 0.25             # m, a
+    iron_relative_permeability: 2000.0 # mu_r
+    gap_stop: 0.0                      # m, the armature strikes the pole face
+    saturation_flux_density: 1.5       # T, electrical steel
+    supply_voltage: 325.3              # V, amplitude of 230 V rms mains
     # Node settings (ignored by the core)
     frame_id: feeder_base
     publish_rate: 0.0                  # Hz; 0 = publish on change only

@@ -321,7 +321,8 @@ class FeederModel:
                              tolerance).settling_time_s
 
     def supply_steady_state(self, frequency_hz: float, supply_voltage: Optional[float] = None,
-                            *, waveform: str = "half_wave", firing_angle_deg: float = 0.0):
+                            *, waveform: str = "half_wave", firing_angle_deg: float = 0.0,
+                            check_startup: bool = False):
         """Periodic steady state with the magnets fed by a supply voltage (coil and gap).
 
         See :func:`feeder_model.electromagnet.steady_state.supply_steady_state`; needs the
@@ -329,7 +330,8 @@ class FeederModel:
         """
         from feeder_model.electromagnet.steady_state import supply_steady_state
         return supply_steady_state(self, frequency_hz, supply_voltage, waveform=waveform,
-                                   firing_angle_deg=firing_angle_deg)
+                                   firing_angle_deg=firing_angle_deg,
+                                   check_startup=check_startup)
 
     def convey(self, frequency_hz: float, magnet_force: Optional[float] = None):
         """Parts on the track at one drive: mean velocity, feed rate, regime, track motion.

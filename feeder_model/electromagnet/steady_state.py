@@ -48,13 +48,6 @@ SAMPLES_PER_PERIOD = 1024
 GAP_TOLERANCE = 1e-10
 MAX_ITERATIONS = 200
 ANDERSON_MEMORY = 5
-#: The run from rest (for the first contact) is made when the steady travel of the gap
-#: exceeds this fraction of the distance to the stop: the start-up of a lightly damped feeder
-#: from rest overshoots its steady motion at most about twofold (the step of the mean force
-#: to twice its deflection, the beat of the vibration to twice its amplitude).
-STARTUP_CHECK_FRACTION = 1.0 / 3.0
-
-
 @dataclass(frozen=True, eq=False)
 class PeriodicSupplySolution:
     """One period of the coupled steady state at the samples (SI arrays of one length n).
@@ -109,8 +102,8 @@ class SupplySteadyState:
     hammering : bool
         The gap reaches ``gap_stop`` in steady state or in the run from rest.
     first_contact_s : float or None
-        First contact in the run from rest at t = 0 (None: no contact, or not run because
-        the steady travel is below :data:`STARTUP_CHECK_FRACTION` of the stop distance).
+        First contact in the run from rest at t = 0, made when the steady state hammers (or
+        always with ``check_startup``); None without contact.
     electrical_power_w, copper_loss_w : float
         Mean power drawn by all coils (V i) and lost in their resistance (R i^2).
     flux_density_peak_t : float
@@ -325,8 +318,8 @@ def periodic_supply_solution(model, frequency_hz: float, supply_voltage: float,
 
 
 def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[float] = None, *,
-                        waveform: str = "half_wave",
-                        firing_angle_deg: float = 0.0) -> SupplySteadyState:
+                        waveform: str = "half_wave", firing_angle_deg: float = 0.0,
+                        check_startup: bool = False) -> SupplySteadyState:
     """Periodic steady state of a feeder fed by a supply voltage ``V = U cos(2 pi f t)``.
 
     Parameters
@@ -341,6 +334,12 @@ def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[flo
         Series diode / thyristor, or bipolar AC.
     firing_angle_deg : float
         Thyristor delay after the rising zero crossing, in [0, 180) deg (half-wave; 0 = diode).
+    check_startup : bool
+        Also run from rest when the steady state does not hammer: the start-up of a lightly
+        damped feeder switched on at full voltage overshoots its steady motion (up to about
+        twofold) and may strike although the steady state does not (``hammering`` then says
+        so). Costs a time-domain run (0.1-3 s); the default runs it only for a steady state
+        that hammers, to time the first contact.
 
     Returns
     -------
@@ -368,17 +367,16 @@ def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[flo
     current, force, gap = solution.current_a, solution.force_n, solution.air_gap_m
     order = 1 if waveform == "half_wave" else 2
     min_gap = float(np.min(gap))
-    travel = coil.air_gap_m - min_gap
-    stop_distance = coil.air_gap_m - coil.gap_stop_m
     hammering = min_gap <= coil.gap_stop_m
     if not solution.converged and not hammering:
         raise SimulationError(
             f"supply_voltage={voltage!r}: no periodic steady state found at {f:g} Hz after "
             f"{solution.iterations} iterations")
     first_contact = None
-    if hammering or travel > STARTUP_CHECK_FRACTION * stop_distance:
+    if hammering or check_startup:
         from feeder_model.electromagnet.transient import first_contact_from_rest
-        first_contact = first_contact_from_rest(model, f, voltage, waveform, alpha)
+        first_contact = first_contact_from_rest(model, f, voltage, waveform, alpha,
+                                                None if hammering else min_gap)
         hammering = hammering or first_contact is not None
     flux_density = float(np.max(np.abs(solution.flux_linkage_wb))) / (coil.turns
                                                                      * coil.pole_area_m2)

@@ -70,11 +70,14 @@ def modal_data(model):
 
 
 def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, waveform: str,
-                  firing_angle_deg: float, stop_at_contact: bool = True) -> SupplyRun:
+                  firing_angle_deg: float, stop_at_contact: bool = True,
+                  settled_gap=None) -> SupplyRun:
     """Integrate from rest at t = 0 (checked arguments; see the module docstring).
 
     ``program`` is a :class:`~feeder_model.dynamics.waveforms.DriveProgram` whose envelope is
-    the voltage amplitude (V).
+    the voltage amplitude (V). ``settled_gap = (least_gap_m, tolerance_m, periods)``: stop
+    early once the least gap of each of ``periods`` consecutive supply periods is within
+    ``tolerance_m`` of the steady state's ``least_gap_m``.
     """
     coil = coil_from_parameters(model.params)
     _, b, wn, zeta = modal_data(model)
@@ -135,6 +138,7 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     first_contact = None
     count = total
     gap_prev = gap0
+    period_min, period_index, settled_periods = gap0, 0, 0
     # the next firing phase not yet reached (the thyristor fires once a period)
     next_fire = fire + TWO_PI * (math.floor((phase[0] - fire) / TWO_PI) + 1)
     for m in range(steps):
@@ -163,6 +167,17 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
         gap_prev = gap
         if (m + 1) % sub == 0:
             out[:, (m + 1) // sub] = state
+        if settled_gap is not None:
+            period_min = min(period_min, gap)
+            index = int(phase[m + 1] // TWO_PI)
+            if index > period_index:
+                period_index = index
+                close = abs(period_min - settled_gap[0]) <= settled_gap[1]
+                settled_periods = settled_periods + 1 if close else 0
+                period_min = gap
+                if settled_periods >= settled_gap[2] and (m + 1) % sub == 0:
+                    count = (m + 1) // sub + 1
+                    break
     out = out[:, :count]
     time = np.arange(count) * h_out
     eta = out[:3]
@@ -177,18 +192,27 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
 
 
 def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, waveform: str,
-                            firing_angle_deg: float) -> Optional[float]:
+                            firing_angle_deg: float,
+                            steady_min_gap: Optional[float] = None) -> Optional[float]:
     """First contact (s) of a run from rest at a constant supply, None within the start-up.
 
-    The run lasts :data:`DECAY_TIMES` slowest modal decay times (at least 20 periods).
+    The run lasts :data:`DECAY_TIMES` slowest modal decay times (at least 20 periods), or
+    ends once settled: the least gap of every supply period within 1 % of the travel of
+    ``steady_min_gap`` (the steady state's) for 1.5 periods of the slowest mode.
     """
     from feeder_model.dynamics.waveforms import drive_program
     _, _, wn, zeta = modal_data(model)
     duration = max(20.0 / frequency_hz, DECAY_TIMES * float(np.max(1.0 / (zeta * wn))))
     program = drive_program("sine", frequency_hz, supply_voltage)
     rate = STEPS_PER_PERIOD * frequency_hz
-    return run_from_rest(model, duration, rate, program, waveform,
-                         firing_angle_deg).first_contact_s
+    settled = None
+    if steady_min_gap is not None:
+        coil = coil_from_parameters(model.params)
+        tolerance = 0.01 * max(coil.air_gap_m - steady_min_gap, 1e-9)
+        periods = max(3, int(math.ceil(1.5 * frequency_hz * TWO_PI / float(np.min(wn)))))
+        settled = (steady_min_gap, tolerance, periods)
+    return run_from_rest(model, duration, rate, program, waveform, firing_angle_deg,
+                         settled_gap=settled).first_contact_s
 
 
 def _supply_result_class():
