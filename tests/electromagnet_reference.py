@@ -57,13 +57,12 @@ class Reference:
             dlam = self.U * math.cos(self.omega * t) - self.R * current
         return np.concatenate((v, acc, [dlam]))
 
-    def run(self, t_end, t_eval_step=None, stop_at_contact=False):
-        """Integrate from rest; returns (t, y, first_contact or None)."""
+    def run(self, t_end, t_eval_step=None, stop_at_contact=False, t0=0.0, y0=None, on=None):
+        """Integrate from rest at t = 0, or from the state y0 = (q, q', lam) at t0 (conducting
+        if ``on``); returns (t, y, first_contact or None)."""
         opts = dict(method="DOP853", rtol=1e-10, atol=1e-13)
-        ts, ys = [np.array([0.0])], [np.zeros((7, 1))]
-        y0 = np.zeros(7)
-        t0 = 0.0
-        T = 1.0 / self.f
+        y0 = np.zeros(7) if y0 is None else np.asarray(y0, float)
+        ts, ys = [np.array([t0])], [y0[:, None]]
         contact = lambda t, y, on: self.gap(y[:3]) - self.stop  # noqa: E731
         contact.terminal = stop_at_contact
         contact.direction = -1
@@ -71,11 +70,8 @@ class Reference:
         extinct.terminal = True
         extinct.direction = -1
         first = None
-        if self.waveform == "full_wave":
-            segments = [(0.0, t_end, True)]
-        else:
-            segments = None
-        on = self.waveform == "full_wave" or (self.alpha == 0.0)
+        if on is None:
+            on = self.waveform == "full_wave" or (self.alpha == 0.0)
         while t0 < t_end - 1e-15:
             if self.waveform == "full_wave":
                 t1 = t_end

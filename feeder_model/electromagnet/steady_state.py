@@ -61,6 +61,8 @@ class PeriodicSupplySolution:
         magnet (N) and the gap (m).
     displacement : ndarray, shape (4, n)
         ``zb, theta_b, zp, theta_p`` (m, rad).
+    velocity : ndarray, shape (4, n)
+        Their rates (m/s, rad/s).
     acceleration : ndarray, shape (4, n)
         Their second derivatives (m/s^2, rad/s^2).
     force_harmonics : ndarray
@@ -76,6 +78,7 @@ class PeriodicSupplySolution:
     force_n: np.ndarray
     air_gap_m: np.ndarray
     displacement: np.ndarray
+    velocity: np.ndarray
     acceleration: np.ndarray
     force_harmonics: np.ndarray
     iterations: int
@@ -196,20 +199,45 @@ def flux_over_period(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: f
     decay, p1, p2 = _phi_weights(beta_step * step_s)
     v1 = np.roll(voltage, -1)
     drive = step_s * (voltage * (p1 - p2) + v1 * p2)
-    a_list, b_list = decay.tolist(), drive.tolist()
+    log_decay = -beta_step * step_s
+    if -float(np.sum(log_decay)) < MAX_VECTOR_DECAY:
+        return _flux_vectorized(log_decay, drive, rectified)
+    return _flux_stepped(decay.tolist(), drive.tolist(), rectified)
+
+
+#: Largest decay exponent int beta dt over a period solved in closed form (vectorized); a
+#: coil whose L/R is shorter steps sample by sample (exp would overflow).
+MAX_VECTOR_DECAY = 600.0
+
+
+def _flux_vectorized(log_decay: np.ndarray, drive: np.ndarray, rectified: bool) -> np.ndarray:
+    """``lambda_{m+1} = a_m lambda_m + b_m`` in closed form: ``P_m (lambda_0 + sum b_j / P_{j+1})``."""
+    n = drive.shape[0]
+    log_p = np.concatenate(([0.0], np.cumsum(log_decay)))            # log P_m, m = 0..n
+    partial = np.concatenate(([0.0], np.cumsum(drive * np.exp(-log_p[1:]))))
+    p = np.exp(log_p)
+    forced = p * partial                                              # lambda_m from 0
+    if rectified:
+        off = np.flatnonzero(forced[1:n] <= 0.0)
+        if off.size:
+            out = forced[:n].copy()
+            out[off[0] + 1:] = 0.0
+            return out
+    lam0 = forced[n] / (1.0 - p[n])
+    return forced[:n] + lam0 * p[:n]
+
+
+def _flux_stepped(a_list, b_list, rectified: bool) -> np.ndarray:
+    """The same recursion sample by sample (any decay)."""
     n = len(a_list)
     out = [0.0] * n
     lam = 0.0
-    extinct = False
     if rectified:
         for m in range(n - 1):
             lam = a_list[m] * lam + b_list[m]
             if lam <= 0.0:
-                extinct = True
-                break
+                return np.array(out)
             out[m + 1] = lam
-        if extinct:
-            return np.array(out)
     # No extinction (or full-wave): lambda_n = P lambda_0 + B is linear; the periodic lambda_0
     # is B / (1 - P); then the period once more from it.
     product, lam = 1.0, 0.0
@@ -292,6 +320,8 @@ class _PeriodicProblem:
         spectrum = np.fft.rfft(force)
         gap = self.coil.air_gap_m - np.fft.irfft(spectrum * self.closure, n=self.n)
         displacement = np.fft.irfft(spectrum * self.response, n=self.n, axis=-1)
+        velocity = np.fft.irfft(1j * self.omega_k * spectrum * self.response, n=self.n,
+                                axis=-1)
         acceleration = np.fft.irfft(-(self.omega_k ** 2) * spectrum * self.response, n=self.n,
                                     axis=-1)
         reluctance = self.coil.iron_length_m + np.maximum(gap, self.coil.gap_stop_m)
@@ -300,7 +330,8 @@ class _PeriodicProblem:
         harmonics[0] *= 0.5
         return PeriodicSupplySolution(
             time_s=self.time, voltage_v=self.voltage, current_a=current, flux_linkage_wb=flux,
-            force_n=force, air_gap_m=gap, displacement=displacement, acceleration=acceleration,
+            force_n=force, air_gap_m=gap, displacement=displacement, velocity=velocity,
+            acceleration=acceleration,
             force_harmonics=harmonics, iterations=iterations, converged=converged)
 
 
