@@ -1,0 +1,287 @@
+"""The electromagnet fed by a supply voltage (issue 18): eq. 19, the coupled coil and mechanics.
+
+References: the paper's eq. 19 (section 3.4), the Fourier series of a half-wave rectified
+current squared, the static deflection K^-1 Q F, and an independent stiff-accurate solve of
+the coupled ODE written in tests/electromagnet_reference.py from the equations (scipy's
+solve_ivp, DOP853, rtol 1e-10), not from feeder_model.electromagnet.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import feeder_model
+from feeder_model.core.errors import DriveCommandError, FeederConfigError
+from feeder_model.electromagnet import eq19_force
+from feeder_model.electromagnet.steady_state import periodic_supply_solution
+
+from electromagnet_reference import MU0, Reference
+
+MAINS = 325.3  # V, the presets' supply_voltage
+
+
+@pytest.fixture(scope="module")
+def bfv():
+    return feeder_model.load("bfv")
+
+
+def resistive(model, stiff=False):
+    """A coil whose L/R (7.9 us) is 2500 times shorter than the period: i = V/R."""
+    changes = dict(coil_turns=10, coil_resistance=10.0, pole_area=1e-3)
+    if stiff:  # the gap held fixed: springs and mounts 1e4 times stiffer
+        changes.update(spring_stiffness=model.params.spring_stiffness * 1e4,
+                       mount_stiffness_vertical=1e9, mount_stiffness_horizontal=1e9)
+    return model.with_parameters(**changes)
+
+
+def test_eq19_as_printed(bfv):
+    """Bug caught: a factor 2, a/mu_r dropped or squared wrongly in eq. 19."""
+    p = bfv.params
+    ell = p.iron_path_length / p.iron_relative_permeability
+    expected = (p.coil_turns ** 2 * p.pole_area * 4e-7 * math.pi * 200.0 ** 2
+                / (2 * p.coil_resistance ** 2 * (ell + 0.001) ** 2))
+    assert eq19_force(p, 200.0, 0.001) == pytest.approx(expected, rel=1e-9)
+    assert eq19_force(p, 200.0) == pytest.approx(expected * (ell + 0.001) ** 2
+                                                 / (ell + p.air_gap) ** 2, rel=1e-9)
+
+
+def test_static_limit_is_eq19(bfv):
+    """Resistive coil, gap held: the force peak is eq. 19 at the supply amplitude and the
+    current peak U/R. Bug caught: F = i^2 dL/du without the 1/2, the flux or the current
+    of the wrong gap, a voltage step error in the exponential integrator."""
+    model = resistive(bfv, stiff=True)
+    result = model.supply_steady_state(50.0, 100.0)
+    assert result.min_air_gap_m == pytest.approx(model.params.air_gap, rel=1e-4)
+    assert result.current_peak_a == pytest.approx(100.0 / 10.0, rel=1e-4)
+    assert result.force_peak_n == pytest.approx(eq19_force(model.params, 100.0), rel=1e-4)
+
+
+def test_half_wave_force_harmonics_of_a_resistive_coil(bfv):
+    """A half-wave current i = I max(0, cos wt) gives F ~ i^2 with mean 1/4, fundamental
+    4/(3 pi) = 0.424 and 2nd harmonic 1/4 of the peak. Bug caught: the diode conducting
+    on the wrong half-cycle or too long, a full-wave force, harmonics scaled by 1/N wrongly."""
+    model = resistive(bfv, stiff=True)
+    solution = periodic_supply_solution(model, 50.0, 100.0)
+    peak = solution.force_n.max()
+    h = np.abs(solution.force_harmonics)
+    assert h[0] / peak == pytest.approx(0.25, abs=1e-3)
+    assert h[1] / peak == pytest.approx(4 / (3 * math.pi), abs=1e-3)
+    assert h[2] / peak == pytest.approx(0.25, abs=1e-3)
+
+
+def test_full_wave_vibrates_at_twice_the_frequency(bfv):
+    """Bipolar AC: F ~ cos^2, mean and 2nd harmonic 1/2 of the peak, nothing at f. Bug
+    caught: a rectifier left in the full-wave supply, the vibration frequency reported as f."""
+    model = resistive(bfv, stiff=True)
+    result = model.supply_steady_state(50.0, 100.0, waveform="full_wave")
+    assert result.vibration_frequency_hz == 100.0
+    assert result.force_mean_n / result.force_peak_n == pytest.approx(0.5, abs=1e-3)
+    assert result.equivalent_magnet_force_n / result.force_peak_n == pytest.approx(0.5, abs=1e-3)
+    h = np.abs(periodic_supply_solution(model, 50.0, 100.0, "full_wave").force_harmonics)
+    assert h[1] < 1e-6 * h[2]
+
+
+@pytest.fixture(scope="module")
+def nominal(bfv):
+    """The BFV at 230 V mains, 50 Hz half-wave, and the reference over 12 periods started
+    from the steady state's state at the firing instant: a periodic solution that is right
+    stays on its orbit (errors of the start decay with the damping)."""
+    solution = periodic_supply_solution(bfv, 50.0, MAINS)
+    ref = Reference(bfv, 50.0, MAINS)
+    y0 = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0],
+                         [solution.flux_linkage_wb[0]]))
+    t0 = float(solution.time_s[0])
+    periods = 12
+    step = 1.0 / (50.0 * 1024)
+    t, y, _ = ref.run(t0 + periods / 50.0, t_eval_step=step, t0=t0, y0=y0, on=True)
+    last = (t >= t0 + (periods - 1) / 50.0 - 1e-12)
+    return bfv, solution, ref, t[last], y[:, last]
+
+
+def _harmonics(t, signal, frequency, orders=3):
+    """Fourier amplitudes of a sampled periodic signal (trapezoid over one period)."""
+    w = 2 * math.pi * frequency
+    period = t[-1] - t[0]
+    out = [np.trapezoid(signal, t) / period]
+    for k in range(1, orders):
+        out.append(abs(np.trapezoid(signal * np.exp(-1j * k * w * t), t)) * 2 / period)
+    return np.array(out)
+
+
+def test_steady_state_against_the_reference_solve(nominal):
+    """Current, force harmonics, least gap and accelerations within 1 % of the reference.
+    Bug caught: a wrong sign of the closure (the gap opening under attraction), the
+    reluctance missing a/mu_r, the mechanics at the wrong harmonic, the periodic flux of a
+    continuous conduction wrong."""
+    model, solution, ref, t, y = nominal
+    q, v, lam = y[:3], y[3:6], y[6]
+    gap = ref.gap(q)
+    current = lam * (ref.ell + gap) / ref.k
+    force = lam ** 2 / (2 * ref.k)
+    assert solution.current_a.max() == pytest.approx(current.max(), rel=0.01)
+    assert math.sqrt(np.mean(solution.current_a ** 2)) == pytest.approx(
+        math.sqrt(np.trapezoid(current ** 2, t) / (t[-1] - t[0])), rel=0.01)
+    mine = np.abs(solution.force_harmonics[:3])
+    theirs = _harmonics(t, force, 50.0)
+    np.testing.assert_allclose(mine, theirs, rtol=0.01)
+    assert solution.air_gap_m.min() == pytest.approx(gap.min(), rel=0.01)
+    acc = np.array([ref.rhs(ti, yi, True)[3:6] for ti, yi in zip(t, y.T)]).T
+    result = model.supply_steady_state(50.0, MAINS)
+    assert result.accelerations["base_vertical"] == pytest.approx(np.abs(acc[0]).max(),
+                                                                  rel=0.01)
+    assert result.accelerations["bowl_vertical"] == pytest.approx(np.abs(acc[2]).max(),
+                                                                  rel=0.01)
+    a = model.basis.constraint
+    theta_p = acc[1] + a * (acc[0] - acc[2])
+    assert result.accelerations["bowl_angular"] == pytest.approx(np.abs(theta_p).max(),
+                                                                 rel=0.01)
+
+
+def test_energy_balance(nominal):
+    """Electrical power = copper loss + power dissipated by the damping (the reference's
+    mean v^T C v), within 0.5 %. Bug caught: power of one coil instead of all, V i at the
+    wrong samples, a force that does no work on the closure (wrong Q)."""
+    model, _, ref, t, y = nominal
+    result = model.supply_steady_state(50.0, MAINS)
+    v = y[3:6]
+    damping = np.trapezoid(np.einsum("it,ij,jt->t", v, ref.C, v), t) / (t[-1] - t[0])
+    assert result.electrical_power_w - result.copper_loss_w == pytest.approx(damping, rel=0.005)
+    assert result.copper_loss_w == pytest.approx(
+        model.params.magnet_count * model.params.coil_resistance
+        * result.current_rms_a ** 2, rel=1e-9)
+
+
+def test_the_mean_force_pulls_the_mean_gap_shut(nominal):
+    """The DC part of a half-wave force closes the mean gap by its static deflection
+    Q.K^-1 Q F_mean / n_e. Bug caught: the DC bin dropped from the response, the closure
+    direction reversed."""
+    model, solution, *_ = nominal
+    K = np.array(model.basis.stiffness)
+    Q = np.array(model.basis.excitation)
+    f_mean = solution.force_n.mean()
+    static = Q @ np.linalg.solve(K, Q * f_mean) / model.params.magnet_count
+    assert static > 0
+    assert model.params.air_gap - solution.air_gap_m.mean() == pytest.approx(static, rel=1e-6)
+
+
+def test_the_thyristor_delay_lowers_the_force(bfv):
+    """Bug caught: firing measured from the wrong zero crossing (a delay that raises the
+    force), or the thyristor ignored."""
+    forces = [bfv.supply_steady_state(50.0, MAINS, firing_angle_deg=a).equivalent_magnet_force_n
+              for a in (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)]
+    assert all(b < a for a, b in zip(forces, forces[1:])), forces
+    assert forces[-1] < 0.1 * forces[0]
+
+
+def _lag_deg(solution, frequency=50.0):
+    """Phase lag of the current's fundamental behind the voltage U cos(w t) (deg)."""
+    w = 2 * math.pi * frequency
+    c = np.mean(solution.current_a * np.exp(-1j * w * solution.time_s))
+    return -math.degrees(np.angle(c))
+
+
+def test_the_inductive_current_lags(bfv):
+    """The BFV's coil (omega L / R = 32 at rest: arctan 88 deg for a linear coil) lags by
+    more than 60 deg (the rectifier and the moving gap take some off), a resistive coil's
+    current is in phase. Bug caught: i = V/R, a lead instead of a lag."""
+    assert 60.0 < _lag_deg(periodic_supply_solution(bfv, 50.0, MAINS)) < 90.0
+    resistive_solution = periodic_supply_solution(resistive(bfv, stiff=True), 50.0, 100.0)
+    assert abs(_lag_deg(resistive_solution)) < 0.5
+
+
+def test_twice_the_voltage_hammers_and_the_first_contact_agrees(bfv):
+    """Safe at its supply, the BFV strikes at twice it; the first contact of the run from rest
+    within 1 % of the reference's contact event. Bug caught: contact tested on the wrong
+    side of the stop, the firing of later periods missed (no build-up), a time off by a step."""
+    assert not bfv.supply_steady_state(50.0, MAINS).hammering
+    result = bfv.supply_steady_state(50.0, 2 * MAINS)
+    assert result.hammering and result.first_contact_s is not None
+    _, _, first = Reference(bfv, 50.0, 2 * MAINS).run(1.0, stop_at_contact=True)
+    assert first is not None
+    assert result.first_contact_s == pytest.approx(first, rel=0.01)
+
+
+def test_simulate_under_a_supply_matches_the_reference(bfv):
+    """The run from rest's current and gap over 0.1 s within 1e-4 of the reference's peaks.
+    Bug caught: a firing missed at a step end, the extinction not switching the coil off."""
+    result = bfv.simulate(0.1, 10_000.0, 50.0, supply_voltage=MAINS)
+    t, y, _ = Reference(bfv, 50.0, MAINS).run(0.1, t_eval_step=1e-4)
+    ref = Reference(bfv, 50.0, MAINS)
+    gap = np.interp(result.time, t, ref.gap(y[:3]))
+    lam = np.interp(result.time, t, y[6])
+    assert np.max(np.abs(result.air_gap - gap)) < 1e-4 * bfv.params.air_gap
+    current = lam * (ref.ell + gap) / ref.k
+    assert np.max(np.abs(result.current - current)) < 1e-3 * current.max()
+    assert result.first_contact_s is None
+    assert result.drive_force.max() == pytest.approx((lam ** 2 / (2 * ref.k)).max(), rel=1e-3)
+
+
+def test_the_presets_give_table_3s_force_without_hammering():
+    """Bug caught: preset coil parameters that do not give the paper's force (325 N, 116 N)."""
+    for name, force in (("bfv", 325.0), ("bft", 116.0)):
+        result = feeder_model.load(name).supply_steady_state(50.0)
+        assert result.equivalent_magnet_force_n == pytest.approx(force, rel=0.005)
+        assert not result.hammering and not result.saturated
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: m.supply_steady_state(50.0, -1.0), r"^supply_voltage=-1\.0: must be in"),
+    (lambda m: m.supply_steady_state(50.0, float("nan")), r"^supply_voltage=nan: must be finite"),
+    (lambda m: m.supply_steady_state(50.0, firing_angle_deg=180.0),
+     r"^firing_angle_deg=180\.0: must be in \[0, 180\)"),
+    (lambda m: m.supply_steady_state(50.0, firing_angle_deg=-1.0), r"^firing_angle_deg=-1\.0"),
+    (lambda m: m.supply_steady_state(50.0, waveform="dc"), r"^waveform='dc': unknown supply"),
+])
+def test_bad_commands_give_one_clear_error(bfv, call, message):
+    """Bug caught: NaN or a negative voltage accepted (a NaN prediction), angles out of range
+    accepted."""
+    with pytest.raises(DriveCommandError, match=message):
+        call(bfv)
+
+
+@pytest.mark.parametrize("changes, message", [
+    (dict(gap_stop=0.0015), r"^air_gap=0\.0015: must be > gap_stop"),
+    (dict(gap_stop=0.002), r"^air_gap=0\.0015: must be > gap_stop"),
+    (dict(coil_turns=0), r"^coil_turns=0: must be an integer"),
+    (dict(coil_turns=1.5), r"^coil_turns=1\.5: must be an integer"),
+    (dict(coil_resistance=0.0), r"^coil_resistance=0\.0: must be > 0"),
+    (dict(iron_relative_permeability=0.5), r"^iron_relative_permeability=0\.5: must be in"),
+    (dict(air_gap=float("nan")), r"^air_gap=nan: must be finite"),
+])
+def test_bad_coil_parameters_give_one_clear_error(bfv, changes, message):
+    """Bug caught: an armature resting on its pole, a fractional turn count accepted."""
+    with pytest.raises(FeederConfigError, match=message):
+        bfv.with_parameters(**changes)
+
+
+def test_the_coil_group_is_all_or_none(bfv):
+    """Bug caught: a half-given coil accepted (a None in the physics)."""
+    mapping = bfv.params.to_mapping()
+    del mapping["pole_area"]
+    with pytest.raises(FeederConfigError, match=r"^pole_area: missing, the coil parameters go"):
+        feeder_model.FeederModel.from_mapping(mapping)
+    for key in ("coil_turns", "coil_resistance", "pole_area", "air_gap", "iron_path_length",
+                "iron_relative_permeability", "gap_stop", "saturation_flux_density",
+                "supply_voltage"):
+        mapping.pop(key, None)
+    bare = feeder_model.FeederModel.from_mapping(mapping)
+    with pytest.raises(FeederConfigError, match=r"^coil_turns: missing, the supply-voltage"):
+        bare.supply_steady_state(50.0, 100.0)
+
+
+def test_saturation_warns(bfv):
+    """Bug caught: a flux density above the steel's saturation passing silently."""
+    model = bfv.with_parameters(saturation_flux_density=0.5)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = model.supply_steady_state(50.0)
+    assert result.saturated and result.flux_density_peak_t > 0.5
+    assert any("saturation_flux_density" in str(w.message) for w in caught)
+    p = model.params
+    lam_peak = periodic_supply_solution(model, 50.0, p.supply_voltage).flux_linkage_wb.max()
+    assert result.flux_density_peak_t == pytest.approx(lam_peak / (p.coil_turns * p.pole_area))
+    assert MU0 == pytest.approx(1.25663706212e-6, rel=1e-9)
