@@ -118,7 +118,7 @@ def test_steady_state_against_the_reference_solve(nominal):
     reluctance missing a/mu_r, the mechanics at the wrong harmonic, the periodic flux of a
     continuous conduction wrong."""
     model, solution, ref, t, y = nominal
-    q, v, lam = y[:3], y[3:6], y[6]
+    q, lam = y[:3], y[6]
     gap = ref.gap(q)
     current = lam * (ref.ell + gap) / ref.k
     force = lam ** 2 / (2 * ref.k)
