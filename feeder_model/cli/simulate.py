@@ -35,10 +35,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="drive frequency (Hz); required unless --schedule")
     parser.add_argument("--amplitude", type=float, default=None, metavar="N",
                         help="peak force of one magnet (N); default: magnet_force")
-    parser.add_argument("--waveform", default="sine", metavar="W",
+    parser.add_argument("--waveform", default=None, metavar="W",
                         help="sine (F cos phi, biased or permanent-magnet drive), half_wave "
                              "(F max(0, cos phi)^2, half-wave rectified), full_wave "
-                             "(F cos^2 phi, unrectified AC: vibration at 2f); default sine")
+                             "(F cos^2 phi, unrectified AC: vibration at 2f); default sine. "
+                             "With --voltage: the supply, half_wave (diode or thyristor, "
+                             "the default) or full_wave")
+    parser.add_argument("--voltage", type=float, default=None, metavar="V",
+                        help="drive the magnets by their coils fed by a supply of this "
+                             "amplitude (V) instead of a force; the ramp and the schedule's "
+                             "third column act on the voltage; needs the coil parameters")
+    parser.add_argument("--firing-angle", dest="firing_angle", type=float, default=0.0,
+                        metavar="DEG", help="with --voltage: thyristor delay after the rising "
+                                            "zero crossing, [0, 180) deg; default 0 (diode)")
     parser.add_argument("--duration", type=float, default=5.0, metavar="S",
                         help="length of the run from rest (s); default 5")
     parser.add_argument("--rate", type=float, default=None, metavar="HZ",
@@ -94,8 +103,46 @@ def default_rate(args) -> float:
         highest_drive = args.frequency
     else:
         return DEFAULT_RATE_HZ  # simulate() names the bad frequency
-    order = highest_significant_harmonic(check_waveform(args.waveform))
+    order = highest_significant_harmonic(check_waveform(_waveform(args)))
     return float(max(DEFAULT_RATE_HZ, 50.0 * order * highest_drive))
+
+
+def _waveform(args) -> str:
+    if args.waveform is not None:
+        return args.waveform
+    return "sine" if args.voltage is None else "half_wave"
+
+
+def supply_summary_data(model, result, args) -> dict:
+    """The JSON of ``simulate --voltage --json``: run, peaks, the supply's steady state."""
+    program = result.program
+    final_frequency = float(program.frequency_at(result.time[-1]))
+    final_voltage = float(program.envelope_at(max(result.time[-1], program.settled_from_s)))
+    steady = model.supply_steady_state(final_frequency, final_voltage,
+                                       waveform=result.waveform,
+                                       firing_angle_deg=result.firing_angle_deg)
+    return {
+        "config": args.config,
+        "waveform": result.waveform,
+        "firing_angle_deg": result.firing_angle_deg,
+        "duration_s": float(result.time[-1]),
+        "sample_rate_hz": result.sample_rate_hz,
+        "samples": len(result),
+        "ramp_s": result.ramp_s,
+        "schedule": args.schedule,
+        "frequency_hz": final_frequency,
+        "supply_voltage_v": final_voltage,
+        "magnet_force_n": steady.equivalent_magnet_force_n,
+        "natural_frequencies_hz": list(result.natural_frequencies_hz),
+        "first_contact_s": result.first_contact_s,
+        "peak": {**result.peaks(), "current": float(np.max(np.abs(result.current))),
+                 "min_air_gap": float(np.min(result.air_gap))},
+        "steady_state": {**steady.to_dict(),
+                         "peak": {"acceleration": steady.accelerations,
+                                  "floor_force": steady.floor_forces}},
+        "steady_from_s": program.settled_from_s,
+        "settling_time_s": None,
+    }
 
 
 def summary_data(model, result, args) -> dict:
@@ -161,9 +208,14 @@ def csv_columns(result):
                                                                        ACCELERATION_UNITS)]
     columns += [(f"floor_{k} [{u}]", result.floor_force[k]) for k, u in zip(FLOOR_FORCE_KEYS,
                                                                             FLOOR_FORCE_UNITS)]
+    supply = hasattr(result, "current")
     columns += [("drive_force [N]", result.drive_force),
                 ("drive_frequency [Hz]", result.drive_frequency),
-                ("drive_envelope [N]", result.drive_envelope)]
+                ("drive_envelope [V]" if supply else "drive_envelope [N]",
+                 result.drive_envelope)]
+    if supply:
+        columns += [("supply_voltage [V]", result.supply_voltage),
+                    ("current [A]", result.current), ("air_gap [m]", result.air_gap)]
     return columns
 
 
@@ -190,12 +242,22 @@ def run(args: argparse.Namespace) -> int:
     total = sample_count(args.duration, args.rate) if args.duration > 0 and args.rate > 0 else 0
     progress = _Progress(total, "simulate", total > PROGRESS_SAMPLES or args.mcap is not None)
     try:
-        result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
-                                args.waveform, args.ramp, args.schedule, progress=progress)
+        if args.voltage is not None:
+            result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
+                                    _waveform(args), args.ramp, args.schedule,
+                                    progress=progress, supply_voltage=args.voltage,
+                                    firing_angle_deg=args.firing_angle)
+        else:
+            result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
+                                    _waveform(args), args.ramp, args.schedule,
+                                    progress=progress)
     finally:
         progress.close()
-    data = summary_data(model, result, args)
-    if data["samples_per_period_of_highest_harmonic"] < 50:
+    if args.voltage is not None:
+        data = supply_summary_data(model, result, args)
+    else:
+        data = summary_data(model, result, args)
+    if data.get("samples_per_period_of_highest_harmonic", 50) < 50:
         print(f"feeder-model: warning: {data['samples_per_period_of_highest_harmonic']:.1f} "
               "samples a period of the highest significant harmonic: below 50, the signals may "
               "be off by more than 1e-3 of their peak", file=sys.stderr)
@@ -221,8 +283,28 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(data)
         return 0
+    if args.voltage is not None:
+        print_supply_summary(data)
+        return 0
     print_summary(data)
     return 0
+
+
+def print_supply_summary(data: dict) -> None:
+    print(f"{data['config']}: {data['waveform']} supply, {data['samples']} samples at "
+          f"{data['sample_rate_hz']:g} Hz ({data['duration_s']:g} s), final supply "
+          f"{data['supply_voltage_v']:g} V at {data['frequency_hz']:g} Hz")
+    if data["first_contact_s"] is not None:
+        print(f"HAMMERING: the armature strikes its stop at {data['first_contact_s']:.4f} s "
+              "(the run ends there)")
+    peak, steady = data["peak"], data["steady_state"]
+    rows = [["coil current, peak", "A", peak["current"], steady["current_peak_a"]],
+            ["least air gap", "m", peak["min_air_gap"], steady["min_air_gap_m"]]]
+    rows += [[key, unit, peak["acceleration"][key], steady["accelerations"][key]]
+             for key, unit in zip(ACCELERATION_KEYS, ACCELERATION_UNITS)]
+    print(format_table(["signal", "unit", "peak over run", "steady peak"], rows))
+    for name, path in data.get("outputs", {}).items():
+        print(f"{name}: {path}")
 
 
 def print_summary(data: dict) -> None:

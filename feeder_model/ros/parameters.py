@@ -51,8 +51,10 @@ def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
             descriptor.additional_constraints = (
                 "> 0" if spec.low_open else "not within 1 deg of 90 deg")
     elif spec.kind == "int":
+        # An optional integer (coil_turns) takes 0 for "not set", as the doubles take 0.0.
+        low = min(0, int(spec.low)) if not spec.required else int(spec.low)
         descriptor.integer_range = [
-            IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
+            IntegerRange(from_value=low, to_value=int(spec.high), step=1)]
     elif spec.kind == "float_list":
         descriptor.additional_constraints = (
             f"{spec.length} values, each in [{spec.low:g}, {spec.high:g}]")
@@ -154,7 +156,7 @@ def declare_feeder_parameters(node) -> None:
         if spec.name in NODE_SETTING_DEFAULTS:
             default = NODE_SETTING_DEFAULTS[spec.name]
         elif not spec.required:
-            default = UNSET
+            default = 0 if spec.kind == "int" else UNSET
         else:  # required: must come from the params file
             node.declare_parameter(spec.name, _ROS_TYPE[spec.kind], descriptor_for(spec))
             continue
