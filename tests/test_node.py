@@ -394,7 +394,9 @@ def test_every_core_parameter_is_declared_with_units_and_range(bfv_node):
             low = spec.low if spec.required else min(0.0, spec.low)
             assert descriptor.floating_point_range[0].from_value == low, spec.name
         if spec.kind == "int":
-            assert descriptor.integer_range[0].from_value == spec.low
+            # an optional integer (coil_turns) takes 0 (= not set) too, as the doubles 0.0
+            low = spec.low if spec.required else min(0, spec.low)
+            assert descriptor.integer_range[0].from_value == low, spec.name
 
 
 def test_frame_id_parameter_sets_the_header():

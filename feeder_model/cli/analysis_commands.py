@@ -261,6 +261,40 @@ def run_sensitivity(args) -> int:
     return 0
 
 
+# ----------------------------------------------------------------------- tune --by-voltage
+def run_tune_by_voltage(args) -> int:
+    """``feeder-model tune --by-voltage``: the supply voltage and frequency for the target."""
+    from feeder_model.analysis.voltage_tuning import tune_voltage
+    if args.target_feed_rate is not None:
+        raise AnalysisError("--by-voltage: tunes an acceleration target "
+                            "(--target-bowl-accel), not --target-feed-rate")
+    model = model_from_args(args)
+    result = tune_voltage(model, args.band, target=args.target_bowl_accel,
+                          quantity=args.quantity, waveform=args.waveform,
+                          firing_angle_deg=args.firing_angle, max_voltage=args.max_voltage,
+                          min_margin=args.min_margin, hammering_margin=args.hammering_margin)
+    if args.json:
+        print_json(result.to_dict())
+        return 0
+    b, steady = result.best, result.best.steady
+    unit = _UNITS[result.quantity]
+    print(f"{args.config}: target {result.quantity} = {result.target:g} {unit} (steady peak), "
+          f"{result.waveform} supply, band {result.band_hz[0]:g}-{result.band_hz[1]:g} Hz")
+    rows = [["supply frequency", "Hz", b.frequency_hz],
+            ["supply voltage (amplitude)", "V", b.supply_voltage_v],
+            ["coil current, RMS", "A", steady.current_rms_a],
+            ["force at the vibration frequency", "N", steady.equivalent_magnet_force_n],
+            ["least air gap", "m", steady.min_air_gap_m],
+            ["electrical power", "W", steady.electrical_power_w]]
+    print(format_table(["tuned supply", "unit", "value"], rows))
+    print()
+    rows = [[f"{p.frequency_hz:.4g}", "-" if p.supply_voltage_v is None else p.supply_voltage_v,
+             "-" if p.min_air_gap_m is None else p.min_air_gap_m, p.reason or "ok"]
+            for p in result.table]
+    print(format_table(["frequency [Hz]", "voltage [V]", "least gap [m]", "verdict"], rows))
+    return 0
+
+
 # ----------------------------------------------------------------------- tune
 def _tune_arguments(parser):
     from feeder_model.analysis.tuning import (DEFAULT_LOAD_CHANGE, DEFAULT_MIN_MARGIN,
@@ -299,6 +333,23 @@ def _tune_arguments(parser):
                         help="largest allowed relative change of the target acceleration under "
                              "the load change; default no limit")
     parser.add_argument("--plot", metavar="FILE.png", help="plot the trade-off across the band")
+    voltage = parser.add_argument_group(
+        "by voltage", "--by-voltage: tune the supply voltage amplitude (and the frequency in "
+                      "the band; LO = HI for mains) of the coils instead of the magnet force, "
+                      "refusing drives that hammer; needs the coil parameters")
+    voltage.add_argument("--by-voltage", dest="by_voltage", action="store_true",
+                         help="tune the supply voltage (steady-state peaks of the coupled "
+                              "coil and mechanics)")
+    voltage.add_argument("--waveform", default="half_wave", metavar="W",
+                         help="supply: half_wave (default) or full_wave")
+    voltage.add_argument("--firing-angle", dest="firing_angle", type=float, default=0.0,
+                         metavar="DEG", help="thyristor delay, [0, 180) deg; default 0")
+    voltage.add_argument("--max-voltage", dest="max_voltage", type=float, metavar="V",
+                         help="largest voltage amplitude (V); default 4 x supply_voltage")
+    voltage.add_argument("--hammering-margin", dest="hammering_margin", type=float,
+                         default=0.1, metavar="FRACTION",
+                         help="least distance of the least gap to the stop, fraction of "
+                              "air_gap (default 0.1)")
     _raw(parser, """
         The drive frequency within the band and the magnet force that reach the target bowl
         acceleration with the least floor force (sqrt(F_v^2 + F_t^2)) or the least magnet
@@ -314,6 +365,8 @@ def _tune_arguments(parser):
 
 def run_tune(args) -> int:
     from feeder_model.analysis.tuning import tune
+    if args.by_voltage:
+        return run_tune_by_voltage(args)
     if args.target_feed_rate is not None:
         from feeder_model.cli.tune_feed import run_tune_feed_rate
         return run_tune_feed_rate(args)
