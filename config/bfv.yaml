@@ -42,7 +42,7 @@
     air_gap: 0.0015                    # m, u at rest
     iron_path_length: 0.25             # m, a
     iron_relative_permeability: 2000.0 # mu_r
-    gap_stop: 0.0                      # m, the armature strikes the pole face
+    # gap_stop: default 0 m, the armature strikes the pole face
     saturation_flux_density: 1.5       # T, electrical steel
     supply_voltage: 325.3              # V, amplitude of 230 V rms mains
     # Node settings (ignored by the core)

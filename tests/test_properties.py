@@ -144,6 +144,8 @@ def _physical(spec, value):
         return True  # an empty bowl; the drive off; a plastic landing
     if spec.name == "track_angle_deg" and value in (0.0, -1.0):
         return True  # a level track; the mirror helix
+    if spec.name == "gap_stop" and value == 0.0:
+        return True  # the armature strikes the pole face (the default)
     return False
 
 

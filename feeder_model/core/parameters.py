@@ -224,7 +224,7 @@ class FeederParameters:
     iron_path_length: Optional[float] = _spec(
         "iron_path_length", "float", "m",
         "Length a of the magnetic path in iron (eq. 19; reluctance length a/mu_r + u)",
-        required=False, low=0.0, high=10.0)
+        required=False, low=1e-4, high=10.0)
     iron_relative_permeability: Optional[float] = _spec(
         "iron_relative_permeability", "float", "",
         "Relative permeability mu_r of the iron path (eq. 19), >= 1",
@@ -240,7 +240,7 @@ class FeederParameters:
     supply_voltage: Optional[float] = _spec(
         "supply_voltage", "float", "V",
         "Amplitude U of the nominal supply voltage V = U cos(2 pi f t) of each coil",
-        required=False, low=0.0, high=1e5)
+        required=False, low=1.0, high=1e5)
 
     # ----------------------------------------------------------------- derived quantities
     @property
