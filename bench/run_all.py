@@ -8,7 +8,7 @@
 Sections: 1 single prediction vs naive eigh-per-call; 2 sweep of 10^6 points vs python-control
 (and a numpy batched direct solve); 3 node latency and 1 kHz throughput vs a bare relay over
 DDS; 4 node start-up to the first prediction and peak memory; 5 time-domain simulate (10 s at
-10 kHz) vs scipy.signal.lsim. Ratios are the figures to quote
+10 kHz) vs scipy.signal.lsim; 6 supply_steady_state vs solve_ivp from rest. Ratios are the figures to quote
 (absolute times depend on the machine and its load, recorded in "machine").
 """
 
@@ -32,6 +32,7 @@ if str(ROOT) not in sys.path:
 
 from bench import conveying_bench  # noqa: E402
 from bench import core_bench  # noqa: E402
+from bench import electromagnet_bench  # noqa: E402
 from bench import time_domain_bench  # noqa: E402
 
 
@@ -106,6 +107,8 @@ def summary(results: dict) -> str:
         rows.append(time_domain_bench.summary_line(results["time_domain"]))
     if results.get("conveying"):
         rows.append(conveying_bench.summary_line(results["conveying"]))
+    if results.get("electromagnet"):
+        rows.append(electromagnet_bench.summary_line(results["electromagnet"]))
     n = results.get("node")
     if n:
         r, lat = n["ratios"], n["latency"]
@@ -188,6 +191,8 @@ def main(argv=None) -> int:
             **({"duration_s": 1.0, "repeats": 1, "lsim_repeats": 1} if quick else {}))
     section("conveying", conveying_bench.bench_conveying,
             **({"repeats": 30, "baseline_repeats": 1} if quick else {}))
+    section("electromagnet", electromagnet_bench.bench_electromagnet,
+            **({"repeats": 3, "quick": True} if quick else {}))
     if not args.skip_ros:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         from bench import ros_bench

@@ -60,7 +60,7 @@ class Reference:
     def run(self, t_end, t_eval_step=None, stop_at_contact=False, t0=0.0, y0=None, on=None):
         """Integrate from rest at t = 0, or from the state y0 = (q, q', lam) at t0 (conducting
         if ``on``); returns (t, y, first_contact or None)."""
-        opts = dict(method="DOP853", rtol=1e-10, atol=1e-13)
+        opts = getattr(self, "options", None) or dict(method="DOP853", rtol=1e-10, atol=1e-13)
         y0 = np.zeros(7) if y0 is None else np.asarray(y0, float)
         ts, ys = [np.array([t0])], [y0[:, None]]
         contact = lambda t, y, on: self.gap(y[:3]) - self.stop  # noqa: E731
