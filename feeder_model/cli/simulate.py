@@ -113,6 +113,13 @@ def _waveform(args) -> str:
     return "sine" if args.voltage is None else "half_wave"
 
 
+def _run_fields(result, args) -> dict:
+    """The run's description, common to both summaries."""
+    return {"config": args.config, "waveform": result.waveform,
+            "duration_s": float(result.time[-1]), "sample_rate_hz": result.sample_rate_hz,
+            "samples": len(result), "ramp_s": result.ramp_s, "schedule": args.schedule}
+
+
 def supply_summary_data(model, result, args) -> dict:
     """The JSON of ``simulate --voltage --json``: run, peaks, the supply's steady state."""
     program = result.program
@@ -122,14 +129,8 @@ def supply_summary_data(model, result, args) -> dict:
                                        waveform=result.waveform,
                                        firing_angle_deg=result.firing_angle_deg)
     return {
-        "config": args.config,
-        "waveform": result.waveform,
+        **_run_fields(result, args),
         "firing_angle_deg": result.firing_angle_deg,
-        "duration_s": float(result.time[-1]),
-        "sample_rate_hz": result.sample_rate_hz,
-        "samples": len(result),
-        "ramp_s": result.ramp_s,
-        "schedule": args.schedule,
         "frequency_hz": final_frequency,
         "supply_voltage_v": final_voltage,
         "magnet_force_n": steady.equivalent_magnet_force_n,
@@ -174,13 +175,7 @@ def summary_data(model, result, args) -> dict:
     highest = highest_significant_harmonic(result.waveform) * program.schedule.max_frequency_hz
     steady_dict = steady.to_dict()
     return {
-        "config": args.config,
-        "waveform": result.waveform,
-        "duration_s": float(result.time[-1]),
-        "sample_rate_hz": result.sample_rate_hz,
-        "samples": len(result),
-        "ramp_s": result.ramp_s,
-        "schedule": args.schedule,
+        **_run_fields(result, args),
         "frequency_hz": final_frequency,
         "magnet_force_n": final_force,
         "natural_frequencies_hz": list(result.natural_frequencies_hz),
