@@ -9,7 +9,7 @@ For each preset at its supply (230 V mains, 50 Hz half-wave):
    the start decay with the damping); its last period is the truth;
 2. the accuracy of ``supply_steady_state``: the worst relative error of the force harmonics
    0-2, the least gap and the peak current against the truth;
-3. the baseline a user would write: ``solve_ivp`` (LSODA, rtol 1e-3 x that error) of the same
+3. the baseline a user would write: ``solve_ivp`` (LSODA, rtol 0.1 x that error) of the same
    7-state system from rest, run until the slowest modal transient has decayed below the same
    error (``ln(1/error)`` decay times), its last period evaluated the same way;
 4. the median time of ``supply_steady_state`` (20 runs) and the time of the baseline, both as
@@ -102,7 +102,7 @@ def bench_preset(name: str, repeats: int = 20, quick: bool = False) -> dict:
     duration = decay_times * tau if not quick else 0.2
     periods = math.ceil(duration * f)
     baseline_ref = module.Reference(model, f, voltage)
-    baseline_ref.options = dict(method="LSODA", rtol=max(1e-3 * accuracy, 1e-12), atol=1e-14)
+    baseline_ref.options = dict(method="LSODA", rtol=max(0.1 * accuracy, 1e-12), atol=1e-14)
     start, start_cpu = time.perf_counter(), time.process_time()
     tb, yb, _ = baseline_ref.run(periods / f, t_eval_step=step)
     baseline_s = time.perf_counter() - start

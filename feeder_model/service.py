@@ -25,13 +25,14 @@ True
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Mapping, NamedTuple, Optional
 
 from feeder_model.conveying.solver import REQUIRED_TRACK_KEYS, FeedResult, convey_feeder
 from feeder_model.core.drive import (MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency,
                                      check_magnet_force)
-from feeder_model.core.errors import DriveCommandError
+from feeder_model.core.errors import DriveCommandError, FeederModelError
 from feeder_model.core.monitoring import resonance_margin, validity_note
 from feeder_model.core.node_settings import NodeSettings
 from feeder_model.core.outputs import Prediction
@@ -50,6 +51,9 @@ REJECTION_REPORTS_PER_S = 10.0
 CONVEYING_MAX_CYCLES = 200
 FREQUENCY_TOPIC = "drive/frequency"
 AMPLITUDE_TOPIC = "drive/amplitude"
+VOLTAGE_TOPIC = "drive/voltage"
+#: Default hammering margin (fraction of ``air_gap``) when the setting is 0.
+DEFAULT_HAMMERING_FRACTION = 0.1
 
 
 def _warn(level, message: str, warning: str) -> tuple:
@@ -118,6 +122,10 @@ class FeederService:
         self.settings = NodeSettings() if settings is None else settings
         self.frequency_hz: Optional[float] = None
         self.magnet_force_n: Optional[float] = None  # None: the magnet_force parameter
+        # The newest drive command of either kind wins: a drive/voltage sets this (V
+        # amplitude, half-wave), a drive/amplitude clears it.
+        self.supply_voltage_v: Optional[float] = None
+        self.supply = None  # SupplySteadyState of self.prediction under a voltage drive
         self.prediction: Optional[Prediction] = None
         self.accepted = 0
         self.rejected = 0
@@ -160,13 +168,48 @@ class FeederService:
         except DriveCommandError as exc:
             return self._reject(AMPLITUDE_TOPIC, exc, now_s)
         self.magnet_force_n = force
+        self.supply_voltage_v = None
         return self._accept(now_s)
+
+    def voltage_command(self, value, now_s: float) -> CommandOutcome:
+        """A ``drive/voltage`` command (V, amplitude of a half-wave supply at the commanded
+        frequency): the coils and the moving gap decide the force (needs the coil)."""
+        from feeder_model.electromagnet.coil import check_supply_voltage, coil_from_parameters
+        try:
+            coil_from_parameters(self.model.params)
+            voltage = check_supply_voltage(value)
+        except FeederModelError as exc:
+            return self._reject(VOLTAGE_TOPIC, exc, now_s)
+        previous = self.supply_voltage_v
+        self.supply_voltage_v = voltage
+        try:
+            return self._accept(now_s)
+        except FeederModelError as exc:  # no steady state: keep the last valid state
+            self.supply_voltage_v = previous
+            return self._reject(VOLTAGE_TOPIC, exc, now_s)
+
+    def _predict(self, model: FeederModel) -> Prediction:
+        """The prediction of the current drive by ``model`` (and its supply steady state).
+
+        Under a voltage drive the vibration topics carry the linear response to the force's
+        harmonic at the vibration frequency (``equivalent_magnet_force_n``).
+        """
+        if self.supply_voltage_v is None:
+            self.supply = None
+            return model.predict(self.frequency_hz, self.magnet_force_n)
+        with warnings.catch_warnings():  # saturation: reported in the diagnostics
+            warnings.simplefilter("ignore", RuntimeWarning)
+            supply = model.supply_steady_state(self.frequency_hz, self.supply_voltage_v)
+        prediction = model.predict(supply.vibration_frequency_hz,
+                                   supply.equivalent_magnet_force_n)
+        self.supply = supply
+        return prediction
 
     def _accept(self, now_s: float) -> CommandOutcome:
         prediction = None
         if self.frequency_hz is not None:
             # One reference: the whole prediction comes from one model.
-            prediction = self.model.predict(self.frequency_hz, self.magnet_force_n)
+            prediction = self._predict(self.model)
             self.prediction = prediction
         self.accepted += 1
         recovered = self.last_rejection is not None
@@ -220,7 +263,9 @@ class FeederService:
         self._level_key = self._operating_key()
         if update.model is None or self.frequency_hz is None:
             return None
-        self.prediction = update.model.predict(self.frequency_hz, self.magnet_force_n)
+        if self.supply_voltage_v is not None and not update.model.params.has_coil:
+            self.supply_voltage_v = None  # the coil is gone: back to the magnet_force drive
+        self.prediction = self._predict(update.model)
         return self.prediction
 
     # ------------------------------------------------------------------ conveying
@@ -296,7 +341,19 @@ class FeederService:
         band = self.settings.resonance_warning_band
         near = resonance_margin(self.model.natural_frequencies, f).within(band)
         return (near, f > self.model.params.rigid_body_limit,
-                self.magnet_force_in_force_n == 0.0)
+                self.magnet_force_in_force_n == 0.0, self._gap_level())
+
+    def _gap_level(self):
+        """``None`` (no voltage drive), ``"ok"``, ``"near"`` (within the hammering margin) or
+        ``"contact"`` for the current supply steady state."""
+        supply = self.supply
+        if supply is None:
+            return None
+        if supply.hammering:
+            return "contact"
+        params = self.model.params
+        margin = self.settings.hammering_margin or DEFAULT_HAMMERING_FRACTION * params.air_gap
+        return "near" if supply.min_air_gap_m < params.gap_stop_m + margin else "ok"
 
     def _level_changed(self) -> bool:
         key = self._operating_key()
@@ -350,6 +407,27 @@ class FeederService:
                 message = (f"drive {f:g} Hz within {100 * abs(margin.relative_distance):.2f} % "
                            f"of mode {margin.mode} ({margin.natural_frequency_hz:.2f} Hz): "
                            "fragile operating point")
+        supply = self.supply if prediction is not None else None
+        if supply is not None:
+            params = model.params
+            values += [("supply_voltage_v", f"{supply.supply_voltage_v:.6g}"),
+                       ("coil_current_rms_a", f"{supply.current_rms_a:.6g}"),
+                       ("min_air_gap_m", f"{supply.min_air_gap_m:.6g}"),
+                       ("equivalent_magnet_force_n", f"{supply.equivalent_magnet_force_n:.6g}"),
+                       ("flux_density_peak_t", f"{supply.flux_density_peak_t:.4g}")]
+            gap = self._gap_level()
+            if gap == "contact":
+                level, message = Level.ERROR, (
+                    f"hammering: at {supply.supply_voltage_v:g} V the armature strikes its stop "
+                    f"(gap_stop {params.gap_stop_m:g} m); lower the voltage")
+            elif gap == "near":
+                level, message = _warn(level, message, (
+                    f"least air gap {1e3 * supply.min_air_gap_m:.3g} mm within the hammering "
+                    "margin of the stop"))
+            if supply.saturated:
+                level, message = _warn(level, message, (
+                    f"flux density {supply.flux_density_peak_t:.3g} T above "
+                    "saturation_flux_density"))
         feed = self.feed if (prediction is not None and self._feed_of is prediction) else None
         if feed is not None:
             values += [("conveying_regime", feed.regime),

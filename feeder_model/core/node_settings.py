@@ -25,9 +25,13 @@ NODE_SETTING_SPECS: tuple = (
                   "(0.02 = 2 %; 0 disables)", low=0.0, high=1.0),
     ParameterSpec("stale_timeout", "float", "s", "Diagnostics WARN when no drive command has "
                   "arrived for this long (0 disables)", low=0.0, high=86400.0),
+    ParameterSpec("hammering_margin", "float", "m", "Under a drive/voltage command, diagnostics "
+                  "WARN when the least air gap comes this close to gap_stop (0 = 10 % of "
+                  "air_gap); ERROR when the armature strikes", low=0.0, high=0.05),
 )
 NODE_SETTING_DEFAULTS = {"frame_id": "feeder_base", "publish_rate": 0.0,
-                         "resonance_warning_band": 0.02, "stale_timeout": 0.0}
+                         "resonance_warning_band": 0.02, "stale_timeout": 0.0,
+                         "hammering_margin": 0.0}
 NODE_SETTING_NAMES = tuple(spec.name for spec in NODE_SETTING_SPECS)
 _SPECS = {spec.name: spec for spec in NODE_SETTING_SPECS}
 
@@ -63,12 +67,16 @@ class NodeSettings:
         Relative band around each natural frequency that gives a WARN (dimensionless).
     stale_timeout : float
         Age of the last command that gives a WARN (s), 0 = never.
+    hammering_margin : float
+        Least gap above the stop that gives a WARN under a voltage drive (m), 0 = 10 % of
+        ``air_gap``.
     """
 
     frame_id: str = NODE_SETTING_DEFAULTS["frame_id"]
     publish_rate: float = NODE_SETTING_DEFAULTS["publish_rate"]
     resonance_warning_band: float = NODE_SETTING_DEFAULTS["resonance_warning_band"]
     stale_timeout: float = NODE_SETTING_DEFAULTS["stale_timeout"]
+    hammering_margin: float = NODE_SETTING_DEFAULTS["hammering_margin"]
 
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "NodeSettings":

@@ -20,6 +20,7 @@ impact law past it.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Optional
@@ -215,7 +216,10 @@ def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, w
                          settled_gap=settled).first_contact_s
 
 
+@functools.lru_cache(maxsize=None)
 def _supply_result_class():
+    """The result class, made on first use: time_domain imports scipy.signal (seconds on a
+    cold start), which the node's steady states and first contacts do not need."""
     from feeder_model.dynamics.time_domain import SimulationResult
 
     @dataclass(frozen=True, eq=False)
@@ -247,14 +251,18 @@ def _supply_result_class():
     return SupplySimulationResult
 
 
-#: The result type of :func:`simulate_supply` (a subclass of ``SimulationResult``).
-SupplySimulationResult = _supply_result_class()
+def __getattr__(name):
+    """``SupplySimulationResult``: the result type of :func:`simulate_supply` (a subclass of
+    ``SimulationResult``), made on first access."""
+    if name == "SupplySimulationResult":
+        return _supply_result_class()
+    raise AttributeError(name)
 
 
 def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_hz=None,
                     supply_voltage: Optional[float] = None, waveform: str = "half_wave",
                     firing_angle_deg: float = 0.0, ramp_s: float = 0.0, schedule=None,
-                    progress=None) -> "SupplySimulationResult":
+                    progress=None):
     """Run from rest of a feeder whose coils are fed by a supply voltage.
 
     Parameters
@@ -327,7 +335,7 @@ def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_h
     time = run.time_s
     return _signals_from_rows(
         time, rows, run.force_n, program.frequency_at(time), program.envelope_at(time),
-        cls=SupplySimulationResult, sample_rate_hz=rate, waveform=waveform,
+        cls=_supply_result_class(), sample_rate_hz=rate, waveform=waveform,
         ramp_s=program.ramp_s, program=program,
         natural_frequencies_hz=tuple(model.natural_frequencies),
         supply_voltage=run.voltage_v, current=run.current_a, air_gap=run.air_gap_m,

@@ -8,8 +8,12 @@ feeder of ``feeder_line``) and a lifecycle node (``feeder_model_managed_node``, 
 ``create_lifecycle_publisher`` and gates commands with :attr:`FeederInterface.active`).
 
 Topics (relative names, so ``-r __ns:=/line1/feeder_a`` and remapping work)
-    Subscribes ``drive/frequency`` (std_msgs/Float64, Hz) and ``drive/amplitude``
-    (std_msgs/Float64, N per magnet, 0 = drive off). Publishes
+    Subscribes ``drive/frequency`` (std_msgs/Float64, Hz), ``drive/amplitude``
+    (std_msgs/Float64, N per magnet, 0 = drive off) and ``drive/voltage`` (std_msgs/Float64,
+    V amplitude of a half-wave supply, with the coil parameters; the newest of amplitude and
+    voltage wins). Under a voltage drive it also publishes ``prediction/coil_current``
+    (std_msgs/Float64, A RMS per coil) and ``prediction/air_gap`` (std_msgs/Float64, least gap,
+    m). Publishes
     ``prediction/bowl_acceleration``, ``prediction/base_acceleration``
     (geometry_msgs/AccelStamped), ``prediction/floor_force`` (geometry_msgs/WrenchStamped),
     ``prediction/response`` (std_msgs/Float64MultiArray), ``prediction/natural_frequencies``
@@ -144,16 +148,21 @@ class FeederInterface:
         self._modes_pub = make(Float64MultiArray, "prediction/natural_frequencies", LATCHED_QOS)
         self._conveying_pub = make(TwistStamped, "prediction/conveying", PREDICTION_QOS)
         self._feed_rate_pub = make(Float64, "prediction/feed_rate", PREDICTION_QOS)
+        self._coil_current_pub = make(Float64, "prediction/coil_current", PREDICTION_QOS)
+        self._air_gap_pub = make(Float64, "prediction/air_gap", PREDICTION_QOS)
         # Diagnostics are not managed: an inactive managed node still says it is inactive.
         self._diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._publishers = (self._bowl_pub, self._base_pub, self._force_pub, self._response_pub,
-                            self._modes_pub, self._conveying_pub, self._feed_rate_pub)
+                            self._modes_pub, self._conveying_pub, self._feed_rate_pub,
+                            self._coil_current_pub, self._air_gap_pub)
         self._make_messages()
         overrides = QoSOverridingOptions.with_default_policies()
         self._subscriptions = (
             node.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS,
                                      qos_overriding_options=overrides),
             node.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS,
+                                     qos_overriding_options=overrides),
+            node.create_subscription(Float64, "drive/voltage", self.on_voltage, COMMAND_QOS,
                                      qos_overriding_options=overrides))
         self._publish_timer = None
         self._reset_publish_timer()
@@ -198,6 +207,12 @@ class FeederInterface:
         if self.active:
             now = self._now()
             self._handle(self.service.amplitude_command(msg.data, now.nanoseconds * 1e-9), now)
+
+    @quiet_at_shutdown
+    def on_voltage(self, msg: Float64) -> None:
+        if self.active:
+            now = self._now()
+            self._handle(self.service.voltage_command(msg.data, now.nanoseconds * 1e-9), now)
 
     def _handle(self, outcome, now) -> None:
         if outcome.prediction is not None:
@@ -302,6 +317,10 @@ class FeederInterface:
         data[0], data[1], data[2], data[3] = zb.real, zb.imag, theta_b.real, theta_b.imag
         data[4], data[5], data[6], data[7] = zp.real, zp.imag, theta_p.real, theta_p.imag
         self._response_pub.publish(self._response_msg)
+        supply = self.service.supply
+        if supply is not None:
+            self._coil_current_pub.publish(Float64(data=supply.current_rms_a))
+            self._air_gap_pub.publish(Float64(data=supply.min_air_gap_m))
         if self.service.conveys:
             self._conveying_pending = True
             if self._conveying_timer.is_canceled():
