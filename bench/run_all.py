@@ -8,8 +8,8 @@
 Sections: 1 single prediction vs naive eigh-per-call; 2 sweep of 10^6 points vs python-control
 (and a numpy batched direct solve); 3 node latency and 1 kHz throughput vs a bare relay over
 DDS; 4 node start-up to the first prediction and peak memory; 5 time-domain simulate (10 s at
-10 kHz) vs scipy.signal.lsim; 6 supply_steady_state vs solve_ivp from rest. Ratios are the figures to quote
-(absolute times depend on the machine and its load, recorded in "machine").
+10 kHz) vs scipy.signal.lsim; 6 supply_steady_state vs solve_ivp from rest. Ratios are the
+figures to quote (absolute times depend on the machine and its load, recorded in "machine").
 """
 
 from __future__ import annotations

@@ -211,7 +211,10 @@ MAX_VECTOR_DECAY = 600.0
 
 
 def _flux_vectorized(log_decay: np.ndarray, drive: np.ndarray, rectified: bool) -> np.ndarray:
-    """``lambda_{m+1} = a_m lambda_m + b_m`` in closed form: ``P_m (lambda_0 + sum b_j / P_{j+1})``."""
+    """``lambda_{m+1} = a_m lambda_m + b_m`` in closed form.
+
+    ``lambda_m = P_m (lambda_0 + sum_{j<m} b_j / P_{j+1})`` with ``P_m = prod_{j<m} a_j``.
+    """
     n = drive.shape[0]
     log_p = np.concatenate(([0.0], np.cumsum(log_decay)))            # log P_m, m = 0..n
     partial = np.concatenate(([0.0], np.cumsum(drive * np.exp(-log_p[1:]))))

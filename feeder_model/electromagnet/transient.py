@@ -314,6 +314,9 @@ def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_h
         alpha = check_firing_angle(firing_angle_deg)
     except DriveCommandError as exc:
         raise SimulationError(str(exc)) from None
+    if waveform == "full_wave" and alpha != 0.0:
+        raise SimulationError(f"firing_angle_deg={alpha!r}: the full-wave supply has no "
+                              "thyristor (0 only)")
     program = drive_program("sine", frequency_hz, voltage, ramp_s, schedule)
     if program.schedule.force_n.min() < 0:
         raise SimulationError("schedule: a supply voltage amplitude is negative")
