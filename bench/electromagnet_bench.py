@@ -125,8 +125,28 @@ def bench_preset(name: str, repeats: int = 20, quick: bool = False) -> dict:
     }
 
 
+def bench_service_voltage_command(repeats: int = 50) -> dict:
+    """The node's work for one ``drive/voltage`` command without DDS: the service's
+    ``voltage_command`` (steady state + prediction), alternating two voltages so that each
+    command is computed afresh (the node adds its DDS transport, bench/ros_bench.py)."""
+    from feeder_model.service import FeederService
+    service = FeederService(feeder_model.load("bfv"))
+    service.frequency_command(50.0, now_s=0.0)
+    times, cpu = [], []
+    for i in range(repeats):
+        voltage = 325.3 if i % 2 else 300.0
+        start, start_cpu = time.perf_counter(), time.process_time()
+        service.voltage_command(voltage, now_s=float(i))
+        times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    median_cpu = float(np.median(cpu))
+    return {"median_s": float(np.median(times)), "median_cpu_s": median_cpu, "runs": repeats,
+            "met": bool(median_cpu <= 0.025)}
+
+
 def bench_electromagnet(repeats: int = 20, quick: bool = False) -> dict:
-    return {"presets": [bench_preset(name, repeats, quick) for name in ("bfv", "bft")]}
+    return {"presets": [bench_preset(name, repeats, quick) for name in ("bfv", "bft")],
+            "service_voltage_command": bench_service_voltage_command(5 if quick else 50)}
 
 
 def summary_line(r: dict) -> str:
@@ -140,13 +160,18 @@ def summary_line(r: dict) -> str:
                      f"({base['cpu_s']:.1f} s CPU, "
                      f"{p['baseline_solve_ivp_from_rest']['accuracy_worst_relative_error']:.1e})")
     met = all(p["met"] for p in r["presets"])
+    command = r["service_voltage_command"]
     return (f"6 supply_steady_state: {'; '.join(parts)}  "
-            f"[target <= 20 ms and >= 50x: {'met' if met else 'NOT met'}]")
+            f"[target <= 20 ms and >= 50x: {'met' if met else 'NOT met'}]; the service's "
+            f"drive/voltage command {command['median_cpu_s'] * 1e3:.1f} ms CPU median "
+            f"({command['median_s'] * 1e3:.1f} ms wall) [target <= 25 ms: "
+            f"{'met' if command['met'] else 'NOT met'}]")
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="3 runs, a 0.2 s baseline")
+    parser.add_argument("--quick", action="store_true",
+                        help="3 runs, a 0.2 s baseline: a check that it runs, not the figures")
     args = parser.parse_args(argv)
     r = bench_electromagnet(repeats=3 if args.quick else 20, quick=args.quick)
     print(json.dumps(r, indent=1))
