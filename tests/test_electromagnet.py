@@ -285,3 +285,15 @@ def test_saturation_warns(bfv):
     lam_peak = periodic_supply_solution(model, 50.0, p.supply_voltage).flux_linkage_wb.max()
     assert result.flux_density_peak_t == pytest.approx(lam_peak / (p.coil_turns * p.pole_area))
     assert MU0 == pytest.approx(1.25663706212e-6, rel=1e-9)
+
+
+def test_a_safe_steady_state_can_strike_at_start_up(bfv):
+    """At 560 V the BFV's steady least gap is 0.31 mm, but switched on at full voltage from
+    rest its start-up overshoot strikes (at 0.187 s); check_startup says so, at the reference's
+    contact time within 1 %. Bug caught: the start-up check skipped or its hammering flag lost."""
+    steady = bfv.supply_steady_state(50.0, 560.0)
+    assert not steady.hammering and steady.min_air_gap_m > 2e-4
+    checked = bfv.supply_steady_state(50.0, 560.0, check_startup=True)
+    assert checked.hammering
+    _, _, first = Reference(bfv, 50.0, 560.0).run(0.5, stop_at_contact=True)
+    assert checked.first_contact_s == pytest.approx(first, rel=0.01)
