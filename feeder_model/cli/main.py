@@ -47,6 +47,7 @@ COMMAND_MODULES: tuple = (
     "feeder_model.cli.convey",
     "feeder_model.cli.simulate",
     "feeder_model.cli.studies",
+    "feeder_model.cli.supply",
 )
 
 
