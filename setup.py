@@ -33,6 +33,8 @@ setup(
         # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
+        # The documentation site (docs/, built by tests/test_docs.py with warnings as errors).
+        "docs": ["sphinx>=8", "myst-parser>=4", "furo"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",
