@@ -56,7 +56,7 @@ _EXTERNAL = ("numpy", "scipy", "pathlib", "os", "argparse", "typing", "collectio
              "concurrent", "threading", "subprocess", "io", "enum", "dataclasses")
 nitpick_ignore_regex = [
     (r"py:.*", r"(%s)(\..*)?" % "|".join(_EXTERNAL)),
-    (r"py:class", r"ndarray|array_like|array-like|callable|iterable|sequence|sequences|mapping"
+    (r"py:class", r"(complex |float |int |bool )?ndarray|array_like|array-like|callable|iterable|sequence|sequences|mapping"
                   r"|optional|default.*|shape.*|[0-9]+|[A-Za-z]|\(.*|.*\)|\{.*|.*\}|\".*\"|'.*'"
                   r"|path-like|file-like|str or path|int or None|float or None"),
 ]

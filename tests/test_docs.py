@@ -115,5 +115,5 @@ def test_readme_links_into_docs_resolve():
     assert len(targets) >= 10, targets
     missing = [target for target in targets if not (ROOT / target).is_file()]
     assert not missing, missing
-    for name in ["./scripts/demo.sh", "./scripts/test.sh"]:
-        assert name in text.split("## ")[1] or name in text[:3000], name
+    for name in ["./scripts/demo.sh", "./scripts/test.sh"]:  # the two commands, near the top
+        assert name in text[:4000], name

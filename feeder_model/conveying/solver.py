@@ -43,11 +43,11 @@ from feeder_model.core.errors import ConveyingError
 TWO_PI = 2.0 * math.pi
 REGIMES = ("rest", "sliding", "hopping")
 
-#: Largest track angle |alpha| (deg) and the range of the friction coefficients accepted by
+#: Largest track angle ``|alpha|`` (deg) and the range of the friction coefficients accepted by
 #: :func:`convey` (values above 10 are for limit studies; the params file allows (0, 10]).
 MAX_TRACK_ANGLE_DEG = 30.0
 MAX_FRICTION = 1e6
-#: Largest dimensionless track amplitude w^2 |u| / g accepted (a throw number of ~1000).
+#: Largest dimensionless track amplitude ``w^2 |u| / g`` accepted (a throw number of ~1000).
 MAX_DIMENSIONLESS_AMPLITUDE = 1e3
 
 #: Drive periods simulated at most before giving up on finding a periodic steady state.

@@ -32,7 +32,7 @@ from feeder_model.dynamics.waveforms import TWO_PI, check_waveform, harmonic_coe
 MAX_ORDER = 499
 #: Points of the cycle on which peaks are taken (more than 2 MAX_ORDER).
 CYCLE_POINTS = 4096
-#: Harmonics listed in the table: |c_n| at least this fraction of the peak force.
+#: Harmonics listed in the table: ``|c_n|`` at least this fraction of the peak force.
 TABLE_HARMONIC = 1e-3
 GROUPS = ("displacement", "velocity", "acceleration", "floor_force")
 

@@ -20,9 +20,9 @@ differentiation; ``theta_p = theta_b + a (zb - zp)`` (eq. 4); floor forces from 
 
 API
 ---
-``TimeStepper(model, sample_rate_hz, frequency_hz, magnet_force=None, waveform="sine",
-phase_rad=0.0)``
-    A stateful stepper holding the physical state ``(q, q')``, the drive phase, frequency and
+``TimeStepper``
+    ``TimeStepper(model, sample_rate_hz, frequency_hz, magnet_force=None, waveform="sine",
+    phase_rad=0.0)``: a stateful stepper holding the physical state ``(q, q')``, the drive phase, frequency and
     force, for a live virtual feeder. Between calls the drive may change (phase-continuous) and
     the model may be swapped:
 
@@ -38,9 +38,10 @@ phase_rad=0.0)``
     - ``set_waveform(waveform)``; properties ``time_s``, ``phase_rad``, ``frequency_hz``,
       ``magnet_force_n``, ``waveform``, ``model``, ``sample_rate_hz``, ``state`` (q, q').
 
-``simulate(model, duration_s, sample_rate_hz, frequency_hz, magnet_force=None,
-waveform="sine", ramp_s=0.0, schedule=None, progress=None) -> SimulationResult``
-    A run from rest, built on the stepper (also ``FeederModel.simulate``).
+``simulate``
+    ``simulate(model, duration_s, sample_rate_hz, frequency_hz, magnet_force=None,
+    waveform="sine", ramp_s=0.0, schedule=None, progress=None) -> SimulationResult``: a run
+    from rest, built on the stepper (also ``FeederModel.simulate``).
 
 Signals are signed and SI (m, rad, m/s, rad/s, m/s^2, rad/s^2, N, N m); the keys are those of
 ``predict``: ``displacement``/``velocity`` {zb, theta_b, zp, theta_p}, ``acceleration``
@@ -289,7 +290,7 @@ class ModalIntegrator:
         """Integrate n steps; ``(Re y0, Im y0, Re y1, Im y1, Re y2, Im y2, u)``, shape (7, n).
 
         ``force_mid[k]`` is the force at the midpoint before new sample k, ``force[k]`` at the
-        sample (N); the force at the current sample is :attr:`force`.
+        sample (N); the force at the current sample is ``force``.
         """
         n = force.shape[0]
         u_now = self.force
@@ -392,6 +393,8 @@ class TimeStepper:
     phase_rad : float
         Drive phase at the current sample (rad).
 
+    Notes
+    -----
     The stepper starts at rest at time 0. See the module docstring for the API.
     """
 

@@ -3,17 +3,17 @@
 The force of one magnet is ``f(t) = A(t) w(phi(t))`` with the envelope ``A`` (N, the peak force),
 the drive phase ``phi(t) = 2 pi int_0^t f_drive dt`` (rad) and the waveform ``w``:
 
-============  ======================  =====================================================
-name          ``w(phi)``              what produces it
-============  ======================  =====================================================
-``sine``      ``cos phi``             a biased or permanent-magnet drive: the model's steady
-                                      state (``predict``) at the drive frequency
-``half_wave`` ``max(0, cos phi)^2``   a half-wave rectified current, force ~ i^2: mean 1/4,
-                                      fundamental 4/(3 pi), 2nd harmonic 1/4, odd n >= 3:
-                                      4 / (pi n (n^2 - 4))
-``full_wave`` ``cos^2 phi``           unrectified AC, force ~ i^2: mean 1/2, 2nd harmonic 1/2
-                                      (the bowl vibrates at twice the supply frequency)
-============  ======================  =====================================================
+=============  ======================  =====================================================
+name           ``w(phi)``              what produces it
+=============  ======================  =====================================================
+``sine``       ``cos phi``             a biased or permanent-magnet drive: the model's steady
+                                       state (``predict``) at the drive frequency
+``half_wave``  ``max(0, cos phi)^2``   a half-wave rectified current, force ~ i^2: mean 1/4,
+                                       fundamental 4/(3 pi), 2nd harmonic 1/4, odd n >= 3:
+                                       4 / (pi n (n^2 - 4))
+``full_wave``  ``cos^2 phi``           unrectified AC, force ~ i^2: mean 1/2, 2nd harmonic 1/2
+                                       (the bowl vibrates at twice the supply frequency)
+=============  ======================  =====================================================
 
 All waveforms are even in ``phi``, so their Fourier series are cosine series
 ``w = sum_n c_n cos(n phi)`` with real coefficients (:func:`harmonic_coefficients`).

@@ -1,11 +1,17 @@
 """``feeder_model_demo``: a small ROS client that sweeps a running node's drive through resonance.
 
 It waits for ``prediction/natural_frequencies`` (latched), then publishes ``drive/frequency``
-steps and prints, for each, the predicted bowl acceleration, the floor force and the node's
-diagnostic level, as a line integrator would watch them::
+steps and prints, for each, what the node publishes as a line integrator would watch it: the
+bowl acceleration (``prediction/bowl_acceleration``), the floor forces
+(``prediction/floor_force``), the parts' feed rate (``prediction/feed_rate``, parts/min), the
+conveying regime (the ``conveying_regime`` value of the node's diagnostic status) and the
+diagnostic level::
 
     feeder_model_node --ros-args --params-file config/bfv.yaml &
     feeder_model_demo --start 40 --stop 60 --step 1
+
+The demo computes nothing: every number it prints is one the node published for that drive. A
+feeder without a track (no conveying) prints ``-`` for the feed rate and the regime.
 """
 
 from __future__ import annotations
@@ -25,6 +31,11 @@ from feeder_model.ros.interface import LATCHED_QOS
 
 LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 NODE_NAME = "feeder_model_node"
+#: Seconds a step waits for the conveying of its drive (the node's diagnostics come at 1 Hz).
+CONVEYING_WAIT_S = 3.0
+HEADER = (f"{'drive Hz':>8}  {'bowl z m/s^2':>12}  {'bowl z g':>8}  {'bowl tan m/s^2':>14}  "
+          f"{'floor Fz N':>10}  {'floor Ft N':>10}  {'feed parts/min':>14}  {'regime':>8}  "
+          "diagnostics")
 
 
 def status_name(namespace: str, node_name: str = NODE_NAME) -> str:
@@ -41,6 +52,31 @@ def find_status(statuses, name: str):
         if status.name == name:
             return status
     return None
+
+
+def status_values(status) -> dict:
+    """The key/values of a DiagnosticStatus as a dict of strings."""
+    return {item.key: item.value for item in status.values}
+
+
+def describes_drive(values: dict, frequency_hz: float) -> bool:
+    """Whether a status's key/values are those of the drive at ``frequency_hz`` (the node
+    prints ``drive_frequency_hz`` to 6 significant digits)."""
+    try:
+        published = float(values["drive_frequency_hz"])
+    except (KeyError, ValueError):
+        return False
+    return abs(published - frequency_hz) <= 1e-5 * max(abs(frequency_hz), 1.0)
+
+
+def same_feed_rate(topic_value: float, status_value: str) -> bool:
+    """Whether ``prediction/feed_rate`` and the status's ``feed_rate_parts_per_min`` (6
+    significant digits) are the same number: the topic message belongs to that status."""
+    try:
+        printed = float(status_value)
+    except ValueError:
+        return False
+    return abs(topic_value - printed) <= 1e-5 * max(abs(printed), 1e-9) or topic_value == printed
 
 
 def level_name(level) -> str:
@@ -76,12 +112,17 @@ def run(args) -> int:
                              lambda m: latest.__setitem__("force", m), 10)
     node.create_subscription(Float64MultiArray, f"{ns}/prediction/natural_frequencies",
                              lambda m: latest.__setitem__("modes", list(m.data)), LATCHED_QOS)
+    feed_rates = []  # prediction/feed_rate values since the current step's command
+    node.create_subscription(Float64, f"{ns}/prediction/feed_rate",
+                             lambda m: feed_rates.append(m.data), 10)
     wanted = status_name(ns)
+    statuses = []  # this node's statuses since the current step's command
 
     def on_diagnostics(message):
         status = find_status(message.status, wanted)
         if status is not None:
             latest["diag"] = status
+            statuses.append(status)
 
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
     frequency_pub = node.create_publisher(Float64, f"{ns}/drive/frequency", 10)
@@ -104,22 +145,48 @@ def run(args) -> int:
         print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in latest["modes"]))
         if args.amplitude is not None:
             amplitude_pub.publish(Float64(data=args.amplitude))
-        print(f"{'drive Hz':>8}  {'bowl z m/s^2':>12}  {'bowl z g':>8}  {'bowl tan m/s^2':>14}  "
-              f"{'floor Fz N':>10}  {'floor Ft N':>10}  diagnostics")
+        print(HEADER)
+        conveys = True  # until a step shows that the node has no track
         for frequency in _frequencies(args.start, args.stop, args.step):
             latest.pop("bowl", None)
             latest.pop("force", None)
+            feed_rates.clear()
+            statuses.clear()
             frequency_pub.publish(Float64(data=frequency))
             if not spin_until(lambda: "bowl" in latest and "force" in latest, 5.0):
                 print(f"{frequency:8.2f}  (no prediction)")
                 continue
-            spin_until(lambda: False, 0.05)  # let the diagnostics of this step arrive
+            step = {}
+
+            def conveying_out():
+                """The status of this drive with its conveying, and the feed_rate message
+                that carries the same number; or, without a track, this drive's status."""
+                for status in statuses:
+                    values = status_values(status)
+                    if not describes_drive(values, frequency):
+                        continue
+                    step["status"] = status
+                    if "conveying_regime" not in values:
+                        if not conveys:
+                            return True
+                        continue
+                    for rate in feed_rates:
+                        if same_feed_rate(rate, values["feed_rate_parts_per_min"]):
+                            step["feed_rate"], step["regime"] = rate, values["conveying_regime"]
+                            return True
+                return False
+
+            if not spin_until(conveying_out, CONVEYING_WAIT_S) and "status" in step:
+                conveys = False  # this drive's status came, its conveying did not: no track
             bowl, force = latest["bowl"].accel, latest["force"].wrench
-            diag = latest.get("diag")
-            level = level_name(diag.level) if diag else ""
+            status = step.get("status") or latest.get("diag")
+            level = level_name(status.level) if status else ""
             in_g = bowl.linear.z / STANDARD_GRAVITY
+            feed = f"{step['feed_rate']:14.1f}" if "feed_rate" in step else f"{'-':>14}"
+            regime = step.get("regime", "-")
             print(f"{frequency:8.2f}  {bowl.linear.z:12.3f}  {in_g:8.3f}  "
-                  f"{bowl.linear.y:14.3f}  {force.force.z:10.2f}  {force.force.y:10.2f}  {level}")
+                  f"{bowl.linear.y:14.3f}  {force.force.z:10.2f}  {force.force.y:10.2f}  "
+                  f"{feed}  {regime:>8}  {level}")
         return 0
     finally:
         executor.shutdown()

@@ -2,10 +2,10 @@
 callbacks, timers and diagnostics on a given rclpy node.
 
 :class:`FeederInterface` only translates: a message field goes to the service, the service's
-:class:`~feeder_model.service.CommandOutcome` and :class:`~feeder_model.service.Status` come
+:class:`~feeder_model.service.CommandOutcome` and :class:`~feeder_model.core.status.Status` come
 back as messages. It serves a plain :class:`rclpy.node.Node` (``feeder_model_node``, each
 feeder of ``feeder_line``) and a lifecycle node (``feeder_model_managed_node``, which passes
-``create_lifecycle_publisher`` and gates commands with :attr:`FeederInterface.active`).
+``create_lifecycle_publisher`` and gates commands with ``FeederInterface.active``).
 
 Topics (relative names, so ``-r __ns:=/line1/feeder_a`` and remapping work)
     Subscribes ``drive/frequency`` (std_msgs/Float64, Hz) and ``drive/amplitude``
@@ -109,7 +109,7 @@ def quiet_at_shutdown(callback):
 
 
 def status_message(status: Status, name: str, hardware_id: str) -> DiagnosticStatus:
-    """A :class:`~feeder_model.service.Status` as ``diagnostic_msgs/DiagnosticStatus``."""
+    """A :class:`~feeder_model.core.status.Status` as ``diagnostic_msgs/DiagnosticStatus``."""
     return DiagnosticStatus(level=_LEVEL_BYTES[int(status.level)], name=name,
                             hardware_id=hardware_id, message=status.message,
                             values=[KeyValue(key=k, value=v) for k, v in status.values])

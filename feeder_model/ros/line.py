@@ -9,13 +9,14 @@ instead of a process each (see bench/line_bench.py).
 rclpy applies a global ``--params-file`` to every node of the context by its full name, so
 each feeder node gets its own section (and the ``/**`` sections, which apply to all).
 
-Options (before ``--ros-args``)
-    ``--managed``       lifecycle nodes (``feeder_model_managed_node``), unconfigured until a
-                        lifecycle manager (or ``--autostart``) configures and activates them.
-    ``--autostart``     with ``--managed``: configure and activate every feeder at start-up.
-    ``--skip-invalid``  a section whose parameters are invalid is skipped (logged, and
-                        reported as ERROR on ``/diagnostics`` by the ``/feeder_line`` node)
-                        instead of stopping start-up.
+Options (before ``--ros-args``):
+
+- ``--managed``: lifecycle nodes (``feeder_model_managed_node``), unconfigured until a
+  lifecycle manager (or ``--autostart``) configures and activates them.
+- ``--autostart``: with ``--managed``, configure and activate every feeder at start-up.
+- ``--skip-invalid``: a section whose parameters are invalid is skipped (logged, and
+  reported as ERROR on ``/diagnostics`` by the ``/feeder_line`` node) instead of stopping
+  start-up.
 
 Without ``--skip-invalid`` a bad section stops start-up (exit 1) with one FATAL line naming
 the section and the parameter. At run time the feeders are independent: a rejected command or

@@ -5,22 +5,22 @@ lifecycle state machine, so that a lifecycle manager (Nav2's ``lifecycle_manager
 line up in order. The node is named ``feeder_model_node`` (the params files apply unchanged) and
 its lifecycle services are ``NS/feeder_model_node/change_state``, ``get_state``, ...
 
-States
-    unconfigured  parameters declared (``ros2 param`` works), no model, no topics.
-    configure     validates the parameters and builds the model; invalid parameters give
-                  FAILURE with one ERROR line naming the parameter (the node stays
-                  unconfigured).
-    inactive      topics exist; drive commands are not predicted, nothing is published but
-                  ``/diagnostics`` (WARN "inactive"); parameter updates are validated.
-    active        as ``feeder_model_node``.
-    cleanup       drops the model and every topic; ``shutdown`` from every state.
+States and transitions:
+
+- unconfigured: parameters declared (``ros2 param`` works), no model, no topics.
+- configure: validates the parameters and builds the model; invalid parameters give
+  FAILURE with one ERROR line naming the parameter (the node stays unconfigured).
+- inactive: topics exist; drive commands are not predicted, nothing is published but
+  ``/diagnostics`` (WARN "inactive"); parameter updates are validated.
+- active: as ``feeder_model_node``.
+- cleanup: drops the model and every topic; ``shutdown`` from every state.
 
 Guards against rclpy 7.1.6 (Jazzy) traps
     * An invalid transition sent to ``change_state`` by id (``cleanup`` while unconfigured)
       raises inside rclpy and kills the node (ros2/rclpy#1209, fixed on Rolling only):
-      :meth:`FeederManagedNode._change_state_guarded` answers ``success: false`` instead.
+      ``FeederManagedNode._change_state_guarded`` answers ``success: false`` instead.
     * An exception in a transition callback becomes ERROR without a log line: every callback
-      here logs the reason (:func:`_logged`).
+      here logs the reason (``_logged``).
     * Only publishers are managed: commands and the republish timer are gated by
       ``FeederInterface.active``; :meth:`on_activate` calls ``super()`` (which enables the
       lifecycle publishers).
@@ -92,6 +92,8 @@ class FeederManagedNode(LifecycleNode):
     **kwargs
         Passed to :class:`rclpy.lifecycle.LifecycleNode` (``namespace``, ``context``, ...).
 
+    Notes
+    -----
     Invalid parameters do not raise here: :meth:`on_configure` refuses them (FAILURE, one
     ERROR line naming the parameter), so that a lifecycle manager sees the failure.
     """
