@@ -2,7 +2,8 @@
 
 Build: ``.venv/bin/sphinx-build -W --keep-going -n -b html docs build/html`` (the test
 suite builds it the same way, tests/test_docs.py). The API reference is generated from the
-docstrings by autodoc + napoleon (numpy style) + autosummary (docs/api.md).
+docstrings by autodoc + napoleon (numpy style): one page per module, written to
+docs/generated/ when the build starts (``_write_api_pages``; docs/api.md is its root).
 """
 
 import os
@@ -18,27 +19,22 @@ release = "0.1.0"
 extensions = [
     "myst_parser",
     "sphinx.ext.autodoc",
-    "sphinx.ext.autosummary",
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
 ]
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "build", "api/generated/**/.*"]
-templates_path = ["_templates"]
+exclude_patterns = ["_build", "build"]
 
 # MyST: headings get anchors (for [text](page.md#anchor) links); ``{ref}`` targets too.
 myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence", "deflist"]
 
-# API reference: one page per module, generated at build time (not committed).
-autosummary_generate = True
-autosummary_imported_members = False
-# ``python -m feeder_model.cli`` runs the command line when imported: mocked, so that the
-# recursive autosummary skips it instead of running it.
-autosummary_mock_imports = ["feeder_model.cli.__main__"]
-autodoc_default_options = {"members": True, "undoc-members": True, "show-inheritance": False}
+# API reference: one page per module (see _write_api_pages). Every public member, also those a
+# module's ``__all__`` leaves out (they are referenced).
+autodoc_default_options = {"members": True, "ignore-module-all": True,
+                           "show-inheritance": False}
 autodoc_member_order = "bysource"
 # The numpy docstrings carry the types (with their units); annotations would add a second,
 # unit-less copy whose targets (numpy, rclpy, typing) no inventory resolves offline.
@@ -56,7 +52,8 @@ _EXTERNAL = ("numpy", "scipy", "pathlib", "os", "argparse", "typing", "collectio
              "concurrent", "threading", "subprocess", "io", "enum", "dataclasses")
 nitpick_ignore_regex = [
     (r"py:.*", r"(%s)(\..*)?" % "|".join(_EXTERNAL)),
-    (r"py:class", r"(complex |float |int |bool )?ndarray|array_like|array-like|callable|iterable|sequence|sequences|mapping"
+    (r"py:class", r"(complex |float |int |bool )?ndarray|array_like|array-like|callable"
+                  r"|iterable|sequence|sequences|mapping"
                   r"|optional|default.*|shape.*|[0-9]+|[A-Za-z]|\(.*|.*\)|\{.*|.*\}|\".*\"|'.*'"
                   r"|path-like|file-like|str or path|int or None|float or None"),
 ]
@@ -99,6 +96,53 @@ def _resolve_unique_suffix(app, env, node, contnode):
                         matches[0])
 
 
+def _skip_namedtuple_fields(app, what, name, obj, skip, options):
+    """A NamedTuple's fields are documented in its Attributes section; skip the generated
+    "Alias for field number N" properties, which would describe them twice."""
+    if (getattr(obj, "__doc__", None) or "").startswith("Alias for field number"):
+        return True
+    return None
+
+
+def _api_modules():
+    """``{module: [direct submodules]}`` of the package, ``feeder_model`` first."""
+    import pkgutil
+
+    import feeder_model
+    names = ["feeder_model"] + [info.name for info in pkgutil.walk_packages(
+        feeder_model.__path__, "feeder_model.") if not info.name.endswith(".__main__")]
+    return {name: [child for child in names if child.rpartition(".")[0] == name]
+            for name in names}
+
+
+def _write_api_pages(app):
+    """Write docs/generated/<module>.rst for every module of the package: its docstring and
+    members (``automodule``), and for a package the toctree of its submodules. Generated
+    here rather than by autosummary, whose ``package.name`` lookup finds a function that a
+    package re-exports under its module's name (``feeder_model.analysis.compare``) instead
+    of the module."""
+    from pathlib import Path
+    out = Path(app.srcdir) / "generated"
+    out.mkdir(exist_ok=True)
+    pages = {}
+    for name, children in _api_modules().items():
+        title = name.replace("_", "\\_")
+        text = f"{title}\n{'=' * len(title)}\n\n.. automodule:: {name}\n"
+        if children:
+            text += "   :no-members:\n\n.. toctree::\n   :maxdepth: 1\n\n"
+            text += "".join(f"   {child}\n" for child in children)
+        pages[f"{name}.rst"] = text
+    for path in out.glob("*.rst"):
+        if path.name not in pages:
+            path.unlink()
+    for filename, text in pages.items():
+        path = out / filename
+        if not path.is_file() or path.read_text() != text:  # unchanged: no rebuild
+            path.write_text(text)
+
+
 def setup(app):
+    app.connect("builder-inited", _write_api_pages)
     _prose_attribute_docstrings()
+    app.connect("autodoc-skip-member", _skip_namedtuple_fields)
     app.connect("missing-reference", _resolve_unique_suffix)

@@ -48,21 +48,24 @@ def test_site_builds_without_a_warning(site):
 
 def test_site_has_the_capability_pages_and_the_api_reference(site):
     """Catches a page dropped from the toctree or an API reference that generated nothing
-    (autosummary not run, a subpackage that does not import)."""
+    (the page writer of conf.py not run, a subpackage that does not import, a module page
+    documenting a re-exported function instead of the module)."""
     _, html = site
     pages = {path.stem for path in html.glob("*.html")}
     for page in ["index", "installing", "model", "parameters", "cli", "validation", "toolkit",
                  "time_domain", "conveying", "nodes", "control", "line", "speed",
                  "reliability", "development", "api"]:
         assert page in pages, page
-    api = {path.stem for path in (html / "api" / "generated").glob("*.html")}
+    api = {path.stem for path in (html / "generated").glob("*.html")}
     for module in ["feeder_model", "feeder_model.core.parameters", "feeder_model.model",
                    "feeder_model.conveying.solver", "feeder_model.dynamics.time_domain",
                    "feeder_model.analysis.tuning", "feeder_model.control.controller",
                    "feeder_model.service", "feeder_model.ros.node", "feeder_model.cli.main"]:
         assert module in api, module
-    model_page = (html / "api" / "generated" / "feeder_model.model.html").read_text()
-    assert "FeederModel" in model_page and "predict" in model_page
+    model_page = (html / "generated" / "feeder_model.model.html").read_text()
+    assert 'id="feeder_model.model.FeederModel.predict"' in model_page
+    compare_page = (html / "generated" / "feeder_model.analysis.compare.html").read_text()
+    assert 'id="feeder_model.analysis.compare.Comparison"' in compare_page
     for figure in (DOCS / "img").glob("*.png"):
         referenced = any(figure.name in page.read_text(encoding="utf-8")
                          for page in DOCS.glob("*.md"))

@@ -3,7 +3,7 @@
 One module per job, each returning frozen dataclasses with ``to_dict()`` (SI, zero-to-peak
 unless a key ends in ``_pp``):
 
-=====================  =====================================================================
+====================  =====================================================================
 :mod:`.sweep`         frequency sweeps, CSV (:func:`run_sweep`)
 :mod:`.validation`    the paper's Tables 4-6, floor forces, design studies (:func:`validate`)
 :mod:`.compare`       design what-ifs, baseline vs modified (:func:`compare`)
@@ -16,7 +16,7 @@ unless a key ends in ``_pp``):
 :mod:`.frf`           point inertances and the FRF-sum of the paper's Fig. 4
 :mod:`.param_files`   writing ROS 2 params files
 :mod:`.plots`         PNG figures (imports matplotlib lazily)
-=====================  =====================================================================
+====================  =====================================================================
 """
 
 from feeder_model.analysis.calibration import CalibrationResult, calibrate

@@ -26,6 +26,7 @@ from feeder_model.core.drive import check_frequencies
 from feeder_model.core.matrices import dependent_twist_map
 from feeder_model.model import FeederModel
 
+#: The measuring points of the point inertances (the FRF-sum adds their moduli).
 POINTS = ("base_vertical", "base_tangential", "bowl_vertical", "bowl_tangential")
 
 

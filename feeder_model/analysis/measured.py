@@ -40,6 +40,8 @@ from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
 from feeder_model.files.config_files import read_yaml
 
+#: Mode-shape ratios a measured file may give: name -> (numerator, denominator) rows of the
+#: (zb, theta_b, zp, theta_p) shape.
 RATIOS = {"zp/zb": (2, 0), "theta_b/zb": (1, 0), "theta_p/zb": (3, 0),
           "theta_p/theta_b": (3, 1)}
 RATIO_UNITS = {"zp/zb": "-", "theta_b/zb": "rad/m", "theta_p/zb": "rad/m",

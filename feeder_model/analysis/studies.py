@@ -24,6 +24,7 @@ from feeder_model.core import paper
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.model import FeederModel, load
 
+#: The paper's two BFV design studies (section 4), by name.
 STUDY_NAMES = ("spring-angle", "mass-stiffness")
 
 

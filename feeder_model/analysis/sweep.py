@@ -6,7 +6,7 @@
 >>> round(result.peaks["bowl_vertical"][0], 1)      # Hz: the peak sits at mode 3
 52.0
 
-The computation is the core's vectorized :meth:`~feeder_model.FeederModel.sweep` (one complex
+The computation is the core's vectorized :meth:`~feeder_model.model.FeederModel.sweep` (one complex
 (4, 3) x (3, N) product); a 100 000-point sweep takes a few milliseconds.
 """
 

@@ -36,6 +36,7 @@ _TABLE6_KEYS = {"zb": "base_vertical", "zp": "bowl_vertical", "theta_b": "base_t
                 "theta_p": "bowl_tangential"}
 _TABLE6_LABELS = {"zb": "base\nvertical", "zp": "bowl\nvertical", "theta_b": "base\ntangential",
                   "theta_p": "bowl\ntangential"}
+#: The report's figures: name -> PNG file name in the output directory.
 FIGURES = {"mode_shapes": "validation_mode_shapes.png", "frf_sum": "validation_frf_sum.png",
            "operating": "validation_operating.png"}
 

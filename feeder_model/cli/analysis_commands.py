@@ -496,6 +496,7 @@ def run_impact(args) -> int:
     return 0
 
 
+#: The commands of this module, listed by :func:`feeder_model.cli.main.commands`.
 COMMANDS = (
     Command("sweep", "frequency sweep of every response quantity (CSV, plot)",
             _sweep_arguments, run_sweep_command),

@@ -108,6 +108,7 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The commands of this module, listed by :func:`feeder_model.cli.main.commands`.
 COMMANDS: tuple = (
     Command("convey", "parts on the track: conveying velocity, feed rate and regime at a drive "
                       "(or mapped across a band with --sweep)", _add_arguments, _run),

@@ -76,6 +76,7 @@ def run_predict(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The commands of this module, listed by :func:`feeder_model.cli.main.commands`.
 COMMANDS = (
     Command("modes", "natural frequencies, mode shapes (zb = 1) and modal masses",
             add_config_arguments, run_modes),

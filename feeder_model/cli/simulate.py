@@ -255,6 +255,7 @@ def print_summary(data: dict) -> None:
         print(f"{name}: {path}")
 
 
+#: The commands of this module, listed by :func:`feeder_model.cli.main.commands`.
 COMMANDS = (
     Command("simulate", "time-domain run from rest: start-up, ramp, waveform, schedule; CSV, "
                         "PNG, ROS 2 bag (MCAP)", add_arguments, run),

@@ -1,4 +1,4 @@
-"""``feeder-model tune ... --target-feed-rate PARTS_PER_MIN``: the feed-rate mode of ``tune``.
+"""``feeder-model tune --target-feed-rate PARTS_PER_MIN``: the feed-rate mode of ``tune``.
 
 Argument definitions and printing only; the search is
 :func:`feeder_model.analysis.feed_tuning.tune_feed_rate`. Imported by

@@ -1,7 +1,7 @@
 """A virtual feeder: the time-domain model, a draining parts load and a lock-in accelerometer.
 
-Pure Python (no ROS): :class:`VirtualFeeder` advances a :class:`~feeder_model.dynamics.time_domain.
-TimeStepper` by one measurement period per :meth:`VirtualFeeder.tick`, with the drive
+Pure Python (no ROS): :class:`VirtualFeeder` advances a
+:class:`~feeder_model.dynamics.time_domain.TimeStepper` by one measurement period per :meth:`VirtualFeeder.tick`, with the drive
 frequency and force that were last commanded (reached linearly over the period,
 phase-continuously), the parts mass draining at ``parts_mass_rate`` down to ``parts_mass_min``
 (the model swapped with ``set_model`` every ``model_update_s``, q and q' carried over), and

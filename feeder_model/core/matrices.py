@@ -18,6 +18,7 @@ import numpy as np
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.parameters import FeederParameters
 
+#: Row indices of the coordinates zb (m), theta_b (rad), zp (m), theta_p (rad).
 ZB, THETA_B, ZP, THETA_P = 0, 1, 2, 3
 COORDINATES = ("zb", "theta_b", "zp", "theta_p")
 COORDINATE_UNITS = ("m", "rad", "m", "rad")

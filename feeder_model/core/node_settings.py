@@ -14,6 +14,7 @@ from typing import Any, Mapping
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.parameters import ParameterSpec
 
+#: The node settings (not feeder parameters): name, type, default, range, description.
 NODE_SETTING_SPECS: tuple = (
     ParameterSpec("frame_id", "str", "", "frame_id of the stamped predictions "
                   "(REP-103: z up along the feeder axis)"),
@@ -28,6 +29,7 @@ NODE_SETTING_SPECS: tuple = (
 )
 NODE_SETTING_DEFAULTS = {"frame_id": "feeder_base", "publish_rate": 0.0,
                          "resonance_warning_band": 0.02, "stale_timeout": 0.0}
+#: The names of :data:`NODE_SETTING_SPECS`.
 NODE_SETTING_NAMES = tuple(spec.name for spec in NODE_SETTING_SPECS)
 _SPECS = {spec.name: spec for spec in NODE_SETTING_SPECS}
 

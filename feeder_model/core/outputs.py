@@ -13,9 +13,11 @@ import numpy as np
 
 from feeder_model.core.matrices import COORDINATES
 
+#: Names of the six accelerations (m/s^2 linear, rad/s^2 angular), in output order.
 ACCELERATION_KEYS = ("base_vertical", "base_tangential", "base_angular",
                      "bowl_vertical", "bowl_tangential", "bowl_angular")
 ACCELERATION_UNITS = ("m/s^2", "m/s^2", "rad/s^2", "m/s^2", "m/s^2", "rad/s^2")
+#: Names of the floor forces through the mounts (N, N m), in output order.
 FLOOR_FORCE_KEYS = ("vertical", "tangential", "torque")
 FLOOR_FORCE_UNITS = ("N", "N", "N m")
 

@@ -226,8 +226,8 @@ def settling_time(model, frequency_hz: float, magnet_force: Optional[float] = No
         Fraction of the steady-state peak, in (0, 1).
     start_time_s : float
         When the drive became constant (s); 0 for a start from rest without a ramp.
-    state : (q, q') or None
-        Physical state ``(zb, theta_b, zp)`` and its rate at ``start_time_s``; None is rest.
+    state : tuple of ndarray, optional
+        ``(q, q')``: the physical state ``(zb, theta_b, zp)`` and its rate at ``start_time_s``; None is rest.
     steady : PeriodicSteadyState, optional
         The periodic steady state of this drive, if already computed.
 

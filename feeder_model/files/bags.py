@@ -23,7 +23,7 @@ Python writer (``mcap``) with the ``ros2`` profile, the messages CDR-encoded by
 ``mcap-ros2-support``'s encoder from ``ros2msg`` schemas: each type's ``.msg`` text followed by
 its dependencies in the concatenated ``===``/``MSG:`` form that rosbag2 writes. The ``.msg``
 files come from an installed ROS 2 (``<prefix>/share/<package>/msg``, e.g. the
-ros-jazzy-*-msgs wheels) or, failing that, the standard definitions below. Each channel has
+``ros-jazzy-*-msgs`` wheels) or, failing that, the standard definitions below. Each channel has
 the ``offered_qos_profiles`` entry the ros2 profile requires (empty: ``ros2 bag play`` then
 offers its default QoS) and the file a ``rosbag2`` metadata record with ``ROS_DISTRO``
 (read by ``ros2 bag info``), plus a ``feeder_model`` record describing the run.

@@ -488,7 +488,7 @@ class LoadedFile:
 
     Attributes
     ----------
-    path : Path
+    path : pathlib.Path
         The file read.
     node : str
         The fully qualified node name resolved for.
