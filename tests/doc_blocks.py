@@ -142,7 +142,8 @@ def command_lines(text: str) -> list:
 
 def console_parts(text: str):
     """``(script, expected_lines)`` of a console block: the ``$ `` lines are the commands, the
-    other lines their output (``...`` stands for lines left out and is not expected)."""
+    other lines their output with spaces collapsed (a line ``...`` stands for lines left out
+    and is not expected; see :func:`printed`)."""
     script, expected = [], []
     for raw in text.splitlines():
         if raw.startswith("$ "):
@@ -150,6 +151,13 @@ def console_parts(text: str):
         elif raw.strip() and raw.strip() != "...":
             expected.append(" ".join(raw.split()))
     return "\n".join(script) + "\n", expected
+
+
+def printed(expected: str, lines) -> bool:
+    """Whether an expected output line (spaces collapsed) is one of ``lines``; ``...`` inside
+    it stands for any text (a path that differs between machines)."""
+    pattern = re.compile(".*".join(re.escape(part) for part in expected.split("...")))
+    return any(pattern.fullmatch(" ".join(line.split())) for line in lines)
 
 
 def background_nodes(argument: str) -> list:

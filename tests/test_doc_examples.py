@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from doc_blocks import (CONSOLE, DOC_FILES, PYTHON, ROOT, SHELL, background_nodes,
-                        command_lines, console_parts, extract)
+                        command_lines, console_parts, extract, printed)
 
 BIN = Path(sys.executable).parent
 BLOCKS = [block for path in DOC_FILES for block in extract(path)]
@@ -91,8 +91,8 @@ def run_block(page: Page, block) -> None:
         script, expected = console_parts(block.text)
         result = shell(page, script, strict=False)
         assert result.returncode == 0, failure(block, result)
-        printed = {" ".join(line.split()) for line in result.stdout.splitlines()}
-        missing = [line for line in expected if line not in printed]
+        lines = result.stdout.splitlines()
+        missing = [line for line in expected if not printed(line, lines)]
         assert not missing, (f"{block.where}: the output shown is not what the commands print;"
                              f" not printed: {missing}\n" + failure(block, result))
 
@@ -224,6 +224,8 @@ def test_the_extractor_reads_fences_directives_and_console_output(tmp_path):
     assert blocks[0].argument == "a.yaml" and blocks[0].text == "k: 1\n"
     assert command_lines(blocks[1].text) == ["echo one    two", "```", "still inside"]
     assert console_parts(blocks[2].text) == ("echo hi\n", ["hi"])
+    assert printed("error: .../bfv.yaml: bad", ["error:  /x/y/bfv.yaml:   bad"])
+    assert not printed("error: .../bfv.yaml: bad", ["error: /x/bft.yaml: bad"])
     page.write_text("<!-- doc-test: run-please x -->\n```bash\ntrue\n```\n")
     with pytest.raises(ValueError, match="page.md:1: doc-test mode 'run-please'"):
         doc_blocks.extract(page)
