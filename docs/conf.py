@@ -122,6 +122,8 @@ def _write_api_pages(app):
     package re-exports under its module's name (``feeder_model.analysis.compare``) instead
     of the module."""
     from pathlib import Path
+    if not (Path(app.srcdir) / "api.md").is_file():
+        return  # a source tree without the API page (tests/test_docs.py's planted errors)
     out = Path(app.srcdir) / "generated"
     out.mkdir(exist_ok=True)
     pages = {}

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Set up .venv (see setup_venv.sh), start feeder_model_node with the paper's BFV feeder as its own
 # process, sweep its drive frequency through the 52 Hz resonance with feeder_model_demo and
-# print the predicted bowl acceleration and floor force, then stop the node with Ctrl-C (SIGINT).
-#   scripts/demo.sh [CONFIG.yaml] [demo options, e.g. --start 45 --stop 55 --step 0.5]
+# print, for each drive, the predicted bowl acceleration, floor forces, feed rate (parts/min, from
+# prediction/feed_rate) and conveying regime (from /diagnostics), as the node publishes them; then
+# stop the node with Ctrl-C (SIGINT).
+#   scripts/demo.sh [CONFIG.yaml] [demo options, e.g. --start 45 --stop 55 --step 0.5 --amplitude 0]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv=$("$root/scripts/setup_venv.sh")
