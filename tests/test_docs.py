@@ -104,6 +104,18 @@ def test_planted_errors_fail_the_build(tmp_path):
     assert re.search(r"planted_module\.broken.*(Inline emphasis|emphasis)", log, re.S), log
 
 
+def heading_anchors(page: Path) -> set:
+    """The anchors GitHub and MyST (``myst_heading_anchors``) give a page's headings: lower
+    case, punctuation dropped, spaces to hyphens."""
+    anchors = set()
+    for line in page.read_text(encoding="utf-8").splitlines():
+        match = re.match(r"^#{1,6} (.*)$", line)
+        if match:
+            words = re.sub(r"[^\w\- ]", "", match.group(1).strip().lower())
+            anchors.add(words.replace(" ", "-"))
+    return anchors
+
+
 def test_readme_is_a_front_door_of_at_most_15_kib():
     """Catches the README growing back into the manual (the pages are in docs/)."""
     size = len(README.read_bytes())
@@ -118,5 +130,7 @@ def test_readme_links_into_docs_resolve():
     assert len(targets) >= 10, targets
     missing = [target for target in targets if not (ROOT / target).is_file()]
     assert not missing, missing
+    for target, anchor in re.findall(r"\]\((docs/[^)#\s]+\.md)#([^)\s]+)\)", text):
+        assert anchor in heading_anchors(ROOT / target), f"{target}#{anchor}: no such heading"
     for name in ["./scripts/demo.sh", "./scripts/test.sh"]:  # the two commands, near the top
         assert name in text[:4000], name
