@@ -7,6 +7,7 @@ each of those does fail it.
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -19,8 +20,12 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 README = ROOT / "README.md"
 
-pytest.importorskip("sphinx", reason="the docs extra is not installed (pip install -e .[docs])")
-pytest.importorskip("myst_parser", reason="the docs extra is not installed")
+if os.environ.get("FEEDER_MODEL_REQUIRE_ROS") == "1":
+    import myst_parser  # noqa: F401  - scripts/test.sh installs the docs extra: missing is a failure
+    import sphinx  # noqa: F401
+else:
+    pytest.importorskip("sphinx", reason="the docs extra is not installed (pip install -e .[docs])")
+    pytest.importorskip("myst_parser", reason="the docs extra is not installed")
 
 
 def sphinx_build(source: Path, out: Path, env=None):
@@ -94,7 +99,6 @@ def test_planted_errors_fail_the_build(tmp_path):
         "See {ref}`no-such-label`.\n\n"
         "![missing](img/no_such_figure.png)\n\n"
         "```{eval-rst}\n.. automodule:: planted_module\n   :members:\n```\n")
-    import os
     env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     result = sphinx_build(source, tmp_path / "out", env=env)
     assert result.returncode != 0
