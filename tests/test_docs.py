@@ -7,6 +7,7 @@ each of those does fail it.
 
 from __future__ import annotations
 
+import importlib
 import os
 import re
 import shutil
@@ -21,8 +22,9 @@ DOCS = ROOT / "docs"
 README = ROOT / "README.md"
 
 if os.environ.get("FEEDER_MODEL_REQUIRE_ROS") == "1":
-    import myst_parser  # noqa: F401  - scripts/test.sh installs the docs extra: missing is a failure
-    import sphinx  # noqa: F401
+    # scripts/test.sh installs the docs extra: a missing one is a failure here, not a skip
+    importlib.import_module("sphinx")
+    importlib.import_module("myst_parser")
 else:
     pytest.importorskip("sphinx", reason="the docs extra is not installed (pip install -e .[docs])")
     pytest.importorskip("myst_parser", reason="the docs extra is not installed")
