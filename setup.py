@@ -35,6 +35,8 @@ setup(
         "progress": ["tqdm"],
         # Tolerance studies: global sensitivity (Sobol indices) and a Dask cluster for scale.
         "studies": ["SALib", "dask[distributed]", "tqdm"],
+        # The documentation site (docs/, built by tests/test_docs.py with warnings as errors).
+        "docs": ["sphinx>=8", "myst-parser>=4", "furo"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",
