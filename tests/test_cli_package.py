@@ -16,7 +16,7 @@ from feeder_model.cli.common import Command
 CLI_MAIN = importlib.import_module("feeder_model.cli.main")  # the module, not main()
 
 EXPECTED_COMMANDS = ("modes", "predict", "sweep", "validate", "compare", "sensitivity", "tune",
-                     "calibrate", "impact-stiffness")
+                     "calibrate", "impact-stiffness", "convey", "simulate", "station")
 
 
 def test_every_command_module_imports_and_exposes_a_tuple_of_commands():

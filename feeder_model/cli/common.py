@@ -165,3 +165,31 @@ def format_table(headers: Sequence[str], rows: Sequence[Sequence], title: str = 
     lines.append("  ".join("-" * w for w in widths))
     lines.extend(line(r) for r in text_rows)
     return "\n".join(lines)
+
+
+class Progress:
+    """A tqdm bar on stderr, shown only on a terminal (and only if tqdm is installed).
+
+    ``Progress(total, label, wanted, unit)`` is called as ``progress(done, total)``.
+    """
+
+    def __init__(self, total, label: str, wanted: bool, unit: str = "sample"):
+        self._bar = None
+        if not wanted:
+            return
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return
+        self._bar = tqdm(total=total, desc=label, unit=unit, unit_scale=True,
+                         file=sys.stderr, disable=None, leave=False)
+        self._done = 0
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._bar is not None:
+            self._bar.update(done - self._done)
+            self._done = done
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()

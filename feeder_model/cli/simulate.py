@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from feeder_model.cli.common import (Command, add_config_arguments, format_table, model_from_args,
-                                     print_json)
+from feeder_model.cli.common import (Command, Progress, add_config_arguments, format_table,
+                                     model_from_args, print_json)
 from feeder_model.core.constants import STANDARD_GRAVITY
 from feeder_model.core.errors import SimulationError
 from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
@@ -57,31 +57,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "/simulation/base_acceleration (AccelStamped), "
                              "/simulation/floor_force (WrenchStamped), /simulation/drive_force, "
                              "/simulation/drive_frequency (Float64); needs feeder_model[mcap]")
-
-
-class _Progress:
-    """A tqdm bar on stderr, shown only on a terminal (and only if tqdm is installed)."""
-
-    def __init__(self, total: int, label: str, wanted: bool):
-        self._bar = None
-        if not wanted:
-            return
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            return
-        self._bar = tqdm(total=total, desc=label, unit="sample", unit_scale=True,
-                         file=sys.stderr, disable=None, leave=False)
-        self._done = 0
-
-    def __call__(self, done: int, total: int) -> None:
-        if self._bar is not None:
-            self._bar.update(done - self._done)
-            self._done = done
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
 
 
 def default_rate(args) -> float:
@@ -188,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
     if args.rate is None:
         args.rate = default_rate(args)
     total = sample_count(args.duration, args.rate) if args.duration > 0 and args.rate > 0 else 0
-    progress = _Progress(total, "simulate", total > PROGRESS_SAMPLES or args.mcap is not None)
+    progress = Progress(total, "simulate", total > PROGRESS_SAMPLES or args.mcap is not None)
     try:
         result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
                                 args.waveform, args.ramp, args.schedule, progress=progress)
@@ -208,7 +183,7 @@ def run(args: argparse.Namespace) -> int:
                                               title=f"{args.config}, {result.waveform}"))
     if args.mcap:
         from feeder_model.files.bags import write_mcap
-        bar = _Progress(len(result), "mcap", True)
+        bar = Progress(len(result), "mcap", True)
         try:
             outputs["mcap"] = str(write_mcap(result, args.mcap, description={
                 "config": args.config, "waveform": result.waveform,
