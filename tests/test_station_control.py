@@ -1,0 +1,100 @@
+"""Track control's delay and time-out semantics against hand-built sensor timelines.
+
+Each timeline is a sequence of sensor edges with the switch times a maker's manual gives
+(delays timed from the first part / the last part, reset by a gap / a part; a time-out timed
+from the later of the last part and the switch-on, latched). No station, no physics.
+"""
+
+import math
+
+import pytest
+
+from feeder_model.station.track_control import TrackControl, TrackControlSettings
+
+
+def run(settings, edges, end_s):
+    """Feed ``edges`` [(t, sensor, covered)] in order, advance to ``end_s``; the switches."""
+    control = TrackControl(settings)
+    for t, name, covered in edges:
+        control.sensor(name, covered, t)
+    control.advance(end_s)
+    return control, [(round(s.time_s, 9), s.feeder_on, s.reason) for s in control.switches]
+
+
+def test_single_sensor_off_delay_is_timed_from_the_first_part_and_reset_by_gaps():
+    """Catches an off-delay timed from the last edge of any kind, or not reset by a gap
+    (a passing stream with gaps would then switch the feeder off)."""
+    s = TrackControlSettings("single", on_delay_s=1.0, off_delay_s=2.0)
+    edges = [(1.0, "single", True), (2.5, "single", False),   # a part passes in 1.5 s < 2 s
+             (3.0, "single", True), (4.9, "single", False),   # another, 1.9 s < 2 s
+             (5.2, "single", True)]                           # the queue arrives: off at 7.2
+    control, switches = run(s, edges, 7.1)
+    assert switches == [] and control.feeder_on
+    control.advance(7.2)
+    assert [(round(x.time_s, 9), x.feeder_on, x.reason) for x in control.switches] == \
+        [(7.2, False, "off-delay")]
+
+
+def test_single_sensor_on_delay_is_timed_from_the_last_part_and_reset_by_parts():
+    """Catches an on-delay timed from the switch-off or from the first gap instead of the last
+    part (a flickering sensor in a settling queue would switch the feeder on too early)."""
+    s = TrackControlSettings("single", on_delay_s=1.0, off_delay_s=0.5)
+    edges = [(10.0, "single", True),                          # off at 10.5
+             (12.0, "single", False), (12.6, "single", True),  # gap 0.6 s < 1 s: stays off
+             (13.0, "single", False)]                         # the last part: on at 14.0
+    _, switches = run(s, edges, 20.0)
+    assert switches == [(10.5, False, "off-delay"), (14.0, True, "on-delay")]
+
+
+def test_zero_delays_switch_at_the_edges():
+    """Catches a zero delay read as 'never' (a timer at +inf) or fired one edge late."""
+    s = TrackControlSettings("single")
+    _, switches = run(s, [(1.0, "single", True), (3.0, "single", False)], 10.0)
+    assert switches == [(1.0, False, "off-delay"), (3.0, True, "on-delay")]
+
+
+def test_min_max_switches_off_on_the_max_sensor_and_on_on_the_min_sensor():
+    """Catches the two sensors swapped, or min/max using one sensor for both decisions
+    (Groover's buffer between the two sensors would then not exist)."""
+    s = TrackControlSettings("min_max", on_delay_s=0.5, off_delay_s=1.0)
+    edges = [(5.0, "min", True),                       # the queue reaches min: still on
+             (20.0, "max", True),                      # reaches max: off at 21.0
+             (30.0, "max", False),                     # drains below max: stays off
+             (50.0, "min", False),                     # below min: on at 50.5
+             (60.0, "min", True)]                      # refilling past min: stays on
+    control, switches = run(s, edges, 100.0)
+    assert switches == [(21.0, False, "off-delay"), (50.5, True, "on-delay")]
+    assert control.feeder_on and control.state == "running"
+
+
+def test_sensor_timeout_is_timed_from_the_last_part_latches_and_switches_off():
+    """Catches a time-out that is not reset by a part, that is not latched (the feeder
+    restarting by itself on an empty bowl), or that does not switch the feeder off."""
+    s = TrackControlSettings("single", on_delay_s=0.0, off_delay_s=5.0, sensor_timeout_s=10.0)
+    edges = [(8.0, "single", True), (9.0, "single", False),    # a part at 8-9 s: reset
+             (25.0, "single", True), (25.5, "single", False)]  # after the time-out: ignored
+    control, switches = run(s, edges, 40.0)
+    assert switches == [(19.0, False, "sensor-timeout")]
+    assert control.error and not control.feeder_on and control.state == "sensor-timeout"
+    assert math.isinf(control.next_deadline())
+    control.reset(41.0)
+    assert control.feeder_on and not control.error
+
+
+def test_sensor_timeout_is_timed_from_the_switch_on_when_the_sensor_was_free_before():
+    """Catches a time-out timed from a gap that began while the feeder was off (the feeder
+    would fault the moment it restarts)."""
+    s = TrackControlSettings("single", on_delay_s=2.0, off_delay_s=0.0, sensor_timeout_s=3.0)
+    edges = [(1.0, "single", True),    # off at 1.0 (before the time-out at 3.0)
+             (4.0, "single", False)]   # on at 6.0; no part again: time-out at 9.0
+    _, switches = run(s, edges, 20.0)
+    assert switches == [(1.0, False, "off-delay"), (6.0, True, "on-delay"),
+                        (9.0, False, "sensor-timeout")]
+
+
+def test_track_control_off_never_switches_and_has_no_sensor():
+    """Catches mode off listening to a sensor (or timing out with none)."""
+    control, switches = run(TrackControlSettings("off", sensor_timeout_s=1.0), [], 1e6)
+    assert switches == [] and control.feeder_on
+    with pytest.raises(KeyError, match="no sensor"):
+        control.sensor("single", True, 1.0)
