@@ -98,3 +98,13 @@ def test_track_control_off_never_switches_and_has_no_sensor():
     assert switches == [] and control.feeder_on
     with pytest.raises(KeyError, match="no sensor"):
         control.sensor("single", True, 1.0)
+
+
+def test_min_max_a_part_at_the_max_sensor_holds_the_feeder_off_below_min():
+    """A part passing the max sensor while the min sensor is free (a moving part, zero
+    delays): off, and on only once max is free again.
+
+    Catches the two rules fighting: switching on and off at one instant forever."""
+    s = TrackControlSettings("min_max")
+    control, switches = run(s, [(2.0, "max", True), (3.0, "max", False)], 10.0)
+    assert switches == [(2.0, False, "off-delay"), (3.0, True, "on-delay")]

@@ -41,6 +41,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from feeder_model.core.errors import SimulationError
 from feeder_model.model import FeederModel
 from feeder_model.station.feed import FeedTable
 from feeder_model.station.settings import StationConfig
@@ -48,6 +49,10 @@ from feeder_model.station.track_control import TrackControl
 
 #: Sub-steps of a soft start or stop ramp (each at its midpoint amplitude).
 RAMP_STEPS = 20
+#: Ramps shorter than this (s) are steps.
+MIN_RAMP_S = 1e-6
+#: Events at one instant beyond which the simulation is stuck (a bug, reported as such).
+MAX_EVENTS_AT_ONE_TIME = 100_000
 #: Position tolerance (m) of the track's events.
 EPS_M = 1e-9
 INF = math.inf
@@ -265,7 +270,7 @@ class Station:
         target = 1.0 if self.feeder_on else 0.0
         span = self._ramp_time()
         remaining = abs(target - self.ramp)
-        if remaining <= 1e-12 or span <= 0.0:
+        if remaining <= 1e-12 or span < MIN_RAMP_S:
             self.ramp = self.ramp_level = target
             self.ramp_step_end = INF
             return
@@ -404,6 +409,7 @@ class Station:
         track_length, part_length = st.track_length, st.part_length
         refill_rate = st.refill_rate_parts_per_s
         self._update_sensors()
+        stalled = 0
         while True:
             t = self.time_s
             v = self.velocity_m_s
@@ -445,6 +451,10 @@ class Station:
                 when, kind = self.ramp_step_end, "ramp"
             # Advance every continuous quantity to `when` at the constant rates.
             dt = when - t
+            stalled = stalled + 1 if dt <= 0.0 else 0
+            if stalled > MAX_EVENTS_AT_ONE_TIME:
+                raise SimulationError(f"station: stuck at t = {t:.9g} s on {kind!r} events "
+                                      f"(queue {self.queue}, moving {len(self.moving)}): a bug")
             if dt > 0.0:
                 self.odometer_m += v * dt
                 self.emit_fraction += feed * dt

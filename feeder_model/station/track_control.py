@@ -17,7 +17,8 @@ Modes (:attr:`TrackControlSettings.mode`):
 ``min_max``
     Two sensors. Running, **off** once the ``max`` sensor has been covered for
     ``off_delay_s``; stopped, **on** once the ``min`` sensor has been free for ``on_delay_s``
-    (the same timing and resets, each on its own sensor).
+    (the same timing and resets, each on its own sensor), and the ``max`` sensor too: a part
+    passing the ``max`` sensor holds the feeder off, so the two rules never fight.
 
 Sensor time-out (``sensor_timeout_s`` > 0, modes ``single`` and ``min_max``): while the feeder
 is switched on, no part at the sensor (``single``) or at the ``min`` sensor (``min_max``) for
@@ -154,9 +155,11 @@ class TrackControl:
                 if t < best[0]:
                     best = (t, "sensor-timeout")
             return best
-        on = self._on_sensor()
-        if not self.covered[on]:
-            return max(self.since[on], self.off_since_s) + s.on_delay_s, "on-delay"
+        on, off = self._on_sensor(), self._off_sensor()
+        if not self.covered[on] and not self.covered[off]:
+            # min_max: a part passing the max sensor holds the feeder off.
+            return max(self.since[on], self.since[off], self.off_since_s) + s.on_delay_s, \
+                "on-delay"
         return INF, None
 
     def next_deadline(self) -> float:

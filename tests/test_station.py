@@ -1,0 +1,316 @@
+"""The feeding station against flow balance and the classical sizing rules (Boothroyd, Groover).
+
+References are independent of the station's code: the feed rate comes from the conveying
+solver at the drive the controller holds (2 % below the resonance of mode 3, the target
+vertical bowl acceleration), computed here by hand; the expected KPIs from closed forms.
+Every run checks conservation (``initial + added = delivered + bowl + track``).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import feeder_model
+from feeder_model.conveying.solver import convey_feeder
+from feeder_model.model import FeederModel
+from feeder_model.station.feed import FeedTable
+from feeder_model.station.settings import from_sections
+from feeder_model.station.simulation import KPI_KEYS, Station, simulate_station
+
+PART_MASS = 0.01  # kg
+LEVEL = 300       # parts the hopper keeps in the bowl
+
+
+@pytest.fixture(scope="module")
+def bfv_params():
+    return feeder_model.load("bfv").params
+
+
+def reference_velocity(params, parts, target):
+    """Conveying velocity (m/s) at the held drive, by hand: f = 0.98 f_3 (mode 3 is the BFV's
+    mode in the 45-56 Hz band), force for ``target`` m/s^2 of vertical bowl acceleration."""
+    model = FeederModel(params.replace(parts_mass=parts * PART_MASS))
+    frequency = model.natural_frequencies[2] * 0.98
+    force = target / model.predict(frequency, 1.0).acceleration[3]
+    return convey_feeder(model, frequency, force).mean_velocity
+
+
+def level_station(**changes):
+    """Station keys with a hopper keeping the bowl at LEVEL parts."""
+    keys = {"part_mass": PART_MASS, "part_length": 0.02, "track_length": 0.5,
+            "initial_parts": LEVEL, "orientation_efficiency": 0.5, "machine_cycle_s": 3.0,
+            "hopper_capacity_parts": 10 ** 6, "refill_rate_parts_per_s": 50.0,
+            "refill_below_parts": LEVEL}
+    keys.update(changes)
+    return {f"station.{k}": v for k, v in keys.items()}
+
+
+def assert_conserved(result):
+    d = result.to_dict()
+    assert d["initial_parts"] + d["parts_added"] == (d["parts_delivered"] + d["parts_in_bowl_end"]
+                                                     + d["parts_on_track_end"])
+
+
+def realized_theta(result):
+    return 1.0 - result.rejected_parts / result.parts_emitted
+
+
+# --------------------------------------------------------------------------- track control off
+@pytest.mark.parametrize("supply_ratio", [0.7, 1.3])
+def test_without_track_control_the_machine_starves_by_the_supply_shortfall(bfv_params,
+                                                                           supply_ratio):
+    """Track control off, bowl kept level: starved fraction = max(0, 1 - theta f / R_c).
+
+    Catches a feed rate not taken from the conveying at the held drive, the orienting fraction
+    applied twice or not at all, a machine that waits while a part is there (or takes one
+    that is not), starving counted over the wrong time base."""
+    target, theta = 16.0, 0.5
+    feed = reference_velocity(bfv_params, LEVEL, target) / bfv_params.part_pitch   # parts/s
+    cycle = supply_ratio / (theta * feed)            # R_c = theta f / supply_ratio
+    config = from_sections(bfv_params, level_station(machine_cycle_s=cycle, track_length=0.1),
+                           {"target_bowl_acceleration": target, "soft_start_s": 0.1,
+                            "track_control": False})
+    result = simulate_station(config, 3600.0, seed=1)
+    assert_conserved(result)
+    expected = max(0.0, 1.0 - realized_theta(result) * feed * cycle)
+    assert result.machine_starved_fraction == pytest.approx(expected, abs=0.02)
+    assert result.mean_feed_rate_parts_per_min == pytest.approx(60.0 * feed, rel=0.01)
+    assert result.max_queue_parts <= result.capacity_parts == 5
+    if supply_ratio > 1.0:
+        assert result.recirculated_parts > 0      # the full track sends parts back
+
+
+# --------------------------------------------------------------------------- single sensor
+def test_single_sensor_keeps_the_machine_fed_at_duty_cycle_rc_over_theta_f(bfv_params):
+    """Single-sensor control with theta f > R_c: no waiting after the first fill and a duty
+    cycle R_c / (theta f) within 5 % (over whole switching cycles).
+
+    Catches a feeder that is switched off by the passing stream (the off-delay not reset by
+    the gaps between moving parts), moving parts that keep moving while the feeder is off, a
+    duty cycle counted on the command instead of the vibration."""
+    target, theta = 16.0, 0.5
+    velocity = reference_velocity(bfv_params, LEVEL, target)
+    feed = velocity / bfv_params.part_pitch
+    cycle = 1.0 / (0.7 * theta * feed)                # R_c / (theta f) = 0.7
+    # A 20 mm part passes the sensor in 0.02 / v = 1.2 s; the off-delay must be longer.
+    assert 0.02 / velocity < 2.0
+    config = from_sections(bfv_params, level_station(machine_cycle_s=cycle),
+                           {"target_bowl_acceleration": target, "soft_start_s": 0.05,
+                            "soft_stop_s": 0.05, "track_control": "single",
+                            "sensor_position_parts": 10, "off_delay_s": 2.0,
+                            "on_delay_s": 0.5})
+    station = Station(config, seed=2)
+    while not station.control.switches:
+        station.advance_to(station.time_s + 10.0)
+    starved_at_fill = station.starved_s
+    station.advance_to(3600.0)
+    result = station.result()
+    assert_conserved(result)
+    assert result.starved_after_first_part_s >= 0.0
+    assert station.starved_s == starved_at_fill           # no waiting after the first fill
+    offs = [s.time_s for s in result.switches if not s.feeder_on]
+    ons = [s.time_s for s in result.switches if s.feeder_on]
+    assert len(offs) > 20
+    # Vibrating time over whole cycles (first to last switch-off): each on interval plus its
+    # soft stop.
+    vibrating = sum(off - on + 0.05 for on, off in zip(ons, offs[1:]))
+    duty = vibrating / (offs[len(ons)] - offs[0]) if len(ons) < len(offs) else \
+        vibrating / (offs[-1] - offs[0])
+    expected = (1.0 / cycle) / (realized_theta(result) * feed)
+    assert duty == pytest.approx(expected, rel=0.05)
+    assert result.recirculated_parts == 0
+
+
+# --------------------------------------------------------------------------- min/max
+def min_max_cycles(result):
+    """Mean off and on durations over whole cycles after the first fill (s)."""
+    offs = [s.time_s for s in result.switches if not s.feeder_on]
+    ons = [s.time_s for s in result.switches if s.feeder_on]
+    n = min(len(offs), len(ons))
+    off_times = np.array(ons[:n]) - np.array(offs[:n])
+    on_times = np.array(offs[1:n + 1]) - np.array(ons[:len(offs[1:n + 1])])
+    return off_times.mean(), on_times.mean(), n
+
+
+def min_max_config(params, theta, part_length, pitch, n1, n2, supply_ratio, target=18.0):
+    params = params.replace(part_pitch=pitch)
+    feed = reference_velocity(params, LEVEL, target) / pitch
+    rate = supply_ratio * theta * feed                  # R_c
+    config = from_sections(params, level_station(
+        orientation_efficiency=theta, part_length=part_length, machine_cycle_s=1.0 / rate,
+        track_length=(n2 + 10) * part_length, sensor_sees_passing_parts=False),
+        {"target_bowl_acceleration": target, "soft_start_s": 0.01, "soft_stop_s": 0.01,
+         "track_control": "min_max", "sensor_min_parts": n1, "sensor_max_parts": n2})
+    return config, feed, rate
+
+
+def test_min_max_off_and_on_times_are_groovers_drain_and_refill_times(bfv_params):
+    """Short transit (moving parts occupy theta L / pitch = 2 % of the track), short ramps,
+    no delays: off = (n2 - n1) / R_c and on = (n2 - n1) / (f theta - R_c) within 5 %.
+
+    Catches sensors placed off by one part, the feeder switched on the wrong sensor, arrivals
+    during the off time (moving parts not stopping with the feeder), a refill at the gross
+    instead of the net rate."""
+    theta, n1, n2 = 0.2, 10, 70
+    config, feed, rate = min_max_config(bfv_params, theta, 0.002, 0.02, n1, n2, 0.5)
+    result = simulate_station(config, 7200.0, seed=4)
+    assert_conserved(result)
+    off, on, cycles = min_max_cycles(result)
+    assert cycles >= 5
+    supply = realized_theta(result) * feed
+    assert off == pytest.approx((n2 - n1) / rate, rel=0.05)
+    assert on == pytest.approx((n2 - n1) / (supply - rate), rel=0.05)
+    assert result.max_queue_parts == n2 and result.machine_starved_fraction < 0.01
+
+
+@pytest.mark.parametrize("n1, n2", [(20, 60), (5, 45)])
+def test_min_max_with_long_transit_starves_at_restart_unless_min_covers_the_transit(
+        bfv_params, n1, n2):
+    """Long transit (theta L / pitch = 40 %): the moving parts stop with the feeder, so the
+    parts on the track (queue + moving) still refill at f theta - R_c and drain at R_c:
+    Groover's times hold, unless the machine starves at restart. While off, the queue's tail
+    retreats (n2 - n1 + 1) L; the first moving part needs tau = that / v (plus one part's gap)
+    to reach it. With n1 - 1 >= R_c tau (n1 = 20): Groover's times within 5 % and no waiting
+    after the first fill. With n1 = 5: the machine waits S = tau - (n1 - 1) / R_c at every
+    restart (within 10 %), and the on time shortens to ((n2 - n1) - R_c S) / (f theta - R_c)
+    (within 5 %).
+
+    Catches moving parts that jump to the queue (no transit: no waiting), that keep moving
+    while the feeder is off, or a transit at the wrong velocity."""
+    theta, length, pitch = 0.5, 0.02, 0.025
+    config, feed, rate = min_max_config(bfv_params, theta, length, pitch, n1, n2, 0.6)
+    result = simulate_station(config, 5400.0, seed=5)
+    assert_conserved(result)
+    off, on, cycles = min_max_cycles(result)
+    assert cycles >= 5
+    theta_hat = realized_theta(result)
+    velocity = feed * pitch
+    tau = ((n2 - n1 + 1) * length + pitch / theta_hat - length) / velocity
+    waiting = max(0.0, tau - (n1 - 1) / rate)
+    assert off == pytest.approx((n2 - n1) / rate, rel=0.05)
+    assert on == pytest.approx(((n2 - n1) - rate * waiting) / (theta_hat * feed - rate),
+                               rel=0.05)
+    if waiting == 0.0:
+        assert result.starved_after_first_part_s == 0.0
+    else:
+        assert result.starved_after_first_part_s / cycles == pytest.approx(waiting, rel=0.10)
+
+
+# --------------------------------------------------------------------------- time-out
+def test_an_empty_bowl_times_out_the_sensor_and_latches_the_feeder_off(bfv_params):
+    """No parts: the sensor sees none for sensor_timeout_s after the start, the feeder is
+    switched off at exactly that time and stays off (error state).
+
+    Catches a time-out that never fires on an empty bowl, fires late, or restarts itself."""
+    config = from_sections(bfv_params, level_station(initial_parts=0, hopper_capacity_parts=0),
+                           {"target_bowl_acceleration": 16.0, "soft_stop_s": 0.5,
+                            "track_control": "single", "sensor_position_parts": 5,
+                            "sensor_timeout_s": 30.0})
+    result = simulate_station(config, 300.0)
+    assert_conserved(result)
+    assert [(s.time_s, s.feeder_on, s.reason) for s in result.switches] == \
+        [(30.0, False, "sensor-timeout")]
+    assert result.sensor_timeouts == 1 and result.control_state == "sensor-timeout"
+    assert result.feeder_duty_cycle == pytest.approx(30.5 / 300.0)    # + the soft stop
+    assert result.machine_starved_fraction == 1.0 and result.parts_delivered == 0
+
+
+# --------------------------------------------------------------------------- the feed table
+def test_feed_table_matches_the_conveying_solver_on_and_between_its_nodes(bfv_params):
+    """The table is the conveying solver at its nodes (1e-12) and within 1 % between parts
+    counts (the velocity is nearly linear in the parts mass).
+
+    Catches a table built at the wrong drive (frequency not following the parts mass, force
+    not scaled by the ramp) or interpolated on the wrong axis."""
+    from feeder_model.station.settings import DriveSettings
+    model = FeederModel(bfv_params)
+    drive = DriveSettings(target_bowl_acceleration=16.0)
+    table = FeedTable(model, drive, PART_MASS, (0, 400))
+    assert table.velocity_at(400, 1.0) == pytest.approx(
+        reference_velocity(bfv_params, 400, 16.0), rel=1e-12)
+    assert table.velocity_at(140, 1.0) == pytest.approx(
+        reference_velocity(bfv_params, 140, 16.0), rel=0.01)
+    half = FeederModel(bfv_params.replace(parts_mass=400 * PART_MASS))
+    frequency = half.natural_frequencies[2] * 0.98
+    force = 0.5 * 16.0 / half.predict(frequency, 1.0).acceleration[3]
+    assert table.velocity_at(400, 0.5) == pytest.approx(
+        convey_feeder(half, frequency, force).mean_velocity, rel=1e-12)
+    assert table.velocity_at(400, 0.0) == 0.0
+
+
+# --------------------------------------------------------------------------- invariants
+class CheckedStation(Station):
+    """A station that checks the invariants after every event."""
+
+    def _take(self):
+        queue, delivered = self.queue, self.delivered
+        super()._take()
+        if self.delivered != delivered:
+            assert queue >= 1, "the machine took a part that is not there"
+            assert self.machine_up
+
+    def _update_sensors(self):
+        assert 0 <= self.queue <= self.capacity
+        assert self.queue + len(self.moving) <= self.capacity
+        assert self.bowl >= 0 and self.hopper >= 0
+        st = self.config.station
+        assert st.initial_parts + self.added == (self.delivered + self.bowl + self.queue
+                                                 + len(self.moving))
+        super()._update_sensors()
+
+
+@pytest.fixture(scope="module")
+def shared_table(bfv_params):
+    from feeder_model.station.settings import DriveSettings
+    return FeedTable(FeederModel(bfv_params), DriveSettings(target_bowl_acceleration=16.0),
+                     PART_MASS, (0, 300))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                 HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_no_part_is_created_or_lost_over_random_stations(bfv_params, shared_table, data):
+    """Over random stations (every mode, random delays, time-outs, hopper, machine stops):
+    conservation after every event and at the end, the queue within the capacity, the
+    machine never taking a missing part.
+
+    Catches a recirculated or rejected part counted twice, a hopper part added without
+    leaving the hopper, a queue over the capacity when the track is full."""
+    draw = data.draw
+    part_length = draw(st.floats(0.004, 0.025))
+    capacity_m = draw(st.floats(0.05, 0.6))
+    capacity = math.floor(capacity_m / part_length * (1 + 1e-12))
+    mode = draw(st.sampled_from(["off", "single", "min_max"]))
+    control = {"target_bowl_acceleration": 16.0, "track_control": mode,
+               "soft_start_s": draw(st.floats(0.0, 3.0)),
+               "soft_stop_s": draw(st.floats(0.0, 2.0)),
+               "on_delay_s": draw(st.floats(0.0, 5.0)), "off_delay_s": draw(st.floats(0.0, 5.0)),
+               "sensor_timeout_s": draw(st.sampled_from([0.0, 5.0, 60.0]))}
+    if mode == "single":
+        control["sensor_position_parts"] = draw(st.integers(1, capacity))
+    if mode == "min_max" and capacity >= 2:
+        low = draw(st.integers(1, capacity - 1))
+        control.update(sensor_min_parts=low, sensor_max_parts=draw(st.integers(low + 1,
+                                                                                capacity)))
+    elif mode == "min_max":
+        control["track_control"] = "off"
+    mtbf = draw(st.sampled_from([0.0, 30.0, 200.0]))
+    station = {"part_mass": PART_MASS, "part_length": part_length, "track_length": capacity_m,
+               "initial_parts": draw(st.integers(0, 300)),
+               "orientation_efficiency": draw(st.floats(0.05, 1.0)),
+               "machine_cycle_s": draw(st.floats(0.3, 10.0)),
+               "machine_mtbf_s": mtbf, "machine_mttr_s": draw(st.floats(1.0, 60.0)),
+               "hopper_capacity_parts": draw(st.integers(0, 400)),
+               "refill_rate_parts_per_s": draw(st.floats(0.0, 5.0)),
+               "refill_below_parts": draw(st.integers(0, 300)),
+               "sensor_sees_passing_parts": draw(st.booleans())}
+    config = from_sections(bfv_params, {f"station.{k}": v for k, v in station.items()}, control)
+    run = CheckedStation(config, seed=draw(st.integers(0, 2 ** 16)), feed_table=shared_table)
+    run.advance_to(240.0)
+    result = run.result()
+    assert_conserved(result)
+    assert list(result.to_dict()) == list(KPI_KEYS)
+    assert result.max_queue_parts <= result.capacity_parts
+    assert result.parts_delivered <= result.machine_demand_parts + 1
