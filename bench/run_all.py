@@ -31,6 +31,7 @@ if str(ROOT) not in sys.path:
     sys.path.append(str(ROOT))
 
 from bench import conveying_bench  # noqa: E402
+from bench import station_bench  # noqa: E402
 from bench import core_bench  # noqa: E402
 from bench import time_domain_bench  # noqa: E402
 
@@ -106,6 +107,8 @@ def summary(results: dict) -> str:
         rows.append(time_domain_bench.summary_line(results["time_domain"]))
     if results.get("conveying"):
         rows.append(conveying_bench.summary_line(results["conveying"]))
+    if results.get("station"):
+        rows.append(station_bench.summary_line(results["station"]))
     n = results.get("node")
     if n:
         r, lat = n["ratios"], n["latency"]
@@ -188,6 +191,8 @@ def main(argv=None) -> int:
             **({"duration_s": 1.0, "repeats": 1, "lsim_repeats": 1} if quick else {}))
     section("conveying", conveying_bench.bench_conveying,
             **({"repeats": 30, "baseline_repeats": 1} if quick else {}))
+    section("station", station_bench.bench_station,
+            **({"duration_s": 360.0} if quick else {}))
     if not args.skip_ros:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         from bench import ros_bench

@@ -236,6 +236,7 @@ class Station:
         self.ramp = 0.0                # the amplitude fraction now
         self.ramp_level = 0.0          # the fraction the rates use in this sub-step
         self.ramp_step_end = INF
+        self._quiet = None             # (next event time, rates) while nothing happens
         self._start_ramp()
         self.covered = {name: False for name in self.slots}
         # Machine.
@@ -285,6 +286,7 @@ class Station:
         on = bool(on)
         if on != self.feeder_on:
             self.feeder_on = on
+            self._quiet = None
             self._start_ramp()
 
     @property
@@ -402,8 +404,41 @@ class Station:
         self.next_sample_s += self.config.station.sample_period_s
 
     # ------------------------------------------------------------------ time
+    def _flow(self, dt: float, v: float, feed: float, busy: bool, refilling: bool) -> None:
+        """Advance every continuous quantity by ``dt`` (s) at constant rates."""
+        self.odometer_m += v * dt
+        self.emit_fraction += feed * dt
+        if refilling:
+            self.refill_fraction += self.config.station.refill_rate_parts_per_s * dt
+        if busy:
+            self.cycle_left_s -= dt
+        if self.machine_up:
+            self.running_s += dt
+            if not busy and self.cycle_left_s <= 0.0 and self.queue == 0:
+                self.starved_s += dt
+                if self.delivered:
+                    self.starved_after_first_s += dt
+        if self.ramp_level > 0.0:
+            self.vibrating_s += dt
+        self.queue_area += self.queue * dt
+        if self.ramp_step_end < INF:
+            step = dt / self._ramp_time()
+            self.ramp = min(1.0, self.ramp + step) if self.feeder_on else \
+                max(0.0, self.ramp - step)
+
     def advance_to(self, end_s: float) -> None:
-        """Advance the station to ``end_s`` (s), event by event."""
+        """Advance the station to ``end_s`` (s), event by event.
+
+        A call that ends before the next event (a controller's tick) only advances the
+        continuous quantities, at the rates of the last event.
+        """
+        quiet = self._quiet
+        if quiet is not None and end_s < quiet[0]:
+            if end_s > self.time_s:
+                self._flow(end_s - self.time_s, *quiet[1:])
+                self.time_s = end_s
+            return
+        self._quiet = None
         st = self.config.station
         pitch = self.table.part_pitch
         track_length, part_length = st.track_length, st.part_length
@@ -415,9 +450,7 @@ class Station:
             v = self.velocity_m_s
             feed = v / pitch if self.bowl > 0 else 0.0
             # The candidate events: (time, kind).
-            when, kind = end_s, "end"
-            if self.next_sample_s <= when:
-                when, kind = self.next_sample_s, "sample"
+            when, kind = self.next_sample_s, "sample"
             if feed > 0.0:
                 te = t + (1.0 - self.emit_fraction) / feed
                 if te < when:
@@ -449,38 +482,22 @@ class Station:
                     when, kind = max(tc, t), "control"
             if self.ramp_step_end < when:
                 when, kind = self.ramp_step_end, "ramp"
-            # Advance every continuous quantity to `when` at the constant rates.
+            if end_s < when:
+                # Nothing happens before the end: advance there, remember the next event.
+                if end_s > t:
+                    self._flow(end_s - t, v, feed, busy, refilling)
+                self.time_s = end_s
+                self._quiet = (when, v, feed, busy, refilling)
+                return
             dt = when - t
             stalled = stalled + 1 if dt <= 0.0 else 0
             if stalled > MAX_EVENTS_AT_ONE_TIME:
                 raise SimulationError(f"station: stuck at t = {t:.9g} s on {kind!r} events "
                                       f"(queue {self.queue}, moving {len(self.moving)}): a bug")
             if dt > 0.0:
-                self.odometer_m += v * dt
-                self.emit_fraction += feed * dt
-                if refilling:
-                    self.refill_fraction += refill_rate * dt
-                if busy:
-                    self.cycle_left_s -= dt
-                if self.machine_up:
-                    self.running_s += dt
-                    if self.cycle_left_s <= 0.0 and self.queue == 0 and not busy:
-                        self.starved_s += dt
-                        if self.delivered:
-                            self.starved_after_first_s += dt
-                if self.ramp_level > 0.0:
-                    self.vibrating_s += dt
-                self.queue_area += self.queue * dt
-                if self.ramp_step_end < INF:
-                    target = 1.0 if self.feeder_on else 0.0
-                    step = dt / self._ramp_time()
-                    self.ramp = min(1.0, self.ramp + step) if target > self.ramp else \
-                        max(0.0, self.ramp - step)
+                self._flow(dt, v, feed, busy, refilling)
                 self.time_s = when
             # Process the one event.
-            if kind == "end":
-                self.time_s = end_s
-                return
             if kind == "sample":
                 self._sample()
                 continue
