@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerate the analysis figures in docs/img/ and the validation report docs/validation.md
+# Regenerate the analysis figures in docs/img/ (station_bfv.png: docs/station.md) and the validation report docs/validation.md
 # (the README's "Design and analysis toolkit" section shows them). Uses .venv (scripts/setup_venv.sh).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -10,4 +10,5 @@ fm sweep bfv --start 1 --stop 200 --points 4000 --log --plot docs/img/sweep_bfv.
 fm tune bfv --band 45 55 --target-bowl-accel 12 --max-force 400 --plot docs/img/tune_bfv.png \
     > /dev/null
 fm validate --out docs --figures docs/img > /dev/null
+fm station station_example --duration 1800 --plot docs/img/station_bfv.png > /dev/null
 ls -l docs/img docs/validation.md
