@@ -18,9 +18,11 @@ import numpy as np
 
 from feeder_model.conveying.solver import convey_feeder, track_parameters
 from feeder_model.core.errors import ConveyingError, FeederConfigError
+from feeder_model.core.outputs import ACCELERATION_KEYS
 from feeder_model.model import FeederModel
 
-BOWL_VERTICAL = 3  # index of the bowl's vertical acceleration in Prediction.acceleration
+#: Index of the bowl's vertical acceleration in ``Prediction.acceleration``.
+BOWL_VERTICAL = ACCELERATION_KEYS.index("bowl_vertical")
 #: Ramp fractions of the table (finer near the start of conveying, where it turns on).
 RAMP_POINTS = 21
 MASS_POINTS = 6

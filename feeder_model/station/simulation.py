@@ -12,8 +12,8 @@ amplitude), a sample of the time series is due.
 The model of the station (SI units):
 
 * **Bowl**: ``n`` parts, the feeder's ``parts_mass = n part_mass``; parts leave it at the
-  feed rate ``v / part_pitch`` of the current drive (:class:`~feeder_model.station.feed.
-  FeedTable`, ``v`` the conveying velocity). The tooling passes each part with probability
+  feed rate ``v / part_pitch`` of the current drive
+  (:class:`~feeder_model.station.feed.FeedTable`, ``v`` the conveying velocity). The tooling passes each part with probability
   ``orientation_efficiency`` (seeded); the rest fall back into the bowl.
 * **Outlet track**: parts that pass move at the conveying velocity ``v`` (0 while the feeder
   is off) to the tail of the queue of touching parts standing at the pick point; a part
