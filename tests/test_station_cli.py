@@ -85,3 +85,11 @@ def test_json_has_exactly_the_issue_keys_and_conserves_parts(tmp_path, capsys):
         rows = list(csv.reader(stream))
     assert rows[0][:2] == ["time [s]", "queue [parts]"] and len(rows) == 1 + 601
     assert Path(out_png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("duration", ["0", "-5", "nan", "inf"])
+def test_a_bad_duration_is_one_line_and_exit_2(capsys, duration):
+    """Catches a run of zero, negative, NaN or endless station time (a hang or an empty run)."""
+    assert main(["station", "station_example", "--duration", duration]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--duration=" in err and "positive" in err
