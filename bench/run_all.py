@@ -31,6 +31,7 @@ if str(ROOT) not in sys.path:
     sys.path.append(str(ROOT))
 
 from bench import conveying_bench  # noqa: E402
+from bench import station_bench  # noqa: E402
 from bench import core_bench  # noqa: E402
 from bench import electromagnet_bench  # noqa: E402
 from bench import time_domain_bench  # noqa: E402
@@ -109,6 +110,8 @@ def summary(results: dict) -> str:
         rows.append(conveying_bench.summary_line(results["conveying"]))
     if results.get("electromagnet"):
         rows.append(electromagnet_bench.summary_line(results["electromagnet"]))
+    if results.get("station"):
+        rows.append(station_bench.summary_line(results["station"]))
     n = results.get("node")
     if n:
         r, lat = n["ratios"], n["latency"]
@@ -193,6 +196,8 @@ def main(argv=None) -> int:
             **({"repeats": 30, "baseline_repeats": 1} if quick else {}))
     section("electromagnet", electromagnet_bench.bench_electromagnet,
             **({"repeats": 3, "quick": True} if quick else {}))
+    section("station", station_bench.bench_station,
+            **({"duration_s": 360.0} if quick else {}))
     if not args.skip_ros:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         from bench import ros_bench

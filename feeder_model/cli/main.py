@@ -48,6 +48,7 @@ COMMAND_MODULES: tuple = (
     "feeder_model.cli.simulate",
     "feeder_model.cli.studies",
     "feeder_model.cli.supply",
+    "feeder_model.cli.station",
 )
 
 
