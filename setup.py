@@ -33,6 +33,9 @@ setup(
         # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
+        # Lab data for `feeder-model identify`: UFF files (pyuff 2.5.x runs on Python 3.11),
+        # modal identification (sdypy-EMA's LSCF/LSFD) and ROS 2 bags (rosbags' reader).
+        "measurement": ["pyuff>=2.4,<2.6", "sdypy-EMA>=0.31,<0.32", "mcap", "mcap-ros2-support"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",

@@ -39,15 +39,12 @@ from feeder_model.core.constants import STANDARD_GRAVITY
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
 from feeder_model.files.config_files import read_yaml
+from feeder_model.files.measured_data import (ACCELERATION_ITEM_KEYS, RATIO_ITEM_KEYS,
+                                              RATIO_UNITS, RATIOS, TOP_KEYS)
 
-RATIOS = {"zp/zb": (2, 0), "theta_b/zb": (1, 0), "theta_p/zb": (3, 0),
-          "theta_p/theta_b": (3, 1)}
-RATIO_UNITS = {"zp/zb": "-", "theta_b/zb": "rad/m", "theta_p/zb": "rad/m",
-               "theta_p/theta_b": "-"}
 DEFAULT_FREQUENCY_SIGMA = 0.01
 DEFAULT_RATIO_SIGMA = 0.05
 DEFAULT_ACCELERATION_SIGMA = 0.10
-_TOP_KEYS = ("natural_frequencies_hz", "frequency_sigma_hz", "mode_ratios", "accelerations")
 
 
 @dataclass(frozen=True)
@@ -68,7 +65,7 @@ class Observation:
     mode : int or None
         Mode number for frequencies and ratios.
     ratio : str or None
-        One of :data:`RATIOS`.
+        One of :data:`~feeder_model.files.measured_data.RATIOS`.
     frequency_hz, magnet_force : float or None
         Operating point of an acceleration.
     quantity : str or None
@@ -125,7 +122,7 @@ def parse_measured(document, source: str = "measured data") -> tuple:
     if not isinstance(document, dict):
         raise FeederConfigError(f"{source}: expected a mapping with natural_frequencies_hz, "
                                 f"mode_ratios and/or accelerations, got {type(document).__name__}")
-    _unknown(source, "", document, _TOP_KEYS)
+    _unknown(source, "", document, TOP_KEYS)
     observations = []
     freqs = document.get("natural_frequencies_hz")
     if freqs is not None:
@@ -153,7 +150,7 @@ def parse_measured(document, source: str = "measured data") -> tuple:
     for i, item in enumerate(document.get("mode_ratios") or []):
         key = f"mode_ratios[{i}]"
         item = _mapping(source, key, item)
-        _unknown(source, key, item, ("mode", "ratio", "value", "sigma"))
+        _unknown(source, key, item, RATIO_ITEM_KEYS)
         mode = item.get("mode")
         if mode not in (1, 2, 3) or isinstance(mode, bool):
             raise FeederConfigError(f"{source}: {key}.mode={mode!r}: must be 1, 2 or 3")
@@ -172,8 +169,7 @@ def parse_measured(document, source: str = "measured data") -> tuple:
     for i, item in enumerate(document.get("accelerations") or []):
         key = f"accelerations[{i}]"
         item = _mapping(source, key, item)
-        _unknown(source, key, item, ("frequency_hz", "quantity", "value", "value_pp", "unit",
-                                     "magnet_force", "sigma"))
+        _unknown(source, key, item, ACCELERATION_ITEM_KEYS)
         quantity = item.get("quantity")
         if quantity not in units:
             raise FeederConfigError(f"{source}: {key}.quantity={quantity!r}: must be one of "

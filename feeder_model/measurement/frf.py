@@ -1,0 +1,135 @@
+"""FRF estimation from excitation and response time series: the H1 estimator with coherence.
+
+``H1(f) = G_xy(f) / G_xx(f)`` and ``gamma^2(f) = |G_xy|^2 / (G_xx G_yy)`` from Welch-averaged
+auto- and cross-spectra (:func:`scipy.signal.csd`, Hann window, 50 % overlap, mean removed),
+``x`` the excitation (force, N) and ``y`` a response (acceleration): H1 is unbiased by noise
+on the response, the usual choice for impact-hammer and shaker tests (Ewins, *Modal
+Testing*, 2nd ed., sec. 3.8; Bendat & Piersol, *Random Data*, sec. 9.1). The coherence is 1
+for a noise-free linear system and drops where noise or leakage dominate (at anti-resonances
+and off the excited band).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional
+
+import numpy as np
+from scipy.signal import csd
+
+from feeder_model.measurement.errors import MeasurementError
+
+#: Longest default segment (s): 0.0625 Hz lines, a tenth of the half-power band of a mode
+#: at 5 Hz with 1 % damping.
+MAX_DEFAULT_SEGMENT_S = 16.0
+#: Fewest averages accepted (the coherence of one segment is identically 1).
+MIN_AVERAGES = 2
+WINDOW = "hann"
+#: Power ratio to the peak of the excitation spectrum that counts as excited (20 dB).
+EXCITED_RANGE = 0.01
+
+
+@dataclass(frozen=True, eq=False)
+class FrfEstimate:
+    """FRFs of several responses to one excitation.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray
+        Frequency lines (Hz), from 0 to the Nyquist frequency.
+    frfs : dict of str to ndarray
+        Response name -> complex H1 (response unit per excitation unit, e.g. (m/s^2)/N).
+    coherence : dict of str to ndarray
+        Response name -> ordinary coherence (0-1).
+    segment_s : float
+        Length of one averaged segment (s); the line spacing is its inverse.
+    averages : int
+        Number of (overlapping) segments averaged.
+    excitation_psd : ndarray
+        One-sided autospectrum of the excitation (unit^2/Hz) at ``frequency_hz``.
+    """
+
+    frequency_hz: np.ndarray
+    frfs: dict
+    coherence: dict
+    segment_s: float
+    averages: int
+    excitation_psd: np.ndarray
+
+    def excited_band(self, dynamic_range: float = EXCITED_RANGE) -> tuple:
+        """``(low, high)`` (Hz): the span of lines where the excitation's autospectrum is
+        within ``dynamic_range`` (a power ratio) of its maximum, e.g. a sweep's range."""
+        psd = self.excitation_psd.copy()
+        psd[0] = 0.0  # the mean was removed
+        lines = np.flatnonzero(psd >= dynamic_range * psd.max())
+        return float(self.frequency_hz[lines[0]]), float(self.frequency_hz[lines[-1]])
+
+    @property
+    def resolution_hz(self) -> float:
+        """Line spacing (Hz)."""
+        return float(self.frequency_hz[1] - self.frequency_hz[0])
+
+
+def default_segment_s(duration_s: float) -> float:
+    """Segment length used when none is given: a third of the record (five averages at
+    50 % overlap), at most :data:`MAX_DEFAULT_SEGMENT_S`."""
+    return min(MAX_DEFAULT_SEGMENT_S, duration_s / 3.0)
+
+
+def estimate_h1(excitation: np.ndarray, responses: Mapping[str, np.ndarray],
+                sample_rate_hz: float, segment_s: Optional[float] = None,
+                source: str = "record") -> FrfEstimate:
+    """H1 FRFs and coherences of ``responses`` to ``excitation`` (see the module docstring).
+
+    Parameters
+    ----------
+    excitation : ndarray
+        The force (N), one sample per ``1 / sample_rate_hz``.
+    responses : mapping of str to ndarray
+        Response name -> samples of the same length (e.g. m/s^2).
+    sample_rate_hz : float
+        Samples per second.
+    segment_s : float, optional
+        Length of a segment (s); default :func:`default_segment_s`.
+    source : str
+        Name of the record, for messages.
+
+    Raises
+    ------
+    MeasurementError
+        For a segment that does not fit at least :data:`MIN_AVERAGES` times into the record,
+        or an excitation without energy.
+    """
+    x = np.asarray(excitation, dtype=float)
+    n = x.size
+    duration = n / sample_rate_hz
+    if segment_s is None:
+        segment_s = default_segment_s(duration)
+    if not (isinstance(segment_s, (int, float)) and math.isfinite(segment_s) and segment_s > 0):
+        raise MeasurementError(f"--segment={segment_s!r}: must be a positive length (s)")
+    nperseg = int(round(segment_s * sample_rate_hz))
+    noverlap = nperseg // 2
+    averages = 0 if nperseg > n else 1 + (n - nperseg) // (nperseg - noverlap)
+    if nperseg < 16 or averages < MIN_AVERAGES:
+        raise MeasurementError(
+            f"{source}: record of {duration:.3g} s too short for segments of {segment_s:.3g} s "
+            f"({averages} average(s), needs {MIN_AVERAGES}): record longer or use a shorter "
+            "--segment")
+    options = dict(fs=sample_rate_hz, window=WINDOW, nperseg=nperseg, noverlap=noverlap,
+                   detrend="constant")
+    frequency, gxx = csd(x, x, **options)
+    gxx = gxx.real
+    if not np.any(gxx[1:] > 0):
+        raise MeasurementError(f"{source}: the excitation has no energy (a constant signal)")
+    floor = np.finfo(float).tiny
+    frfs, coherence = {}, {}
+    for name, y in responses.items():
+        y = np.asarray(y, dtype=float)
+        if y.size != n:
+            raise MeasurementError(f"{source}: {name}: {y.size} samples, the excitation {n}")
+        _, gxy = csd(x, y, **options)
+        _, gyy = csd(y, y, **options)
+        frfs[name] = gxy / np.maximum(gxx, floor)
+        coherence[name] = np.abs(gxy) ** 2 / np.maximum(gxx * gyy.real, floor)
+    return FrfEstimate(frequency, frfs, coherence, nperseg / sample_rate_hz, averages, gxx)
