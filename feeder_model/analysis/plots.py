@@ -268,3 +268,65 @@ def plot_tuning(result, path, title: str = "") -> Path:
                        f"{100 * result.min_margin:g} %", fontsize=9)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def plot_identification(result, path, title: str = "") -> Path:
+    """Measured and fitted FRFs of ``feeder-model identify``, with their coherence.
+
+    Parameters
+    ----------
+    result : Identification
+        From :func:`feeder_model.measurement.identify`.
+    path : str or path
+        PNG file to write.
+    title : str
+    """
+    fig = _figure(9.0, 7.0)
+    grid = fig.add_gridspec(3, 1, height_ratios=[2.2, 1.2, 1.0])
+    ax_mag = fig.add_subplot(grid[0])
+    ax_phase = fig.add_subplot(grid[1], sharex=ax_mag)
+    ax_coh = fig.add_subplot(grid[2], sharex=ax_mag)
+    lo, hi = result.band_hz
+    f = result.frequency_hz
+    inside = (f >= lo) & (f <= hi)
+    for quantity in result.responses:
+        color = _COLORS.get(quantity)
+        h = result.frfs[quantity][inside]
+        ax_mag.semilogy(f[inside], np.abs(h), color=color, linewidth=1.0,
+                        label=f"{quantity} measured (H1)")
+        ax_phase.plot(f[inside], np.degrees(np.angle(h)), color=color, linewidth=1.0)
+        fitted = result.fitted[quantity]
+        ax_mag.semilogy(result.fitted_frequency_hz, np.abs(fitted), color=color,
+                        linestyle="--", linewidth=1.2, label=f"{quantity} fitted")
+        ax_phase.plot(result.fitted_frequency_hz, np.degrees(np.angle(fitted)), color=color,
+                      linestyle="--", linewidth=1.2)
+        if quantity in result.coherence:
+            ax_coh.plot(f[inside], result.coherence[quantity][inside], color=color,
+                        linewidth=1.0)
+    identified = [fn for fn in result.natural_frequencies_hz if fn is not None]
+    for ax in (ax_mag, ax_phase, ax_coh):
+        for fn in identified:
+            ax.axvline(fn, color="0.45", linestyle="--", linewidth=0.9, zorder=1)
+    for j, fn in enumerate(result.natural_frequencies_hz):
+        if fn is not None:
+            zeta = result.damping_ratios[j]
+            ax_mag.annotate(f"mode {j + 1}: {fn:.2f} Hz, zeta {zeta:.3f}",
+                            xy=(fn, 1.0 - 0.07 * j),
+                            xycoords=("data", "axes fraction"), xytext=(3, -3),
+                            textcoords="offset points", ha="left", va="top", fontsize=8,
+                            color="0.25")
+    ax_mag.set_ylabel("|H| ((m/s^2)/N)")
+    ax_mag.set_title(title or f"identify: {Path(result.source).name}, excitation "
+                              f"{result.excitation}")
+    ax_mag.legend(fontsize=7, ncol=2, loc="lower right")
+    ax_phase.set_ylabel("phase (deg)")
+    ax_phase.set_yticks([-180, -90, 0, 90, 180])
+    ax_coh.set_ylabel("coherence")
+    ax_coh.set_ylim(0, 1.05)
+    ax_coh.set_xlabel("frequency (Hz)")
+    ax_mag.set_xscale("log")
+    ax_mag.set_xlim(lo, hi)
+    for ax in (ax_mag, ax_phase, ax_coh):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)

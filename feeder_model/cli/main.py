@@ -46,6 +46,7 @@ COMMAND_MODULES: tuple = (
     "feeder_model.cli.analysis_commands",
     "feeder_model.cli.convey",
     "feeder_model.cli.simulate",
+    "feeder_model.cli.identify",
 )
 
 
