@@ -36,8 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plot", metavar="PATH",
                         help="write a PNG of the measured and fitted FRFs with coherence")
     parser.add_argument("--segment", type=float, default=None, metavar="S",
-                        help="Welch segment length (s): the line spacing is 1/S; default a "
-                             "third of the record, at most 16 s")
+                        help="Welch segment length (s): the line spacing is 1/S; default the "
+                             "longest up to 16 s that tiles the record with 5 or more averages")
     parser.add_argument("--band", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
                         help="analysis band (Hz); default the excited part of 2-100 Hz below "
                              "0.4 x the sample rate")

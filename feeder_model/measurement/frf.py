@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Mapping, Optional
 
 import numpy as np
+from scipy.ndimage import uniform_filter1d
 from scipy.signal import csd
 
 from feeder_model.measurement.errors import MeasurementError
@@ -28,6 +29,8 @@ MIN_AVERAGES = 2
 WINDOW = "hann"
 #: Power ratio to the peak of the excitation spectrum that counts as excited (20 dB).
 EXCITED_RANGE = 0.01
+#: Width of the moving average of the excitation spectrum for the excited band (Hz).
+EXCITED_SMOOTHING_HZ = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,24 +60,31 @@ class FrfEstimate:
     averages: int
     excitation_psd: np.ndarray
 
-    def excited_band(self, dynamic_range: float = EXCITED_RANGE) -> tuple:
-        """``(low, high)`` (Hz): the span of lines where the excitation's autospectrum is
-        within ``dynamic_range`` (a power ratio) of its maximum, e.g. a sweep's range."""
-        psd = self.excitation_psd.copy()
-        psd[0] = 0.0  # the mean was removed
-        lines = np.flatnonzero(psd >= dynamic_range * psd.max())
-        return float(self.frequency_hz[lines[0]]), float(self.frequency_hz[lines[-1]])
-
     @property
     def resolution_hz(self) -> float:
         """Line spacing (Hz)."""
         return float(self.frequency_hz[1] - self.frequency_hz[0])
 
+    def excited_band(self, dynamic_range: float = EXCITED_RANGE) -> tuple:
+        """``(low, high)`` (Hz): the span of lines where the excitation's autospectrum,
+        averaged over :data:`EXCITED_SMOOTHING_HZ`, is within ``dynamic_range`` (a power
+        ratio) of its maximum: e.g. a sweep's range (a tone held at its end does not narrow
+        it)."""
+        psd = self.excitation_psd.copy()
+        psd[0] = 0.0  # the mean was removed
+        width = max(1, int(round(EXCITED_SMOOTHING_HZ / self.resolution_hz)))
+        smooth = uniform_filter1d(psd, width, mode="nearest")
+        lines = np.flatnonzero(smooth >= dynamic_range * smooth.max())
+        return float(self.frequency_hz[lines[0]]), float(self.frequency_hz[lines[-1]])
+
 
 def default_segment_s(duration_s: float) -> float:
-    """Segment length used when none is given: a third of the record (five averages at
-    50 % overlap), at most :data:`MAX_DEFAULT_SEGMENT_S`."""
-    return min(MAX_DEFAULT_SEGMENT_S, duration_s / 3.0)
+    """Segment length used when none is given: the longest, up to
+    :data:`MAX_DEFAULT_SEGMENT_S`, that tiles the record exactly with at least five averages
+    at 50 % overlap (``duration = (k + 1) segment / 2``), so that no sample is left out (a
+    sweep's last seconds would be)."""
+    averages = max(5, math.ceil(2.0 * duration_s / MAX_DEFAULT_SEGMENT_S - 1e-9) - 1)
+    return 2.0 * duration_s / (averages + 1)
 
 
 def estimate_h1(excitation: np.ndarray, responses: Mapping[str, np.ndarray],
@@ -91,7 +101,8 @@ def estimate_h1(excitation: np.ndarray, responses: Mapping[str, np.ndarray],
     sample_rate_hz : float
         Samples per second.
     segment_s : float, optional
-        Length of a segment (s); default :func:`default_segment_s`.
+        Length of a segment (s); default :func:`default_segment_s`. (Welch's segments start
+        at the first sample; samples after the last whole segment are left out.)
     source : str
         Name of the record, for messages.
 

@@ -170,7 +170,8 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         excites (within 20 dB of its spectral peak, e.g. a sweep's range) below 0.4 x the
         sample rate; for FRFs from a file, the part within the measured lines.
     segment_s : float, optional
-        Welch segment (s) of a time record; default a third of the record, at most 16 s.
+        Welch segment (s) of a time record; default
+        :func:`~feeder_model.measurement.frf.default_segment_s`.
     nominal_frequencies_hz : sequence of 3 float, optional
         A model's natural frequencies: each identified mode takes the number of the nearest
         (default: ascending order from mode 1).

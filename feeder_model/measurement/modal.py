@@ -44,6 +44,9 @@ MIN_LINES_PER_BANDWIDTH = 4.0
 MIN_COHERENCE = 0.8
 #: A peak must stand out of the mean scaled curve by this much (fraction of its maximum).
 PEAK_PROMINENCE = 0.01
+#: Share of a channel's response at a natural frequency that the mode must carry for a
+#: mode-shape ratio with that channel.
+MIN_DOMINANCE = 0.5
 #: Highest LSCF model order (sdypy-EMA's ``pol_order_high``).
 POLYNOMIAL_ORDER = 30
 
@@ -65,7 +68,12 @@ class IdentifiedMode:
     coherence : dict of str to float
         Coherence of each response at the natural frequency (None where unknown).
     constants : dict of str to complex
-        LSFD modal constant of each response (response unit per N, times rad/s).
+        LSFD modal constant ``A`` of each response, in the accelerance form
+        ``H = (j omega)^2 sum_r [A_r / (j omega - lambda_r) + conj]`` (m/N/s, rad/N/s).
+    dominance : dict of str to float
+        ``|mode term| / |H|`` of each response at the natural frequency: near 1 where the
+        mode dominates that channel's response, small where the channel hardly moves in it
+        (its constant, and a ratio with it, is then unreliable).
     reason : str
         Why it is not resolved ("" when it is).
     """
@@ -76,6 +84,7 @@ class IdentifiedMode:
     resolved: bool
     coherence: dict
     constants: dict
+    dominance: dict
     reason: str = ""
 
 
@@ -180,9 +189,18 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
             reason = f"coherence {max(known):.2f} below {MIN_COHERENCE:g}"
         else:
             reason = ""
+        pole = complex(model.all_poles[model.pole_ind[r, 0]][model.pole_ind[r, 1]])
+        jw = 2j * math.pi * fn
+        dominance = {}
+        for i, n in enumerate(names):
+            a = complex(constants[i, r])
+            term = jw ** 2 * (a / (jw - pole) + a.conjugate() / (jw - pole.conjugate()))
+            measured = complex(np.interp(fn, frequency_hz, frfs[n].real)
+                               + 1j * np.interp(fn, frequency_hz, frfs[n].imag))
+            dominance[n] = abs(term) / max(abs(measured), 1e-300)
         modes.append(IdentifiedMode(fn, zeta, peak, not reason, coh,
                                     {n: complex(constants[i, r]) for i, n in enumerate(names)},
-                                    reason))
+                                    dominance, reason))
     lines = model.freq
     inside = (lines >= low) & (lines <= high)
     fitted = {n: np.asarray(synthesis[i])[inside] for i, n in enumerate(names)}
@@ -191,14 +209,15 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
 
 def mode_ratio(mode: IdentifiedMode, numerator: str, denominator: str,
                scale: float = 1.0, max_phase_deg: float = 10.0) -> Optional[float]:
-    """The real mode-shape ratio ``scale * A_num / A_den`` of one mode, or None when the
-    constants are not (nearly) in phase or counter-phase (a complex ratio means one channel
-    hardly moves in that mode and its constant is noise) or a channel's coherence is below
-    :data:`MIN_COHERENCE`."""
+    """The real mode-shape ratio ``scale * A_num / A_den`` of one mode, or None when it is
+    not reliable: a channel the mode does not dominate (:attr:`IdentifiedMode.dominance`
+    below :data:`MIN_DOMINANCE`) or whose coherence is below :data:`MIN_COHERENCE`, or
+    constants not (nearly) in phase or counter-phase (a proportionally damped mode has real
+    shapes)."""
     a, b = mode.constants[numerator], mode.constants[denominator]
     for name in (numerator, denominator):
         c = mode.coherence.get(name)
-        if c is not None and c < MIN_COHERENCE:
+        if (c is not None and c < MIN_COHERENCE) or mode.dominance[name] < MIN_DOMINANCE:
             return None
     if b == 0:
         return None
