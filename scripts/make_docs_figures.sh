@@ -10,4 +10,5 @@ fm sweep bfv --start 1 --stop 200 --points 4000 --log --plot docs/img/sweep_bfv.
 fm tune bfv --band 45 55 --target-bowl-accel 12 --max-force 400 --plot docs/img/tune_bfv.png \
     > /dev/null
 fm validate --out docs --figures docs/img > /dev/null
+"$root/.venv/bin/python" scripts/make_measurement_figure.py > /dev/null
 ls -l docs/img docs/validation.md
