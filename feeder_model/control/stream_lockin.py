@@ -1,0 +1,190 @@
+"""Lock-in demodulation of a raw, timestamped accelerometer stream on a drive sync reference.
+
+The lock-in of the virtual feeder (:mod:`feeder_model.control.lockin`) on real data: samples
+arrive one message each with their own stamps (jitter, dropped, duplicated and out-of-order
+messages), and the drive's phase reference is a stamp at the start of each drive period
+(force phase zero, ``drive/sync``). Over the last ``periods`` drive periods ending at the
+newest sample,
+
+    A e^{i theta} = 2 int w(t) a(t) e^{-i phi(t)} dt / int w(t) dt,
+
+with ``w`` the Hann window of :class:`~feeder_model.control.lockin.LockIn` over the window
+and the integrals taken by the trapezoidal rule on the samples as they are spaced (so a
+dropped sample costs a local linear interpolation, not a bias). The drive phase ``phi(t)`` is
+``2 pi (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency changes
+follow), and ``2 pi f (t - s_last)`` after the last one, ``f`` the commanded drive frequency.
+
+Samples and syncs are sorted by stamp, exact duplicates dropped. The measurement is **stale**
+(:meth:`StreamLockIn.measure` returns a result with ``stale`` set and no values) when the
+window holds a gap between samples longer than ``stale_after_s``, the newest sample is older
+than that, or no sync reference came within ``stale_after_s`` plus a drive period; it stays
+stale until a whole window of samples after the gap has arrived. Timestamp jitter of standard
+deviation ``sigma`` biases the amplitude by ``exp(-(omega sigma)^2 / 2)``: 0.4 % at 50 Hz
+for +/-0.5 ms (uniform, 1 ms peak to peak).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from feeder_model.control.lockin import DEFAULT_PERIODS
+from feeder_model.core.drive import check_frequency
+from feeder_model.core.errors import SimulationError
+from feeder_model.dynamics.waveforms import TWO_PI
+
+#: Default longest gap between samples (s) before the measurement turns stale.
+DEFAULT_STALE_AFTER_S = 0.05
+#: Samples kept (s of stream) beyond the window, for late out-of-order messages.
+KEEP_S = 0.5
+
+
+@dataclass(frozen=True)
+class StreamMeasurement:
+    """One output of :class:`StreamLockIn`.
+
+    Attributes
+    ----------
+    time_s : float
+        Stamp of the newest sample, the end of the window (s).
+    stale : bool
+        True when there is no valid measurement (see ``reason``); the values are then NaN.
+    reason : str
+    vertical, tangential : float
+        Amplitudes (zero-to-peak, sensor unit, m/s^2).
+    vertical_phase_deg, tangential_phase_deg : float
+        Phases relative to the drive force ``F cos phi`` (deg, in (-180, 180]).
+    samples : int
+        Samples in the window.
+    """
+
+    time_s: float
+    stale: bool
+    reason: str = ""
+    vertical: float = math.nan
+    tangential: float = math.nan
+    vertical_phase_deg: float = math.nan
+    tangential_phase_deg: float = math.nan
+    samples: int = 0
+
+
+class StreamLockIn:
+    """Lock-in on a timestamped stream of (vertical, tangential) samples and sync stamps.
+
+    Parameters
+    ----------
+    periods : int
+        Drive periods in the window (>= 1), as :class:`~feeder_model.control.lockin.LockIn`.
+    stale_after_s : float
+        Longest gap in the samples (or age of the newest one) that still gives a measurement.
+    frequency_hz : float
+        The drive frequency until :meth:`set_frequency` (Hz).
+    """
+
+    def __init__(self, periods: int = DEFAULT_PERIODS,
+                 stale_after_s: float = DEFAULT_STALE_AFTER_S, frequency_hz: float = 50.0):
+        if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 1:
+            raise SimulationError(f"lock-in periods={periods!r}: must be an integer >= 1")
+        if not (isinstance(stale_after_s, (int, float)) and stale_after_s > 0
+                and math.isfinite(stale_after_s)):
+            raise SimulationError(f"stale_after_s={stale_after_s!r}: must be a positive time (s)")
+        self.periods = int(periods)
+        self.stale_after_s = float(stale_after_s)
+        self.frequency_hz = check_frequency(frequency_hz)
+        self._t: list = []
+        self._v: list = []
+        self._h: list = []
+        self._sync: list = []
+        self._fresh_from = -math.inf  # samples before this (the end of a gap) are not used
+
+    # ------------------------------------------------------------------ input
+    def set_frequency(self, frequency_hz: float) -> None:
+        """The commanded drive frequency (Hz): the window length and the phase after the
+        last sync."""
+        self.frequency_hz = check_frequency(frequency_hz)
+
+    def add_sync(self, stamp_s: float) -> None:
+        """A drive period started (force phase zero) at ``stamp_s`` (s)."""
+        self._sync.append(float(stamp_s))
+
+    def add_sample(self, stamp_s: float, vertical: float, tangential: float) -> None:
+        """One accelerometer sample (m/s^2) taken at ``stamp_s`` (s)."""
+        self._t.append(float(stamp_s))
+        self._v.append(float(vertical))
+        self._h.append(float(tangential))
+
+    @property
+    def window_s(self) -> float:
+        """Length of the window (s): ``periods`` drive periods."""
+        return self.periods / self.frequency_hz
+
+    # ------------------------------------------------------------------ output
+    def _sorted(self):
+        t = np.asarray(self._t)
+        order = np.argsort(t, kind="stable")
+        t, first = np.unique(t[order], return_index=True)  # sorted, exact duplicates dropped
+        keep = order[first]
+        v, h = np.asarray(self._v)[keep], np.asarray(self._h)[keep]
+        # forget what no window can use any more
+        recent = t >= t[-1] - self.window_s - KEEP_S
+        self._t, self._v, self._h = list(t[recent]), list(v[recent]), list(h[recent])
+        return t[recent], v[recent], h[recent]
+
+    def _phase(self, t: np.ndarray, sync: np.ndarray) -> np.ndarray:
+        k = np.searchsorted(sync, t, side="right") - 1
+        phase = np.empty_like(t)
+        inside = (k >= 0) & (k < sync.size - 1)
+        ki = k[inside]
+        phase[inside] = TWO_PI * (t[inside] - sync[ki]) / (sync[ki + 1] - sync[ki])
+        after = k >= sync.size - 1
+        phase[after] = TWO_PI * self.frequency_hz * (t[after] - sync[-1])
+        before = k < 0
+        phase[before] = TWO_PI * self.frequency_hz * (t[before] - sync[0])
+        return phase
+
+    def measure(self, now_s: Optional[float] = None) -> StreamMeasurement:
+        """The lock-in over the window ending at the newest sample.
+
+        Parameters
+        ----------
+        now_s : float, optional
+            The current time (s): the newest sample must be at most ``stale_after_s`` old.
+        """
+        if not self._t:
+            return StreamMeasurement(math.nan if now_s is None else now_s, True, "no samples")
+        t, v, h = self._sorted()
+        end = float(t[-1])
+        if now_s is not None and now_s - end > self.stale_after_s:
+            return StreamMeasurement(end, True, f"no sample for {now_s - end:.3g} s")
+        sync = np.unique(np.asarray(self._sync))
+        self._sync = list(sync[sync >= end - self.window_s - KEEP_S])
+        period = 1.0 / self.frequency_hz
+        if sync.size == 0 or end - sync[-1] > self.stale_after_s + period:
+            return StreamMeasurement(end, True, "no drive sync reference")
+        gaps = np.flatnonzero(np.diff(t) > self.stale_after_s)
+        if gaps.size:
+            self._fresh_from = max(self._fresh_from, float(t[gaps[-1] + 1]))
+        start = end - self.window_s
+        if start < self._fresh_from - 1e-12 or start < t[0] - self.stale_after_s:
+            return StreamMeasurement(end, True, "gap in the samples: waiting for a whole window")
+        lo = max(0, int(np.searchsorted(t, start, side="left")) - 1)
+        tw, vw, hw = t[lo:], v[lo:], h[lo:]
+        # trapezoidal weights of the Hann window on the actual stamps, clipped to the window
+        x = np.clip((tw - start) / self.window_s, 0.0, 1.0)
+        w = np.sin(np.pi * x) ** 2
+        edges = np.concatenate(([start], 0.5 * (tw[1:] + tw[:-1]), [end]))
+        dt = np.clip(np.diff(edges), 0.0, None)
+        weight = w * dt
+        total = weight.sum()
+        if not total > 0:
+            return StreamMeasurement(end, True, "no samples in the window")
+        rotation = np.exp(-1j * self._phase(tw, sync))
+        zv = 2.0 * np.dot(weight, vw * rotation) / total
+        zh = 2.0 * np.dot(weight, hw * rotation) / total
+        return StreamMeasurement(
+            end, False, "", float(abs(zv)), float(abs(zh)),
+            math.degrees(math.atan2(zv.imag, zv.real)),
+            math.degrees(math.atan2(zh.imag, zh.real)), int(tw.size))

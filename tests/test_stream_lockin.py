@@ -1,0 +1,121 @@
+"""The lock-in on a raw timestamped stream (control/stream_lockin.py) against a closed form and
+against the virtual feeder's own lock-in (control/lockin.py) on the same feeder motion."""
+
+import math
+
+import numpy as np
+import pytest
+
+from feeder_model.control.lockin import LockIn
+from feeder_model.control.stream_lockin import StreamLockIn
+from feeder_model.dynamics.time_domain import TimeStepper
+
+RATE = 2000.0
+F = 50.0
+
+
+def _feed(demod, t, vertical, tangential, sync):
+    for s in sync:
+        demod.add_sync(s)
+    for ti, v, h in zip(t, vertical, tangential):
+        demod.add_sample(ti, v, h)
+
+
+def test_a_sinusoid_gives_its_amplitude_and_phase():
+    """a = 3 cos(phi - 0.5), 2 cos(phi + 2.0): the closed form. Catches the phase sign
+    (e^{+i phi}), the factor 2, a window not of whole periods and sync stamps taken as the
+    force's zero crossings instead of its peaks."""
+    t = np.arange(0.0, 0.3, 1.0 / RATE)
+    phi = 2 * np.pi * F * t
+    demod = StreamLockIn(periods=5, frequency_hz=F)
+    _feed(demod, t, 3.0 * np.cos(phi - 0.5), 2.0 * np.cos(phi + 2.0), np.arange(16) / F)
+    m = demod.measure()
+    assert not m.stale
+    assert m.vertical == pytest.approx(3.0, rel=1e-6)
+    assert m.vertical_phase_deg == pytest.approx(math.degrees(-0.5), abs=1e-4)
+    assert m.tangential == pytest.approx(2.0, rel=1e-6)
+    assert m.tangential_phase_deg == pytest.approx(math.degrees(2.0), abs=1e-4)
+
+
+@pytest.fixture(scope="module")
+def feeder_motion(bfv):
+    """0.6 s of the BFV starting at 49 Hz from rest (a transient: the amplitude still grows),
+    sampled at 2 kHz, with the drive phase of the stepper."""
+    stepper = TimeStepper(bfv, RATE, 49.0, 325.0)
+    s = stepper.advance(int(0.6 * RATE))
+    phase = 2 * np.pi * 49.0 * s.time
+    return s.time, phase, s.acceleration["bowl_vertical"], s.acceleration["bowl_tangential"]
+
+
+def _reference(motion):
+    t, phase, v, h = motion
+    lockin = LockIn(5)
+    av, pv = lockin.demodulate(v, phase, 49.0, RATE)
+    ah, ph = lockin.demodulate(h, phase, 49.0, RATE)
+    return av, math.degrees(pv), ah, math.degrees(ph)
+
+
+def test_a_clean_stream_equals_the_virtual_feeders_lockin(feeder_motion):
+    """Uniform stamps, every sample: within 0.1 % and 0.1 deg of LockIn.demodulate on the
+    same samples. Catches a window of another length or weights that are not Hann."""
+    t, phase, v, h = feeder_motion
+    demod = StreamLockIn(periods=5, frequency_hz=49.0)
+    _feed(demod, t, v, h, np.arange(0, 31) / 49.0)
+    m = demod.measure()
+    av, pv, ah, ph = _reference(feeder_motion)
+    assert m.vertical == pytest.approx(av, rel=1e-3)
+    assert m.vertical_phase_deg == pytest.approx(pv, abs=0.1)
+    assert m.tangential == pytest.approx(ah, rel=1e-3)
+    assert m.tangential_phase_deg == pytest.approx(ph, abs=0.1)
+
+
+def test_dropped_jittered_duplicated_out_of_order_samples_still_match(feeder_motion):
+    """5 % of the samples dropped, stamps jittered uniformly by +/-0.5 ms (1 ms peak to
+    peak), 2 % sent twice, and delivered in shuffled order: within 0.5 % and 0.5 deg of the
+    virtual feeder's lock-in on the clean samples. Catches samples used in arrival order,
+    duplicates counted twice and equal weights on unequal spacing."""
+    t, phase, v, h = feeder_motion
+    rng = np.random.default_rng(7)
+    keep = rng.random(t.size) >= 0.05
+    stamps = t + rng.uniform(-0.5e-3, 0.5e-3, t.size)
+    index = np.flatnonzero(keep)
+    index = np.concatenate([index, rng.choice(index, size=index.size // 50)])
+    rng.shuffle(index)
+    demod = StreamLockIn(periods=5, frequency_hz=49.0)
+    _feed(demod, stamps[index], v[index], h[index], np.arange(0, 31) / 49.0)
+    m = demod.measure()
+    av, pv, ah, ph = _reference(feeder_motion)
+    assert m.vertical == pytest.approx(av, rel=0.005)
+    assert m.vertical_phase_deg == pytest.approx(pv, abs=0.5)
+    assert m.tangential == pytest.approx(ah, rel=0.005)
+    assert m.tangential_phase_deg == pytest.approx(ph, abs=0.5)
+
+
+def test_a_gap_turns_the_measurement_stale_until_a_whole_window_follows():
+    """A 60 ms gap (stale after 50 ms): stale right after it and until 5 periods of samples
+    have come, then the closed-form value again. Catches a window that spans the gap (its
+    Hann weights then average over missing motion) and a stale state that never ends."""
+    demod = StreamLockIn(periods=5, stale_after_s=0.05, frequency_hz=F)
+    t = np.arange(0.0, 0.5, 1.0 / RATE)
+    t = t[(t < 0.2) | (t >= 0.26)]
+    phi = 2 * np.pi * F * t
+    _feed(demod, t, 3.0 * np.cos(phi), np.zeros_like(t), np.arange(26) / F)
+    assert demod.measure(now_s=0.5).stale is False
+    demod2 = StreamLockIn(periods=5, stale_after_s=0.05, frequency_hz=F)
+    early = t < 0.3   # 40 ms of samples after the gap: less than the 100 ms window
+    _feed(demod2, t[early], 3.0 * np.cos(phi[early]), np.zeros(early.sum()), np.arange(16) / F)
+    m = demod2.measure(now_s=0.3)
+    assert m.stale and "gap" in m.reason and math.isnan(m.vertical)
+    late = demod.measure()
+    assert late.vertical == pytest.approx(3.0, rel=1e-6)
+    # The newest sample too old for the present time: stale.
+    assert demod.measure(now_s=0.5 + 0.051).stale
+
+
+def test_no_sync_reference_is_stale():
+    """Catches demodulating on an extrapolated phase long after the drive reference stopped."""
+    demod = StreamLockIn(periods=5, stale_after_s=0.05, frequency_hz=F)
+    t = np.arange(0.0, 0.5, 1.0 / RATE)
+    _feed(demod, t, np.cos(2 * np.pi * F * t), np.zeros_like(t), np.arange(10) / F)  # to 0.18 s
+    m = demod.measure()
+    assert m.stale and "sync" in m.reason
