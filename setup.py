@@ -49,6 +49,7 @@ setup(
             "feeder_line = feeder_model.ros.line:main",
             "feeder_sim_node = feeder_model.ros.sim_node:main",
             "feeder_controller_node = feeder_model.ros.controller_node:main",
+            "feeder_accelerometer_node = feeder_model.ros.accelerometer_node:main",
         ],
     },
 )

@@ -33,7 +33,8 @@ import numpy as np
 
 from feeder_model.control.lockin import DEFAULT_PERIODS
 from feeder_model.core.drive import check_frequency
-from feeder_model.core.errors import SimulationError
+from feeder_model.core.errors import FeederConfigError, SimulationError
+from feeder_model.core.typed_settings import typed_settings
 from feeder_model.dynamics.waveforms import TWO_PI
 
 #: Default longest gap between samples (s) before the measurement turns stale.
@@ -188,3 +189,76 @@ class StreamLockIn:
             end, False, "", float(abs(zv)), float(abs(zh)),
             math.degrees(math.atan2(zv.imag, zv.real)),
             math.degrees(math.atan2(zh.imag, zh.real)), int(tw.size))
+
+
+AXES = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class AccelerometerSettings:
+    """Settings of ``feeder_accelerometer_node`` (its ``feeder_accelerometer_node`` section).
+
+    Attributes
+    ----------
+    vertical_axis, tangential_axis : str
+        Which ``linear_acceleration`` axis of the IMU is the bowl's vertical and tangential
+        acceleration (``x``, ``y`` or ``z``).
+    vertical_sign, tangential_sign : float
+        +1 or -1: the axis's direction against the model's (up; towards +theta_p).
+    tangential_scale : float
+        Factor on the tangential axis: the ratio of the bowl sensor radius the controller's
+        model uses to the radius the IMU is mounted at (1 when they are the same).
+    measurement_rate : float
+        Lock-in outputs per second (Hz).
+    lockin_periods : int
+        Drive periods in the lock-in window.
+    stale_after_s : float
+        Longest gap in the samples (s) that still gives a measurement.
+    initial_frequency : float
+        The drive frequency before a ``drive/frequency`` message (Hz).
+    """
+
+    vertical_axis: str = "z"
+    tangential_axis: str = "y"
+    vertical_sign: float = 1.0
+    tangential_sign: float = 1.0
+    tangential_scale: float = 1.0
+    measurement_rate: float = 100.0
+    lockin_periods: int = DEFAULT_PERIODS
+    stale_after_s: float = DEFAULT_STALE_AFTER_S
+    initial_frequency: float = 50.0
+
+    @classmethod
+    def from_mapping(cls, mapping) -> "AccelerometerSettings":
+        """Validated settings; unknown keys and bad values raise FeederConfigError."""
+        settings = typed_settings(cls, mapping, "feeder_accelerometer_node")
+        settings.check()
+        return settings
+
+    def check(self) -> None:
+        """Raise :class:`~feeder_model.core.errors.FeederConfigError` naming a bad value."""
+        for name in ("vertical_axis", "tangential_axis"):
+            if getattr(self, name) not in AXES:
+                raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be x, y or z")
+        if self.vertical_axis == self.tangential_axis:
+            raise FeederConfigError(f"tangential_axis={self.tangential_axis!r}: the same axis "
+                                    "as vertical_axis")
+        for name in ("vertical_sign", "tangential_sign"):
+            if getattr(self, name) not in (1.0, -1.0):
+                raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be 1 or -1")
+        for name in ("tangential_scale", "measurement_rate", "stale_after_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise FeederConfigError(f"{name}={value!r}: must be positive")
+        if self.lockin_periods < 1:
+            raise FeederConfigError(f"lockin_periods={self.lockin_periods!r}: must be >= 1")
+        try:
+            check_frequency(self.initial_frequency)
+        except Exception as exc:  # DriveCommandError: name the setting
+            raise FeederConfigError(f"initial_frequency: {exc}") from None
+
+    def components(self, linear_acceleration) -> tuple:
+        """``(vertical, tangential)`` (m/s^2) from an IMU's ``linear_acceleration`` vector."""
+        return (self.vertical_sign * getattr(linear_acceleration, self.vertical_axis),
+                self.tangential_sign * self.tangential_scale
+                * getattr(linear_acceleration, self.tangential_axis))
