@@ -119,3 +119,25 @@ def test_no_sync_reference_is_stale():
     _feed(demod, t, np.cos(2 * np.pi * F * t), np.zeros_like(t), np.arange(10) / F)  # to 0.18 s
     m = demod.measure()
     assert m.stale and "sync" in m.reason
+
+
+def test_raw_stream_resamples_and_marks_every_period_start():
+    """The sim node's raw stand-in: a 50 Hz phase fed in 7 uneven chunks at 5 kHz gives sync
+    stamps at k / 50 s and samples on the 2 kHz grid with no sample lost or repeated at chunk
+    joints. Catches a sync at the force's zero crossing instead of its peak and an
+    off-by-one at the joints."""
+    from feeder_model.control.stream_lockin import RawStream
+    t = np.arange(0, 5001) / 5000.0
+    phase = 2 * np.pi * F * t + 0.3
+    raw = RawStream(2000.0)
+    times, values, syncs = [], [], []
+    for chunk in np.array_split(np.arange(t.size), 7):
+        grid, v, _, sync = raw.add(t[chunk], phase[chunk], np.cos(phase[chunk]),
+                                   np.zeros(chunk.size))
+        times += list(grid)
+        values += list(v)
+        syncs += list(sync)
+    assert np.allclose(times, np.arange(0, 2001) / 2000.0, atol=1e-12)
+    assert np.allclose(values, np.cos(2 * np.pi * F * np.array(times) + 0.3), atol=2e-3)
+    expected = (np.arange(1, 51) - 0.3 / (2 * np.pi)) / F
+    assert np.allclose(syncs, expected, atol=1e-9)

@@ -262,3 +262,46 @@ class AccelerometerSettings:
         return (self.vertical_sign * getattr(linear_acceleration, self.vertical_axis),
                 self.tangential_sign * self.tangential_scale
                 * getattr(linear_acceleration, self.tangential_axis))
+
+
+class RawStream:
+    """What a real sensor and drive would stream, from the virtual feeder's samples: the
+    accelerations resampled (linear interpolation) on a uniform grid of ``raw_rate_hz`` in
+    feeder time, and the instants the drive phase passes a multiple of 2 pi (force phase
+    zero: ``drive/sync``), interpolated between samples.
+
+    Parameters
+    ----------
+    raw_rate_hz : float
+        Samples per second of the stream.
+    """
+
+    def __init__(self, raw_rate_hz: float):
+        if not (isinstance(raw_rate_hz, (int, float)) and raw_rate_hz > 0
+                and math.isfinite(raw_rate_hz)):
+            raise FeederConfigError(f"raw_rate={raw_rate_hz!r}: must be a positive rate (Hz)")
+        self.raw_rate_hz = float(raw_rate_hz)
+        self._next = 0           # index of the next raw sample on the grid n / raw_rate
+        self._last = None        # (time, phase, vertical, tangential) of the previous sample
+
+    def add(self, time_s, phase_rad, vertical, tangential) -> tuple:
+        """Feed consecutive samples (arrays, time ascending); returns ``(times, vertical,
+        tangential, sync_times)`` of the new raw samples and period starts (s)."""
+        t = np.asarray(time_s, dtype=float)
+        phase = np.asarray(phase_rad, dtype=float)
+        v = np.asarray(vertical, dtype=float)
+        h = np.asarray(tangential, dtype=float)
+        if self._last is not None:
+            t, phase, v, h = (np.concatenate(([a], b)) for a, b in zip(self._last, (t, phase,
+                                                                                  v, h)))
+        self._last = (t[-1], phase[-1], v[-1], h[-1])
+        first = max(self._next, int(math.ceil(t[0] * self.raw_rate_hz - 1e-9)))
+        last = int(math.floor(t[-1] * self.raw_rate_hz + 1e-9))
+        grid = np.arange(first, last + 1) / self.raw_rate_hz
+        self._next = last + 1
+        turns = np.floor(phase / TWO_PI)
+        crossing = np.flatnonzero(np.diff(turns) > 0)
+        target = TWO_PI * turns[crossing + 1]
+        fraction = (target - phase[crossing]) / (phase[crossing + 1] - phase[crossing])
+        sync = t[crossing] + fraction * (t[crossing + 1] - t[crossing])
+        return grid, np.interp(grid, t, v), np.interp(grid, t, h), sync

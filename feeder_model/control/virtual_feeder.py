@@ -48,6 +48,11 @@ class SimSettings:
     seed: int = 0                        # noise generator seed (reproducible runs)
     wait_for_subscribers: int = 0        # node: feeder time starts once this many nodes
                                          # subscribe measurement/bowl_phase
+    publish_raw: bool = False            # node: also stream sensor/bowl_imu and drive/sync
+    raw_rate: float = 2000.0             # Hz, samples per second of sensor/bowl_imu
+    raw_noise: float = 0.0               # m/s^2, standard deviation on each raw sample
+    raw_vertical_axis: str = "z"         # linear_acceleration axis of the vertical ...
+    raw_tangential_axis: str = "y"       # ... and of the tangential acceleration
 
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "SimSettings":
@@ -62,7 +67,7 @@ class SimSettings:
                 raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be positive")
         for name in ("measurement_rate", "real_time_factor", "sample_rate", "model_update_s"):
             positive(name)
-        for name in ("sensor_noise", "parts_mass_rate", "parts_mass_min"):
+        for name in ("sensor_noise", "parts_mass_rate", "parts_mass_min", "raw_noise"):
             if getattr(self, name) < 0.0:
                 raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be >= 0")
         if self.wait_for_subscribers < 0:
@@ -70,6 +75,13 @@ class SimSettings:
                                     "must be >= 0")
         if self.lockin_periods < 1:
             raise FeederConfigError(f"lockin_periods={self.lockin_periods!r}: must be >= 1")
+        if not 0.0 < self.raw_rate <= self.sample_rate:
+            raise FeederConfigError(f"raw_rate={self.raw_rate!r}: must be positive and at most "
+                                    f"sample_rate ({self.sample_rate:g} Hz)")
+        axes = (self.raw_vertical_axis, self.raw_tangential_axis)
+        if any(a not in ("x", "y", "z") for a in axes) or axes[0] == axes[1]:
+            raise FeederConfigError(f"raw_vertical_axis, raw_tangential_axis={axes!r}: two "
+                                    "different axes of x, y, z")
         if self.sample_rate < 2.0 * self.measurement_rate:
             raise FeederConfigError(f"sample_rate={self.sample_rate!r}: must be at least twice "
                                     f"measurement_rate ({self.measurement_rate:g} Hz)")
@@ -175,6 +187,8 @@ class VirtualFeeder:
         span = n / self.sample_rate_hz
         phase = phi0 + TWO_PI * (f0 * tau + 0.5 * (f1 - f0) * tau * tau / span)
         acc = signals.acceleration
+        # the raw samples of this tick, for a stand-in of a real sensor stream
+        self.last_samples = (signals.time, phase, acc["bowl_vertical"], acc["bowl_tangential"])
         self._buffer.extend(phase=phase, vertical=acc["bowl_vertical"],
                             tangential=acc["bowl_tangential"])
         self._drain(span)

@@ -18,7 +18,11 @@ N per magnet). Publishes ``measurement/bowl_acceleration`` (geometry_msgs/AccelS
 magnet N, that the feeder ran at, at the end of the measurement window) and, with
 ``publish_clock``,
 ``/clock`` (rosgraph_msgs/Clock: the feeder's time; run the other nodes with
-``use_sim_time``). One measurement period of feeder time per tick of a wall timer at
+``use_sim_time``). With ``publish_raw`` it also stands in for the hardware of a real feeder:
+``sensor/bowl_imu`` (sensor_msgs/Imu, one message a sample at ``raw_rate``: the bowl's
+vertical and tangential acceleration on the ``raw_vertical_axis`` and ``raw_tangential_axis``
+of ``linear_acceleration``, noise ``raw_noise``) and ``drive/sync`` (std_msgs/Header stamped
+at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``. One measurement period of feeder time per tick of a wall timer at
 ``measurement_rate x real_time_factor``.
 """
 
@@ -45,6 +49,9 @@ NODE_NAME = "feeder_sim_node"
 MODEL_NODE_NAME = "feeder_model_node"
 MEASUREMENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST)
+#: The raw stream (publish_raw): up to a second of 10 kHz samples queued.
+RAW_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
+                     history=HistoryPolicy.KEEP_LAST)
 CLOCK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        history=HistoryPolicy.KEEP_LAST)
 
@@ -61,7 +68,8 @@ Topics (relative to the namespace):
   publishes  measurement/bowl_acceleration (geometry_msgs/AccelStamped), measurement/bowl_phase
              (geometry_msgs/Vector3Stamped), simulation/parts_mass (std_msgs/Float64),
              simulation/drive (geometry_msgs/Vector3Stamped: x Hz, y N),
-             /clock with publish_clock
+             /clock with publish_clock, sensor/bowl_imu (sensor_msgs/Imu) and
+             drive/sync (std_msgs/Header) with publish_raw
 """
 
 
@@ -129,6 +137,7 @@ class FeederSimNode(Node):
             self.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS),
             self.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS))
         s = self.settings
+        self._raw = self._raw_publishers() if s.publish_raw else None
         self._timer = self.create_timer(1.0 / (s.measurement_rate * s.real_time_factor),
                                         self.on_tick)
         self.get_logger().info(
@@ -138,6 +147,36 @@ class FeederSimNode(Node):
             f"kg/s to {s.parts_mass_min:g} kg; {s.measurement_rate:g} measurements/s at "
             f"{s.real_time_factor:g} x real time" + (", publishing /clock" if s.publish_clock
                                                      else ""))
+
+    def _raw_publishers(self):
+        """``publish_raw``: sensor/bowl_imu (sensor_msgs/Imu) and drive/sync (std_msgs/Header)."""
+        from sensor_msgs.msg import Imu
+        from std_msgs.msg import Header
+        from feeder_model.control.stream_lockin import RawStream
+        import numpy as np
+        return (RawStream(self.settings.raw_rate), Imu(), Header(),
+                self.create_publisher(Imu, "sensor/bowl_imu", RAW_QOS),
+                self.create_publisher(Header, "drive/sync", RAW_QOS),
+                np.random.default_rng(self.settings.seed + 1))
+
+    def _publish_raw(self, offset_s: float) -> None:
+        """The tick's samples as one Imu message each and the period starts as Headers,
+        stamped at feeder time + ``offset_s``."""
+        stream, imu, header, imu_pub, sync_pub, rng = self._raw
+        s = self.settings
+        times, vertical, tangential, syncs = stream.add(*self.sim.last_samples)
+        if s.raw_noise > 0.0:
+            vertical = vertical + s.raw_noise * rng.standard_normal(vertical.size)
+            tangential = tangential + s.raw_noise * rng.standard_normal(tangential.size)
+        imu.header.frame_id = header.frame_id = "bowl_sensor"
+        for t, v, h in zip(times.tolist(), vertical.tolist(), tangential.tolist()):
+            _stamp(imu.header.stamp, t + offset_s)
+            setattr(imu.linear_acceleration, s.raw_vertical_axis, v)
+            setattr(imu.linear_acceleration, s.raw_tangential_axis, h)
+            imu_pub.publish(imu)
+        for t in syncs.tolist():
+            _stamp(header.stamp, t + offset_s)
+            sync_pub.publish(header)
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
@@ -178,6 +217,8 @@ class FeederSimNode(Node):
             stamp = self._clock_msg.clock
         else:
             stamp = self.get_clock().now().to_msg()
+        if self._raw is not None:
+            self._publish_raw(stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
         a, p = self._accel_msg, self._phase_msg
         a.header.stamp = p.header.stamp = stamp
         a.accel.linear.z, a.accel.linear.y = meas.vertical, meas.tangential
@@ -190,6 +231,12 @@ class FeederSimNode(Node):
         d.header.stamp = stamp
         d.vector.x, d.vector.y = meas.frequency_hz, meas.magnet_force_n
         self._drive_pub.publish(d)
+
+
+def _stamp(stamp, seconds: float) -> None:
+    """Set a builtin_interfaces/Time to ``seconds`` (>= 0)."""
+    ns = int(round(seconds * 1e9))
+    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
 
 
 def main(args=None) -> int:
