@@ -69,26 +69,49 @@ def test_a_clean_stream_equals_the_virtual_feeders_lockin(feeder_motion):
     assert m.tangential_phase_deg == pytest.approx(ph, abs=0.1)
 
 
-def test_dropped_jittered_duplicated_out_of_order_samples_still_match(feeder_motion):
-    """5 % of the samples dropped, stamps jittered uniformly by +/-0.5 ms (1 ms peak to
-    peak), 2 % sent twice, and delivered in shuffled order: within 0.5 % and 0.5 deg of the
-    virtual feeder's lock-in on the clean samples. Catches samples used in arrival order,
-    duplicates counted twice and equal weights on unequal spacing."""
-    t, phase, v, h = feeder_motion
-    rng = np.random.default_rng(7)
-    keep = rng.random(t.size) >= 0.05
-    stamps = t + rng.uniform(-0.5e-3, 0.5e-3, t.size)
-    index = np.flatnonzero(keep)
-    index = np.concatenate([index, rng.choice(index, size=index.size // 50)])
+def _demodulate(motion, rng, jitter_s=0.0, drop=0.05, duplicate=0.02):
+    """One window of the feeder motion with drops, duplicates, shuffled order and stamps
+    jittered uniformly by +/-jitter_s."""
+    t, phase, v, h = motion
+    index = np.flatnonzero(rng.random(t.size) >= drop)
+    index = np.concatenate([index, rng.choice(index, size=int(duplicate * index.size))])
     rng.shuffle(index)
+    stamps = t + rng.uniform(-jitter_s, jitter_s, t.size) if jitter_s else t
     demod = StreamLockIn(periods=5, frequency_hz=49.0)
     _feed(demod, stamps[index], v[index], h[index], np.arange(0, 31) / 49.0)
-    m = demod.measure()
+    return demod.measure()
+
+
+def test_dropped_duplicated_out_of_order_samples_match_in_every_window(feeder_motion):
+    """5 % of the samples dropped, 2 % sent twice, delivered in shuffled order, 20 draws:
+    every window within 0.5 % and 0.5 deg of the virtual feeder's lock-in on the clean
+    samples (the worst is 0.3 %, 0.13 deg). Catches samples used in arrival order,
+    duplicates counted twice and equal weights on unequal spacing (a dropped sample then
+    biases the window by ~1/N)."""
     av, pv, ah, ph = _reference(feeder_motion)
-    assert m.vertical == pytest.approx(av, rel=0.005)
-    assert m.vertical_phase_deg == pytest.approx(pv, abs=0.5)
-    assert m.tangential == pytest.approx(ah, rel=0.005)
-    assert m.tangential_phase_deg == pytest.approx(ph, abs=0.5)
+    for seed in range(20):
+        m = _demodulate(feeder_motion, np.random.default_rng(seed))
+        assert m.vertical == pytest.approx(av, rel=0.005), seed
+        assert m.vertical_phase_deg == pytest.approx(pv, abs=0.5), seed
+        assert m.tangential == pytest.approx(ah, rel=0.005), seed
+        assert m.tangential_phase_deg == pytest.approx(ph, abs=0.5), seed
+
+
+def test_one_ms_of_stamp_jitter_is_unbiased_and_scatters_as_theory_says(feeder_motion):
+    """Stamps jittered uniformly by +/-0.5 ms (1 ms peak to peak, sigma_t = 0.29 ms) on top
+    of the drops: 40 windows. Their mean is within 0.5 % and 0.5 deg of the clean lock-in
+    (the jitter's bias is 1 - sinc(omega a) = 0.4 %), and their scatter is what the stamp
+    noise must give on one window, A omega sigma_t / sqrt(2 N_eff) = 0.56 % (N_eff = 2 N / 3
+    for the Hann window, N = 200 samples): between 0.3 % and 0.9 %. A single 0.1 s window at
+    2 kHz cannot do better than that. Catches jittered stamps sorted wrongly or dropped as
+    duplicates (a larger scatter) and a phase bias from the jitter."""
+    av, pv, _, _ = _reference(feeder_motion)
+    draws = [_demodulate(feeder_motion, np.random.default_rng(100 + k), jitter_s=0.5e-3)
+             for k in range(40)]
+    amplitude = np.array([m.vertical / av - 1 for m in draws])
+    phase = np.array([m.vertical_phase_deg - pv for m in draws])
+    assert abs(amplitude.mean()) < 0.005 and abs(phase.mean()) < 0.5
+    assert 0.003 < amplitude.std() < 0.009
 
 
 def test_a_gap_turns_the_measurement_stale_until_a_whole_window_follows():

@@ -19,8 +19,9 @@ Samples and syncs are sorted by stamp, exact duplicates dropped. The measurement
 window holds a gap between samples longer than ``stale_after_s``, the newest sample is older
 than that, or no sync reference came within ``stale_after_s`` plus a drive period; it stays
 stale until a whole window of samples after the gap has arrived. Timestamp jitter of standard
-deviation ``sigma`` biases the amplitude by ``exp(-(omega sigma)^2 / 2)``: 0.4 % at 50 Hz
-for +/-0.5 ms (uniform, 1 ms peak to peak).
+deviation ``sigma`` is noise on each window, about ``A omega sigma / sqrt(2 N_eff)``
+(``N_eff = 2 N / 3`` for the Hann window of ``N`` samples: 0.56 % for +/-0.5 ms at 2 kHz and
+50 Hz), with a small bias (``1 - sinc(omega a)`` = 0.4 % for uniform +/-``a``).
 """
 
 from __future__ import annotations
