@@ -34,7 +34,7 @@ setup(
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
         # Lab data for `feeder-model identify`: UFF files (pyuff 2.5.x runs on Python 3.11),
-        # modal identification (sdypy-EMA's LSCF/LSFD) and ROS 2 bags (rosbags' reader).
+        # modal identification (sdypy-EMA 0.31: its Model API) and ROS 2 bags (mcap reader).
         "measurement": ["pyuff>=2.4,<2.6", "sdypy-EMA>=0.31,<0.32", "mcap", "mcap-ros2-support"],
     },
     zip_safe=True,

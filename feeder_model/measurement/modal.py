@@ -8,7 +8,7 @@ Method
    scaled to its maximum, inside the analysis band; the most prominent :data:`MAX_MODES`
    are kept (the model has three degrees of freedom).
 2. **LSCF** (least-squares complex frequency domain, Guillaume et al. 2003; the
-   implementation of sdypy-EMA, :class:`sdypy.EMA.Model`) fits a common-denominator model
+   implementation of sdypy-EMA, ``sdypy.EMA.Model``) fits a common-denominator model
    of all the FRFs for the poles, over increasing model orders; the stable pole closest to
    each candidate peak is taken (``select_closest_poles``): its natural frequency
    ``f_n = |lambda| / 2 pi`` and damping ratio ``zeta = -Re(lambda) / |lambda|``.
