@@ -122,3 +122,44 @@ def write_uff_frf(frequency, frfs, coherence, path):
                 abscissa_spacing=1, abscissa_inc=df, abscissa_spec_data_type=18,
                 ordinate_spec_data_type=12, orddenom_spec_data_type=13), mode="add")
     return path
+
+
+IMU_SCHEMA = "\n".join([
+    "std_msgs/Header header", "geometry_msgs/Quaternion orientation",
+    "float64[9] orientation_covariance", "geometry_msgs/Vector3 angular_velocity",
+    "float64[9] angular_velocity_covariance", "geometry_msgs/Vector3 linear_acceleration",
+    "float64[9] linear_acceleration_covariance",
+    "=" * 80, "MSG: std_msgs/Header", "builtin_interfaces/Time stamp", "string frame_id",
+    "=" * 80, "MSG: builtin_interfaces/Time", "int32 sec", "uint32 nanosec",
+    "=" * 80, "MSG: geometry_msgs/Quaternion", "float64 x", "float64 y", "float64 z",
+    "float64 w",
+    "=" * 80, "MSG: geometry_msgs/Vector3", "float64 x", "float64 y", "float64 z", ""])
+
+
+def write_imu_bag(signals, path):
+    """A bag as a lab's ROS graph records it: sensor_msgs/Imu on /sensor/bowl_imu (bowl
+    vertical on linear_acceleration.z, tangential on .x) and the force on /drive/force
+    (std_msgs/Float64, log time only), one message a sample."""
+    from mcap_ros2.writer import Writer
+    with open(path, "wb") as stream:
+        writer = Writer(stream)
+        imu = writer.register_msgdef("sensor_msgs/msg/Imu", IMU_SCHEMA)
+        scalar = writer.register_msgdef("std_msgs/msg/Float64", "float64 data\n")
+        zeros9 = [0.0] * 9
+        for t, f, z, x in zip(signals.time.tolist(), signals.drive_force.tolist(),
+                              signals.acceleration["bowl_vertical"].tolist(),
+                              signals.acceleration["bowl_tangential"].tolist()):
+            ns = int(round(t * 1e9))
+            sec, nanosec = divmod(ns, 1_000_000_000)
+            writer.write_message("/sensor/bowl_imu", imu, {
+                "header": {"stamp": {"sec": sec, "nanosec": nanosec}, "frame_id": "bowl"},
+                "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+                "orientation_covariance": zeros9,
+                "angular_velocity": {"x": 0.0, "y": 0.0, "z": 0.0},
+                "angular_velocity_covariance": zeros9,
+                "linear_acceleration": {"x": x, "y": 0.0, "z": z},
+                "linear_acceleration_covariance": zeros9}, log_time=ns, publish_time=ns)
+            writer.write_message("/drive/force", scalar, {"data": f}, log_time=ns,
+                                 publish_time=ns)
+        writer.finish()
+    return path

@@ -19,7 +19,7 @@ from feeder_model.files.bags import write_mcap
 from feeder_model.measurement import identify, read_data
 
 from lab_data import (CHANNELS, impact_series, slow_sweep, with_noise, write_csv,
-                      write_uff_frf, write_uff_time)
+                      write_imu_bag, write_uff_frf, write_uff_time)
 
 pytest.importorskip("pyuff")
 pytest.importorskip("sdypy.EMA")
@@ -122,6 +122,25 @@ def test_a_short_bag_resolves_the_modes_its_lines_allow(lab, bfv, capsys):
                               "--segment", "4", *_responses(BAG)])
     assert data["natural_frequencies_hz"][0] is None and data["damping_ratios"][0] is None
     _check_modes(data, bfv, modes=(2, 3))
+
+
+def test_an_imu_bag_with_a_force_topic_gives_back_mode_3(tmp_path, bfv):
+    """sensor_msgs/Imu (stamped) and std_msgs/Float64 (log time) in one bag, 12 s at 500 Hz,
+    4 s segments, analysed in the band 30-100 Hz (mode 3 alone). Catches Imu fields read
+    from the wrong axis or message, stamps of the two kinds of message not brought onto one
+    time base, and a mode outside --band reported."""
+    signals = with_noise(impact_series(bfv, duration_s=12.0, rate_hz=500.0, hits=3,
+                                       pulse_s=0.010), seed=5)
+    path = write_imu_bag(signals, tmp_path / "imu.mcap")
+    channels = {"bowl_vertical": "/sensor/bowl_imu/linear_acceleration.z",
+                "bowl_tangential": "/sensor/bowl_imu/linear_acceleration.x"}
+    record = read_data(path, ["/drive/force/data", *channels.values()])
+    result = identify(record, "/drive/force/data", channels, band_hz=(30.0, 100.0),
+                      segment_s=4.0, nominal_frequencies_hz=bfv.natural_frequencies)
+    assert result.natural_frequencies_hz[:2] == (None, None)
+    assert result.natural_frequencies_hz[2] == pytest.approx(bfv.natural_frequencies[2],
+                                                             rel=0.005)
+    assert result.damping_ratios[2] == pytest.approx(bfv.params.modal_damping[2], rel=0.15)
 
 
 def test_measured_frfs_in_uff_are_identified_directly(tmp_path, bfv):

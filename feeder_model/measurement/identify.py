@@ -116,16 +116,21 @@ class Identification:
 
 
 def _number_modes(modes, nominal_hz):
-    """Mode numbers 1-3: ascending, or the nearest nominal natural frequency."""
+    """Mode numbers 1-3: ascending, or the nearest nominal natural frequency (resolved modes
+    choose first, so that a spurious peak cannot take a real mode's number)."""
     if nominal_hz is None:
         return tuple(range(1, len(modes) + 1))
     nominal = np.asarray(nominal_hz, dtype=float)
-    numbers = []
-    for mode in modes:
-        distance = np.abs(np.log(mode.natural_frequency_hz / nominal))
-        for taken in numbers:
-            distance[taken - 1] = np.inf
-        numbers.append(int(np.argmin(distance)) + 1)
+    numbers = [0] * len(modes)
+    taken = set()
+    for i in sorted(range(len(modes)), key=lambda i: not modes[i].resolved):
+        mode = modes[i]
+        f = mode.natural_frequency_hz if mode.natural_frequency_hz > 0 else mode.peak_hz
+        distance = np.abs(np.log(f / nominal))
+        for number in taken:
+            distance[number - 1] = np.inf
+        numbers[i] = int(np.argmin(distance)) + 1
+        taken.add(numbers[i])
     return tuple(numbers)
 
 
