@@ -29,7 +29,7 @@ import contextlib
 import io
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Optional, Sequence
 
 import numpy as np
@@ -47,8 +47,15 @@ PEAK_PROMINENCE = 0.01
 #: Share of a channel's response at a natural frequency that the mode must carry for a
 #: mode-shape ratio with that channel.
 MIN_DOMINANCE = 0.5
-#: Highest LSCF model order (sdypy-EMA's ``pol_order_high``).
-POLYNOMIAL_ORDER = 30
+#: ... and the least peak (receptance) of the mode in that channel, as a fraction of the
+#: channel's largest modal peak (the BFV's base vertical sensor sees mode 1 at 1 %: a ratio
+#: with it came out 40 % off on a sweep).
+MIN_VISIBILITY = 0.1
+#: Highest LSCF model order (sdypy-EMA's ``pol_order_high``). Higher orders over-model 1 %
+#: noise: at 30 and above the lightly damped mode 3 of a sweep splits into spurious poles and
+#: the closest-pole selection may take one (its damping 10-60 % off); from 20 to 24 every
+#: synthesized impact and sweep record of the tests kept the damping within 12 %.
+POLYNOMIAL_ORDER = 24
 
 
 @dataclass(frozen=True)
@@ -74,6 +81,10 @@ class IdentifiedMode:
         ``|mode term| / |H|`` of each response at the natural frequency: near 1 where the
         mode dominates that channel's response, small where the channel hardly moves in it
         (its constant, and a ratio with it, is then unreliable).
+    visibility : dict of str to float
+        The mode's peak in each response's receptance (``|mode term| / omega_n^2`` at its
+        natural frequency) over the largest peak of any identified mode in that response: a
+        channel that barely sees the mode has a small one.
     reason : str
         Why it is not resolved ("" when it is).
     """
@@ -85,6 +96,7 @@ class IdentifiedMode:
     coherence: dict
     constants: dict
     dominance: dict
+    visibility: dict = field(default_factory=dict)
     reason: str = ""
 
 
@@ -191,16 +203,20 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
             reason = ""
         pole = complex(model.all_poles[model.pole_ind[r, 0]][model.pole_ind[r, 1]])
         jw = 2j * math.pi * fn
-        dominance = {}
+        dominance, peaks_r = {}, {}
         for i, n in enumerate(names):
             a = complex(constants[i, r])
             term = jw ** 2 * (a / (jw - pole) + a.conjugate() / (jw - pole.conjugate()))
             measured = complex(np.interp(fn, frequency_hz, frfs[n].real)
                                + 1j * np.interp(fn, frequency_hz, frfs[n].imag))
             dominance[n] = abs(term) / max(abs(measured), 1e-300)
+            peaks_r[n] = abs(term) / abs(jw) ** 2 if fn > 0 else 0.0
         modes.append(IdentifiedMode(fn, zeta, peak, not reason, coh,
                                     {n: complex(constants[i, r]) for i, n in enumerate(names)},
-                                    dominance, reason))
+                                    dominance, peaks_r, reason))
+    largest = {n: max(m.visibility[n] for m in modes) for n in names}
+    modes = [replace(m, visibility={n: m.visibility[n] / max(largest[n], 1e-300)
+                                    for n in names}) for m in modes]
     lines = model.freq
     inside = (lines >= low) & (lines <= high)
     fitted = {n: np.asarray(synthesis[i])[inside] for i, n in enumerate(names)}
@@ -211,13 +227,15 @@ def mode_ratio(mode: IdentifiedMode, numerator: str, denominator: str,
                scale: float = 1.0, max_phase_deg: float = 10.0) -> Optional[float]:
     """The real mode-shape ratio ``scale * A_num / A_den`` of one mode, or None when it is
     not reliable: a channel the mode does not dominate (:attr:`IdentifiedMode.dominance`
-    below :data:`MIN_DOMINANCE`) or whose coherence is below :data:`MIN_COHERENCE`, or
+    below :data:`MIN_DOMINANCE`), that barely sees it (:attr:`IdentifiedMode.visibility`
+    below :data:`MIN_VISIBILITY`) or whose coherence is below :data:`MIN_COHERENCE`, or
     constants not (nearly) in phase or counter-phase (a proportionally damped mode has real
     shapes)."""
     a, b = mode.constants[numerator], mode.constants[denominator]
     for name in (numerator, denominator):
         c = mode.coherence.get(name)
-        if (c is not None and c < MIN_COHERENCE) or mode.dominance[name] < MIN_DOMINANCE:
+        if (c is not None and c < MIN_COHERENCE) or mode.dominance[name] < MIN_DOMINANCE \
+                or mode.visibility[name] < MIN_VISIBILITY:
             return None
     if b == 0:
         return None
