@@ -224,3 +224,32 @@ def test_measured_file_is_plain_yaml_without_numpy_types(lab, capsys):
     document = yaml.safe_load(out.read_text())
     assert set(document) <= {"natural_frequencies_hz", "mode_ratios"}
     assert all(isinstance(v, float) or v is None for v in document["natural_frequencies_hz"])
+
+
+def test_csv_units_are_converted_to_si(tmp_path):
+    """Catches a unit in the header ignored: g is 9.80665 m/s^2, kN 1000 N; a record without
+    a time column or with a non-uniform one is refused by name."""
+    from feeder_model.measurement import MeasurementError, read_csv
+    path = tmp_path / "units.csv"
+    path.write_text("# lab export\ntime [s],force [kN],bowl (g),other\n"
+                    "0.000,1.5,0.5,3\n0.001,2.0,-1.0,4\n0.002,0.0,2.0,5\n")
+    record = read_csv(path)
+    assert record.sample_rate_hz == pytest.approx(1000.0)
+    assert list(record.channel("force")) == pytest.approx([1500.0, 2000.0, 0.0])
+    assert list(record.channel("bowl")) == pytest.approx([4.903325, -9.80665, 19.6133])
+    assert record.units == {"force": "N", "bowl": "m/s^2", "other": ""}
+    path.write_text("t_ms [ms],force [N]\n0,1\n1,2\n2,3\n")
+    with pytest.raises(MeasurementError, match="no time column"):
+        read_csv(path)
+    path.write_text("time [s],force [N]\n0,1\n0.001,2\n0.003,3\n0.004,4\n")
+    with pytest.raises(MeasurementError, match="not uniformly sampled"):
+        read_csv(path)
+
+
+def test_the_plot_is_a_png(lab, tmp_path, capsys):
+    """Catches --plot silently skipped or a figure that fails to render."""
+    out = tmp_path / "frf.png"
+    assert main(["identify", str(lab["csv"]), "--excitation", "force",
+                 "--response", "bowl_vertical=bowl_vertical", "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"plot: {out}" in capsys.readouterr().out
