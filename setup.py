@@ -37,6 +37,9 @@ setup(
         "studies": ["SALib", "dask[distributed]", "tqdm"],
         # The documentation site (docs/, built by tests/test_docs.py with warnings as errors).
         "docs": ["sphinx>=8", "myst-parser>=4", "furo"],
+        # Lab data for `feeder-model identify`: UFF files (pyuff 2.5.x runs on Python 3.11),
+        # modal identification (sdypy-EMA 0.31: its Model API) and ROS 2 bags (mcap reader).
+        "measurement": ["pyuff>=2.4,<2.6", "sdypy-EMA>=0.31,<0.32", "mcap", "mcap-ros2-support"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",
@@ -50,6 +53,7 @@ setup(
             "feeder_line = feeder_model.ros.line:main",
             "feeder_sim_node = feeder_model.ros.sim_node:main",
             "feeder_controller_node = feeder_model.ros.controller_node:main",
+            "feeder_accelerometer_node = feeder_model.ros.accelerometer_node:main",
         ],
     },
 )

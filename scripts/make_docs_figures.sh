@@ -11,4 +11,5 @@ fm tune bfv --band 45 55 --target-bowl-accel 12 --max-force 400 --plot docs/img/
     > /dev/null
 fm validate --out docs --figures docs/img > /dev/null
 fm station station_example --duration 1800 --plot docs/img/station_bfv.png > /dev/null
+"$root/.venv/bin/python" scripts/make_measurement_figure.py > /dev/null
 ls -l docs/img docs/validation.md

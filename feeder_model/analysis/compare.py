@@ -102,7 +102,7 @@ class Comparison:
 
     Attributes
     ----------
-    baseline, modified : OperatingPoint
+    baseline, modified : feeder_model.analysis.quantities.OperatingPoint
     parameter_changes : dict
         ``{key: {"baseline": value, "modified": value}}`` for every parameter that differs.
     """

@@ -132,7 +132,7 @@ def compute_modal(p: ParameterArrays, with_gain: bool = True) -> BatchModal:
 def zb_normalized(shapes: np.ndarray) -> np.ndarray:
     """Mode shapes scaled to zb = 1 (paper Table 5), shape (4, 3, N).
 
-    As :func:`feeder_model.core.modal._normalizer`: a mode whose zb is below 1e-9 of its
+    As the scalar model's normalization (``feeder_model.core.modal``): a mode whose zb is below 1e-9 of its
     largest entry is scaled to make that entry 1 instead.
     """
     scale = shapes[0].copy()

@@ -101,7 +101,7 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
         ``{parameter: 1-D array of N}`` in the parameter's unit (counts as integral floats).
     frequency_hz : float
         Drive frequency (Hz).
-    magnet_force : float or array of N, optional
+    magnet_force : float or numpy.ndarray of shape (N,), optional
         Force amplitude of one magnet (N); default ``samples["magnet_force"]`` if sampled,
         else the base's ``magnet_force``.
     mode_shapes : bool

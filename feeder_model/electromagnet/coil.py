@@ -1,7 +1,7 @@
 """The electromagnet's magnetic circuit (paper section 3.4, eq. 19) and the supply commands.
 
 One coil per magnet, every coil fed the same voltage. With ``k = mu0 N^2 S`` (H m) and the
-reluctance length ``a / mu_r + u`` (m) of the iron path and the air gap ``u``:
+reluctance length ``a / mu_r + u`` (m) of the iron path and the air gap ``u``::
 
     L(u) = k / (a/mu_r + u),     F = 1/2 i^2 |dL/du| = 1/2 i^2 k / (a/mu_r + u)^2.
 

@@ -282,7 +282,8 @@ def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_h
         Thyristor delay after the rising zero crossing, [0, 180) deg.
     ramp_s : float
         Linear soft start of the voltage (s).
-    schedule : DriveSchedule, rows, CSV path or None
+    schedule : DriveSchedule or None
+        Also rows or a CSV path, as :func:`feeder_model.dynamics.waveforms.drive_program` takes them.
     progress : callable, optional
         Called once as ``progress(samples, samples)`` at the end.
 

@@ -28,7 +28,7 @@ an operator resets them; :meth:`TrackControl.reset`).
 
 Usage: call :meth:`TrackControl.sensor` at every sensor edge and :meth:`TrackControl.advance`
 at every time (at least at :meth:`TrackControl.next_deadline`); read
-:attr:`TrackControl.feeder_on`.
+``TrackControl.feeder_on``.
 """
 
 from __future__ import annotations

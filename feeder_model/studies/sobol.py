@@ -46,8 +46,8 @@ def sobol_indices(distributions, function: Callable, n: int, seed: int = 0,
 
     Parameters
     ----------
-    distributions : sequence of (name, Distribution)
-        The inputs.
+    distributions : sequence of tuple
+        The inputs, as ``(name, distribution)`` pairs.
     function : callable
         ``function(samples, **shared) -> {output: array}`` with ``samples`` a
         ``{name: array}`` chunk; run by ``runner`` over chunks of ``chunk`` points.
