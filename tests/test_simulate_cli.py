@@ -86,6 +86,21 @@ def test_schedule_file(capsys, tmp_path):
         p.accelerations["bowl_vertical"], rel=1e-6)
 
 
+def test_schedule_ending_with_the_drive_off(capsys, tmp_path):
+    """A schedule that switches the magnets off (force 0 from 1.5 s): the steady state is rest,
+    and there is no amplitude to settle within 2 % of, so no settling time (null).
+    Catches the IndexError past the last sample (a tolerance of 0 counted every sample of the
+    free decay as outside it) and a settling time reported against a zero amplitude."""
+    path = tmp_path / "off.csv"
+    path.write_text("time_s,frequency_hz,force_n\n0,49,300\n1,49,300\n1.5,49,0\n")
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--schedule", str(path), "--duration",
+                             "2", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert data["magnet_force_n"] == 0.0 and data["settling_time_s"] is None
+    assert data["steady_state"]["peak"]["acceleration"]["bowl_vertical"] == 0.0
+
+
 def test_table_output(capsys):
     status, out, _ = run_cli(capsys, "simulate", "bft", "--frequency", "49.3", "--duration",
                              "2")

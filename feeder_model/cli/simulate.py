@@ -131,10 +131,12 @@ def summary_data(model, result, args) -> dict:
     final_frequency = float(program.frequency_at(result.time[-1]))
     final_force = float(program.envelope_at(max(result.time[-1], settled_from)))
     steady = periodic_steady_state(model, final_frequency, final_force, result.waveform)
-    # Settling from the modal decay, from the first sample with the final drive in force.
+    # Settling from the modal decay, from the first sample with the final drive in force. A
+    # final drive of zero force has no steady amplitude to settle within 2 % of: no settling
+    # time (null), where the free decay never reaches a tolerance of zero.
     start = int(np.searchsorted(result.time, settled_from - 1e-12))
     settling = None
-    if start < len(result.time):
+    if start < len(result.time) and steady.peak["acceleration"]["bowl_vertical"] > 0.0:
         state = ([result.displacement[k][start] for k in COORDINATES[:3]],
                  [result.velocity[k][start] for k in COORDINATES[:3]])
         found = settling_time(model, final_frequency, final_force, result.waveform,
