@@ -29,9 +29,36 @@ ROS translation. States (``diagnostics``):
     parts-mass estimate); the phase falls through resonance with slope ``s = dphi/df``, so
     ``f' = -w_f (phi_meas - phi*) / s`` moves the drive to the offset point, within the band.
 ``lost`` (ERROR)
-    No measurement for ``loss_timeout_s`` (:meth:`Controller.on_silence`, on a clock that
-    runs when the feeder's does not): the force ramps down to 0 over ``ramp_down_s``. The
-    next measurement starts a new search.
+    No measurement for ``loss_timeout_s`` (:meth:`Controller.on_silence`; the node counts it
+    on its own clock, sim time under ``use_sim_time``, see
+    :class:`~feeder_model.control.supervision.Watchdog`): the force ramps down to 0 over
+    ``ramp_down_s``. The next measurement starts a new search.
+``no-resonance`` (ERROR)
+    No natural frequency of the model lies in ``frequency_band`` (known before any search),
+    or ``max_searches`` searches in a row found no plausible resonance: the drive is off
+    (0 N, the frequency inside the band). A new model, new natural frequencies or a restarted
+    feeder start a new search.
+
+Faults it recognises:
+
+* a feeder clock that goes back (a restarted feeder or simulator): a clean restart, a new
+  search whose commands are sent at once, then the soft start;
+* an implausible search: sweep peaks at the band's edge, up and down sweeps that disagree by
+  more than the mode's half-power bandwidth ``2 zeta f_n`` plus ``4 search_rate / (zeta
+  omega_n)`` (each sweep's peak is late by about the sweep's travel in one time constant), a
+  peak amplitude below ``SEARCH_MIN_SNR`` times the measured noise, or outside a factor
+  ``SEARCH_GAIN_FACTOR`` of the model's amplitude at ``search_force``: the search again;
+* poor measurements: the sensor noise (:class:`~feeder_model.control.supervision.NoiseMeter`)
+  above ``max_relative_noise`` of the amplitude while driving is a WARN, and the frequency
+  loop and the load estimate hold while it lasts;
+* a load estimate whose standard error (the phase noise through the low-pass, divided by
+  the model's phase change per kilogram) is above ``estimate_max_error``: held at the last
+  good estimate (a WARN), never sent to the prediction node.
+
+Commands never leave ``frequency_band``. The target and the force limit may change while
+running (:meth:`Controller.update_settings`): while the force is clamped the integrator is
+held at the feed-forward's measured error ``F g(f) - A_meas``, so a lower target takes over
+from the limit without a dip (bumpless).
 
 With ``estimate_load``, the parts mass is estimated from the measured phase at the drive
 frequency (low-passed over ``estimate_tau_s``) by inverting the model's phase as a function
@@ -47,12 +74,13 @@ import cmath
 import enum
 import math
 from dataclasses import dataclass, replace
-from typing import Mapping, NamedTuple, Optional
+from typing import ClassVar, Mapping, NamedTuple, Optional
 
 import numpy as np
 from scipy.optimize import brentq
 
 from feeder_model.control.lockin import wrap_deg
+from feeder_model.control.supervision import NoiseMeter
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.status import Level, Status
 from feeder_model.core.typed_settings import typed_settings
@@ -64,6 +92,10 @@ ESTIMATE_SETTLE_S = 1.0
 #: 0.18 deg of phase, 0.2 kg); then every estimate_period_s.
 ESTIMATE_FIRST_SAMPLES = 10
 BOWL_VERTICAL = 3  # index of the bowl's vertical acceleration in Prediction.acceleration
+#: A search's peak amplitude must be at least this many times the noise's standard deviation.
+SEARCH_MIN_SNR = 10.0
+#: ... and within this factor of the model's amplitude at the peak for ``search_force``.
+SEARCH_GAIN_FACTOR = 3.0
 
 
 class State(enum.Enum):
@@ -73,10 +105,14 @@ class State(enum.Enum):
     TRACKING = "tracking"
     FORCE_LIMITED = "force-limited"
     LOST = "lost"
+    NO_RESONANCE = "no-resonance"
 
 
 LEVELS = {State.WAITING: Level.OK, State.SEARCHING: Level.OK, State.STARTING: Level.OK,
-          State.TRACKING: Level.OK, State.FORCE_LIMITED: Level.WARN, State.LOST: Level.ERROR}
+          State.TRACKING: Level.OK, State.FORCE_LIMITED: Level.WARN, State.LOST: Level.ERROR,
+          State.NO_RESONANCE: Level.ERROR}
+#: Settings that may change while the controller runs (:meth:`Controller.update_settings`).
+RUNTIME_SETTINGS = ("target_bowl_acceleration", "max_force")
 
 
 @dataclass(frozen=True)
@@ -99,10 +135,36 @@ class ControllerSettings:
     frequency_bandwidth: float = 1.0         # rad/s, phase loop
     limit_hold_s: float = 1.0                # s at the force limit before "force-limited"
     loss_timeout_s: float = 0.5              # s without a measurement before "lost"
+                                             # (node clock: sim time with use_sim_time)
+    clock_timeout_s: float = 2.0             # wall s of a node clock standing still = lost
+    model_timeout_s: float = 10.0            # wall s waiting for the prediction node: WARN
+    max_searches: int = 3                    # implausible searches in a row: no-resonance
+    max_relative_noise: float = 0.05         # sensor noise / amplitude above this: WARN
+    estimate_max_error: float = 0.25         # kg: load estimates less certain are held
     ramp_down_s: float = 2.0                 # s, force to 0 when lost
     estimate_tau_s: float = 2.0              # s, low-pass of the phase for the load estimate
     estimate_period_s: float = 0.5           # s between load estimates
     parameter_step: float = 0.02             # kg: update the prediction node past this change
+
+    #: Parameter descriptions of the node (``ros2 param describe``), by setting.
+    DESCRIPTIONS: ClassVar[dict] = {
+        "target_bowl_acceleration": "m/s^2, vertical bowl acceleration, zero-to-peak "
+                                    "(may change while running)",
+        "frequency_band": "Hz [min, max]: no drive command leaves it",
+        "max_force": "N, peak force of one magnet (may change while running)",
+        "search_force": "N, peak force of one magnet during the resonance search",
+        "loss_timeout_s": "s without a measurement before 'lost', on the node's clock: the "
+                          "feeder's time (/clock) with use_sim_time, else the system time",
+        "clock_timeout_s": "s of wall time the node's clock may stand still (use_sim_time, "
+                           "no /clock) before the feeder is lost",
+        "model_timeout_s": "s of wall time waiting for the prediction node before a WARN",
+        "max_searches": "searches in a row without a plausible resonance before "
+                        "'no-resonance' (ERROR, drive off)",
+        "max_relative_noise": "sensor noise / measured amplitude above which measurement "
+                              "quality is a WARN (frequency loop and load estimate held)",
+        "estimate_max_error": "kg, standard error above which a load estimate is held and "
+                              "not sent to the prediction node",
+    }
 
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "ControllerSettings":
@@ -118,7 +180,9 @@ class ControllerSettings:
                                     "0 < min < max (Hz)")
         for name in ("target_bowl_acceleration", "max_force", "search_force", "search_rate",
                      "command_rate", "amplitude_ki", "frequency_bandwidth", "loss_timeout_s",
-                     "ramp_down_s", "estimate_tau_s", "estimate_period_s", "search_margin"):
+                     "ramp_down_s", "estimate_tau_s", "estimate_period_s", "search_margin",
+                     "clock_timeout_s", "model_timeout_s", "max_relative_noise",
+                     "estimate_max_error"):
             if not getattr(self, name) > 0.0:
                 raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be positive")
         for name in ("soft_start_s", "amplitude_kp", "limit_hold_s", "search_settle_s",
@@ -128,6 +192,8 @@ class ControllerSettings:
         if not 0.0 <= self.resonance_offset < 0.5:
             raise FeederConfigError(f"resonance_offset={self.resonance_offset!r}: must be in "
                                     "[0, 0.5)")
+        if self.max_searches < 1:
+            raise FeederConfigError(f"max_searches={self.max_searches!r}: must be >= 1")
         if self.search_force > self.max_force:
             raise FeederConfigError(f"search_force={self.search_force!r}: above max_force "
                                     f"({self.max_force:g} N)")
@@ -164,6 +230,8 @@ class Controller:
         self.settings.check()
         self._base_model = model
         self.parts_mass_estimate = float(model.params.parts_mass)
+        #: Standard error of the last load estimate (kg); None before the first.
+        self.parts_mass_error: Optional[float] = None
         self._sent_parts_mass = self.parts_mass_estimate
         self._last_sent_s = -math.inf
         self.model = model
@@ -174,13 +242,20 @@ class Controller:
         self.resonance_found_hz: Optional[float] = None
         self.operating_hz: Optional[float] = None
         self._mode = 2
-        #: Natural frequencies to narrow the search with (the prediction node's topic);
-        #: None: the model's.
-        self.natural_frequencies = None
+        self._natural_frequencies = None
         self._last_command_s = -math.inf
         self._last_t: Optional[float] = None
         self.last_amplitude = math.nan
         self.last_phase_deg = math.nan
+        self.noise = NoiseMeter()
+        self._searches = 0
+        self._restart_reason = ""
+        self._integral = 0.0
+        self._limited_since = None
+        #: Why the measurements or the estimate are doubtful now ('' when they are not).
+        self.quality_warning = ""
+        self._estimate_warning = ""
+        self._band_warning = ""
         self._start_search_range()
 
     # ------------------------------------------------------------------ model
@@ -191,16 +266,60 @@ class Controller:
         self.model = model
         if not self.settings.estimate_load:
             self.parts_mass_estimate = float(model.params.parts_mass)
+        self._retry_after_no_resonance()
+
+    @property
+    def natural_frequencies(self):
+        """Natural frequencies to narrow the search with (Hz; the prediction node's topic);
+        None: the model's."""
+        return self._natural_frequencies
+
+    @natural_frequencies.setter
+    def natural_frequencies(self, frequencies) -> None:
+        self._natural_frequencies = None if frequencies is None else list(frequencies)
+        self._retry_after_no_resonance()
+
+    def _retry_after_no_resonance(self) -> None:
+        if self.state is State.NO_RESONANCE:
+            self._searches = 0
+            self.state = State.WAITING
+            self.message = "new model: waiting for measurements to search again"
+
+    def _modes(self):
+        return list(self.model.natural_frequencies if self._natural_frequencies is None
+                    else self._natural_frequencies)
 
     def _start_search_range(self) -> None:
         lo, hi = self.settings.frequency_band
-        modes = (self.model.natural_frequencies if self.natural_frequencies is None
-                 else self.natural_frequencies)
-        inside = [f for f in modes if lo <= f <= hi]
+        inside = [f for f in self._modes() if lo <= f <= hi]
         if inside:
             m = self.settings.search_margin
             lo, hi = max(lo, min(inside) * (1 - m)), min(hi, max(inside) * (1 + m))
         self.search_band = (lo, hi)
+        return inside
+
+    def update_settings(self, **changes) -> None:
+        """Change :data:`RUNTIME_SETTINGS` while running (validated first; bumpless: the
+        integrator already holds the feed-forward's measured error).
+
+        Raises
+        ------
+        FeederConfigError
+            For a setting that cannot change while running, or a bad value (nothing changes).
+        """
+        for name in changes:
+            if name not in RUNTIME_SETTINGS:
+                raise FeederConfigError(f"{name}: cannot change while the controller runs "
+                                        f"(only {', '.join(RUNTIME_SETTINGS)})")
+        settings = self.settings.replace(**changes)
+        settings.check()
+        self.settings = settings
+        if self.state in (State.TRACKING, State.FORCE_LIMITED):
+            self.message = f"tracking {settings.target_bowl_acceleration:g} m/s^2"
+
+    def _band(self, frequency_hz: float) -> float:
+        lo, hi = self.settings.frequency_band
+        return min(max(float(frequency_hz), lo), hi)
 
     def gain(self, frequency_hz: float) -> float:
         """The model's bowl vertical acceleration per newton at ``frequency_hz`` (m/s^2/N)."""
@@ -218,10 +337,12 @@ class Controller:
         """``phi*``: the phase at ``f_res (1 - offset)`` for the current model."""
         return self.phase_at(self.model_resonance_hz * (1.0 - self.settings.resonance_offset))
 
-    def _mode_tau_s(self) -> float:
-        """Time constant of the resonant mode's envelope, ``1 / (zeta omega_n)`` (s)."""
-        zeta = float(self.model.basis.damping[self._mode])
-        return 1.0 / (zeta * 2.0 * math.pi * self.model_resonance_hz)
+    def _mode_tau_s(self, mode: Optional[int] = None) -> float:
+        """Time constant of a mode's envelope, ``1 / (zeta omega_n)`` (s); default the
+        resonant one."""
+        mode = self._mode if mode is None else mode
+        zeta = float(self.model.basis.damping[mode])
+        return 1.0 / (zeta * 2.0 * math.pi * float(self.model.natural_frequencies[mode]))
 
     def _phase_slope(self, frequency_hz: float) -> float:
         df = 1e-3 * frequency_hz
@@ -232,31 +353,49 @@ class Controller:
     def on_measurement(self, now_s: float, amplitude: float, phase_deg: float
                        ) -> Optional[Command]:
         """One lock-in measurement at ``now_s`` (feeder clock, s): the command to send now,
-        or None (commands go out at ``command_rate``)."""
-        dt = 0.0 if self._last_t is None else max(0.0, now_s - self._last_t)
+        or None (commands go out at ``command_rate``). A ``now_s`` earlier than the last
+        measurement's is a restarted feeder: the controller restarts (a new search)."""
+        if self._last_t is not None and now_s < self._last_t:
+            self._restart(f"the feeder's clock went back from {self._last_t:.3f} s to "
+                          f"{now_s:.3f} s (a restarted feeder)")
+        dt = 0.0 if self._last_t is None else now_s - self._last_t
         self._last_t = now_s
         self.last_amplitude, self.last_phase_deg = float(amplitude), float(phase_deg)
         if not (math.isfinite(amplitude) and math.isfinite(phase_deg)):
             return None
+        self.noise.add(amplitude, phase_deg)
         if self.state in (State.WAITING, State.LOST):
             self._begin_search(now_s)
         elif self.state is State.SEARCHING:
             self._search(now_s, amplitude)
         elif self.state is State.STARTING:
             self._start(now_s, amplitude, dt)
-        else:
+        elif self.state is not State.NO_RESONANCE:
             self._track(now_s, amplitude, phase_deg, dt)
         if now_s - self._last_command_s >= 1.0 / self.settings.command_rate - 1e-9:
             self._last_command_s = now_s
-            return Command(self.frequency_hz, self.force_n)
+            return Command(self._band(self.frequency_hz), self.force_n)
         return None
+
+    def _restart(self, reason: str) -> None:
+        """Forget the feeder's time and what was measured: the next measurement starts a
+        new search (its commands sent at once), then the soft start."""
+        self._last_t = None
+        self._last_command_s = -math.inf
+        self._last_sent_s = -math.inf
+        self._searches = 0
+        self.noise.reset()
+        self.resonance_found_hz = None
+        self.state = State.WAITING
+        self._restart_reason = reason
 
     def on_silence(self, silent_s: float) -> Optional[Command]:
         """``silent_s`` seconds since the last measurement (a clock that runs when the
         feeder's stops): past ``loss_timeout_s`` the state is ``lost`` and the force ramps
         down; the command to send (None: nothing to do)."""
         s = self.settings
-        if self.state is State.WAITING or silent_s < s.loss_timeout_s:
+        if (self.state in (State.WAITING, State.NO_RESONANCE)
+                or silent_s < s.loss_timeout_s):
             return None
         if self.state is not State.LOST:
             self._force_at_loss = self.force_n
@@ -266,15 +405,30 @@ class Controller:
                             f"from {self.force_n:.1f} N")
         fraction = max(0.0, 1.0 - (silent_s - s.loss_timeout_s) / s.ramp_down_s)
         self.force_n = self._force_at_loss * fraction
-        return Command(self.frequency_hz, self.force_n)
+        return Command(self._band(self.frequency_hz), self.force_n)
 
     # ------------------------------------------------------------------ search
+    def _no_resonance(self, reason: str) -> None:
+        self.state = State.NO_RESONANCE
+        self.message = reason + "; drive off"
+        self.force_n = 0.0
+        self.frequency_hz = self._band(self.frequency_hz)
+
     def _begin_search(self, now_s: float) -> None:
-        self._start_search_range()
+        lo, hi = self.settings.frequency_band
+        if not self._start_search_range():
+            self._no_resonance(
+                f"no natural frequency of the model in frequency_band {lo:g}-{hi:g} Hz "
+                f"(modes {', '.join(f'{f:.2f}' for f in self._modes())} Hz)")
+            return
         self.state = State.SEARCHING
         lo, hi = self.search_band
         self.message = (f"searching the resonance {lo:.2f}-{hi:.2f} Hz at "
                         f"{self.settings.search_force:g} N")
+        if self._restart_reason:
+            self.message = f"{self._restart_reason}: restarting; {self.message}"
+            self._restart_reason = ""
+        self.quality_warning = self._estimate_warning = self._band_warning = ""
         self._search_t0 = now_s
         self._sweep = []          # (frequency, amplitude), up then down
         self._peaks = []
@@ -294,6 +448,7 @@ class Controller:
             f = lo + s.search_rate * elapsed
             if f >= hi:
                 self._peaks.append(_peak(self._sweep))
+                self._peak_amplitudes = [_peak_amplitude(self._sweep)]
                 self._sweep, self._direction = [], -1
                 self._search_t0 = now_s - s.search_settle_s
                 f = hi
@@ -301,31 +456,64 @@ class Controller:
             f = hi - s.search_rate * elapsed
             if f <= lo:
                 self._peaks.append(_peak(self._sweep))
+                self._peak_amplitudes.append(_peak_amplitude(self._sweep))
                 self._finish_search(now_s)
                 return
         self.frequency_hz = min(max(f, lo), hi)
 
-    def _finish_search(self, now_s: float) -> None:
+    def search_problem(self) -> str:
+        """Why the last search's sweeps are no resonance ('' when they are plausible)."""
+        s = self.settings
         lo, hi = self.search_band
         edge = 0.02 * (hi - lo)
-        self._last_peaks = list(self._peaks)
+        up, down = self._peaks
         if any(not (lo + edge < p < hi - edge) for p in self._peaks):
-            # a peak at the band's edge is no resonance (a start-up transient, a drive that
-            # came late, a mode outside the band): sweep again
-            self._searches = getattr(self, "_searches", 0) + 1
+            return f"sweep peaks {up:.3f}, {down:.3f} Hz at the band's edge"
+        f_mid = 0.5 * (up + down)
+        mode = int(np.argmin(np.abs(np.asarray(self.model.natural_frequencies) - f_mid)))
+        f_n = float(self.model.natural_frequencies[mode])
+        zeta = float(self.model.basis.damping[mode])
+        tolerance = 2.0 * zeta * f_n + 4.0 * s.search_rate * self._mode_tau_s(mode)
+        if abs(up - down) > tolerance:
+            return (f"sweep peaks {up:.3f}, {down:.3f} Hz disagree by more than "
+                    f"{tolerance:.2f} Hz")
+        peak = min(self._peak_amplitudes)
+        sigma = self.noise.sigma
+        if sigma is not None and peak < SEARCH_MIN_SNR * sigma:
+            return (f"peak amplitude {peak:.3g} m/s^2 below {SEARCH_MIN_SNR:g} x the "
+                    f"measurement noise {sigma:.3g} m/s^2")
+        expected = self.gain(f_mid) * s.search_force
+        if not expected / SEARCH_GAIN_FACTOR <= peak <= expected * SEARCH_GAIN_FACTOR:
+            return (f"peak amplitude {peak:.3g} m/s^2 where the model gives {expected:.3g} "
+                    f"m/s^2 at {s.search_force:g} N (no drive? a wrong sensor scale?)")
+        return ""
+
+    def _finish_search(self, now_s: float) -> None:
+        self._last_peaks = list(self._peaks)
+        problem = self.search_problem()
+        if problem:
+            self._searches += 1
+            if self._searches >= self.settings.max_searches:
+                self._no_resonance(f"no plausible resonance in {self._searches} searches "
+                                   f"(last: {problem})")
+                return
             self._begin_search(now_s)
-            self.message += (f" (again: sweep peaks {self._peaks_text()} at the band's edge, "
-                             f"search {self._searches + 1})")
+            self.message += f" (again: {problem}; search {self._searches + 1})"
             return
         self._searches = 0
         f_res = 0.5 * (self._peaks[0] + self._peaks[1])
         self.resonance_found_hz = f_res
         modes = np.asarray(self.model.natural_frequencies)
         self._mode = int(np.argmin(np.abs(modes - f_res)))
-        self.operating_hz = f_res * (1.0 - self.settings.resonance_offset)
+        wanted = f_res * (1.0 - self.settings.resonance_offset)
+        self.operating_hz = self._band(wanted)
         self.state = State.STARTING
         self.message = (f"resonance found at {f_res:.3f} Hz (sweeps up {self._peaks[0]:.3f}, "
                         f"down {self._peaks[1]:.3f}); soft start to {self.operating_hz:.3f} Hz")
+        if self.operating_hz != wanted:
+            lo, hi = self.settings.frequency_band
+            self._band_warning = (f"operating point {wanted:.3f} Hz outside frequency_band "
+                                  f"{lo:g}-{hi:g} Hz: held at {self.operating_hz:g} Hz")
         self._start_t0 = now_s
         self._start_f0 = self.frequency_hz
         self._start_a0 = min(self.last_amplitude, self.settings.target_bowl_acceleration)
@@ -365,10 +553,12 @@ class Controller:
         demand = (setpoint + lead + s.amplitude_kp * error + self._integral) / g
         limited = demand > s.max_force
         if limited:
-            # anti-windup: hold the integrator where it puts the force at the limit
-            # (the feed-forward and integral alone at the limit; the proportional term, with
-            # the large error of an unreachable target, keeps the force there, noise or not)
-            self._integral = min(self._integral, s.max_force * g - setpoint)
+            # anti-windup: at the limit the integrator holds the feed-forward's measured
+            # error, F g - A_meas (what it would converge to at that force): the force stays
+            # at the limit while the target is out of reach (demand = F_max + (1 + kp) e / g),
+            # and a lower target or a higher limit takes over without a dip or a wound-up
+            # integral to unwind
+            self._integral = min(self._integral, s.max_force * g - amplitude)
         elif demand < 0.0:
             self._integral = max(self._integral, -setpoint - s.amplitude_kp * error)
         self.force_n = min(max(demand, 0.0), s.max_force)
@@ -382,23 +572,27 @@ class Controller:
                 self._limited_since = now_s
             if (self.state is State.TRACKING and now_s - self._limited_since >= s.limit_hold_s):
                 self.state = State.FORCE_LIMITED
-                self.message = (f"force-limited: {s.target_bowl_acceleration:g} m/s^2 needs "
-                                f"more than max_force {s.max_force:g} N at "
-                                f"{self.frequency_hz:.2f} Hz; holding {s.max_force:g} N "
-                                f"({amplitude:.2f} m/s^2)")
         else:
             self._limited_since = None
             if self.state is State.FORCE_LIMITED:
                 self.state = State.TRACKING
                 self.message = f"tracking {s.target_bowl_acceleration:g} m/s^2"
+        sigma = self.noise.sigma
+        if sigma is not None and sigma > s.max_relative_noise * amplitude:
+            self.quality_warning = (
+                f"measurement quality: noise {sigma:.3g} m/s^2 is "
+                f"{100 * sigma / max(amplitude, 1e-12):.0f} % of the amplitude "
+                f"(max_relative_noise {100 * s.max_relative_noise:g} %); frequency and load "
+                "estimate held")
+            return
+        self.quality_warning = ""
         # frequency: integral action on the phase error, within the band
         target = self.target_phase_deg()
         error = wrap_deg(phase_deg - target)
         slope = self._phase_slope(self.frequency_hz)
         if slope < 0.0:
-            lo, hi = s.frequency_band
             f = self.frequency_hz - s.frequency_bandwidth * error / slope * dt
-            self.frequency_hz = min(max(f, lo), hi)
+            self.frequency_hz = self._band(f)
         self.operating_hz = self.frequency_hz
         if s.estimate_load:
             self._estimate(now_s, phase_deg, dt, error)
@@ -411,6 +605,7 @@ class Controller:
         unit = cmath.exp(1j * math.radians(phase_deg))
         if self._phase_avg is None:
             self._phase_avg, self._freq_avg, self._averaged = unit, self.frequency_hz, 1
+            self._variance_factor = 1.0
         else:
             # a running mean until estimate_tau_s is covered, then a first-order low-pass: the
             # first estimate comes after ESTIMATE_SETTLE_S + estimate_period_s, not 2 tau
@@ -418,6 +613,8 @@ class Controller:
             a = max(min(1.0, dt / s.estimate_tau_s), 1.0 / self._averaged)
             self._phase_avg += a * (unit - self._phase_avg)
             self._freq_avg += a * (self.frequency_hz - self._freq_avg)
+            # variance of the mean of independent samples: 1/n for the running mean
+            self._variance_factor = (1.0 - a) ** 2 * self._variance_factor + a * a
         first = self._averaged == ESTIMATE_FIRST_SAMPLES
         if not first and (self._averaged < ESTIMATE_FIRST_SAMPLES
                           or now_s - self._last_estimate_s < s.estimate_period_s):
@@ -425,9 +622,35 @@ class Controller:
         self._last_estimate_s = now_s
         measured = math.degrees(cmath.phase(self._phase_avg))
         estimate = self.invert_phase(self._freq_avg, measured)
-        if estimate is not None:
-            self.parts_mass_estimate = estimate
-            self.model = self._model_for(estimate)
+        if estimate is None:
+            self._estimate_warning = (f"load estimate held at {self.parts_mass_estimate:.3f} "
+                                      f"kg: no parts mass gives the phase {measured:.2f} deg")
+            return
+        error = self.estimate_error(estimate)
+        if error is not None and error > s.estimate_max_error:
+            self._estimate_warning = (
+                f"load estimate held at {self.parts_mass_estimate:.3f} kg: {estimate:.3f} kg "
+                f"+- {error:.2f} kg is less certain than estimate_max_error "
+                f"{s.estimate_max_error:g} kg")
+            return
+        self._estimate_warning = ""
+        self.parts_mass_estimate = estimate
+        self.parts_mass_error = error
+        self.model = self._model_for(estimate)
+
+    def estimate_error(self, parts_mass: float) -> Optional[float]:
+        """The standard error of a load estimate at ``parts_mass`` (kg): the measured phase
+        noise (the noise over the amplitude, rad) through the average, over the model's
+        phase change per kilogram at the averaged frequency; None before the noise is known."""
+        sigma = self.noise.sigma
+        if sigma is None or not self.last_amplitude > 0.0:
+            return None
+        phase_sigma = math.degrees(sigma / self.last_amplitude) * math.sqrt(self._variance_factor)
+        dm = 0.05
+        low, high = max(0.0, parts_mass - dm), parts_mass + dm
+        slope = wrap_deg(self.phase_at(self._freq_avg, self._model_for(high))
+                         - self.phase_at(self._freq_avg, self._model_for(low))) / (high - low)
+        return math.inf if slope == 0.0 else phase_sigma / abs(slope)
 
     def invert_phase(self, frequency_hz: float, phase_deg: float) -> Optional[float]:
         """The parts mass (kg) for which the model's acceleration phase at ``frequency_hz`` is
@@ -461,8 +684,10 @@ class Controller:
         return model
 
     def take_parameter_update(self, now_s: float) -> Optional[float]:
-        """The parts mass to set on the prediction node now (None: in step already)."""
-        if not self.settings.estimate_load:
+        """The parts mass to set on the prediction node now (None: in step already, or no
+        estimate good enough)."""
+        if not self.settings.estimate_load or self.state not in (State.TRACKING,
+                                                                  State.FORCE_LIMITED):
             return None
         if (abs(self.parts_mass_estimate - self._sent_parts_mass) >= self.settings.parameter_step
                 and now_s - self._last_sent_s >= self.settings.estimate_period_s):
@@ -472,8 +697,23 @@ class Controller:
         return None
 
     # ------------------------------------------------------------------ status
-    def status(self) -> Status:
+    def _force_limited_text(self) -> str:
         s = self.settings
+        return (f"force-limited: {s.target_bowl_acceleration:g} m/s^2 needs more than "
+                f"max_force {s.max_force:g} N at {self.frequency_hz:.2f} Hz; holding "
+                f"{self.force_n:.1f} N ({self.last_amplitude:.2f} m/s^2)")
+
+    def status(self) -> Status:
+        """The level, one line for people (current values) and the key values."""
+        s = self.settings
+        message = (self._force_limited_text() if self.state is State.FORCE_LIMITED
+                   else self.message)
+        level = LEVELS[self.state]
+        warnings = [w for w in (self._band_warning, self.quality_warning,
+                                self._estimate_warning) if w]
+        if warnings and self.state not in (State.LOST, State.NO_RESONANCE, State.WAITING):
+            message = "; ".join([message] + warnings)
+            level = max(level, Level.WARN)
         values = [("state", self.state.value),
                   ("drive_frequency_hz", f"{self.frequency_hz:.6g}"),
                   ("magnet_force_n", f"{self.force_n:.6g}"),
@@ -481,9 +721,21 @@ class Controller:
                   ("measured_bowl_acceleration_m_s2", f"{self.last_amplitude:.6g}"),
                   ("measured_phase_deg", f"{self.last_phase_deg:.4f}"),
                   ("parts_mass_estimate_kg", f"{self.parts_mass_estimate:.4f}")]
+        if self.parts_mass_error is not None:
+            values.append(("parts_mass_error_kg", f"{self.parts_mass_error:.4f}"))
+        if self.noise.sigma is not None:
+            values.append(("measurement_noise_m_s2", f"{self.noise.sigma:.4g}"))
         if self.resonance_found_hz is not None:
             values.append(("resonance_found_hz", f"{self.resonance_found_hz:.4f}"))
-        return Status(LEVELS[self.state], self.message, tuple(values))
+        return Status(Level(level), message, tuple(values))
+
+
+def _peak_amplitude(sweep) -> float:
+    """The largest 5-point moving average of a sweep's amplitudes (m/s^2)."""
+    a = np.array([p[1] for p in sweep])
+    if a.size < 5:
+        return float(a.max()) if a.size else math.nan
+    return float(np.max(np.convolve(a, np.ones(5) / 5, mode="valid")))
 
 
 def _peak(sweep) -> float:

@@ -8,8 +8,9 @@ builds the dataclass; range checks stay with each dataclass (its ``check()``).
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
-from typing import Mapping
+from typing import Iterable, Mapping
 
 from feeder_model.core.errors import FeederConfigError
 
@@ -44,6 +45,27 @@ def _typed(name: str, value, default):
     return value
 
 
+def setting_names(cls) -> tuple:
+    """The names of a settings dataclass's fields, in order."""
+    return tuple(field.name for field in dataclasses.fields(cls))
+
+
+def unknown_setting_error(unknown: Iterable[str], known: Iterable[str],
+                          section: str) -> FeederConfigError:
+    """The one-line error for unknown settings of ``section``: the first one with the closest
+    known name (``did you mean``), the others listed.
+
+    >>> print(unknown_setting_error(["max_forc"], ["max_force", "search_force"],
+    ...                             "feeder_controller_node"))
+    feeder_controller_node: max_forc: unknown setting (did you mean 'max_force'?)
+    """
+    unknown, known = sorted(unknown), sorted(known)
+    close = difflib.get_close_matches(unknown[0], known, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(known)})"
+    more = f"; also unknown: {', '.join(unknown[1:])}" if len(unknown) > 1 else ""
+    return FeederConfigError(f"{section}: {unknown[0]}: unknown setting{hint}{more}")
+
+
 def typed_settings(cls, mapping: Mapping, section: str):
     """``cls(**mapping)`` with every value checked against the type of its default.
 
@@ -53,10 +75,9 @@ def typed_settings(cls, mapping: Mapping, section: str):
         For an unknown key (listing the known ones, ``section`` named) or a value of the
         wrong type, naming it.
     """
-    known = {field.name for field in dataclasses.fields(cls)}
-    unknown = sorted(set(mapping) - known)
+    known = setting_names(cls)
+    unknown = sorted(set(mapping) - set(known))
     if unknown:
-        raise FeederConfigError(f"{section}: unknown setting(s) {', '.join(unknown)}; "
-                                f"known: {', '.join(sorted(known))}")
+        raise unknown_setting_error(unknown, known, section)
     return cls(**{name: _typed(name, value, getattr(cls, name))
                   for name, value in mapping.items()})

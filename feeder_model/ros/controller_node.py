@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-from typing import Optional
+from typing import Optional, Sequence
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -60,7 +60,8 @@ Settings (section feeder_controller_node): {settings}
 class FeederControllerNode(Node):
     """The reference controller node (see the module docstring)."""
 
-    def __init__(self, node_name: str = NODE_NAME, **kwargs):
+    def __init__(self, node_name: str = NODE_NAME,
+                 params_files: Optional[Sequence[str]] = None, **kwargs):
         super().__init__(node_name, **kwargs)
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import AccelStamped, Vector3Stamped
@@ -68,7 +69,9 @@ class FeederControllerNode(Node):
         from std_msgs.msg import Float64, Float64MultiArray
         self._Float64 = Float64
         self.settings = ControllerSettings.from_mapping(
-            declare_settings(self, ControllerSettings))
+            declare_settings(self, ControllerSettings,
+                             rp.params_files_from_args() if params_files is None
+                             else params_files))
         self.controller: Optional[Controller] = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_measurement_wall: Optional[float] = None

@@ -36,7 +36,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
 from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.parameters import parameters_from_mapping
-from feeder_model.files.config_files import read_yaml, resolve_node_parameters, split_parameters
+from feeder_model.core.typed_settings import setting_names, unknown_setting_error
+from feeder_model.files.config_files import (is_ros_own_parameter, read_yaml,
+                                             resolve_node_parameters, split_parameters)
 from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
@@ -65,9 +67,31 @@ Topics (relative to the namespace):
 """
 
 
-def declare_settings(node, settings_class) -> dict:
+def declare_settings(node, settings_class, params_files: Sequence[str] = ()) -> dict:
     """Declare every field of a settings dataclass as a dynamically typed parameter (so a
-    YAML ``100`` for a float passes), and return the values given (name -> value)."""
+    YAML ``100`` for a float passes), and return the values given (name -> value).
+
+    rclpy ignores an override that is never declared, which would hide a typo such as
+    ``max_forc`` (a safety limit): an unknown key that a section naming this node or a ``-p``
+    gives is refused, as ``feeder_model_node`` refuses one; a key that only a section for every
+    node (``/**``) gives is somebody else's (one warning names them).
+
+    Raises
+    ------
+    FeederConfigError
+        For an unknown key of the node's own, with the closest known name.
+    """
+    known = setting_names(settings_class)
+    unknown = [name for name in node._parameter_overrides
+               if name not in known and not is_ros_own_parameter(name)]
+    if unknown:
+        shared = rp.wildcard_only_keys(params_files, node.get_fully_qualified_name())
+        own = [name for name in unknown if name not in shared]
+        if own:
+            raise unknown_setting_error(own, known, node.get_name())
+        node.get_logger().warn(
+            "ignoring parameters given to every node (/**) that this node does not have: "
+            + ", ".join(sorted(unknown)))
     values = {}
     for f in dataclasses.fields(settings_class):
         default = f.default
@@ -109,7 +133,7 @@ class FeederSimNode(Node):
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64
         files = rp.params_files_from_args() if params_files is None else params_files
-        self.settings = SimSettings.from_mapping(declare_settings(self, SimSettings))
+        self.settings = SimSettings.from_mapping(declare_settings(self, SimSettings, files))
         model = model_from_params_files(files, model_node_fqn(self))
         self.sim = VirtualFeeder(model, self.settings)
         self._accel_msg, self._phase_msg = AccelStamped(), Vector3Stamped()
