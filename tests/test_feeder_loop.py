@@ -3,11 +3,19 @@ as three processes in one namespace on sim time (the sim publishes /clock at 10 
 the BFV (config/bfv.yaml) draining from 5.1 kg to 1.0 kg at 0.05 kg/s, target 10 m/s^2,
 band 45-56 Hz, max_force 400 N, sensor noise 0.1 m/s^2. The numbers are asserted from the
 recorded topics against the model: f_res(t) is the mode-3 natural frequency for the
-ground-truth parts mass (simulation/parts_mass) at the time of the command.
+ground-truth parts mass at the time of the command.
 
-Each recorded message is stamped with the feeder time of the newest measurement received
-before it (drive commands and estimates carry no header). Waits are for events (topics,
-diagnostics), each with a generous wall-clock bound."""
+The numbers are judged on the feeder's clock from the stamps the nodes put on their messages,
+never from when the recorder happened to receive them: the recorder, one Python process
+taking ~4000 messages per wall second, falls behind by up to a second of wall time (10 s of
+feeder time) on a busy machine, and by more on its busy topics than on its quiet ones. The
+ground-truth parts mass is the sim's drain law at feeder time t (5.1 - 0.05 t kg, down to
+1.0 kg: the sim drains exactly that per tick, tests/test_lockin.py); the load estimates that
+reach the prediction node are its parameter events (/parameter_events, stamped on its sim-time
+clock when it accepted them); the drive the feeder ran at is simulation/drive, stamped by the
+sim. Unstamped topics (drive commands, estimate/parts_mass) carry the feeder time of the newest
+measurement received before them, used only where a lag does not matter. Waits are for events
+(topics, diagnostics), each with a generous wall-clock bound."""
 
 import os
 import subprocess
@@ -24,6 +32,7 @@ from feeder_model.files.config_files import resolve_config  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import AccelStamped, Vector3Stamped  # noqa: E402
+from rcl_interfaces.msg import ParameterEvent  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
 
@@ -33,6 +42,7 @@ NS = "/line1/feeder_a"
 OFFSET = 0.02
 RATE = 100.0
 RTF = 10.0
+PARTS_MASS_0, DRAIN_RATE, PARTS_MASS_MIN = 5.1, 0.05, 1.0   # the BFV's load; the sim's drain
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 
@@ -54,12 +64,12 @@ class Log:
 
     def __init__(self, node):
         self.t = 0.0
-        self.meas, self.mass, self.freq, self.force, self.estimate = [], [], [], [], []
+        self.meas, self.freq, self.force, self.estimate = [], [], [], []
         self.prediction, self.diagnostics, self.drive = [], [], []
+        self.model_parts_mass = []   # (stamp, kg): parts_mass set on the prediction node
         sub = node.create_subscription
         sub(AccelStamped, f"{NS}/measurement/bowl_acceleration", self._on_meas, QOS)
-        sub(Float64, f"{NS}/simulation/parts_mass", lambda m: self.mass.append((self.t, m.data)),
-            QOS)
+        sub(ParameterEvent, "/parameter_events", self._on_parameter_event, QOS)
         sub(Vector3Stamped, f"{NS}/simulation/drive", self._on_drive, QOS)
         sub(Float64, f"{NS}/drive/frequency", lambda m: self.freq.append((self.t, m.data)), QOS)
         sub(Float64, f"{NS}/drive/amplitude", lambda m: self.force.append((self.t, m.data)), QOS)
@@ -73,6 +83,14 @@ class Log:
     def _on_meas(self, msg):
         self.t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         self.meas.append((self.t, msg.accel.linear.z))
+
+    def _on_parameter_event(self, msg):
+        if msg.node != f"{NS}/feeder_model_node":
+            return
+        for p in msg.changed_parameters:
+            if p.name == "parts_mass":
+                stamp = msg.stamp.sec + msg.stamp.nanosec * 1e-9
+                self.model_parts_mass.append((stamp, p.value.double_value))
 
     def _on_drive(self, msg):
         s = msg.header.stamp
@@ -102,8 +120,9 @@ class Log:
 
 
 def write_sim_file(tmp_path, **settings):
-    values = dict(measurement_rate=RATE, sensor_noise=0.1, parts_mass_rate=0.05,
-                  parts_mass_min=1.0, real_time_factor=RTF, publish_clock=True, seed=11,
+    values = dict(measurement_rate=RATE, sensor_noise=0.1, parts_mass_rate=DRAIN_RATE,
+                  parts_mass_min=PARTS_MASS_MIN, real_time_factor=RTF, publish_clock=True,
+                  seed=11,
                   wait_for_subscribers=2)  # the controller and this recorder
     values.update(settings)
     lines = ["/**/feeder_sim_node:", "  ros__parameters:"]
@@ -151,7 +170,8 @@ def run_three(tmp_path, sim_s, controller_args=(), sim_settings=None, stop_sim=F
                 "the force was not ramped down to 0"
         dump = os.environ.get("FEEDER_LOOP_DUMP")
         if dump:  # for looking at a run: the recorded series as .npz
-            np.savez(f"{dump}_{int(sim_s)}.npz", meas=log.array("meas"), mass=log.array("mass"),
+            np.savez(f"{dump}_{int(sim_s)}.npz", meas=log.array("meas"),
+                     model_parts_mass=log.array("model_parts_mass"),
                      freq=log.array("freq"), force=log.array("force"),
                      estimate=log.array("estimate"), prediction=np.array(log.prediction),
                      drive=np.array(log.drive),
@@ -181,9 +201,10 @@ def f_res(parts_mass):
     return np.array(out)
 
 
-def truth_at(log, times):
-    mass = log.array("mass")
-    return np.interp(times, mass[:, 0], mass[:, 1])
+def truth_at(times):
+    """The sim's parts mass at feeder times ``times`` (s): its drain law (write_sim_file's
+    settings; the BFV's 5.1 kg at feeder time 0)."""
+    return np.maximum(PARTS_MASS_MIN, PARTS_MASS_0 - DRAIN_RATE * np.asarray(times, dtype=float))
 
 
 def tracking_start(log):
@@ -199,8 +220,8 @@ def test_search_finds_the_resonance_over_dds(loop):
     t, values = log.state_time("starting")
     assert t is not None
     found = float(values["resonance_found_hz"])
-    print(f"search {found:.3f} Hz, true {f_res(truth_at(log, [t]))[0]:.3f} Hz")
-    assert abs(found - f_res(truth_at(log, [t]))[0]) < 0.3
+    print(f"search {found:.3f} Hz, true {f_res(truth_at([t]))[0]:.3f} Hz")
+    assert abs(found - f_res(truth_at([t]))[0]) < 0.3
 
 
 def test_amplitude_frequency_force_over_dds(loop):
@@ -218,7 +239,7 @@ def test_amplitude_frequency_force_over_dds(loop):
     # the drive the feeder ran at (simulation/drive, stamped on the feeder's clock)
     drive = np.array(log.drive)
     run = drive[drive[:, 0] >= start]
-    target = f_res(truth_at(log, run[:, 0])) * (1.0 - OFFSET)
+    target = f_res(truth_at(run[:, 0])) * (1.0 - OFFSET)
     error = run[:, 1] / target - 1.0
     print(f"amplitude (0.5 s means) {smooth.min():.3f}..{smooth.max():.3f} m/s^2; frequency "
           f"error max {100 * np.max(np.abs(error)):.4f} %; force max {drive[:, 2].max():.1f} N")
@@ -230,29 +251,42 @@ def test_amplitude_frequency_force_over_dds(loop):
 
 
 def test_load_estimate_and_predictions_over_dds(loop):
-    """estimate/parts_mass within 0.5 kg of simulation/parts_mass (median), 1 kg worst; the
-    prediction node, kept in step through its parameter service, predicts the measured
-    amplitude within 5 % (bug: parts_mass never set, 5.1 kg for ever: ~15 % off at the end)."""
+    """The parts_mass the controller writes into the prediction node (its parameter events,
+    stamped on its clock) within 0.5 kg of the sim's drain law (median), 1 kg worst, from the
+    soft start's end (+1 s) on; the prediction node, kept in step, predicts the measured
+    amplitude within 5 %. Bugs: parts_mass never set (5.1 kg for ever: ~15 % off at the end),
+    an estimate from the resonance frequency alone (0.04 Hz/kg), estimates written unfiltered.
+
+    This test failed one run in four (worst error 1.17 kg): it paired unstamped
+    estimate/parts_mass and simulation/parts_mass messages by when the recorder received
+    them, and the recorder lags most on its busiest topics (the measurement, the truth): the
+    prediction node's stamps were measured 2-10 s of feeder time ahead of the recorder's
+    newest measurement on a busy machine, and at 0.05 kg/s each second of lag put 0.05 kg
+    into the "error"; the prediction check read measurement windows past the recorded ones
+    (NaN) for the same reason."""
     log, _ = loop
     start = tracking_start(log)
-    est = log.array("estimate")
-    est = est[est[:, 0] >= start]
-    err = np.abs(est[:, 1] - truth_at(log, est[:, 0]))
-    print(f"load estimate error median {np.median(err):.3f} kg, worst {err.max():.3f} kg")
+    sets = log.array("model_parts_mass")
+    sets = sets[sets[:, 0] >= start]
+    assert len(sets) > 30, f"only {len(sets)} parts_mass updates of the prediction node"
+    err = np.abs(sets[:, 1] - truth_at(sets[:, 0]))
+    print(f"parts_mass set on the prediction node: {len(sets)} updates, error median "
+          f"{np.median(err):.3f} kg, worst {err.max():.3f} kg")
     assert np.median(err) < 0.5 and err.max() < 1.0, (np.median(err), err.max())
-    assert truth_at(log, [est[-1, 0]])[0] == pytest.approx(1.0)
+    assert truth_at([sets[-1, 0]])[0] == pytest.approx(1.0)
+    assert sets[-1, 1] == pytest.approx(1.0, abs=0.5)
     pred = np.array(log.prediction)
     meas = log.array("meas")
-    # received while the feeder ran (the sim's stop freezes /clock, and with it the stamps)
-    pred = pred[(pred[:, 2] >= start + 2.0) & (pred[:, 2] < meas[-1, 0])]
-    print("prediction stamp - feeder time at reception:",
-          np.percentile(pred[:, 0] - pred[:, 2], [0, 50, 100]))
+    # by the stamps (the prediction node's and the sim's clocks: feeder time), while the
+    # feeder ran and the recorder has the measurement window
+    pred = pred[(pred[:, 0] >= start + 2.0) & (pred[:, 0] <= meas[-1, 0])]
     ratios = []
     for t, value, _ in pred[::20]:
         window = (meas[:, 0] > t - 0.5) & (meas[:, 0] <= t)
-        ratios.append(value / np.mean(meas[window, 1]) - 1.0)
+        if window.sum() >= 25:   # of 50: the recorder may have dropped some (it lags)
+            ratios.append(value / np.mean(meas[window, 1]) - 1.0)
     assert len(ratios) > 20
-    print(f"prediction / measurement - 1: worst {np.max(np.abs(ratios)):.4f}")
+    print(f"prediction / measurement - 1: worst {np.max(np.abs(ratios)):.4f} of {len(ratios)}")
     assert np.max(np.abs(ratios)) < 0.05, np.max(np.abs(ratios))
 
 

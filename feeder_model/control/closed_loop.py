@@ -9,7 +9,7 @@ feeder issue with it.
 
 from __future__ import annotations
 
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -27,8 +27,23 @@ RUN_KEYS = ("t", "measured", "true", "frequency", "force", "parts_mass", "estima
 
 
 def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] = None,
-                    controller: Optional[ControllerSettings] = None):
+                    controller: Optional[ControllerSettings] = None, *,
+                    ctl: Optional[Controller] = None, feeder: Optional[VirtualFeeder] = None,
+                    on_tick: Optional[Callable] = None):
     """Run the loop for ``duration_s`` of feeder time, one row per measurement.
+
+    Parameters
+    ----------
+    model : FeederModel
+    duration_s : float
+        Feeder time to run to (s, the feeder's clock).
+    sim, controller : SimSettings, ControllerSettings, optional
+        Default: the acceptance case.
+    ctl, feeder : Controller, VirtualFeeder, optional
+        Carry on with these (e.g. a controller whose feeder restarted) instead of new ones.
+    on_tick : callable, optional
+        ``on_tick(measurement, ctl)`` before the controller sees each measurement (a setting
+        changed at some time, a fault injected).
 
     Returns
     -------
@@ -39,11 +54,13 @@ def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] 
     ctl : Controller
         The controller at the end of the run.
     """
-    feeder = VirtualFeeder(model, sim or ACCEPTANCE_SIM)
-    ctl = Controller(model, controller or ACCEPTANCE_CONTROLLER)
+    feeder = feeder or VirtualFeeder(model, sim or ACCEPTANCE_SIM)
+    ctl = ctl or Controller(model, controller or ACCEPTANCE_CONTROLLER)
     rows = []
     while feeder.time_s < duration_s - 1e-9:
         m = feeder.tick()
+        if on_tick is not None:
+            on_tick(m, ctl)
         command = ctl.on_measurement(m.time_s, m.vertical, m.vertical_phase_deg)
         if command is not None:
             feeder.command_frequency(command.frequency_hz)

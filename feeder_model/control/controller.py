@@ -252,6 +252,7 @@ class Controller:
         self._restart_reason = ""
         self._integral = 0.0
         self._limited_since = None
+        self._ramp = None
         #: Why the measurements or the estimate are doubtful now ('' when they are not).
         self.quality_warning = ""
         self._estimate_warning = ""
@@ -316,6 +317,18 @@ class Controller:
         self.settings = settings
         if self.state in (State.TRACKING, State.FORCE_LIMITED):
             self.message = f"tracking {settings.target_bowl_acceleration:g} m/s^2"
+            if math.isfinite(self.last_amplitude):
+                self._begin_ramp(self._last_t, self.last_amplitude)
+
+    def _begin_ramp(self, now_s: float, from_amplitude: float) -> None:
+        """Ramp the amplitude set-point from ``from_amplitude`` to the target at the soft
+        start's rate (target / soft_start_s), as the soft start does: a step of the target
+        or of the force limit would overshoot (the proportional and integral terms on a
+        large error) or dip (the bowl's decay pulls the phase, and the frequency, along)."""
+        s = self.settings
+        rise = s.target_bowl_acceleration - from_amplitude
+        duration = s.soft_start_s * abs(rise) / s.target_bowl_acceleration
+        self._ramp = (now_s, from_amplitude, duration) if duration > 0.0 else None
 
     def _band(self, frequency_hz: float) -> float:
         lo, hi = self.settings.frequency_band
@@ -519,6 +532,7 @@ class Controller:
         self._start_a0 = min(self.last_amplitude, self.settings.target_bowl_acceleration)
         self._integral = 0.0
         self._limited_since = None
+        self._ramp = None
 
     def _peaks_text(self) -> str:
         return ", ".join(f"{p:.3f}" for p in self._last_peaks)
@@ -564,9 +578,22 @@ class Controller:
         self.force_n = min(max(demand, 0.0), s.max_force)
         return limited
 
+    def _ramp_setpoint(self, now_s: float) -> tuple:
+        """(set-point, feed-forward lead, integrate?) of the amplitude loop now."""
+        s = self.settings
+        if self._ramp is not None:
+            t0, a0, duration = self._ramp
+            x = (now_s - t0) / duration
+            if x < 1.0:
+                rise = s.target_bowl_acceleration - a0
+                return a0 + rise * x, self._mode_tau_s() * rise / duration, False
+            self._ramp = None
+        return s.target_bowl_acceleration, 0.0, True
+
     def _track(self, now_s: float, amplitude: float, phase_deg: float, dt: float) -> None:
         s = self.settings
-        limited = self._amplitude_loop(s.target_bowl_acceleration, amplitude, dt, now_s)
+        setpoint, lead, integrate = self._ramp_setpoint(now_s)
+        limited = self._amplitude_loop(setpoint, amplitude, dt, now_s, integrate, lead)
         if limited:
             if self._limited_since is None:
                 self._limited_since = now_s

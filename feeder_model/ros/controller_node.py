@@ -11,8 +11,17 @@ Subscribes ``measurement/bowl_acceleration`` (geometry_msgs/AccelStamped, ``line
 are the controller's clock for its loops (the feeder's time under ``/clock``). Publishes
 ``drive/frequency``, ``drive/amplitude`` (std_msgs/Float64), ``estimate/parts_mass``
 (std_msgs/Float64, kg) and ``/diagnostics`` (states searching, starting, tracking OK;
-force-limited WARN; lost ERROR). A steady (wall) clock watches the measurements: when they
-stop, sim time stops too, so only a wall clock can notice and ramp the force down.
+force-limited WARN; lost, no-resonance ERROR; measurement quality and held load estimates
+WARN; no prediction node for ``model_timeout_s`` of wall time WARN).
+
+The loss of the measurement is counted on the node's clock (``loss_timeout_s``; the feeder's
+time with ``use_sim_time``, so a simulator that slows down under load is not lost), with a
+steady-clock backstop: a node clock that stands still for ``clock_timeout_s`` of wall time (sim
+time whose ``/clock`` stopped with the feeder) is a lost feeder too, and the force ramps down
+on the wall clock (:class:`~feeder_model.control.supervision.Watchdog`).
+
+``target_bowl_acceleration`` and ``max_force`` may be set while running (validated, applied
+bumplessly); the other settings are read-only after start-up.
 """
 
 from __future__ import annotations
@@ -23,10 +32,13 @@ from typing import Optional, Sequence
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.controller import Controller, ControllerSettings, State
+from feeder_model.control.controller import (RUNTIME_SETTINGS, Controller, ControllerSettings,
+                                             State)
+from feeder_model.control.supervision import Watchdog
 from feeder_model.core.errors import FeederModelError
 from feeder_model.core.parameters import PARAMETER_SPECS, parameters_from_mapping
 from feeder_model.core.status import Level
@@ -74,7 +86,10 @@ class FeederControllerNode(Node):
                              else params_files))
         self.controller: Optional[Controller] = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._last_measurement_wall: Optional[float] = None
+        self._started_wall = self._wall()
+        self._watchdog = Watchdog(self.settings.loss_timeout_s, self.settings.clock_timeout_s)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
         self._pending_accel = {}
         self._last_level = None
         self._last_state = None
@@ -112,6 +127,43 @@ class FeederControllerNode(Node):
 
     def _wall(self) -> float:
         return self._steady.now().nanoseconds * 1e-9
+
+    def _node_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # -------------------------------------------------------------- settings at run time
+    @staticmethod
+    def _setting_changes(parameters) -> dict:
+        return {p.name: p.value for p in parameters
+                if p.name in ControllerSettings.__dataclass_fields__}
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        """Validate a change of settings: only :data:`RUNTIME_SETTINGS`, with valid values."""
+        changes = self._setting_changes(parameters)
+        if changes:
+            try:
+                self._changed_settings(changes)
+            except FeederModelError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _changed_settings(self, changes) -> ControllerSettings:
+        frozen = sorted(set(changes) - set(RUNTIME_SETTINGS))
+        if frozen:
+            raise FeederModelError(f"{frozen[0]}: cannot change while running (only "
+                                   f"{', '.join(RUNTIME_SETTINGS)})")
+        return ControllerSettings.from_mapping({**dataclasses.asdict(self.settings), **changes})
+
+    def _after_set_parameters(self, parameters) -> None:
+        """Apply a validated change (bumpless, :meth:`Controller.update_settings`)."""
+        changes = self._setting_changes(parameters)
+        if not changes:
+            return
+        self.settings = self._changed_settings(changes)
+        if self.controller is not None:
+            self.controller.update_settings(**{k: getattr(self.settings, k) for k in changes})
+        self.get_logger().info("settings changed: " + ", ".join(
+            f"{name}={value!r}" for name, value in sorted(changes.items())))
 
     # -------------------------------------------------------------- the model
     def _request_model(self) -> None:
@@ -169,7 +221,7 @@ class FeederControllerNode(Node):
         amplitude = self._pending_accel.pop(self._key(msg.header.stamp), None)
         if amplitude is None:
             return
-        self._last_measurement_wall = self._wall()
+        self._watchdog.on_measurement(self._node_s(), self._wall())
         ctl = self.controller
         if ctl is None:
             self._request_model()
@@ -216,24 +268,25 @@ class FeederControllerNode(Node):
         if self.controller is None:
             self._request_model()
             return
-        if self._last_measurement_wall is None:
+        silent = self._watchdog.silent_s(self._node_s(), self._wall())
+        if silent is None:
             return
-        command = self.controller.on_silence(self._wall() - self._last_measurement_wall)
+        command = self.controller.on_silence(silent)
         if command is not None:
             self._publish_command(command)
         self._state_changed()
 
     def _state_changed(self) -> None:
         ctl = self.controller
-        if ctl.state is self._last_state:
-            return
-        self._last_state = ctl.state
-        logger = self.get_logger()
         status = ctl.status()
+        if (ctl.state, status.level) == self._last_state:
+            return
+        self._last_state = (ctl.state, status.level)
+        logger = self.get_logger()
         if status.level is Level.ERROR:
             logger.error(status.message)
         elif status.level is Level.WARN:
-            logger.warn(status.message)
+            logger.warn(status.message, throttle_duration_sec=5.0)
         else:
             logger.info(status.message)
         self.publish_diagnostics()
@@ -242,7 +295,18 @@ class FeederControllerNode(Node):
     def publish_diagnostics(self) -> None:
         from feeder_model.core.status import Status
         if self.controller is None:
-            status = Status(Level.OK, f"waiting for the model ({self._get_client.srv_name})",
+            waited = self._wall() - self._started_wall
+            level, note = Level.OK, ""
+            if waited >= self.settings.model_timeout_s:
+                level = Level.WARN
+                note = (f": none for {waited:.0f} s (model_timeout_s "
+                        f"{self.settings.model_timeout_s:g}); is the prediction node running "
+                        "in this namespace?")
+                if self._last_level is not Level.WARN:
+                    self.get_logger().warn(f"no prediction node: {self._get_client.srv_name} "
+                                           f"not available for {waited:.0f} s")
+            self._last_level = level
+            status = Status(level, f"waiting for the model ({self._get_client.srv_name}){note}",
                             (("state", State.WAITING.value),))
         else:
             status = self.controller.status()

@@ -97,7 +97,9 @@ def declare_settings(node, settings_class, params_files: Sequence[str] = ()) -> 
         default = f.default
         if isinstance(default, tuple):
             default = [float(v) for v in default]
-        node.declare_parameter(f.name, default, ParameterDescriptor(dynamic_typing=True))
+        description = getattr(settings_class, "DESCRIPTIONS", {}).get(f.name, "")
+        node.declare_parameter(f.name, default, ParameterDescriptor(
+            dynamic_typing=True, description=description))
         value = node.get_parameter(f.name).value
         if not isinstance(value, (str, bool, int, float)) and value is not None:
             value = list(value)
