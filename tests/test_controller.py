@@ -15,7 +15,7 @@ from feeder_model.control.closed_loop import resonance_of_load, run_closed_loop
 from feeder_model.control.controller import Controller, ControllerSettings, State
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.service import Level
-from feeder_model.control.virtual_feeder import SimSettings
+from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
 
 OFFSET = 0.02  # the issue's resonance_offset, independent of the loop's settings
 SETTLE_S = 1.0  # after the soft start: one second for the amplitude loop to take over
@@ -195,3 +195,176 @@ def test_search_band_narrowed_by_the_natural_frequencies(bfv):
     ctl = Controller(bfv, ControllerSettings(frequency_band=(20.0, 40.0)))
     ctl.on_measurement(0.0, 0.0, 0.0)
     assert ctl.search_band == (20.0, 40.0)   # no mode in the band: all of it
+
+
+# --------------------------------------------------------------------------- faults (issue 17)
+def drained(t):
+    """The acceptance sim's parts mass at feeder time t (s): 5.1 kg draining at 0.05 kg/s."""
+    return max(1.0, 5.1 - 0.05 * t)
+
+
+def test_a_restarted_feeder_gets_a_clean_restart(bfv):
+    """The feeder restarts while tracking (its clock starts at 0 again, its bowl full): the
+    controller sees the clock go back and restarts: its first command comes at once, at
+    search_force and at the search band's lower edge; nothing above search_force is driven
+    before the soft start; the search finds the restarted feeder's resonance; the soft
+    start takes soft_start_s; no parts mass goes to the prediction node before a new
+    estimate, and that one is within 0.5 kg of the truth. Bugs: the last-command time
+    compared with the new, smaller stamps (no command for as long as the old run lasted, a
+    'search' of an undriven feeder), the soft start skipped, the old estimate sent."""
+    sim = SimSettings(sensor_noise=0.1, parts_mass_rate=0.05, parts_mass_min=1.0, seed=7)
+    _, ctl = run_closed_loop(bfv, 16.0, sim)
+    assert ctl.state is State.TRACKING
+    sent = []
+    run, ctl = run_closed_loop(
+        bfv, 22.0, ctl=ctl, feeder=VirtualFeeder(bfv, sim.replace(seed=8)),
+        on_tick=lambda m, c: sent.append((m.time_s, c.take_parameter_update(m.time_s))))
+    s = ctl.settings
+    # row 0 ran before the controller saw the new clock; row 1 runs its first command: the
+    # search band's lower edge, 5 % below mode 3 of the model for the estimated load
+    assert run["state"][0] == "searching"
+    assert run["force"][1] == s.search_force
+    assert run["frequency"][1] == pytest.approx(ctl.search_band[0])
+    assert (0.95 * f_res(bfv, [5.1])[0] <= run["frequency"][1]
+            <= 0.95 * f_res(bfv, [1.0])[0])
+    starting = np.flatnonzero(run["state"] == "starting")
+    assert starting.size and run["force"][:starting[0]].max() <= s.search_force
+    t_start = run["t"][starting[0]]
+    assert abs(ctl.resonance_found_hz - f_res(bfv, [drained(t_start)])[0]) < 0.3
+    assert run["t"][starting[-1]] - t_start == pytest.approx(s.soft_start_s, abs=0.02)
+    first_second = run["t"][starting] < t_start + 1.0
+    assert run["true"][starting][first_second].max() < 0.5 * s.target_bowl_acceleration
+    updates = [(t, m) for t, m in sent if m is not None]
+    tracking = run["t"][np.flatnonzero(run["state"] == "tracking")[0]]
+    assert updates and updates[0][0] >= tracking + 1.0
+    assert all(abs(m - drained(t)) < 0.5 for t, m in updates)
+
+
+def test_the_restart_reason_is_reported(bfv):
+    """The restart names the clock jump (the status an integrator reads)."""
+    ctl = Controller(bfv, ControllerSettings())
+    ctl.on_measurement(30.0, 0.1, 0.0)
+    ctl.on_measurement(30.01, 0.1, 0.0)
+    command = ctl.on_measurement(0.01, 0.1, 0.0)
+    assert command == (ctl.search_band[0], ctl.settings.search_force)
+    assert "clock went back from 30.010 s to 0.010 s" in ctl.status().message
+
+
+@pytest.mark.parametrize("band", [(40.0, 48.0), (53.5, 56.0)])
+def test_a_band_without_a_natural_frequency_is_an_error_and_never_drives(bfv, band):
+    """The BFV's modes are 8.1, 14.2 and 52.03 Hz: none in 40-48 or 53.5-56 Hz, which the
+    model knows before any search: ERROR no-resonance, force 0, every command inside the
+    band. Bugs: a 'resonance' at the band's edge driven at 325 N with level OK; a soft start
+    to f_res (1 - offset) below the band's minimum."""
+    ctl = Controller(bfv, ControllerSettings(frequency_band=band))
+    commands = [ctl.on_measurement(0.01 * k, 0.05, 10.0) for k in range(200)]
+    commands = [c for c in commands if c is not None]
+    assert ctl.state is State.NO_RESONANCE and ctl.status().level is Level.ERROR
+    assert "no natural frequency of the model in frequency_band" in ctl.status().message
+    assert commands and all(c.magnet_force_n == 0.0 for c in commands)
+    assert all(band[0] <= c.frequency_hz <= band[1] for c in commands)
+    assert ctl.on_silence(10.0) is None   # nothing to ramp down: the drive is off
+    # the prediction node's natural frequencies put a mode in the band: search again
+    ctl.natural_frequencies = [8.0, 14.0, 0.5 * (band[0] + band[1])]
+    ctl.on_measurement(2.01, 0.05, 10.0)
+    assert ctl.state is State.SEARCHING
+
+
+def test_commands_stay_in_the_band_when_the_operating_point_is_not(bfv):
+    """Band 51.5-56 Hz holds the resonance (52.03 Hz) but not the operating point 2 % below
+    it (51.0 Hz): the feeder never runs below 51.5 Hz, and the status warns that the
+    operating point is held at the band's edge. Bug: the soft start ramps to f_res (1 -
+    offset) outside the band."""
+    settings = ControllerSettings(frequency_band=(51.5, 56.0), estimate_load=False)
+    run, ctl = run_loop(bfv, 18.0, settings, SimSettings(sensor_noise=0.1, seed=3))
+    assert ctl.state is State.TRACKING
+    assert run["frequency"][1:].min() >= 51.5 and run["frequency"].max() <= 56.0
+    status = ctl.status()
+    assert status.level is Level.WARN and "outside frequency_band" in status.message
+
+
+def test_a_noisy_sensor_stops_the_search_without_driving(bfv):
+    """sensor_noise 5 m/s^2 against a peak of ~11 m/s^2 at search_force 20 N: each search is
+    implausible (a peak below 10 x the measured noise); after max_searches the state is
+    no-resonance (ERROR), the drive off; nothing above search_force was ever driven and no
+    parts mass reached the prediction node. The noise is measured as set (within 15 %).
+    Bugs: a 'resonance' found in the noise, driven at up to 400 N at level OK; load
+    estimates from 0.07 to 6.35 kg written into the prediction node."""
+    settings = ControllerSettings(max_searches=2, estimate_load=True)
+    sent = []
+    run, ctl = run_closed_loop(
+        bfv, 24.0, SimSettings(sensor_noise=5.0, seed=4), settings,
+        on_tick=lambda m, c: sent.append(c.take_parameter_update(m.time_s)))
+    assert ctl.state is State.NO_RESONANCE and ctl.status().level is Level.ERROR
+    assert "below 10 x the measurement noise" in ctl.status().message
+    assert run["force"].max() <= settings.search_force and ctl.force_n == 0.0
+    assert set(sent) == {None}
+    assert ctl.noise.sigma == pytest.approx(5.0, rel=0.15)
+    searching = run["state"] == "searching"
+    second = np.flatnonzero(searching)[-1]
+    assert run["t"][second] > 11.0   # a second search ran: WARN while it did
+
+
+def test_poor_measurements_warn_and_hold_the_frequency_and_the_estimate(bfv):
+    """sensor_noise 0.8 m/s^2 with a search at 50 N: the search passes (sweep peaks ~10.5
+    m/s^2, 13 x the noise), but at 10 m/s^2 the noise is 8 % of the amplitude (max_relative_noise
+    5 %, a phase noise of 4.6 deg per measurement): a WARN on measurement quality, the
+    frequency held where the soft start put it and the load estimate never moved. Bugs: the
+    phase loop integrating the phase noise (the drive wanders by Hz, the force swings 0-400
+    N), estimates that jump by kilograms, all at level OK."""
+    run, ctl = run_loop(bfv, 22.0, ControllerSettings(estimate_load=True, search_force=50.0),
+                        SimSettings(sensor_noise=0.8, seed=5))
+    assert ctl.state is State.TRACKING
+    status = ctl.status()
+    assert status.level is Level.WARN and "measurement quality" in status.message
+    tracking = run["state"] == "tracking"
+    assert np.ptp(run["frequency"][tracking][20:]) < 1e-9   # after the last ramp command
+    assert ctl.parts_mass_estimate == 5.1 and ctl.take_parameter_update(30.0) is None
+    assert np.ptp(run["force"][tracking][100:]) < 100.0
+
+
+def synthetic_tracking(bfv, settings, seconds=15.0):
+    """A controller in tracking on a noise-free, undrained BFV (5.1 kg)."""
+    run, ctl = run_loop(bfv, seconds, settings, SimSettings(seed=1))
+    assert ctl.state is State.TRACKING
+    return ctl, run["t"][-1]
+
+
+def test_first_load_estimate_is_the_running_mean(bfv):
+    """The first estimate (after ESTIMATE_SETTLE_S of tracking) averages the first
+    ESTIMATE_FIRST_SAMPLES phases equally: fed the model's phase for 4.0 kg alternately
+    +-2 deg (a symmetric noise whose mean is 0), it is 4.0 kg (the phase moves ~1 deg/kg
+    here, so one sample alone is 2 kg off, a low-pass started at its first sample with
+    weight dt/tau ~2 kg). Bugs: the running mean's weights (1/n) replaced by the low-pass's
+    from the start, an off-by-one in the sample count, the estimate from the last sample."""
+    from feeder_model.control.controller import ESTIMATE_FIRST_SAMPLES, ESTIMATE_SETTLE_S
+    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0,
+                                  estimate_max_error=100.0)
+    ctl, t = synthetic_tracking(bfv, settings)
+    truth = bfv.with_parameters(parts_mass=4.0)
+    estimates = []
+    steps = int(round(ESTIMATE_SETTLE_S / 0.01)) + ESTIMATE_FIRST_SAMPLES + 5
+    for k in range(1, steps):
+        phase = ctl.phase_at(ctl.frequency_hz, truth) + (2.0 if k % 2 else -2.0)
+        ctl.on_measurement(t + 0.01 * k, 10.0, phase)
+        estimates.append(ctl.parts_mass_estimate)
+    changed = [e for e in estimates if e != 5.1]
+    assert changed, "no first estimate"
+    assert changed[0] == pytest.approx(4.0, abs=0.02)
+
+
+def test_uncertain_load_estimates_are_held(bfv):
+    """The same feed with +-5 deg (a phase noise of 5 deg per measurement): the first
+    estimate, a mean of 10, has a standard error of 5/sqrt(10) deg / (~1 deg/kg) ~ 1.6 kg
+    against estimate_max_error 0.25 kg: held (a WARN), nothing for the prediction node.
+    Bug: every estimate written into the prediction node whatever its scatter."""
+    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0)
+    ctl, t = synthetic_tracking(bfv, settings)
+    truth = bfv.with_parameters(parts_mass=4.0)
+    for k in range(1, 130):
+        phase = ctl.phase_at(ctl.frequency_hz, truth) + (5.0 if k % 2 else -5.0)
+        ctl.on_measurement(t + 0.01 * k, 10.0, phase)
+        assert ctl.take_parameter_update(t + 0.01 * k) is None
+    assert ctl.parts_mass_estimate == 5.1
+    status = ctl.status()
+    assert status.level is Level.WARN and "load estimate held" in status.message

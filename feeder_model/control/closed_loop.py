@@ -42,8 +42,8 @@ def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] 
     ctl, feeder : Controller, VirtualFeeder, optional
         Carry on with these (e.g. a controller whose feeder restarted) instead of new ones.
     on_tick : callable, optional
-        ``on_tick(measurement, ctl)`` before the controller sees each measurement (a setting
-        changed at some time, a fault injected).
+        ``on_tick(measurement, ctl)`` after the controller has seen each measurement (a
+        setting changed at some time, what it would send to the prediction node).
 
     Returns
     -------
@@ -59,12 +59,12 @@ def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] 
     rows = []
     while feeder.time_s < duration_s - 1e-9:
         m = feeder.tick()
-        if on_tick is not None:
-            on_tick(m, ctl)
         command = ctl.on_measurement(m.time_s, m.vertical, m.vertical_phase_deg)
         if command is not None:
             feeder.command_frequency(command.frequency_hz)
             feeder.command_force(command.magnet_force_n)
+        if on_tick is not None:
+            on_tick(m, ctl)
         rows.append((m.time_s, m.vertical, m.true_vertical, m.frequency_hz, m.magnet_force_n,
                      m.parts_mass, ctl.parts_mass_estimate, ctl.state.value))
     columns = list(zip(*rows))

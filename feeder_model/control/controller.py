@@ -253,6 +253,7 @@ class Controller:
         self._integral = 0.0
         self._limited_since = None
         self._ramp = None
+        self._fresh_estimate = False
         #: Why the measurements or the estimate are doubtful now ('' when they are not).
         self.quality_warning = ""
         self._estimate_warning = ""
@@ -442,6 +443,7 @@ class Controller:
             self.message = f"{self._restart_reason}: restarting; {self.message}"
             self._restart_reason = ""
         self.quality_warning = self._estimate_warning = self._band_warning = ""
+        self._fresh_estimate = False   # none since this search: nothing to send
         self._search_t0 = now_s
         self._sweep = []          # (frequency, amplitude), up then down
         self._peaks = []
@@ -480,6 +482,12 @@ class Controller:
         lo, hi = self.search_band
         edge = 0.02 * (hi - lo)
         up, down = self._peaks
+        peak = min(self._peak_amplitudes)
+        sigma = self.noise.sigma
+        if sigma is not None and peak < SEARCH_MIN_SNR * sigma:
+            # first: in noise like this the peaks' frequencies mean nothing
+            return (f"peak amplitude {peak:.3g} m/s^2 below {SEARCH_MIN_SNR:g} x the "
+                    f"measurement noise {sigma:.3g} m/s^2")
         if any(not (lo + edge < p < hi - edge) for p in self._peaks):
             return f"sweep peaks {up:.3f}, {down:.3f} Hz at the band's edge"
         f_mid = 0.5 * (up + down)
@@ -490,11 +498,6 @@ class Controller:
         if abs(up - down) > tolerance:
             return (f"sweep peaks {up:.3f}, {down:.3f} Hz disagree by more than "
                     f"{tolerance:.2f} Hz")
-        peak = min(self._peak_amplitudes)
-        sigma = self.noise.sigma
-        if sigma is not None and peak < SEARCH_MIN_SNR * sigma:
-            return (f"peak amplitude {peak:.3g} m/s^2 below {SEARCH_MIN_SNR:g} x the "
-                    f"measurement noise {sigma:.3g} m/s^2")
         expected = self.gain(f_mid) * s.search_force
         if not expected / SEARCH_GAIN_FACTOR <= peak <= expected * SEARCH_GAIN_FACTOR:
             return (f"peak amplitude {peak:.3g} m/s^2 where the model gives {expected:.3g} "
@@ -604,13 +607,12 @@ class Controller:
             if self.state is State.FORCE_LIMITED:
                 self.state = State.TRACKING
                 self.message = f"tracking {s.target_bowl_acceleration:g} m/s^2"
-        sigma = self.noise.sigma
-        if sigma is not None and sigma > s.max_relative_noise * amplitude:
+        relative = self.noise.relative()
+        if relative is not None and relative > s.max_relative_noise:
             self.quality_warning = (
-                f"measurement quality: noise {sigma:.3g} m/s^2 is "
-                f"{100 * sigma / max(amplitude, 1e-12):.0f} % of the amplitude "
-                f"(max_relative_noise {100 * s.max_relative_noise:g} %); frequency and load "
-                "estimate held")
+                f"measurement quality: noise {self.noise.sigma:.3g} m/s^2 is "
+                f"{100 * relative:.0f} % of the amplitude (max_relative_noise "
+                f"{100 * s.max_relative_noise:g} %); frequency and load estimate held")
             return
         self.quality_warning = ""
         # frequency: integral action on the phase error, within the band
@@ -661,6 +663,7 @@ class Controller:
                 f"{s.estimate_max_error:g} kg")
             return
         self._estimate_warning = ""
+        self._fresh_estimate = True
         self.parts_mass_estimate = estimate
         self.parts_mass_error = error
         self.model = self._model_for(estimate)
@@ -669,10 +672,10 @@ class Controller:
         """The standard error of a load estimate at ``parts_mass`` (kg): the measured phase
         noise (the noise over the amplitude, rad) through the average, over the model's
         phase change per kilogram at the averaged frequency; None before the noise is known."""
-        sigma = self.noise.sigma
-        if sigma is None or not self.last_amplitude > 0.0:
+        relative = self.noise.relative()
+        if relative is None:
             return None
-        phase_sigma = math.degrees(sigma / self.last_amplitude) * math.sqrt(self._variance_factor)
+        phase_sigma = math.degrees(relative) * math.sqrt(self._variance_factor)
         dm = 0.05
         low, high = max(0.0, parts_mass - dm), parts_mass + dm
         slope = wrap_deg(self.phase_at(self._freq_avg, self._model_for(high))
@@ -713,8 +716,8 @@ class Controller:
     def take_parameter_update(self, now_s: float) -> Optional[float]:
         """The parts mass to set on the prediction node now (None: in step already, or no
         estimate good enough)."""
-        if not self.settings.estimate_load or self.state not in (State.TRACKING,
-                                                                  State.FORCE_LIMITED):
+        if (not self.settings.estimate_load or not self._fresh_estimate
+                or self.state not in (State.TRACKING, State.FORCE_LIMITED)):
             return None
         if (abs(self.parts_mass_estimate - self._sent_parts_mass) >= self.settings.parameter_step
                 and now_s - self._last_sent_s >= self.settings.estimate_period_s):
@@ -736,6 +739,8 @@ class Controller:
         message = (self._force_limited_text() if self.state is State.FORCE_LIMITED
                    else self.message)
         level = LEVELS[self.state]
+        if self.state is State.SEARCHING and self._searches > 0:
+            level = Level.WARN   # the last search was implausible (the message says why)
         warnings = [w for w in (self._band_warning, self.quality_warning,
                                 self._estimate_warning) if w]
         if warnings and self.state not in (State.LOST, State.NO_RESONANCE, State.WAITING):

@@ -43,11 +43,16 @@ class NoiseMeter:
         """Forget the measurements so far (a restarted feeder)."""
         self._z = []
         self._mean_square = 0.0
+        self._amplitude = 0.0
+        self._count = 0
         self.samples = 0
 
     def add(self, amplitude: float, phase_deg: float) -> None:
         """One measurement: amplitude (m/s^2) and phase (deg)."""
         z = cmath.rect(float(amplitude), math.radians(float(phase_deg)))
+        self._count += 1
+        self._amplitude += (max(1.0 / self.window, 1.0 / self._count)
+                            * (float(amplitude) - self._amplitude))
         self._z.append(z)
         if len(self._z) > 3:
             self._z.pop(0)
@@ -57,6 +62,18 @@ class NoiseMeter:
         self.samples += 1
         a = max(1.0 / self.window, 1.0 / self.samples)
         self._mean_square += a * (d2 - self._mean_square)
+
+    @property
+    def amplitude(self) -> float:
+        """The amplitude averaged over the same window (m/s^2)."""
+        return self._amplitude
+
+    def relative(self) -> Optional[float]:
+        """``sigma`` over the averaged amplitude (None before it is known)."""
+        sigma = self.sigma
+        if sigma is None:
+            return None
+        return math.inf if self._amplitude <= 0.0 else sigma / self._amplitude
 
     @property
     def sigma(self) -> Optional[float]:
