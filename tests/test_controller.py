@@ -368,3 +368,46 @@ def test_uncertain_load_estimates_are_held(bfv):
     assert ctl.parts_mass_estimate == 5.1
     status = ctl.status()
     assert status.level is Level.WARN and "load estimate held" in status.message
+
+
+def test_limit_changes_and_a_lower_target_are_bumpless(bfv):
+    """30 m/s^2 is out of reach at 250 N and at 200 N (~0.108 m/s^2/N at the offset point):
+    force-limited, and the WARN reports the current limit, force and amplitude (the amplitude
+    predict gives for 200 N, within 2 %). Releasing the limit (400 N): 30 m/s^2 within 3 %
+    after 2.5 s, never above 33 (10 %). Limited at 200 N again, then the target lowered to
+    10 m/s^2: the amplitude glides down, never below 9.5, within 3 % of 10 from 1 s after the
+    ramp. Bugs: an integrator that winds up while the force is clamped (released, it drives
+    400 N, ~43 m/s^2, for seconds); one held at the limit for the old target (the lower
+    target dips to 1.7 m/s^2); the WARN text frozen when the state was entered."""
+    settings = ControllerSettings(target_bowl_acceleration=30.0, max_force=250.0,
+                                  estimate_load=False)
+    events = {20.0: dict(max_force=200.0), 23.0: dict(max_force=400.0),
+              27.0: dict(max_force=200.0), 30.0: dict(target_bowl_acceleration=10.0)}
+    seen = {}
+
+    def on_tick(m, ctl):
+        for t, change in events.items():
+            if abs(m.time_s - t) < 0.005:
+                seen[t] = (ctl.state, ctl.status().message)
+                ctl.update_settings(**change)
+    run, ctl = run_closed_loop(bfv, 37.0, SimSettings(sensor_noise=0.1, seed=2), settings,
+                               on_tick=on_tick)
+    state, message = seen[20.0]
+    assert state is State.FORCE_LIMITED and "max_force 250 N" in message
+    assert "holding 250.0 N" in message
+    state, message = seen[23.0]
+    assert state is State.FORCE_LIMITED
+    assert "max_force 200 N" in message and "holding 200.0 N" in message
+    shown = float(message.rsplit("(", 1)[1].split(" ")[0])
+    f = run["frequency"][np.searchsorted(run["t"], 23.0)]
+    assert shown == pytest.approx(bfv.predict(f, 200.0).accelerations["bowl_vertical"], rel=0.02)
+    t, true = run["t"], run["true"]
+    released = (t >= 23.0) & (t < 27.0)
+    assert true[released].max() < 33.0
+    assert np.all(np.abs(true[released & (t >= 25.5)] / 30.0 - 1.0) < 0.03)
+    assert seen[30.0][0] is State.FORCE_LIMITED
+    lowered = t >= 30.0
+    assert true[lowered].min() > 9.5
+    ramp_end = 30.0 + settings.soft_start_s * (true[t < 30.0][-1] - 10.0) / 10.0
+    assert np.all(np.abs(true[t >= ramp_end + 1.0] / 10.0 - 1.0) < 0.03)
+    assert ctl.state is State.TRACKING and ctl.status().level is Level.OK

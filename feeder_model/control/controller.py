@@ -323,9 +323,10 @@ class Controller:
 
     def _begin_ramp(self, now_s: float, from_amplitude: float) -> None:
         """Ramp the amplitude set-point from ``from_amplitude`` to the target at the soft
-        start's rate (target / soft_start_s), as the soft start does: a step of the target
-        or of the force limit would overshoot (the proportional and integral terms on a
-        large error) or dip (the bowl's decay pulls the phase, and the frequency, along)."""
+        start's mean rate (target / soft_start_s), with the soft start's feed-forward lead
+        and no integration: a step of the target or of the force limit would overshoot (the
+        proportional and integral terms on a large error) or dip (the bowl's decay pulls the
+        phase, and the frequency, along)."""
         s = self.settings
         rise = s.target_bowl_acceleration - from_amplitude
         duration = s.soft_start_s * abs(rise) / s.target_bowl_acceleration
@@ -588,8 +589,11 @@ class Controller:
             t0, a0, duration = self._ramp
             x = (now_s - t0) / duration
             if x < 1.0:
+                # a smooth step (3 x^2 - 2 x^3): its rate, and with it the feed-forward's
+                # lead tau A', starts and ends at 0 (a linear ramp's lead would jump)
                 rise = s.target_bowl_acceleration - a0
-                return a0 + rise * x, self._mode_tau_s() * rise / duration, False
+                rate = 6.0 * x * (1.0 - x) * rise / duration
+                return (a0 + rise * x * x * (3.0 - 2.0 * x), self._mode_tau_s() * rate, False)
             self._ramp = None
         return s.target_bowl_acceleration, 0.0, True
 
@@ -615,6 +619,8 @@ class Controller:
                 f"{100 * s.max_relative_noise:g} %); frequency and load estimate held")
             return
         self.quality_warning = ""
+        if not integrate:
+            return   # ramping: the phase of a transient is not the operating point's; hold
         # frequency: integral action on the phase error, within the band
         target = self.target_phase_deg()
         error = wrap_deg(phase_deg - target)
