@@ -411,3 +411,62 @@ def test_limit_changes_and_a_lower_target_are_bumpless(bfv):
     ramp_end = 30.0 + settings.soft_start_s * (true[t < 30.0][-1] - 10.0) / 10.0
     assert np.all(np.abs(true[t >= ramp_end + 1.0] / 10.0 - 1.0) < 0.03)
     assert ctl.state is State.TRACKING and ctl.status().level is Level.OK
+
+
+# --------------------------------------------------------------------------- supervision
+def test_noise_meter_measures_the_noise_of_a_sweep():
+    """Phasors that move more per sample than the noise (amplitude 20 -> 10 m/s^2, phase
+    turning 1.8 deg per sample: 0.6 m/s^2 per sample) with Gaussian noise of 0.3 m/s^2 on each
+    component (seeded): the second differences cancel the motion (0.02 m/s^2 left), sigma
+    within 10 % of 0.3 (5000 samples: a 2 % standard error). Bug: first differences (the
+    motion adds 0.6 m/s^2 to them), or the factor 12 of their variance lost."""
+    from feeder_model.control.supervision import NoiseMeter
+    rng = np.random.default_rng(1)
+    meter = NoiseMeter(window=5000)
+    k = np.arange(5000)
+    motion = np.linspace(20.0, 10.0, 5000) * np.exp(2j * np.pi * k / 200.0)
+    noisy = motion + rng.standard_normal(5000) * 0.3 + 1j * rng.standard_normal(5000) * 0.3
+    for z in noisy:
+        meter.add(abs(z), math.degrees(np.angle(z)))
+    assert np.abs(np.diff(motion)).min() > 0.3         # the motion is larger than the noise
+    assert meter.sigma == pytest.approx(0.3, rel=0.1)
+
+
+def test_watchdog_counts_on_the_node_clock_with_a_wall_backstop():
+    """loss_timeout_s 0.5 s of node clock, clock_timeout_s 2 s of wall: (a) a simulator at
+    half speed, measuring every 0.01 s of its clock, is never silent (bug: wall time,
+    0.02 s per measurement, would still pass; a stall of 1.5 s wall with the clock standing
+    still is no loss: the wall clock's 1.5 s would be); (b) a clock that runs without
+    measurements is silent by its own seconds; (c) a clock that stops (the simulator died)
+    is lost after 2 s of wall time, and the silence grows with the wall from there (the force
+    ramps down); (d) a clock that goes back restarts the count."""
+    from feeder_model.control.supervision import Watchdog
+    dog = Watchdog(0.5, 2.0)
+    assert dog.silent_s(0.0, 0.0) is None
+    node, wall = 0.0, 100.0
+    for _ in range(300):                       # (a) half speed
+        node, wall = node + 0.01, wall + 0.02
+        dog.on_measurement(node, wall)
+        assert dog.silent_s(node, wall + 0.01) == 0.0
+    assert dog.silent_s(node, wall + 1.5) == 0.0          # stalled 1.5 s: not lost
+    assert dog.silent_s(node + 0.3, wall + 1.6) == pytest.approx(0.3)   # (b)
+    dog.on_measurement(node + 0.3, wall + 1.6)
+    node, wall = node + 0.3, wall + 1.6
+    assert dog.silent_s(node, wall + 1.9) == 0.0          # (c) stopped, 1.9 s
+    assert dog.silent_s(node, wall + 2.0) == pytest.approx(0.5)
+    assert dog.silent_s(node, wall + 3.0) == pytest.approx(1.5)
+    dog.on_measurement(node, wall + 3.0)
+    assert dog.silent_s(node - 5.0, wall + 3.1) == 0.0    # (d)
+    assert dog.silent_s(node - 4.0, wall + 3.2) == pytest.approx(1.0)
+
+
+def test_a_misspelt_setting_names_the_closest_one():
+    """`max_forc` (a safety limit) and `sensor_nois`: refused with the closest known name.
+    Bug: a typo ignored and the default (400 N) used."""
+    from feeder_model.control.virtual_feeder import SimSettings as Sim
+    with pytest.raises(FeederConfigError, match=r"max_forc: unknown setting \(did you mean "
+                                                r"'max_force'\?\)"):
+        ControllerSettings.from_mapping({"max_forc": 3.0})
+    with pytest.raises(FeederConfigError, match=r"sensor_nois: unknown setting \(did you mean "
+                                                r"'sensor_noise'\?\)"):
+        Sim.from_mapping({"sensor_nois": 1.0})

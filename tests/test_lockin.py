@@ -128,3 +128,32 @@ def test_docstring_example():
     import doctest
     import feeder_model.control.lockin
     assert doctest.testmod(feeder_model.control.lockin).failed == 0
+
+
+def test_reference_phase_follows_a_frequency_sweep(bfv):
+    """During a sweep of 1 Hz per tick the lock-in reference must be the drive's own phase:
+    demodulating the drive force F cos(phi) against it gives F and 0 deg. The force within a
+    tick runs at a frequency linear in time, so its phase is the exact integral
+    f0 tau + (f1 - f0) tau^2 / (2 span); without the 1/2 the reference runs ahead by up to
+    0.5 (f1 - f0) span = 0.005 cycles (1.8 deg) at each tick's end, ~0.6 deg in the window's
+    mean; the bound, 0.1 deg, leaves room for the Hann taper's leakage of the 2 phi image,
+    a few 1e-4 rad when a chirp's window is not a whole number of periods. Bug: a reference
+    phase from the end frequency, or the ramp's term doubled."""
+    vf = VirtualFeeder(bfv, SimSettings(initial_frequency=50.0))
+    vf.command_force(90.0)
+    forces = []
+    advance = vf.stepper.advance
+
+    def recording(*args, **kwargs):
+        signals = advance(*args, **kwargs)
+        forces.append(signals.drive_force)
+        return signals
+    vf.stepper.advance = recording
+    for k in range(1, 13):
+        vf.command_frequency(50.0 + k)
+        vf.tick()
+    force = np.concatenate(forces)
+    phase = vf._buffer.get("phase")   # the reference the measurements were demodulated with
+    amp, theta = LockIn(5).demodulate(force[-len(phase):], phase, 62.0, vf.sample_rate_hz)
+    assert amp == pytest.approx(90.0, rel=1e-4)
+    assert abs(math.degrees(theta)) < 0.1
