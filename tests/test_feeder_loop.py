@@ -352,3 +352,77 @@ def test_bad_settings_stop_the_node_with_one_line(tmp_path, name, args, words):
 def test_help(name):
     status, output = run_once(name, "--help")
     assert status == 0 and "usage:" in output and "Traceback" not in output
+
+
+# ------------------------------------------------------------------ in-process, issue 17
+def controller_node(harness, overrides=(), params_files=()):
+    from rclpy.parameter import Parameter
+    from feeder_model.ros.controller_node import FeederControllerNode
+    return harness.add(FeederControllerNode(
+        context=harness.context, params_files=list(params_files),
+        parameter_overrides=[Parameter(k, value=v) for k, v in overrides]))
+
+
+def test_no_prediction_node_is_a_warning_after_the_timeout():
+    """Alone, without feeder_model_node: diagnostics WARN 'no prediction node'-like text
+    after model_timeout_s (0.3 s here) of wall time, OK before. Bug: OK 'waiting for the
+    model' for ever."""
+    harness = RosHarness()
+    try:
+        statuses = []
+        harness.client().create_subscription(
+            DiagnosticArray, "/diagnostics",
+            lambda m: statuses.extend(s for s in m.status if "feeder controller" in s.name),
+            QOS)
+        controller_node(harness, [("model_timeout_s", 0.3)])
+        level = (lambda s: int.from_bytes(s.level, "little") if isinstance(s.level, bytes)
+                 else s.level)
+        assert harness.spin_until(lambda: any(level(s) == 1 for s in statuses), 10.0)
+        warn = next(s for s in statuses if level(s) == 1)
+        assert "model_timeout_s 0.3" in warn.message
+        assert "is the prediction node running" in warn.message
+    finally:
+        harness.close()
+
+
+def test_runtime_settings_are_validated_and_others_refused():
+    """target_bowl_acceleration and max_force may change while running; a bad value
+    (max_force below search_force) and any other setting (frequency_band) are refused with
+    the reason, and the settings in force stay. Bug: every change accepted and never applied,
+    or applied unchecked."""
+    from rclpy.parameter import Parameter
+    harness = RosHarness()
+    try:
+        node = controller_node(harness)
+        ok = node.set_parameters([Parameter("target_bowl_acceleration", value=12.0)])[0]
+        assert ok.successful and node.settings.target_bowl_acceleration == 12.0
+        bad = node.set_parameters([Parameter("max_force", value=10.0)])[0]
+        assert not bad.successful and "search_force=20.0: above max_force" in bad.reason
+        frozen = node.set_parameters([Parameter("frequency_band", value=[40.0, 50.0])])[0]
+        assert not frozen.successful and "frequency_band: cannot change" in frozen.reason
+        assert node.settings.max_force == 400.0
+        assert node.settings.frequency_band == (45.0, 56.0)
+    finally:
+        harness.close()
+
+
+def test_unknown_keys_of_every_node_only_warn_own_ones_fail(tmp_path):
+    """A key that only a section for every node (/**) gives belongs to some other node of a
+    launch: the controller starts; the same key in its own section is a typo: refused.
+    Bug: refusing shared params files, or accepting typos in the node's own section."""
+    from feeder_model.core.errors import FeederConfigError
+    shared = tmp_path / "shared.yaml"
+    shared.write_text("/**:\n  ros__parameters:\n    some_other_nodes_key: 1.0\n")
+    own = tmp_path / "own.yaml"
+    own.write_text("/**/feeder_controller_node:\n  ros__parameters:\n    max_forc: 3.0\n")
+    harness = RosHarness(args=["--ros-args", "--params-file", str(shared)])
+    try:
+        assert controller_node(harness, params_files=[str(shared)]).settings.max_force == 400.0
+    finally:
+        harness.close()
+    harness = RosHarness(args=["--ros-args", "--params-file", str(own)])
+    try:
+        with pytest.raises(FeederConfigError, match="did you mean 'max_force'"):
+            controller_node(harness, params_files=[str(own)])
+    finally:
+        harness.close()

@@ -56,3 +56,27 @@ def test_drive_off_is_a_valid_amplitude_with_zero_motion(capsys):
     data = json.loads(out)
     assert set(data["acceleration"].values()) == {0.0}
     assert set(data["floor_force"].values()) == {0.0}
+
+
+def test_misspelt_node_settings_stop_the_nodes_with_a_hint(tmp_path):
+    """Issue 17: `-p max_forc:=3.0` (a safety limit) and `sensor_nois` were ignored and the
+    defaults (400 N, no noise) used. Now exit 1 and one FATAL line with the closest name, as
+    feeder_model_node refuses a typo of its own keys. Bug: undeclared overrides dropped by
+    rclpy in silence."""
+    import os
+    import subprocess
+    import sys
+    from feeder_model.files.config_files import resolve_config
+    bin_dir = os.path.dirname(sys.executable)
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID="197")
+    cases = [("feeder_controller_node", ["-p", "max_forc:=3.0"], "max_forc", "max_force"),
+             ("feeder_sim_node", ["--params-file", str(resolve_config("bfv")), "-p",
+                                  "sensor_nois:=1.0"], "sensor_nois", "sensor_noise")]
+    for name, args, typo, known in cases:
+        proc = subprocess.run([os.path.join(bin_dir, name), "--ros-args", *args], env=env,
+                              capture_output=True, text=True, timeout=60)
+        output = proc.stdout + proc.stderr
+        assert proc.returncode == 1, output
+        assert (f"invalid parameters: {name}: {typo}: unknown setting (did you mean "
+                f"'{known}'?)") in output, output
+        assert "Traceback" not in output
