@@ -11,3 +11,11 @@
     resonance_offset: 0.02          # run 2 % below the resonance
     soft_start_s: 3.0               # s
     estimate_load: true             # estimate the parts mass, keep the prediction node in step
+    # Faults (docs/controller_faults.md)
+    loss_timeout_s: 0.5             # s without a measurement before "lost", on the node's
+                                    # clock: the feeder's time (/clock) with use_sim_time
+    clock_timeout_s: 2.0            # s of wall time the node's clock may stand still
+    model_timeout_s: 10.0           # s of wall time waiting for feeder_model_node: WARN
+    max_searches: 3                 # implausible searches in a row: no-resonance, drive off
+    max_relative_noise: 0.05        # sensor noise / amplitude above this: WARN, loops held
+    estimate_max_error: 0.25        # kg: less certain load estimates are not sent
