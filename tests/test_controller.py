@@ -438,8 +438,11 @@ def test_watchdog_counts_on_the_node_clock_with_a_wall_backstop():
     0.02 s per measurement, would still pass; a stall of 1.5 s wall with the clock standing
     still is no loss: the wall clock's 1.5 s would be); (b) a clock that runs without
     measurements is silent by its own seconds; (c) a clock that stops (the simulator died)
-    is lost after 2 s of wall time, and the silence grows with the wall from there (the force
-    ramps down); (d) a clock that goes back restarts the count."""
+    is lost after 2 s of wall time (and 0.1 s to confirm), and the silence grows with the
+    wall from there (the force ramps down); (d) a clock that goes back restarts the count;
+    (e) a node held back itself finds its clock 5 s ahead of the last measurement it
+    processed, the next ones queued: no loss before they arrive (bug: a false loss, a new
+    search, whenever the machine is busy)."""
     from feeder_model.control.supervision import Watchdog
     dog = Watchdog(0.5, 2.0)
     assert dog.silent_s(0.0, 0.0) is None
@@ -453,11 +456,17 @@ def test_watchdog_counts_on_the_node_clock_with_a_wall_backstop():
     dog.on_measurement(node + 0.3, wall + 1.6)
     node, wall = node + 0.3, wall + 1.6
     assert dog.silent_s(node, wall + 1.9) == 0.0          # (c) stopped, 1.9 s
-    assert dog.silent_s(node, wall + 2.0) == pytest.approx(0.5)
+    assert dog.silent_s(node, wall + 2.0) is None         # past the timeout: to confirm
+    assert dog.silent_s(node, wall + 2.15) == pytest.approx(0.65)
     assert dog.silent_s(node, wall + 3.0) == pytest.approx(1.5)
     dog.on_measurement(node, wall + 3.0)
     assert dog.silent_s(node - 5.0, wall + 3.1) == 0.0    # (d)
-    assert dog.silent_s(node - 4.0, wall + 3.2) == pytest.approx(1.0)
+    assert dog.silent_s(node - 4.6, wall + 3.2) == pytest.approx(0.4)
+    node, wall = node - 4.6, wall + 3.2
+    dog.on_measurement(node, wall)                        # (e)
+    assert dog.silent_s(node + 5.0, wall + 0.5) is None
+    dog.on_measurement(node + 4.99, wall + 0.52)
+    assert dog.silent_s(node + 5.0, wall + 0.6) == pytest.approx(0.01)
 
 
 def test_a_misspelt_setting_names_the_closest_one():

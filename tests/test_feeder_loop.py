@@ -140,8 +140,9 @@ def run_three(tmp_path, sim_s, controller_args=(), sim_settings=None, stop_sim=F
     bfv = str(resolve_config("bfv"))
     controller_file = str(resolve_config("controller_example"))
     model = Proc(domain, "feeder_model_node", "--params-file", bfv, "-p", "use_sim_time:=true")
-    # loss_timeout_s 1 s of wall time: a test machine busy with other work may hold a process
-    # back for half a second without the feeder being lost
+    # loss_timeout_s 1 s of feeder time (0.1 s of wall at 10 x), counted on the controller's
+    # clock (sim time): a machine busy with other work that holds the sim back holds its
+    # clock too
     controller = Proc(domain, "feeder_controller_node", "--params-file", controller_file,
                       "-p", "use_sim_time:=true", "-p", "loss_timeout_s:=1.0", *controller_args)
     sim = None

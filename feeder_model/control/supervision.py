@@ -16,6 +16,8 @@ from typing import Optional
 NOISE_WINDOW = 100
 #: Measurements before the noise estimate is trusted.
 NOISE_MIN_SAMPLES = 20
+#: Wall seconds a silence must last past the loss timeout (two watchdog periods of the node).
+CONFIRM_S = 0.1
 
 
 class NoiseMeter:
@@ -94,28 +96,40 @@ class Watchdog:
     the wall clock from there (so the force still ramps down). Without sim time the node's
     clock never stands still and only the first rule applies.
 
+    A silence past ``loss_timeout_s`` counts only once it has lasted ``confirm_s`` of wall
+    time more: a node that was held back itself (a busy machine) finds its clock far ahead of
+    the last measurement it processed, with the newer measurements still queued; they arrive
+    within a few callbacks.
+
     Parameters
     ----------
     loss_timeout_s : float
         The controller's ``loss_timeout_s`` (s, node clock).
     clock_timeout_s : float
         Wall seconds of a node clock standing still that count as a lost feeder.
+    confirm_s : float
+        Wall seconds a silence past ``loss_timeout_s`` must last before it counts.
     """
 
-    def __init__(self, loss_timeout_s: float, clock_timeout_s: float):
+    def __init__(self, loss_timeout_s: float, clock_timeout_s: float,
+                 confirm_s: float = CONFIRM_S):
         self.loss_timeout_s = float(loss_timeout_s)
         self.clock_timeout_s = float(clock_timeout_s)
+        self.confirm_s = float(confirm_s)
         self._measured_s: Optional[float] = None
         self._clock_s: Optional[float] = None
         self._clock_wall_s = 0.0
+        self._over_since: Optional[float] = None
 
     def on_measurement(self, node_s: float, wall_s: float) -> None:
         """A measurement arrived at ``node_s`` (node clock, s) and ``wall_s`` (steady, s)."""
         self._measured_s = node_s
         self._clock_s, self._clock_wall_s = node_s, wall_s
+        self._over_since = None
 
     def silent_s(self, node_s: float, wall_s: float) -> Optional[float]:
-        """Seconds of silence now (None before the first measurement)."""
+        """Seconds of silence now (None before the first measurement, and while a silence
+        past ``loss_timeout_s`` awaits confirmation)."""
         if self._measured_s is None:
             return None
         if node_s != self._clock_s:
@@ -126,4 +140,9 @@ class Watchdog:
         stood_still = wall_s - self._clock_wall_s
         if stood_still >= self.clock_timeout_s:
             silent = max(silent, self.loss_timeout_s + stood_still - self.clock_timeout_s)
-        return silent
+        if silent < self.loss_timeout_s:
+            self._over_since = None
+            return silent
+        if self._over_since is None:
+            self._over_since = wall_s
+        return silent if wall_s - self._over_since >= self.confirm_s else None
