@@ -338,8 +338,10 @@ def test_first_load_estimate_is_the_running_mean(bfv):
     weight dt/tau ~2 kg). Bugs: the running mean's weights (1/n) replaced by the low-pass's
     from the start, an off-by-one in the sample count, the estimate from the last sample."""
     from feeder_model.control.controller import ESTIMATE_FIRST_SAMPLES, ESTIMATE_SETTLE_S
+    # the frequency loop all but off: a synthetic feeder has no lag to pair a moving
+    # frequency with
     settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0,
-                                  estimate_max_error=100.0)
+                                  estimate_max_error=100.0, frequency_bandwidth=1e-9)
     ctl, t = synthetic_tracking(bfv, settings)
     truth = bfv.with_parameters(parts_mass=4.0)
     estimates = []
@@ -358,7 +360,8 @@ def test_uncertain_load_estimates_are_held(bfv):
     estimate, a mean of 10, has a standard error of 5/sqrt(10) deg / (~1 deg/kg) ~ 1.6 kg
     against estimate_max_error 0.25 kg: held (a WARN), nothing for the prediction node.
     Bug: every estimate written into the prediction node whatever its scatter."""
-    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0)
+    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0,
+                                  frequency_bandwidth=1e-9)
     ctl, t = synthetic_tracking(bfv, settings)
     truth = bfv.with_parameters(parts_mass=4.0)
     for k in range(1, 130):

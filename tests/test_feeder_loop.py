@@ -148,13 +148,15 @@ def run_three(tmp_path, sim_s, controller_args=(), sim_settings=None, stop_sim=F
     sim = None
     try:
         # the controller has the prediction node's model: its diagnostics leave "waiting for"
+        # (process start-up and discovery: ~5 s on a machine with 6 runnable jobs per core,
+        # more at its peaks)
         assert harness.spin_until(lambda: any(not d[2].startswith("waiting for the model")
-                                              for d in log.diagnostics), 30.0), \
+                                              for d in log.diagnostics), 90.0), \
             "controller never got the prediction node's parameters"
         sim = Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file",
                    str(write_sim_file(tmp_path, **(sim_settings or {}))))
         # discovery takes a second or two of wall time: the run starts with the search
-        assert harness.spin_until(lambda: log.state_time("searching")[0] is not None, 30.0), \
+        assert harness.spin_until(lambda: log.state_time("searching")[0] is not None, 90.0), \
             "the controller never started its search"
         end = log.state_time("searching")[0] + sim_s
         wall = time.monotonic()

@@ -71,6 +71,7 @@ Times are seconds on the caller's clocks; the controller never reads a clock.
 from __future__ import annotations
 
 import cmath
+import collections
 import enum
 import math
 from dataclasses import dataclass, replace
@@ -79,7 +80,7 @@ from typing import ClassVar, Mapping, NamedTuple, Optional
 import numpy as np
 from scipy.optimize import brentq
 
-from feeder_model.control.lockin import wrap_deg
+from feeder_model.control.lockin import DEFAULT_PERIODS, wrap_deg
 from feeder_model.control.supervision import NoiseMeter
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.status import Level, Status
@@ -559,6 +560,7 @@ class Controller:
             self._phase_avg = None
             self._last_estimate_s = now_s
             self._tracking_since = now_s
+            self._frequency_history = collections.deque()
 
     # ------------------------------------------------------------------ tracking
     def _amplitude_loop(self, setpoint: float, amplitude: float, dt: float, now_s: float,
@@ -633,13 +635,30 @@ class Controller:
             self._estimate(now_s, phase_deg, dt, error)
 
     # ------------------------------------------------------------------ load estimate
+    def _lagged_frequency(self, now_s: float) -> float:
+        """The drive frequency the measurement at ``now_s`` reflects: the command of
+        ``1/(zeta omega) + half a lock-in window`` ago (the bowl's envelope and the window
+        lag the drive; while the phase loop moves the frequency, pairing the measured phase
+        with the frequency now would read the lag as a load)."""
+        history = self._frequency_history
+        history.append((now_s, self.frequency_hz))
+        lag = self._mode_tau_s() + 0.5 * DEFAULT_PERIODS / self.frequency_hz
+        while len(history) > 2 and history[1][0] <= now_s - lag:
+            history.popleft()
+        t = now_s - lag
+        if t <= history[0][0]:
+            return history[0][1]
+        times = [h[0] for h in history]
+        return float(np.interp(t, times, [h[1] for h in history]))
+
     def _estimate(self, now_s: float, phase_deg: float, dt: float, phase_error: float) -> None:
         s = self.settings
+        frequency = self._lagged_frequency(now_s)
         if now_s - self._tracking_since < ESTIMATE_SETTLE_S:
             return  # the frequency has just stopped ramping: the mode's transient is in it
         unit = cmath.exp(1j * math.radians(phase_deg))
         if self._phase_avg is None:
-            self._phase_avg, self._freq_avg, self._averaged = unit, self.frequency_hz, 1
+            self._phase_avg, self._freq_avg, self._averaged = unit, frequency, 1
             self._variance_factor = 1.0
         else:
             # a running mean until estimate_tau_s is covered, then a first-order low-pass: the
@@ -647,7 +666,7 @@ class Controller:
             self._averaged += 1
             a = max(min(1.0, dt / s.estimate_tau_s), 1.0 / self._averaged)
             self._phase_avg += a * (unit - self._phase_avg)
-            self._freq_avg += a * (self.frequency_hz - self._freq_avg)
+            self._freq_avg += a * (frequency - self._freq_avg)
             # variance of the mean of independent samples: 1/n for the running mean
             self._variance_factor = (1.0 - a) ** 2 * self._variance_factor + a * a
         first = self._averaged == ESTIMATE_FIRST_SAMPLES
