@@ -18,6 +18,7 @@ measurement received before them, used only where a lag does not matter. Waits a
 (topics, diagnostics), each with a generous wall-clock bound."""
 
 import os
+import signal
 import subprocess
 import time
 
@@ -54,8 +55,8 @@ class Proc(ScriptProcess):
         super().__init__(domain_id, name, ["--ros-args", "-r", f"__ns:={NS}", *ros_args],
                          merge_stderr=True)
 
-    def stop(self, timeout=10.0):
-        status, _, out, _ = super().stop(timeout=timeout)
+    def stop(self, timeout=10.0, sig=signal.SIGINT):
+        status, _, out, _ = super().stop(sig=sig, timeout=timeout)
         return status, out
 
 
@@ -281,8 +282,9 @@ def test_load_estimate_and_predictions_over_dds(loop):
     pred = np.array(log.prediction)
     meas = log.array("meas")
     # by the stamps (the prediction node's and the sim's clocks: feeder time), while the
-    # feeder ran and the recorder has the measurement window
-    pred = pred[(pred[:, 0] >= start + 2.0) & (pred[:, 0] <= meas[-1, 0])]
+    # feeder ran: the sim's stop freezes /clock, and the predictions for the ramp-down's
+    # commands carry the last stamps (1 s of feeder time is 0.1 s of wall before the stop)
+    pred = pred[(pred[:, 0] >= start + 2.0) & (pred[:, 0] < meas[-1, 0] - 1.0)]
     ratios = []
     for t, value, _ in pred[::20]:
         window = (meas[:, 0] > t - 0.5) & (meas[:, 0] <= t)
@@ -429,3 +431,63 @@ def test_unknown_keys_of_every_node_only_warn_own_ones_fail(tmp_path):
             controller_node(harness, params_files=[str(own)])
     finally:
         harness.close()
+
+
+def test_a_restarted_sim_gets_a_clean_restart_over_dds(tmp_path):
+    """Issue 17, item 1, across processes: the sim is SIGTERMed while the controller tracks
+    and started again (its clock from 0, its bowl full again). On the restarted sim's clock:
+    the feeder runs at search_force within 0.5 s (the controller's commands go out at once),
+    never above it before the controller's 'starting', the search finds the restarted
+    feeder's resonance within 0.3 Hz, and the first parts_mass written into the prediction
+    node after the restart is within 0.5 kg of the drain law. Bugs: the last-command time
+    compared with the new, smaller stamps (no command for seconds while it 'searches' an
+    undriven feeder), a first command of 400 N without a soft start, a load estimate from
+    that search (0.5 kg for a 3.1 kg bowl) written into the prediction node."""
+    domain = next_domain_id()
+    harness = RosHarness(domain_id=domain)
+    log = Log(harness.client("loop_recorder"))
+    bfv = str(resolve_config("bfv"))
+    sim_file = str(write_sim_file(tmp_path))
+    model = Proc(domain, "feeder_model_node", "--params-file", bfv, "-p", "use_sim_time:=true")
+    controller = Proc(domain, "feeder_controller_node", "--params-file",
+                      str(resolve_config("controller_example")), "-p", "use_sim_time:=true",
+                      "-p", "loss_timeout_s:=1.0")
+    sims = []
+    try:
+        assert harness.spin_until(lambda: any(not d[2].startswith("waiting for the model")
+                                              for d in log.diagnostics), 30.0)
+        sims.append(Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file",
+                         sim_file))
+        assert harness.spin_until(lambda: log.state_time("tracking")[0] is not None, 60.0), \
+            "the controller never reached tracking"
+        first_tracking = log.state_time("tracking")[0]
+        assert harness.spin_until(lambda: log.t >= first_tracking + 3.0, 30.0)
+        status, _ = sims[0].stop(sig=signal.SIGTERM)
+        assert status == 0
+        before = (len(log.drive), len(log.diagnostics), len(log.model_parts_mass))
+        sims.append(Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file",
+                         sim_file))
+        after = lambda name, i: getattr(log, name)[before[i]:]  # noqa: E731
+        assert harness.spin_until(
+            lambda: any(d[3].get("state") == "tracking" for d in after("diagnostics", 1)),
+            60.0), "no tracking after the restart"
+        assert harness.spin_until(lambda: len(after("model_parts_mass", 2)) > 0, 30.0), \
+            "no parts_mass written after the restart"
+    finally:
+        for p in sims[1:] + [model]:
+            p.stop()
+        _, controller_log = controller.stop()
+        harness.close()
+    assert "the feeder's clock went back" in controller_log, "the restart was not reported"
+    starting = next(d for d in after("diagnostics", 1) if d[3].get("state") == "starting")
+    drive = np.array(after("drive", 0))
+    drive = drive[drive[:, 0] < 0.9 * first_tracking]   # the restarted sim's clock only
+    driven = drive[drive[:, 2] > 0.0]
+    assert driven[0, 0] < 0.5 and driven[0, 2] == pytest.approx(20.0), driven[:3]
+    assert drive[drive[:, 0] < starting[0], 2].max() <= 20.0
+    found = float(starting[3]["resonance_found_hz"])
+    assert abs(found - f_res(truth_at([starting[0]]))[0]) < 0.3
+    t, mass = after("model_parts_mass", 2)[0]
+    print(f"restart: found {found:.3f} Hz; first parts_mass after it {mass:.3f} kg at "
+          f"{t:.2f} s (truth {truth_at([t])[0]:.3f} kg)")
+    assert t > starting[0] and abs(mass - truth_at([t])[0]) < 0.5
