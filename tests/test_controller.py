@@ -323,14 +323,28 @@ def test_poor_measurements_warn_and_hold_the_frequency_and_the_estimate(bfv):
     assert np.ptp(run["force"][tracking][100:]) < 100.0
 
 
-def synthetic_tracking(bfv, settings, seconds=15.0):
-    """A controller in tracking on a noise-free, undrained BFV (5.1 kg)."""
-    run, ctl = run_loop(bfv, seconds, settings, SimSettings(seed=1))
+@pytest.fixture(scope="module")
+def tracking_for_synthetic(bfv):
+    """A controller in tracking on a noise-free, undrained BFV (5.1 kg), the frequency loop
+    all but off (a synthetic feeder has no lag to pair a moving frequency with), the noise
+    and uncertainty gates open; and its feeder time (s)."""
+    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0,
+                                  estimate_max_error=100.0, frequency_bandwidth=1e-9)
+    run, ctl = run_loop(bfv, 15.0, settings, SimSettings(seed=1))
     assert ctl.state is State.TRACKING
     return ctl, run["t"][-1]
 
 
-def test_first_load_estimate_is_the_running_mean(bfv):
+def synthetic_tracking(tracking_for_synthetic, **changes):
+    """A copy of that controller, with settings changed."""
+    import copy
+    ctl, t = tracking_for_synthetic
+    ctl = copy.deepcopy(ctl)
+    ctl.settings = ctl.settings.replace(**changes)
+    return ctl, t
+
+
+def test_first_load_estimate_is_the_running_mean(bfv, tracking_for_synthetic):
     """The first estimate (after ESTIMATE_SETTLE_S of tracking) averages the first
     ESTIMATE_FIRST_SAMPLES phases equally: fed the model's phase for 4.0 kg alternately
     +-2 deg (a symmetric noise whose mean is 0), it is 4.0 kg (the phase moves ~1 deg/kg
@@ -338,11 +352,7 @@ def test_first_load_estimate_is_the_running_mean(bfv):
     weight dt/tau ~2 kg). Bugs: the running mean's weights (1/n) replaced by the low-pass's
     from the start, an off-by-one in the sample count, the estimate from the last sample."""
     from feeder_model.control.controller import ESTIMATE_FIRST_SAMPLES, ESTIMATE_SETTLE_S
-    # the frequency loop all but off: a synthetic feeder has no lag to pair a moving
-    # frequency with
-    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0,
-                                  estimate_max_error=100.0, frequency_bandwidth=1e-9)
-    ctl, t = synthetic_tracking(bfv, settings)
+    ctl, t = synthetic_tracking(tracking_for_synthetic)
     truth = bfv.with_parameters(parts_mass=4.0)
     estimates = []
     steps = int(round(ESTIMATE_SETTLE_S / 0.01)) + ESTIMATE_FIRST_SAMPLES + 5
@@ -355,14 +365,12 @@ def test_first_load_estimate_is_the_running_mean(bfv):
     assert changed[0] == pytest.approx(4.0, abs=0.02)
 
 
-def test_uncertain_load_estimates_are_held(bfv):
+def test_uncertain_load_estimates_are_held(bfv, tracking_for_synthetic):
     """The same feed with +-5 deg (a phase noise of 5 deg per measurement): the first
     estimate, a mean of 10, has a standard error of 5/sqrt(10) deg / (~1 deg/kg) ~ 1.6 kg
     against estimate_max_error 0.25 kg: held (a WARN), nothing for the prediction node.
     Bug: every estimate written into the prediction node whatever its scatter."""
-    settings = ControllerSettings(estimate_load=True, max_relative_noise=1.0,
-                                  frequency_bandwidth=1e-9)
-    ctl, t = synthetic_tracking(bfv, settings)
+    ctl, t = synthetic_tracking(tracking_for_synthetic, estimate_max_error=0.25)
     truth = bfv.with_parameters(parts_mass=4.0)
     for k in range(1, 130):
         phase = ctl.phase_at(ctl.frequency_hz, truth) + (5.0 if k % 2 else -5.0)
