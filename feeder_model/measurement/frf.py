@@ -41,9 +41,9 @@ class FrfEstimate:
     ----------
     frequency_hz : ndarray
         Frequency lines (Hz), from 0 to the Nyquist frequency.
-    frfs : dict of str to ndarray
+    frfs : dict
         Response name -> complex H1 (response unit per excitation unit, e.g. (m/s^2)/N).
-    coherence : dict of str to ndarray
+    coherence : dict
         Response name -> ordinary coherence (0-1).
     segment_s : float
         Length of one averaged segment (s); the line spacing is its inverse.
@@ -96,7 +96,7 @@ def estimate_h1(excitation: np.ndarray, responses: Mapping[str, np.ndarray],
     ----------
     excitation : ndarray
         The force (N), one sample per ``1 / sample_rate_hz``.
-    responses : mapping of str to ndarray
+    responses : mapping
         Response name -> samples of the same length (e.g. m/s^2).
     sample_rate_hz : float
         Samples per second.

@@ -1,9 +1,9 @@
 """Identification of a feeder from lab data: FRFs, modes, mode-shape ratios, measured-data file.
 
 :func:`identify` takes a :class:`~feeder_model.measurement.records.TimeRecord` (an impact
-series or a drive sweep: H1 FRFs with coherence, :mod:`.frf`) or a
+series or a drive sweep: H1 FRFs with coherence, :mod:`feeder_model.measurement.frf`) or a
 :class:`~feeder_model.measurement.records.FrfRecord` (FRFs measured elsewhere), finds the modes
-(:mod:`.modal`) and numbers them 1-3, and returns an :class:`Identification`, whose
+(:mod:`feeder_model.measurement.modal`) and numbers them 1-3, and returns an :class:`Identification`, whose
 :meth:`~Identification.measured_document` is the file ``feeder-model calibrate`` reads.
 
 Responses are named by the acceleration keys of ``predict``
@@ -40,13 +40,13 @@ class Identification:
     ----------
     source, excitation : str
         The data file and the excitation channel.
-    responses : dict of str to str
+    responses : dict
         Quantity -> channel.
     band_hz : tuple of float
         The analysis band (Hz).
     frequency_hz : ndarray
         FRF lines (Hz).
-    frfs, coherence : dict of str to ndarray
+    frfs, coherence : dict
         By quantity: H1 (or the file's FRFs) and their coherence.
     segment_s, averages : float or None, int or None
         Welch segment and number of averages (None for FRFs read from a file).
@@ -60,7 +60,7 @@ class Identification:
         Entries ``{"mode", "ratio", "value"}`` of the measured-data format.
     fitted_frequency_hz : ndarray
         Lines of the fitted FRFs (Hz).
-    fitted : dict of str to ndarray
+    fitted : dict
         By quantity: the FRF synthesized from the identified modes and residuals (LSFD).
     """
 
@@ -168,7 +168,7 @@ def identify(record, excitation: str, responses: Mapping[str, str],
     record : TimeRecord or FrfRecord
     excitation : str
         The force channel (N) of a time record; for an FRF record its reference.
-    responses : mapping of str to str
+    responses : mapping
         Quantity (one of :data:`RESPONSE_QUANTITIES`) -> channel.
     band_hz : (float, float), optional
         Analysis band (Hz); default the part of :data:`DEFAULT_BAND_HZ` that the excitation
@@ -177,7 +177,7 @@ def identify(record, excitation: str, responses: Mapping[str, str],
     segment_s : float, optional
         Welch segment (s) of a time record; default
         :func:`~feeder_model.measurement.frf.default_segment_s`.
-    nominal_frequencies_hz : sequence of 3 float, optional
+    nominal_frequencies_hz : sequence of float, optional
         A model's natural frequencies: each identified mode takes the number of the nearest
         (default: ascending order from mode 1).
     base_sensor_radius, bowl_sensor_radius : float, optional

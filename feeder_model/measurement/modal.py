@@ -5,7 +5,7 @@ Method
 1. **Peak picking** locates the candidate modes: the peaks of the mean over the responses of
    ``gamma^2 |H| / omega^2`` (the receptance, in which low modes are not dwarfed by high
    ones, weighted by the coherence ``gamma^2`` so that noise makes no peaks), each channel
-   scaled to its maximum, inside the analysis band; the most prominent :data:`MAX_MODES`
+   scaled to its maximum, inside the analysis band; the most prominent ``MAX_MODES``
    are kept (the model has three degrees of freedom).
 2. **LSCF** (least-squares complex frequency domain, Guillaume et al. 2003; the
    implementation of sdypy-EMA, ``sdypy.EMA.Model``) fits a common-denominator model
@@ -72,16 +72,16 @@ class IdentifiedMode:
         The FRF peak it was picked from (Hz).
     resolved : bool
         Whether the record resolves it (see the module docstring).
-    coherence : dict of str to float
+    coherence : dict
         Coherence of each response at the natural frequency (None where unknown).
-    constants : dict of str to complex
+    constants : dict
         LSFD modal constant ``A`` of each response, in the accelerance form
         ``H = (j omega)^2 sum_r [A_r / (j omega - lambda_r) + conj]`` (m/N/s, rad/N/s).
-    dominance : dict of str to float
+    dominance : dict
         ``|mode term| / |H|`` of each response at the natural frequency: near 1 where the
         mode dominates that channel's response, small where the channel hardly moves in it
         (its constant, and a ratio with it, is then unreliable).
-    visibility : dict of str to float
+    visibility : dict
         The mode's peak in each response's receptance (``|mode term| / omega_n^2`` at its
         natural frequency) over the largest peak of any identified mode in that response: a
         channel that barely sees the mode has a small one.
@@ -134,9 +134,9 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
     ----------
     frequency_hz : ndarray
         Uniformly spaced frequency lines (Hz), from 0 or above.
-    frfs : dict of str to ndarray
+    frfs : dict
         Response name -> complex accelerance ((m/s^2)/N or (rad/s^2)/N).
-    coherence : dict of str to ndarray
+    coherence : dict
         Response name -> coherence at the same lines (a missing name: unknown).
     band : tuple of float
         ``(low, high)``: the analysis band (Hz).
@@ -146,7 +146,7 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
     modes : list of IdentifiedMode
     fitted_frequency_hz : ndarray
         The lines of the analysis band (Hz).
-    fitted : dict of str to ndarray
+    fitted : dict
         Response name -> the LSFD synthesis of the FRF (modes and residuals) at those lines.
 
     Raises

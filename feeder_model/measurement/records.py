@@ -1,6 +1,7 @@
 """Lab data in memory: sampled time series and measured FRFs, SI units.
 
-Readers (:mod:`.readers`) return one of these; :mod:`.identify` takes either.
+Readers (:mod:`feeder_model.measurement.readers`) return one of these;
+:mod:`feeder_model.measurement.identify` takes either.
 """
 
 from __future__ import annotations
@@ -31,9 +32,9 @@ class TimeRecord:
         Where the data came from (file name), for messages.
     sample_rate_hz : float
         Samples per second.
-    channels : mapping of str to ndarray
+    channels : mapping
         Channel name -> samples (one length), in SI units (m/s^2, N, ...).
-    units : mapping of str to str
+    units : mapping
         Channel name -> unit after conversion to SI ("" when the file gave none).
     """
 
@@ -65,9 +66,9 @@ class FrfRecord:
         The excitation the FRFs are referred to (e.g. a UFF reference node).
     frequency_hz : ndarray
         Frequency lines (Hz), ascending, uniformly spaced.
-    frfs : mapping of str to ndarray
+    frfs : mapping
         Response channel -> complex FRF ((m/s^2)/N or (rad/s^2)/N) at ``frequency_hz``.
-    coherence : mapping of str to ndarray
+    coherence : mapping
         Response channel -> ordinary coherence (0-1), where the file had it.
     """
 
