@@ -464,6 +464,12 @@ def test_a_restarted_sim_gets_a_clean_restart_over_dds(tmp_path):
         assert harness.spin_until(lambda: log.t >= first_tracking + 3.0, 30.0)
         status, _ = sims[0].stop(sig=signal.SIGTERM)
         assert status == 0
+        # The restart comes after the controller noticed the loss and ramped its force to 0:
+        # a feeder restarted within the ramp-down runs the ramp's last command until its first
+        # measurement reaches the controller (the controller cannot know of it before).
+        ramp_from = len(log.force)
+        assert harness.spin_until(lambda: any(f == 0.0 for _, f in log.force[ramp_from:]),
+                                  60.0), "the controller never ramped the force down to 0"
         before = (len(log.drive), len(log.diagnostics), len(log.model_parts_mass))
         sims.append(Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file",
                          sim_file))

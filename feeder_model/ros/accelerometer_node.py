@@ -29,7 +29,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from feeder_model.control.stream_lockin import AccelerometerSettings, StreamLockIn
 from feeder_model.core.errors import FeederModelError
 from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
-from feeder_model.ros.sim_node import MEASUREMENT_QOS, declare_settings
+from feeder_model.ros.sim_node import MeasurementPublishers, declare_settings
 
 NODE_NAME = "feeder_accelerometer_node"
 #: The raw stream: 1-10 kHz of one-sample messages; keep a second of them queued.
@@ -61,18 +61,13 @@ class AccelerometerNode(Node):
 
     def __init__(self, node_name: str = NODE_NAME, **kwargs):
         super().__init__(node_name, **kwargs)
-        from geometry_msgs.msg import AccelStamped, Vector3Stamped
         from sensor_msgs.msg import Imu
         from std_msgs.msg import Float64, Header
         self.settings = AccelerometerSettings.from_mapping(
             declare_settings(self, AccelerometerSettings))
         s = self.settings
         self.lockin = StreamLockIn(s.lockin_periods, s.stale_after_s, s.initial_frequency)
-        self._accel_msg, self._phase_msg = AccelStamped(), Vector3Stamped()
-        self._accel_pub = self.create_publisher(AccelStamped, "measurement/bowl_acceleration",
-                                                MEASUREMENT_QOS)
-        self._phase_pub = self.create_publisher(Vector3Stamped, "measurement/bowl_phase",
-                                                MEASUREMENT_QOS)
+        self._measurement = MeasurementPublishers(self)
         self._subs = (
             self.create_subscription(Imu, "sensor/bowl_imu", self.on_sample, SAMPLE_QOS),
             self.create_subscription(Header, "drive/sync", self.on_sync, SAMPLE_QOS),
@@ -114,13 +109,7 @@ class AccelerometerNode(Node):
             self.get_logger().warn(f"measurement stale: {meas.reason}",
                                    throttle_duration_sec=1.0)
             return
-        stamp = now.to_msg()
-        a, p = self._accel_msg, self._phase_msg
-        a.header.stamp = p.header.stamp = stamp
-        a.accel.linear.z, a.accel.linear.y = meas.vertical, meas.tangential
-        p.vector.z, p.vector.y = meas.vertical_phase_deg, meas.tangential_phase_deg
-        self._accel_pub.publish(a)
-        self._phase_pub.publish(p)
+        self._measurement.publish(now.to_msg(), meas)
 
 
 def main(args=None) -> int:

@@ -51,6 +51,33 @@ NODE_NAME = "feeder_sim_node"
 MODEL_NODE_NAME = "feeder_model_node"
 MEASUREMENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST)
+
+
+class MeasurementPublishers:
+    """The lock-in measurement topics, as the virtual feeder and a real accelerometer publish
+    them: ``measurement/bowl_acceleration`` (AccelStamped: ``linear.z`` vertical, ``linear.y``
+    tangential amplitude, m/s^2) and ``measurement/bowl_phase`` (Vector3Stamped: ``z``, ``y``
+    their phases relative to the drive force, deg)."""
+
+    def __init__(self, node: Node):
+        from geometry_msgs.msg import AccelStamped, Vector3Stamped
+        self._accel_msg, self._phase_msg = AccelStamped(), Vector3Stamped()
+        self.accel = node.create_publisher(AccelStamped, "measurement/bowl_acceleration",
+                                           MEASUREMENT_QOS)
+        self.phase = node.create_publisher(Vector3Stamped, "measurement/bowl_phase",
+                                           MEASUREMENT_QOS)
+
+    def publish(self, stamp, meas) -> None:
+        """Publish one measurement (``vertical``, ``tangential``, ``vertical_phase_deg``,
+        ``tangential_phase_deg``) stamped ``stamp`` (builtin_interfaces/Time)."""
+        a, p = self._accel_msg, self._phase_msg
+        a.header.stamp = p.header.stamp = stamp
+        a.accel.linear.z, a.accel.linear.y = meas.vertical, meas.tangential
+        p.vector.z, p.vector.y = meas.vertical_phase_deg, meas.tangential_phase_deg
+        self.accel.publish(a)
+        self.phase.publish(p)
+
+
 #: The raw stream (publish_raw): up to a second of 10 kHz samples queued.
 RAW_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
                      history=HistoryPolicy.KEEP_LAST)
@@ -139,19 +166,15 @@ class FeederSimNode(Node):
     def __init__(self, node_name: str = NODE_NAME,
                  params_files: Optional[Sequence[str]] = None, **kwargs):
         super().__init__(node_name, **kwargs)
-        from geometry_msgs.msg import AccelStamped, Vector3Stamped
+        from geometry_msgs.msg import Vector3Stamped
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64
         files = rp.params_files_from_args() if params_files is None else params_files
         self.settings = SimSettings.from_mapping(declare_settings(self, SimSettings, files))
         model = model_from_params_files(files, model_node_fqn(self))
         self.sim = VirtualFeeder(model, self.settings)
-        self._accel_msg, self._phase_msg = AccelStamped(), Vector3Stamped()
+        self._measurement = MeasurementPublishers(self)
         self._mass_msg, self._clock_msg = Float64(), Clock()
-        self._accel_pub = self.create_publisher(AccelStamped, "measurement/bowl_acceleration",
-                                                MEASUREMENT_QOS)
-        self._phase_pub = self.create_publisher(Vector3Stamped, "measurement/bowl_phase",
-                                                MEASUREMENT_QOS)
         self._mass_pub = self.create_publisher(Float64, "simulation/parts_mass",
                                                MEASUREMENT_QOS)
         self._drive_msg = Vector3Stamped()
@@ -227,7 +250,7 @@ class FeederSimNode(Node):
     def on_tick(self) -> None:
         wanted = self.settings.wait_for_subscribers
         if wanted:
-            if (self._phase_pub.get_subscription_count() < wanted
+            if (self._measurement.phase.get_subscription_count() < wanted
                     or any(sub.get_publisher_count() == 0 for sub in self._drive_subs)):
                 return  # feeder time holds at 0 until the controller (and others) listen
             self.get_logger().info(f"{wanted} subscriber(s) to measurement/bowl_phase "
@@ -245,12 +268,7 @@ class FeederSimNode(Node):
             stamp = self.get_clock().now().to_msg()
         if self._raw is not None:
             self._publish_raw(stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
-        a, p = self._accel_msg, self._phase_msg
-        a.header.stamp = p.header.stamp = stamp
-        a.accel.linear.z, a.accel.linear.y = meas.vertical, meas.tangential
-        p.vector.z, p.vector.y = meas.vertical_phase_deg, meas.tangential_phase_deg
-        self._accel_pub.publish(a)
-        self._phase_pub.publish(p)
+        self._measurement.publish(stamp, meas)
         self._mass_msg.data = meas.parts_mass
         self._mass_pub.publish(self._mass_msg)
         d = self._drive_msg
