@@ -33,8 +33,10 @@ def read_bag(path):
 def test_bag_round_trip(run, tmp_path):
     """Every sample is one message on each topic, stamped with the simulation time (header and
     log time), the values those of the run (AccelStamped linear.z vertical, linear.y tangential,
-    angular.z angular; WrenchStamped force.z, force.y, torque.z). Catches swapped axes, a
-    dropped first sample, stamps in s instead of ns, and a lost sign."""
+    angular.z angular; WrenchStamped force.z, force.y, torque.z; every axis of both
+    accelerations and the drive frequency compared). Catches swapped axes, a dropped first
+    sample, stamps in s instead of ns, a lost sign, and the drive frequency carrying the
+    force."""
     path = bags.write_mcap(run, tmp_path / "run.mcap", description={"waveform": "half_wave"})
     header, summary, metadata, messages = read_bag(path)
     assert header.profile == "ros2"
@@ -53,11 +55,15 @@ def test_bag_round_trip(run, tmp_path):
     assert [m.accel.angular.z for _, m in bowl] == a["bowl_angular"].tolist()
     base = messages["/simulation/base_acceleration"]
     assert [m.accel.linear.z for _, m in base] == a["base_vertical"].tolist()
+    assert [m.accel.linear.y for _, m in base] == a["base_tangential"].tolist()
+    assert [m.accel.angular.z for _, m in base] == a["base_angular"].tolist()
     floor = messages["/simulation/floor_force"]
     assert [m.wrench.force.z for _, m in floor] == run.floor_force["vertical"].tolist()
     assert [m.wrench.force.y for _, m in floor] == run.floor_force["tangential"].tolist()
     assert [m.wrench.torque.z for _, m in floor] == run.floor_force["torque"].tolist()
     assert [m.data for _, m in messages["/simulation/drive_force"]] == run.drive_force.tolist()
+    # the commanded 49 Hz (hand), not the force nor another column
+    assert [m.data for _, m in messages["/simulation/drive_frequency"]] == [49.0] * n
     assert bowl[0][1].header.frame_id == "feeder_base"
     # what rosbag2 needs: ros2msg schemas, cdr channels with offered_qos_profiles, ROS_DISTRO
     for channel in summary.channels.values():
@@ -94,3 +100,22 @@ def test_embedded_definitions_equal_installed_ros_msgs(name, monkeypatch):
 def test_unwritable_path_is_one_line_error(run, tmp_path):
     with pytest.raises(feeder_model.SimulationError, match=r"^mcap='.*': cannot write"):
         bags.write_mcap(run, tmp_path / "missing" / "run.mcap")
+
+
+def test_bag_of_a_swept_drive_carries_the_schedule(tmp_path):
+    """A sweep 45 -> 50 Hz and 100 -> 200 N over 40 ms: /simulation/drive_frequency is
+    45 + 125 t Hz at every sample (the schedule's straight line, by hand), the force channel
+    the run's force, whose envelope is 100 + 2500 t N. Bugs caught: the frequency channel
+    carrying the force (or the envelope), a frequency written once and held, stamps and
+    values shifted by a sample."""
+    run = feeder_model.load("bfv").simulate(
+        0.04, 5000.0, schedule=[(0.0, 45.0, 100.0), (0.04, 50.0, 200.0)])
+    path = bags.write_mcap(run, tmp_path / "sweep.mcap")
+    _, _, _, messages = read_bag(path)
+    frequency = messages["/simulation/drive_frequency"]
+    t = np.array([stamp * 1e-9 for stamp, _ in frequency])
+    assert t == pytest.approx(np.arange(201) / 5000.0, abs=1e-12)
+    assert [m.data for _, m in frequency] == pytest.approx(45.0 + 125.0 * t, rel=1e-12)
+    force = [m.data for _, m in messages["/simulation/drive_force"]]
+    assert force == run.drive_force.tolist()
+    assert np.all(np.abs(force) <= 100.0 + 2500.0 * t + 1e-9)

@@ -128,3 +128,33 @@ def test_docstring_example():
     import doctest
     import feeder_model.control.lockin
     assert doctest.testmod(feeder_model.control.lockin).failed == 0
+
+
+@pytest.mark.parametrize("capacity, chunks", [
+    (10, [3, 4, 5, 6, 7, 1, 9, 2, 8, 10, 3, 3, 3, 3, 3, 3, 11, 1, 1]),
+    (7, [1] * 30 + [6, 6, 6, 2, 5]),
+])
+def test_sample_buffer_keeps_the_newest_samples_in_order_across_wraps(capacity, chunks):
+    """Fed a ramp 0, 1, 2, ... in chunks of every size (below, at and above the capacity), the
+    buffer always holds the newest samples in order: ``get`` equals the tail of the whole
+    stream (kept here with plain lists), at least ``min(capacity, samples so far)`` of them,
+    every signal aligned. The chunk sizes force a compaction after wraps at every offset.
+    Bugs caught: a compaction off by one (a repeated or a skipped sample at the seam, or the
+    newest sample dropped), a compaction that keeps fewer than ``capacity - k`` samples (a
+    lock-in window cut short), signals shifted against each other."""
+    from feeder_model.control.lockin import SampleBuffer
+    buffer = SampleBuffer(capacity, names=("phase", "acceleration"))
+    stream = []
+    compactions = 0
+    for k in chunks:
+        start = len(stream)
+        values = np.arange(start, start + k, dtype=float)
+        before = len(buffer)
+        buffer.extend(phase=values, acceleration=-values)
+        stream.extend(values.tolist())
+        compactions += len(buffer) < before + k
+        n = len(buffer)
+        assert min(capacity, len(stream)) <= n <= 2 * capacity
+        assert buffer.get("phase").tolist() == stream[-n:]
+        assert buffer.get("acceleration").tolist() == [-v for v in stream[-n:]]
+    assert compactions >= 3  # the compaction branch was reached, after wraps

@@ -65,6 +65,27 @@ def test_half_wave_rms_from_parseval(bfv):
     assert rms == pytest.approx(325.0 * math.sqrt(3 / 16), rel=1e-7)
 
 
+@pytest.mark.parametrize("waveform", ["half_wave", "full_wave"])
+def test_rms_includes_the_mean(bfv, waveform):
+    """Parseval with the DC term: the reported RMS of every output equals the RMS of the
+    periodic signal itself (the mean of its square over one period, by quadrature on 4096
+    equally spaced points of s.at, which test_harmonic_superposition_equals_long_simulation ties
+    to the simulation), and for the bowl's displacement, whose mean is the static gap of
+    test_half_wave_static_part, the mean's share is far above the tolerance.
+    Bug caught: the RMS summed over n >= 1 only (the DC term dropped: only the sine, which has
+    none, was checked), or the DC term halved like the harmonics."""
+    s = periodic_steady_state(bfv, 49.0, waveform=waveform)
+    t = np.arange(4096) / (4096 * 49.0)
+    for group in ("displacement", "acceleration", "floor_force"):
+        for key in s.rms[group]:
+            signal = s.at(group, key, t)
+            quadrature = math.sqrt(np.mean(signal ** 2))
+            assert s.rms[group][key] == pytest.approx(quadrature, rel=1e-9, abs=1e-15), key
+    zp = s.at("displacement", "zp", t)
+    ac_only = math.sqrt(np.mean((zp - np.mean(zp)) ** 2))
+    assert s.rms["displacement"]["zp"] > (1 + 1e-3) * ac_only
+
+
 @pytest.mark.parametrize("waveform", ["sine", "half_wave", "full_wave"])
 def test_settling_time_equals_simulated(bfv, waveform):
     """The settling time from the modal decay (closed form) equals the last time the simulated

@@ -165,7 +165,7 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
         for value in values:  # full speed: no pause between commands
             msg.data = value
             attacker.frequency.publish(msg)
-        sent_ns = time.time_ns()
+        sent_ns = time.time_ns()  # after the newest was sent: a late reading only spares stamps
         sent_s = time.monotonic() - start
         assert attacker.ros.spin_until(
             lambda: attacker.bowl.messages
@@ -284,9 +284,11 @@ def test_parameter_updates_under_load_are_atomic(capsys):
             attacker.frequency.publish(msg)
             if step % 100 == 50 and pending is None and len(results) < len(updates):
                 name, value = updates[len(results)]
+                # the window opens before the request is sent: a node may apply the update
+                # before call_async returns, and its predictions stamped then are legitimate
+                sent_ns = time.time_ns()
                 pending = (name, value, service.call_async(SetParameters.Request(
-                    parameters=[Parameter(name, value=value).to_parameter_msg()])),
-                    time.time_ns())
+                    parameters=[Parameter(name, value=value).to_parameter_msg()])), sent_ns)
             end = time.monotonic() + 0.005
             while time.monotonic() < end:
                 attacker.ros.executor.spin_once(timeout_sec=0.001)

@@ -290,3 +290,27 @@ def test_time_domain_bench_runs_tiny():
     r = bench.bench_time_domain(duration_s=0.2, rate_hz=10_000.0, repeats=1, lsim_repeats=1)
     assert r["samples"] == 2001
     assert max(r["agreement_worst_relative_error"].values()) < 1e-3
+
+
+def test_set_waveform_takes_the_new_force_at_once(bfv):
+    """At rest at drive phase pi, a sine drive pushes -325 N; switched to the half wave before
+    the first step, the force of the current sample is max(0, cos pi)^2 325 N = 0 (hand), and
+    the next 400 samples follow the ODE of the half-wave force 325 max(0, cos(pi + w t))^2
+    from rest (scipy, tight tolerances); switched to the full wave instead it pushes
+    cos(pi)^2 325 = +325 N. Bug caught: ``set_waveform`` keeping the old waveform's force for the current sample (-325 N pushed through the first step: a kick the
+    real drive never gave), or switching only from the next sample on."""
+    stepper = TimeStepper(bfv, 5000.0, 49.0, magnet_force=325.0, phase_rad=math.pi)
+    assert stepper.sample().drive_force[0] == pytest.approx(-325.0, rel=1e-12)
+    stepper.set_waveform("half_wave")
+    assert stepper.sample().drive_force[0] == pytest.approx(0.0, abs=1e-12)
+    chunk = stepper.advance(400)
+    omega = 2 * math.pi * 49.0
+
+    def half_wave(t):
+        return 325.0 * max(math.cos(math.pi + omega * t), 0.0) ** 2
+    ref = ode_reference(bfv, half_wave, np.concatenate(([0.0], chunk.time)), 2e-5)
+    peak = np.max(np.abs(ref["zp"]))
+    assert np.max(np.abs(chunk.displacement["zp"] - ref["zp"][1:])) < 1e-5 * peak
+    other = TimeStepper(bfv, 5000.0, 49.0, magnet_force=325.0, phase_rad=math.pi)
+    other.set_waveform("full_wave")
+    assert other.sample().drive_force[0] == pytest.approx(325.0, rel=1e-12)

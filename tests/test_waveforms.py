@@ -42,10 +42,18 @@ def test_highest_significant_harmonic():
 def test_schedule_phase_is_the_exact_integral():
     """Phase of a piecewise-linear frequency = 2 pi x trapezoid areas (hand-computed: 0 -> 1 s
     40 -> 60 Hz is 50 cycles, then 60 Hz for 0.5 s is 30 more). Before the first row the first
-    row's values hold."""
+    row's values hold.
+
+    Inside the ramp (a nonzero slope and a nonzero time since the knot), by hand: at 1.0 s,
+    20 + (40 + 50) / 2 x 0.5 = 42.5 cycles; at 1.25 s, 20 + (40 + 55) / 2 x 0.75 = 55.625; at
+    0.25 s (held 40 Hz) 10. Bugs caught: the quadratic term without its 1/2 (43.75, 57.5),
+    the slope of the next segment or none (40.0, 50.0), the knot's frequency taken at the end
+    of the step (45.0), the time since the knot measured from 0."""
     s = DriveSchedule.from_rows([(0.5, 40.0, 100.0), (1.5, 60.0, 200.0)])
     assert s.phase_at(np.array([0.5, 1.5, 2.0])) / (2 * math.pi) == pytest.approx(
         [20.0, 70.0, 100.0], rel=1e-14)
+    assert s.phase_at(np.array([0.25, 1.0, 1.25])) / (2 * math.pi) == pytest.approx(
+        [10.0, 42.5, 55.625], rel=1e-14)
     assert s.force_at(np.array([0.0, 1.0, 3.0])) == pytest.approx([100.0, 150.0, 200.0])
 
 
@@ -84,3 +92,16 @@ def test_program_envelope_ramp_times_schedule():
                             schedule=[(0.0, 49.0, 100.0), (2.0, 49.0, 300.0)])
     assert program.envelope_at(np.array([0.5, 1.0, 3.0])) == pytest.approx([75.0, 200.0, 300.0])
     assert program.settled_from_s == 2.0
+
+
+def test_constant_drive_settles_at_the_end_of_its_soft_start():
+    """A constant drive (one row, no schedule) with a 1.5 s soft start is constant from 1.5 s,
+    without one from 0 s; a schedule ending at 2 s with a 3 s ramp settles at 3 s (the later).
+    Bug caught: ``settled_from_s`` ignoring the ramp of a constant drive (0 s: the settling
+    time and the steady state of ``simulate`` would be taken from inside the ramp), or taking
+    the earlier of the two ends."""
+    assert drive_program("sine", 49.0, 100.0, ramp_s=1.5).settled_from_s == 1.5
+    assert drive_program("half_wave", 49.0, 100.0).settled_from_s == 0.0
+    program = drive_program("sine", None, 0.0, ramp_s=3.0,
+                            schedule=[(0.0, 49.0, 100.0), (2.0, 49.0, 300.0)])
+    assert program.settled_from_s == 3.0
