@@ -329,6 +329,29 @@ def test_feeder_convey_uses_the_bowl_motion_at_the_track_radius():
                                          "vibration_angle_deg"}
 
 
+def test_feeder_convey_sticks_with_the_static_friction_of_the_preset():
+    # BFV at 45 Hz, 100 N: Gamma < 1, the part slides and sticks in every period (a fifth of
+    # the period sliding), so mu_s matters: with the preset's mu_s = 0.5 it creeps up the
+    # track at +0.22 mm/s, with mu_s = mu_k = 0.4 it slides down at -0.10 mm/s. Expected: the
+    # independent fixed-step (Moreau-Jean) reference on the bowl's motion at the track radius,
+    # with the preset's mu_s, to 2e-3 (10^4 steps per period miss by ~7e-4 here).
+    # Bug caught: the feeder-level path dropping static_friction_coefficient (mu_s = mu_k, the
+    # hopping test above cannot tell), or passing mu_k as mu_s.
+    model = feeder_model.load("bfv")
+    p = model.params
+    assert (p.friction_coefficient, p.static_friction_coefficient) == (0.4, 0.5)
+    _, _, zp, theta_p = model.predict(45.0, 100.0).response
+    kw = dict(track_angle_deg=p.track_angle_deg, friction=0.4, restitution=p.restitution,
+              steps_per_period=10_000, transient_periods=10, measured_periods=2)
+    stick = fixed_step_velocity(45.0, zp, p.track_radius * theta_p, static_friction=0.5, **kw)
+    slip = fixed_step_velocity(45.0, zp, p.track_radius * theta_p, static_friction=0.4, **kw)
+    assert stick > 1e-4 and slip < -5e-5   # the two frictions give opposite directions
+    result = model.convey(45.0, 100.0)
+    assert result.regime == "sliding" and result.flight_fraction == 0.0
+    assert result.mean_velocity == pytest.approx(stick, rel=2e-3)
+    assert result.feed_rate == pytest.approx(60.0 * stick / p.part_pitch, rel=2e-3)
+
+
 def test_track_motion_angle_and_phase_of_straight_line_vibration():
     # In-phase x = 3 z: straight line at atan(1/3) = 18.43 deg, phase 0; anti-phase: -18.43
     # deg, phase 180. Bug caught: the angle of the amplitudes without the phase's sign.
