@@ -258,3 +258,40 @@ def test_options_and_files_are_read():
                              "-r", "drive/frequency:=cmd"])
     assert (options.managed, options.autostart, options.skip_invalid) == (True, True, True)
     assert options.files == ["a.yaml", "b.yaml"]
+
+
+def test_autostart_after_a_failed_configure_is_a_bad_section(tmp_path):
+    """--managed --autostart with a section the managed node accepts at construction but
+    refuses at configure (base_mass -1: lifecycle nodes validate on configure): without
+    --skip-invalid start-up stops naming the section and the key; with it, the section is
+    skipped (not in the line's feeders, named in line.skipped) and the good feeders are
+    active. Built in-process with build_line (what feeder_line runs). Bug caught: the line
+    ignoring the failed configure and activating the unconfigured node anyway, or counting it
+    among the running feeders (its diagnostics would say OK for a feeder that predicts
+    nothing)."""
+    from feeder_model.core.errors import FeederConfigError
+    from feeder_model.ros.line import build_line
+    feeders = [("/line1/feeder_a", "bfv", {}), ("/line1/feeder_b", "bft", {"base_mass": "-1.0"}),
+               ("/line1/feeder_c", "bft", {})]
+    path = str(write_line(tmp_path / "bad.yaml", feeders))
+    ros = RosHarness(args=["--ros-args", "--params-file", path])  # as feeder_line's rclpy.init
+    try:
+        with pytest.raises(FeederConfigError) as error:
+            build_line([path], managed=True, autostart=True, context=ros.context)
+        assert str(error.value).startswith("section /line1/feeder_b/feeder_model_node: ")
+        line = build_line([path], managed=True, autostart=True, skip_invalid=True,
+                          context=ros.context)
+        try:
+            assert [n.get_namespace() for n in line.feeders] == ["/line1/feeder_a",
+                                                                 "/line1/feeder_c"]
+            assert list(line.skipped) == ["/line1/feeder_b/feeder_model_node"]
+            assert "configure failed" in line.skipped["/line1/feeder_b/feeder_model_node"]
+            assert [n.state for n in line.feeders] == ["active", "active"]
+            status = line.status_node.status()
+            assert status.level == DiagnosticStatus.ERROR
+            assert {v.key: v.value for v in status.values}["feeders"] == "2"
+        finally:
+            for node in line.nodes:
+                node.destroy_node()
+    finally:
+        ros.close()
