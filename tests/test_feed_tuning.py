@@ -224,3 +224,24 @@ def test_cli_missing_track_key_exit_2(capsys, tmp_path, bfv):
                           "--target-feed-rate", "100")
     assert status == 2 and "track_radius: missing" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_the_two_objectives_pick_their_own_least_drive_above_the_resonance(bfv):
+    # In 54-70 Hz (above the BFV's 51.6 Hz mode) the least magnet force is at the band's low
+    # end (near the resonance: ~261 N at 54 Hz) and the least floor force at its top (~1720 N
+    # at 70 Hz, but a smaller floor force: the mounts see less above the resonance). Each
+    # objective's pick is checked against the other end with the independent least force
+    # (ascending steps + bisection with model.convey) and floor forces from model.predict.
+    # Bug caught: the objectives swapped or one ignored (in 45-51 Hz both pick the same drive,
+    # so the tests above cannot tell).
+    band = (54.0, 70.0)
+    floor = tune_feed_rate(bfv, 100.0, band, objective="floor-force", points=17)
+    magnet = tune_feed_rate(bfv, 100.0, band, objective="magnet-force", points=17)
+    assert floor.frequency_hz == 70.0 and magnet.frequency_hz == 54.0
+    force_54 = _first_crossing(bfv, 54.0, 100.0, start=150.0)
+    force_70 = _first_crossing(bfv, 70.0, 100.0, start=1000.0)
+    assert magnet.magnet_force_n == pytest.approx(force_54, rel=1e-5)
+    assert floor.magnet_force_n == pytest.approx(force_70, rel=1e-5)
+    assert magnet.magnet_force_n < 0.5 * force_70
+    assert floor.floor_force_total < 0.8 * _floor_total(bfv, 54.0, force_54)
+    assert floor.floor_force_total == pytest.approx(_floor_total(bfv, 70.0, force_70), rel=1e-5)
