@@ -1,10 +1,12 @@
 """The feeder-model command line: JSON shapes, tables, and one-line errors with exit status 2."""
 
+import cmath
 import json
 import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import feeder_model
@@ -38,7 +40,45 @@ def test_predict_json_matches_the_api(capsys):
     assert set(data["acceleration"]) == {"base_vertical", "base_tangential", "base_angular",
                                          "bowl_vertical", "bowl_tangential", "bowl_angular"}
     assert set(data["floor_force"]) == {"vertical", "tangential", "torque"}
-    assert data == json.loads(json.dumps(feeder_model.load("bft").predict(49.3, 116).to_dict()))
+    # Every number from the equations of motion solved here, not from predict: the JSON
+    # carries the drive asked for (a rounded or default force would show), and the outputs of
+    # (K - w^2 M + i w C) q = 116 Q. Bug caught: the CLI printing another drive's response,
+    # the amplitude flag ignored, swapped or mislabelled keys, a phase in rad.
+    assert (data["frequency_hz"], data["magnet_force_n"]) == (49.3, 116.0)
+    expected = direct_response(feeder_model.load("bft"), 49.3, 116.0)
+    for group in ("displacement", "phase_deg", "acceleration", "floor_force"):
+        for key, value in expected[group].items():
+            assert data[group][key] == pytest.approx(value, rel=1e-9, abs=1e-12), (group, key)
+
+
+def direct_response(model, frequency_hz, force):
+    """Amplitudes, phases (deg), accelerations and floor forces of the 3-DOF model by a direct
+    complex solve with the modal damping matrix C = M Phi diag(2 zeta w) Phi^T M (built here),
+    the dependent twist theta_p = theta_b + c (zb - zp), the sensor and mount geometry."""
+    from feeder_model.core.matrices import dependent_twist_map
+    b, p = model.basis, model.params
+    vectors = b.mode_shapes[:3]
+    phi = vectors / np.sqrt(np.einsum("kj,kl,lj->j", vectors, b.mass, vectors))
+    c = b.mass @ phi @ np.diag(2.0 * b.damping * b.omega_n) @ phi.T @ b.mass
+    w = 2 * math.pi * frequency_hz
+    q = dependent_twist_map(b.constraint) @ np.linalg.solve(
+        b.stiffness - w * w * b.mass + 1j * w * c, b.excitation * force)
+    zb, theta_b, zp, theta_p = (abs(v) for v in q)
+    return {
+        "displacement": dict(zip(("zb", "theta_b", "zp", "theta_p"), (zb, theta_b, zp, theta_p))),
+        "phase_deg": {k: math.degrees(cmath.phase(v))
+                      for k, v in zip(("zb", "theta_b", "zp", "theta_p"), q)},
+        "acceleration": {"base_vertical": w * w * zb,
+                         "base_tangential": w * w * p.base_sensor_radius_m * theta_b,
+                         "base_angular": w * w * theta_b, "bowl_vertical": w * w * zp,
+                         "bowl_tangential": w * w * p.bowl_sensor_radius_m * theta_p,
+                         "bowl_angular": w * w * theta_p},
+        "floor_force": {"vertical": p.mount_count * p.mount_stiffness_vertical * zb,
+                        "tangential": (p.mount_count * p.mount_stiffness_horizontal
+                                       * p.mount_radius * theta_b),
+                        "torque": (p.mount_count * p.mount_stiffness_horizontal
+                                   * p.mount_radius ** 2 * theta_b)},
+    }
 
 
 def test_predict_amplitude_scales_linearly(capsys):
