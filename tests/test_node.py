@@ -6,6 +6,8 @@ import pytest
 
 from ros_support import Recorder, RosHarness  # noqa: I100  (skips the module without rclpy)
 
+from conveying_reference import REFERENCE_REL, reference_velocity  # noqa: E402
+
 import feeder_model  # noqa: E402
 from feeder_model.files.config_files import resolve_config  # noqa: E402
 
@@ -493,17 +495,19 @@ def test_conveying_and_feed_rate_follow_each_command(bfv_node):
     # Issue 10: the node publishes the parts' mean velocity and the feed rate of the model's
     # track (BFV preset: r_t 0.1605 m, alpha 3 deg, pitch 25 mm). Bugs caught: conveying of a
     # stale command, a feed rate not 60 v / pitch, angular velocity not v cos(alpha) / r_t.
+    # Expected velocities: the fixed-step reference (tests/conveying_reference.py), 5.8 mm/s
+    # at 49 Hz and 276 mm/s at 51 Hz.
     conveying_recorders(bfv_node)
-    model = feeder_model.load("bfv")
     for frequency in (49.0, 51.0):
         bfv_node.drive(frequency=frequency)
-        expected = model.convey(frequency)
+        velocity = reference_velocity("bfv", frequency)
         assert bfv_node.ros.spin_until(
             lambda: bfv_node.feed_rate.messages
-            and bfv_node.feed_rate.last.data == pytest.approx(expected.feed_rate, rel=1e-12))
+            and bfv_node.feed_rate.last.data == pytest.approx(60.0 * velocity / 0.025,
+                                                              rel=REFERENCE_REL))
         assert bfv_node.ros.spin_until(lambda: len(bfv_node.conveying) == len(bfv_node.feed_rate))
         twist = bfv_node.conveying.last.twist
-        assert twist.linear.x == pytest.approx(expected.mean_velocity, rel=1e-12)
+        assert twist.linear.x == pytest.approx(velocity, rel=REFERENCE_REL)
         assert bfv_node.feed_rate.last.data == pytest.approx(
             60.0 * twist.linear.x / 0.025, rel=1e-12)
         assert twist.angular.z == pytest.approx(

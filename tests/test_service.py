@@ -8,6 +8,8 @@ import math
 
 import pytest
 
+from conveying_reference import REFERENCE_REL, reference_feed_rate
+
 import feeder_model
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.node_settings import NodeSettings
@@ -192,16 +194,20 @@ def test_inactive_status_says_so(service):
 
 # ----------------------------------------------------------------------------- conveying
 def test_conveying_of_the_current_prediction_is_the_core_and_computed_once(service, bfv):
-    # Bug caught: conveying of a stale prediction, or recomputed (1 ms) for every status.
+    # Expected feed rates: the fixed-step reference (tests/conveying_reference.py) on the
+    # bowl's motion at the track radius, 662 parts/min at 51 Hz, 14 at 49 Hz (x47 apart).
+    # Bug caught: conveying of a stale prediction, or recomputed (1 ms) for every status, or
+    # of another track or drive (the default force not applied, the pitch in mm).
     assert service.conveying() is None  # no frequency yet
     service.frequency_command(51.0, 0.0)
     feed = service.conveying()
-    assert feed.feed_rate == bfv.convey(51.0).feed_rate
+    assert feed.feed_rate == pytest.approx(reference_feed_rate("bfv", 51.0), rel=REFERENCE_REL)
     assert feed.feed_rate == pytest.approx(60.0 * feed.mean_velocity / 0.025, rel=1e-12)
     assert service.conveying() is feed
     service.frequency_command(49.0, 0.1)
     assert service.conveying() is not feed
-    assert service.conveying().feed_rate == bfv.convey(49.0).feed_rate
+    assert service.conveying().feed_rate == pytest.approx(reference_feed_rate("bfv", 49.0),
+                                                          rel=REFERENCE_REL)
 
 
 def test_the_parts_angular_velocity_is_the_horizontal_track_velocity_over_the_radius():
