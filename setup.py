@@ -33,6 +33,8 @@ setup(
         # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
+        # scripts/mutation.sh: mutation testing of the physics and control modules
+        "mutation": ["mutmut>=3.8,<4"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Mutation testing (mutmut 3) of the physics and control modules with the fast tests that cover
+# them: every plausible one-line bug mutmut makes in a module (an operator, a constant, a
+# dropped argument, ...) must make one of that module's tests fail.
+#
+#   scripts/mutation.sh                  every module of the table below, one after the other
+#   scripts/mutation.sh control/lockin   one module (or several), by its path under feeder_model/
+#   scripts/mutation.sh --list           the modules and their test files
+#
+# Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
+# by git; the work tree is never modified), one test process at a time (--max-children 1: the
+# machine is shared), and prints mutmut's per-mutant results and a score line
+#   control/lockin: 97 mutants, 90 killed, 7 survived, 0 timeout, 0 other -> 92.8 %
+# Not part of the test suite (a module takes minutes to an hour). Needs the `mutation` extra
+# (scripts/setup_venv.sh installs it). Survivors: `cd .mutation/<module> && mutmut show NAME`.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+venv=$("$root/scripts/setup_venv.sh")
+children=${MUTATION_CHILDREN:-1}
+
+# module (under feeder_model/) -> the test files that exercise it (fast ones only)
+declare -A TESTS=(
+  [core/matrices]="tests/test_model_physics.py tests/test_model_paper.py"
+  [core/modal]="tests/test_model_physics.py tests/test_model_paper.py"
+  [core/outputs]="tests/test_model_physics.py tests/test_phases_and_outputs.py"
+  [core/drive]="tests/test_model_physics.py tests/test_phases_and_outputs.py tests/test_service.py"
+  [conveying/track]="tests/test_conveying.py"
+  [conveying/solver]="tests/test_conveying.py"
+  [dynamics/waveforms]="tests/test_waveforms.py tests/test_periodic.py"
+  [dynamics/periodic]="tests/test_periodic.py"
+  [dynamics/time_domain]="tests/test_time_domain.py"
+  [control/lockin]="tests/test_lockin.py"
+  [control/virtual_feeder]="tests/test_lockin.py"
+  [control/controller]="tests/test_controller.py"
+  [control/closed_loop]="tests/test_controller.py"
+)
+ORDER=(core/matrices core/modal core/outputs core/drive conveying/track conveying/solver
+       dynamics/waveforms dynamics/periodic dynamics/time_domain control/lockin
+       control/virtual_feeder control/controller control/closed_loop)
+
+if [ "${1:-}" = "--list" ]; then
+  for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}"; done
+  exit 0
+fi
+modules=("$@")
+[ ${#modules[@]} -gt 0 ] || modules=("${ORDER[@]}")
+for m in "${modules[@]}"; do
+  if [ -z "${TESTS[$m]:-}" ]; then
+    echo "mutation.sh: unknown module '$m' (see --list)" >&2
+    exit 2
+  fi
+done
+
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST PYTHONDONTWRITEBYTECODE=1
+for m in "${modules[@]}"; do
+  work="$root/.mutation/${m//\//_}"
+  rm -rf "$work"
+  mkdir -p "$work"
+  (cd "$root" && git ls-files -z | xargs -0 cp --parents -t "$work")
+  {
+    echo
+    echo "[mutmut]"
+    echo "source_paths = feeder_model/"
+    echo "only_mutate = feeder_model/$m.py"
+    echo "pytest_add_cli_args_test_selection ="
+    for t in ${TESTS[$m]}; do echo "    $t"; done
+    echo "pytest_add_cli_args ="
+    echo "    -p"
+    echo "    no:cacheprovider"
+    echo "    -q"
+  } >> "$work/setup.cfg"
+  echo "== $m (tests: ${TESTS[$m]})" >&2
+  (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" >"$work/run.log" 2>&1) \
+    || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
+         exit 1; }
+  (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
+  "$venv/bin/python" - "$m" "$work/results.txt" <<'EOF'
+import collections, sys
+module, path = sys.argv[1], sys.argv[2]
+counts = collections.Counter()
+for line in open(path, encoding="utf-8"):
+    if ":" in line and "__mutmut_" in line:
+        counts[line.rsplit(":", 1)[1].strip()] += 1
+total = sum(counts.values())
+killed = counts["killed"]
+survived = counts["survived"]
+timeout = counts["timeout"]
+other = total - killed - survived - timeout
+score = 100.0 * (killed + timeout) / total if total else float("nan")
+print(f"{module}: {total} mutants, {killed} killed, {survived} survived, {timeout} timeout, "
+      f"{other} other -> {score:.1f} %")
+EOF
+done
