@@ -34,12 +34,17 @@ declare -A TESTS=(
   [control/controller]="tests/test_controller.py"
   [control/closed_loop]="tests/test_controller.py"
 )
-ORDER=(core/matrices core/modal core/outputs core/drive conveying/track conveying/solver
-       dynamics/waveforms dynamics/periodic dynamics/time_domain control/lockin
-       control/virtual_feeder control/controller control/closed_loop)
+# and a pytest -k selection where a test file also holds slow tests (10 s simulations)
+declare -A SELECT=(
+  [dynamics/periodic]="not long_simulation and not settling_time_equals_simulated"
+  [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated"
+)
+ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
+       control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
+       conveying/solver dynamics/time_domain control/controller)
 
 if [ "${1:-}" = "--list" ]; then
-  for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}"; done
+  for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
   exit 0
 fi
 modules=("$@")
@@ -64,6 +69,7 @@ for m in "${modules[@]}"; do
     echo "only_mutate = feeder_model/$m.py"
     echo "pytest_add_cli_args_test_selection ="
     for t in ${TESTS[$m]}; do echo "    $t"; done
+    if [ -n "${SELECT[$m]:-}" ]; then echo "    -k"; echo "    ${SELECT[$m]}"; fi
     echo "pytest_add_cli_args ="
     echo "    -p"
     echo "    no:cacheprovider"
