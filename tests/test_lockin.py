@@ -10,7 +10,7 @@ import cmath
 import numpy as np
 import pytest
 
-from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.errors import FeederConfigError, SimulationError
 from feeder_model.control.lockin import LockIn, wrap_deg
 from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
 from feeder_model.dynamics.waveforms import harmonic_coefficients
@@ -158,3 +158,36 @@ def test_sample_buffer_keeps_the_newest_samples_in_order_across_wraps(capacity, 
         assert buffer.get("phase").tolist() == stream[-n:]
         assert buffer.get("acceleration").tolist() == [-v for v in stream[-n:]]
     assert compactions >= 3  # the compaction branch was reached, after wraps
+
+
+@pytest.mark.parametrize("angle, wrapped", [
+    (0.0, 0.0), (10.0, 10.0), (370.0, 10.0), (-350.0, 10.0), (180.0, 180.0), (-180.0, 180.0),
+    (540.0, 180.0), (-179.5, -179.5), (179.5, 179.5), (-0.5, -0.5), (719.25, -0.75),
+    (-1e-9, -1e-9),
+])
+def test_wrap_deg_maps_into_the_half_open_interval(angle, wrapped):
+    """wrap_deg into (-180, 180] (hand values): -180 becomes +180 (the interval is open below),
+    -179.5 and -0.5 stay. Bugs caught: a period other than 360 deg (370 -> 10 fails with 361),
+    the closed end at -180 instead of +180 (a < 0 instead of a <= 0), a shift applied to small
+    positive remainders (a <= 1 sends -179.5 to +180.5)."""
+    assert wrap_deg(angle) == pytest.approx(wrapped, abs=1e-9)
+
+
+@pytest.mark.parametrize("periods", [0, -3, 2.5, True, "5", None])
+def test_lock_in_periods_must_be_a_positive_integer(periods):
+    """The window length is a whole number of drive periods >= 1; anything else is refused
+    with a message naming the value. Bugs caught: 0 or a negative count accepted (``and``
+    for ``or`` in the check), a bool taken for 1, a float window."""
+    with pytest.raises(SimulationError, match=r"^lock-in periods=.*must be an integer >= 1"):
+        LockIn(periods)
+
+
+def test_lock_in_window_of_one_period_and_its_floor_of_four_samples():
+    """LockIn(1) and LockIn(2) are valid (the least window is one drive period); the window is
+    round(periods fs / f) samples, never fewer than 4: 1 period of 1 kHz at 4 kHz is 4, at
+    3 kHz (3 samples) still 4, 2 periods of 50 Hz at 5 kHz are 200. Bugs caught: one period
+    refused (periods <= 1 or < 2), a floor of 5, the window not rounded."""
+    assert LockIn(1).window_samples(1000.0, 4000.0) == 4
+    assert LockIn(1).window_samples(1000.0, 3000.0) == 4
+    assert LockIn(2).window_samples(50.0, 5000.0) == 200
+    assert LockIn(np.int64(3)).window_samples(49.0, 5000.0) == round(3 * 5000 / 49.0) == 306
