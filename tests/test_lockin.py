@@ -191,3 +191,23 @@ def test_lock_in_window_of_one_period_and_its_floor_of_four_samples():
     assert LockIn(1).window_samples(1000.0, 3000.0) == 4
     assert LockIn(2).window_samples(50.0, 5000.0) == 200
     assert LockIn(np.int64(3)).window_samples(49.0, 5000.0) == round(3 * 5000 / 49.0) == 306
+
+
+def test_lock_in_of_the_shortest_windows_by_hand():
+    """Hand values of A e^{i theta} = 2 sum w a e^{-i phi} / sum w with the Hann taper
+    w_k = sin^2(pi (k + 1/2) / n): two samples (w = [1/2, 1/2]) a = [1, 0] at phi = [0, pi/2]
+    give 2 x 0.5 = 1 at phase 0; three samples (w = [1/4, 1, 1/4]) a = [0, 1, 0] give
+    2 x 1 / 1.5 = 4/3, and a = [1, 0, 0] at phi = [pi/2, 0, 0] give 2 x 0.25 / 1.5 = 1/3 at
+    -90 deg; one sample is refused. Bugs caught: two samples refused (n <= 2), a taper shifted
+    by a sample (sin^2(pi (k - 1/2) / n) weighs [1/4, 1/4, 1]: 1/3 instead of 4/3), the
+    message lost."""
+    demod = LockIn(1)  # 1 kHz at 4 kHz: a 4-sample window, cut to the samples given
+    amp, phase = demod.demodulate([1.0, 0.0], [0.0, math.pi / 2], 1000.0, 4000.0)
+    assert (amp, phase) == (pytest.approx(1.0, rel=1e-12), pytest.approx(0.0, abs=1e-12))
+    amp, phase = demod.demodulate([0.0, 1.0, 0.0], [0.0, 0.0, 0.0], 1000.0, 4000.0)
+    assert (amp, phase) == (pytest.approx(4 / 3, rel=1e-12), pytest.approx(0.0, abs=1e-12))
+    amp, phase = demod.demodulate([1.0, 0.0, 0.0], [math.pi / 2, 0.0, 0.0], 1000.0, 4000.0)
+    assert (amp, phase) == (pytest.approx(1 / 3, rel=1e-12),
+                            pytest.approx(-math.pi / 2, rel=1e-12))
+    with pytest.raises(SimulationError, match=r"^lock-in: need at least 2 samples$"):
+        demod.demodulate([1.0], [0.0], 1000.0, 4000.0)
