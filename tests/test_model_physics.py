@@ -173,3 +173,26 @@ def test_mode_shapes_normalized_to_zb_equal_one(model):
 def test_response_to_dependent_twist_matches_constraint(model):
     zb, theta_b, zp, theta_p = model.predict(49.0).response
     assert theta_p == pytest.approx(theta_b + model.basis.constraint * (zb - zp), rel=1e-12)
+
+
+@pytest.mark.parametrize("diagonal, message", [
+    ((40.0, np.inf, 12.0), "bowl_inertia, spring_angle_deg, spring_radius: the mass matrix "
+                           "overflows"),
+    ((40.0, 1.5, np.nan), "bowl_inertia, spring_angle_deg, spring_radius: the mass matrix "
+                          "overflows"),
+    ((40.0, -1.5, 12.0), "base_mass, base_inertia, bowl_mass, bowl_inertia: the mass matrix is "
+                         "not positive definite"),
+    ((0.0, 1.5, 12.0), "base_mass, base_inertia, bowl_mass, bowl_inertia: the mass matrix is "
+                       "not positive definite"),
+])
+def test_a_mass_matrix_without_kinetic_energy_is_named(diagonal, message):
+    # The guard behind the parameter ranges: a mass matrix with an infinite or NaN entry, or
+    # one that is not positive definite (a body with no kinetic energy: no modes), is refused
+    # naming the parameters that build it. Bug caught: the guard's message lost or garbled
+    # (a user would see "None" instead of which keys to check), the Cholesky test dropped.
+    from feeder_model.core.errors import FeederConfigError
+    from feeder_model.core.matrices import _require_positive_definite
+    with pytest.raises(FeederConfigError) as error:
+        _require_positive_definite(np.diag(diagonal))
+    assert str(error.value) == message
+    _require_positive_definite(np.diag((40.0, 1.5, 12.0)))  # a real body passes
