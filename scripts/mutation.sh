@@ -62,6 +62,24 @@ for m in "${modules[@]}"; do
   rm -rf "$work"
   mkdir -p "$work"
   (cd "$root" && git ls-files -z | xargs -0 cp --parents -t "$work")
+  # mutmut runs, for each mutant, only the tests that called the mutated function in its
+  # stats run; a session- or module-scoped model fixture is built in the first test that uses
+  # it, so every later test would be left out (and the mutant "survive"). In the scratch copy
+  # the cheap model fixtures are made function-scoped (not where a costly module fixture, the
+  # closed loop's, depends on them).
+  case "$m" in
+    control/controller|control/closed_loop) ;;
+    *) "$venv/bin/python" - "$work/tests" <<'PY'
+import pathlib, re, sys
+pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
+for path in pathlib.Path(sys.argv[1]).glob("*.py"):
+    text = path.read_text(encoding="utf-8")
+    new = pattern.sub(r"@pytest.fixture\n\1", text)
+    if new != text:
+        path.write_text(new, encoding="utf-8")
+PY
+    ;;
+  esac
   {
     echo
     echo "[mutmut]"
