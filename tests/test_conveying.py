@@ -397,3 +397,54 @@ def test_track_parameters_are_validated_naming_the_key(key, value, fragment):
 def test_max_cycles_must_be_an_integer_of_at_least_4(bad):
     with pytest.raises(ConveyingError, match="^max_cycles="):
         convey(50.0, 1e-4, 3e-4, track_angle_deg=3.0, friction=0.4, max_cycles=bad)
+
+
+# ----------------------------------------------------------------------------- edge cases by hand
+def test_track_motion_of_one_axis_and_of_signed_zeros():
+    # Hand values. Pure tangential (z = 0): phase 0 (undefined, reported 0), angle 0; pure
+    # vertical (x = 0): angle 90 deg; x = 2i z: x leads by 90 deg; x = -i z: lags by 90; the
+    # anti-phase x = -3 z written with negative zero imaginary parts (cmath.phase gives
+    # -180) is reported +180, and x = -0.0 - 0.0i (atan2 gives -180 deg, half: -90) is 90 deg.
+    # Bugs caught: a zero test with ``and`` (a division by zero) or against 1, the -180 deg
+    # phase kept, the -90 deg vibration angle not folded into (-90, 90] or folded wrongly.
+    from feeder_model.conveying.track import track_motion
+    tangential_only = track_motion(0.0, 3e-4)
+    assert (tangential_only.phase_deg, tangential_only.vibration_angle_deg) == (0.0, 0.0)
+    assert tangential_only.tangential_m == 3e-4 and tangential_only.vertical_m == 0.0
+    vertical_only = track_motion(2e-4, 0.0)
+    assert (vertical_only.phase_deg, vertical_only.vibration_angle_deg) == (0.0, 90.0)
+    assert track_motion(1.0, 2j).phase_deg == pytest.approx(90.0, abs=1e-12)
+    assert track_motion(1j, 1.0).phase_deg == pytest.approx(-90.0, abs=1e-12)
+    assert track_motion(complex(1e-4, -0.0), complex(-3e-4, -0.0)).phase_deg == 180.0
+    assert track_motion(2e-4, complex(-0.0, -0.0)).vibration_angle_deg == 90.0
+
+
+def test_track_axes_of_a_level_track_and_the_throw_number_by_hand():
+    # Level track (alpha = 0, not the mirror helix): u_t = x, u_n = z. Throw number at 50 Hz,
+    # |u_n| = 1e-4 m on a 30 deg track: (2 pi 50)^2 1e-4 / (9.80665 cos 30 deg) = 1.16212.
+    # Bugs caught: the mirror (x -> -x) applied at alpha = 0, g / cos instead of g cos.
+    from feeder_model.conveying.track import throw_number
+    assert track_axes(1e-4, 3e-4, 0.0) == (3e-4, 1e-4)
+    assert throw_number(50.0, 1e-4, 30.0) == pytest.approx(
+        (2 * math.pi * 50.0) ** 2 * 1e-4 / (9.80665 * math.cos(math.radians(30.0))), rel=1e-12)
+    assert throw_number(50.0, 1e-4, 30.0) == pytest.approx(1.16212, rel=1e-5)
+
+
+def test_onset_factors_of_small_limits_and_amplitudes():
+    # The factor k = limit / amplitude (hand): backward slip with mu_s = 0.1 on 3 deg has a
+    # small positive limit g (0.1 cos 3 - sin 3) = 0.4661 m/s^2; with mu_s = 0.04 < tan 3 deg
+    # the part slides back at once (factor 0); a tiny normal motion (w^2 |u_n| = 0.0987 m/s^2)
+    # hops at k = g cos 3 / 0.0987 = 99.25; no normal motion never hops (inf).
+    # Bugs caught: limits below 1 m/s^2 or amplitudes below 1 m/s^2 treated as zero, the
+    # immediate onset reported as 1, a division by a zero amplitude.
+    a = math.radians(3.0)
+    w2 = (2 * math.pi * 50.0) ** 2
+    slow = onsets(50.0, 1e-6, 0.0, 3.0, 0.1)
+    assert slow.backward_slip == pytest.approx(G * (0.1 * math.cos(a) - math.sin(a)) / (w2 * 1e-6),
+                                               rel=1e-12)
+    assert slow.backward_slip == pytest.approx(0.46608 / 0.098696, rel=1e-4)
+    assert slow.hop == math.inf
+    assert onsets(50.0, 1e-6, 0.0, 3.0, 0.04).backward_slip == 0.0
+    tiny = onsets(50.0, 0.0, 1e-6, 3.0, 0.5)
+    assert tiny.hop == pytest.approx(G * math.cos(a) / (w2 * 1e-6), rel=1e-12)
+    assert tiny.hop == pytest.approx(99.25, rel=1e-3)
