@@ -196,3 +196,62 @@ def test_a_mass_matrix_without_kinetic_energy_is_named(diagonal, message):
         _require_positive_definite(np.diag(diagonal))
     assert str(error.value) == message
     _require_positive_definite(np.diag((40.0, 1.5, 12.0)))  # a real body passes
+
+
+def test_receptance_is_the_inverse_of_the_dynamic_stiffness(model):
+    # Independent path: H(w) = (K - w^2 M + i w C)^-1 by a direct matrix inverse, with the
+    # damping matrix C = M Psi diag(2 zeta_j w_j / M_j) Psi^T M built here, at frequencies
+    # below, at, between and above the modes. Bugs caught: the damping term's sign (a response
+    # leading the force), w instead of w^2, zeta / w_n, a factor 3 for 2 in the denominators.
+    b = model.basis
+    psi = b.mode_shapes[:3]
+    c = b.mass @ psi @ np.diag(2 * b.damping * b.omega_n / b.modal_masses) @ psi.T @ b.mass
+    frequencies = np.array([0.5, 3.0, *b.natural_frequencies_hz, 30.0, 49.0, 80.0])
+    h = b.receptance(2 * np.pi * frequencies)
+    for k, f in enumerate(frequencies):
+        w = 2 * np.pi * f
+        direct = np.linalg.inv(b.stiffness - w * w * b.mass + 1j * w * c)
+        np.testing.assert_allclose(h[k], direct, rtol=1e-9, atol=1e-9 * np.abs(direct).max())
+
+
+def test_the_modal_basis_is_read_only(model):
+    # Bug caught: arrays of the basis left writable (a caller scaling ``basis.mass`` in place
+    # would silently change every later prediction of a model shared by the node's threads).
+    b = model.basis
+    for name in ("natural_frequencies_hz", "omega_n", "damping", "mode_shapes", "modal_masses",
+                 "modal_gain", "mass", "stiffness", "excitation"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(b, name)[0] = 1.0
+
+
+def test_an_ill_posed_eigenproblem_is_named(monkeypatch, bfv):
+    # The guard behind the parameter ranges, driven by eigenproblems of matrices scaled here:
+    # -K (every w^2 negative: no oscillation), 0 K (w^2 = 0: a free body), a solver failure;
+    # and 1e-5 K, a legal very soft feeder whose natural frequencies are sqrt(1e-5) x the
+    # preset's (closed form: w^2 scales with K), some of them below 1 rad/s.
+    # Bugs caught: a negative or zero w^2 accepted (``or``/``>=`` in the check: NaN natural
+    # frequencies downstream), w^2 < 1 rad^2/s^2 refused, the messages lost.
+    from feeder_model.core import modal
+    from feeder_model.core.errors import FeederConfigError
+    eigh = scipy.linalg.eigh
+    for scale in (-1.0, 0.0):
+        monkeypatch.setattr(scipy.linalg, "eigh", lambda k, m, s=scale: eigh(s * k, m))
+        with pytest.raises(FeederConfigError) as error:
+            modal.compute_modal_basis(bfv.params)
+        assert str(error.value).startswith(
+            "the parameters give a non-positive or non-finite natural frequency (omega^2 = [")
+        assert str(error.value).endswith(
+            "rad^2/s^2): the stiffness and mass scales are too far apart")
+
+    def failing(k, m):
+        raise np.linalg.LinAlgError("the leading minor of order 2 is not positive")
+    monkeypatch.setattr(scipy.linalg, "eigh", failing)
+    with pytest.raises(FeederConfigError) as error:
+        modal.compute_modal_basis(bfv.params)
+    assert str(error.value) == ("the eigenproblem K psi = w^2 M psi failed: the leading minor of "
+                                "order 2 is not positive")
+    monkeypatch.setattr(scipy.linalg, "eigh", lambda k, m: eigh(1e-5 * k, m))
+    soft = modal.compute_modal_basis(bfv.params)
+    np.testing.assert_allclose(soft.natural_frequencies_hz,
+                               np.sqrt(1e-5) * np.asarray(bfv.natural_frequencies), rtol=1e-9)
+    assert soft.omega_n.min() < 1.0
