@@ -135,3 +135,25 @@ def test_fast_path_response_matches_the_receptance_of_eq6(feeders, name):
 def test_prediction_phase_keys_follow_the_coordinates():
     model = feeder_model.load("bfv")
     assert tuple(model.predict(49.0).phase_deg) == COORDINATES
+
+
+def test_sweep_json_lists_every_quantity_by_key(bfv):
+    # The JSON of a sweep (``feeder-model sweep --json``): per key one list over the
+    # frequencies, equal to the displacement, phase, acceleration and floor force that the
+    # independent scalar path (predict) gives at each point; len() is the number of points.
+    # Bug caught: keys swapped or dropped in the JSON, a quantity serialized as another one's
+    # list, the force or the natural frequencies of another model.
+    frequencies = [30.0, 45.0, 49.0]
+    sweep = bfv.sweep(frequencies, 200.0)
+    assert len(sweep) == 3
+    data = sweep.to_dict()
+    assert set(data) == {"frequency_hz", "magnet_force_n", "natural_frequencies_hz",
+                         "displacement", "phase_deg", "acceleration", "floor_force"}
+    assert data["frequency_hz"] == frequencies and data["magnet_force_n"] == 200.0
+    assert data["natural_frequencies_hz"] == pytest.approx(list(bfv.natural_frequencies))
+    for i, f in enumerate(frequencies):
+        p = bfv.predict(f, 200.0).to_dict()
+        for group in ("displacement", "phase_deg", "acceleration", "floor_force"):
+            assert set(data[group]) == set(p[group])
+            for key, value in p[group].items():
+                assert data[group][key][i] == pytest.approx(value, rel=1e-9, abs=1e-12), key
