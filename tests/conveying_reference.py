@@ -16,11 +16,15 @@ from feeder_model.conveying.fixed_step import fixed_step_velocity
 REFERENCE_REL = 5e-3
 
 
-@functools.lru_cache(maxsize=None)
 def reference_velocity(preset: str, frequency_hz: float, magnet_force=None) -> float:
     """Mean part velocity up the track (m/s) of a preset's feeder at one drive, by fixed
     steps: 20 transient periods, then 12 measured (a whole number of steady-state periods
-    of 1, 2, 3, 4 or 6 drive periods)."""
+    of 1, 2, 3, 4 or 6 drive periods). Computed once per drive in a test run."""
+    return _reference_velocity(preset, float(frequency_hz), magnet_force)
+
+
+@functools.lru_cache(maxsize=None)
+def _reference_velocity(preset: str, frequency_hz: float, magnet_force) -> float:
     model = feeder_model.load(preset)
     p = model.params
     _, _, zp, theta_p = model.predict(frequency_hz, magnet_force).response
