@@ -55,6 +55,15 @@ def test_schedule_phase_is_the_exact_integral():
     assert s.phase_at(np.array([0.25, 1.0, 1.25])) / (2 * math.pi) == pytest.approx(
         [10.0, 42.5, 55.625], rel=1e-14)
     assert s.force_at(np.array([0.0, 1.0, 3.0])) == pytest.approx([100.0, 150.0, 200.0])
+    # Three rows from t = 0 with distinct frequencies, segments of 1 s and 0.5 s (slopes of
+    # 10 and 40 Hz/s: dividing by the segment's length differs from multiplying), by hand:
+    # 21.25 cycles at 0.5 s, 45 at 1 s, 45 + (50 + 60) / 2 x 0.25 = 58.75 at 1.25 s, 75 at
+    # 1.5 s, 75 + 70 x 0.5 = 110 at 2 s. Bugs caught: the slope times the segment length, a
+    # trapezoid over the wrong pair of rows.
+    three = DriveSchedule.from_rows([(0.0, 40.0, 100.0), (1.0, 50.0, 100.0),
+                                     (1.5, 70.0, 100.0)])
+    assert three.phase_at(np.array([0.5, 1.0, 1.25, 1.5, 2.0])) / (2 * math.pi) == pytest.approx(
+        [21.25, 45.0, 58.75, 75.0, 110.0], rel=1e-14)
 
 
 @pytest.mark.parametrize("rows,start", [
@@ -105,3 +114,14 @@ def test_constant_drive_settles_at_the_end_of_its_soft_start():
     program = drive_program("sine", None, 0.0, ramp_s=3.0,
                             schedule=[(0.0, 49.0, 100.0), (2.0, 49.0, 300.0)])
     assert program.settled_from_s == 3.0
+
+
+def test_program_force_is_the_envelope_times_the_waveform():
+    """By hand, a 200 N full wave at 50 Hz with a 1 s linear soft start: at 0.5025 s the
+    envelope is 100.5 N and the phase 2 pi x 25.125 (45 deg), cos^2 = 1/2: 50.25 N; at 0.5 s,
+    100 N x cos^2(0) = 100 N; after the ramp at 1.005 s, 200 N x cos^2(90 deg) = 0. Bugs caught:
+    the envelope divided by the waveform, the sine's values for the full wave, the envelope or
+    the phase taken at another time."""
+    program = drive_program("full_wave", 50.0, 200.0, ramp_s=1.0)
+    assert program.force_at(np.array([0.5025, 0.5, 1.005])) == pytest.approx(
+        [50.25, 100.0, 0.0], abs=1e-9)
