@@ -134,3 +134,25 @@ def test_console_script_no_traceback_and_quiet_progress(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stderr == ""
     assert json.loads(proc.stdout)["samples"] == 300_001
+
+
+def test_mcap_of_a_swept_schedule_carries_its_frequency(capsys, tmp_path):
+    """`simulate --schedule ... --mcap`: /simulation/drive_frequency is the schedule's line
+    40 + 10 t Hz at every sample (by hand), not the force (100 + 50 t N envelope). Bug caught:
+    the command writing the force (or a constant --frequency) into the frequency channel."""
+    pytest.importorskip("mcap_ros2")
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    schedule = tmp_path / "sweep.csv"
+    schedule.write_text("time_s,frequency_hz,force_n\n0,40,100\n1,50,150\n")
+    bag = tmp_path / "sweep.mcap"
+    status, _, _ = run_cli(capsys, "simulate", "bfv", "--schedule", str(schedule), "--duration",
+                           "0.05", "--rate", "2000", "--mcap", str(bag), "--json")
+    assert status == 0
+    with open(bag, "rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        rows = [(m.log_time * 1e-9, d.data) for _, _, m, d in
+                reader.iter_decoded_messages(topics=["/simulation/drive_frequency"])]
+    t = np.array([r[0] for r in rows])
+    assert len(rows) == 101 and t == pytest.approx(np.arange(101) / 2000.0, abs=1e-12)
+    assert [r[1] for r in rows] == pytest.approx(40.0 + 10.0 * t, rel=1e-12)
