@@ -40,6 +40,8 @@ setup(
         # Lab data for `feeder-model identify`: UFF files (pyuff 2.5.x runs on Python 3.11),
         # modal identification (sdypy-EMA 0.31: its Model API) and ROS 2 bags (mcap reader).
         "measurement": ["pyuff>=2.4,<2.6", "sdypy-EMA>=0.31,<0.32", "mcap", "mcap-ros2-support"],
+        # scripts/mutation.sh: mutation testing of the physics and control modules
+        "mutation": ["mutmut>=3.8,<4"],
     },
     zip_safe=True,
     maintainer="feeder_model developers",

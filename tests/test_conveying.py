@@ -329,6 +329,29 @@ def test_feeder_convey_uses_the_bowl_motion_at_the_track_radius():
                                          "vibration_angle_deg"}
 
 
+def test_feeder_convey_sticks_with_the_static_friction_of_the_preset():
+    # BFV at 45 Hz, 100 N: Gamma < 1, the part slides and sticks in every period (a fifth of
+    # the period sliding), so mu_s matters: with the preset's mu_s = 0.5 it creeps up the
+    # track at +0.22 mm/s, with mu_s = mu_k = 0.4 it slides down at -0.10 mm/s. Expected: the
+    # independent fixed-step (Moreau-Jean) reference on the bowl's motion at the track radius,
+    # with the preset's mu_s, to 2e-3 (10^4 steps per period miss by ~7e-4 here).
+    # Bug caught: the feeder-level path dropping static_friction_coefficient (mu_s = mu_k, the
+    # hopping test above cannot tell), or passing mu_k as mu_s.
+    model = feeder_model.load("bfv")
+    p = model.params
+    assert (p.friction_coefficient, p.static_friction_coefficient) == (0.4, 0.5)
+    _, _, zp, theta_p = model.predict(45.0, 100.0).response
+    kw = dict(track_angle_deg=p.track_angle_deg, friction=0.4, restitution=p.restitution,
+              steps_per_period=10_000, transient_periods=10, measured_periods=2)
+    stick = fixed_step_velocity(45.0, zp, p.track_radius * theta_p, static_friction=0.5, **kw)
+    slip = fixed_step_velocity(45.0, zp, p.track_radius * theta_p, static_friction=0.4, **kw)
+    assert stick > 1e-4 and slip < -5e-5   # the two frictions give opposite directions
+    result = model.convey(45.0, 100.0)
+    assert result.regime == "sliding" and result.flight_fraction == 0.0
+    assert result.mean_velocity == pytest.approx(stick, rel=2e-3)
+    assert result.feed_rate == pytest.approx(60.0 * stick / p.part_pitch, rel=2e-3)
+
+
 def test_track_motion_angle_and_phase_of_straight_line_vibration():
     # In-phase x = 3 z: straight line at atan(1/3) = 18.43 deg, phase 0; anti-phase: -18.43
     # deg, phase 180. Bug caught: the angle of the amplitudes without the phase's sign.
@@ -449,3 +472,54 @@ def test_hopping_and_sliding_runaways_of_the_issue_are_recognised(alpha):
     assert feed.mean_velocity is None and feed.feed_rate is None
     data = feed.to_dict()
     assert data["mean_velocity_m_s"] is None and data["feed_rate_parts_per_min"] is None
+
+
+# ----------------------------------------------------------------------------- edge cases by hand
+def test_track_motion_of_one_axis_and_of_signed_zeros():
+    # Hand values. Pure tangential (z = 0): phase 0 (undefined, reported 0), angle 0; pure
+    # vertical (x = 0): angle 90 deg; x = 2i z: x leads by 90 deg; x = -i z: lags by 90; the
+    # anti-phase x = -3 z written with negative zero imaginary parts (cmath.phase gives
+    # -180) is reported +180, and x = -0.0 - 0.0i (atan2 gives -180 deg, half: -90) is 90 deg.
+    # Bugs caught: a zero test with ``and`` (a division by zero) or against 1, the -180 deg
+    # phase kept, the -90 deg vibration angle not folded into (-90, 90] or folded wrongly.
+    from feeder_model.conveying.track import track_motion
+    tangential_only = track_motion(0.0, 3e-4)
+    assert (tangential_only.phase_deg, tangential_only.vibration_angle_deg) == (0.0, 0.0)
+    assert tangential_only.tangential_m == 3e-4 and tangential_only.vertical_m == 0.0
+    vertical_only = track_motion(2e-4, 0.0)
+    assert (vertical_only.phase_deg, vertical_only.vibration_angle_deg) == (0.0, 90.0)
+    assert track_motion(1.0, 2j).phase_deg == pytest.approx(90.0, abs=1e-12)
+    assert track_motion(1j, 1.0).phase_deg == pytest.approx(-90.0, abs=1e-12)
+    assert track_motion(complex(1e-4, -0.0), complex(-3e-4, -0.0)).phase_deg == 180.0
+    assert track_motion(2e-4, complex(-0.0, -0.0)).vibration_angle_deg == 90.0
+
+
+def test_track_axes_of_a_level_track_and_the_throw_number_by_hand():
+    # Level track (alpha = 0, not the mirror helix): u_t = x, u_n = z. Throw number at 50 Hz,
+    # |u_n| = 1e-4 m on a 30 deg track: (2 pi 50)^2 1e-4 / (9.80665 cos 30 deg) = 1.16212.
+    # Bugs caught: the mirror (x -> -x) applied at alpha = 0, g / cos instead of g cos.
+    from feeder_model.conveying.track import throw_number
+    assert track_axes(1e-4, 3e-4, 0.0) == (3e-4, 1e-4)
+    assert throw_number(50.0, 1e-4, 30.0) == pytest.approx(
+        (2 * math.pi * 50.0) ** 2 * 1e-4 / (9.80665 * math.cos(math.radians(30.0))), rel=1e-12)
+    assert throw_number(50.0, 1e-4, 30.0) == pytest.approx(1.16212, rel=1e-5)
+
+
+def test_onset_factors_of_small_limits_and_amplitudes():
+    # The factor k = limit / amplitude (hand): backward slip with mu_s = 0.1 on 3 deg has a
+    # small positive limit g (0.1 cos 3 - sin 3) = 0.4661 m/s^2; with mu_s = 0.04 < tan 3 deg
+    # the part slides back at once (factor 0); a tiny normal motion (w^2 |u_n| = 0.0987 m/s^2)
+    # hops at k = g cos 3 / 0.0987 = 99.25; no normal motion never hops (inf).
+    # Bugs caught: limits below 1 m/s^2 or amplitudes below 1 m/s^2 treated as zero, the
+    # immediate onset reported as 1, a division by a zero amplitude.
+    a = math.radians(3.0)
+    w2 = (2 * math.pi * 50.0) ** 2
+    slow = onsets(50.0, 1e-6, 0.0, 3.0, 0.1)
+    assert slow.backward_slip == pytest.approx(G * (0.1 * math.cos(a) - math.sin(a)) / (w2 * 1e-6),
+                                               rel=1e-12)
+    assert slow.backward_slip == pytest.approx(0.46608 / 0.098696, rel=1e-4)
+    assert slow.hop == math.inf
+    assert onsets(50.0, 1e-6, 0.0, 3.0, 0.04).backward_slip == 0.0
+    tiny = onsets(50.0, 0.0, 1e-6, 3.0, 0.5)
+    assert tiny.hop == pytest.approx(G * math.cos(a) / (w2 * 1e-6), rel=1e-12)
+    assert tiny.hop == pytest.approx(99.25, rel=1e-3)

@@ -42,11 +42,28 @@ def test_highest_significant_harmonic():
 def test_schedule_phase_is_the_exact_integral():
     """Phase of a piecewise-linear frequency = 2 pi x trapezoid areas (hand-computed: 0 -> 1 s
     40 -> 60 Hz is 50 cycles, then 60 Hz for 0.5 s is 30 more). Before the first row the first
-    row's values hold."""
+    row's values hold.
+
+    Inside the ramp (a nonzero slope and a nonzero time since the knot), by hand: at 1.0 s,
+    20 + (40 + 50) / 2 x 0.5 = 42.5 cycles; at 1.25 s, 20 + (40 + 55) / 2 x 0.75 = 55.625; at
+    0.25 s (held 40 Hz) 10. Bugs caught: the quadratic term without its 1/2 (43.75, 57.5),
+    the slope of the next segment or none (40.0, 50.0), the knot's frequency taken at the end
+    of the step (45.0), the time since the knot measured from 0."""
     s = DriveSchedule.from_rows([(0.5, 40.0, 100.0), (1.5, 60.0, 200.0)])
     assert s.phase_at(np.array([0.5, 1.5, 2.0])) / (2 * math.pi) == pytest.approx(
         [20.0, 70.0, 100.0], rel=1e-14)
+    assert s.phase_at(np.array([0.25, 1.0, 1.25])) / (2 * math.pi) == pytest.approx(
+        [10.0, 42.5, 55.625], rel=1e-14)
     assert s.force_at(np.array([0.0, 1.0, 3.0])) == pytest.approx([100.0, 150.0, 200.0])
+    # Three rows from t = 0 with distinct frequencies, segments of 1 s and 0.5 s (slopes of
+    # 10 and 40 Hz/s: dividing by the segment's length differs from multiplying), by hand:
+    # 21.25 cycles at 0.5 s, 45 at 1 s, 45 + (50 + 60) / 2 x 0.25 = 58.75 at 1.25 s, 75 at
+    # 1.5 s, 75 + 70 x 0.5 = 110 at 2 s. Bugs caught: the slope times the segment length, a
+    # trapezoid over the wrong pair of rows.
+    three = DriveSchedule.from_rows([(0.0, 40.0, 100.0), (1.0, 50.0, 100.0),
+                                     (1.5, 70.0, 100.0)])
+    assert three.phase_at(np.array([0.5, 1.0, 1.25, 1.5, 2.0])) / (2 * math.pi) == pytest.approx(
+        [21.25, 45.0, 58.75, 75.0, 110.0], rel=1e-14)
 
 
 @pytest.mark.parametrize("rows,start", [
@@ -139,3 +156,27 @@ def test_what_is_held_before_a_late_first_row_is_said(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "feeder-model: note: the schedule starts at t = 0.05 s: its first row (40 Hz, " \
            "100 N) is held from t = 0" in err
+
+
+def test_constant_drive_settles_at_the_end_of_its_soft_start():
+    """A constant drive (one row, no schedule) with a 1.5 s soft start is constant from 1.5 s,
+    without one from 0 s; a schedule ending at 2 s with a 3 s ramp settles at 3 s (the later).
+    Bug caught: ``settled_from_s`` ignoring the ramp of a constant drive (0 s: the settling
+    time and the steady state of ``simulate`` would be taken from inside the ramp), or taking
+    the earlier of the two ends."""
+    assert drive_program("sine", 49.0, 100.0, ramp_s=1.5).settled_from_s == 1.5
+    assert drive_program("half_wave", 49.0, 100.0).settled_from_s == 0.0
+    program = drive_program("sine", None, 0.0, ramp_s=3.0,
+                            schedule=[(0.0, 49.0, 100.0), (2.0, 49.0, 300.0)])
+    assert program.settled_from_s == 3.0
+
+
+def test_program_force_is_the_envelope_times_the_waveform():
+    """By hand, a 200 N full wave at 50 Hz with a 1 s linear soft start: at 0.5025 s the
+    envelope is 100.5 N and the phase 2 pi x 25.125 (45 deg), cos^2 = 1/2: 50.25 N; at 0.5 s,
+    100 N x cos^2(0) = 100 N; after the ramp at 1.005 s, 200 N x cos^2(90 deg) = 0. Bugs caught:
+    the envelope divided by the waveform, the sine's values for the full wave, the envelope or
+    the phase taken at another time."""
+    program = drive_program("full_wave", 50.0, 200.0, ramp_s=1.0)
+    assert program.force_at(np.array([0.5025, 0.5, 1.005])) == pytest.approx(
+        [50.25, 100.0, 0.0], abs=1e-9)
