@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fcntl
 import itertools
 import os
 import random
@@ -9,6 +10,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 import pytest
@@ -26,13 +28,51 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-# Domain IDs for this test run: random base so that parallel or leftover runs do not meet.
-_domain_ids = itertools.count(random.Random(os.getpid()).randrange(20, 80) * 2)
+# Domain IDs. Only 0-101 and 215-232 are safe on Linux: the ports of domains 102-214 fall in
+# the ephemeral range (32768-60999), where an outgoing connection can hold a discovery port
+# (docs.ros.org, "The ROS_DOMAIN_ID"). 0 is everyone's default and 42 the demo's: not used.
+# The safe IDs are cut into blocks; a test process takes a block no other process holds
+# (an flock held for the life of the process), so two test runs on one machine (developers'
+# worktrees, a soak beside the suite) never share a domain: a node of the other run publishing
+# under the same name would be heard as ours. Within its block a process reuses an ID only
+# after the whole block, by which time the earlier test has reaped its processes.
+_SAFE_DOMAIN_IDS = [d for d in (*range(1, 102), *range(215, 233)) if d != 42]
+_BLOCK = 19
+_BLOCKS = [_SAFE_DOMAIN_IDS[i:i + _BLOCK] for i in range(0, len(_SAFE_DOMAIN_IDS), _BLOCK)]
+_LOCK_DIR = os.path.join(tempfile.gettempdir(), f"feeder_model-ros-domains-{os.getuid()}")
+
+
+def _claim_block():
+    """The domain IDs of a block this process holds (an flock on its file), and the open file
+    (kept: closing it releases the block). Waits up to 10 min for a free block."""
+    os.makedirs(_LOCK_DIR, exist_ok=True)
+    order = random.Random(os.getpid()).sample(range(len(_BLOCKS)), len(_BLOCKS))
+    deadline = time.monotonic() + 600
+    while True:
+        for index in order:
+            handle = open(os.path.join(_LOCK_DIR, f"block-{index}.lock"), "w")
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                handle.close()
+                continue
+            return _BLOCKS[index], handle
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"no free block of ROS domain IDs in {_LOCK_DIR}: "
+                               f"{len(_BLOCKS)} test processes hold them all")
+        time.sleep(0.5)
+
+
+_block = None
 
 
 def next_domain_id() -> int:
-    """A fresh ROS domain ID (0..232) for one test."""
-    return next(_domain_ids) % 200 + 1
+    """A ROS domain ID for one test: the next of this process's block (see above)."""
+    global _block
+    if _block is None:
+        ids, handle = _claim_block()
+        _block = (itertools.cycle(ids), handle)
+    return next(_block[0])
 
 
 class RosHarness:

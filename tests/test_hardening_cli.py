@@ -105,9 +105,14 @@ def test_misspelt_node_settings_stop_the_nodes_with_a_hint(tmp_path):
     import os
     import subprocess
     import sys
+
+    import pytest
     from feeder_model.files.config_files import resolve_config
+    pytest.importorskip("rclpy", reason="the nodes need rclpy")
+    from ros_support import next_domain_id
     bin_dir = os.path.dirname(sys.executable)
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID="197")
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               ROS_DOMAIN_ID=str(next_domain_id()))
     cases = [("feeder_controller_node", ["-p", "max_forc:=3.0"], "max_forc", "max_force"),
              ("feeder_sim_node", ["--params-file", str(resolve_config("bfv")), "-p",
                                   "sensor_nois:=1.0"], "sensor_nois", "sensor_noise")]
