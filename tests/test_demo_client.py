@@ -80,7 +80,16 @@ def run_demo_listening(*demo_args):
         if demo.poll() is None:
             demo.kill()
         out, err = demo.communicate()
-        ros.spin_for(0.2)  # messages already sent before the demo exited
+        # Drain what was sent before the demo exited: a listener that fell behind under load
+        # still has messages queued; stop when 0.5 s pass with nothing new (at most 10 s).
+        heard, quiet_until, end = -1, 0.0, time.monotonic() + 10.0
+        while time.monotonic() < end:
+            count = len(statuses) + len(feed_rates)
+            if count != heard:
+                heard, quiet_until = count, time.monotonic() + 0.5
+            elif time.monotonic() > quiet_until:
+                break
+            ros.executor.spin_once(timeout_sec=0.05)
     finally:
         ros.close()
     assert demo.returncode == 0, err[-3000:]
