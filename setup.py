@@ -28,7 +28,7 @@ setup(
         # (whose rclpy comes from /opt/ros/jazzy) does not get a second rclpy.
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         "plot": ["matplotlib"],
-        "test": ["pytest", "hypothesis", "matplotlib", "import-linter", "pyflakes"],
+        "test": ["pytest", "pytest-xdist", "hypothesis", "matplotlib", "import-linter", "pyflakes"],
         "bench": ["control"],
         # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
         "mcap": ["mcap", "mcap-ros2-support"],

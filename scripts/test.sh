@@ -10,4 +10,10 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export PYTHONDONTWRITEBYTECODE=1
 # The node tests are part of the suite: a missing rclpy is a failure here, not a skip.
 export FEEDER_MODEL_REQUIRE_ROS=${FEEDER_MODEL_REQUIRE_ROS:-1}
-exec "$venv/bin/python" -m pytest -p no:cacheprovider "$@"
+# The whole suite (no arguments) runs on two workers (pytest-xdist; the DDS tests one at a time
+# on one of them, see tests/conftest.py); FEEDER_MODEL_TEST_WORKERS=0 runs it in one process.
+parallel=()
+if [ $# -eq 0 ] && [ "${FEEDER_MODEL_TEST_WORKERS:-2}" != 0 ]; then
+  parallel=(-n "${FEEDER_MODEL_TEST_WORKERS:-2}" --dist loadgroup)
+fi
+exec "$venv/bin/python" -m pytest -p no:cacheprovider "${parallel[@]}" "$@"

@@ -33,3 +33,38 @@ def pytest_addoption(parser):
 def soak(request):
     """True when the long soak versions were asked for with --soak."""
     return request.config.getoption("--soak")
+
+
+# ------------------------------------------------------------------ parallel runs (pytest-xdist)
+# scripts/test.sh runs the whole suite on two workers with ``--dist loadgroup``. The tests that
+# talk DDS (they use tests/ros_support.py) run one at a time on one worker, as they are written
+# to pass with another process keeping a core busy (docs/reliability.md), not beside a second
+# set of nodes; the Sphinx build writes docs/generated/ and must not run twice at once.
+_GROUPS = {}
+
+
+def _group_of(module):
+    name = module.__name__
+    if name not in _GROUPS:
+        import inspect
+        try:
+            source = inspect.getsource(module)
+        except (OSError, TypeError):
+            source = ""
+        if "ros_support" in source or "import rclpy" in source:
+            _GROUPS[name] = "dds"
+        elif "sphinx" in source:
+            _GROUPS[name] = "sphinx"
+        else:
+            _GROUPS[name] = None
+    return _GROUPS[name]
+
+
+def pytest_collection_modifyitems(config, items):
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    for item in items:
+        module = getattr(item, "module", None)
+        group = _group_of(module) if module is not None else None
+        if group:
+            item.add_marker(pytest.mark.xdist_group(group))
