@@ -11,9 +11,10 @@ export PYTHONDONTWRITEBYTECODE=1
 # The node tests are part of the suite: a missing rclpy is a failure here, not a skip.
 export FEEDER_MODEL_REQUIRE_ROS=${FEEDER_MODEL_REQUIRE_ROS:-1}
 # The whole suite (no arguments) runs on two workers (pytest-xdist; the DDS tests one at a time
-# on one of them, see tests/conftest.py); FEEDER_MODEL_TEST_WORKERS=0 runs it in one process.
+# on one of them, see tests/conftest.py). FEEDER_MODEL_TEST_WORKERS=N sets the workers, also
+# with arguments (e.g. with --soak); 0 runs in one process.
+workers=${FEEDER_MODEL_TEST_WORKERS:-}
+[ -n "$workers" ] || { [ $# -eq 0 ] && workers=2 || workers=0; }
 parallel=()
-if [ $# -eq 0 ] && [ "${FEEDER_MODEL_TEST_WORKERS:-2}" != 0 ]; then
-  parallel=(-n "${FEEDER_MODEL_TEST_WORKERS:-2}" --dist loadgroup)
-fi
+[ "$workers" = 0 ] || parallel=(-n "$workers" --dist loadgroup)
 exec "$venv/bin/python" -m pytest -p no:cacheprovider "${parallel[@]}" "$@"
