@@ -16,6 +16,14 @@ inside the step, where the step is split) and stops when its current returns to 
 diode, ``alpha = 0``, conducts at once at t = 0 where V(0) > 0). The run stops at the first
 contact of the armature with its stop (the time interpolated in the step): the model has no
 impact law past it.
+
+:class:`SupplyStepper` advances the same equations chunk by chunk for a live simulation
+(``feeder_sim_node`` with ``drive_input: voltage``), the supply's frequency and amplitude
+commanded between chunks. It does not stop at contact: the armature's strike on its stop is
+a perfectly inelastic impact (restitution 0: the closing velocity along the magnet's line of
+action is removed by an impulse along it, and the gap set back to ``gap_stop``); the armature
+then rests on the stop while the force holds it there, and every new contact after a
+separation counts as one strike.
 """
 
 from __future__ import annotations
@@ -70,6 +78,76 @@ def modal_data(model):
     return phi, b, np.asarray(basis.omega_n, float), np.asarray(basis.damping, float)
 
 
+def closure_rows(model):
+    """``(c0, c1, c2, b)``: the gap's closure per modal coordinate, ``closure = c . eta``
+    (m per unit eta, the magnet's line of action over ``n_e``), and the modal force per
+    newton ``b``."""
+    _, b, _, _ = modal_data(model)
+    n_e = model.params.magnet_count
+    c0, c1, c2 = (float(x) / n_e for x in b)
+    return c0, c1, c2, b
+
+
+def max_step_s(model, coil, max_frequency_hz: float) -> float:
+    """The largest integration step (s): 1/:data:`STEPS_PER_PERIOD` of the supply period,
+    1/20 of the fastest mode's period and half the coil's shortest time constant."""
+    _, _, wn, _ = modal_data(model)
+    beta_max = coil.resistance_ohm * (coil.iron_length_m + 2.0 * coil.air_gap_m) / coil.k
+    return min(1.0 / (STEPS_PER_PERIOD * max_frequency_hz), TWO_PI / float(wn[-1]) / 20.0,
+               0.5 / beta_max)
+
+
+def rk4_kernel(model, coil):
+    """One classical RK4 step of the coupled system (the module docstring's equations).
+
+    Returns ``step(state, dt, v_start, v_mid, v_end, on) -> state``: ``state`` the list
+    ``eta_0..2, eta_0..2', lambda``, the voltage at the step's start, middle and end (V),
+    ``on`` whether the coil conducts (off: the flux linkage holds)."""
+    _, b, wn, zeta = modal_data(model)
+    b0, b1, b2 = (float(x) for x in b)
+    c0, c1, c2, _ = closure_rows(model)
+    w0, w1, w2 = (float(x) ** 2 for x in wn)
+    d0, d1, d2 = (2.0 * float(z) * float(w) for z, w in zip(zeta, wn))
+    k, resistance = coil.k, coil.resistance_ohm
+    ell, gap0, stop = coil.iron_length_m, coil.air_gap_m, coil.gap_stop_m
+    inv_2k = 0.5 / k
+
+    r_k = resistance / k
+
+    def rates(e0, e1, e2, v0, v1, v2, lam, volt, on):
+        """Accelerations of the modal coordinates and the flux linkage's rate."""
+        gap = gap0 - (c0 * e0 + c1 * e1 + c2 * e2)
+        force = lam * lam * inv_2k
+        dl = (volt - r_k * (ell + (gap if gap > stop else stop)) * lam) if on else 0.0
+        return (b0 * force - d0 * v0 - w0 * e0, b1 * force - d1 * v1 - w1 * e1,
+                b2 * force - d2 * v2 - w2 * e2, dl)
+
+    def step(state, dt, va, vm, vb, on):
+        # classical RK4, unrolled: the positions' rates are the velocities
+        e0, e1, e2, v0, v1, v2, lam = state
+        half = 0.5 * dt
+        p0, p1, p2, pl = rates(e0, e1, e2, v0, v1, v2, lam, va, on)
+        u0, u1, u2 = v0 + half * p0, v1 + half * p1, v2 + half * p2
+        q0, q1, q2, ql = rates(e0 + half * v0, e1 + half * v1, e2 + half * v2,
+                               u0, u1, u2, lam + half * pl, vm, on)
+        x0, x1, x2 = v0 + half * q0, v1 + half * q1, v2 + half * q2
+        r0, r1, r2, rl = rates(e0 + half * u0, e1 + half * u1, e2 + half * u2,
+                               x0, x1, x2, lam + half * ql, vm, on)
+        y0, y1, y2 = v0 + dt * r0, v1 + dt * r1, v2 + dt * r2
+        s0, s1, s2, sl = rates(e0 + dt * x0, e1 + dt * x1, e2 + dt * x2,
+                               y0, y1, y2, lam + dt * rl, vb, on)
+        sixth = dt / 6.0
+        return [e0 + sixth * (v0 + 2.0 * u0 + 2.0 * x0 + y0),
+                e1 + sixth * (v1 + 2.0 * u1 + 2.0 * x1 + y1),
+                e2 + sixth * (v2 + 2.0 * u2 + 2.0 * x2 + y2),
+                v0 + sixth * (p0 + 2.0 * q0 + 2.0 * r0 + s0),
+                v1 + sixth * (p1 + 2.0 * q1 + 2.0 * r1 + s1),
+                v2 + sixth * (p2 + 2.0 * q2 + 2.0 * r2 + s2),
+                lam + sixth * (pl + 2.0 * ql + 2.0 * rl + sl)]
+
+    return step
+
+
 def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, waveform: str,
                   firing_angle_deg: float, stop_at_contact: bool = True,
                   settled_gap=None) -> SupplyRun:
@@ -81,13 +159,8 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     ``tolerance_m`` of the steady state's ``least_gap_m``.
     """
     coil = coil_from_parameters(model.params)
-    _, b, wn, zeta = modal_data(model)
-    n_e = model.params.magnet_count
-    b0, b1, b2 = (float(x) for x in b)
-    c0, c1, c2 = (float(x) / n_e for x in b)
-    w0, w1, w2 = (float(x) ** 2 for x in wn)
-    d0, d1, d2 = (2.0 * float(z) * float(w) for z, w in zip(zeta, wn))
-    k, resistance = coil.k, coil.resistance_ohm
+    c0, c1, c2, _ = closure_rows(model)
+    k = coil.k
     ell, gap0, stop = coil.iron_length_m, coil.air_gap_m, coil.gap_stop_m
     inv_2k = 0.5 / k
     rectified = waveform == "half_wave"
@@ -96,9 +169,7 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     total = int(math.floor(duration_s * sample_rate_hz * (1.0 + 1e-12))) + 1
     h_out = 1.0 / sample_rate_hz
     f_max = float(program.schedule.max_frequency_hz)
-    beta_max = resistance * (ell + 2.0 * gap0) / k
-    h_max = min(1.0 / (STEPS_PER_PERIOD * f_max), TWO_PI / float(wn[-1]) / 20.0,
-                0.5 / beta_max)
+    h_max = max_step_s(model, coil, f_max)
     sub = max(1, int(math.ceil(h_out / h_max)))
     h = h_out / sub
     steps = (total - 1) * sub
@@ -111,27 +182,11 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
         ph = phase[m] + s * (phase[m + 1] - phase[m])
         return (envelope[m] + s * (envelope[m + 1] - envelope[m])) * math.cos(ph)
 
-    def deriv(e0, e1, e2, v0, v1, v2, lam, volt, on):
-        gap = gap0 - (c0 * e0 + c1 * e1 + c2 * e2)
-        force = lam * lam * inv_2k
-        a0 = b0 * force - d0 * v0 - w0 * e0
-        a1 = b1 * force - d1 * v1 - w1 * e1
-        a2 = b2 * force - d2 * v2 - w2 * e2
-        dl = (volt - resistance * (ell + max(gap, stop)) * lam / k) if on else 0.0
-        return v0, v1, v2, a0, a1, a2, dl
+    kernel = rk4_kernel(model, coil)
 
     def rk4(state, m, s0, s1, on):
-        dt = (s1 - s0) * h
-        va, vm, vb = voltage_at(m, s0), voltage_at(m, 0.5 * (s0 + s1)), voltage_at(m, s1)
-        k1 = deriv(*state, va, on)
-        st = [x + 0.5 * dt * d for x, d in zip(state, k1)]
-        k2 = deriv(*st, vm, on)
-        st = [x + 0.5 * dt * d for x, d in zip(state, k2)]
-        k3 = deriv(*st, vm, on)
-        st = [x + dt * d for x, d in zip(state, k3)]
-        k4 = deriv(*st, vb, on)
-        return [x + dt / 6.0 * (p + 2.0 * q + 2.0 * r + w)
-                for x, p, q, r, w in zip(state, k1, k2, k3, k4)]
+        return kernel(state, (s1 - s0) * h, voltage_at(m, s0), voltage_at(m, 0.5 * (s0 + s1)),
+                      voltage_at(m, s1), on)
 
     state = [0.0] * 7
     on = (not rectified) or (firing_angle_deg == 0.0 and voltage_at(0, 0.0) > 0.0)
@@ -344,3 +399,280 @@ def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_h
         natural_frequencies_hz=tuple(model.natural_frequencies),
         supply_voltage=run.voltage_v, current=run.current_a, air_gap=run.air_gap_m,
         first_contact_s=run.first_contact_s, firing_angle_deg=alpha)
+
+
+@functools.lru_cache(maxsize=None)
+def _supply_signals_class():
+    """:class:`~feeder_model.dynamics.time_domain.TimeSignals` plus the coil (made on first
+    use, as the result class)."""
+    from feeder_model.dynamics.time_domain import TimeSignals
+
+    @dataclass(frozen=True, eq=False)
+    class SupplySignals(TimeSignals):
+        """Samples of a :class:`SupplyStepper` chunk: ``drive_force`` the force of one magnet
+        (N), ``drive_envelope`` the voltage amplitude (V), and
+
+        Attributes
+        ----------
+        phase_rad : ndarray
+            Supply phase, ``V = U cos(phase)`` (rad, continuous).
+        supply_voltage : ndarray
+            Voltage across each coil (V).
+        current : ndarray
+            Current of one coil (A).
+        air_gap : ndarray
+            Gap of each magnet (m).
+        """
+
+        phase_rad: np.ndarray
+        supply_voltage: np.ndarray
+        current: np.ndarray
+        air_gap: np.ndarray
+
+    return SupplySignals
+
+
+class SupplyStepper:
+    """The feeder fed by a supply voltage, advancing chunk by chunk (the live simulation).
+
+    The coupled coil and mechanics of :func:`run_from_rest` (same equations, same RK4 step)
+    from rest at time 0, with the supply ``V = U cos(phase)`` whose frequency and amplitude
+    move linearly over each chunk to the commanded values (phase-continuous), and an
+    inelastic strike at the stop (see the module docstring).
+
+    Parameters
+    ----------
+    model : FeederModel
+        With the coil parameters.
+    sample_rate_hz : float
+        Output samples per second (the integration step is finer where needed).
+    frequency_hz : float
+        Supply frequency at time 0 (Hz).
+    supply_voltage : float
+        Voltage amplitude at time 0 (V); 0 is the drive off.
+    waveform : {"half_wave", "full_wave"}
+    firing_angle_deg : float
+        Thyristor delay after the rising zero crossing, [0, 180) deg (half-wave only).
+
+    Raises
+    ------
+    FeederConfigError, DriveCommandError, SimulationError
+        Without coil parameters; for a bad rate, frequency, voltage, waveform or angle.
+    """
+
+    def __init__(self, model, sample_rate_hz: float, frequency_hz: float,
+                 supply_voltage: float = 0.0, waveform: str = "half_wave",
+                 firing_angle_deg: float = 0.0):
+        from feeder_model.core.drive import check_frequency
+        from feeder_model.core.errors import DriveCommandError
+        from feeder_model.dynamics.time_domain import check_sample_rate
+        from feeder_model.electromagnet.coil import (check_firing_angle, check_supply_voltage,
+                                                     check_supply_waveform)
+        self._rate = check_sample_rate(sample_rate_hz)
+        self._frequency = check_frequency(frequency_hz)
+        self._voltage = check_supply_voltage(supply_voltage)
+        self.waveform = check_supply_waveform(waveform)
+        self.firing_angle_deg = check_firing_angle(firing_angle_deg)
+        if self.waveform == "full_wave" and self.firing_angle_deg != 0.0:
+            raise DriveCommandError(f"firing_angle_deg={self.firing_angle_deg!r}: the "
+                                    "full-wave supply has no thyristor (0 only)")
+        self._rectified = self.waveform == "half_wave"
+        self._fire = -0.5 * math.pi + math.radians(self.firing_angle_deg)
+        self._phase = 0.0
+        self._next_fire = self._fire + TWO_PI * (math.floor(-self._fire / TWO_PI) + 1)
+        self._index = 0
+        self._state = [0.0] * 7
+        self._on = (not self._rectified) or self.firing_angle_deg == 0.0
+        self._in_contact = False
+        #: Strikes of the armature on its stop so far (contacts after a separation).
+        self.strikes = 0
+        #: Time of the first strike (s), None before it.
+        self.first_contact_s: Optional[float] = None
+        self._load(model)
+
+    # ------------------------------------------------------------------ model
+    def _load(self, model) -> None:
+        from feeder_model.dynamics.time_domain import ModalIntegrator
+        self._model = model
+        self._coil = coil = coil_from_parameters(model.params)
+        self._kernel = rk4_kernel(model, coil)
+        phi, b, wn, zeta = modal_data(model)
+        c0, c1, c2, _ = closure_rows(model)
+        self._c = (c0, c1, c2)
+        self._b = tuple(float(x) for x in b)
+        self._cb = c0 * self._b[0] + c1 * self._b[1] + c2 * self._b[2]
+        self._phi = phi
+        self._phi_t_mass = phi.T @ model.basis.mass
+        wd = wn * np.sqrt(1.0 - zeta * zeta)
+        self._p_conj = np.conj(-zeta * wn + 1j * wd)
+        self._two_i_wd = 2j * wd
+        self._outputs = ModalIntegrator(model, self._rate)
+
+    @property
+    def model(self):
+        """The model in force."""
+        return self._model
+
+    def set_model(self, model) -> None:
+        """Swap the model (e.g. a new parts mass); ``q``, ``q'`` and the flux carry over."""
+        eta = np.array(self._state[0:3])
+        eta_dot = np.array(self._state[3:6])
+        q, q_dot = self._phi @ eta, self._phi @ eta_dot
+        self._load(model)
+        self._state[0:3] = (self._phi_t_mass @ q).tolist()
+        self._state[3:6] = (self._phi_t_mass @ q_dot).tolist()
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def sample_rate_hz(self) -> float:
+        return self._rate
+
+    @property
+    def time_s(self) -> float:
+        """Time of the current sample (s)."""
+        return self._index / self._rate
+
+    @property
+    def phase_rad(self) -> float:
+        """Supply phase at the current sample (rad, continuous)."""
+        return self._phase
+
+    @property
+    def frequency_hz(self) -> float:
+        return self._frequency
+
+    @property
+    def supply_voltage_v(self) -> float:
+        """Voltage amplitude at the current sample (V)."""
+        return self._voltage
+
+    @property
+    def air_gap_m(self) -> float:
+        """Gap at the current sample (m)."""
+        c0, c1, c2 = self._c
+        st = self._state
+        return self._coil.air_gap_m - (c0 * st[0] + c1 * st[1] + c2 * st[2])
+
+    # ------------------------------------------------------------------ stepping
+    def advance(self, n_samples: int, frequency_hz: Optional[float] = None,
+                supply_voltage: Optional[float] = None):
+        """The next ``n_samples`` samples, frequency and voltage amplitude linear to the given
+        end values (as :meth:`feeder_model.dynamics.time_domain.TimeStepper.advance`).
+
+        Returns
+        -------
+        SupplySignals
+            :class:`~feeder_model.dynamics.time_domain.TimeSignals` with the coil's
+            ``phase_rad``, ``supply_voltage`` (V), ``current`` (A) and ``air_gap`` (m).
+
+        Raises
+        ------
+        SimulationError, DriveCommandError
+            For a bad count, frequency or voltage.
+        """
+        from feeder_model.core.drive import check_frequency
+        from feeder_model.core.errors import SimulationError
+        from feeder_model.dynamics.time_domain import MAX_SAMPLES, _signals_from_rows
+        from feeder_model.electromagnet.coil import check_supply_voltage
+        if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) \
+                or not 1 <= n_samples <= MAX_SAMPLES:
+            raise SimulationError(f"n_samples={n_samples!r}: must be an integer in "
+                                  f"[1, {MAX_SAMPLES}]")
+        n = int(n_samples)
+        f0 = self._frequency
+        f1 = f0 if frequency_hz is None else check_frequency(frequency_hz)
+        u0 = self._voltage
+        u1 = u0 if supply_voltage is None else check_supply_voltage(supply_voltage)
+        coil = self._coil
+        sub = max(1, int(math.ceil((1.0 / self._rate) / max_step_s(self._model, coil,
+                                                                      max(f0, f1)))))
+        steps = n * sub
+        h = 1.0 / (self._rate * sub)
+        span = n / self._rate
+        tau = np.arange(steps + 1) * h
+        frac = tau / span
+        phase_grid = self._phase + TWO_PI * (f0 * tau + 0.5 * (f1 - f0) * tau * frac)
+        phase = phase_grid.tolist()
+        envelope = (u0 + (u1 - u0) * frac).tolist()
+        kernel = self._kernel
+        gap0, stop = coil.air_gap_m, coil.gap_stop_m
+        c0, c1, c2 = self._c
+        b0, b1, b2 = self._b
+        cb = self._cb
+        release = stop + 1e-9 * gap0
+        rectified = self._rectified
+        state, on, next_fire = self._state, self._on, self._next_fire
+        t_start = self._index / self._rate
+        out = np.empty((7, n))
+
+        def voltage_at(m: int, s: float) -> float:
+            ph = phase[m] + s * (phase[m + 1] - phase[m])
+            return (envelope[m] + s * (envelope[m + 1] - envelope[m])) * math.cos(ph)
+
+        def rk4(state, m, s0, s1, on):
+            return kernel(state, (s1 - s0) * h, voltage_at(m, s0),
+                          voltage_at(m, 0.5 * (s0 + s1)), voltage_at(m, s1), on)
+
+        gap_prev = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
+        for m in range(steps):
+            fired = False
+            if rectified and phase[m + 1] >= next_fire:
+                s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
+                next_fire += TWO_PI
+                if not on:  # the firing instant falls in this step: split it there
+                    state = rk4(state, m, 0.0, s, False)
+                    state[6] = 0.0
+                    state = rk4(state, m, s, 1.0, True)
+                    on = fired = True
+                else:
+                    state = rk4(state, m, 0.0, 1.0, True)
+            else:
+                state = rk4(state, m, 0.0, 1.0, on)
+            if rectified and on and not fired and state[6] <= 0.0:
+                state[6] = 0.0
+                on = False
+            gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
+            if gap < stop:
+                # inelastic strike: back to the stop along b (the impulse's direction),
+                # the closing rate c . eta' removed
+                shift = (gap - stop) / cb
+                state[0] += b0 * shift
+                state[1] += b1 * shift
+                state[2] += b2 * shift
+                closing = c0 * state[3] + c1 * state[4] + c2 * state[5]
+                if closing > 0.0:
+                    state[3] -= b0 * closing / cb
+                    state[4] -= b1 * closing / cb
+                    state[5] -= b2 * closing / cb
+                if not self._in_contact:
+                    self._in_contact = True
+                    self.strikes += 1
+                    if self.first_contact_s is None:
+                        fraction = (gap_prev - stop) / (gap_prev - gap) if gap_prev > gap \
+                            else 1.0
+                        self.first_contact_s = t_start + (m + fraction) * h
+                gap = stop
+            elif self._in_contact and gap > release:
+                self._in_contact = False
+            gap_prev = gap
+            if (m + 1) % sub == 0:
+                out[:, (m + 1) // sub - 1] = state
+        self._state, self._on, self._next_fire = state, on, next_fire
+        self._index += n
+        self._frequency, self._voltage = f1, u1
+        self._phase = phase[-1]
+        time = t_start + np.arange(1, n + 1) / self._rate
+        eta, eta_dot, lam = out[:3], out[3:6], out[6]
+        gap = gap0 - (np.array(self._c) @ eta)
+        current = lam * (coil.iron_length_m + np.maximum(gap, stop)) / coil.k
+        force = lam * lam * (0.5 / coil.k)
+        y = (eta_dot - self._p_conj[:, None] * eta) / self._two_i_wd[:, None]
+        parts = np.empty((7, n))
+        parts[0:6:2], parts[1:6:2], parts[6] = y.real, y.imag, force
+        rows = self._outputs.outputs(parts)
+        samples = phase_grid[sub::sub]
+        env = np.asarray(envelope[sub::sub])
+        return _signals_from_rows(
+            time, rows, force, f0 + (f1 - f0) * frac[sub::sub], env,
+            cls=_supply_signals_class(), phase_rad=samples,
+            supply_voltage=env * np.cos(samples), current=current, air_gap=gap)
