@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Mapping, Optional
+from typing import ClassVar, Mapping, Optional
 
 import numpy as np
 
@@ -53,6 +53,20 @@ class SimSettings:
     raw_noise: float = 0.0               # m/s^2, standard deviation on each raw sample
     raw_vertical_axis: str = "z"         # linear_acceleration axis of the vertical ...
     raw_tangential_axis: str = "y"       # ... and of the tangential acceleration
+    drive_input: str = "force"           # "force" (drive/amplitude, N) or "voltage"
+                                         # (drive/voltage, V: the coils and the moving gap)
+    firing_angle_deg: float = 0.0        # deg, thyristor delay of the voltage drive
+
+    #: Parameter descriptions of the node, by setting.
+    DESCRIPTIONS: ClassVar[dict] = {
+        "drive_input": "force: drive/amplitude is the peak force of one magnet (N); voltage: "
+                       "drive/voltage is the supply voltage amplitude (V) and the coils with "
+                       "the moving air gap make the force (needs the coil parameters)",
+        "firing_angle_deg": "deg, thyristor delay after the rising zero crossing of the "
+                            "supply voltage, [0, 180) (drive_input voltage, half_wave)",
+        "waveform": "sine, half_wave or full_wave: the force waveform (drive_input force) or "
+                    "the supply (drive_input voltage: half_wave or full_wave)",
+    }
 
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "SimSettings":
@@ -90,6 +104,12 @@ class SimSettings:
             check_frequency(self.initial_frequency)
         except FeederModelError as exc:
             raise FeederConfigError(str(exc)) from None
+        if self.drive_input == "voltage":
+            from feeder_model.control.virtual_supply import check_supply_settings
+            check_supply_settings(self)
+        elif self.drive_input != "force":
+            raise FeederConfigError(f"drive_input={self.drive_input!r}: must be force or "
+                                    "voltage")
 
     def replace(self, **changes) -> "SimSettings":
         return replace(self, **changes)
@@ -181,11 +201,14 @@ class VirtualFeeder:
         n = self.samples_per_tick
         f0, f1 = st.frequency_hz, self.frequency_command_hz
         phi0 = st.phase_rad
-        signals = st.advance(n, f1, self.force_command_n)
+        signals = st.advance(n, f1, self._drive_command())
+        self.last_signals = signals
         # The drive phase at the new samples, as the stepper integrates it (linear frequency).
         tau = np.arange(1, n + 1, dtype=float) / self.sample_rate_hz
         span = n / self.sample_rate_hz
         phase = phi0 + TWO_PI * (f0 * tau + 0.5 * (f1 - f0) * tau * tau / span)
+        f1 *= self.harmonic   # the lock-in's reference: the vibration's (2 f full-wave supply)
+        phase = phase * self.harmonic
         acc = signals.acceleration
         # the raw samples of this tick, for a stand-in of a real sensor stream
         self.last_samples = (signals.time, phase, acc["bowl_vertical"], acc["bowl_tangential"])
@@ -207,6 +230,13 @@ class VirtualFeeder:
             tangential_phase_deg=math.degrees(math.atan2(zt.imag, zt.real)),
             parts_mass=self.parts_mass, frequency_hz=st.frequency_hz,
             magnet_force_n=st.magnet_force_n, true_vertical=true_v)
+
+    #: The vibration frequency over the drive frequency (the lock-in's reference).
+    harmonic = 1
+
+    def _drive_command(self) -> float:
+        """The drive amplitude to reach at the end of the tick (N here)."""
+        return self.force_command_n
 
     def _phasor(self, values, phases, frequency_hz) -> complex:
         amplitude, phase = self.lockin.demodulate(values, phases, frequency_hz,

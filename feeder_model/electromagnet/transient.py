@@ -547,6 +547,11 @@ class SupplyStepper:
         return self._voltage
 
     @property
+    def magnet_force_n(self) -> float:
+        """Force of one magnet at the current sample (N)."""
+        return self._state[6] ** 2 * 0.5 / self._coil.k
+
+    @property
     def air_gap_m(self) -> float:
         """Gap at the current sample (m)."""
         c0, c1, c2 = self._c
