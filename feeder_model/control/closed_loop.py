@@ -54,15 +54,23 @@ def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] 
     ctl : Controller
         The controller at the end of the run.
     """
-    feeder = feeder or VirtualFeeder(model, sim or ACCEPTANCE_SIM)
-    ctl = ctl or Controller(model, controller or ACCEPTANCE_CONTROLLER)
+    from feeder_model.control.virtual_supply import virtual_feeder
+    from feeder_model.control.voltage_drive import make_controller
+    feeder = feeder or virtual_feeder(model, sim or ACCEPTANCE_SIM)
+    ctl = ctl or make_controller(model, controller or ACCEPTANCE_CONTROLLER)
+    voltage = hasattr(ctl, "on_coil_current")   # a supply voltage drive
     rows = []
     while feeder.time_s < duration_s - 1e-9:
         m = feeder.tick()
+        if voltage:
+            ctl.on_coil_current(feeder.coil_current_rms_a)
         command = ctl.on_measurement(m.time_s, m.vertical, m.vertical_phase_deg)
         if command is not None:
             feeder.command_frequency(command.frequency_hz)
-            feeder.command_force(command.magnet_force_n)
+            if voltage:
+                feeder.command_voltage(command.supply_voltage_v)
+            else:
+                feeder.command_force(command.magnet_force_n)
         if on_tick is not None:
             on_tick(m, ctl)
         rows.append((m.time_s, m.vertical, m.true_vertical, m.frequency_hz, m.magnet_force_n,

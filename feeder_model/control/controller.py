@@ -113,7 +113,7 @@ LEVELS = {State.WAITING: Level.OK, State.SEARCHING: Level.OK, State.STARTING: Le
           State.TRACKING: Level.OK, State.FORCE_LIMITED: Level.WARN, State.LOST: Level.ERROR,
           State.NO_RESONANCE: Level.ERROR}
 #: Settings that may change while the controller runs (:meth:`Controller.update_settings`).
-RUNTIME_SETTINGS = ("target_bowl_acceleration", "max_force")
+RUNTIME_SETTINGS = ("target_bowl_acceleration", "max_force", "max_voltage", "max_current")
 
 
 @dataclass(frozen=True)
@@ -146,6 +146,11 @@ class ControllerSettings:
     estimate_tau_s: float = 2.0              # s, low-pass of the phase for the load estimate
     estimate_period_s: float = 0.5           # s between load estimates
     parameter_step: float = 0.02             # kg: update the prediction node past this change
+    output: str = "force"                    # "force" (drive/amplitude) or "voltage"
+    max_voltage: float = 0.0                 # V amplitude, voltage output (0: supply_voltage)
+    max_current: float = 0.0                 # A RMS of one coil, voltage output (0: none)
+    hammering_margin: float = 0.0            # m, least gap to the stop (0: 10 % of air_gap)
+    firing_angle_deg: float = 0.0            # deg, the voltage drive's thyristor delay
 
     #: Parameter descriptions of the node (``ros2 param describe``), by setting.
     DESCRIPTIONS: ClassVar[dict] = {
@@ -165,6 +170,17 @@ class ControllerSettings:
                               "quality is a WARN (frequency loop and load estimate held)",
         "estimate_max_error": "kg, standard error above which a load estimate is held and "
                               "not sent to the prediction node",
+        "output": "force: commands drive/amplitude (N); voltage: commands drive/voltage (V "
+                  "amplitude of a half-wave supply) within max_voltage, max_current and the "
+                  "hammering margin (needs the coil parameters)",
+        "max_voltage": "V, largest supply voltage amplitude commanded (output voltage; 0 = "
+                       "the prediction node's supply_voltage; may change while running)",
+        "max_current": "A RMS of one coil over a drive period, from measurement/coil_current "
+                       "(output voltage; 0 = no limit; may change while running)",
+        "hammering_margin": "m, least distance the model's least air gap keeps from gap_stop "
+                            "(output voltage; 0 = 10 % of air_gap)",
+        "firing_angle_deg": "deg, thyristor delay of the voltage drive, [0, 180): the supply "
+                            "the model check assumes (output voltage)",
     }
 
     @classmethod
@@ -198,6 +214,8 @@ class ControllerSettings:
         if self.search_force > self.max_force:
             raise FeederConfigError(f"search_force={self.search_force!r}: above max_force "
                                     f"({self.max_force:g} N)")
+        from feeder_model.control.voltage_drive import check_voltage_settings
+        check_voltage_settings(self)
 
     def replace(self, **changes) -> "ControllerSettings":
         return replace(self, **changes)
@@ -571,18 +589,24 @@ class Controller:
         if integrate:
             self._integral += s.amplitude_ki * error * dt
         demand = (setpoint + lead + s.amplitude_kp * error + self._integral) / g
-        limited = demand > s.max_force
+        max_force = self.force_limit()
+        limited = demand > max_force
         if limited:
             # anti-windup: at the limit the integrator holds the feed-forward's measured
             # error, F g - A_meas (what it would converge to at that force): the force stays
             # at the limit while the target is out of reach (demand = F_max + (1 + kp) e / g),
             # and a lower target or a higher limit takes over without a dip or a wound-up
             # integral to unwind
-            self._integral = min(self._integral, s.max_force * g - amplitude)
+            self._integral = min(self._integral, max_force * g - amplitude)
         elif demand < 0.0:
             self._integral = max(self._integral, -setpoint - s.amplitude_kp * error)
-        self.force_n = min(max(demand, 0.0), s.max_force)
+        self.force_n = min(max(demand, 0.0), max_force)
         return limited
+
+    def force_limit(self) -> float:
+        """The largest force of one magnet the amplitude loop may command now (N):
+        ``max_force`` (a voltage drive's limits lower it)."""
+        return self.settings.max_force
 
     def _ramp_setpoint(self, now_s: float) -> tuple:
         """(set-point, feed-forward lead, integrate?) of the amplitude loop now."""
