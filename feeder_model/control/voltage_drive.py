@@ -142,8 +142,7 @@ class SupplyModelCheck:
 
     def __init__(self, firing_angle_deg: float = 0.0):
         self.firing_angle_deg = float(firing_angle_deg)
-        self._point: Optional[OperatingPoint] = None
-        self._point_model = None
+        self._points = {}   # slot -> (model, OperatingPoint)
         self._gap = None   # (model, frequency_hz, threshold_m, voltage_v)
         #: Steady states solved so far (for the benchmark and the tests).
         self.evaluations = 0
@@ -166,30 +165,31 @@ class SupplyModelCheck:
             closure_m=params.air_gap - float(np.min(solution.air_gap_m)),
             current_ratio=float(np.sqrt(np.mean(solution.current_a ** 2))) / supply_voltage_v)
 
-    def point(self, model, frequency_hz: float, supply_voltage_v: float) -> OperatingPoint:
-        """The operating point near this drive (cached within the steps of the module)."""
+    def point(self, model, frequency_hz: float, supply_voltage_v: float,
+              slot: str = "command") -> OperatingPoint:
+        """The operating point near this drive (cached within the steps of the module, one
+        entry per ``slot``: the command's, the gap limit's)."""
         floor = 0.05 * (model.params.supply_voltage or 100.0)
         voltage = max(float(supply_voltage_v), floor)
-        p = self._point
-        if (p is None or self._point_model is not model
-                or abs(p.frequency_hz - frequency_hz) > POINT_FREQUENCY_STEP_HZ
-                or abs(voltage / p.supply_voltage_v - 1.0) > POINT_VOLTAGE_STEP):
-            self._point = p = self.evaluate(model, frequency_hz, voltage)
-            self._point_model = model
-        return p
+        cached = self._points.get(slot)
+        if (cached is None or cached[0] is not model
+                or abs(cached[1].frequency_hz - frequency_hz) > POINT_FREQUENCY_STEP_HZ
+                or abs(voltage / cached[1].supply_voltage_v - 1.0) > POINT_VOLTAGE_STEP):
+            cached = self._points[slot] = (model, self.evaluate(model, frequency_hz, voltage))
+        return cached[1]
 
     def gap_voltage(self, model, frequency_hz: float, threshold_m: float,
                     command_v: float) -> tuple:
         """``(U_gap, exact)``: the largest voltage whose least gap stays at or above
         ``threshold_m`` at ``frequency_hz`` (V), exact (solved) or the ``U^2`` estimate
-        from the operating point while the command is far below it."""
-        point = self.point(model, frequency_hz, command_v)
-        allowed = model.params.air_gap - threshold_m
-        estimate = point.supply_voltage_v * math.sqrt(allowed / max(point.closure_m, 1e-15))
+        from an operating point while the command is far below it."""
         cached = self._gap
         if (cached is not None and cached[0] is model and cached[2] == threshold_m
                 and abs(cached[1] - frequency_hz) <= GAP_FREQUENCY_STEP_HZ):
             return cached[3], True
+        point = self.point(model, frequency_hz, command_v, slot="gap")
+        allowed = model.params.air_gap - threshold_m
+        estimate = point.supply_voltage_v * math.sqrt(allowed / max(point.closure_m, 1e-15))
         if command_v < GAP_CHECK_FRACTION * estimate:
             return estimate, False
         start = cached[3] if cached is not None and cached[0] is model else estimate
@@ -290,8 +290,12 @@ class VoltageController(Controller):
         f = self._band(self.frequency_hz)
         point = self.check.point(self.model, f, self.voltage_v)
         caps = {"voltage": self.max_voltage_v}
+        # the soft start moves the frequency to the operating point while the bowl's
+        # amplitude builds up (time constant 1/(zeta omega)): the limit there, nearer the
+        # resonance, holds from the start (the one on the way would be passed dynamically)
+        f_gap = self.operating_hz if self.state is State.STARTING else f
         caps["gap"], self._gap_exact = self.check.gap_voltage(
-            self.model, f, self.gap_threshold_m, self.voltage_v)
+            self.model, self._band(f_gap), self.gap_threshold_m, self.voltage_v)
         s = self.settings
         if s.max_current > 0.0:
             ratio = point.current_ratio
@@ -324,11 +328,10 @@ class VoltageController(Controller):
         held = (f"holding {self.voltage_v:.1f} V ({self.last_amplitude:.2f} m/s^2, "
                 f"{self.force_n:.1f} N equivalent) at {self.frequency_hz:.2f} Hz")
         if self.limit == "gap":
-            point = self.check.point(self.model, self._band(self.frequency_hz), self.voltage_v)
-            gap_mm = 1e3 * (self.model.params.air_gap - point.closure_m)
-            return (f"gap-limited: {target:g} m/s^2 needs a voltage whose least air gap comes "
-                    f"within the hammering margin of the stop (least gap kept "
-                    f"{1e3 * self.gap_threshold_m:.3f} mm, model {gap_mm:.3f} mm); {held}")
+            return (f"gap-limited: {target:g} m/s^2 needs more than {self.voltage_limit_v:.1f} "
+                    f"V, whose least air gap by the model is the "
+                    f"{1e3 * self.gap_threshold_m:.3f} mm kept from the stop (gap_stop + "
+                    f"hammering_margin); {held}")
         if self.limit == "current":
             return (f"current-limited: {target:g} m/s^2 needs more than max_current "
                     f"{s.max_current:g} A RMS (measured {self.coil_current_a:.3f} A); {held}")
