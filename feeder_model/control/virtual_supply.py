@@ -29,7 +29,11 @@ import numpy as np
 from feeder_model.control.lockin import SampleBuffer
 from feeder_model.control.virtual_feeder import Measurement, SimSettings, VirtualFeeder
 from feeder_model.core.errors import DriveCommandError, FeederConfigError, FeederModelError
+from feeder_model.core.status import Level, Status
 from feeder_model.dynamics.waveforms import TWO_PI
+
+#: The status is an ERROR for this long (s of feeder time) after a strike.
+STRIKE_STATUS_S = 1.0
 
 
 def check_supply_settings(settings: SimSettings) -> None:
@@ -98,6 +102,7 @@ class VirtualSupplyFeeder(VirtualFeeder):
         self.stepper = SupplyStepper(model, self.sample_rate_hz, settings.initial_frequency,
                                      0.0, settings.waveform, settings.firing_angle_deg)
         self.harmonic = 1 if settings.waveform == "half_wave" else 2
+        self._coil_stop_m = model.params.gap_stop_m
         self.voltage_command_v = 0.0
         capacity = int(self.sample_rate_hz * 1.0) + self.samples_per_tick
         self._coil_buffer = SampleBuffer(capacity, ("time", "phase", "current", "gap",
@@ -107,6 +112,8 @@ class VirtualSupplyFeeder(VirtualFeeder):
         self.coil_current_rms_a = math.nan
         self.least_gap_m = math.nan
         self.peak_force_n = math.nan
+        self._strikes_seen = 0
+        self._last_strike_s = -math.inf
 
     # ------------------------------------------------------------------ commands
     def command_force(self, magnet_force_n) -> None:
@@ -146,7 +153,30 @@ class VirtualSupplyFeeder(VirtualFeeder):
             last = phase >= phase[-1] - TWO_PI
             self.least_gap_m = float(np.min(buffer.get("gap")[last]))
             self.peak_force_n = float(np.max(buffer.get("force")[last]))
+        if self.strikes != self._strikes_seen:
+            self._strikes_seen = self.strikes
+            self._last_strike_s = self.time_s
         return replace(meas, magnet_force_n=self.peak_force_n)
+
+    def status(self) -> Status:
+        """ERROR "armature strikes" while it struck its stop within the last
+        :data:`STRIKE_STATUS_S` of feeder time, else OK; the coil's values."""
+        st = self.stepper
+        values = (("supply_voltage_v", f"{st.supply_voltage_v:.6g}"),
+                  ("drive_frequency_hz", f"{st.frequency_hz:.6g}"),
+                  ("coil_current_rms_a", f"{self.coil_current_rms_a:.6g}"),
+                  ("least_air_gap_m", f"{self.least_gap_m:.6g}"),
+                  ("strikes", str(self.strikes)),
+                  ("first_contact_s", "" if self.first_contact_s is None
+                   else f"{self.first_contact_s:.6g}"))
+        drive = (f"{st.supply_voltage_v:.1f} V at {st.frequency_hz:.2f} Hz: "
+                 f"{self.coil_current_rms_a:.3f} A RMS per coil, least air gap "
+                 f"{1e3 * self.least_gap_m:.3f} mm")
+        if self.time_s - self._last_strike_s <= STRIKE_STATUS_S:
+            return Status(Level.ERROR, f"armature strikes its stop (gap_stop "
+                          f"{self._coil_stop_m:g} m): {self.strikes} strikes since the start, "
+                          f"the first at {self.first_contact_s:.3f} s; {drive}", values)
+        return Status(Level.OK, f"supply {drive}; {self.strikes} strikes", values)
 
 
 def virtual_feeder(model, settings: Optional[SimSettings] = None) -> VirtualFeeder:

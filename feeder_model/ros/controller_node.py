@@ -39,6 +39,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from feeder_model.control.controller import (RUNTIME_SETTINGS, Controller, ControllerSettings,
                                              State)
 from feeder_model.control.supervision import Watchdog
+from feeder_model.control.voltage_drive import make_controller
 from feeder_model.core.errors import FeederModelError
 from feeder_model.core.parameters import PARAMETER_SPECS, parameters_from_mapping
 from feeder_model.core.status import Level
@@ -96,6 +97,10 @@ class FeederControllerNode(Node):
         self.diagnostic_name = f"{self.get_fully_qualified_name()}: feeder controller"
         self._freq_pub = self.create_publisher(Float64, "drive/frequency", COMMAND_QOS)
         self._amp_pub = self.create_publisher(Float64, "drive/amplitude", COMMAND_QOS)
+        self._voltage = None
+        if self.settings.output == "voltage":   # drive/voltage, measurement/coil_current
+            from feeder_model.ros.controller_voltage import VoltageOutput
+            self._voltage = VoltageOutput(self)
         self._estimate_pub = self.create_publisher(Float64, "estimate/parts_mass",
                                                    MEASUREMENT_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
@@ -188,7 +193,12 @@ class FeederControllerNode(Node):
                                     f"{exc}", throttle_duration_sec=5.0)
             return
         if self.controller is None:
-            self.controller = Controller(model, self.settings)
+            try:
+                self.controller = make_controller(model, self.settings)
+            except FeederModelError as exc:
+                self.get_logger().error(f"output {self.settings.output}: {exc}",
+                                        throttle_duration_sec=5.0)
+                return
             self.controller.natural_frequencies = self._natural_frequencies
             self.get_logger().info(
                 "model from the prediction node: natural frequencies "
@@ -240,6 +250,9 @@ class FeederControllerNode(Node):
 
     def _publish_command(self, command) -> None:
         self._freq_pub.publish(self._Float64(data=float(command.frequency_hz)))
+        if self._voltage is not None:
+            self._voltage.publish(command)
+            return
         self._amp_pub.publish(self._Float64(data=float(command.magnet_force_n)))
 
     def _set_parts_mass(self, mass: float) -> None:

@@ -37,7 +37,8 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.control.virtual_feeder import SimSettings
+from feeder_model.control.virtual_supply import virtual_feeder
 from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.parameters import parameters_from_mapping
 from feeder_model.core.typed_settings import setting_names, unknown_setting_error
@@ -172,7 +173,7 @@ class FeederSimNode(Node):
         files = rp.params_files_from_args() if params_files is None else params_files
         self.settings = SimSettings.from_mapping(declare_settings(self, SimSettings, files))
         model = model_from_params_files(files, model_node_fqn(self))
-        self.sim = VirtualFeeder(model, self.settings)
+        self.sim = virtual_feeder(model, self.settings)
         self._measurement = MeasurementPublishers(self)
         self._mass_msg, self._clock_msg = Float64(), Clock()
         self._mass_pub = self.create_publisher(Float64, "simulation/parts_mass",
@@ -185,6 +186,10 @@ class FeederSimNode(Node):
         self._drive_subs = (
             self.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS),
             self.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS))
+        self._supply = None
+        if self.settings.drive_input == "voltage":   # drive/voltage, measurement/coil_current
+            from feeder_model.ros.sim_voltage import SupplyTopics
+            self._supply = SupplyTopics(self)
         s = self.settings
         self._raw = self._raw_publishers() if s.publish_raw else None
         self._timer = self.create_timer(1.0 / (s.measurement_rate * s.real_time_factor),
@@ -274,6 +279,8 @@ class FeederSimNode(Node):
         d = self._drive_msg
         d.header.stamp = stamp
         d.vector.x, d.vector.y = meas.frequency_hz, meas.magnet_force_n
+        if self._supply is not None:
+            self._supply.publish(stamp, d)
         self._drive_pub.publish(d)
 
 
