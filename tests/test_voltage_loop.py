@@ -31,10 +31,10 @@ TARGET = 10.0
 MAX_VOLTAGE = 300.0
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
-#: A short search (a 2.5 % band around the mode at 3 Hz/s): the run's feeder time is mostly
+#: A short search (a 3 % band around the mode at 2 Hz/s): the run's feeder time is mostly
 #: the soft start (3 s) and tracking.
 CONTROLLER_ARGS = ("output:=voltage", f"max_voltage:={MAX_VOLTAGE}", "estimate_load:=false",
-                   "search_rate:=3.0", "search_margin:=0.025", "search_settle_s:=0.5",
+                   "search_rate:=2.0", "search_margin:=0.03", "search_settle_s:=0.5",
                    f"target_bowl_acceleration:={TARGET}",
                    "use_sim_time:=true", "loss_timeout_s:=1.0")
 
@@ -121,13 +121,14 @@ def voltage_loop(tmp_path_factory):
                    str(write_sim_file(tmp_path)))
         assert harness.spin_until(lambda: log.controller_state_time("tracking") is not None,
                                   90.0), "the controller never reached tracking"
-        # bad commands from another node, 1.5 s of feeder time apart (the sim's error lines
-        # are throttled to one a second)
+        # bad commands from another node: the second after the sim ticked on (1 s of feeder
+        # time) and after its error line's throttle (one a second of wall time) has passed
         pub = harness.nodes[0].create_publisher(Float64, f"{NS}/drive/voltage", QOS)
         for bad in (-5.0, math.nan):
             pub.publish(Float64(data=bad))
-            sent = log.t
-            assert harness.spin_until(lambda: log.t >= sent + 1.5, 60.0)
+            sent, sent_wall = log.t, time.monotonic()
+            assert harness.spin_until(lambda: log.t >= sent + 1.0
+                                      and time.monotonic() >= sent_wall + 1.2, 60.0)
         end = log.controller_state_time("tracking") + 5.0
         assert harness.spin_until(lambda: log.t >= end, 60.0), \
             f"feeder time reached only {log.t:.1f} s of {end:.1f} s"
