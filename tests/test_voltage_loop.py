@@ -159,7 +159,11 @@ def test_voltage_loop_holds_the_amplitude_at_the_tracked_resonance(voltage_loop)
     run = drive[drive[:, 0] >= start]
     target_hz = feeder_model.load("bfv").natural_frequencies[2] * (1.0 - OFFSET)
     error = run[:, 1] / target_hz - 1.0
+    # the controller's commands: without the recorder's own two bad ones (-5 V, NaN)
     voltages = np.array([v for _, v in log.voltage])
+    bad = (voltages == -5.0) | np.isnan(voltages)
+    assert bad.sum() == 2
+    voltages = voltages[~bad]
     print(f"amplitude {smooth.min():.3f}..{smooth.max():.3f} m/s^2, frequency error "
           f"{100 * np.abs(error).max():.4f} %, voltage max {voltages.max():.1f} V")
     assert np.abs(error).max() < 1e-3
