@@ -310,15 +310,21 @@ class VoltageController(Controller):
             return s.max_force
         return force
 
+    def voltage_for_force(self, frequency_hz: float, force_n: float) -> float:
+        """The supply voltage amplitude (V) whose force has the first harmonic ``force_n``
+        (N) at ``frequency_hz``: ``sqrt(F / kappa)``, kappa at the operating point near the
+        voltage in force; not limited."""
+        force = max(0.0, float(force_n))
+        point = self.check.point(self.model, frequency_hz, self.voltage_v)
+        return math.sqrt(force / point.kappa) if force > 0.0 else 0.0
+
     def _to_voltage(self, command: Optional[Command]) -> Optional[VoltageCommand]:
         if command is None:
             return None
         f = command.frequency_hz
         force = max(0.0, float(command.magnet_force_n))
-        point = self.check.point(self.model, f, self.voltage_v)
-        voltage = math.sqrt(force / point.kappa) if force > 0.0 else 0.0
         cap = min(self.max_voltage_v, self.voltage_limit_v)
-        self.voltage_v = min(voltage, cap)
+        self.voltage_v = min(self.voltage_for_force(f, force), cap)
         return VoltageCommand(f, force, self.voltage_v)
 
     # ------------------------------------------------------------------ status
