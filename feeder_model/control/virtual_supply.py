@@ -107,10 +107,11 @@ class VirtualSupplyFeeder(VirtualFeeder):
         capacity = int(self.sample_rate_hz * 1.0) + self.samples_per_tick
         self._coil_buffer = SampleBuffer(capacity, ("time", "phase", "current", "gap",
                                                     "force"))
-        #: Over the last drive period: RMS current of one coil (A), least gap (m), peak
-        #: force of one magnet (N); NaN before a period has passed.
+        #: RMS current of one coil over the last drive period (A); NaN before a period.
         self.coil_current_rms_a = math.nan
+        #: Least air gap over the last drive period (m); NaN before a period.
         self.least_gap_m = math.nan
+        #: Peak force of one magnet over the last drive period (N); NaN before a period.
         self.peak_force_n = math.nan
         self._strikes_seen = 0
         self._last_strike_s = -math.inf
