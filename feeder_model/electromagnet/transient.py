@@ -148,6 +148,48 @@ def rk4_kernel(model, coil):
     return step
 
 
+def grid_stepper(kernel, phase, envelope, h: float):
+    """``rk4(state, m, s0, s1, on)``: the kernel's step from fraction ``s0`` to ``s1`` of
+    step ``m`` of a grid of spacing ``h`` (s) with the supply's ``phase`` (rad) and
+    ``envelope`` (V) at its points (lists; both linear within a step)."""
+
+    def voltage_at(m: int, s: float) -> float:
+        """V at fraction s of step m."""
+        ph = phase[m] + s * (phase[m + 1] - phase[m])
+        return (envelope[m] + s * (envelope[m + 1] - envelope[m])) * math.cos(ph)
+
+    def rk4(state, m, s0, s1, on):
+        return kernel(state, (s1 - s0) * h, voltage_at(m, s0), voltage_at(m, 0.5 * (s0 + s1)),
+                      voltage_at(m, s1), on)
+
+    return rk4
+
+
+def supply_step(rk4, state, m: int, phase, on: bool, next_fire: float, rectified: bool):
+    """Step ``m`` with the rectifier: ``(state, on, next_fire)`` after it.
+
+    Half-wave: a coil that is off starts conducting at the firing phase ``next_fire`` when it
+    falls inside the step (the step is split there; the firing phase then moves on a period),
+    and stops when its flux linkage (so its current) returns to zero."""
+    fired = False
+    if rectified and phase[m + 1] >= next_fire:
+        s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
+        next_fire += TWO_PI
+        if not on:  # the firing instant falls in this step: split it there
+            state = rk4(state, m, 0.0, s, False)
+            state[6] = 0.0
+            state = rk4(state, m, s, 1.0, True)
+            on = fired = True
+        else:
+            state = rk4(state, m, 0.0, 1.0, True)
+    else:
+        state = rk4(state, m, 0.0, 1.0, on)
+    if rectified and on and not fired and state[6] <= 0.0:
+        state[6] = 0.0
+        on = False
+    return state, on, next_fire
+
+
 def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, waveform: str,
                   firing_angle_deg: float, stop_at_contact: bool = True,
                   settled_gap=None) -> SupplyRun:
@@ -177,19 +219,9 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     phase = program.phase_at(grid).tolist()
     envelope = program.envelope_at(grid).tolist()
 
-    def voltage_at(m: int, s: float) -> float:
-        """V at fraction s of step m (phase and envelope linear in the step)."""
-        ph = phase[m] + s * (phase[m + 1] - phase[m])
-        return (envelope[m] + s * (envelope[m + 1] - envelope[m])) * math.cos(ph)
-
-    kernel = rk4_kernel(model, coil)
-
-    def rk4(state, m, s0, s1, on):
-        return kernel(state, (s1 - s0) * h, voltage_at(m, s0), voltage_at(m, 0.5 * (s0 + s1)),
-                      voltage_at(m, s1), on)
-
+    rk4 = grid_stepper(rk4_kernel(model, coil), phase, envelope, h)
     state = [0.0] * 7
-    on = (not rectified) or (firing_angle_deg == 0.0 and voltage_at(0, 0.0) > 0.0)
+    on = (not rectified) or (firing_angle_deg == 0.0 and envelope[0] * math.cos(phase[0]) > 0.0)
     out = np.zeros((7, total))
     first_contact = None
     count = total
@@ -198,22 +230,7 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     # the next firing phase not yet reached (the thyristor fires once a period)
     next_fire = fire + TWO_PI * (math.floor((phase[0] - fire) / TWO_PI) + 1)
     for m in range(steps):
-        fired = False
-        if rectified and phase[m + 1] >= next_fire:
-            s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
-            next_fire += TWO_PI
-            if not on:  # the firing instant falls in this step: split it there
-                state = rk4(state, m, 0.0, s, False)
-                state[6] = 0.0
-                state = rk4(state, m, s, 1.0, True)
-                on = fired = True
-            else:
-                state = rk4(state, m, 0.0, 1.0, True)
-        else:
-            state = rk4(state, m, 0.0, 1.0, on)
-        if rectified and on and not fired and state[6] <= 0.0:
-            state[6] = 0.0
-            on = False
+        state, on, next_fire = supply_step(rk4, state, m, phase, on, next_fire, rectified)
         gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
         if gap <= stop:
             first_contact = (m + (gap_prev - stop) / (gap_prev - gap)) * h
@@ -599,7 +616,6 @@ class SupplyStepper:
         phase_grid = self._phase + TWO_PI * (f0 * tau + 0.5 * (f1 - f0) * tau * frac)
         phase = phase_grid.tolist()
         envelope = (u0 + (u1 - u0) * frac).tolist()
-        kernel = self._kernel
         gap0, stop = coil.air_gap_m, coil.gap_stop_m
         c0, c1, c2 = self._c
         b0, b1, b2 = self._b
@@ -610,32 +626,10 @@ class SupplyStepper:
         t_start = self._index / self._rate
         out = np.empty((7, n))
 
-        def voltage_at(m: int, s: float) -> float:
-            ph = phase[m] + s * (phase[m + 1] - phase[m])
-            return (envelope[m] + s * (envelope[m + 1] - envelope[m])) * math.cos(ph)
-
-        def rk4(state, m, s0, s1, on):
-            return kernel(state, (s1 - s0) * h, voltage_at(m, s0),
-                          voltage_at(m, 0.5 * (s0 + s1)), voltage_at(m, s1), on)
-
+        rk4 = grid_stepper(self._kernel, phase, envelope, h)
         gap_prev = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
         for m in range(steps):
-            fired = False
-            if rectified and phase[m + 1] >= next_fire:
-                s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
-                next_fire += TWO_PI
-                if not on:  # the firing instant falls in this step: split it there
-                    state = rk4(state, m, 0.0, s, False)
-                    state[6] = 0.0
-                    state = rk4(state, m, s, 1.0, True)
-                    on = fired = True
-                else:
-                    state = rk4(state, m, 0.0, 1.0, True)
-            else:
-                state = rk4(state, m, 0.0, 1.0, on)
-            if rectified and on and not fired and state[6] <= 0.0:
-                state[6] = 0.0
-                on = False
+            state, on, next_fire = supply_step(rk4, state, m, phase, on, next_fire, rectified)
             gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
             if gap < stop:
                 # inelastic strike: back to the stop along b (the impulse's direction),
