@@ -20,8 +20,14 @@ steady-clock backstop: a node clock that stands still for ``clock_timeout_s`` of
 time whose ``/clock`` stopped with the feeder) is a lost feeder too, and the force ramps down
 on the wall clock (:class:`~feeder_model.control.supervision.Watchdog`).
 
-``target_bowl_acceleration`` and ``max_force`` may be set while running (validated, applied
-bumplessly); the other settings are read-only after start-up.
+With ``output: voltage`` it commands ``drive/voltage`` (std_msgs/Float64, V) instead of
+``drive/amplitude``, within ``max_voltage``, ``max_current`` (from ``measurement/coil_current``)
+and the hammering margin (:mod:`feeder_model.ros.controller_voltage`,
+:mod:`feeder_model.control.voltage_drive`).
+
+``target_bowl_acceleration``, ``max_force``, ``max_voltage`` and ``max_current`` may be set
+while running (validated, applied bumplessly); the other settings are read-only after
+start-up.
 """
 
 from __future__ import annotations

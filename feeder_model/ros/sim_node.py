@@ -22,7 +22,10 @@ magnet N, that the feeder ran at, at the end of the measurement window) and, wit
 ``sensor/bowl_imu`` (sensor_msgs/Imu, one message a sample at ``raw_rate``: the bowl's
 vertical and tangential acceleration on the ``raw_vertical_axis`` and ``raw_tangential_axis``
 of ``linear_acceleration``, noise ``raw_noise``) and ``drive/sync`` (std_msgs/Header stamped
-at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``. One measurement period of feeder time per tick of a wall timer at
+at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``.
+With ``drive_input: voltage`` the drive is ``drive/voltage`` (std_msgs/Float64, V) through the
+coils and the moving air gap, and ``measurement/coil_current`` (A RMS of one coil over the last
+drive period) is published (:mod:`feeder_model.ros.sim_voltage`). One measurement period of feeder time per tick of a wall timer at
 ``measurement_rate x real_time_factor``.
 """
 
