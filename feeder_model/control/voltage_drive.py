@@ -1,12 +1,13 @@
-"""The reference controller on a supply voltage (``feeder_controller_node`` with ``output: voltage``).
+"""The reference controller on a supply voltage (``feeder_controller_node``, ``output: voltage``).
 
 Pure Python (no ROS). :class:`VoltageController` is the
 :class:`~feeder_model.control.controller.Controller` (the same search, soft start, amplitude
 and resonance tracking and load estimate, in the equivalent force of one magnet: the first
 harmonic ``F_1`` of its force, which ``predict`` takes as ``magnet_force``) whose actuator is
 the supply voltage amplitude ``U`` of a half-wave supply (V). The model check
-(:class:`SupplyModelCheck`, :func:`~feeder_model.electromagnet.steady_state.periodic_supply_solution`
-at the operating point, a few ms) translates between the two:
+(:class:`SupplyModelCheck`: the steady state of
+:func:`~feeder_model.electromagnet.steady_state.periodic_supply_solution` at the operating
+point, a few ms) translates between the two:
 
 * ``F_1 = kappa U^2``: the force's first harmonic grows as the square of the voltage (the
   circuit is linear in the flux; the moving gap bends it by under 1 % up to the BFV's

@@ -25,7 +25,8 @@ of ``linear_acceleration``, noise ``raw_noise``) and ``drive/sync`` (std_msgs/He
 at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``.
 With ``drive_input: voltage`` the drive is ``drive/voltage`` (std_msgs/Float64, V) through the
 coils and the moving air gap, and ``measurement/coil_current`` (A RMS of one coil over the last
-drive period) is published (:mod:`feeder_model.ros.sim_voltage`). One measurement period of feeder time per tick of a wall timer at
+drive period) is published (:mod:`feeder_model.ros.sim_voltage`).
+One measurement period of feeder time per tick of a wall timer at
 ``measurement_rate x real_time_factor``.
 """
 
