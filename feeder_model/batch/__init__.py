@@ -1,6 +1,6 @@
 """The model vectorized over many feeders: parameters as arrays, one operating point.
 
-:func:`evaluate` is the fast path of :class:`~feeder_model.model.FeederModel` for N feeders at
+:func:`~feeder_model.batch.predict.evaluate` is the fast path of :class:`~feeder_model.model.FeederModel` for N feeders at
 once (tolerance studies, global sensitivity): the matrices of eq. (12), the generalized
 eigenproblem, the modal superposition of eq. (6) and the outputs of
 :class:`~feeder_model.core.outputs.OutputGeometry`, evaluated on arrays in chunks. The scalar
