@@ -539,6 +539,44 @@ class Controller:
         self._limited_since = None
         self._ramp = None
 
+    def resume(self, now_s: float, amplitude: float) -> bool:
+        """Soft-start again at the tracked operating point after a stop (track control).
+
+        No new search: the frequency is held at :attr:`operating_hz`, the amplitude
+        set-point ramps over ``soft_start_s`` from ``amplitude`` (the bowl's, measured now)
+        to the target, as the soft start after a search does. The measurements of before the
+        stop are forgotten (their noise estimate and time).
+
+        Parameters
+        ----------
+        now_s : float
+            The feeder clock (s).
+        amplitude : float
+            The bowl's vertical acceleration measured now (m/s^2).
+
+        Returns
+        -------
+        bool
+            False (nothing done) when no search has found an operating point yet.
+        """
+        if self.operating_hz is None:
+            return False
+        self.noise.reset()
+        self._last_t = None
+        self._last_command_s = -math.inf
+        self.state = State.STARTING
+        self.message = (f"soft start at the tracked operating point {self.operating_hz:.3f} Hz "
+                        "(no search)")
+        self.frequency_hz = self.operating_hz
+        self.last_amplitude = float(amplitude)
+        self._start_t0 = now_s
+        self._start_f0 = self.operating_hz
+        self._start_a0 = min(max(float(amplitude), 0.0), self.settings.target_bowl_acceleration)
+        self._integral = 0.0
+        self._limited_since = None
+        self._ramp = None
+        return True
+
     def _peaks_text(self) -> str:
         return ", ".join(f"{p:.3f}" for p in self._last_peaks)
 

@@ -22,6 +22,9 @@ on the wall clock (:class:`~feeder_model.control.supervision.Watchdog`).
 
 ``target_bowl_acceleration`` and ``max_force`` may be set while running (validated, applied
 bumplessly); the other settings are read-only after start-up.
+
+With ``track_control`` (``single``, ``min_max``) it switches the feeder off and on from the
+outlet track's part sensors (:mod:`feeder_model.ros.controller_track`).
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_QOS, LATCHED_QOS,
                                         quiet_at_shutdown, status_message)
+from feeder_model.ros.controller_track import attach_track_control
 from feeder_model.ros.sim_node import MEASUREMENT_QOS, MODEL_NODE_NAME, declare_settings
 
 NODE_NAME = "feeder_controller_node"
@@ -80,6 +84,8 @@ class FeederControllerNode(Node):
         from rcl_interfaces.srv import GetParameters, SetParameters
         from std_msgs.msg import Float64, Float64MultiArray
         self._Float64 = Float64
+        self.track = attach_track_control(   # before the settings: its keys are its own
+            self, lambda: self.controller is not None and self._state_changed())
         self.settings = ControllerSettings.from_mapping(
             declare_settings(self, ControllerSettings,
                              rp.params_files_from_args() if params_files is None
@@ -228,7 +234,8 @@ class FeederControllerNode(Node):
             return
         stamp = msg.header.stamp
         now_s = stamp.sec + stamp.nanosec * 1e-9
-        command = ctl.on_measurement(now_s, amplitude, msg.vector.z)
+        command = (ctl.on_measurement(now_s, amplitude, msg.vector.z) if self.track is None
+                   else self.track.on_measurement(ctl, now_s, amplitude, msg.vector.z))
         if command is not None:
             self._publish_command(command)
             if ctl.settings.estimate_load:
@@ -278,10 +285,11 @@ class FeederControllerNode(Node):
 
     def _state_changed(self) -> None:
         ctl = self.controller
-        status = ctl.status()
-        if (ctl.state, status.level) == self._last_state:
+        status = self._status()
+        key = (ctl.state, status.level, dict(status.values).get("state"))
+        if key == self._last_state:
             return
-        self._last_state = (ctl.state, status.level)
+        self._last_state = key
         logger = self.get_logger()
         if status.level is Level.ERROR:
             logger.error(status.message)
@@ -290,6 +298,11 @@ class FeederControllerNode(Node):
         else:
             logger.info(status.message)
         self.publish_diagnostics()
+
+    def _status(self):
+        """The controller's status, with the track control's (if any)."""
+        status = self.controller.status()
+        return status if self.track is None else self.track.status(status)
 
     @quiet_at_shutdown
     def publish_diagnostics(self) -> None:
@@ -309,7 +322,7 @@ class FeederControllerNode(Node):
             status = Status(level, f"waiting for the model ({self._get_client.srv_name}){note}",
                             (("state", State.WAITING.value),))
         else:
-            status = self.controller.status()
+            status = self._status()
         msg = self._DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.status = [status_message(status, self.diagnostic_name, "")]

@@ -24,6 +24,9 @@ vertical and tangential acceleration on the ``raw_vertical_axis`` and ``raw_tang
 of ``linear_acceleration``, noise ``raw_noise``) and ``drive/sync`` (std_msgs/Header stamped
 at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``. One measurement period of feeder time per tick of a wall timer at
 ``measurement_rate x real_time_factor``.
+
+With a ``station`` mapping (ROS parameters ``station.*``) it also feeds a feeding station and
+publishes its sensors and counts (:mod:`feeder_model.ros.sim_station`).
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ from feeder_model.files.config_files import (is_ros_own_parameter, read_yaml,
 from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
+from feeder_model.ros.sim_station import attach_station, declare_station
 
 NODE_NAME = "feeder_sim_node"
 MODEL_NODE_NAME = "feeder_model_node"
@@ -98,7 +102,10 @@ Topics (relative to the namespace):
              (geometry_msgs/Vector3Stamped), simulation/parts_mass (std_msgs/Float64),
              simulation/drive (geometry_msgs/Vector3Stamped: x Hz, y N),
              /clock with publish_clock, sensor/bowl_imu (sensor_msgs/Imu) and
-             drive/sync (std_msgs/Header) with publish_raw
+             drive/sync (std_msgs/Header) with publish_raw; with a station (station.*
+             parameters): station/track_sensor[_max], station/machine_starved
+             (std_msgs/Bool), station/queue_length, parts_on_track, parts_in_bowl
+             (std_msgs/UInt32), station/parts_added, parts_delivered (std_msgs/UInt64)
 """
 
 
@@ -118,7 +125,8 @@ def declare_settings(node, settings_class, params_files: Sequence[str] = ()) -> 
     """
     known = setting_names(settings_class)
     unknown = [name for name in node._parameter_overrides
-               if name not in known and not is_ros_own_parameter(name)]
+               if name not in known and not is_ros_own_parameter(name)
+               and not node.has_parameter(name)]   # declared before: another part's
     if unknown:
         shared = rp.wildcard_only_keys(params_files, node.get_fully_qualified_name())
         own = [name for name in unknown if name not in shared]
@@ -170,8 +178,10 @@ class FeederSimNode(Node):
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64
         files = rp.params_files_from_args() if params_files is None else params_files
+        station_values = declare_station(self)    # the station.* parameters (issue 19)
         self.settings = SimSettings.from_mapping(declare_settings(self, SimSettings, files))
         model = model_from_params_files(files, model_node_fqn(self))
+        self.station, model = attach_station(self, files, model, station_values, self.settings)
         self.sim = VirtualFeeder(model, self.settings)
         self._measurement = MeasurementPublishers(self)
         self._mass_msg, self._clock_msg = Float64(), Clock()
@@ -269,6 +279,8 @@ class FeederSimNode(Node):
         if self._raw is not None:
             self._publish_raw(stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
         self._measurement.publish(stamp, meas)
+        if self.station is not None:   # the bowl's parts are the feeder's load
+            self.sim.parts_mass = self.station.step(meas)
         self._mass_msg.data = meas.parts_mass
         self._mass_pub.publish(self._mass_msg)
         d = self._drive_msg

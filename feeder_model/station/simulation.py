@@ -289,6 +289,26 @@ class Station:
             self._quiet = None
             self._start_ramp()
 
+    def drive_at(self, fraction: float) -> None:
+        """Set the drive from outside, from now: its amplitude as a fraction of the held drive.
+
+        For a station whose drive is a real (or virtual) feeder's, as in ``feeder_sim_node``:
+        the soft start and stop are then the controller's, so no ramp of the station's own
+        runs. The feeder counts as on (:attr:`feeder_on`, the duty cycle) while the fraction
+        is positive.
+
+        Parameters
+        ----------
+        fraction : float
+            The drive's amplitude over the held drive's (-), clipped to [0, 1].
+        """
+        r = min(max(float(fraction), 0.0), 1.0)
+        if r != self.ramp_level or self.ramp_step_end < INF:
+            self.ramp = self.ramp_level = r
+            self.ramp_step_end = INF
+            self.feeder_on = r > 0.0
+            self._quiet = None
+
     @property
     def velocity_m_s(self) -> float:
         """Conveying velocity now (m/s)."""

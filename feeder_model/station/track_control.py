@@ -166,6 +166,11 @@ class TrackControl:
         """When the next timer fires, if no sensor changes before (s; inf: none runs)."""
         return self._due()[0]
 
+    def next_timer(self) -> tuple:
+        """``(time_s, reason)`` of the next timer if no sensor changes before: reason
+        ``off-delay``, ``on-delay`` or ``sensor-timeout``; ``(inf, None)`` if none runs."""
+        return self._due()
+
     def advance(self, now_s: float) -> None:
         """Fire every timer due at or before ``now_s`` (each at its own time)."""
         while True:
