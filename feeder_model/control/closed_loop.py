@@ -83,3 +83,59 @@ def resonance_of_load(model, parts_mass) -> np.ndarray:
             cache[mass] = model.with_parameters(parts_mass=float(mass)).natural_frequencies[2]
         out[i] = cache[mass]
     return out
+
+
+def run_station_loop(model, config, duration_s: float, sim: SimSettings,
+                     controller: ControllerSettings, seed: int = 0,
+                     on_tick: Optional[Callable] = None):
+    """The station's loop of ``feeder_sim_node`` and ``feeder_controller_node`` without DDS.
+
+    Each tick: the virtual feeder's measurement drives the station
+    (:class:`~feeder_model.control.station_feeder.StationFeeder`), the bowl's parts set the
+    feeder's parts mass, the sensors' states go to the track control at the tick's time and
+    the measurement to the controller behind it
+    (:class:`~feeder_model.control.track_drive.TrackDrive`), whose command drives the feeder.
+
+    Parameters
+    ----------
+    model : FeederModel
+        The feeder (the prediction node's; the controller's model).
+    config : StationConfig
+        The station, its sensors and track control (``config.control``) and the soft stop
+        (``config.drive.soft_stop_s``).
+    duration_s : float
+        Feeder time (s).
+    sim : SimSettings
+        The virtual feeder (``parts_mass_rate`` 0: the bowl sets the parts mass).
+    controller : ControllerSettings
+    seed : int
+        The station's seed.
+    on_tick : callable, optional
+        ``on_tick(measurement, command, ctl, drive, feeder)`` each tick (``command`` None when
+        none was sent).
+
+    Returns
+    -------
+    (StationFeeder, Controller, TrackDrive)
+        At the end of the run.
+    """
+    from feeder_model.control.station_feeder import StationFeeder
+    from feeder_model.control.track_drive import TrackDrive
+    feeder = StationFeeder(config, model, seed)
+    virtual = VirtualFeeder(feeder.model, sim)
+    ctl = Controller(model, controller)
+    drive = TrackDrive(config.control.track, config.drive.soft_stop_s)
+    station = feeder.station
+    while virtual.time_s < duration_s - 1e-9:
+        m = virtual.tick()
+        virtual.parts_mass = feeder.step(m.time_s, m.true_vertical)
+        for name, covered in station.covered.items():
+            drive.sensor(name, covered, m.time_s)
+        drive.advance(m.time_s)
+        command = drive.on_measurement(ctl, m.time_s, m.vertical, m.vertical_phase_deg)
+        if command is not None:
+            virtual.command_frequency(command.frequency_hz)
+            virtual.command_force(command.magnet_force_n)
+        if on_tick is not None:
+            on_tick(m, command, ctl, drive, feeder)
+    return feeder, ctl, drive

@@ -1,23 +1,17 @@
-"""The feeding station in ``feeder_sim_node``: bowl, outlet track, sensors and machine.
+"""The feeding station in ``feeder_sim_node``: its parameters and topics.
 
 With a ``station`` mapping in its ``feeder_sim_node`` section (ROS parameters
 ``station.track_length``, ...; :class:`~feeder_model.station.settings.StationSettings`), the
-virtual feeder feeds a station (:class:`~feeder_model.station.simulation.Station`, its feeder
-command external) advanced with the feeder's time, one measurement period per tick:
+virtual feeder feeds a station, one measurement period per tick
+(:class:`~feeder_model.control.station_feeder.StationFeeder`: the parts move at the vibration
+the feeder runs at, noise-free; the sim's parts mass is the bowl's parts x
+``station.part_mass``). ``parts_mass_rate`` must then be 0.
 
-* **the drive is the feeder's**: the parts move at the conveying velocity of the vibration
-  the virtual feeder runs at, the bowl's measured vertical acceleration (noise-free) over the
-  held drive's (:class:`~feeder_model.station.feed.FeedTable`, at the bowl's parts count),
-  clipped to [0, 1]. The soft start and stop are the controller's, from the commands the sim
-  receives; a feeder at 0 N moves no part;
-* **the bowl's parts are the feeder's load**: the sim's parts mass is ``parts in the bowl x
-  station.part_mass`` (the virtual feeder swaps its model every ``model_update_s``), so the
-  resonance moves as the bowl empties and the hopper tops it up;
-* **the sensors' places** are the track-control keys of the ``feeder_controller_node``
-  section of the sim's params files (``sensor_position_parts``, ``sensor_min_parts``,
-  ``sensor_max_parts``, resolved for ``NS/feeder_controller_node``), where the controller
-  reads them: pass the sim the file the controller gets (one file serves the CLI and the
-  three nodes, ``config/station_example.yaml``).
+The sensors' places are the track-control keys of the ``feeder_controller_node`` section of
+the sim's params files (``sensor_position_parts``, ``sensor_min_parts``,
+``sensor_max_parts``, resolved for ``NS/feeder_controller_node``), where the controller reads
+them: pass the sim the file the controller gets (one file serves the CLI and the three nodes,
+``config/station_example.yaml``).
 
 Topics (relative to the namespace; reliable, depth 10, volatile):
 
@@ -43,15 +37,14 @@ import dataclasses
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from feeder_model.control.station_feeder import StationFeeder
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.files.config_files import read_yaml, resolve_node_parameters
 from feeder_model.station.settings import (CONTROLLER_SECTION, STATION_PREFIX, StationSettings,
                                            from_sections, station_settings)
-from feeder_model.station.simulation import Station
 
 #: The station's topics: reliable, the last 10 kept, volatile (a PLC bridge's default).
 STATION_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
@@ -138,13 +131,9 @@ class SimStation:
                                controller_section(files, node.get_namespace()),
                                ", ".join(files))
         st = config.station
-        self.part_mass = st.part_mass
-        self.model = model.with_parameters(parts_mass=st.initial_parts * st.part_mass)
-        self.station = Station(config, settings.seed, self.model, control=None)
-        self.station.drive_at(0.0)
-        table = self.station.table
-        self._counts = table.counts
-        self._held_vertical = np.array([d.bowl_vertical for d in table.drives])
+        self.feeder = StationFeeder(config, model, settings.seed)
+        self.model = self.feeder.model
+        self.station = self.feeder.station
         self.period_s = st.sample_period_s
         self._next_publish_s = 0.0
         self._bool = Bool
@@ -161,18 +150,11 @@ class SimStation:
             f"kg), track {st.track_length:g} m ({st.capacity_parts} parts), machine every "
             f"{st.machine_cycle_s:g} s, sensors: {slots or 'none (track_control off)'}")
 
-    def drive_fraction(self, bowl_vertical: float) -> float:
-        """The drive as a fraction of the held drive at the bowl's parts count now: the
-        bowl's vertical acceleration (m/s^2) over the held drive's."""
-        held = float(np.interp(self.station.bowl, self._counts, self._held_vertical))
-        return bowl_vertical / held if held > 0.0 else 0.0
-
     def step(self, meas) -> float:
         """Advance the station to the measurement's feeder time at the vibration measured over
         the tick; publish; the parts mass in the bowl now (kg)."""
+        parts_mass = self.feeder.step(meas.time_s, meas.true_vertical)
         st = self.station
-        st.drive_at(self.drive_fraction(meas.true_vertical))
-        st.advance_to(meas.time_s)
         periodic = meas.time_s >= self._next_publish_s - 1e-9
         if periodic:
             self._next_publish_s += self.period_s
@@ -184,10 +166,10 @@ class SimStation:
                 pub = self._starved_pub if key == STARVED_TOPIC else self._sensor_pubs[key]
                 pub.publish(self._bool(data=bool(value)))
         if periodic:
-            counts = (st.queue, st.queue + len(st.moving), st.bowl, st.added, st.delivered)
+            counts = (st.queue, self.feeder.parts_on_track, st.bowl, st.added, st.delivered)
             for (pub, kind), value in zip(self._count_pubs, counts):
                 pub.publish(kind(data=int(value)))
-        return st.bowl * self.part_mass
+        return parts_mass
 
 
 def attach_station(node, files: Sequence[str], model, station_values: dict,
