@@ -39,7 +39,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from feeder_model.control.track_drive import TrackDrive
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.status import Level, Status
-from feeder_model.ros.sim_station import SENSOR_TOPICS, STATION_QOS
+from feeder_model.ros.sim_station import SENSOR_QOS, SENSOR_TOPICS
 from feeder_model.station.settings import (CONTROLLER_SECTION, TRACK_CONTROL_KEYS,
                                            ControlSettings, DriveSettings, control_settings)
 
@@ -140,8 +140,8 @@ class TrackControlFrontEnd:
         for name in names:
             node.create_subscription(Bool, self.topics[name],
                                      lambda msg, name=name: self.on_sensor(name, msg.data),
-                                     STATION_QOS)
-        node.create_subscription(Empty, RESET_TOPIC, self.on_reset, STATION_QOS)
+                                     SENSOR_QOS)
+        node.create_subscription(Empty, RESET_TOPIC, self.on_reset, SENSOR_QOS)
         node.create_timer(CHECK_PERIOD_S, self.check,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         node.get_logger().info(

@@ -13,7 +13,7 @@ the sim's params files (``sensor_position_parts``, ``sensor_min_parts``,
 them: pass the sim the file the controller gets (one file serves the CLI and the three nodes,
 ``config/station_example.yaml``).
 
-Topics (relative to the namespace; reliable, depth 10, volatile):
+Topics (relative to the namespace; reliable, volatile):
 
 ``station/track_sensor`` (std_msgs/Bool; with ``min_max`` the min sensor) and
 ``station/track_sensor_max`` (std_msgs/Bool, ``min_max`` only), ``station/machine_starved``
@@ -46,9 +46,14 @@ from feeder_model.files.config_files import read_yaml, resolve_node_parameters
 from feeder_model.station.settings import (CONTROLLER_SECTION, STATION_PREFIX, StationSettings,
                                            from_sections, station_settings)
 
-#: The station's topics: reliable, the last 10 kept, volatile (a PLC bridge's default).
-STATION_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+#: The station's publishers: reliable, volatile, the last 100 kept (a subscriber that falls
+#: behind by a few seconds of feeder time loses no snapshot).
+STATION_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_LAST)
+#: A sensor topic's subscriber: reliable, volatile, depth 10 (rclpy's default publisher and a
+#: PLC bridge's are compatible with it).
+SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                        history=HistoryPolicy.KEEP_LAST)
 #: Sensor name (:data:`~feeder_model.station.track_control.SENSORS`) -> topic.
 SENSOR_TOPICS = {"single": "station/track_sensor", "min": "station/track_sensor",
                  "max": "station/track_sensor_max"}
@@ -182,5 +187,5 @@ def attach_station(node, files: Sequence[str], model, station_values: dict,
     return station, station.model
 
 
-__all__ = ["COUNT_TOPICS", "SENSOR_TOPICS", "STARVED_TOPIC", "STATION_QOS", "SimStation",
-           "attach_station", "controller_section", "declare_station"]
+__all__ = ["COUNT_TOPICS", "SENSOR_QOS", "SENSOR_TOPICS", "STARVED_TOPIC", "STATION_QOS",
+           "SimStation", "attach_station", "controller_section", "declare_station"]
