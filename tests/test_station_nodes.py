@@ -137,12 +137,10 @@ def station_run(tmp_path_factory):
                  "-p", f"parts_mass:={INITIAL_PARTS * PART_MASS}")
     controller = Proc(domain, "feeder_controller_node", "--params-file", str(path),
                       "-p", "use_sim_time:=true")
-    sim = None
+    # started together: the sim's time waits for the controller's subscription; until the
+    # controller has the model the feeder stands at 0 N (the machine waits, nothing moves)
+    sim = Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file", str(path))
     try:
-        assert harness.spin_until(lambda: any(not d[2].startswith("waiting for the model")
-                                              for d in log.diagnostics), 90.0), \
-            "the controller never got the prediction node's parameters"
-        sim = Proc(domain, "feeder_sim_node", "--params-file", bfv, "--params-file", str(path))
         assert harness.spin_until(lambda: log.first("state", "tracking") is not None, 90.0), \
             "the controller never reached tracking"
         # three off -> on cycles (two asserted), and at least 40 s of feeder time of them
