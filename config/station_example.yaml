@@ -2,13 +2,15 @@
 # one part every 4 s (15 parts/min), through an orienting tooling passing half the parts, a
 # 0.5 m outlet track (25 parts of 20 mm) with one part sensor, and a hopper topping the bowl
 # up. `feeder-model station station_example --duration 3600`; the same file serves
-# feeder_sim_node (the station.* parameters) and feeder_controller_node (track control).
+# feeder_model_node, feeder_sim_node (the station.* parameters; pass it this file: it reads the
+# feeder and the sensors' places from it) and feeder_controller_node (track control):
+# docs/station.md, "The nodes".
 /**/feeder_model_node:  # any namespace (-r __ns:=/line1/feeder_a); the node name must match
   ros__parameters:
     architecture: vertical
     base_mass: 39.0                    # kg, m_b
     bowl_mass: 24.0                    # kg, m_p (bowl + support, without parts)
-    parts_mass: 5.1                    # kg, spare parts in the bowl
+    parts_mass: 4.0                    # kg: the bowl's 400 parts of 10 g (the station sets the sim's)
     base_inertia: 0.62                 # kg m^2, J_b
     bowl_inertia: 0.75                 # kg m^2, J_p
     spring_stiffness: 350000.0         # N/m, k_s of one leaf spring (350 N/mm)

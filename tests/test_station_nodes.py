@@ -331,3 +331,28 @@ def test_bad_station_settings_stop_the_sim_with_one_line(tmp_path, key, value, w
         assert "\n" not in text and words in text and key.split(".")[-1][:8] in text, text
     finally:
         harness.close()
+
+
+def test_the_shipped_station_example_serves_the_sim_and_the_controller():
+    """config/station_example.yaml (the CLI's file) builds both nodes in-process: the sim's
+    station with the track's capacity floor(0.5 m / 20 mm) = 25 parts and the sensor 15 parts
+    from the pick point on station/track_sensor, the controller's single-sensor track control
+    with the file's delays. Bugs: a key of the file refused by a node (declared nowhere),
+    the sensors' places not read from the controller's section."""
+    from feeder_model.ros.controller_node import FeederControllerNode
+    from feeder_model.ros.sim_node import FeederSimNode
+    path = str(resolve_config("station_example"))
+    harness = RosHarness(args=["--ros-args", "--params-file", path])
+    try:
+        sim = harness.add(FeederSimNode(context=harness.context, params_files=[path]))
+        assert sim.station.station.capacity == 25
+        assert sim.station.station.slots == {"single": 15}
+        assert sim.sim.parts_mass == pytest.approx(400 * 0.010)
+        assert sim.count_publishers("station/track_sensor") == 1
+        ctl = harness.add(FeederControllerNode(context=harness.context, params_files=[path]))
+        settings = ctl.track.drive.track.settings
+        assert (settings.mode, settings.off_delay_s, settings.on_delay_s,
+                settings.sensor_timeout_s) == ("single", 2.0, 1.0, 120.0)
+        assert ctl.track.drive.soft_stop_s == 0.5
+    finally:
+        harness.close()

@@ -85,6 +85,11 @@ from feeder_model.control.supervision import NoiseMeter
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.status import Level, Status
 from feeder_model.core.typed_settings import typed_settings
+from feeder_model.station.settings import DriveSettings
+
+#: The drive's defaults (target, band, force limit, offset, soft start and stop), shared
+#: with the station's simulation (:class:`~feeder_model.station.settings.DriveSettings`).
+DRIVE = DriveSettings()
 
 #: Seconds of tracking before the load estimate starts averaging the phase (about four time
 #: constants 1/(zeta omega) of the BFV's mode 3).
@@ -120,12 +125,13 @@ RUNTIME_SETTINGS = ("target_bowl_acceleration", "max_force")
 class ControllerSettings:
     """Settings of the controller (the ``feeder_controller_node`` section of a params file)."""
 
-    target_bowl_acceleration: float = 10.0   # m/s^2, vertical, zero-to-peak
-    frequency_band: tuple = (45.0, 56.0)     # Hz [min, max]
-    max_force: float = 400.0                 # N, one magnet
+    # The drive's defaults have one definition, the station's (DRIVE, DriveSettings).
+    target_bowl_acceleration: float = DRIVE.target_bowl_acceleration  # m/s^2, vertical, 0-peak
+    frequency_band: tuple = DRIVE.frequency_band                      # Hz [min, max]
+    max_force: float = DRIVE.max_force                                # N, one magnet
     search_force: float = 20.0               # N
-    resonance_offset: float = 0.02           # relative distance below the resonance
-    soft_start_s: float = 3.0
+    resonance_offset: float = DRIVE.resonance_offset  # relative distance below the resonance
+    soft_start_s: float = DRIVE.soft_start_s                          # s
     estimate_load: bool = False
     search_rate: float = 1.0                 # Hz/s, sweep speed
     search_margin: float = 0.05              # relative half-width around the model's modes

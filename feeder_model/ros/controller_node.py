@@ -49,7 +49,7 @@ from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_QOS, LATCHED_QOS,
                                         quiet_at_shutdown, status_message)
-from feeder_model.ros.controller_track import attach_track_control
+from feeder_model.ros.controller_track import TRACK_CONTROL_PARAMETERS, attach_track_control
 from feeder_model.ros.sim_node import MEASUREMENT_QOS, MODEL_NODE_NAME, declare_settings
 
 NODE_NAME = "feeder_controller_node"
@@ -332,8 +332,9 @@ class FeederControllerNode(Node):
 def main(args=None) -> int:
     from feeder_model.ros.node import run_node, wants_help
     if wants_help(sys.argv if args is None else args):
-        print(USAGE.format(settings=", ".join(f.name for f in
-                                              dataclasses.fields(ControllerSettings))), end="")
+        print(USAGE.format(settings=", ".join(
+            [f.name for f in dataclasses.fields(ControllerSettings)] + TRACK_CONTROL_PARAMETERS)),
+            end="")
         return 0
     return run_node(FeederControllerNode, NODE_NAME, args)
 

@@ -49,6 +49,8 @@ RESET_TOPIC = "track_control/reset"
 SENSOR_SILENCE_S = 3.0
 #: The node's own key next to :data:`TRACK_CONTROL_KEYS`.
 SILENCE_KEY = "sensor_silence_s"
+#: Every parameter the front end declares (the ``--help`` of the node lists them).
+TRACK_CONTROL_PARAMETERS = list(TRACK_CONTROL_KEYS) + [SILENCE_KEY]
 #: Wall seconds between the front end's checks of the timers and the sensors' silence.
 CHECK_PERIOD_S = 0.05
 
@@ -94,7 +96,7 @@ def declare_track_control(node) -> tuple:
     """
     values = {}
     defaults = _defaults()
-    for name in TRACK_CONTROL_KEYS + (SILENCE_KEY,):
+    for name in TRACK_CONTROL_PARAMETERS:
         node.declare_parameter(name, defaults[name], ParameterDescriptor(
             dynamic_typing=True, read_only=True, description=DESCRIPTIONS[name]))
         values[name] = node.get_parameter(name).value
@@ -223,5 +225,5 @@ def attach_track_control(node, on_change: Callable[[], None]
     return TrackControlFrontEnd(node, control, soft_stop_s, silence_s, on_change)
 
 
-__all__ = ["RESET_TOPIC", "TrackControlFrontEnd", "attach_track_control",
+__all__ = ["RESET_TOPIC", "TRACK_CONTROL_PARAMETERS", "TrackControlFrontEnd", "attach_track_control",
            "declare_track_control"]

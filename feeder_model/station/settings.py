@@ -144,7 +144,8 @@ class DriveSettings:
     the current parts mass in ``frequency_band``) at the vertical bowl acceleration
     ``target_bowl_acceleration`` (the force limited to ``max_force``), and ramps the
     amplitude linearly over ``soft_start_s`` when switched on and ``soft_stop_s`` when off.
-    Defaults are the controller's (``ControllerSettings``).
+    These defaults are the controller's too: ``ControllerSettings`` takes its drive defaults
+    from here (one definition).
     """
 
     target_bowl_acceleration: float = 10.0   # m/s^2, zero-to-peak
