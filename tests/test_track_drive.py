@@ -57,8 +57,8 @@ def commands(rows):
 def test_soft_stop_is_a_linear_ramp_to_zero_at_the_frequency_in_force(loop):
     """Each stop: the forces sent follow F0 (1 - (t - t0) / soft_stop_s) (hand formula, F0 the
     force when the stop began) down to 0 N, at the frequency in force (the last command's
-    within 1 mHz), and stay 0 while stopped. Bugs: a step to 0 (no soft stop), a ramp from a stale force, a
-    frequency that moves while stopped."""
+    within 1 mHz), and stay 0 while stopped. Bugs: a step to 0 (no soft stop), a ramp from a
+    stale force, a frequency that moves while stopped."""
     *_, drive, rows = loop
     assert drive.stops >= 3
     cmds = commands(rows)

@@ -548,7 +548,7 @@ class Controller:
     def resume(self, now_s: float, amplitude: float) -> bool:
         """Soft-start again at the tracked operating point after a stop (track control).
 
-        No new search: the frequency is held at :attr:`operating_hz`, the amplitude
+        No new search: the frequency is held at ``operating_hz``, the amplitude
         set-point ramps over ``soft_start_s`` from ``amplitude`` (the bowl's, measured now)
         to the target, as the soft start after a search does. The measurements of before the
         stop are forgotten (their noise estimate and time).

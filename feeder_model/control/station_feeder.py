@@ -7,8 +7,8 @@ Pure Python (no ROS). :class:`StationFeeder` advances a
 * **the drive is the feeder's**: the parts move at the conveying velocity of the vibration the
   feeder runs at: the bowl's vertical acceleration over the held drive's
   (:class:`~feeder_model.station.feed.FeedTable`, at the bowl's parts count), clipped to
-  [0, 1], is the station's drive fraction (below :data:`MIN_FRACTION`: 0). The soft start and stop are the controller's;
-  a feeder at 0 N moves no part. Off the held frequency this is the velocity at the held
+  [0, 1], is the station's drive fraction (below :data:`MIN_FRACTION`: 0). The soft start
+  and stop are the controller's; a feeder at 0 N moves no part. Off the held frequency this is the velocity at the held
   frequency with the same bowl acceleration (the conveying follows the acceleration at a
   fixed frequency; the controller keeps the frequency within a fraction of a hertz of the
   held one);

@@ -225,5 +225,5 @@ def attach_track_control(node, on_change: Callable[[], None]
     return TrackControlFrontEnd(node, control, soft_stop_s, silence_s, on_change)
 
 
-__all__ = ["RESET_TOPIC", "TRACK_CONTROL_PARAMETERS", "TrackControlFrontEnd", "attach_track_control",
-           "declare_track_control"]
+__all__ = ["RESET_TOPIC", "TRACK_CONTROL_PARAMETERS", "TrackControlFrontEnd",
+           "attach_track_control", "declare_track_control"]

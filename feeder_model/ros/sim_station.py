@@ -15,20 +15,20 @@ them: pass the sim the file the controller gets (one file serves the CLI and the
 
 Topics (relative to the namespace; reliable, volatile):
 
-``station/track_sensor`` (std_msgs/Bool; with ``min_max`` the min sensor) and
-``station/track_sensor_max`` (std_msgs/Bool, ``min_max`` only), ``station/machine_starved``
-(std_msgs/Bool)
-    On every change, seen at the tick it happens in (``1 / measurement_rate`` of feeder time),
-    and every ``station.sample_period_s`` of feeder time, as a PLC bridge publishes a
-    sensor input: a late subscriber knows the state within a period.
-``station/queue_length`` (std_msgs/UInt32: parts standing at the pick point),
-``station/parts_on_track`` (std_msgs/UInt32: every part between the tooling's exit and the
-pick point, moving ones included), ``station/parts_in_bowl`` (std_msgs/UInt32),
-``station/parts_added`` (std_msgs/UInt64: by the hopper so far), ``station/parts_delivered``
-(std_msgs/UInt64: taken by the machine so far)
-    Every ``station.sample_period_s`` of feeder time, all five in one tick, in this order:
-    the k-th message of each is one snapshot (``station.initial_parts + parts_added =
-    parts_delivered + parts_in_bowl + parts_on_track`` holds for every k).
+* ``station/track_sensor`` (std_msgs/Bool; with ``min_max`` the min sensor),
+  ``station/track_sensor_max`` (std_msgs/Bool, ``min_max`` only) and
+  ``station/machine_starved`` (std_msgs/Bool): on every change, seen at the tick it happens
+  in (``1 / measurement_rate`` of feeder time), and every ``station.sample_period_s`` of
+  feeder time, as a PLC bridge publishes a sensor input: a late subscriber knows the state
+  within a period.
+* ``station/queue_length`` (std_msgs/UInt32: parts standing at the pick point),
+  ``station/parts_on_track`` (std_msgs/UInt32: every part between the tooling's exit and the
+  pick point, moving ones included), ``station/parts_in_bowl`` (std_msgs/UInt32),
+  ``station/parts_added`` (std_msgs/UInt64: by the hopper so far) and
+  ``station/parts_delivered`` (std_msgs/UInt64: taken by the machine so far): every
+  ``station.sample_period_s`` of feeder time, all five in one tick, in this order: the k-th
+  message of each is one snapshot (``station.initial_parts + parts_added = parts_delivered +
+  parts_in_bowl + parts_on_track`` holds for every k).
 """
 
 from __future__ import annotations

@@ -294,7 +294,7 @@ class Station:
 
         For a station whose drive is a real (or virtual) feeder's, as in ``feeder_sim_node``:
         the soft start and stop are then the controller's, so no ramp of the station's own
-        runs. The feeder counts as on (:attr:`feeder_on`, the duty cycle) while the fraction
+        runs. The feeder counts as on (``feeder_on``, the duty cycle) while the fraction
         is positive.
 
         Parameters
