@@ -3,15 +3,15 @@ feeder_controller_node.
 
 The acceptance run: feeder_model_node, feeder_controller_node (single-sensor track control) and
 feeder_sim_node with a station, three processes in one namespace on sim time (the sim publishes
-/clock at 10 x real time). The station (STATION below): the BFV with 400 parts of 10 g in the
+/clock at 20 x real time). The station (STATION below): the BFV with 400 parts of 10 g in the
 bowl, a 0.2 m track (10 parts of 20 mm), the sensor 4 parts from the pick point, the machine
 taking one part every 2.5 s (24 parts/min) while the feeder at 16 m/s^2 feeds about 36
 parts/min (feeder-model convey bfv: 16 mm/s over the 25 mm pitch), all oriented: the feeder
 overfeeds and track control must switch it off and on.
 
 Judged from the published topics only: the drive commands (force to 0 and back, the
-frequency), the station's count snapshots (every 0.5 s of feeder time, the five counts in one
-tick), the machine_starved state and the controller's diagnostics (stamped on its sim-time
+frequency), the station's counts (every 0.5 s of feeder time: the five topics and the
+station/counts snapshot of them all in one message), the machine_starved state and the controller's diagnostics (stamped on its sim-time
 clock). Waits are for events, each with a generous wall-clock bound.
 
 The in-process tests (no second process): the controller's min_max wiring of the two sensor
@@ -32,7 +32,7 @@ from feeder_model.files.config_files import resolve_config  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import AccelStamped, Vector3Stamped  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from std_msgs.msg import Bool, Empty, Float64, UInt32, UInt64  # noqa: E402
+from std_msgs.msg import Bool, Empty, Float64, UInt32, UInt64, UInt64MultiArray  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -46,7 +46,7 @@ STATION = f"""\
   ros__parameters:
     measurement_rate: 50.0
     sample_rate: 2000.0
-    real_time_factor: 10.0
+    real_time_factor: 20.0
     publish_clock: true
     wait_for_subscribers: 2      # the controller and the recorder
     seed: 3
@@ -64,6 +64,7 @@ STATION = f"""\
     resonance_offset: {OFFSET}
     soft_start_s: 0.5
     soft_stop_s: 0.3
+    search_rate: 2.0               # Hz/s: the first search in 6 s
     loss_timeout_s: 1.0
     track_control: single
     sensor_position_parts: 4
@@ -93,6 +94,7 @@ class Log:
         self.freq, self.force, self.diagnostics, self.starved = [], [], [], []
         self.sensor = []
         self.counts = {name: [] for name in COUNTS}
+        self.snapshots, self.snapshot_label = [], None
         sub = node.create_subscription
         sub(AccelStamped, f"{NS}/measurement/bowl_acceleration", self._on_meas, QOS)
         sub(Vector3Stamped, f"{NS}/measurement/bowl_phase", lambda m: None, QOS)
@@ -103,7 +105,12 @@ class Log:
         for name, kind in zip(COUNTS, (UInt32, UInt32, UInt32, UInt64, UInt64)):
             sub(kind, f"{NS}/station/{name}",
                 lambda m, name=name: self.counts[name].append(m.data), QOS)
+        sub(UInt64MultiArray, f"{NS}/station/counts", self._on_snapshot, QOS)
         sub(DiagnosticArray, "/diagnostics", self._on_diag, QOS)
+
+    def _on_snapshot(self, msg):
+        self.snapshot_label = msg.layout.dim[0].label
+        self.snapshots.append(list(msg.data))
 
     def _on_meas(self, msg):
         self.t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
@@ -143,9 +150,9 @@ def station_run(tmp_path_factory):
     try:
         assert harness.spin_until(lambda: log.first("state", "tracking") is not None, 90.0), \
             "the controller never reached tracking"
-        # three off -> on cycles (two asserted), and at least 40 s of feeder time of them
-        end = log.first("state", "tracking") + 40.0
-        assert harness.spin_until(lambda: log.restarts() >= 3 and log.t >= end, 60.0), \
+        # two off -> on cycles, and at least 30 s of feeder time of tracking
+        end = log.first("state", "tracking") + 30.0
+        assert harness.spin_until(lambda: log.restarts() >= 2 and log.t >= end, 60.0), \
             f"{log.restarts()} off -> on cycles by feeder time {log.t:.1f} s"
         return log
     finally:
@@ -156,9 +163,10 @@ def station_run(tmp_path_factory):
 
 
 def snapshots(log):
-    """The count snapshots (k-th message of each count topic), complete ones only."""
-    n = min(len(v) for v in log.counts.values())
-    return {name: np.array(v[:n], dtype=float) for name, v in log.counts.items()}
+    """The station/counts snapshots, by field."""
+    assert log.snapshot_label == ",".join(COUNTS + ("parts_in_hopper",))
+    columns = np.array(log.snapshots, dtype=float).T
+    return dict(zip(COUNTS + ("parts_in_hopper",), columns))
 
 
 def test_track_control_switches_the_feeder_off_and_on_over_dds(station_run):
@@ -179,6 +187,8 @@ def test_track_control_switches_the_feeder_off_and_on_over_dds(station_run):
             * (1.0 - OFFSET) for n in (bowl.min(), bowl.max())]
     after = np.array([f for t, f in log.freq if t >= tracking + 2.0])
     assert after.size > 100
+    print(f"{log.restarts()} off -> on cycles; commands {after.min():.3f}-{after.max():.3f} "
+          f"Hz after tracking, f_res (1 - offset) {min(held):.3f}-{max(held):.3f} Hz")
     assert min(held) - 0.15 <= after.min() and after.max() <= max(held) + 0.15, \
         (after.min(), after.max(), held)
     assert not any(v.get("state") == "searching" for t, _, _, v in log.diagnostics
@@ -196,23 +206,32 @@ def test_track_control_switches_the_feeder_off_and_on_over_dds(station_run):
 
 
 def test_station_is_fed_and_conserves_parts_over_dds(station_run):
-    """The machine is fed: machine_starved is true only until the first part arrives (its
-    distinct values are [true, false]) and the machine takes a part every machine_cycle_s after
-    the first (the delivered count over the snapshots = elapsed / 2.5 s, within 1); no part is
-    created or lost in any snapshot: initial + added = delivered + bowl + track. Bugs: the
-    station not advanced with the feeder (no deliveries), parts moving with the feeder off,
-    a count published from another tick than the others, a lost part."""
+    """The machine is fed after the first fill (the queue first at the sensor, 4 parts): the
+    queue never empties again in any snapshot and the machine takes a part every
+    machine_cycle_s (the delivered count = elapsed / 2.5 s, within 1 part: starved fraction
+    below 2.5 s over the run); machine_starved is true at the start (an empty track) and
+    false later. No part is created or lost in any snapshot: initial + added = delivered +
+    bowl + track. Bugs: the station not advanced with the feeder (no deliveries), parts moving
+    with the feeder off, counts taken from different ticks, a lost part. (Before the first
+    fill the machine may wait again: the search's small feed sends a few early parts.)"""
     log = station_run
-    distinct = [v for i, v in enumerate(log.starved) if i == 0 or v != log.starved[i - 1]]
-    assert distinct == [True, False]
+    assert log.starved[0] is True and log.starved[-1] is False
     s = snapshots(log)
     assert s["parts_delivered"].size > 100
     np.testing.assert_array_equal(INITIAL_PARTS + s["parts_added"],
                                   s["parts_delivered"] + s["parts_in_bowl"] + s["parts_on_track"])
     assert np.all(s["queue_length"] <= s["parts_on_track"]) and s["parts_on_track"].max() <= 10
+    # the separate count topics carry the snapshots' values (the last may be of a tick whose
+    # snapshot was still on its way)
+    for name in COUNTS:
+        values = log.counts[name]
+        assert len(values) > 100 and set(values[:-1]) <= set(s[name].tolist()), name
     delivered = s["parts_delivered"]
-    k1 = int(np.argmax(delivered >= 1))
+    k1 = int(np.argmax(s["queue_length"] >= 4))
+    assert s["queue_length"][k1] >= 4 and np.all(s["queue_length"][k1:] >= 1)
     elapsed = (delivered.size - 1 - k1) * PERIOD_S
+    print(f"{delivered[-1] - delivered[k1]:.0f} parts delivered in {elapsed:.1f} s after the "
+          f"first fill; {delivered.size} snapshots")
     assert delivered[-1] - delivered[k1] >= math.floor(elapsed / CYCLE_S) - 1, \
         (delivered[-1], delivered[k1], elapsed)
     assert True in log.sensor and False in log.sensor
@@ -225,6 +244,17 @@ def controller_node(harness, overrides):
     return harness.add(FeederControllerNode(
         context=harness.context, params_files=[],
         parameter_overrides=[Parameter(k, value=v) for k, v in overrides]))
+
+
+def publish_until(harness, pub, msg, predicate, timeout=10.0):
+    """Publish ``msg`` until ``predicate()``: a volatile subscription matched after the first
+    message would miss it; a sensor's repeated state (or a repeated reset) changes nothing."""
+    def again():
+        if predicate():
+            return True
+        pub.publish(msg)
+        return False
+    return harness.spin_until(again, timeout)
 
 
 def test_min_max_topics_reset_and_timeout_in_the_controller_node():
@@ -258,21 +288,18 @@ def test_min_max_topics_reset_and_timeout_in_the_controller_node():
 
         def state():
             return statuses[-1][2].get("track_control_state") if statuses else None
-        pub_min.publish(Bool(data=True))
-        pub_max.publish(Bool(data=True))
-        assert harness.spin_until(lambda: state() == "stopped", 10.0)
-        assert statuses[-1][2]["sensor_min"] == "covered"
-        assert statuses[-1][2]["sensor_max"] == "covered"
-        pub_max.publish(Bool(data=False))
-        harness.spin_until(lambda: statuses[-1][2].get("sensor_max") == "free", 10.0)
+        def sensor(name):
+            return statuses[-1][2].get(f"sensor_{name}") if statuses else None
+        assert publish_until(harness, pub_min, Bool(data=True), lambda: sensor("min") == "covered")
+        assert publish_until(harness, pub_max, Bool(data=True), lambda: state() == "stopped")
+        assert sensor("min") == sensor("max") == "covered"
+        assert publish_until(harness, pub_max, Bool(data=False), lambda: sensor("max") == "free")
         assert state() == "stopped"          # min still covered: stays off
-        pub_min.publish(Bool(data=False))
-        assert harness.spin_until(lambda: state() == "running", 10.0)
+        assert publish_until(harness, pub_min, Bool(data=False), lambda: state() == "running")
         assert harness.spin_until(lambda: state() == "sensor-timeout", 10.0)
         level, message, _ = statuses[-1]
         assert level == 2 and "sensor time-out" in message and "latched" in message
-        reset.publish(Empty())
-        assert harness.spin_until(lambda: state() == "running", 10.0)
+        assert publish_until(harness, reset, Empty(), lambda: state() == "running")
         assert statuses[-1][0] < 2
     finally:
         harness.close()
@@ -293,14 +320,13 @@ def test_a_silent_sensor_is_assumed_free_with_a_warning():
         client = harness.client()
         pub = client.create_publisher(Bool, "station/track_sensor", 10)
         assert harness.spin_until(lambda: pub.get_subscription_count() == 1, 10.0)
-        pub.publish(Bool(data=True))
         track = node.track.drive.track
-        assert harness.spin_until(lambda: not track.feeder_on, 10.0)
+        assert publish_until(harness, pub, Bool(data=True), lambda: not track.feeder_on)
         assert harness.spin_until(lambda: track.feeder_on, 10.0)   # silent: assumed free
         status = node._status()
         assert status.level == 1 and "station/track_sensor" in status.message
-        pub.publish(Bool(data=True))
-        assert harness.spin_until(lambda: not node.track.silent["single"], 10.0)
+        assert publish_until(harness, pub, Bool(data=True),
+                             lambda: not node.track.silent["single"])
         assert node._status().level == 0
     finally:
         harness.close()

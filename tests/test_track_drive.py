@@ -46,7 +46,7 @@ def loop():
     feeder, ctl, drive = run_station_loop(
         model, config, DURATION_S, SimSettings(measurement_rate=50.0, sample_rate=2000.0),
         ControllerSettings(target_bowl_acceleration=TARGET, resonance_offset=OFFSET,
-                           soft_start_s=SOFT_START_S), on_tick=on_tick)
+                           soft_start_s=SOFT_START_S, search_rate=2.0), on_tick=on_tick)
     return model, feeder, ctl, drive, rows
 
 

@@ -26,9 +26,12 @@ Topics (relative to the namespace; reliable, volatile):
   pick point, moving ones included), ``station/parts_in_bowl`` (std_msgs/UInt32),
   ``station/parts_added`` (std_msgs/UInt64: by the hopper so far) and
   ``station/parts_delivered`` (std_msgs/UInt64: taken by the machine so far): every
-  ``station.sample_period_s`` of feeder time, all five in one tick, in this order: the k-th
-  message of each is one snapshot (``station.initial_parts + parts_added = parts_delivered +
-  parts_in_bowl + parts_on_track`` holds for every k).
+  ``station.sample_period_s`` of feeder time, all five in one tick.
+* ``station/counts`` (std_msgs/UInt64MultiArray): the same counts and the hopper's, as one
+  snapshot (:data:`SNAPSHOT_FIELDS`, in the layout's label), published first in that tick:
+  ``station.initial_parts + parts_added = parts_delivered + parts_in_bowl + parts_on_track``
+  holds in every message, whatever a subscriber missed (separate topics may be matched or
+  lost separately).
 """
 
 from __future__ import annotations
@@ -61,6 +64,10 @@ SENSOR_TOPICS = {"single": "station/track_sensor", "min": "station/track_sensor"
 COUNT_TOPICS = ("station/queue_length", "station/parts_on_track", "station/parts_in_bowl",
                 "station/parts_added", "station/parts_delivered")
 STARVED_TOPIC = "station/machine_starved"
+SNAPSHOT_TOPIC = "station/counts"
+#: The fields of a ``station/counts`` message, in order.
+SNAPSHOT_FIELDS = ("queue_length", "parts_on_track", "parts_in_bowl", "parts_added",
+                   "parts_delivered", "parts_in_hopper")
 
 
 def declare_station(node) -> dict:
@@ -127,7 +134,7 @@ class SimStation:
     """
 
     def __init__(self, node, files: Sequence[str], model, station_values: dict, settings):
-        from std_msgs.msg import Bool, UInt32, UInt64
+        from std_msgs.msg import Bool, MultiArrayDimension, UInt32, UInt64, UInt64MultiArray
         if settings.parts_mass_rate > 0.0:
             raise FeederConfigError(
                 f"parts_mass_rate={settings.parts_mass_rate!r}: must be 0 with a station (the "
@@ -148,6 +155,12 @@ class SimStation:
         types = (UInt32, UInt32, UInt32, UInt64, UInt64)
         self._count_pubs = [(node.create_publisher(kind, topic, STATION_QOS), kind)
                             for topic, kind in zip(COUNT_TOPICS, types)]
+        self._snapshot = UInt64MultiArray()
+        self._snapshot.layout.dim = [MultiArrayDimension(
+            label=",".join(SNAPSHOT_FIELDS), size=len(SNAPSHOT_FIELDS),
+            stride=len(SNAPSHOT_FIELDS))]
+        self._snapshot_pub = node.create_publisher(UInt64MultiArray, SNAPSHOT_TOPIC,
+                                                   STATION_QOS)
         self._published: dict = {}
         slots = ", ".join(f"{name} at {slot}" for name, slot in self.station.slots.items())
         node.get_logger().info(
@@ -172,6 +185,8 @@ class SimStation:
                 pub.publish(self._bool(data=bool(value)))
         if periodic:
             counts = (st.queue, self.feeder.parts_on_track, st.bowl, st.added, st.delivered)
+            self._snapshot.data = [int(v) for v in counts + (st.hopper,)]
+            self._snapshot_pub.publish(self._snapshot)
             for (pub, kind), value in zip(self._count_pubs, counts):
                 pub.publish(kind(data=int(value)))
         return parts_mass
@@ -187,5 +202,5 @@ def attach_station(node, files: Sequence[str], model, station_values: dict,
     return station, station.model
 
 
-__all__ = ["COUNT_TOPICS", "SENSOR_QOS", "SENSOR_TOPICS", "STARVED_TOPIC", "STATION_QOS",
+__all__ = ["COUNT_TOPICS", "SNAPSHOT_FIELDS", "SNAPSHOT_TOPIC", "SENSOR_QOS", "SENSOR_TOPICS", "STARVED_TOPIC", "STATION_QOS",
            "SimStation", "attach_station", "controller_section", "declare_station"]
