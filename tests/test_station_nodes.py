@@ -382,3 +382,38 @@ def test_the_shipped_station_example_serves_the_sim_and_the_controller():
         assert ctl.track.drive.soft_stop_s == 0.5
     finally:
         harness.close()
+
+
+def test_a_clock_that_goes_back_restarts_track_control():
+    """Under use_sim_time, a /clock that goes back (a restarted simulator) restarts the track
+    control: the feeder switches on again at once, instead of waiting for timers stamped in
+    the old run's future (an off feeder would stay off until the new clock caught up with the
+    old one). Bug: delays timed against the old run's edges."""
+    from rosgraph_msgs.msg import Clock
+    harness = RosHarness()
+    try:
+        node = controller_node(harness, [("use_sim_time", True), ("track_control", "single"),
+                                         ("sensor_position_parts", 3), ("off_delay_s", 0.1),
+                                         ("on_delay_s", 5.0), ("sensor_silence_s", 0.0)])
+        client = harness.client()
+        clock = client.create_publisher(Clock, "/clock", 10)
+        sensor = client.create_publisher(Bool, "station/track_sensor", 10)
+
+        def at(seconds):
+            msg = Clock()
+            msg.clock.sec = seconds
+            return msg
+        assert publish_until(harness, clock, at(100),
+                             lambda: node.get_clock().now().nanoseconds == 100 * 10 ** 9)
+        assert publish_until(harness, sensor, Bool(data=True),
+                             lambda: node.track.drive.track.covered["single"])
+        assert publish_until(harness, clock, at(101),
+                             lambda: not node.track.drive.track.feeder_on)
+        assert publish_until(harness, sensor, Bool(data=False),
+                             lambda: not node.track.drive.track.covered["single"])
+        assert publish_until(harness, clock, at(102), lambda: node.track._now() >= 102.0)
+        assert not node.track.drive.track.feeder_on      # on_delay 5 s: still off
+        assert publish_until(harness, clock, at(3), lambda: node.track.drive.track.feeder_on)
+        assert node.track.drive.track.switches == []
+    finally:
+        harness.close()

@@ -31,6 +31,7 @@ guards against a feeder that runs on with no part arriving.
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Callable, Optional
 
@@ -131,6 +132,8 @@ class TrackControlFrontEnd:
         self.node = node
         self.silence_s = silence_s
         self._on_change = on_change
+        self._control, self._soft_stop_s = control, soft_stop_s
+        self._last_now = -math.inf
         start = self._now()
         self.drive = TrackDrive(control.track, soft_stop_s, start)
         names = self.drive.track.sensor_names
@@ -153,7 +156,19 @@ class TrackControlFrontEnd:
             f"{control.track.sensor_timeout_s:g} s, soft stop {soft_stop_s:g} s")
 
     def _now(self) -> float:
-        return self.node.get_clock().now().nanoseconds * 1e-9
+        """The node's clock (s); a clock that goes back (a restarted simulator under
+        ``use_sim_time``) restarts the track control: the feeder on, the sensors as their next
+        messages say (the controller restarts its search by itself)."""
+        now = self.node.get_clock().now().nanoseconds * 1e-9
+        if now < self._last_now:
+            self.node.get_logger().warn(
+                f"track control: the clock went back from {self._last_now:.3f} s to "
+                f"{now:.3f} s (a restarted feeder): restarting track control")
+            self.drive = TrackDrive(self._control.track, self._soft_stop_s, now)
+            self._heard = {name: None for name in self._heard}
+            self._since_s = now
+        self._last_now = now
+        return now
 
     # ------------------------------------------------------------------ inputs
     def on_sensor(self, name: str, covered) -> None:
