@@ -4,7 +4,7 @@ feeder_controller_node.
 The acceptance run: feeder_model_node, feeder_controller_node (single-sensor track control) and
 feeder_sim_node with a station, three processes in one namespace on sim time (the sim publishes
 /clock at 20 x real time). The station (STATION below): the BFV with 400 parts of 10 g in the
-bowl, a 0.2 m track (10 parts of 20 mm), the sensor 4 parts from the pick point, the machine
+bowl, a 0.2 m track (10 parts of 20 mm), the sensor 5 parts from the pick point, the machine
 taking one part every 2.5 s (24 parts/min) while the feeder at 16 m/s^2 feeds about 36
 parts/min (feeder-model convey bfv: 16 mm/s over the 25 mm pitch), all oriented: the feeder
 overfeeds and track control must switch it off and on.
@@ -40,6 +40,10 @@ NS = "/line1/feeder_a"
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 PART_MASS, INITIAL_PARTS, CYCLE_S, PERIOD_S = 0.010, 400, 2.5, 0.5
+#: The sensor 5 parts from the pick point: 4 parts (10 s of the machine's) of buffer for a
+#: restart (on-delay, soft start, the stopped parts' way to the queue) and for the lag of a
+#: controller on a loaded machine (0.1 s of wall time is 2 s of feeder time at 20 x)
+SENSOR_PARTS = 5
 OFFSET = 0.02
 STATION = f"""\
 /**/feeder_sim_node:
@@ -67,7 +71,7 @@ STATION = f"""\
     search_rate: 2.0               # Hz/s: the first search in 6 s
     loss_timeout_s: 1.0
     track_control: single
-    sensor_position_parts: 4
+    sensor_position_parts: {SENSOR_PARTS}
     off_delay_s: 2.0               # a passing part covers the sensor for 1.25 s
     on_delay_s: 0.5
     sensor_timeout_s: 60.0
@@ -164,9 +168,9 @@ def station_run(tmp_path_factory):
 
 def snapshots(log):
     """The station/counts snapshots, by field."""
-    assert log.snapshot_label == ",".join(COUNTS + ("parts_in_hopper",))
-    columns = np.array(log.snapshots, dtype=float).T
-    return dict(zip(COUNTS + ("parts_in_hopper",), columns))
+    fields = COUNTS + ("parts_in_hopper", "machine_starved")
+    assert log.snapshot_label == ",".join(fields)
+    return dict(zip(fields, np.array(log.snapshots, dtype=float).T))
 
 
 def test_track_control_switches_the_feeder_off_and_on_over_dds(station_run):
@@ -206,8 +210,8 @@ def test_track_control_switches_the_feeder_off_and_on_over_dds(station_run):
 
 
 def test_station_is_fed_and_conserves_parts_over_dds(station_run):
-    """The machine is fed after the first fill (the queue first at the sensor, 4 parts): the
-    queue never empties again in any snapshot and the machine takes a part every
+    """The machine is fed after the first fill (the queue first at the sensor): it never waits
+    in any snapshot after it (it does before: an empty track) and it takes a part every
     machine_cycle_s (the delivered count = elapsed / 2.5 s, within 1 part: starved fraction
     below 2.5 s over the run); machine_starved is true at the start (an empty track) and
     false later. No part is created or lost in any snapshot: initial + added = delivered +
@@ -227,8 +231,9 @@ def test_station_is_fed_and_conserves_parts_over_dds(station_run):
         values = log.counts[name]
         assert len(values) > 100 and set(values[:-1]) <= set(s[name].tolist()), name
     delivered = s["parts_delivered"]
-    k1 = int(np.argmax(s["queue_length"] >= 4))
-    assert s["queue_length"][k1] >= 4 and np.all(s["queue_length"][k1:] >= 1)
+    k1 = int(np.argmax(s["queue_length"] >= SENSOR_PARTS))
+    assert s["queue_length"][k1] >= SENSOR_PARTS and not np.any(s["machine_starved"][k1:])
+    assert np.any(s["machine_starved"][:k1])
     elapsed = (delivered.size - 1 - k1) * PERIOD_S
     print(f"{delivered[-1] - delivered[k1]:.0f} parts delivered in {elapsed:.1f} s after the "
           f"first fill; {delivered.size} snapshots")

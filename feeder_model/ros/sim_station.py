@@ -27,8 +27,8 @@ Topics (relative to the namespace; reliable, volatile):
   ``station/parts_added`` (std_msgs/UInt64: by the hopper so far) and
   ``station/parts_delivered`` (std_msgs/UInt64: taken by the machine so far): every
   ``station.sample_period_s`` of feeder time, all five in one tick.
-* ``station/counts`` (std_msgs/UInt64MultiArray): the same counts and the hopper's, as one
-  snapshot (:data:`SNAPSHOT_FIELDS`, in the layout's label), published first in that tick:
+* ``station/counts`` (std_msgs/UInt64MultiArray): the same counts, the hopper's and the
+  machine's waiting (1) as one snapshot (:data:`SNAPSHOT_FIELDS`, in the layout's label), published first in that tick:
   ``station.initial_parts + parts_added = parts_delivered + parts_in_bowl + parts_on_track``
   holds in every message, whatever a subscriber missed (separate topics may be matched or
   lost separately).
@@ -67,7 +67,7 @@ STARVED_TOPIC = "station/machine_starved"
 SNAPSHOT_TOPIC = "station/counts"
 #: The fields of a ``station/counts`` message, in order.
 SNAPSHOT_FIELDS = ("queue_length", "parts_on_track", "parts_in_bowl", "parts_added",
-                   "parts_delivered", "parts_in_hopper")
+                   "parts_delivered", "parts_in_hopper", "machine_starved")
 
 
 def declare_station(node) -> dict:
@@ -185,7 +185,7 @@ class SimStation:
                 pub.publish(self._bool(data=bool(value)))
         if periodic:
             counts = (st.queue, self.feeder.parts_on_track, st.bowl, st.added, st.delivered)
-            self._snapshot.data = [int(v) for v in counts + (st.hopper,)]
+            self._snapshot.data = [int(v) for v in counts + (st.hopper, st.machine_starved)]
             self._snapshot_pub.publish(self._snapshot)
             for (pub, kind), value in zip(self._count_pubs, counts):
                 pub.publish(kind(data=int(value)))
