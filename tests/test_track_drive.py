@@ -42,7 +42,7 @@ def loop():
     def on_tick(m, command, ctl, drive, feeder):
         rows.append((m.time_s, m.true_vertical, None if command is None else command.frequency_hz,
                      None if command is None else command.magnet_force_n, ctl.state,
-                     drive.phase, drive.track.feeder_on, feeder.station.bowl))
+                     drive.phase, drive.track.feeder_on, feeder.station.bowl, m.parts_mass))
     feeder, ctl, drive = run_station_loop(
         model, config, DURATION_S, SimSettings(measurement_rate=50.0, sample_rate=2000.0),
         ControllerSettings(target_bowl_acceleration=TARGET, resonance_offset=OFFSET,
@@ -118,8 +118,12 @@ def test_the_station_on_the_feeder_is_fed_and_conserves_parts(loop):
     stays within the capacity; the feeder's parts mass is the bowl's parts x part_mass. Bugs:
     parts moving while the feeder is off (the queue overflows), the station advanced on a
     wrong clock, the parts mass not following the bowl."""
-    model, feeder, *_ = loop
+    model, feeder, *_, rows = loop
     r = feeder.station.result()
+    # each tick's feeder ran with the parts the bowl held after the tick before
+    np.testing.assert_allclose([row[8] for row in rows[1:]],
+                               [row[7] * PART_MASS for row in rows[:-1]], rtol=0, atol=1e-12)
+    assert rows[-1][7] < 400
     assert r.parts_delivered >= 15
     assert r.starved_after_first_part_s == 0.0
     assert r.initial_parts + r.parts_added == (r.parts_delivered + r.parts_in_bowl_end
