@@ -4,7 +4,7 @@ feeder_controller_node.
 The acceptance run: feeder_model_node, feeder_controller_node (single-sensor track control) and
 feeder_sim_node with a station, three processes in one namespace on sim time (the sim publishes
 /clock at 10 x real time). The station (STATION below): the BFV with 400 parts of 10 g in the
-bowl, a 0.2 m track (10 parts of 20 mm), the sensor 5 parts from the pick point, the machine
+bowl, a 0.2 m track (10 parts of 20 mm), the sensor 7 parts from the pick point, the machine
 taking one part every 2.5 s (24 parts/min) while the feeder at 16 m/s^2 feeds about 36
 parts/min (feeder-model convey bfv: 16 mm/s over the 25 mm pitch), all oriented: the feeder
 overfeeds and track control must switch it off and on.
