@@ -105,7 +105,8 @@ Topics (relative to the namespace):
              drive/sync (std_msgs/Header) with publish_raw; with a station (station.*
              parameters): station/track_sensor[_max], station/machine_starved
              (std_msgs/Bool), station/queue_length, parts_on_track, parts_in_bowl
-             (std_msgs/UInt32), station/parts_added, parts_delivered (std_msgs/UInt64)
+             (std_msgs/UInt32), station/parts_added, parts_delivered (std_msgs/UInt64),
+             station/counts (std_msgs/UInt64MultiArray: one snapshot of them all)
 """
 
 
