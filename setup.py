@@ -34,7 +34,7 @@ setup(
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
         # Tolerance studies: global sensitivity (Sobol indices) and a Dask cluster for scale.
-        "studies": ["SALib", "dask[distributed]", "tqdm"],
+        "studies": ["SALib", "dask[distributed]", "tqdm", "numba>=0.61"],
         # The documentation site (docs/, built by tests/test_docs.py with warnings as errors).
         "docs": ["sphinx>=8", "myst-parser>=4", "furo"],
         # Lab data for `feeder-model identify`: UFF files (pyuff 2.5.x runs on Python 3.11),

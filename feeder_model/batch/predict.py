@@ -16,7 +16,8 @@ import numpy as np
 
 from feeder_model.batch.arrays import ParameterArrays, parameter_arrays
 from feeder_model.batch.feed import feed_rates
-from feeder_model.batch.modal import compute_modal, zb_normalized
+from feeder_model.batch.kernel import INPUT_ROWS
+from feeder_model.batch.modal import Solution, solve_chunk, zb_normalized
 from feeder_model.core.drive import check_frequency, check_magnet_force
 from feeder_model.core.errors import DriveCommandError
 from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry
@@ -132,36 +133,20 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
     if magnet_force is None and "magnet_force" in samples:
         magnet_force = arrays["magnet_force"]   # checked against its range already
     forces = _forces(params, magnet_force, n)
-    natural = np.empty((n, 3))
-    response = np.empty((4, n), dtype=complex)
+    out = Solution.empty(n, shapes=mode_shapes)
     accelerations = {key: np.empty(n) for key in ACCELERATION_KEYS}
     floor_forces = {key: np.empty(n) for key in FLOOR_FORCE_KEYS}
-    shapes = np.empty((n, 4, 3)) if mode_shapes else None
     omega = TWO_PI * f
-    w2 = omega * omega
-    two_zeta = 2.0 * np.asarray(params.modal_damping, dtype=float)[:, None]
+    two_zeta = 2.0 * np.asarray(params.modal_damping, dtype=float)
+    buffer = np.empty((len(INPUT_ROWS), min(chunk, n)))
     for start in range(0, n, chunk):
         stop = min(start + chunk, n)
         part = arrays.chunk(start, stop)
-        modal = compute_modal(part)
-        wn = modal.omega_n
-        natural[start:stop] = (wn / TWO_PI).T
-        real = wn * wn - w2                     # Re D_j, (3, m)
-        imag = two_zeta * wn * omega            # Im D_j
-        norm = forces[start:stop] / (real * real + imag * imag)
-        inverse_re = real * norm                # F Re(1 / D_j)
-        inverse_im = imag * norm                # -F Im(1 / D_j)
-        gain = modal.gain
-        q_re = gain[:, 0] * inverse_re[0] + gain[:, 1] * inverse_re[1] \
-            + gain[:, 2] * inverse_re[2]
-        q_im = -(gain[:, 0] * inverse_im[0] + gain[:, 1] * inverse_im[1]
-                 + gain[:, 2] * inverse_im[2])
-        response.real[:, start:stop] = q_re
-        response.imag[:, start:stop] = q_im
-        # OutputGeometry takes |q| of each coordinate: pass the amplitudes themselves.
-        _outputs(part, omega, np.hypot(q_re, q_im), accelerations, floor_forces, start, stop)
-        if mode_shapes:
-            shapes[start:stop] = np.moveaxis(zb_normalized(modal.shapes), -1, 0)
+        solve_chunk(part, start, forces[start:stop], omega, two_zeta, out, buffer)
+        _outputs(part, omega, out.amplitude[:, start:stop], accelerations, floor_forces,
+                 start, stop)
+    natural, response = out.natural_frequencies, out.response
+    shapes = zb_normalized(out.shapes) if mode_shapes else None
     rates = feed_rates(arrays, f, response) if feed_rate else None
     return BatchResult(frequency_hz=f, magnet_force_n=forces, natural_frequencies=natural,
                        accelerations=accelerations, floor_forces=floor_forces,
@@ -192,10 +177,15 @@ def natural_frequencies(base: Union[FeederModel, FeederParameters], samples: Map
 
     Parameters and errors as :func:`evaluate`.
     """
-    arrays = parameter_arrays(_parameters(base), samples)
-    out = np.empty((arrays.size, 3))
-    for start in range(0, arrays.size, chunk):
-        stop = min(start + chunk, arrays.size)
-        out[start:stop] = compute_modal(arrays.chunk(start, stop),
-                                        with_gain=False).natural_frequencies_hz.T
-    return out
+    params = _parameters(base)
+    arrays = parameter_arrays(params, samples)
+    n = arrays.size
+    out = Solution.empty(n, response=False)
+    two_zeta = 2.0 * np.asarray(params.modal_damping, dtype=float)
+    forces = np.zeros(n)
+    buffer = np.empty((len(INPUT_ROWS), min(chunk, n)))
+    for start in range(0, n, chunk):
+        stop = min(start + chunk, n)
+        solve_chunk(arrays.chunk(start, stop), start, forces[start:stop], 0.0, two_zeta, out,
+                    buffer)
+    return out.natural_frequencies
