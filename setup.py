@@ -33,7 +33,8 @@ setup(
         # ROS 2 bags (MCAP) of time-domain runs, and the CLI's progress bar on long runs.
         "mcap": ["mcap", "mcap-ros2-support"],
         "progress": ["tqdm"],
-        # Tolerance studies: global sensitivity (Sobol indices) and a Dask cluster for scale.
+        # Tolerance studies: global sensitivity (Sobol indices), a Dask cluster for scale, and
+        # numba for the batched model (feeder_model.batch.kernel, one compiled loop).
         "studies": ["SALib", "dask[distributed]", "tqdm", "numba>=0.61"],
         # The documentation site (docs/, built by tests/test_docs.py with warnings as errors).
         "docs": ["sphinx>=8", "myst-parser>=4", "furo"],

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 _INV_TWO_PI = 0.5 / math.pi
@@ -236,7 +235,10 @@ def solve_feeders(inputs, start, omega, two_zeta, natural, response, amplitude, 
         for j in range(3):
             if not (values[j] > 0.0 and values[j] < math.inf):
                 return BAD_FREQUENCY
-            natural[k, j] = math.sqrt(values[j]) * _INV_TWO_PI
+        omega_n = (math.sqrt(values[0]), math.sqrt(values[1]), math.sqrt(values[2]))
+        natural[k, 0] = omega_n[0] * _INV_TWO_PI
+        natural[k, 1] = omega_n[1] * _INV_TWO_PI
+        natural[k, 2] = omega_n[2] * _INV_TWO_PI
         if not (with_response or with_shapes):
             continue
         q_scale, force = inputs[8, i], inputs[9, i]
@@ -253,9 +255,8 @@ def solve_feeders(inputs, start, omega, two_zeta, natural, response, amplitude, 
                 shapes[k, 0, j], shapes[k, 1, j], shapes[k, 2, j], shapes[k, 3, j] = \
                     zb, tb, zp, tp
             # With M_j = 1 the gain psi_j (psi_j . Q) / D_j; 1 / D_j = (re - i im) / |D_j|^2.
-            wn2 = values[j]
-            re = wn2 - w2
-            im = two_zeta[j] * math.sqrt(wn2) * omega
+            re = values[j] - w2
+            im = two_zeta[j] * omega_n[j] * omega
             norm = force * q_scale * (zb - zp) / (re * re + im * im)
             inv_re, inv_im = re * norm, -im * norm
             q0 += zb * inv_re

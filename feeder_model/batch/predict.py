@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping, Optional, Union
+from typing import Callable, Mapping, Optional, Union
 
 import numpy as np
 
@@ -25,9 +25,10 @@ from feeder_model.core.parameters import FeederParameters
 from feeder_model.model import FeederModel
 
 TWO_PI = 2.0 * math.pi
-#: Feeders per chunk (measured: 4096-65536 within 20 %, 16384 the fastest; per-call overhead
-#: of the ~400 array operations against their temporaries falling out of cache).
-CHUNK = 16384
+#: Feeders per chunk: the compiled kernel has no temporaries, the chunk bounds the scratch of
+#: its inputs and the array passes of the outputs (measured: 2048-131072 within the noise of a
+#: loaded machine, 32768 among the fastest).
+CHUNK = 32768
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,20 +138,32 @@ def evaluate(base: Union[FeederModel, FeederParameters], samples: Mapping, frequ
     accelerations = {key: np.empty(n) for key in ACCELERATION_KEYS}
     floor_forces = {key: np.empty(n) for key in FLOOR_FORCE_KEYS}
     omega = TWO_PI * f
-    two_zeta = 2.0 * np.asarray(params.modal_damping, dtype=float)
-    buffer = np.empty((len(INPUT_ROWS), min(chunk, n)))
-    for start in range(0, n, chunk):
-        stop = min(start + chunk, n)
-        part = arrays.chunk(start, stop)
-        solve_chunk(part, start, forces[start:stop], omega, two_zeta, out, buffer)
+
+    def outputs(part, start, stop):
         _outputs(part, omega, out.amplitude[:, start:stop], accelerations, floor_forces,
                  start, stop)
+
+    _solve(arrays, forces, omega, out, chunk, outputs)
     natural, response = out.natural_frequencies, out.response
     shapes = zb_normalized(out.shapes) if mode_shapes else None
     rates = feed_rates(arrays, f, response) if feed_rate else None
     return BatchResult(frequency_hz=f, magnet_force_n=forces, natural_frequencies=natural,
                        accelerations=accelerations, floor_forces=floor_forces,
                        response=response, mode_shapes=shapes, feed_rate=rates)
+
+
+def _solve(arrays: ParameterArrays, forces: np.ndarray, omega: float, out: Solution,
+           chunk: int, each: Optional[Callable] = None) -> None:
+    """Fill ``out`` chunk by chunk; ``each(part, start, stop)`` after every chunk."""
+    n = arrays.size
+    two_zeta = 2.0 * np.asarray(arrays.base.modal_damping, dtype=float)
+    buffer = np.empty((len(INPUT_ROWS), min(chunk, n)))
+    for start in range(0, n, chunk):
+        stop = min(start + chunk, n)
+        part = arrays.chunk(start, stop)
+        solve_chunk(part, start, forces[start:stop], omega, two_zeta, out, buffer)
+        if each is not None:
+            each(part, start, stop)
 
 
 def output_geometry(p: ParameterArrays) -> OutputGeometry:
@@ -177,15 +190,8 @@ def natural_frequencies(base: Union[FeederModel, FeederParameters], samples: Map
 
     Parameters and errors as :func:`evaluate`.
     """
-    params = _parameters(base)
-    arrays = parameter_arrays(params, samples)
+    arrays = parameter_arrays(_parameters(base), samples)
     n = arrays.size
     out = Solution.empty(n, response=False)
-    two_zeta = 2.0 * np.asarray(params.modal_damping, dtype=float)
-    forces = np.zeros(n)
-    buffer = np.empty((len(INPUT_ROWS), min(chunk, n)))
-    for start in range(0, n, chunk):
-        stop = min(start + chunk, n)
-        solve_chunk(arrays.chunk(start, stop), start, forces[start:stop], 0.0, two_zeta, out,
-                    buffer)
+    _solve(arrays, np.zeros(n), 0.0, out, chunk)
     return out.natural_frequencies
