@@ -247,9 +247,10 @@ def _sensitivity_arguments(parser):
         Columns: f1-f3 natural frequencies; a_bowl_v, a_bowl_t bowl vertical and tangential
         accelerations; F_floor_v, F_floor_t vertical and tangential floor forces.
         With --global --spec TOL.yaml: Sobol first-order and total indices of mode 3, the bowl
-        accelerations, the floor forces (and, with --feed-rate, the feed rate) over the
-        spec's distributions at its operating point (docs/tolerances.md). JSON {output:
-        {parameter: {first, total, first_conf, total_conf}}}.
+        accelerations, the floor forces (and, with a track in the config, the feed rate;
+        --no-feed-rate leaves it out) over the spec's distributions at its operating point
+        (docs/tolerances.md). JSON {output: {parameter: {first, total, first_conf,
+        total_conf}}}.
         """)
 
 
@@ -261,8 +262,8 @@ def run_sensitivity(args) -> int:
                           ("--scheduler", args.scheduler), ("--seed", args.seed)):
         if value is not None:
             raise AnalysisError(f"{option}: only with --global")
-    if args.feed_rate:
-        raise AnalysisError("--feed-rate: only with --global")
+    if args.feed_rate is not None:
+        raise AnalysisError(f"--{'' if args.feed_rate else 'no-'}feed-rate: only with --global")
     if args.frequency is None:
         raise AnalysisError("--frequency: required (the drive frequency, Hz) unless --global")
     from feeder_model.analysis.sensitivity import OUTPUTS, SHORT_LABELS, sensitivity

@@ -145,9 +145,11 @@ def add_global_sensitivity_arguments(parser) -> None:
                              "over the distributions of --spec, instead of local derivatives")
     _add_spec_arguments(parser, 1024, "with --global: Saltelli base sample count, a power "
                                       "of 2 (default 1024; N (d + 2) model runs)")
-    parser.add_argument("--feed-rate", action="store_true",
-                        help="with --global: also the feed rate (needs the track parameters; "
-                             "the conveying solver runs N (d + 2) times: use --workers)")
+    parser.add_argument("--feed-rate", action=argparse.BooleanOptionalAction, default=None,
+                        help="with --global: the feed rate among the outputs (default: when "
+                             "the config has the track parameters; the conveying solver runs "
+                             "N (d + 2) times, spread by --workers); --no-feed-rate leaves it "
+                             "out")
 
 
 def run_global_sensitivity(args) -> int:
