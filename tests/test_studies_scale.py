@@ -3,10 +3,16 @@ counts and modal damping as toleranced parameters, the compiled batch kernel's c
 
 import json
 
+import numpy as np
 import pytest
+import scipy.optimize
+import scipy.stats
 
 import feeder_model
+from feeder_model.batch import evaluate
 from feeder_model.cli.main import main
+from feeder_model.studies.montecarlo import tolerance_study
+from feeder_model.studies.spec import parse_spec
 
 
 @pytest.fixture(scope="module")
@@ -45,3 +51,101 @@ def test_global_sensitivity_includes_the_feed_rate_with_a_track(tmp_path, capsys
     assert main(["sensitivity", "bfv", "--frequency", "50", "--no-feed-rate"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--no-feed-rate: only with --global" in err
+
+
+@pytest.mark.parametrize("preset", ["bfv", "bft"])
+def test_batched_damping_per_feeder_equals_scalar(preset):
+    """Each mode's damping ratio sampled per feeder (modal_damping_1..3, 0.2-10 %) at a drive
+    near mode 3, where damping decides the amplitude: every output equals
+    FeederModel.with_parameters(modal_damping=...).predict to 1e-10. Catches the kernel
+    reading the base's damping for every feeder, the ratios of two modes swapped, or
+    2 zeta w_j w written with w_j^2."""
+    model = feeder_model.load(preset)
+    rng = np.random.default_rng(7)
+    n = 300
+    samples = {f"modal_damping_{j}": np.exp(rng.uniform(np.log(0.002), np.log(0.1), n))
+               for j in (1, 2, 3)}
+    samples["spring_stiffness"] = model.params.spring_stiffness * rng.uniform(0.9, 1.1, n)
+    drive = 0.98 * model.natural_frequencies[2]
+    result = evaluate(model, samples, drive, 100.0)
+    for i in range(n):
+        scalar = model.with_parameters(
+            spring_stiffness=float(samples["spring_stiffness"][i]),
+            modal_damping=tuple(float(samples[f"modal_damping_{j}"][i]) for j in (1, 2, 3)))
+        p = scalar.predict(drive, 100.0)
+        got = [*(result.accelerations[k][i] for k in p.accelerations),
+               *(result.floor_forces[k][i] for k in p.floor_forces)]
+        np.testing.assert_allclose(got, [*p.acceleration, *p.floor_force], rtol=1e-10)
+
+
+def _mode3_stiffness(model, f3, count):
+    """k_s that puts mode 3 of the feeder with ``count`` springs at f3 (scalar model, Brent;
+    mode 3 rises monotonically with k_s)."""
+    def gap(k):
+        return model.with_parameters(spring_stiffness=k,
+                                     spring_count=count).natural_frequencies[2] - f3
+    return scipy.optimize.brentq(gap, 1e4, 1e7, xtol=1e-6)
+
+
+def test_spring_count_choice_yield_is_the_exact_probability(bfv):
+    """Builds with 4 springs (p 0.6) or 5 (p 0.4), each of stiffness normal (sigma 5 %), and a
+    mode-3 window that only the 5-spring builds with soft springs reach: the exact yield is
+    sum_n p_n P(k_lo(n) < k < k_hi(n)), the window's stiffness limits for n springs found by
+    root finding on the scalar model, then the normal CDF. The Monte Carlo of 20 000 builds
+    lies within its 99.9 % binomial interval. Catches the choice's inverse CDF giving the
+    other value (yield from p 0.6 instead of 0.4), counts not reaching the kernel (every
+    build with the base's 4 springs), or the counts rounded off the list."""
+    window = (53.0, 55.0)
+    k0, sigma_rel = bfv.params.spring_stiffness, 0.05
+    spec = parse_spec({
+        "parameters": {"spring_count": {"choice": {"values": [5, 4], "p": [0.4, 0.6]}},
+                       "spring_stiffness": {"normal": {"sigma_rel": sigma_rel}}},
+        "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0},
+        "criteria": {"mode3_window_hz": list(window)}}, bfv.params)
+    n = 20000
+    result = tolerance_study(bfv.params, spec, n, seed=3)
+    law = scipy.stats.norm(k0, sigma_rel * k0)
+    exact = sum(p * (law.cdf(_mode3_stiffness(bfv, window[1], count))
+                     - law.cdf(_mode3_stiffness(bfv, window[0], count)))
+                for count, p in ((4, 0.6), (5, 0.4)))
+    assert 0.1 < exact < 0.5
+    half_width = 3.3 * np.sqrt(exact * (1.0 - exact) / n)
+    assert abs(result.yield_ - exact) < half_width
+    assert np.mean(result.samples["spring_count"] == 5.0) == pytest.approx(0.4, abs=0.015)
+
+
+@pytest.mark.parametrize("entry,message", [
+    ({"spring_count": {"normal": {"sigma": 1.0}}},
+     "parameters.spring_count={'normal': {'sigma': 1.0}}: a count takes a choice"),
+    ({"spring_count": {"choice": {"values": [4, 5], "p": [0.5, 0.6]}}},
+     "parameters.spring_count.choice.p=[0.5, 0.6]: must sum to 1"),
+    ({"spring_count": {"choice": {"values": [4, 4.5]}}},
+     "parameters.spring_count.choice.values=[4, 4.5]: 4.5 is not an integer in the physical"),
+    ({"spring_count": {"choice": {"values": [0, 4]}}},
+     "parameters.spring_count.choice.values=[0, 4]: 0 is not an integer in the physical"),
+    ({"modal_damping": {"normal": {"sigma": 0.01}}},
+     "parameters.modal_damping={'normal': {'sigma': 0.01}}: toleranced per mode: give "
+     "modal_damping_1"),
+])
+def test_bad_count_and_damping_specs_give_one_line_and_exit_2(tmp_path, capsys, entry,
+                                                               message):
+    """Catches a count drawn from a continuous law (fractional springs), probabilities that
+    do not sum to 1 accepted, a count of 0 or 4.5 springs accepted, a traceback."""
+    path = _write(tmp_path, {"parameters": entry,
+                             "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0}})
+    assert main(["tolerance", "bfv", "--spec", path, "--samples", "10"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+
+
+def test_damping_ratios_below_their_range_are_counted(tmp_path, capsys):
+    """zeta_3 uniform on [0, 0.02]: the share below the range's low end 0.001 is 0.05 exactly;
+    those builds fail as outside_physical_range (never evaluated with a ratio that would give
+    an unbounded resonance). 4000 builds: within 4 binomial sigmas (0.014). Catches the
+    damping keys missing from the range check."""
+    path = _write(tmp_path, {
+        "parameters": {"modal_damping_3": {"uniform": {"low": 0.0, "high": 0.02}}},
+        "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0}})
+    assert main(["tolerance", "bfv", "--spec", path, "--samples", "4000", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["failures"]["outside_physical_range"] == pytest.approx(0.05, abs=0.014)

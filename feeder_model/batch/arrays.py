@@ -17,8 +17,27 @@ from feeder_model.core.parameters import (SINGULAR_ANGLE_MARGIN_DEG, SPECS_BY_NA
                                           FeederParameters, unknown_key_error)
 
 #: Parameters that may not vary from feeder to feeder in one batch (the architecture decides
-#: the excitation's form; the damping ratios are one tuple).
+#: the excitation's form; the damping ratios vary as :data:`DAMPING_KEYS`).
 FIXED_KEYS = ("architecture", "modal_damping")
+#: The modal damping ratio of each mode (ascending frequency) as a sample key: element j of
+#: ``modal_damping``, with its range.
+DAMPING_KEYS = ("modal_damping_1", "modal_damping_2", "modal_damping_3")
+
+
+def sample_spec(key: str):
+    """The :class:`~feeder_model.core.parameters.ParameterSpec` of a sample key (a parameter
+    name or one of :data:`DAMPING_KEYS`, whose range is that of ``modal_damping``'s elements);
+    None for an unknown key."""
+    return SPECS_BY_NAME["modal_damping"] if key in DAMPING_KEYS else SPECS_BY_NAME.get(key)
+
+
+def nominal_values(base: FeederParameters) -> dict:
+    """Every numeric value of ``base`` by sample key (``modal_damping`` as its three
+    :data:`DAMPING_KEYS`); unset optional parameters left out."""
+    values = {key: float(value) for key, value in base.to_mapping().items()
+              if key not in FIXED_KEYS and value is not None}
+    values.update(zip(DAMPING_KEYS, (float(z) for z in base.modal_damping)))
+    return values
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,7 +49,8 @@ class ParameterArrays:
     base : FeederParameters
         The parameter set the unsampled values come from.
     values : dict
-        Every numeric parameter of ``base`` that is set, and every sampled one, in its SI unit
+        Every numeric parameter of ``base`` that is set (the damping ratios as
+        :data:`DAMPING_KEYS`), and every sampled one, in its SI unit
         (degrees for ``_deg`` keys): a 1-D array of N for a sampled parameter, a float for
         the others (numpy broadcasts it, so a constant is computed once, not N times).
     size : int
@@ -67,9 +87,10 @@ class ParameterArrays:
 
 
 def outside_physical_range(key: str, values: np.ndarray) -> np.ndarray:
-    """Mask of the values of parameter ``key`` outside its physical range (or not finite,
-    within 1 deg of 90 deg for the angles, not integral for the counts)."""
-    spec = SPECS_BY_NAME[key]
+    """Mask of the values of sample key ``key`` (see :func:`sample_spec`) outside its physical
+    range (or not finite, within 1 deg of 90 deg for the angles, not integral for the
+    counts)."""
+    spec = sample_spec(key)
     values = np.asarray(values, dtype=float)
     bad = ~np.isfinite(values)
     if spec.low is not None:
@@ -84,7 +105,7 @@ def outside_physical_range(key: str, values: np.ndarray) -> np.ndarray:
 
 
 def _check_range(key: str, values: np.ndarray) -> None:
-    spec = SPECS_BY_NAME[key]
+    spec = sample_spec(key)
     bad = outside_physical_range(key, values)
     count = int(np.count_nonzero(bad))
     if count:
@@ -103,7 +124,8 @@ def parameter_arrays(base: FeederParameters, samples: Mapping) -> ParameterArray
     base : FeederParameters
         The values of every parameter that is not sampled.
     samples : Mapping
-        ``{parameter: 1-D array of N}`` in the parameter's unit; all the same length.
+        ``{parameter: 1-D array of N}`` in the parameter's unit; all the same length. The
+        damping ratio of mode j is the key ``modal_damping_j`` (:data:`DAMPING_KEYS`).
 
     Returns
     -------
@@ -118,8 +140,11 @@ def parameter_arrays(base: FeederParameters, samples: Mapping) -> ParameterArray
     arrays = {}
     size = None
     for key, raw in samples.items():
-        if key not in SPECS_BY_NAME:
+        if sample_spec(key) is None:
             raise unknown_key_error(key)
+        if key == "modal_damping":
+            raise FeederConfigError(f"{key}: vary the ratio of each mode as "
+                                    f"{', '.join(DAMPING_KEYS)}")
         if key in FIXED_KEYS:
             raise FeederConfigError(f"{key}: cannot vary across a batch of feeders")
         values = np.asarray(raw, dtype=float)
@@ -134,10 +159,8 @@ def parameter_arrays(base: FeederParameters, samples: Mapping) -> ParameterArray
         arrays[key] = values
     if size is None:
         size = 1
-    for key, value in base.to_mapping().items():
-        if key in arrays or key in FIXED_KEYS:
-            continue
-        arrays[key] = float(value)
+    for key, value in nominal_values(base).items():
+        arrays.setdefault(key, value)
     if base.architecture == "tangential" and "magnet_radius" not in arrays:
         raise FeederConfigError("magnet_radius: missing, required by architecture='tangential'")
     return ParameterArrays(base, arrays, size)

@@ -40,7 +40,8 @@ _TWO_PI_3 = 2.0 * math.pi / 3.0
 #: Rows of the input matrix of :func:`solve_feeders`.
 INPUT_ROWS = ("base_mass", "base_inertia", "bowl_total_mass", "bowl_inertia",
               "constraint_coefficient", "spring_coupling", "vertical_mount",
-              "torsional_mount", "excitation", "magnet_force")
+              "torsional_mount", "excitation", "magnet_force", "damping_1", "damping_2",
+              "damping_3")
 #: Status of :func:`solve_feeders`: every feeder solved, a mass matrix not positive
 #: definite, a natural frequency not finite and positive.
 OK, NOT_POSITIVE_DEFINITE, BAD_FREQUENCY = 0, 1, 2
@@ -164,23 +165,22 @@ def symmetric_eigen3(a00, a01, a02, a11, a12, a22):
 
 
 @njit(**_JIT)
-def solve_feeders(inputs, start, omega, two_zeta, natural, response, amplitude, shapes,
-                  with_response, with_shapes):
+def solve_feeders(inputs, start, omega, natural, response, amplitude, shapes, with_response,
+                  with_shapes):
     """Natural frequencies, steady response and mode shapes of the feeders of ``inputs``.
 
     Parameters
     ----------
-    inputs : ndarray, shape (10, m)
+    inputs : ndarray, shape (13, m)
         Rows :data:`INPUT_ROWS`: base mass (kg), base inertia (kg m^2), bowl plus parts mass
         (kg), bowl inertia (kg m^2), ``a`` of eq. (4) (rad/m), ``s`` (N/m), ``n_m k_m,v``
         (N/m), ``n_m k_m,h r_m^2`` (N m/rad), the magnet force's generalized direction
-        ``c`` (``Q = c (1, 0, -1)``, per newton of one magnet's force), one magnet's force (N).
+        ``c`` (``Q = c (1, 0, -1)``, per newton of one magnet's force), one magnet's force (N),
+        the damping ratios of modes 1-3.
     start : int
         Index of the first of these m feeders in the output arrays.
     omega : float
         Drive angular frequency (rad/s).
-    two_zeta : ndarray, shape (3,)
-        Twice the modal damping ratios.
     natural : ndarray, shape (N, 3)
         Out: modes 1-3, ascending (Hz).
     response : ndarray, complex, shape (4, N)
@@ -256,7 +256,7 @@ def solve_feeders(inputs, start, omega, two_zeta, natural, response, amplitude, 
                     zb, tb, zp, tp
             # With M_j = 1 the gain psi_j (psi_j . Q) / D_j; 1 / D_j = (re - i im) / |D_j|^2.
             re = values[j] - w2
-            im = two_zeta[j] * omega_n[j] * omega
+            im = 2.0 * inputs[10 + j, i] * omega_n[j] * omega
             norm = force * q_scale * (zb - zp) / (re * re + im * im)
             inv_re, inv_im = re * norm, -im * norm
             q0 += zb * inv_re

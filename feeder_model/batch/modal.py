@@ -29,7 +29,7 @@ def constraint_coefficient(p: ParameterArrays) -> np.ndarray:
 
 
 def kernel_inputs(p: ParameterArrays, forces: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """Fill ``out[:, :m]`` (shape (10, >= m)) with the rows of
+    """Fill ``out[:, :m]`` (shape (13, >= m)) with the rows of
     :data:`~feeder_model.batch.kernel.INPUT_ROWS` for the m feeders of ``p``."""
     a = constraint_coefficient(p)
     cos_z = np.cos(np.radians(p["spring_angle_deg"]))
@@ -41,7 +41,8 @@ def kernel_inputs(p: ParameterArrays, forces: np.ndarray, out: np.ndarray) -> np
             p["bowl_inertia"], a, p["spring_count"] * p["spring_stiffness"] / (cos_z * cos_z),
             p["mount_count"] * p["mount_stiffness_vertical"],
             p["mount_count"] * p["mount_stiffness_horizontal"] * p["mount_radius"] ** 2,
-            excitation, forces)
+            excitation, forces, p["modal_damping_1"], p["modal_damping_2"],
+            p["modal_damping_3"])
     block = out[:, :p.size]
     for i, row in enumerate(rows):
         block[i] = row
@@ -78,7 +79,7 @@ class Solution:
 
 
 def solve_chunk(p: ParameterArrays, start: int, forces: np.ndarray, omega: float,
-                two_zeta: np.ndarray, out: Solution, buffer: np.ndarray) -> None:
+                out: Solution, buffer: np.ndarray) -> None:
     """Solve the m feeders of ``p`` (one chunk, the feeders ``start:start + m`` of ``out``)
     at the drive ``omega`` (rad/s); the response and the shapes if ``out`` has room for them.
 
@@ -92,12 +93,10 @@ def solve_chunk(p: ParameterArrays, start: int, forces: np.ndarray, omega: float
         Force amplitude of one magnet of each feeder (N).
     omega : float
         Drive angular frequency (rad/s).
-    two_zeta : ndarray, shape (3,)
-        Twice the modal damping ratios.
     out : Solution
         Filled in place.
     buffer : ndarray
-        Scratch of shape (10, >= m) for the kernel's inputs (reused across chunks).
+        Scratch of shape (13, >= m) for the kernel's inputs (reused across chunks).
 
     Raises
     ------
@@ -106,7 +105,7 @@ def solve_chunk(p: ParameterArrays, start: int, forces: np.ndarray, omega: float
         finite and positive (as :func:`~feeder_model.core.modal.compute_modal_basis`).
     """
     inputs = kernel_inputs(p, forces, buffer)
-    status = solve_feeders(inputs, start, float(omega), two_zeta, out.natural_frequencies,
+    status = solve_feeders(inputs, start, float(omega), out.natural_frequencies,
                            out.response, out.amplitude, out.shapes, out.response.shape[1] > 0,
                            out.shapes.shape[0] > 0)
     if status == NOT_POSITIVE_DEFINITE:

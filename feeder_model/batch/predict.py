@@ -156,12 +156,11 @@ def _solve(arrays: ParameterArrays, forces: np.ndarray, omega: float, out: Solut
            chunk: int, each: Optional[Callable] = None) -> None:
     """Fill ``out`` chunk by chunk; ``each(part, start, stop)`` after every chunk."""
     n = arrays.size
-    two_zeta = 2.0 * np.asarray(arrays.base.modal_damping, dtype=float)
     buffer = np.empty((len(INPUT_ROWS), min(chunk, n)))
     for start in range(0, n, chunk):
         stop = min(start + chunk, n)
         part = arrays.chunk(start, stop)
-        solve_chunk(part, start, forces[start:stop], omega, two_zeta, out, buffer)
+        solve_chunk(part, start, forces[start:stop], omega, out, buffer)
         if each is not None:
             each(part, start, stop)
 

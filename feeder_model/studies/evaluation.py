@@ -51,8 +51,9 @@ def evaluate_builds(samples: Mapping, *, base: FeederParameters, spec: Tolerance
     feed : bool
         Also run the conveying solver (``feed_rate``, parts/min).
     retune : int
-        Also compute mode 3 with 1..retune springs added and removed
-        (``retune_mode3_+1``, ``retune_mode3_-1``, ...; NaN where the count leaves 1..100).
+        Also compute mode 3 with 1..retune springs added to and removed from each build's
+        own count (``retune_mode3_+1``, ``retune_mode3_-1``, ...; NaN where the count
+        leaves 1..100).
 
     Returns
     -------
@@ -91,12 +92,18 @@ def evaluate_builds(samples: Mapping, *, base: FeederParameters, spec: Tolerance
         arrays = parameter_arrays(base, good)
         out["feed_rate"][valid] = feed_rates(arrays, result.frequency_hz,
                                              result.response * scale)
+    # Each build's own spring count (sampled or the nominal), changed by +-1..retune.
+    counts = np.broadcast_to(good.get("spring_count", float(base.spring_count)),
+                             (int(valid.sum()),))
     for k in range(1, retune + 1):
         for change in (k, -k):
-            count = base.spring_count + change
+            changed_count = counts + change
+            possible = (changed_count >= 1) & (changed_count <= MAX_SPRINGS)
             mode3 = np.full(n, np.nan)
-            if 1 <= count <= MAX_SPRINGS:
-                changed = dict(good, spring_count=np.full(int(valid.sum()), float(count)))
-                mode3[valid] = natural_frequencies(base, changed)[:, 2]
+            if possible.any():
+                changed = {key: v[possible] for key, v in good.items()}
+                changed["spring_count"] = changed_count[possible]
+                rows = np.flatnonzero(valid)[possible]
+                mode3[rows] = natural_frequencies(base, changed)[:, 2]
             out[f"retune_mode3_{change:+d}"] = mode3
     return out

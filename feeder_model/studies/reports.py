@@ -78,10 +78,10 @@ def plot_histograms(result: ToleranceResult, path, title: str = "") -> Path:
 def write_csv(result: ToleranceResult, path) -> Path:
     """One row per build: the sampled parameters, the outputs (header ``name [unit]``) and
     ``pass`` (1/0)."""
-    from feeder_model.core.parameters import SPECS_BY_NAME
+    from feeder_model.batch.arrays import sample_spec
     names = list(result.samples)
     outputs = [k for k in OUTPUT_UNITS if k in result.outputs]
-    header = ([f"{n} [{SPECS_BY_NAME[n].unit}]" for n in names]
+    header = ([f"{n} [{sample_spec(n).unit}]" for n in names]
               + [f"{k} [{OUTPUT_UNITS[k]}]" for k in outputs] + ["pass"])
     columns = [result.samples[n] for n in names] + [result.outputs[k] for k in outputs]
     path = Path(path)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from feeder_model.core.parameters import SPECS_BY_NAME
+from feeder_model.batch.arrays import sample_spec
 from feeder_model.studies.distributions import Distribution
 from feeder_model.studies.spec import ToleranceSpec
 
@@ -19,7 +19,7 @@ def physical_distributions(spec: ToleranceSpec, truncate: bool) -> tuple:
         return spec.parameters
     out = []
     for name, dist in spec.parameters:
-        meta = SPECS_BY_NAME[name]
+        meta = sample_spec(name)
         out.append((name, dist.truncated(meta.low, meta.high)))
     return tuple(out)
 
@@ -46,6 +46,8 @@ def chunks(samples: dict, size: int) -> list:
 
 def distribution_summary(dist: Distribution) -> dict:
     """JSON description of a distribution (kind, parameters, truncation)."""
+    if dist.kind == "choice":
+        return {"kind": "choice", "values": list(dist.values), "p": list(dist.probabilities)}
     names = {"normal": ("mean", "sigma"), "uniform": ("low", "high"),
              "lognormal": ("median", "sigma_log")}[dist.kind]
     out = {"kind": dist.kind, names[0]: dist.location, names[1]: dist.spread}

@@ -21,7 +21,11 @@
 ``normal``: mean (default the config's value) and ``sigma`` or ``sigma_rel`` (x mean).
 ``uniform``: ``rel`` (+- rel x nominal), ``plus_minus`` (+- in the unit) or ``low``/``high``.
 ``lognormal``: mean (default nominal) and ``sigma_rel`` (coefficient of variation), or
-``median`` and ``sigma_log`` (of ln x). A sample outside its parameter's physical range
+``median`` and ``sigma_log`` (of ln x). ``choice``: ``values`` and their probabilities ``p``
+(default equally likely), e.g. ``spring_count: {choice: {values: [4, 5], p: [0.95, 0.05]}}``;
+a count (``spring_count``, ``mount_count``, ``magnet_count``) takes only a choice. The damping
+ratio of mode j is ``modal_damping_j`` (j = 1, 2, 3; nominal the config's
+``modal_damping[j-1]``). A sample outside its parameter's physical range
 (:mod:`feeder_model.core.parameters`) is counted as a failed build (``out_of_range: count``,
 the default: ``failures.outside_physical_range``) or the distribution is truncated to the
 range (``truncate``); it is never evaluated.
@@ -33,8 +37,12 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, Optional
 
+import numpy as np
+
+from feeder_model.batch.arrays import (DAMPING_KEYS, nominal_values, outside_physical_range,
+                                       sample_spec)
 from feeder_model.core.outputs import ACCELERATION_KEYS
-from feeder_model.core.parameters import SPECS_BY_NAME, FeederParameters, unknown_key_error
+from feeder_model.core.parameters import FeederParameters, unknown_key_error
 from feeder_model.studies.distributions import KINDS, Distribution, lognormal_from_mean
 from feeder_model.studies.errors import StudyError
 
@@ -48,7 +56,8 @@ FLOOR_CRITERION_KEYS = ("vertical", "tangential")
 OUT_OF_RANGE = ("count", "truncate")
 _DISTRIBUTION_KEYS = {"normal": ("mean", "sigma", "sigma_rel"),
                       "uniform": ("rel", "plus_minus", "low", "high"),
-                      "lognormal": ("mean", "sigma_rel", "median", "sigma_log")}
+                      "lognormal": ("mean", "sigma_rel", "median", "sigma_log"),
+                      "choice": ("values", "p")}
 
 
 @dataclass(frozen=True)
@@ -167,6 +176,11 @@ def _distribution(name: str, entry, nominal: float) -> Distribution:
     kind = kinds[0]
     path = f"{path}.{kind}"
     args = _mapping(path, entry[kind], _DISTRIBUTION_KEYS[kind])
+    if kind == "choice":
+        if "truncate" in entry:
+            raise _fail(f"parameters.{name}.truncate", entry["truncate"],
+                        "a choice lists its values: no truncation")
+        return _choice(name, path, args)
     if kind == "normal":
         mean = _number(f"{path}.mean", args.get("mean", nominal))
         if ("sigma" in args) == ("sigma_rel" in args):
@@ -218,6 +232,34 @@ def _distribution(name: str, entry, nominal: float) -> Distribution:
             raise _fail(f"parameters.{name}.truncate", list(entry["truncate"]),
                         "keeps no probability of the distribution")
     return dist
+
+
+def _choice(name: str, path: str, args) -> Distribution:
+    """``{values: [...], p: [...]}`` (p optional: equally likely), each value in the
+    parameter's physical range (an integer for a count), the p >= 0 summing to 1."""
+    values = args.get("values")
+    if not isinstance(values, (list, tuple)) or not values:
+        raise _fail(f"{path}.values", values, "must be a non-empty list")
+    numbers = [_number(f"{path}.values[{i}]", v) for i, v in enumerate(values)]
+    if len(set(numbers)) != len(numbers):
+        raise _fail(f"{path}.values", list(values), "lists a value twice")
+    bad = outside_physical_range(name, np.array(numbers))
+    if bad.any():
+        meta = sample_spec(name)
+        kind = "an integer " if meta.kind == "int" else ""
+        raise _fail(f"{path}.values", list(values),
+                    f"{numbers[int(np.flatnonzero(bad)[0])]:g} is not {kind}in the physical "
+                    f"range {meta.range_text} {meta.unit}".rstrip())
+    if "p" not in args:
+        return Distribution.choice(numbers, [1.0 / len(numbers)] * len(numbers))
+    p = args["p"]
+    if not isinstance(p, (list, tuple)) or len(p) != len(numbers):
+        raise _fail(f"{path}.p", p, f"must be a list of {len(numbers)} probabilities, one "
+                                    "per value")
+    probabilities = [_number(f"{path}.p[{i}]", v, nonnegative=True) for i, v in enumerate(p)]
+    if abs(sum(probabilities) - 1.0) > 1e-9:
+        raise _fail(f"{path}.p", list(p), f"must sum to 1 (sum {sum(probabilities):.12g})")
+    return Distribution.choice(numbers, probabilities)
 
 
 def _operating_point(value, base: FeederParameters) -> OperatingPoint:
@@ -298,18 +340,25 @@ def parse_spec(mapping, base: FeederParameters) -> ToleranceSpec:
     if not params:
         raise StudyError("parameters: missing, the spec needs at least one toleranced "
                          "parameter")
-    nominal = base.to_mapping()
+    nominal = nominal_values(base)
     parsed = []
     for name, entry in params.items():
-        meta = SPECS_BY_NAME.get(name)
+        meta = sample_spec(name)
         if meta is None:
             raise unknown_key_error(name)
-        if meta.kind != "float":
+        if name == "modal_damping":
+            raise _fail(f"parameters.{name}", entry, "toleranced per mode: give "
+                                                     f"{', '.join(DAMPING_KEYS)}")
+        if meta.kind == "int" and not (isinstance(entry, Mapping) and "choice" in entry):
             raise _fail(f"parameters.{name}", entry,
-                        f"a {meta.kind} parameter has no tolerance (only real-valued ones)")
+                        "a count takes a choice distribution: {choice: {values: [...], "
+                        "p: [...]}}")
+        if meta.kind not in ("float", "int", "float_list"):
+            raise _fail(f"parameters.{name}", entry,
+                        f"a {meta.kind} parameter has no tolerance (only numeric ones)")
         if nominal.get(name) is None:
             raise StudyError(f"parameters.{name}: not set in the config, no nominal value")
-        parsed.append((name, _distribution(name, entry, float(nominal[name]))))
+        parsed.append((name, _distribution(name, entry, nominal[name])))
     out_of_range = spec.get("out_of_range", "count")
     if out_of_range not in OUT_OF_RANGE:
         raise _fail("out_of_range", out_of_range, f"must be one of {', '.join(OUT_OF_RANGE)}")
