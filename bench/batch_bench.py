@@ -6,7 +6,11 @@
   reference) in the same run: the ratio is the figure that travels between machines.
 * ``natural_frequencies`` of 10^7 feeders (chunked): seconds.
 * A Monte Carlo study with the conveying solver (a min_feed_rate criterion): one process
-  against a local Dask cluster of 2 workers; parallel efficiency ``t_1 / (2 t_2)``.
+  against a local Dask cluster of 2 workers (one thread each, warmed first); parallel
+  efficiency ``t_1 / (2 t_2)``, and the CPU seconds per build on each path (summed over the
+  workers) to tell the machine's load from the path's overhead.
+
+Run single-threaded (``OMP_NUM_THREADS=1``; bench/run_all.py registers it as ``batch``).
 
 Every timed path is first checked against the reference (batched = scalar to 1e-10).
 
@@ -70,7 +74,8 @@ def bench_evaluate(n: int, n_loop: int) -> dict:
         cpu = min(_cpu(lambda: evaluate(model, batch, 50.0)) for _ in range(3))
         rate, loop_rate = n / best, n_loop / t_loop
         out[label] = {"feeders_per_s": rate, "feeders_per_cpu_s": n / cpu,
-                      "loop_feeders_per_s": loop_rate, "ratio": rate / loop_rate}
+                      "loop_feeders_per_s": loop_rate, "ratio": rate / loop_rate,
+                      "ratio_cpu": (n / cpu) / loop_rate}
         print(f"evaluate, {label} sampled: {rate / 1e6:.2f} M feeders/s wall, "
               f"{n / cpu / 1e6:.2f} M per CPU second (N = {n}); FeederModel loop "
               f"{loop_rate:.0f} /s; ratio {rate / loop_rate:.0f}x")
@@ -93,6 +98,7 @@ def _cpu(function) -> float:
 def bench_modal(n: int) -> dict:
     model = feeder_model.load("bfv")
     batch = samples(model, n, THREE)
+    natural_frequencies(model, {k: v[:10] for k, v in batch.items()})   # warm: kernel loaded
     start_cpu = time.process_time()
     seconds = _timed(lambda: natural_frequencies(model, batch))
     cpu = time.process_time() - start_cpu
@@ -101,29 +107,71 @@ def bench_modal(n: int) -> dict:
     return {"feeders": n, "seconds": seconds, "cpu_seconds": cpu}
 
 
+def _workers_cpu(where) -> float:
+    """CPU seconds used so far by the processes that run the chunks (this one, or every
+    Dask worker)."""
+    client = getattr(where, "client", None)
+    if client is None:
+        return time.process_time()
+    return sum(client.run(time.process_time).values())
+
+
 def bench_conveying_study(n: int) -> dict:
+    """Wall and CPU time of one study with conveying on each path. The Dask workers are
+    warmed first by a small study (imports, the compiled kernel loaded from its cache), as a
+    long study amortizes that; the CPU seconds per build, summed over the processes that
+    ran the chunks, separate the machine's load (wall time) from the overhead of the path."""
     model = feeder_model.load("bfv")
     spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.05}},
                                       "friction_coefficient": {"uniform": {"rel": 0.1}}},
                        "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0},
                        "criteria": {"min_feed_rate": 20.0}}, model.params)
-    timings = {}
-    results = {}
+    timings, cpu, results = {}, {}, {}
     for label, workers in (("1 process", None), ("dask 1 worker", 1), ("dask 2 workers", 2)):
         with runner(workers) as where:   # cluster start-up not timed
+            tolerance_study(model.params, spec, 4 * (workers or 1), seed=2, runner=where)
+            cpu_start = _workers_cpu(where)
             start = time.perf_counter()
             results[label] = tolerance_study(model.params, spec, n, seed=1, runner=where)
             timings[label] = time.perf_counter() - start
+            cpu[label] = _workers_cpu(where) - cpu_start
     reference = results["1 process"].to_dict()
     assert all(r.to_dict() == reference for r in results.values())
     efficiency = timings["1 process"] / (2.0 * timings["dask 2 workers"])
+    efficiency_dask = timings["dask 1 worker"] / (2.0 * timings["dask 2 workers"])
+    cpu_efficiency = cpu["1 process"] / cpu["dask 2 workers"]
+    load = os.getloadavg()[0]
     for label, t in timings.items():
-        print(f"study with conveying, {n} builds, {label}: {t:.2f} s")
-    print(f"parallel efficiency on 2 workers: {100 * efficiency:.0f} % "
-          f"(t_1 / (2 t_2); {os.cpu_count()} cores on this machine, "
-          f"load average {os.getloadavg()[0]:.1f})")
-    return {"builds": n, "seconds": timings, "efficiency": efficiency,
-            "load_average": os.getloadavg()[0]}
+        print(f"study with conveying, {n} builds, {label}: {t:.2f} s wall, "
+              f"{cpu[label]:.2f} CPU s ({1e3 * cpu[label] / n:.2f} ms per build)")
+    print(f"parallel efficiency on 2 workers: {100 * efficiency:.0f} % of one process, "
+          f"{100 * efficiency_dask:.0f} % of one Dask worker (t_1 / (2 t_2)); CPU per build "
+          f"on 2 workers {100 / cpu_efficiency:.0f} % of one process's; {os.cpu_count()} cores, "
+          f"load average {load:.1f}")
+    return {"builds": n, "seconds": timings, "cpu_seconds": cpu, "efficiency": efficiency,
+            "efficiency_vs_one_dask_worker": efficiency_dask,
+            "cpu_per_build_ratio": cpu["dask 2 workers"] / cpu["1 process"],
+            "load_average": load}
+
+
+def bench_batch(quick: bool = False) -> dict:
+    """Every figure of this benchmark (the ``batch`` section of bench/run_all.py)."""
+    return {"evaluate": bench_evaluate(20000 if quick else 1_000_000, 200 if quick else 3000),
+            "modal": bench_modal(100_000 if quick else 10_000_000),
+            "conveying_study": bench_conveying_study(16 if quick else 256)}
+
+
+def summary_line(r: dict) -> str:
+    """One line of bench/run_all.py's table."""
+    e = r["evaluate"]["3 parameters"]
+    m, c = r["modal"], r["conveying_study"]
+    met = e["feeders_per_cpu_s"] >= 2e6 and e["ratio_cpu"] >= 100 and c["efficiency"] >= 0.8
+    return (f"batch: evaluate {e['feeders_per_cpu_s'] / 1e6:.2f} M feeders per CPU s "
+            f"({e['feeders_per_s'] / 1e6:.2f} M/s wall, {e['ratio_cpu']:.0f}x a FeederModel "
+            f"loop); natural frequencies of {m['feeders']:.0e} in {m['cpu_seconds']:.1f} CPU s; "
+            f"study with conveying on 2 workers {100 * c['efficiency']:.0f} % efficient "
+            f"(CPU per build {c['cpu_per_build_ratio']:.2f}x one process's)  [target >= 2 M/s, "
+            f">= 100x, >= 80 %: {'met' if met else 'NOT met'}]")
 
 
 def main() -> None:
@@ -131,12 +179,8 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
     parser.add_argument("--out", default=None, help="write the figures as JSON")
     args = parser.parse_args()
-    quick = args.quick
-    figures = {
-        "evaluate": bench_evaluate(20000 if quick else 1_000_000, 200 if quick else 3000),
-        "modal": bench_modal(100_000 if quick else 10_000_000),
-        "conveying_study": bench_conveying_study(16 if quick else 256),
-    }
+    figures = bench_batch(args.quick)
+    print(summary_line(figures))
     if args.out:
         with open(args.out, "w", encoding="utf-8") as handle:
             json.dump(figures, handle, indent=2)

@@ -8,7 +8,8 @@
 Sections: 1 single prediction vs naive eigh-per-call; 2 sweep of 10^6 points vs python-control
 (and a numpy batched direct solve); 3 node latency and 1 kHz throughput vs a bare relay over
 DDS; 4 node start-up to the first prediction and peak memory; 5 time-domain simulate (10 s at
-10 kHz) vs scipy.signal.lsim; 6 supply_steady_state vs solve_ivp from rest. Ratios are the
+10 kHz) vs scipy.signal.lsim; 6 supply_steady_state vs solve_ivp from rest; batch: the
+vectorized model of N feeders and a tolerance study with conveying on 2 Dask workers. Ratios are the
 figures to quote (absolute times depend on the machine and its load, recorded in "machine").
 """
 
@@ -30,6 +31,7 @@ if str(ROOT) not in sys.path:
     # Appended: a PYTHONPATH=<another tree> run benchmarks that tree's feeder_model.
     sys.path.append(str(ROOT))
 
+from bench import batch_bench  # noqa: E402
 from bench import conveying_bench  # noqa: E402
 from bench import station_bench  # noqa: E402
 from bench import core_bench  # noqa: E402
@@ -112,6 +114,8 @@ def summary(results: dict) -> str:
         rows.append(electromagnet_bench.summary_line(results["electromagnet"]))
     if results.get("station"):
         rows.append(station_bench.summary_line(results["station"]))
+    if results.get("batch"):
+        rows.append(batch_bench.summary_line(results["batch"]))
     n = results.get("node")
     if n:
         r, lat = n["ratios"], n["latency"]
@@ -198,6 +202,7 @@ def main(argv=None) -> int:
             **({"repeats": 3, "quick": True} if quick else {}))
     section("station", station_bench.bench_station,
             **({"duration_s": 360.0} if quick else {}))
+    section("batch", batch_bench.bench_batch, quick=quick)
     if not args.skip_ros:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         from bench import ros_bench
