@@ -28,6 +28,7 @@ import numpy as np
 
 import feeder_model
 from feeder_model.batch import evaluate, natural_frequencies
+from feeder_model.studies.evaluation import evaluate_builds
 from feeder_model.studies.execution import runner
 from feeder_model.studies.montecarlo import tolerance_study
 from feeder_model.studies.spec import parse_spec
@@ -107,20 +108,30 @@ def bench_modal(n: int) -> dict:
     return {"feeders": n, "seconds": seconds, "cpu_seconds": cpu}
 
 
-def _workers_cpu(where) -> float:
-    """CPU seconds used so far by the processes that run the chunks (this one, or every
-    Dask worker)."""
+def _study_cpu(where) -> float:
+    """CPU seconds used so far by the processes of a study: this one (with a local cluster:
+    the client and the scheduler) and every Dask worker."""
     client = getattr(where, "client", None)
-    if client is None:
-        return time.process_time()
-    return sum(client.run(time.process_time).values())
+    workers = sum(client.run(time.process_time).values()) if client is not None else 0.0
+    return time.process_time() + workers
+
+
+def _warm(where, model, spec) -> None:
+    """Run a few builds with conveying in every process of ``where`` (imports, the compiled
+    kernel loaded from its cache), as a long study amortizes that."""
+    few = {"spring_stiffness": np.full(2, model.params.spring_stiffness),
+           "friction_coefficient": np.full(2, model.params.friction_coefficient)}
+    evaluate_builds(few, base=model.params, spec=spec, feed=True)
+    client = getattr(where, "client", None)
+    if client is not None:
+        client.run(evaluate_builds, few, base=model.params, spec=spec, feed=True)
 
 
 def bench_conveying_study(n: int) -> dict:
-    """Wall and CPU time of one study with conveying on each path. The Dask workers are
-    warmed first by a small study (imports, the compiled kernel loaded from its cache), as a
-    long study amortizes that; the CPU seconds per build, summed over the processes that
-    ran the chunks, separate the machine's load (wall time) from the overhead of the path."""
+    """Wall and CPU time of one study with conveying on each path. Every process is warmed
+    first (:func:`_warm`); the CPU seconds per build, summed over the study's processes
+    (client, scheduler, workers), separate the machine's load (wall time) from the overhead
+    of the path."""
     model = feeder_model.load("bfv")
     spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.05}},
                                       "friction_coefficient": {"uniform": {"rel": 0.1}}},
@@ -129,12 +140,12 @@ def bench_conveying_study(n: int) -> dict:
     timings, cpu, results = {}, {}, {}
     for label, workers in (("1 process", None), ("dask 1 worker", 1), ("dask 2 workers", 2)):
         with runner(workers) as where:   # cluster start-up not timed
-            tolerance_study(model.params, spec, 4 * (workers or 1), seed=2, runner=where)
-            cpu_start = _workers_cpu(where)
+            _warm(where, model, spec)
+            cpu_start = _study_cpu(where)
             start = time.perf_counter()
             results[label] = tolerance_study(model.params, spec, n, seed=1, runner=where)
             timings[label] = time.perf_counter() - start
-            cpu[label] = _workers_cpu(where) - cpu_start
+            cpu[label] = _study_cpu(where) - cpu_start
     reference = results["1 process"].to_dict()
     assert all(r.to_dict() == reference for r in results.values())
     efficiency = timings["1 process"] / (2.0 * timings["dask 2 workers"])

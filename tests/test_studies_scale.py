@@ -149,3 +149,4 @@ def test_damping_ratios_below_their_range_are_counted(tmp_path, capsys):
     assert main(["tolerance", "bfv", "--spec", path, "--samples", "4000", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["failures"]["outside_physical_range"] == pytest.approx(0.05, abs=0.014)
+

@@ -16,6 +16,13 @@ from feeder_model.studies.errors import StudyError
 #: Seconds to wait for a Dask scheduler to answer before giving up.
 CONNECT_TIMEOUT_S = 3.0
 MAX_WORKERS = 256
+#: Dask settings of a local cluster: no statistical profiler in the workers (it samples every
+#: task's stack every 10 ms), the event-loop tick and the system monitor at a slow pace. An
+#: idle 2-worker cluster then costs 0.03 CPU seconds per second instead of 0.15 (measured),
+#: CPU that a study's tasks would otherwise share with it.
+LOCAL_CLUSTER_CONFIG = {"distributed.worker.profile.enabled": False,
+                        "distributed.admin.tick.interval": "1s",
+                        "distributed.admin.system-monitor.interval": "5s"}
 
 
 class Runner:
@@ -46,7 +53,11 @@ class DaskRunner(Runner):
 
     def map(self, function, chunks, shared, progress=None) -> list:
         from distributed import as_completed
-        scattered = {k: self.client.scatter(v, broadcast=True) for k, v in shared.items()}
+        # hash=False: a key of its own per call. A content-hashed key is the same on the
+        # next call with the same data, whose scatter can race the release of the previous
+        # call's futures ("lost dependencies").
+        scattered = {k: self.client.scatter(v, broadcast=True, hash=False)
+                     for k, v in shared.items()}
         futures = [self.client.submit(function, chunk, pure=False, **scattered)
                    for chunk in chunks]
         done = 0
@@ -96,14 +107,16 @@ def runner(workers: Optional[int] = None, scheduler: Optional[str] = None):
     if isinstance(workers, bool) or not isinstance(workers, int) or not \
             1 <= workers <= MAX_WORKERS:
         raise StudyError(f"--workers={workers!r}: must be an integer in [1, {MAX_WORKERS}]")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
-    try:
-        client = Client(cluster)
+    import dask
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):   # the workers' nannies pass it on
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.CRITICAL)
         try:
-            yield DaskRunner(client)
+            client = Client(cluster)
+            try:
+                yield DaskRunner(client)
+            finally:
+                client.close()
         finally:
-            client.close()
-    finally:
-        cluster.close()
+            cluster.close()
