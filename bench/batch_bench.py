@@ -49,16 +49,17 @@ def samples(model, n: int, keys, seed: int = 0) -> dict:
 
 
 def scalar_loop(model, batch: dict, frequency_hz: float) -> tuple:
-    """The reference: one FeederModel per feeder; returns (seconds, f3 array, a_bowl_v)."""
+    """The reference: one FeederModel per feeder; returns (wall seconds, CPU seconds, f3
+    array, a_bowl_v)."""
     n = len(next(iter(batch.values())))
     f3, accel = np.empty(n), np.empty(n)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     for i in range(n):
         m = model.with_parameters(**{k: float(v[i]) for k, v in batch.items()})
         p = m.predict(frequency_hz)
         f3[i] = m.natural_frequencies[2]
         accel[i] = p.acceleration[3]
-    return time.perf_counter() - start, f3, accel
+    return time.perf_counter() - start, time.process_time() - start_cpu, f3, accel
 
 
 def bench_evaluate(n: int, n_loop: int) -> dict:
@@ -67,19 +68,21 @@ def bench_evaluate(n: int, n_loop: int) -> dict:
     for label, keys in (("3 parameters", THREE), ("12 parameters", EVERY)):
         batch = samples(model, n, keys)
         small = {k: v[:n_loop] for k, v in batch.items()}
-        t_loop, f3, accel = scalar_loop(model, small, 50.0)
+        t_loop, cpu_loop, f3, accel = scalar_loop(model, small, 50.0)
         check = evaluate(model, small, 50.0)
         assert np.allclose(check.natural_frequencies[:, 2], f3, rtol=1e-10, atol=0)
         assert np.allclose(check.accelerations["bowl_vertical"], accel, rtol=1e-10, atol=0)
         best = min(_timed(lambda: evaluate(model, batch, 50.0)) for _ in range(3))
         cpu = min(_cpu(lambda: evaluate(model, batch, 50.0)) for _ in range(3))
         rate, loop_rate = n / best, n_loop / t_loop
+        loop_cpu_rate = n_loop / cpu_loop
         out[label] = {"feeders_per_s": rate, "feeders_per_cpu_s": n / cpu,
-                      "loop_feeders_per_s": loop_rate, "ratio": rate / loop_rate,
-                      "ratio_cpu": (n / cpu) / loop_rate}
+                      "loop_feeders_per_s": loop_rate, "loop_feeders_per_cpu_s": loop_cpu_rate,
+                      "ratio": rate / loop_rate, "ratio_cpu": (n / cpu) / loop_cpu_rate}
         print(f"evaluate, {label} sampled: {rate / 1e6:.2f} M feeders/s wall, "
               f"{n / cpu / 1e6:.2f} M per CPU second (N = {n}); FeederModel loop "
-              f"{loop_rate:.0f} /s; ratio {rate / loop_rate:.0f}x")
+              f"{loop_rate:.0f} /s wall, {loop_cpu_rate:.0f} per CPU second; ratio "
+              f"{(n / cpu) / loop_cpu_rate:.0f}x in CPU time, {rate / loop_rate:.0f}x wall")
     return out
 
 

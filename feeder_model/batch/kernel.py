@@ -24,8 +24,9 @@ algebra runs feeder by feeder in one loop compiled by numba (``@njit``, cached o
    superposition of eq. (6), ``q = F sum_j psi_j (psi_j . Q) / D_j`` with
    ``D_j = w_j^2 - w^2 + 2 i zeta_j w_j w`` and ``Q = c (1, 0, -1)``.
 
-The outputs (accelerations, floor forces) stay in :class:`~feeder_model.core.outputs.OutputGeometry`,
-the one source of those formulas, applied to the amplitudes on arrays.
+The outputs (accelerations, floor forces) stay in
+:class:`~feeder_model.core.outputs.OutputGeometry`, the one source of those formulas, applied
+to the amplitudes on arrays.
 """
 
 from __future__ import annotations
@@ -90,7 +91,8 @@ def _isolated_vector(a00, a01, a02, a11, a12, a22, value):
 def _pair_vectors(a00, a01, a02, a11, a12, a22, w0, w1, w2):
     """The two unit eigenvectors orthogonal to the eigenvector ``w``, the one of the larger
     eigenvalue first: ``A`` on the complement (U, V) of ``w`` is the symmetric 2x2
-    ``[[m00, m01], [m01, m11]]``, diagonalized by the rotation of angle ``0.5 atan2(2 m01, m00 - m11)``.
+    ``[[m00, m01], [m01, m11]]``, diagonalized by the rotation of angle
+    ``0.5 atan2(2 m01, m00 - m11)``.
     """
     if abs(w0) > abs(w1):
         inv = 1.0 / math.sqrt(w0 * w0 + w2 * w2)
