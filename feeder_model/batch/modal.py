@@ -55,14 +55,15 @@ class Solution:
 
     Attributes
     ----------
-    natural_frequencies : ndarray, shape (N, 3)
-        Modes 1-3, ascending (Hz).
-    response : ndarray, complex, shape (4, N) (or (4, 0) when not asked for)
-        Complex amplitudes of ``(zb, theta_b, zp, theta_p)`` (m, rad) at the drive.
-    amplitude : ndarray, shape (4, N) (or (4, 0))
-        Their moduli (m, rad).
-    shapes : ndarray, shape (N, 4, 3) (or (0, 4, 3))
-        M-orthonormal mode shapes (not yet zb = 1).
+    natural_frequencies : ndarray
+        Shape (N, 3): modes 1-3, ascending (Hz).
+    response : ndarray
+        Complex, shape (4, N) (shape (4, 0) when not asked for): the complex amplitudes of
+        ``(zb, theta_b, zp, theta_p)`` (m, rad) at the drive.
+    amplitude : ndarray
+        Shape (4, N) (or (4, 0)): their moduli (m, rad).
+    shapes : ndarray
+        Shape (N, 4, 3) (or (0, 4, 3)): M-orthonormal mode shapes (not yet zb = 1).
     """
 
     natural_frequencies: np.ndarray
