@@ -150,3 +150,47 @@ def test_damping_ratios_below_their_range_are_counted(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["failures"]["outside_physical_range"] == pytest.approx(0.05, abs=0.014)
 
+
+
+def test_the_kernel_guards_of_an_ill_posed_eigenproblem(bfv):
+    """The compiled kernel on inputs scaled here (no parameter set in the physical ranges
+    reaches these): the stiffnesses times -1 (every w^2 negative) or 0 (w^2 = 0, a free body)
+    is BAD_FREQUENCY, a base mass of -1e9 kg is NOT_POSITIVE_DEFINITE, and solve_chunk
+    turns a bad frequency into the scalar model's one-line FeederConfigError; the stiffnesses
+    times 1e-5 (a legal very soft feeder) give sqrt(1e-5) x the preset's natural frequencies (closed form:
+    w^2 scales with K). Catches a status ignored (NaN frequencies downstream), the check
+    written with `or`/`>=`, or a soft feeder refused."""
+    from feeder_model.batch.arrays import parameter_arrays
+    from feeder_model.batch.kernel import (BAD_FREQUENCY, INPUT_ROWS, NOT_POSITIVE_DEFINITE, OK,
+                                           solve_feeders)
+    from feeder_model.batch.modal import Solution, kernel_inputs, solve_chunk
+    from feeder_model.core.errors import FeederConfigError
+    arrays = parameter_arrays(bfv.params, {"spring_stiffness": np.full(1, 350000.0)})
+    stiff = [INPUT_ROWS.index(k) for k in ("spring_coupling", "vertical_mount", "torsional_mount")]
+
+    def solve(change):
+        inputs = kernel_inputs(arrays, np.full(1, 100.0), np.empty((len(INPUT_ROWS), 1)))
+        change(inputs)
+        out = Solution.empty(1)
+        status = solve_feeders(inputs, 0, 314.0, out.natural_frequencies, out.response,
+                               out.amplitude, out.shapes, True, False)
+        return status, out.natural_frequencies[0]
+
+    def scale_stiffness(factor):
+        def change(inputs):
+            inputs[stiff] *= factor
+        return change
+
+    assert solve(scale_stiffness(-1.0))[0] == BAD_FREQUENCY
+    assert solve(scale_stiffness(0.0))[0] == BAD_FREQUENCY
+    assert solve(lambda inputs: inputs.__setitem__((0, 0), -1e9))[0] == NOT_POSITIVE_DEFINITE
+    status, soft = solve(scale_stiffness(1e-5))
+    assert status == OK
+    np.testing.assert_allclose(soft, np.sqrt(1e-5) * np.asarray(bfv.natural_frequencies),
+                               rtol=1e-9)
+    # Through solve_chunk: the message of the scalar model. A negative spring stiffness set
+    # past the range check of parameter_arrays.
+    arrays.values["spring_stiffness"] = np.full(1, -350000.0)
+    with pytest.raises(FeederConfigError, match="too far apart"):
+        solve_chunk(arrays, 0, np.full(1, 100.0), 314.0, Solution.empty(1),
+                    np.empty((len(INPUT_ROWS), 1)))
