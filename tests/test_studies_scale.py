@@ -94,7 +94,8 @@ def test_spring_count_choice_yield_is_the_exact_probability(bfv):
     root finding on the scalar model, then the normal CDF. The Monte Carlo of 20 000 builds
     lies within its 99.9 % binomial interval. Catches the choice's inverse CDF giving the
     other value (yield from p 0.6 instead of 0.4), counts not reaching the kernel (every
-    build with the base's 4 springs), or the counts rounded off the list."""
+    build with the base's 4 springs), the counts rounded off the list, or the re-tuning
+    counted from the base's spring count instead of each build's."""
     window = (53.0, 55.0)
     k0, sigma_rel = bfv.params.spring_stiffness, 0.05
     spec = parse_spec({
@@ -112,6 +113,25 @@ def test_spring_count_choice_yield_is_the_exact_probability(bfv):
     half_width = 3.3 * np.sqrt(exact * (1.0 - exact) / n)
     assert abs(result.yield_ - exact) < half_width
     assert np.mean(result.samples["spring_count"] == 5.0) == pytest.approx(0.4, abs=0.015)
+    # retune_share: of the out-of-window builds, those that one spring more (or fewer) than
+    # their own count brings in. Exact: P(k outside W_n and inside W_n+-1) / P(outside), with
+    # W_n the window's stiffness interval for n springs.
+    limits = {count: (_mode3_stiffness(bfv, window[0], count),
+                      _mode3_stiffness(bfv, window[1], count)) for count in (3, 4, 5, 6)}
+
+    def mass(lo, hi):
+        return max(0.0, law.cdf(hi) - law.cdf(lo))
+
+    outside = sum(p * (1.0 - mass(*limits[count])) for count, p in ((4, 0.6), (5, 0.4)))
+    for change in (1, -1):
+        rescued = sum(p * (mass(*limits[count + change])
+                           - mass(max(limits[count][0], limits[count + change][0]),
+                                  min(limits[count][1], limits[count + change][1])))
+                      for count, p in ((4, 0.6), (5, 0.4)))
+        share = rescued / outside
+        out_n = n * outside
+        assert abs(result.retune_share[f"{change:+d}"] - share) < \
+            3.3 * np.sqrt(share * (1.0 - share) / out_n) + 1e-3
 
 
 @pytest.mark.parametrize("entry,message", [
@@ -157,8 +177,8 @@ def test_the_kernel_guards_of_an_ill_posed_eigenproblem(bfv):
     reaches these): the stiffnesses times -1 (every w^2 negative) or 0 (w^2 = 0, a free body)
     is BAD_FREQUENCY, a base mass of -1e9 kg is NOT_POSITIVE_DEFINITE, and solve_chunk
     turns a bad frequency into the scalar model's one-line FeederConfigError; the stiffnesses
-    times 1e-5 (a legal very soft feeder) give sqrt(1e-5) x the preset's natural frequencies (closed form:
-    w^2 scales with K). Catches a status ignored (NaN frequencies downstream), the check
+    times 1e-5 (a legal very soft feeder) give sqrt(1e-5) x the preset's natural frequencies
+    (closed form: w^2 scales with K). Catches a status ignored (NaN frequencies downstream), the check
     written with `or`/`>=`, or a soft feeder refused."""
     from feeder_model.batch.arrays import parameter_arrays
     from feeder_model.batch.kernel import (BAD_FREQUENCY, INPUT_ROWS, NOT_POSITIVE_DEFINITE, OK,
