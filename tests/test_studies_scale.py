@@ -178,8 +178,8 @@ def test_the_kernel_guards_of_an_ill_posed_eigenproblem(bfv):
     is BAD_FREQUENCY, a base mass of -1e9 kg is NOT_POSITIVE_DEFINITE, and solve_chunk
     turns a bad frequency into the scalar model's one-line FeederConfigError; the stiffnesses
     times 1e-5 (a legal very soft feeder) give sqrt(1e-5) x the preset's natural frequencies
-    (closed form: w^2 scales with K). Catches a status ignored (NaN frequencies downstream), the check
-    written with `or`/`>=`, or a soft feeder refused."""
+    (closed form: w^2 scales with K). Catches a status ignored (NaN frequencies downstream),
+    the check written with `or`/`>=`, or a soft feeder refused."""
     from feeder_model.batch.arrays import parameter_arrays
     from feeder_model.batch.kernel import (BAD_FREQUENCY, INPUT_ROWS, NOT_POSITIVE_DEFINITE, OK,
                                            solve_feeders)
