@@ -30,6 +30,8 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || [ ! -x "$venv/bin/fe
   [ "${FEEDER_MODEL_NO_ROS:-0}" = 1 ] || colcon=(colcon-core colcon-ros colcon-python-setup-py
                                                 colcon-bash ros-jazzy-ament-package)
   quiet "$venv/bin/python" -m pip install --quiet -e "$root[$extras]" "${colcon[@]}"
+  # The batch's compiled kernel (numba, cached on disk): compiled once here, not in a study.
+  "$venv/bin/python" -c "from feeder_model.batch.kernel import compile_kernel; compile_kernel()"
   echo "$want" > "$stamp"
 fi
 echo "$venv"

@@ -277,3 +277,14 @@ def solve_feeders(inputs, start, omega, natural, response, amplitude, shapes, wi
             amplitude[2, k] = math.sqrt(q2 * q2 + p2 * p2)
             amplitude[3, k] = math.sqrt(q3 * q3 + p3 * p3)
     return OK
+
+
+def compile_kernel() -> None:
+    """Compile :func:`solve_feeders` (and write numba's on-disk cache) by solving one
+    feeder: about 8 CPU seconds the first time after a change of this file, a fraction of a
+    second to load the cache afterwards. ``scripts/setup_venv.sh`` runs it after an install,
+    so that no study (or test with a time limit) pays the compilation."""
+    import numpy as np
+    solve_feeders(np.ones((len(INPUT_ROWS), 1)), 0, 1.0, np.empty((1, 3)),
+                  np.empty((4, 1), dtype=complex), np.empty((4, 1)), np.empty((1, 4, 3)), True,
+                  True)
