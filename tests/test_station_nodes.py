@@ -291,7 +291,7 @@ def test_min_max_topics_reset_and_timeout_in_the_controller_node():
     try:
         node = controller_node(harness, [("track_control", "min_max"), ("sensor_min_parts", 3),
                                          ("sensor_max_parts", 8), ("off_delay_s", 0.2),
-                                         ("on_delay_s", 0.2), ("sensor_timeout_s", 1.0),
+                                         ("on_delay_s", 0.2), ("sensor_timeout_s", 3.0),
                                          ("sensor_silence_s", 0.0)])
         node.controller = Controller(feeder_model.load("bfv"), node.settings)
         statuses = []
@@ -317,6 +317,8 @@ def test_min_max_topics_reset_and_timeout_in_the_controller_node():
         assert sensor("min") == sensor("max") == "covered"
         assert publish_until(harness, pub_max, Bool(data=False), lambda: sensor("max") == "free")
         assert state() == "stopped"          # min still covered: stays off
+        # running for 2.8 s (on_delay to the time-out): wide against a loaded machine's stalls
+        # (with a 1 s time-out the running state was missed once at load 9)
         assert publish_until(harness, pub_min, Bool(data=False), lambda: state() == "running")
         assert harness.spin_until(lambda: state() == "sensor-timeout", 10.0)
         level, message, _ = statuses[-1]
