@@ -217,6 +217,9 @@ class AccelerometerSettings:
         Longest gap in the samples (s) that still gives a measurement.
     initial_frequency : float
         The drive frequency before a ``drive/frequency`` message (Hz).
+    nominal_rate : float
+        The sensor's sample rate (Hz), for the count of dropped samples in the diagnostics;
+        0 when unknown (not counted).
     """
 
     vertical_axis: str = "z"
@@ -228,6 +231,7 @@ class AccelerometerSettings:
     lockin_periods: int = DEFAULT_PERIODS
     stale_after_s: float = DEFAULT_STALE_AFTER_S
     initial_frequency: float = 50.0
+    nominal_rate: float = 0.0
 
     @classmethod
     def from_mapping(cls, mapping) -> "AccelerometerSettings":
@@ -253,6 +257,9 @@ class AccelerometerSettings:
                 raise FeederConfigError(f"{name}={value!r}: must be positive")
         if self.lockin_periods < 1:
             raise FeederConfigError(f"lockin_periods={self.lockin_periods!r}: must be >= 1")
+        if not 0.0 <= self.nominal_rate < math.inf:
+            raise FeederConfigError(f"nominal_rate={self.nominal_rate!r}: must be a rate >= 0 "
+                                    "(Hz; 0 = unknown)")
         try:
             check_frequency(self.initial_frequency)
         except Exception as exc:  # DriveCommandError: name the setting

@@ -53,6 +53,10 @@ class SimSettings:
     raw_noise: float = 0.0               # m/s^2, standard deviation on each raw sample
     raw_vertical_axis: str = "z"         # linear_acceleration axis of the vertical ...
     raw_tangential_axis: str = "y"       # ... and of the tangential acceleration
+    raw_drop_fraction: float = 0.0       # node: fraction of raw samples not sent (seeded)
+    raw_jitter_s: float = 0.0            # s, peak to peak: raw stamps off by U(-j/2, j/2)
+    raw_max_lag_s: float = 0.0           # s of feeder time: lockstep with the consumer of
+                                         # the raw stream (0 = off, see sim_raw)
 
     @classmethod
     def from_mapping(cls, mapping: Mapping) -> "SimSettings":
@@ -70,6 +74,13 @@ class SimSettings:
         for name in ("sensor_noise", "parts_mass_rate", "parts_mass_min", "raw_noise"):
             if getattr(self, name) < 0.0:
                 raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be >= 0")
+        for name in ("raw_jitter_s", "raw_max_lag_s"):
+            if not (0.0 <= getattr(self, name) < math.inf):
+                raise FeederConfigError(f"{name}={getattr(self, name)!r}: must be a time >= 0 "
+                                        "(s)")
+        if not 0.0 <= self.raw_drop_fraction < 1.0:
+            raise FeederConfigError(f"raw_drop_fraction={self.raw_drop_fraction!r}: must be "
+                                    "in [0, 1)")
         if self.wait_for_subscribers < 0:
             raise FeederConfigError(f"wait_for_subscribers={self.wait_for_subscribers!r}: "
                                     "must be >= 0")

@@ -9,9 +9,22 @@ duplicated samples) and publishes what the virtual feeder publishes
 (:mod:`feeder_model.ros.sim_node`): ``measurement/bowl_acceleration``
 (geometry_msgs/AccelStamped: ``linear.z`` vertical, ``linear.y`` tangential amplitude,
 m/s^2) and ``measurement/bowl_phase`` (geometry_msgs/Vector3Stamped: ``z``, ``y`` their
-phases relative to the drive force, deg), ``measurement_rate`` times a second, stamped with
-the node clock (sim time works). A stale measurement (a gap in the samples longer than
-``stale_after_s``, no sync reference) is not published; a throttled warning says why.
+phases relative to the drive force, deg), each time the samples' stamps pass a multiple of
+``1 / measurement_rate``, stamped at the end of the window (the newest sample's stamp, as the
+virtual feeder stamps its own): the output follows the data, so a node that falls behind
+publishes late, never a measurement of the wrong window.
+
+A stale measurement (a gap in the samples longer than ``stale_after_s``, no sync reference,
+or no sample for ``stale_after_s`` on the node clock, or for
+max(``stale_after_s``, :data:`WALL_STALE_S`) of wall time: a simulator on sim time that
+stopped also stops the node clock) is not published; ``/diagnostics``
+(diagnostic_msgs/DiagnosticArray, once a second on the wall clock and at each change) says
+WARN ``stale: no sample for X s`` (or the other reason) until samples come again, then OK,
+with the sample rate, the samples received, dropped (with ``nominal_rate``), duplicated and
+out of order as key-values (:class:`~feeder_model.control.stream_health.StreamHealth`).
+
+``sensor/bowl_imu/received`` (std_msgs/Header) reports the newest sample stamp taken, at the
+same instants as the outputs: ``feeder_sim_node``'s lockstep (``raw_max_lag_s``) waits on it.
 
 Started as ``feeder_accelerometer_node --ros-args -r __ns:=NS --params-file SENSOR.yaml``
 (section ``feeder_accelerometer_node``: the fields of
@@ -21,20 +34,28 @@ Started as ``feeder_accelerometer_node --ros-args -r __ns:=NS --params-file SENS
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from feeder_model.control.stream_health import StreamHealth
 from feeder_model.control.stream_lockin import AccelerometerSettings, StreamLockIn
 from feeder_model.core.errors import FeederModelError
-from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
+from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_PERIOD_S, DIAGNOSTICS_QOS,
+                                        quiet_at_shutdown, status_message)
 from feeder_model.ros.sim_node import MeasurementPublishers, declare_settings
+from feeder_model.ros.sim_raw import PROGRESS_QOS, PROGRESS_TOPIC, stamp_seconds
 
 NODE_NAME = "feeder_accelerometer_node"
 #: The raw stream: 1-10 kHz of one-sample messages; keep a second of them queued.
 SAMPLE_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
                         history=HistoryPolicy.KEEP_LAST)
+#: Wall time (s) without a sample after which the measurement is stale whatever the node
+#: clock says (on sim time the clock stops with the simulator).
+WALL_STALE_S = 1.0
 
 USAGE = """\
 usage: feeder_accelerometer_node --ros-args -r __ns:=NS --params-file SENSOR.yaml
@@ -48,12 +69,9 @@ Topics (relative to the namespace):
   subscribes sensor/bowl_imu (sensor_msgs/Imu), drive/sync (std_msgs/Header),
              drive/frequency (std_msgs/Float64)
   publishes  measurement/bowl_acceleration (geometry_msgs/AccelStamped),
-             measurement/bowl_phase (geometry_msgs/Vector3Stamped)
+             measurement/bowl_phase (geometry_msgs/Vector3Stamped),
+             sensor/bowl_imu/received (std_msgs/Header), /diagnostics
 """
-
-
-def _seconds(stamp) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec
 
 
 class AccelerometerNode(Node):
@@ -61,19 +79,34 @@ class AccelerometerNode(Node):
 
     def __init__(self, node_name: str = NODE_NAME, **kwargs):
         super().__init__(node_name, **kwargs)
+        from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import Imu
         from std_msgs.msg import Float64, Header
         self.settings = AccelerometerSettings.from_mapping(
             declare_settings(self, AccelerometerSettings))
         s = self.settings
         self.lockin = StreamLockIn(s.lockin_periods, s.stale_after_s, s.initial_frequency)
+        self.health = StreamHealth(s.nominal_rate)
+        self._output_period_s = 1.0 / s.measurement_rate
+        self._next_output_s = -math.inf
+        self._stale_reason = "no samples"
+        self._last_measurement = None
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._last_sample_wall = None
         self._measurement = MeasurementPublishers(self)
+        self._progress_msg = Header()
+        self._progress_pub = self.create_publisher(Header, PROGRESS_TOPIC, PROGRESS_QOS)
+        self._DiagnosticArray = DiagnosticArray
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        self.diagnostic_name = f"{self.get_fully_qualified_name()}: accelerometer"
         self._subs = (
             self.create_subscription(Imu, "sensor/bowl_imu", self.on_sample, SAMPLE_QOS),
             self.create_subscription(Header, "drive/sync", self.on_sync, SAMPLE_QOS),
             self.create_subscription(Float64, "drive/frequency", self.on_frequency,
                                      COMMAND_QOS))
-        self._timer = self.create_timer(1.0 / s.measurement_rate, self.on_tick)
+        self._timer = self.create_timer(self._output_period_s, self.on_tick)
+        self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self.on_diagnostics_timer,
+                                             clock=self._steady)
         self.get_logger().info(
             f"accelerometer: vertical {'+' if s.vertical_sign > 0 else '-'}{s.vertical_axis}, "
             f"tangential {'+' if s.tangential_sign > 0 else '-'}{s.tangential_axis} x "
@@ -84,14 +117,39 @@ class AccelerometerNode(Node):
     def node(self):  # for quiet_at_shutdown
         return self
 
+    def _wall(self) -> float:
+        return self._steady.now().nanoseconds * 1e-9
+
     @quiet_at_shutdown
     def on_sample(self, msg) -> None:
+        stamp = stamp_seconds(msg.header.stamp)
         vertical, tangential = self.settings.components(msg.linear_acceleration)
-        self.lockin.add_sample(_seconds(msg.header.stamp), vertical, tangential)
+        self.lockin.add_sample(stamp, vertical, tangential)
+        self.health.sample(stamp)
+        if stamp >= self._next_output_s - 1e-9:
+            self._output(stamp)
+
+    def _output(self, stamp: float) -> None:
+        """The samples passed an output instant: measure, publish, report progress."""
+        period = self._output_period_s
+        self._next_output_s = (math.floor(stamp / period + 1e-6) + 1) * period
+        self._last_sample_wall = self._wall()  # at each output (not each sample): the backstop
+        newest = self.health.newest_s
+        self._progress_msg.stamp.sec, self._progress_msg.stamp.nanosec = divmod(
+            int(round(newest * 1e9)), 1_000_000_000)
+        self._progress_pub.publish(self._progress_msg)
+        meas = self.lockin.measure()
+        if meas.stale:
+            self._set_stale(meas.reason)
+            return
+        self._last_measurement = meas
+        self._set_stale(None)
+        stamp_msg = self._progress_msg.stamp  # the window's end: the newest sample
+        self._measurement.publish(stamp_msg, meas)
 
     @quiet_at_shutdown
     def on_sync(self, msg) -> None:
-        self.lockin.add_sync(_seconds(msg.stamp))
+        self.lockin.add_sync(stamp_seconds(msg.stamp))
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
@@ -103,13 +161,41 @@ class AccelerometerNode(Node):
 
     @quiet_at_shutdown
     def on_tick(self) -> None:
-        now = self.get_clock().now()
-        meas = self.lockin.measure(now.nanoseconds * 1e-9)
-        if meas.stale:
-            self.get_logger().warn(f"measurement stale: {meas.reason}",
-                                   throttle_duration_sec=1.0)
+        """Staleness on the node clock: no sample for ``stale_after_s``."""
+        if self.health.distinct == 0:
             return
-        self._measurement.publish(now.to_msg(), meas)
+        age = self.get_clock().now().nanoseconds * 1e-9 - self.health.newest_s
+        if age > self.settings.stale_after_s:
+            self._set_stale(f"no sample for {age:.3g} s")
+
+    @quiet_at_shutdown
+    def on_diagnostics_timer(self) -> None:
+        """Once a second (wall): the wall-clock backstop of staleness, and the diagnostic."""
+        if self._last_sample_wall is not None:
+            silent = self._wall() - self._last_sample_wall
+            if silent > max(self.settings.stale_after_s, WALL_STALE_S):
+                self._set_stale(f"no sample for {silent:.3g} s (wall clock)")
+        self.publish_diagnostics()
+
+    def _set_stale(self, reason) -> None:
+        """Enter (a reason) or leave (None) the stale state; log and publish a change
+        between fresh and stale (a new reason while stale shows in the next diagnostic)."""
+        was, self._stale_reason = self._stale_reason, reason
+        if (was is None) == (reason is None):
+            return
+        if reason is None:
+            self.get_logger().info(f"measurement fresh again (was stale: {was})")
+        else:
+            self.get_logger().warn(f"measurement stale: {reason}")
+        self.publish_diagnostics()
+
+    @quiet_at_shutdown
+    def publish_diagnostics(self) -> None:
+        status = self.health.status(self._stale_reason, self._last_measurement)
+        msg = self._DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [status_message(status, self.diagnostic_name, "")]
+        self._diag_pub.publish(msg)
 
 
 def main(args=None) -> int:

@@ -21,8 +21,10 @@ magnet N, that the feeder ran at, at the end of the measurement window) and, wit
 ``use_sim_time``). With ``publish_raw`` it also stands in for the hardware of a real feeder:
 ``sensor/bowl_imu`` (sensor_msgs/Imu, one message a sample at ``raw_rate``: the bowl's
 vertical and tangential acceleration on the ``raw_vertical_axis`` and ``raw_tangential_axis``
-of ``linear_acceleration``, noise ``raw_noise``) and ``drive/sync`` (std_msgs/Header stamped
-at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``. One measurement period of feeder time per tick of a wall timer at
+of ``linear_acceleration``, noise ``raw_noise``, drops ``raw_drop_fraction``, stamp jitter
+``raw_jitter_s``) and ``drive/sync`` (std_msgs/Header stamped at the start of each drive
+period, force phase zero), for ``feeder_accelerometer_node``; ``raw_max_lag_s`` runs it in
+lockstep with that node (:mod:`feeder_model.ros.sim_raw`). One measurement period of feeder time per tick of a wall timer at
 ``measurement_rate x real_time_factor``.
 """
 
@@ -46,6 +48,7 @@ from feeder_model.files.config_files import (is_ros_own_parameter, read_yaml,
 from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
+from feeder_model.ros.sim_raw import RawOutput
 
 NODE_NAME = "feeder_sim_node"
 MODEL_NODE_NAME = "feeder_model_node"
@@ -78,9 +81,6 @@ class MeasurementPublishers:
         self.phase.publish(p)
 
 
-#: The raw stream (publish_raw): up to a second of 10 kHz samples queued.
-RAW_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
-                     history=HistoryPolicy.KEEP_LAST)
 CLOCK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        history=HistoryPolicy.KEEP_LAST)
 
@@ -186,7 +186,7 @@ class FeederSimNode(Node):
             self.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS),
             self.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS))
         s = self.settings
-        self._raw = self._raw_publishers() if s.publish_raw else None
+        self._raw = RawOutput(self, s) if s.publish_raw else None
         self._timer = self.create_timer(1.0 / (s.measurement_rate * s.real_time_factor),
                                         self.on_tick)
         self.get_logger().info(
@@ -196,36 +196,6 @@ class FeederSimNode(Node):
             f"kg/s to {s.parts_mass_min:g} kg; {s.measurement_rate:g} measurements/s at "
             f"{s.real_time_factor:g} x real time" + (", publishing /clock" if s.publish_clock
                                                      else ""))
-
-    def _raw_publishers(self):
-        """``publish_raw``: sensor/bowl_imu (sensor_msgs/Imu) and drive/sync (std_msgs/Header)."""
-        from sensor_msgs.msg import Imu
-        from std_msgs.msg import Header
-        from feeder_model.control.stream_lockin import RawStream
-        import numpy as np
-        return (RawStream(self.settings.raw_rate), Imu(), Header(),
-                self.create_publisher(Imu, "sensor/bowl_imu", RAW_QOS),
-                self.create_publisher(Header, "drive/sync", RAW_QOS),
-                np.random.default_rng(self.settings.seed + 1))
-
-    def _publish_raw(self, offset_s: float) -> None:
-        """The tick's samples as one Imu message each and the period starts as Headers,
-        stamped at feeder time + ``offset_s``."""
-        stream, imu, header, imu_pub, sync_pub, rng = self._raw
-        s = self.settings
-        times, vertical, tangential, syncs = stream.add(*self.sim.last_samples)
-        if s.raw_noise > 0.0:
-            vertical = vertical + s.raw_noise * rng.standard_normal(vertical.size)
-            tangential = tangential + s.raw_noise * rng.standard_normal(tangential.size)
-        imu.header.frame_id = header.frame_id = "bowl_sensor"
-        for t, v, h in zip(times.tolist(), vertical.tolist(), tangential.tolist()):
-            _stamp(imu.header.stamp, t + offset_s)
-            setattr(imu.linear_acceleration, s.raw_vertical_axis, v)
-            setattr(imu.linear_acceleration, s.raw_tangential_axis, h)
-            imu_pub.publish(imu)
-        for t in syncs.tolist():
-            _stamp(header.stamp, t + offset_s)
-            sync_pub.publish(header)
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
@@ -256,6 +226,8 @@ class FeederSimNode(Node):
             self.get_logger().info(f"{wanted} subscriber(s) to measurement/bowl_phase "
                                    "and a drive: feeder time starts")
             self.settings = self.settings.replace(wait_for_subscribers=0)
+        if self._raw is not None and self._raw.holding(self.sim.time_s):
+            return  # lockstep (raw_max_lag_s): feeder time holds until the consumer catches up
         meas = self.sim.tick()
         if self._clock_pub is not None:
             seconds = meas.time_s
@@ -267,7 +239,8 @@ class FeederSimNode(Node):
         else:
             stamp = self.get_clock().now().to_msg()
         if self._raw is not None:
-            self._publish_raw(stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
+            self._raw.publish(self.sim.last_samples,
+                              stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
         self._measurement.publish(stamp, meas)
         self._mass_msg.data = meas.parts_mass
         self._mass_pub.publish(self._mass_msg)
@@ -275,12 +248,6 @@ class FeederSimNode(Node):
         d.header.stamp = stamp
         d.vector.x, d.vector.y = meas.frequency_hz, meas.magnet_force_n
         self._drive_pub.publish(d)
-
-
-def _stamp(stamp, seconds: float) -> None:
-    """Set a builtin_interfaces/Time to ``seconds`` (>= 0)."""
-    ns = int(round(seconds * 1e9))
-    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
 
 
 def main(args=None) -> int:

@@ -1,0 +1,91 @@
+"""The link between a simulated raw sensor stream and its consumer: faults and lockstep.
+
+Pure Python (no ROS), for ``feeder_sim_node``'s ``publish_raw`` (:mod:`feeder_model.ros.sim_raw`):
+
+* :class:`RawFaults` makes the stream as imperfect as a real one: a seeded fraction of the
+  samples dropped and each stamp off the sampling instant by a uniform error of a given peak
+  to peak width (the sample's value stays the one at the true instant, as with a driver that
+  stamps late by a varying amount).
+* :class:`Lockstep` holds feeder time while the consumer lags: the consumer reports the
+  newest sample stamp it has taken (``sensor/bowl_imu/received``), and the simulation does not
+  advance while its time is more than ``max_lag_s`` ahead of that report. On sim time
+  (``/clock`` from the simulation) a machine too slow for the stream then slows the feeder's
+  clock instead of losing samples, and every node of the graph sees the same, slower time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from feeder_model.core.errors import FeederConfigError
+
+
+class RawFaults:
+    """Drops and stamp jitter on a raw stream (seeded, reproducible).
+
+    Parameters
+    ----------
+    drop_fraction : float
+        Probability that a sample is not sent, in [0, 1).
+    jitter_s : float
+        Peak to peak width of the stamp error (s): each stamp is the sampling instant plus
+        ``U(-jitter_s / 2, jitter_s / 2)`` (standard deviation ``jitter_s / sqrt(12)``).
+    seed : int
+    """
+
+    def __init__(self, drop_fraction: float = 0.0, jitter_s: float = 0.0, seed: int = 0):
+        if not 0.0 <= drop_fraction < 1.0:
+            raise FeederConfigError(f"raw_drop_fraction={drop_fraction!r}: must be in [0, 1)")
+        if not 0.0 <= jitter_s < math.inf:
+            raise FeederConfigError(f"raw_jitter_s={jitter_s!r}: must be a time >= 0 (s)")
+        self.drop_fraction = float(drop_fraction)
+        self.jitter_s = float(jitter_s)
+        self._rng = np.random.default_rng(seed)
+
+    def apply(self, times_s: np.ndarray) -> tuple:
+        """``(kept, stamps)``: the indices of the samples sent and their stamps (s)."""
+        times_s = np.asarray(times_s, dtype=float)
+        kept = np.arange(times_s.size)
+        if self.drop_fraction > 0.0:
+            kept = kept[self._rng.random(times_s.size) >= self.drop_fraction]
+        stamps = times_s[kept]
+        if self.jitter_s > 0.0:
+            half = 0.5 * self.jitter_s
+            stamps = stamps + self._rng.uniform(-half, half, stamps.size)
+        return kept, np.maximum(stamps, 0.0)
+
+
+class Lockstep:
+    """Holds the simulation while the consumer of its raw stream lags.
+
+    Parameters
+    ----------
+    max_lag_s : float
+        Feeder time (s) the simulation may run ahead of the newest sample the consumer
+        reported taking; 0 switches the lockstep off.
+
+    Notes
+    -----
+    Until the first report the consumer counts as having taken everything up to feeder time
+    0: the simulation runs ``max_lag_s`` and waits there for a consumer.
+    """
+
+    def __init__(self, max_lag_s: float):
+        if not 0.0 <= max_lag_s < math.inf:
+            raise FeederConfigError(f"raw_max_lag_s={max_lag_s!r}: must be a time >= 0 (s)")
+        self.max_lag_s = float(max_lag_s)
+        self.received_s = 0.0
+        self.held_ticks = 0
+
+    def received(self, stamp_s: float) -> None:
+        """The consumer has taken every sample up to ``stamp_s`` (s of feeder time)."""
+        self.received_s = max(self.received_s, float(stamp_s))
+
+    def holding(self, time_s: float) -> bool:
+        """True when the simulation at feeder time ``time_s`` (s) must not advance."""
+        if self.max_lag_s <= 0.0 or time_s - self.received_s <= self.max_lag_s:
+            return False
+        self.held_ticks += 1
+        return True

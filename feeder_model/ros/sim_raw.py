@@ -1,0 +1,104 @@
+"""``feeder_sim_node``'s ``publish_raw``: the hardware of a real feeder, simulated.
+
+Publishes ``sensor/bowl_imu`` (sensor_msgs/Imu, one message a sample at ``raw_rate``: the
+bowl's vertical and tangential acceleration on ``raw_vertical_axis`` and
+``raw_tangential_axis`` of ``linear_acceleration``, Gaussian noise ``raw_noise``, a seeded
+``raw_drop_fraction`` of the samples not sent, stamps off by up to ``raw_jitter_s / 2``) and
+``drive/sync`` (std_msgs/Header stamped at the start of each drive period, force phase zero;
+published before the samples of the same tick, so a consumer has the reference of a sample
+when the sample comes). With ``raw_max_lag_s`` > 0 it runs in lockstep with its consumer
+(:class:`~feeder_model.control.raw_link.Lockstep`): it subscribes ``sensor/bowl_imu/received``
+(std_msgs/Header, the newest sample stamp the consumer took, which
+``feeder_accelerometer_node`` publishes) and holds feeder time (and ``/clock``) while it is
+more than ``raw_max_lag_s`` ahead of it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from feeder_model.control.raw_link import Lockstep, RawFaults
+from feeder_model.control.stream_lockin import RawStream
+
+#: The raw stream: up to a second of 10 kHz samples queued.
+RAW_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
+                     history=HistoryPolicy.KEEP_LAST)
+#: The consumer's progress reports: only the newest matters.
+PROGRESS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                          history=HistoryPolicy.KEEP_LAST)
+PROGRESS_TOPIC = "sensor/bowl_imu/received"
+
+
+def stamp_seconds(stamp) -> float:
+    """A builtin_interfaces/Time in seconds."""
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def set_stamp(stamp, seconds: float) -> None:
+    """Set a builtin_interfaces/Time to ``seconds`` (>= 0)."""
+    ns = int(round(seconds * 1e9))
+    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
+
+
+class RawOutput:
+    """The raw stream of one sim node (see the module docstring).
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+    settings : feeder_model.control.virtual_feeder.SimSettings
+    """
+
+    def __init__(self, node, settings):
+        from sensor_msgs.msg import Imu
+        from std_msgs.msg import Header
+        self.settings = s = settings
+        self.stream = RawStream(s.raw_rate)
+        self.faults = RawFaults(s.raw_drop_fraction, s.raw_jitter_s, s.seed + 2)
+        self.lockstep = Lockstep(s.raw_max_lag_s)
+        self._rng = np.random.default_rng(s.seed + 1)
+        self._imu, self._header = Imu(), Header()
+        self._imu.header.frame_id = self._header.frame_id = "bowl_sensor"
+        self.imu_pub = node.create_publisher(Imu, "sensor/bowl_imu", RAW_QOS)
+        self.sync_pub = node.create_publisher(Header, "drive/sync", RAW_QOS)
+        self._logger = node.get_logger()
+        self._progress = (node.create_subscription(Header, PROGRESS_TOPIC, self.on_received,
+                                                   PROGRESS_QOS)
+                          if s.raw_max_lag_s > 0.0 else None)
+
+    def on_received(self, msg) -> None:
+        self.lockstep.received(stamp_seconds(msg.stamp))
+
+    def holding(self, time_s: float) -> bool:
+        """True when feeder time must hold at ``time_s`` (s): the consumer lags."""
+        if not self.lockstep.holding(time_s):
+            return False
+        self._logger.info(
+            f"holding feeder time at {time_s:.3f} s for the raw stream's consumer (it has "
+            f"taken samples up to {self.lockstep.received_s:.3f} s; raw_max_lag_s "
+            f"{self.lockstep.max_lag_s:g})", throttle_duration_sec=5.0)
+        return True
+
+    def publish(self, samples, offset_s: float) -> None:
+        """The tick's samples (``VirtualFeeder.last_samples``) as one Imu message each and
+        the period starts as Headers, stamped at feeder time + ``offset_s``."""
+        s = self.settings
+        times, vertical, tangential, syncs = self.stream.add(*samples)
+        if s.raw_noise > 0.0:
+            vertical = vertical + s.raw_noise * self._rng.standard_normal(vertical.size)
+            tangential = tangential + s.raw_noise * self._rng.standard_normal(tangential.size)
+        header = self._header
+        for t in syncs.tolist():
+            set_stamp(header.stamp, t + offset_s)
+            self.sync_pub.publish(header)
+        kept, stamps = self.faults.apply(times)
+        imu, acc = self._imu, self._imu.linear_acceleration
+        vertical_axis, tangential_axis = s.raw_vertical_axis, s.raw_tangential_axis
+        publish = self.imu_pub.publish
+        for t, v, h in zip(stamps.tolist(), vertical[kept].tolist(),
+                           tangential[kept].tolist()):
+            set_stamp(imu.header.stamp, t + offset_s)
+            setattr(acc, vertical_axis, v)
+            setattr(acc, tangential_axis, h)
+            publish(imu)
