@@ -21,6 +21,9 @@ import numpy as np
 
 from feeder_model.core.errors import FeederConfigError
 
+#: Wall time (s) the lockstep waits for a report before it counts the consumer as lost.
+LOCKSTEP_TIMEOUT_S = 2.0
+
 
 class RawFaults:
     """Drops and stamp jitter on a raw stream (seeded, reproducible).
@@ -66,26 +69,43 @@ class Lockstep:
         Feeder time (s) the simulation may run ahead of the newest sample the consumer
         reported taking; 0 switches the lockstep off.
 
+    timeout_s : float
+        Wall time (s) held without a report after which the consumer counts as lost (samples
+        it never got are never sent again, so waiting longer would hold for ever): the
+        simulation runs free until the consumer reports again.
+
     Notes
     -----
     Until the first report the consumer counts as having taken everything up to feeder time
     0: the simulation runs ``max_lag_s`` and waits there for a consumer.
     """
 
-    def __init__(self, max_lag_s: float):
+    def __init__(self, max_lag_s: float, timeout_s: float = LOCKSTEP_TIMEOUT_S):
         if not 0.0 <= max_lag_s < math.inf:
             raise FeederConfigError(f"raw_max_lag_s={max_lag_s!r}: must be a time >= 0 (s)")
         self.max_lag_s = float(max_lag_s)
+        self.timeout_s = float(timeout_s)
         self.received_s = 0.0
         self.held_ticks = 0
+        self.lost = False
+        self._waiting_since = None   # wall time of the last report, or the hold's start
 
-    def received(self, stamp_s: float) -> None:
-        """The consumer has taken every sample up to ``stamp_s`` (s of feeder time)."""
+    def received(self, stamp_s: float, wall_s: float) -> None:
+        """The consumer has taken every sample up to ``stamp_s`` (s of feeder time),
+        reported at wall time ``wall_s`` (s)."""
         self.received_s = max(self.received_s, float(stamp_s))
+        self._waiting_since = wall_s
+        self.lost = False
 
-    def holding(self, time_s: float) -> bool:
-        """True when the simulation at feeder time ``time_s`` (s) must not advance."""
-        if self.max_lag_s <= 0.0 or time_s - self.received_s <= self.max_lag_s:
+    def holding(self, time_s: float, wall_s: float) -> bool:
+        """True when the simulation at feeder time ``time_s`` (s) must not advance, at wall
+        time ``wall_s`` (s)."""
+        if self.max_lag_s <= 0.0 or self.lost or time_s - self.received_s <= self.max_lag_s:
+            return False
+        if self._waiting_since is None:
+            self._waiting_since = wall_s
+        if wall_s - self._waiting_since > self.timeout_s:
+            self.lost = True
             return False
         self.held_ticks += 1
         return True

@@ -16,6 +16,7 @@ more than ``raw_max_lag_s`` ahead of it.
 from __future__ import annotations
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from feeder_model.control.raw_link import Lockstep, RawFaults
@@ -63,22 +64,42 @@ class RawOutput:
         self.imu_pub = node.create_publisher(Imu, "sensor/bowl_imu", RAW_QOS)
         self.sync_pub = node.create_publisher(Header, "drive/sync", RAW_QOS)
         self._logger = node.get_logger()
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._progress = (node.create_subscription(Header, PROGRESS_TOPIC, self.on_received,
                                                    PROGRESS_QOS)
                           if s.raw_max_lag_s > 0.0 else None)
 
+    def _wall(self) -> float:
+        return self._steady.now().nanoseconds * 1e-9
+
     def on_received(self, msg) -> None:
-        self.lockstep.received(stamp_seconds(msg.stamp))
+        if self.lockstep.lost:
+            self._logger.info("the raw stream's consumer reports again: lockstep resumed")
+        self.lockstep.received(stamp_seconds(msg.stamp), self._wall())
 
     def holding(self, time_s: float) -> bool:
-        """True when feeder time must hold at ``time_s`` (s): the consumer lags."""
-        if not self.lockstep.holding(time_s):
+        """True when feeder time must hold at ``time_s`` (s): lockstep, and no consumer
+        subscribes sensor/bowl_imu yet or the consumer lags."""
+        lockstep = self.lockstep
+        if lockstep.max_lag_s <= 0.0:
             return False
-        self._logger.info(
-            f"holding feeder time at {time_s:.3f} s for the raw stream's consumer (it has "
-            f"taken samples up to {self.lockstep.received_s:.3f} s; raw_max_lag_s "
-            f"{self.lockstep.max_lag_s:g})", throttle_duration_sec=5.0)
-        return True
+        if self.imu_pub.get_subscription_count() == 0:
+            self._logger.info("lockstep (raw_max_lag_s): feeder time holds until a consumer "
+                              "subscribes sensor/bowl_imu", throttle_duration_sec=5.0)
+            return True
+        was_lost = lockstep.lost
+        if lockstep.holding(time_s, self._wall()):
+            self._logger.info(
+                f"holding feeder time at {time_s:.3f} s for the raw stream's consumer (it has "
+                f"taken samples up to {lockstep.received_s:.3f} s; raw_max_lag_s "
+                f"{lockstep.max_lag_s:g})", throttle_duration_sec=5.0)
+            return True
+        if lockstep.lost and not was_lost:
+            self._logger.warn(
+                f"no report on {PROGRESS_TOPIC} for {lockstep.timeout_s:g} s of wall time: "
+                "the consumer lost samples or stopped reporting; running free until it "
+                "reports again")
+        return False
 
     def publish(self, samples, offset_s: float) -> None:
         """The tick's samples (``VirtualFeeder.last_samples``) as one Imu message each and
