@@ -1,9 +1,10 @@
 """feeder_accelerometer_node over DDS on sim time: the sim node with publish_raw streams
-sensor/bowl_imu (at 500 Hz here: on a shared 2-core test machine two Python processes do not
-keep up with 2000 one-sample messages a second; the 2 kHz case is the unit tests' in
-test_stream_lockin.py) and drive/sync; the accelerometer node (in its own namespace, its
-inputs remapped to the sim's) demodulates them. In steady state at 49 Hz its amplitude and
-phase equal the sim's own lock-in (the virtual feeder's) within 0.5 % and 0.5 deg.
+sensor/bowl_imu at 2000 Hz and drive/sync, in lockstep with the accelerometer node
+(``raw_max_lag_s``: a machine too busy for the stream slows the feeder's clock instead of losing
+samples); the accelerometer node (in its own namespace, its inputs remapped to the sim's)
+demodulates them. In steady state at 49 Hz each of its outputs equals the sim's own lock-in
+(the virtual feeder's) for the window ending at the same instant (the same stamp) within
+0.5 % and 0.5 deg.
 
 Waits are for events (messages), each with a generous wall-clock bound."""
 
@@ -44,6 +45,13 @@ class Series:
         return rows[rows[:, 0] >= t0]
 
 
+def same_stamps(measured, reference):
+    """The rows of ``measured`` and ``reference`` (stamp first) with the same stamp (1 us)."""
+    j = np.clip(np.searchsorted(reference[:, 0], measured[:, 0] - 1e-6), 0, len(reference) - 1)
+    same = np.abs(reference[j, 0] - measured[:, 0]) < 1e-6
+    return measured[same], reference[j[same]]
+
+
 def _t(stamp):
     return stamp.sec + 1e-9 * stamp.nanosec
 
@@ -54,7 +62,8 @@ def test_raw_stream_through_the_accelerometer_node_equals_the_sims_lockin(tmp_pa
     nothing or on other topics than the virtual feeder."""
     sim_file = tmp_path / "sim.yaml"
     sim_file.write_text("/**/feeder_sim_node:\n  ros__parameters:\n"
-                        "    publish_raw: true\n    raw_rate: 500.0\n    publish_clock: true\n"
+                        "    publish_raw: true\n    raw_rate: 2000.0\n    publish_clock: true\n"
+                        "    raw_max_lag_s: 0.02\n    real_time_factor: 2.0\n"
                         "    measurement_rate: 100.0\n    initial_frequency: 49.0\n"
                         "    wait_for_subscribers: 1\n")
     domain = next_domain_id()
@@ -63,7 +72,8 @@ def test_raw_stream_through_the_accelerometer_node_equals_the_sims_lockin(tmp_pa
     sim_series, raw_series = Series(client, SIM_NS), Series(client, RAW_NS)
     frequency = client.create_publisher(Float64, f"{SIM_NS}/drive/frequency", QOS)
     amplitude = client.create_publisher(Float64, f"{SIM_NS}/drive/amplitude", QOS)
-    remaps = [a for topic in ("sensor/bowl_imu", "drive/sync", "drive/frequency")
+    remaps = [a for topic in ("sensor/bowl_imu", "drive/sync", "drive/frequency",
+                              "sensor/bowl_imu/received")
               for a in ("-r", f"{topic}:={SIM_NS}/{topic}")]
     accel = ScriptProcess(domain, "feeder_accelerometer_node",
                           ["--ros-args", "-r", f"__ns:={RAW_NS}", *remaps,
@@ -87,11 +97,20 @@ def test_raw_stream_through_the_accelerometer_node_equals_the_sims_lockin(tmp_pa
         reference_a, measured_a = sim_series.after("accel", t0), raw_series.after("accel", t0)
         reference_p, measured_p = sim_series.after("phase", t0), raw_series.after("phase", t0)
         assert len(measured_a) > 20 and len(reference_a) > 20
-        for column in (1, 2):
-            assert np.median(measured_a[:, column]) == pytest.approx(
-                np.median(reference_a[:, column]), rel=0.005)
-            assert np.median(measured_p[:, column]) == pytest.approx(
-                np.median(reference_p[:, column]), abs=0.5)
+        # each output against the sim's lock-in of the window that ends at the same stamp
+        for name, measured, reference in (("amplitude", measured_a, reference_a),
+                                          ("phase", measured_p, reference_p)):
+            ours, theirs = same_stamps(measured, reference)
+            assert len(ours) > 0.9 * len(measured), "outputs not stamped at the windows' ends"
+            for column in (1, 2):
+                if name == "amplitude":
+                    error = np.max(np.abs(ours[:, column] / theirs[:, column] - 1.0))
+                    assert error < 0.005, (name, column, error)
+                else:
+                    error = np.max(np.abs(ours[:, column] - theirs[:, column]))
+                    assert error < 0.5, (name, column, error)
+                print(f"{name} column {column}: worst difference {error:.2e} over "
+                      f"{len(ours)} windows")
     finally:
         _, _, sim_log, _ = sim.stop()
         _, _, accel_log, _ = accel.stop()
