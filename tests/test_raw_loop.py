@@ -133,7 +133,9 @@ def raw_loop(tmp_path_factory):
             if p is not None:
                 outputs[name] = p.stop()[1]
         harness.close()
-        print(outputs.get("sim", "")[-1500:], outputs.get("accelerometer", "")[-1500:])
+        for name, out in outputs.items():   # what went wrong, when something did
+            print("\n".join(f"{name}: {line}" for line in out.splitlines()
+                            if "WARN" in line or "ERROR" in line or "FATAL" in line))
 
 
 def tracking_start(log):

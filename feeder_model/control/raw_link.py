@@ -21,8 +21,10 @@ import numpy as np
 
 from feeder_model.core.errors import FeederConfigError
 
-#: Wall time (s) the lockstep waits for a report before it counts the consumer as lost.
-LOCKSTEP_TIMEOUT_S = 2.0
+#: Wall time (s) the lockstep waits for a report before it counts the consumer as lost: far
+#: longer than a busy machine holds a process off the CPU (a consumer that is only slow must
+#: be waited for, or the loop it feeds hears the feeder late), short enough to notice.
+LOCKSTEP_TIMEOUT_S = 10.0
 
 
 class RawFaults:
@@ -74,6 +76,9 @@ class Lockstep:
         it never got are never sent again, so waiting longer would hold for ever): the
         simulation runs free until the consumer reports again.
 
+    A new consumer (:meth:`new_consumer`) takes the stream from the current feeder time: it
+    cannot have the samples sent before it came.
+
     Notes
     -----
     Until the first report the consumer counts as having taken everything up to feeder time
@@ -96,6 +101,10 @@ class Lockstep:
         self.received_s = max(self.received_s, float(stamp_s))
         self._waiting_since = wall_s
         self.lost = False
+
+    def new_consumer(self, time_s: float, wall_s: float) -> None:
+        """A consumer subscribed at feeder time ``time_s``: lockstep from there."""
+        self.received(time_s, wall_s)
 
     def holding(self, time_s: float, wall_s: float) -> bool:
         """True when the simulation at feeder time ``time_s`` (s) must not advance, at wall

@@ -47,7 +47,7 @@ from feeder_model.core.errors import FeederModelError
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_PERIOD_S, DIAGNOSTICS_QOS,
                                         quiet_at_shutdown, status_message)
 from feeder_model.ros.sim_node import MeasurementPublishers, declare_settings
-from feeder_model.ros.sim_raw import PROGRESS_QOS, PROGRESS_TOPIC, stamp_seconds
+from feeder_model.ros.sim_raw import PROGRESS_QOS, PROGRESS_TOPIC, set_stamp, stamp_seconds
 
 NODE_NAME = "feeder_accelerometer_node"
 #: The raw stream: 1-10 kHz of one-sample messages; keep a second of them queued.
@@ -79,6 +79,7 @@ class AccelerometerNode(Node):
 
     def __init__(self, node_name: str = NODE_NAME, **kwargs):
         super().__init__(node_name, **kwargs)
+        from builtin_interfaces.msg import Time
         from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import Imu
         from std_msgs.msg import Float64, Header
@@ -94,7 +95,7 @@ class AccelerometerNode(Node):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_sample_wall = None
         self._measurement = MeasurementPublishers(self)
-        self._progress_msg = Header()
+        self._progress_msg, self._output_stamp = Header(), Time()
         self._progress_pub = self.create_publisher(Header, PROGRESS_TOPIC, PROGRESS_QOS)
         self._DiagnosticArray = DiagnosticArray
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
@@ -134,9 +135,7 @@ class AccelerometerNode(Node):
         period = self._output_period_s
         self._next_output_s = (math.floor(stamp / period + 1e-6) + 1) * period
         self._last_sample_wall = self._wall()  # at each output (not each sample): the backstop
-        newest = self.health.newest_s
-        self._progress_msg.stamp.sec, self._progress_msg.stamp.nanosec = divmod(
-            int(round(newest * 1e9)), 1_000_000_000)
+        set_stamp(self._progress_msg.stamp, self.health.newest_s)
         self._progress_pub.publish(self._progress_msg)
         meas = self.lockin.measure()
         if meas.stale:
@@ -144,8 +143,8 @@ class AccelerometerNode(Node):
             return
         self._last_measurement = meas
         self._set_stale(None)
-        stamp_msg = self._progress_msg.stamp  # the window's end: the newest sample
-        self._measurement.publish(stamp_msg, meas)
+        set_stamp(self._output_stamp, meas.time_s)   # the window's end: the newest sample
+        self._measurement.publish(self._output_stamp, meas)
 
     @quiet_at_shutdown
     def on_sync(self, msg) -> None:

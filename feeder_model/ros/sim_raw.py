@@ -9,8 +9,11 @@ published before the samples of the same tick, so a consumer has the reference o
 when the sample comes). With ``raw_max_lag_s`` > 0 it runs in lockstep with its consumer
 (:class:`~feeder_model.control.raw_link.Lockstep`): it subscribes ``sensor/bowl_imu/received``
 (std_msgs/Header, the newest sample stamp the consumer took, which
-``feeder_accelerometer_node`` publishes) and holds feeder time (and ``/clock``) while it is
-more than ``raw_max_lag_s`` ahead of it.
+``feeder_accelerometer_node`` publishes) and holds feeder time (and ``/clock``) while nobody
+subscribes ``sensor/bowl_imu`` or it is more than ``raw_max_lag_s`` ahead of the report; a
+new subscriber takes the stream from the feeder time it came at, and a consumer silent for
+:data:`~feeder_model.control.raw_link.LOCKSTEP_TIMEOUT_S` of wall time is given up on (the
+sim runs free until it reports again).
 """
 
 from __future__ import annotations
@@ -58,6 +61,7 @@ class RawOutput:
         self.stream = RawStream(s.raw_rate)
         self.faults = RawFaults(s.raw_drop_fraction, s.raw_jitter_s, s.seed + 2)
         self.lockstep = Lockstep(s.raw_max_lag_s)
+        self._consumers = 0   # subscriptions to sensor/bowl_imu at the last tick
         self._rng = np.random.default_rng(s.seed + 1)
         self._imu, self._header = Imu(), Header()
         self._imu.header.frame_id = self._header.frame_id = "bowl_sensor"
@@ -83,7 +87,11 @@ class RawOutput:
         lockstep = self.lockstep
         if lockstep.max_lag_s <= 0.0:
             return False
-        if self.imu_pub.get_subscription_count() == 0:
+        consumers = self.imu_pub.get_subscription_count()
+        if consumers > self._consumers:
+            lockstep.new_consumer(time_s, self._wall())
+        self._consumers = consumers
+        if consumers == 0:
             self._logger.info("lockstep (raw_max_lag_s): feeder time holds until a consumer "
                               "subscribes sensor/bowl_imu", throttle_duration_sec=5.0)
             return True

@@ -1,0 +1,149 @@
+"""feeder_accelerometer_node's diagnostics over DDS (wall clock, as with a real sensor): the
+test streams sensor/bowl_imu at 500 Hz stamped on the wall clock (a 50 Hz tone, drive/sync
+each period), with every 10th sample left out, 3 samples sent twice and 2 pairs swapped;
+the node's /diagnostics count them; the stream stops until the diagnostics say WARN
+"stale: no sample for X s", and comes back until they say OK again.
+
+Waits are for events (diagnostics), each with a generous wall-clock bound; the stream is
+published as the wall clock passes each sample's stamp."""
+
+import math
+import time
+
+import pytest
+
+from ros_support import RosHarness, ScriptProcess, next_domain_id  # noqa: I100 (skips without rclpy)
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+from std_msgs.msg import Header  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+NS = "/line1/feeder_a"
+RATE = 500.0
+QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
+                 history=HistoryPolicy.KEEP_LAST)
+
+
+class Stream:
+    """Samples on the grid t0 + k / RATE, published once the wall clock has passed them."""
+
+    def __init__(self, node):
+        self.imu_pub = node.create_publisher(Imu, f"{NS}/sensor/bowl_imu", QOS)
+        self.sync_pub = node.create_publisher(Header, f"{NS}/drive/sync", QOS)
+        self.t0 = time.time()
+        self.k = 0
+        self.left_out = self.twice = self.swapped = 0
+        self.faults = True
+
+    def _msg(self, k):
+        msg = Imu()
+        ns = int(round((self.t0 + k / RATE) * 1e9))
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+        msg.linear_acceleration.z = 10.0 * math.cos(2.0 * math.pi * 50.0 * k / RATE)
+        return msg
+
+    def skip_to_now(self):
+        self.k = int((time.time() - self.t0) * RATE)
+
+    def pump(self):
+        """Publish every sample whose instant has passed (the faults while ``faults``)."""
+        due = int((time.time() - self.t0) * RATE)
+        while self.k < due:
+            k = self.k
+            if k % 10 == 0:
+                header = Header()
+                header.stamp = self._msg(k).header.stamp
+                self.sync_pub.publish(header)     # 50 Hz: a period every 10 samples
+            if self.faults and k % 10 == 5:
+                self.left_out += 1
+            elif self.faults and k % 97 == 3 and self.twice < 3:
+                self.imu_pub.publish(self._msg(k))
+                self.imu_pub.publish(self._msg(k))
+                self.twice += 1
+            elif self.faults and k % 89 == 1 and self.swapped < 2 and k + 1 < due:
+                self.imu_pub.publish(self._msg(k + 1))
+                self.imu_pub.publish(self._msg(k))
+                self.swapped += 1
+                self.k += 1
+            else:
+                self.imu_pub.publish(self._msg(k))
+            self.k += 1
+
+
+def test_stale_warning_and_counts_over_dds():
+    """OK while streaming, with the counts the test made: rate 450 samples/s (500 less the
+    10th left out), dropped = the samples left out, duplicates 3, out of order 2; WARN
+    "stale: no sample for X s" (X > stale_after_s) once the stream stops, OK again when it
+    comes back. Bugs: no diagnostics, the stale state never left (or never entered: a
+    measurement of old samples passed off as fresh), drops not counted from the nominal rate,
+    a swapped pair counted as a duplicate."""
+    domain = next_domain_id()
+    harness = RosHarness(domain_id=domain)
+    node = harness.client("stream_source")
+    diagnostics = []
+
+    def on_diag(msg):
+        for status in msg.status:
+            if status.name.endswith(": accelerometer"):
+                level = status.level
+                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
+                diagnostics.append((level, status.message,
+                                    {kv.key: kv.value for kv in status.values}))
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
+    accel = ScriptProcess(domain, "feeder_accelerometer_node",
+                          ["--ros-args", "-r", f"__ns:={NS}", "-p", f"nominal_rate:={RATE}",
+                           "-p", "stale_after_s:=0.1"], merge_stderr=True)
+    stream = Stream(node)
+    try:
+        assert harness.spin_until(lambda: stream.imu_pub.get_subscription_count() > 0, 60.0), \
+            "the accelerometer node never subscribed sensor/bowl_imu"
+        stream.skip_to_now()
+        stream.t0 = time.time() - stream.k / RATE      # the grid starts now
+        start = len(diagnostics)
+
+        def streaming_until(predicate, timeout):
+            def step():
+                stream.pump()
+                return predicate()
+            return harness.spin_until(step, timeout)
+
+        assert streaming_until(lambda: stream.twice == 3 and stream.swapped == 2
+                               and any(d[0] == 0 for d in diagnostics[start:]), 60.0), \
+            f"no OK diagnostic while streaming: {diagnostics[-2:]}"
+        # the last sample sent, then the counts: the faults stop, the stream stays clean
+        stream.faults = False
+        sent_faults = (stream.left_out, stream.twice, stream.swapped)
+        # a diagnostic of samples past the faults (a sample left out is known as missing
+        # only once a later one came)
+        clean_from = stream.t0 + stream.k / RATE + 0.05
+        after = lambda: [d for d in diagnostics if d[0] == 0  # noqa: E731
+                         and float(d[2]["newest_sample_s"]) > clean_from]
+        assert streaming_until(lambda: after(), 30.0), "no OK diagnostic after the faults"
+        _, message, values = after()[-1]
+        print(f"streaming: {message}; {values}")
+        assert int(values["dropped"]) == sent_faults[0]
+        assert int(values["duplicates"]) == 3
+        assert int(values["out_of_order"]) == 2
+        rate = float(values["sample_rate_hz"])
+        assert 400.0 < rate <= 500.0       # 450 while left out, 500 since
+        # the stream stops: stale
+        mark = len(diagnostics)
+        assert harness.spin_until(lambda: any(d[0] == 1 for d in diagnostics[mark:]), 30.0), \
+            "no WARN after the stream stopped"
+        level, message, _ = next(d for d in diagnostics[mark:] if d[0] == 1)
+        print(f"stopped: {message}")
+        assert message.startswith("stale: no sample for ")
+        assert float(message.split()[4]) > 0.1
+        # back: OK again
+        stream.skip_to_now()
+        mark = len(diagnostics)
+        assert streaming_until(lambda: any(d[0] == 0 for d in diagnostics[mark:]), 30.0), \
+            f"no OK after the stream came back: {diagnostics[-2:]}"
+    finally:
+        _, _, log, _ = accel.stop()
+        harness.close()
+        print(log[-1500:])
