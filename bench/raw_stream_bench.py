@@ -41,15 +41,13 @@ for path in (str(BENCH), str(ROOT)):
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from geometry_msgs.msg import Vector3Stamped  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64, Header  # noqa: E402
 
+import ros_bench  # noqa: E402
 from ros_bench import Process, private_domain_id, relay_command  # noqa: E402
 
 from feeder_model.files.config_files import resolve_config  # noqa: E402
@@ -63,15 +61,12 @@ def script(name: str) -> str:
     return str(Path(sys.executable).with_name(name))
 
 
-class Client:
-    """The bench's own rclpy node (SingleThreadedExecutor) on the benchmark's domain."""
+class Client(ros_bench.Client):
+    """The benchmark's client node (bench/ros_bench.py's), listening to the diagnostics and
+    the sims' feeder time."""
 
     def __init__(self, domain_id: int):
-        self.context = Context()
-        rclpy.init(args=["bench"], context=self.context, domain_id=domain_id)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.node = rclpy.create_node("raw_stream_bench", context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__(domain_id)
         self.diagnostics = {}
         self.clock_s = 0.0
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, QOS)
@@ -83,20 +78,6 @@ class Client:
     def on_drive(self, msg) -> None:
         """simulation/drive, stamped with the sim's feeder time."""
         self.clock_s = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-
-    def spin_until(self, predicate, timeout: float) -> bool:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return True
-            self.executor.spin_once(timeout_sec=0.01)
-        return predicate()
-
-    def close(self) -> None:
-        self.executor.remove_node(self.node)
-        self.node.destroy_node()
-        self.executor.shutdown()
-        rclpy.try_shutdown(context=self.context)
 
 
 def stream(client: Client, publisher, message_for, rate: float, seconds: float,
@@ -158,10 +139,10 @@ def bench_demodulation(client: Client, domain_id: int, rate: float, seconds: flo
                 ("relay", relay, f64_pub, f64_for, None)):
             cpu0, wall0 = proc.cpu_seconds(), time.monotonic()
             sent = stream(client, publisher, message_for, rate, seconds, on_sample)
-            client.spin_until(lambda: False, 0.5)   # the queue drains
+            client.spin_for(0.5)   # the queue drains
             cpu = proc.cpu_seconds() - cpu0
             results[name] = {"sent": sent, "cpu_s": cpu, "wall_s": time.monotonic() - wall0}
-        client.spin_until(lambda: False, 1.5)   # a diagnostic after the stream
+        client.spin_for(1.5)   # a diagnostic after the stream
         values = next((v for k, v in client.diagnostics.items()
                        if k.startswith(ns_accel)), {})
         received = int(values.get("samples_received", "0"))
@@ -205,7 +186,7 @@ def bench_sim_publishing(client: Client, domain_id: int, rtf: float, seconds: fl
             try:
                 assert client.spin_until(lambda: client.clock_s > 0.5, 60.0), "no feeder time"
                 cpu0, clock0, wall0 = sim.cpu_seconds(), client.clock_s, time.monotonic()
-                client.spin_until(lambda: False, seconds)
+                client.spin_for(seconds)
                 cpu = sim.cpu_seconds() - cpu0
                 feeder_s = client.clock_s - clock0
                 wall = time.monotonic() - wall0

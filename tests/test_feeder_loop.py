@@ -211,6 +211,14 @@ def truth_at(times):
     return np.maximum(PARTS_MASS_MIN, PARTS_MASS_0 - DRAIN_RATE * np.asarray(times, dtype=float))
 
 
+def parts_mass_errors(log, start, truth):
+    """The parts_mass updates of the prediction node (stamp s, kg) from feeder time ``start``
+    on, and their errors against ``truth`` (the parts mass at given feeder times, kg)."""
+    sets = log.array("model_parts_mass")
+    sets = sets[sets[:, 0] >= start]
+    return sets, np.abs(sets[:, 1] - truth(sets[:, 0]))
+
+
 def tracking_start(log):
     t, _ = log.state_time("tracking")
     assert t is not None, "the controller never reached tracking"
@@ -270,10 +278,8 @@ def test_load_estimate_and_predictions_over_dds(loop):
     (NaN) for the same reason."""
     log, _ = loop
     start = tracking_start(log)
-    sets = log.array("model_parts_mass")
-    sets = sets[sets[:, 0] >= start]
+    sets, err = parts_mass_errors(log, start, truth_at)
     assert len(sets) > 30, f"only {len(sets)} parts_mass updates of the prediction node"
-    err = np.abs(sets[:, 1] - truth_at(sets[:, 0]))
     print(f"parts_mass set on the prediction node: {len(sets)} updates, error median "
           f"{np.median(err):.3f} kg, worst {err.max():.3f} kg")
     assert np.median(err) < 0.5 and err.max() < 1.0, (np.median(err), err.max())

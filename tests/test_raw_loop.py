@@ -21,7 +21,8 @@ import numpy as np
 import pytest
 
 from ros_support import RosHarness, next_domain_id  # noqa: I100 (skips without rclpy)
-from test_feeder_loop import NS, OFFSET, Log, Proc, f_res  # noqa: E402
+from test_feeder_loop import (NS, OFFSET, Log, Proc, f_res, parts_mass_errors,  # noqa: E402
+                              tracking_start)
 
 from feeder_model.files.config_files import resolve_config  # noqa: E402
 
@@ -102,9 +103,12 @@ def raw_loop(tmp_path_factory):
     log = RawLog(harness.client("raw_loop_recorder"))
     bfv = str(resolve_config("bfv"))
     model = Proc(domain, "feeder_model_node", "--params-file", bfv, "-p", "use_sim_time:=true")
+    # loss_timeout_s 2 s of feeder time: on sim time the controller's own starvation counts
+    # as silence (0.5 s of wall at 4 x real time, which a machine shared by 8 developers
+    # does hold a process off the CPU); the loss itself is tests/test_feeder_loop.py's
     controller = Proc(domain, "feeder_controller_node", "--params-file",
                       str(resolve_config("controller_example")), "-p", "use_sim_time:=true",
-                      "-p", "loss_timeout_s:=1.0")
+                      "-p", "loss_timeout_s:=2.0")
     accel = Proc(domain, "feeder_accelerometer_node", "-p", "use_sim_time:=true",
                  "-p", f"nominal_rate:={RAW_RATE}", "-p", f"stale_after_s:={STALE_AFTER_S}")
     sim = None
@@ -136,12 +140,6 @@ def raw_loop(tmp_path_factory):
         for name, out in outputs.items():   # what went wrong, when something did
             print("\n".join(f"{name}: {line}" for line in out.splitlines()
                             if "WARN" in line or "ERROR" in line or "FATAL" in line))
-
-
-def tracking_start(log):
-    t, _ = log.state_time("tracking")
-    assert t is not None, "the controller never reached tracking"
-    return t + 1.0
 
 
 def smoothed(rows, start):
@@ -185,11 +183,8 @@ def test_load_estimate_through_the_raw_stream(raw_loop):
     start's end on. Bugs: a phase offset of the demodulated stream against the virtual
     feeder's lock-in (0.5 deg is ~0.3 kg), estimates never sent (5.1 kg for ever)."""
     log = raw_loop
-    start = tracking_start(log)
-    sets = log.array("model_parts_mass")
-    sets = sets[sets[:, 0] >= start]
+    sets, err = parts_mass_errors(log, tracking_start(log), truth_at)
     assert len(sets) > 20, f"only {len(sets)} parts_mass updates of the prediction node"
-    err = np.abs(sets[:, 1] - truth_at(sets[:, 0]))
     print(f"parts_mass: {len(sets)} updates, error median {np.median(err):.3f} kg, worst "
           f"{err.max():.3f} kg")
     assert np.median(err) < 0.5 and err.max() < 1.0, (np.median(err), err.max())
