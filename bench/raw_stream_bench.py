@@ -47,14 +47,15 @@ from geometry_msgs.msg import Vector3Stamped  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64, Header  # noqa: E402
 
-import ros_bench  # noqa: E402
-from ros_bench import Process, private_domain_id, relay_command  # noqa: E402
+from bench import ros_bench  # noqa: E402
+from bench.ros_bench import Process, private_domain_id, relay_command  # noqa: E402
 
 from feeder_model.files.config_files import resolve_config  # noqa: E402
 
 QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
 DRIVE_HZ = 50.0
+SIM_NAMESPACES = {True: "/bench/sim_raw", False: "/bench/sim_no_raw"}
 
 
 def script(name: str) -> str:
@@ -68,16 +69,20 @@ class Client(ros_bench.Client):
     def __init__(self, domain_id: int):
         super().__init__(domain_id)
         self.diagnostics = {}
-        self.clock_s = 0.0
+        self.feeder_s = {}   # namespace -> the newest stamp of its simulation/drive (s)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, QOS)
+        for ns in SIM_NAMESPACES.values():
+            # depth 1: the newest stamp, never a backlog (a fast sim sends hundreds a second)
+            self.node.create_subscription(Vector3Stamped, f"{ns}/simulation/drive",
+                                          lambda msg, ns=ns: self._on_drive(ns, msg), 1)
 
     def _on_diag(self, msg) -> None:
         for status in msg.status:
             self.diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
 
-    def on_drive(self, msg) -> None:
+    def _on_drive(self, ns, msg) -> None:
         """simulation/drive, stamped with the sim's feeder time."""
-        self.clock_s = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        self.feeder_s[ns] = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
 def stream(client: Client, publisher, message_for, rate: float, seconds: float,
@@ -167,10 +172,7 @@ def bench_sim_publishing(client: Client, domain_id: int, rtf: float, seconds: fl
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
         for raw in (True, False):
-            ns = f"/bench/sim_{'raw' if raw else 'no_raw'}"   # its own simulation/drive
-            client.clock_s = 0.0
-            drive = client.node.create_subscription(Vector3Stamped, f"{ns}/simulation/drive",
-                                                    client.on_drive, QOS)
+            ns = SIM_NAMESPACES[raw]   # its own simulation/drive
             sim_file = Path(tmp) / f"sim_{raw}.yaml"
             sim_file.write_text(
                 "/**/feeder_sim_node:\n  ros__parameters:\n"
@@ -184,16 +186,18 @@ def bench_sim_publishing(client: Client, domain_id: int, rtf: float, seconds: fl
                            str(sim_file)], domain_id)
             procs.append(sim)
             try:
-                assert client.spin_until(lambda: client.clock_s > 0.5, 60.0), "no feeder time"
-                cpu0, clock0, wall0 = sim.cpu_seconds(), client.clock_s, time.monotonic()
+                def feeder():
+                    return client.feeder_s.get(ns, 0.0)
+                assert client.spin_until(lambda: feeder() > 0.5, 60.0), "no feeder time"
+                cpu0, clock0, wall0 = sim.cpu_seconds(), feeder(), time.monotonic()
                 client.spin_for(seconds)
                 cpu = sim.cpu_seconds() - cpu0
-                feeder_s = client.clock_s - clock0
+                feeder_s = feeder() - clock0
+                assert feeder_s > 0.0, f"{ns}: feeder time did not advance"
                 wall = time.monotonic() - wall0
             finally:
                 for proc in procs:
                     proc.stop()
-                client.node.destroy_subscription(drive)
             key = "raw" if raw else "no_raw"
             results[key] = {"feeder_s_per_wall_s": feeder_s / wall, "cpu_s": cpu,
                             "cpu_us_per_tick": 1e6 * cpu / (100.0 * feeder_s)}
@@ -218,6 +222,36 @@ def bench_sim_publishing(client: Client, domain_id: int, rtf: float, seconds: fl
     return results
 
 
+def bench_raw_stream(rate: float = 2000.0, seconds: float = 5.0,
+                     sim_rtf: float = 20.0) -> dict:
+    """Both parts (see the module docstring) on a private ROS domain: the figures as a dict."""
+    domain_id = private_domain_id()
+    client = Client(domain_id)
+    try:
+        return {"load_average": os.getloadavg()[0],
+                "demodulation": bench_demodulation(client, domain_id, rate, seconds),
+                "sim": bench_sim_publishing(client, domain_id, sim_rtf, seconds)}
+    finally:
+        client.close()
+
+
+def summary(results: dict) -> str:
+    """The figures in two lines."""
+    d, s = results["demodulation"], results["sim"]
+    a, r = d["accelerometer"], d["relay"]
+    return (f"raw stream: accelerometer node {a['cpu_us_per_sample']:.1f} us CPU per sample at "
+            f"{d['rate_hz']:g}/s ({a['samples_per_core_s']:.0f} samples/s a core), "
+            f"{a['lost']} of {a['sent']} lost; relay {r['cpu_us_per_message']:.1f} us per "
+            f"Float64: ratio {d['ratio_accelerometer_to_relay']:.2f}\n"
+            f"raw stream: sim asked {s['asked_rtf']:g} x real time: with publish_raw "
+            f"{s['raw']['feeder_s_per_wall_s']:.2f} x ({s['raw']['raw_samples_per_s']:.0f} raw "
+            f"samples/s, {s['raw']['cpu_us_per_tick']:.0f} us CPU a tick), without "
+            f"{s['no_raw']['feeder_s_per_wall_s']:.2f} x ({s['no_raw']['cpu_us_per_tick']:.0f} "
+            f"us a tick); raw cost {s['raw_cost_us_per_sample']:.1f} us a sample = "
+            f"{s['ratio_raw_cost_to_publish_floor']:.2f} x a plain Imu publish "
+            f"({s['imu_publish_floor_us']:.1f} us); load average {results['load_average']:.1f}")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rate", type=float, default=2000.0)
@@ -225,33 +259,8 @@ def main(argv=None) -> int:
     parser.add_argument("--sim-rtf", type=float, default=20.0)
     parser.add_argument("--json", action="store_true")
     options = parser.parse_args(argv)
-    domain_id = private_domain_id()
-    client = Client(domain_id)
-    try:
-        results = {"load_average": os.getloadavg()[0],
-                   "demodulation": bench_demodulation(client, domain_id, options.rate,
-                                                      options.seconds),
-                   "sim": bench_sim_publishing(client, domain_id, options.sim_rtf,
-                                               options.seconds)}
-    finally:
-        client.close()
-    if options.json:
-        print(json.dumps(results, indent=2))
-        return 0
-    d, s = results["demodulation"], results["sim"]
-    a, r = d["accelerometer"], d["relay"]
-    print(f"load average {results['load_average']:.1f}")
-    print(f"accelerometer node: {a['cpu_us_per_sample']:.1f} us CPU per sample at "
-          f"{d['rate_hz']:g}/s ({a['samples_per_core_s']:.0f} samples/s a core), "
-          f"{a['lost']} of {a['sent']} lost; relay {r['cpu_us_per_message']:.1f} us per "
-          f"Float64: ratio {d['ratio_accelerometer_to_relay']:.2f}")
-    print(f"sim, asked {s['asked_rtf']:g} x real time: with publish_raw "
-          f"{s['raw']['feeder_s_per_wall_s']:.2f} x ({s['raw']['raw_samples_per_s']:.0f} raw "
-          f"samples/s, {s['raw']['cpu_us_per_tick']:.0f} us CPU a tick), without "
-          f"{s['no_raw']['feeder_s_per_wall_s']:.2f} x ({s['no_raw']['cpu_us_per_tick']:.0f} us "
-          f"a tick); raw cost {s['raw_cost_us_per_sample']:.1f} us a sample = "
-          f"{s['ratio_raw_cost_to_publish_floor']:.2f} x a plain Imu publish "
-          f"({s['imu_publish_floor_us']:.1f} us)")
+    results = bench_raw_stream(options.rate, options.seconds, options.sim_rtf)
+    print(json.dumps(results, indent=2) if options.json else summary(results))
     return 0
 
 

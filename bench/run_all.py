@@ -162,6 +162,9 @@ def summary(results: dict) -> str:
                         f"{n['memory_kib']['node']['VmHWM'] / 1024:.0f} MiB, "
                         f"{r['peak_memory_vs_relay']:.2f}x the relay's "
                         f"{n['memory_kib']['relay']['VmHWM'] / 1024:.0f} MiB")
+    if "raw_stream" in results:
+        from bench import raw_stream_bench
+        rows.append(raw_stream_bench.summary(results["raw_stream"]))
     return "\n".join(rows)
 
 
@@ -204,6 +207,9 @@ def main(argv=None) -> int:
         section("node", ros_bench.bench_node,
                 compare_executors=not args.no_executor_comparison,
                 **({"pings": 300, "throughput_s": 1.0, "startups": 1} if quick else {}))
+        from bench import raw_stream_bench
+        section("raw_stream", raw_stream_bench.bench_raw_stream,
+                **({"seconds": 1.0} if quick else {}))
     results["total_seconds"] = time.monotonic() - t0
     text = summary(results)
     results["summary"] = text.splitlines()
