@@ -28,7 +28,7 @@
 /**/feeder_accelerometer_node:
   ros__parameters:
     vertical_axis: z            # linear_acceleration axes of the sim's Imu
-    tangential_axis: y
+    tangential_axis: "y"        # quoted: a bare y is a YAML boolean
     measurement_rate: 100.0     # Hz, outputs per second of the samples' stamps
     lockin_periods: 5           # drive periods in the lock-in window
     stale_after_s: 0.25         # > raw_max_lag_s: the lockstep's backlog is not a gap
