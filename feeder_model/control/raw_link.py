@@ -70,19 +70,17 @@ class Lockstep:
     max_lag_s : float
         Feeder time (s) the simulation may run ahead of the newest sample the consumer
         reported taking; 0 switches the lockstep off.
-
     timeout_s : float
         Wall time (s) held without a report after which the consumer counts as lost (samples
         it never got are never sent again, so waiting longer would hold for ever): the
         simulation runs free until the consumer reports again.
 
-    A new consumer (:meth:`new_consumer`) takes the stream from the current feeder time: it
-    cannot have the samples sent before it came.
-
     Notes
     -----
     Until the first report the consumer counts as having taken everything up to feeder time
-    0: the simulation runs ``max_lag_s`` and waits there for a consumer.
+    0: the simulation runs ``max_lag_s`` and waits there for a consumer. A new consumer
+    (:meth:`new_consumer`) takes the stream from the current feeder time: it cannot have the
+    samples sent before it came.
     """
 
     def __init__(self, max_lag_s: float, timeout_s: float = LOCKSTEP_TIMEOUT_S):
