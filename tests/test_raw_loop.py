@@ -105,10 +105,14 @@ def raw_loop(tmp_path_factory):
     model = Proc(domain, "feeder_model_node", "--params-file", bfv, "-p", "use_sim_time:=true")
     # loss_timeout_s 2 s of feeder time: on sim time the controller's own starvation counts
     # as silence (0.5 s of wall at 4 x real time, which a machine shared by 8 developers
-    # does hold a process off the CPU); the loss itself is tests/test_feeder_loop.py's
+    # does hold a process off the CPU); clock_timeout_s 15 s of wall: one run in eight here
+    # had the sim publish nothing for ~5 s of wall (the accelerometer node's wall-clock
+    # stale warning said so), and the default 2 s then ramped the drive down and searched
+    # again, as designed. With lockstep a stalled process pauses the feeder's clock for the
+    # whole graph; the losses themselves are tests/test_feeder_loop.py's.
     controller = Proc(domain, "feeder_controller_node", "--params-file",
                       str(resolve_config("controller_example")), "-p", "use_sim_time:=true",
-                      "-p", "loss_timeout_s:=2.0")
+                      "-p", "loss_timeout_s:=2.0", "-p", "clock_timeout_s:=15.0")
     accel = Proc(domain, "feeder_accelerometer_node", "-p", "use_sim_time:=true",
                  "-p", f"nominal_rate:={RAW_RATE}", "-p", f"stale_after_s:={STALE_AFTER_S}")
     sim = None
