@@ -21,8 +21,10 @@ magnet N, that the feeder ran at, at the end of the measurement window) and, wit
 ``use_sim_time``). With ``publish_raw`` it also stands in for the hardware of a real feeder:
 ``sensor/bowl_imu`` (sensor_msgs/Imu, one message a sample at ``raw_rate``: the bowl's
 vertical and tangential acceleration on the ``raw_vertical_axis`` and ``raw_tangential_axis``
-of ``linear_acceleration``, noise ``raw_noise``) and ``drive/sync`` (std_msgs/Header stamped
-at the start of each drive period, force phase zero), for ``feeder_accelerometer_node``.
+of ``linear_acceleration``, noise ``raw_noise``, drops ``raw_drop_fraction``, stamp jitter
+``raw_jitter_s``) and ``drive/sync`` (std_msgs/Header stamped at the start of each drive
+period, force phase zero), for ``feeder_accelerometer_node``; ``raw_max_lag_s`` runs it in
+lockstep with that node (:mod:`feeder_model.ros.sim_raw`).
 With ``drive_input: voltage`` the drive is ``drive/voltage`` (std_msgs/Float64, V) through the
 coils and the moving air gap, and ``measurement/coil_current`` (A RMS of one coil over the last
 drive period) is published (:mod:`feeder_model.ros.sim_voltage`).
@@ -55,6 +57,7 @@ from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
 from feeder_model.ros.sim_station import attach_station, declare_station
+from feeder_model.ros.sim_raw import RawOutput
 
 NODE_NAME = "feeder_sim_node"
 MODEL_NODE_NAME = "feeder_model_node"
@@ -87,9 +90,6 @@ class MeasurementPublishers:
         self.phase.publish(p)
 
 
-#: The raw stream (publish_raw): up to a second of 10 kHz samples queued.
-RAW_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
-                     history=HistoryPolicy.KEEP_LAST)
 CLOCK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        history=HistoryPolicy.KEEP_LAST)
 
@@ -206,7 +206,7 @@ class FeederSimNode(Node):
             from feeder_model.ros.sim_voltage import SupplyTopics
             self._supply = SupplyTopics(self)
         s = self.settings
-        self._raw = self._raw_publishers() if s.publish_raw else None
+        self._raw = RawOutput(self, s) if s.publish_raw else None
         self._timer = self.create_timer(1.0 / (s.measurement_rate * s.real_time_factor),
                                         self.on_tick)
         self.get_logger().info(
@@ -216,36 +216,6 @@ class FeederSimNode(Node):
             f"kg/s to {s.parts_mass_min:g} kg; {s.measurement_rate:g} measurements/s at "
             f"{s.real_time_factor:g} x real time" + (", publishing /clock" if s.publish_clock
                                                      else ""))
-
-    def _raw_publishers(self):
-        """``publish_raw``: sensor/bowl_imu (sensor_msgs/Imu) and drive/sync (std_msgs/Header)."""
-        from sensor_msgs.msg import Imu
-        from std_msgs.msg import Header
-        from feeder_model.control.stream_lockin import RawStream
-        import numpy as np
-        return (RawStream(self.settings.raw_rate), Imu(), Header(),
-                self.create_publisher(Imu, "sensor/bowl_imu", RAW_QOS),
-                self.create_publisher(Header, "drive/sync", RAW_QOS),
-                np.random.default_rng(self.settings.seed + 1))
-
-    def _publish_raw(self, offset_s: float) -> None:
-        """The tick's samples as one Imu message each and the period starts as Headers,
-        stamped at feeder time + ``offset_s``."""
-        stream, imu, header, imu_pub, sync_pub, rng = self._raw
-        s = self.settings
-        times, vertical, tangential, syncs = stream.add(*self.sim.last_samples)
-        if s.raw_noise > 0.0:
-            vertical = vertical + s.raw_noise * rng.standard_normal(vertical.size)
-            tangential = tangential + s.raw_noise * rng.standard_normal(tangential.size)
-        imu.header.frame_id = header.frame_id = "bowl_sensor"
-        for t, v, h in zip(times.tolist(), vertical.tolist(), tangential.tolist()):
-            _stamp(imu.header.stamp, t + offset_s)
-            setattr(imu.linear_acceleration, s.raw_vertical_axis, v)
-            setattr(imu.linear_acceleration, s.raw_tangential_axis, h)
-            imu_pub.publish(imu)
-        for t in syncs.tolist():
-            _stamp(header.stamp, t + offset_s)
-            sync_pub.publish(header)
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
@@ -276,6 +246,8 @@ class FeederSimNode(Node):
             self.get_logger().info(f"{wanted} subscriber(s) to measurement/bowl_phase "
                                    "and a drive: feeder time starts")
             self.settings = self.settings.replace(wait_for_subscribers=0)
+        if self._raw is not None and self._raw.holding(self.sim.time_s):
+            return  # lockstep (raw_max_lag_s): feeder time holds until the consumer catches up
         meas = self.sim.tick()
         if self._clock_pub is not None:
             seconds = meas.time_s
@@ -287,7 +259,8 @@ class FeederSimNode(Node):
         else:
             stamp = self.get_clock().now().to_msg()
         if self._raw is not None:
-            self._publish_raw(stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
+            self._raw.publish(self.sim.last_samples,
+                              stamp.sec + 1e-9 * stamp.nanosec - meas.time_s)
         self._measurement.publish(stamp, meas)
         if self.station is not None:   # the bowl's parts are the feeder's load
             self.sim.parts_mass = self.station.step(meas)
@@ -299,12 +272,6 @@ class FeederSimNode(Node):
         if self._supply is not None:
             self._supply.publish(stamp, d)
         self._drive_pub.publish(d)
-
-
-def _stamp(stamp, seconds: float) -> None:
-    """Set a builtin_interfaces/Time to ``seconds`` (>= 0)."""
-    ns = int(round(seconds * 1e9))
-    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
 
 
 def main(args=None) -> int:
