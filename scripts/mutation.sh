@@ -34,11 +34,9 @@ declare -A TESTS=(
   [control/controller]="tests/test_controller.py"
   [control/closed_loop]="tests/test_controller.py"
 )
-# and a pytest -k selection where a test file also holds slow tests (10 s simulations)
-declare -A SELECT=(
-  [dynamics/periodic]="not long_simulation and not settling_time_equals_simulated"
-  [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated"
-)
+# and a pytest -k selection where a test file also holds slow tests (none at present: the
+# settling-time simulations of tests/test_periodic.py take well under a second each)
+declare -A SELECT=()
 ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller)

@@ -115,3 +115,53 @@ def test_settling_time_from_a_state_after_a_ramp(bfv):
                                                           run.time))
     last = run.time[np.flatnonzero(dev > 0.02 * s.peak["acceleration"]["bowl_vertical"])[-1]]
     assert last <= result.settling_time_s <= last + 1 / 20_000.0
+
+
+def test_zero_force_settles_never_from_a_deviation_and_at_once_from_rest(bfv):
+    """With the drive off (0 N) the steady state is rest (peak 0) and a tolerance of 2 % of it
+    is zero: a bowl released 0.1 mm from rest decays as e^{-zeta omega t} and never gets within
+    it (settling time infinite), while a bowl already at rest is settled from the start.
+    Bug caught: the zero-amplitude steady state returned start_time_s whatever the state (the
+    CLI guarded it, the core did not), or the rest case reported as never settling."""
+    released = settling_time(bfv, 49.0, magnet_force=0.0, start_time_s=0.3,
+                             state=([0.0, 0.0, 1e-4], [0.0, 0.0, 0.0]))
+    assert released.settling_time_s == math.inf
+    assert released.steady_peak == 0.0
+    # the bound of the deviation holds at tau = 0: |a_zp(0)| = |(M^-1 (-K q))_zp| (Newton)
+    b = bfv.basis
+    a0 = np.linalg.solve(b.mass, -b.stiffness @ np.array([0.0, 0.0, 1e-4]))[2]
+    assert released.initial_deviation >= abs(a0) * (1 - 1e-9) > 0.0
+    at_rest = settling_time(bfv, 49.0, magnet_force=0.0, start_time_s=0.3)
+    assert at_rest.settling_time_s == 0.3
+    assert at_rest.initial_deviation == 0.0
+
+
+def test_summary_lists_the_harmonics_of_at_least_a_thousandth_of_the_force(bfv):
+    """half_wave's cosine series (mean 1/4, 4/(3 pi), 1/4, then 4 / (pi n (n^2 - 4)) for odd
+    n): |c_n| >= 1e-3 for n = 0, 1, 2, 3, 5, 7, 9 (c_9 = 1.83e-3, c_11 = 9.8e-4), so those
+    orders are the table; each entry is |X_n| and arg X_n in degrees of the phasor, the force
+    column F c_n, the period 1 / f. For the sine drive the table is order 1 alone and its
+    phase is predict's (the receptance's) phase. Bugs caught: the threshold on a force not
+    divided by the peak force, > for >=, amplitude and phase swapped or the phase in rad,
+    the period as f, the wrong force column."""
+    f, force = 49.0, 325.0
+    s = periodic_steady_state(bfv, f, waveform="half_wave")
+    d = s.to_dict()
+    assert d["harmonics"]["order"] == [0, 1, 2, 3, 5, 7, 9]
+    assert d["period_s"] == pytest.approx(1 / 49.0, rel=1e-15)
+    assert (d["frequency_hz"], d["magnet_force_n"], d["waveform"]) == (f, force, "half_wave")
+    hand = [0.25, 4 / (3 * math.pi), 0.25] + [4 / (math.pi * n * (n * n - 4)) for n in (3, 5, 7, 9)]
+    signs = [1, 1, 1, 1, -1, 1, -1]   # -sin(n pi / 2) for odd n >= 3: +, -, +, -
+    assert d["harmonics"]["force_n"] == pytest.approx(
+        [force * s_ * c for s_, c in zip(signs, hand)], rel=1e-12)
+    zp = s.harmonics["displacement"]["zp"]
+    assert d["harmonics"]["displacement"]["zp"]["amplitude"] == pytest.approx(
+        [abs(zp[n]) for n in (0, 1, 2, 3, 5, 7, 9)], rel=1e-12)
+    assert d["peak"] is s.peak and d["rms"] is s.rms and d["mean"] is s.mean
+    sine = periodic_steady_state(bfv, f).to_dict()
+    p = bfv.predict(f)
+    assert sine["harmonics"]["order"] == [1]
+    assert sine["harmonics"]["displacement"]["zp"]["phase_deg"][0] == pytest.approx(
+        math.degrees(np.angle(p.response[2])), abs=1e-9)
+    assert sine["harmonics"]["acceleration"]["bowl_vertical"]["amplitude"][0] == pytest.approx(
+        p.accelerations["bowl_vertical"], rel=1e-9)

@@ -235,7 +235,8 @@ def settling_time(model, frequency_hz: float, magnet_force: Optional[float] = No
     -------
     SettlingTime
         ``settling_time_s`` is ``start_time_s`` when the deviation never exceeds the tolerance
-        after it.
+        after it, and infinite for a zero-amplitude steady state (zero force) reached from a
+        state that differs from it: the free decay never gets within a tolerance of zero.
     """
     if not (isinstance(tolerance, (int, float)) and 0.0 < tolerance < 1.0):
         raise SimulationError(f"tolerance={tolerance!r}: must be within (0, 1)")
@@ -255,7 +256,13 @@ def settling_time(model, frequency_hz: float, magnet_force: Optional[float] = No
     def bound(tau):
         return float(np.sum(weight * np.exp(-decay * tau))) - threshold
 
-    if threshold <= 0.0 or bound(0.0) <= 0.0:
+    if bound0 == 0.0:   # the state is the steady state's: within any tolerance from the start
+        return SettlingTime(float(start_time_s), tolerance, threshold / tolerance, bound0, slowest)
+    if threshold <= 0.0:
+        # A zero-amplitude steady state (zero force): the free decay of a nonzero deviation
+        # never gets within a tolerance of zero.
+        return SettlingTime(math.inf, tolerance, 0.0, bound0, slowest)
+    if bound(0.0) <= 0.0:
         return SettlingTime(float(start_time_s), tolerance, threshold / tolerance, bound0, slowest)
     # The bound decreases monotonically: past tau_max the deviation is within the tolerance.
     tau_max = 1.0 / slowest
