@@ -30,16 +30,24 @@ declare -A TESTS=(
   [dynamics/periodic]="tests/test_periodic.py"
   [dynamics/time_domain]="tests/test_time_domain.py"
   [control/lockin]="tests/test_lockin.py"
-  [control/virtual_feeder]="tests/test_lockin.py"
+  [control/virtual_feeder]="tests/test_lockin.py tests/test_closed_loop.py"
   [control/controller]="tests/test_controller.py"
-  [control/closed_loop]="tests/test_controller.py"
+  [control/closed_loop]="tests/test_closed_loop.py"
+  [control/supervision]="tests/test_controller.py"
+  [control/stream_lockin]="tests/test_stream_lockin.py"
 )
-# and a pytest -k selection where a test file also holds slow tests (none at present: the
-# settling-time simulations of tests/test_periodic.py take well under a second each)
-declare -A SELECT=()
+# and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
+# the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
+# the drive program: tests/test_waveforms.py checks the program by hand). dynamics/periodic
+# runs all of tests/test_periodic.py: its settling-time tests are the only ones of settling_time.
+declare -A SELECT=(
+  [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated and not after_a_ramp"
+  [control/supervision]="noise_meter or watchdog"
+)
 ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
-       conveying/solver dynamics/time_domain control/controller)
+       conveying/solver dynamics/time_domain control/controller control/supervision
+       control/stream_lockin)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -66,7 +74,7 @@ for m in "${modules[@]}"; do
   # the cheap model fixtures are made function-scoped (not where a costly module fixture, the
   # closed loop's, depends on them).
   case "$m" in
-    control/controller|control/closed_loop) ;;
+    control/controller) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
@@ -83,6 +91,9 @@ PY
     echo "[mutmut]"
     echo "source_paths = feeder_model/"
     echo "only_mutate = feeder_model/$m.py"
+    # a mutant gets (its tests' CPU time + 1 s) x 8 of CPU time before it counts as a timeout
+    # (mutmut's default x 30 spent minutes on every endless loop a mutant makes)
+    echo "timeout_multiplier = 4.0"
     echo "pytest_add_cli_args_test_selection ="
     for t in ${TESTS[$m]}; do echo "    $t"; done
     if [ -n "${SELECT[$m]:-}" ]; then echo "    -k"; echo "    ${SELECT[$m]}"; fi

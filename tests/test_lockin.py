@@ -240,3 +240,49 @@ def test_lock_in_of_the_shortest_windows_by_hand():
                             pytest.approx(-math.pi / 2, rel=1e-12))
     with pytest.raises(SimulationError, match=r"^lock-in: need at least 2 samples$"):
         demod.demodulate([1.0], [0.0], 1000.0, 4000.0)
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"measurement_rate": -5.0}, "measurement_rate=-5.0: must be positive"),
+    ({"real_time_factor": 0.0}, "real_time_factor=0.0: must be positive"),
+    ({"sample_rate": 0.0}, "sample_rate=0.0: must be positive"),
+    ({"model_update_s": -0.1}, "model_update_s=-0.1: must be positive"),
+    ({"sensor_noise": -0.5}, "sensor_noise=-0.5: must be >= 0"),
+    ({"parts_mass_rate": -1.0}, "parts_mass_rate=-1.0: must be >= 0"),
+    ({"parts_mass_min": -1e-3}, "parts_mass_min=-0.001: must be >= 0"),
+    ({"raw_noise": -2.0}, "raw_noise=-2.0: must be >= 0"),
+    ({"wait_for_subscribers": -1}, "wait_for_subscribers=-1: must be >= 0"),
+    ({"lockin_periods": 0}, "lockin_periods=0: must be >= 1"),
+    ({"raw_rate": 6000.0}, "raw_rate=6000.0: must be positive and at most sample_rate (5000 Hz)"),
+    ({"raw_rate": 0.0}, "raw_rate=0.0: must be positive and at most sample_rate (5000 Hz)"),
+    ({"raw_vertical_axis": "w"}, "raw_vertical_axis, raw_tangential_axis=('w', 'y'): two "
+                                 "different axes of x, y, z"),
+    ({"raw_tangential_axis": "z"}, "raw_vertical_axis, raw_tangential_axis=('z', 'z'): two "
+                                   "different axes of x, y, z"),
+    ({"sample_rate": 1000.0, "raw_rate": 500.0, "measurement_rate": 600.0},
+     "sample_rate=1000.0: must be at least twice measurement_rate (600 Hz)"),
+    ({"waveform": "square"}, "waveform='square': unknown, expected one of sine, half_wave, "
+                             "full_wave"),
+    ({"initial_frequency": -50.0}, "frequency_hz=-50.0"),
+])
+def test_every_bad_sim_setting_is_refused_with_its_own_message(settings, message):
+    """Each check of SimSettings names the key, the value and the limit (the brief's one-line
+    error). Bugs caught: a check dropped or applied to another key, the wrong limit in the
+    message, a message lost (mutmut's "XX" strings), the frequency check skipped."""
+    with pytest.raises(FeederConfigError) as info:
+        SimSettings.from_mapping(settings)
+    assert str(info.value).startswith(message)
+
+
+def test_sim_settings_at_their_limits_are_accepted():
+    """The limits themselves are valid: no noise, no drain, lockin_periods 1, no subscribers
+    waited for, raw_rate equal to sample_rate, sample_rate exactly twice measurement_rate.
+    Bugs caught: > for >= (or < for <=) in any of those checks."""
+    s = SimSettings.from_mapping({"sensor_noise": 0.0, "parts_mass_rate": 0.0,
+                                  "parts_mass_min": 0.0, "raw_noise": 0.0,
+                                  "wait_for_subscribers": 0, "lockin_periods": 1,
+                                  "sample_rate": 2000.0, "raw_rate": 2000.0,
+                                  "measurement_rate": 1000.0, "raw_vertical_axis": "x",
+                                  "raw_tangential_axis": "z"})
+    assert (s.sample_rate, s.raw_rate, s.measurement_rate, s.lockin_periods) == \
+        (2000.0, 2000.0, 1000.0, 1)

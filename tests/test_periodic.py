@@ -7,12 +7,25 @@ import numpy as np
 import pytest
 
 import feeder_model
+from feeder_model import SimulationError
 from feeder_model.dynamics.periodic import periodic_steady_state, settling_time
 
 
 @pytest.fixture(scope="module")
 def bfv():
     return feeder_model.load("bfv")
+
+
+#: A sample rate of a whole number of samples per 49 Hz period (400: 51 us a sample), so that
+#: the steady state at the run's samples is one period of s.at repeated (s.at of the half
+#: wave's 250 harmonics at every sample of a 3 s run took 3 s).
+RATE_49 = 400 * 49.0
+
+
+def bowl_vertical_deviation(s, run):
+    """|a(t) - a_ss(t)| of the bowl vertical acceleration at the run's samples (m/s^2)."""
+    period = s.at("acceleration", "bowl_vertical", run.time[:400])
+    return np.abs(run.acceleration["bowl_vertical"] - np.resize(period, run.time.size))
 
 
 def test_sine_steady_state_is_predict(bfv):
@@ -90,31 +103,29 @@ def test_rms_includes_the_mean(bfv, waveform):
 def test_settling_time_equals_simulated(bfv, waveform):
     """The settling time from the modal decay (closed form) equals the last time the simulated
     bowl vertical acceleration differs from the periodic steady state by more than 2 % of its
-    peak, to one sample (50 us). Catches a decay rate other than zeta omega, a deviation taken
+    peak, to one sample (51 us). Catches a decay rate other than zeta omega, a deviation taken
     from the wrong initial state, and a criterion on the envelope instead of the signal."""
     result = settling_time(bfv, 49.0, waveform=waveform)
-    run = bfv.simulate(3.0, 20_000.0, 49.0, waveform=waveform)
+    run = bfv.simulate(3.0, RATE_49, 49.0, waveform=waveform)
     s = periodic_steady_state(bfv, 49.0, waveform=waveform)
-    dev = np.abs(run.acceleration["bowl_vertical"] - s.at("acceleration", "bowl_vertical",
-                                                          run.time))
+    dev = bowl_vertical_deviation(s, run)
     last = run.time[np.flatnonzero(dev > 0.02 * s.peak["acceleration"]["bowl_vertical"])[-1]]
-    assert last <= result.settling_time_s <= last + 1 / 20_000.0
+    assert last <= result.settling_time_s <= last + 1 / RATE_49
     assert 0.5 < result.settling_time_s < 1.5   # e^{-2.33 t}: about 1 s for the BFV at 49 Hz
 
 
 def test_settling_time_from_a_state_after_a_ramp(bfv):
     """From the simulated state at the end of a 0.5 s ramp, the modal decay gives the same
     settling time as the simulation itself."""
-    run = bfv.simulate(3.0, 20_000.0, 49.0, ramp_s=0.5)
+    run = bfv.simulate(3.0, RATE_49, 49.0, ramp_s=0.5)
     i = int(np.searchsorted(run.time, 0.5))
     state = ([run.displacement[k][i] for k in ("zb", "theta_b", "zp")],
              [run.velocity[k][i] for k in ("zb", "theta_b", "zp")])
     result = settling_time(bfv, 49.0, start_time_s=run.time[i], state=state)
     s = periodic_steady_state(bfv, 49.0)
-    dev = np.abs(run.acceleration["bowl_vertical"] - s.at("acceleration", "bowl_vertical",
-                                                          run.time))
+    dev = bowl_vertical_deviation(s, run)
     last = run.time[np.flatnonzero(dev > 0.02 * s.peak["acceleration"]["bowl_vertical"])[-1]]
-    assert last <= result.settling_time_s <= last + 1 / 20_000.0
+    assert last <= result.settling_time_s <= last + 1 / RATE_49
 
 
 def test_zero_force_settles_never_from_a_deviation_and_at_once_from_rest(bfv):
@@ -134,6 +145,7 @@ def test_zero_force_settles_never_from_a_deviation_and_at_once_from_rest(bfv):
     at_rest = settling_time(bfv, 49.0, magnet_force=0.0, start_time_s=0.3)
     assert at_rest.settling_time_s == 0.3
     assert at_rest.initial_deviation == 0.0
+    assert at_rest.slowest_decay_rate == math.inf   # no mode contributes
 
 
 def test_summary_lists_the_harmonics_of_at_least_a_thousandth_of_the_force(bfv):
@@ -165,3 +177,26 @@ def test_summary_lists_the_harmonics_of_at_least_a_thousandth_of_the_force(bfv):
         math.degrees(np.angle(p.response[2])), abs=1e-9)
     assert sine["harmonics"]["acceleration"]["bowl_vertical"]["amplitude"][0] == pytest.approx(
         p.accelerations["bowl_vertical"], rel=1e-9)
+
+
+def test_settling_summary_numbers_and_bad_tolerances(bfv):
+    """From rest at 49 Hz every mode is excited: the slowest decay rate is the smallest
+    zeta_j omega_j of Table 1's damping and the model's natural frequencies (mode 1:
+    0.046 x 2 pi f_1), the steady peak is predict's bowl vertical amplitude, and a looser
+    tolerance settles sooner. A tolerance outside (0, 1) is refused naming it. Bugs caught:
+    the decay rate of the fastest mode, omega_d for omega_n, the steady peak of another
+    output, tolerance limits moved or the check dropped."""
+    result = settling_time(bfv, 49.0)
+    zeta = np.array(bfv.params.modal_damping)
+    omega = 2 * np.pi * np.array(bfv.natural_frequencies)
+    assert result.slowest_decay_rate == pytest.approx(float(np.min(zeta * omega)), rel=1e-12)
+    assert result.steady_peak == pytest.approx(bfv.predict(49.0).accelerations["bowl_vertical"],
+                                               rel=1e-6)
+    assert result.tolerance == 0.02
+    loose = settling_time(bfv, 49.0, tolerance=0.2)
+    assert loose.settling_time_s < result.settling_time_s
+    assert loose.steady_peak == result.steady_peak
+    for bad in (0.0, 1.0, -0.1, 1.5, "0.02", None):
+        with pytest.raises(SimulationError) as info:
+            settling_time(bfv, 49.0, tolerance=bad)
+        assert str(info.value) == f"tolerance={bad!r}: must be within (0, 1)"

@@ -180,3 +180,168 @@ def test_program_force_is_the_envelope_times_the_waveform():
     program = drive_program("full_wave", 50.0, 200.0, ramp_s=1.0)
     assert program.force_at(np.array([0.5025, 0.5, 1.005])) == pytest.approx(
         [50.25, 100.0, 0.0], abs=1e-9)
+
+
+def test_unknown_waveforms_are_named_with_the_accepted_ones():
+    """One line naming the value and the three accepted names, from every entry point.
+    Bugs caught: a waveform check dropped (harmonic_coefficients of "square" as a half
+    wave), a non-string accepted, the message lost."""
+    message = "waveform='square': unknown, expected one of sine, half_wave, full_wave"
+    for call in (lambda: harmonic_coefficients("square", 5),
+                 lambda: waveform_values("square", 0.0),
+                 lambda: drive_program("square", 49.0, 100.0)):
+        with pytest.raises(SimulationError) as info:
+            call()
+        assert str(info.value) == message
+    with pytest.raises(SimulationError, match=r"^waveform=3: unknown"):
+        drive_program(3, 49.0, 100.0)
+
+
+@pytest.mark.parametrize("max_order, expected", [
+    (0, {"sine": [0.0], "half_wave": [0.25], "full_wave": [0.5]}),
+    (1, {"sine": [0.0, 1.0], "half_wave": [0.25, 4 / (3 * math.pi)], "full_wave": [0.5, 0.0]}),
+    (2, {"sine": [0.0, 1.0, 0.0], "half_wave": [0.25, 4 / (3 * math.pi), 0.25],
+         "full_wave": [0.5, 0.0, 0.5]}),
+])
+def test_harmonic_coefficients_truncated_below_the_second_order(max_order, expected):
+    """The series cut at orders 0, 1 and 2 are the first terms of the closed forms (mean 1/4
+    or 1/2, fundamental 4/(3 pi), 2nd harmonic 1/4 or 1/2). Bugs caught: the 2nd harmonic
+    set only from max_order 3 on (> 2 for >= 2), or written past the end (the sine's
+    fundamental at order 0 was an IndexError)."""
+    for waveform, values in expected.items():
+        assert harmonic_coefficients(waveform, max_order) == pytest.approx(values, rel=1e-14)
+
+
+def test_soft_start_factor_by_hand():
+    """min(1, t / ramp) clipped at 0 before the start: a 2 s ramp at -1, 0, 0.5, 2, 3 s is 0,
+    0, 0.25, 1, 1; no ramp is 1 at every time, t = 0 included (never 0/0). Bugs caught: the
+    clip bounds changed, the no-ramp branch taken only for negative ramps (0/0 = nan at t = 0)."""
+    from feeder_model.dynamics.waveforms import ramp_factor
+    assert ramp_factor(2.0, [-1.0, 0.0, 0.5, 2.0, 3.0]).tolist() == [0.0, 0.0, 0.25, 1.0, 1.0]
+    assert ramp_factor(0.0, np.array([0.0, 1.0])).tolist() == [1.0, 1.0]
+
+
+@pytest.mark.parametrize("ramp, message", [
+    (True, "ramp_s=True: must be a number of seconds"),
+    ("1", "ramp_s='1': must be a number of seconds"),
+    (None, "ramp_s=None: must be a number of seconds"),
+    (-0.5, "ramp_s=-0.5: must be within [0, 600] s"),
+    (600.5, "ramp_s=600.5: must be within [0, 600] s"),
+    (float("inf"), "ramp_s=inf: must be within [0, 600] s"),
+    (float("nan"), "ramp_s=nan: must be within [0, 600] s"),
+])
+def test_bad_soft_starts_are_named(ramp, message):
+    """A soft start is a finite number of seconds in [0, 600] (controllers offer 0.1-10 s);
+    bool is not a number here. Bugs caught: True taken as 1 s, the bounds open or moved, an
+    infinite ramp accepted, the message lost."""
+    with pytest.raises(SimulationError) as info:
+        drive_program("sine", 49.0, 100.0, ramp_s=ramp)
+    assert str(info.value) == message
+
+
+def test_soft_starts_at_the_limits_and_of_numpy_numbers_are_accepted():
+    """0 s (none) and 600 s are valid, and so are numpy integers and floats (a value read
+    from an array). Bugs caught: the interval open at either end, numpy numbers refused."""
+    assert drive_program("sine", 49.0, 100.0, ramp_s=0).ramp_s == 0.0
+    assert drive_program("sine", 49.0, 100.0, ramp_s=600.0).ramp_s == 600.0
+    assert drive_program("sine", 49.0, 100.0, ramp_s=np.int64(2)).ramp_s == 2.0
+    assert drive_program("sine", 49.0, 100.0, ramp_s=np.float32(0.5)).ramp_s == 0.5
+
+
+def test_a_validated_schedule_is_read_only():
+    """The rows are validated once: writing into a schedule's columns afterwards (a negative
+    time, a frequency of 0) must fail rather than bypass the checks. Bug caught: the columns
+    copied after being made read-only (the copies writable)."""
+    s = DriveSchedule.from_rows([(0.0, 40.0, 100.0), (1.0, 50.0, 200.0)])
+    for column in (s.time_s, s.frequency_hz, s.force_n):
+        with pytest.raises(ValueError, match="read-only"):
+            column[0] = -1.0
+    assert s.time_s.tolist() == [0.0, 1.0] and s.force_n.tolist() == [100.0, 200.0]
+
+
+def test_schedule_row_labels_in_messages():
+    """Default labels count rows from 1; given labels name the row instead. Bug caught:
+    labels off by one (the second row's error named 'row 1' or 'line 2')."""
+    with pytest.raises(SimulationError, match=r"^schedule row 2: frequency_hz=50000\.0"):
+        DriveSchedule.from_rows([(0.0, 49.0, 1.0), (1.0, 5e4, 1.0)])
+    with pytest.raises(SimulationError) as info:
+        DriveSchedule.from_rows([(0.0, 49.0, 1.0), (1.0, 49.0, -5.0)], source="prog",
+                                labels=["A", "B"])
+    assert str(info.value).startswith("prog B: magnet_force_n=-5.0")
+
+
+def test_program_with_a_two_row_schedule_follows_it():
+    """A two-row schedule 40 -> 60 Hz over 0..2 s, half_wave: the frequency is interpolated
+    (50 Hz at 1 s), the phase is the trapezoid 2 pi (40 + 50) / 2 x 1 = 2 pi 45 at 1 s, and the
+    highest significant harmonic of the program is the 5th of 60 Hz: 300 Hz. Bugs caught:
+    the constant-drive branch taken for a schedule (40 Hz, 2 pi 40), the harmonic of the
+    first row's frequency (200 Hz)."""
+    program = drive_program("half_wave", None, 0.0,
+                            schedule=[(0.0, 40.0, 100.0), (2.0, 60.0, 100.0)])
+    assert program.frequency_at(np.array([1.0])).tolist() == [50.0]
+    assert program.phase_at(np.array([1.0]))[0] == pytest.approx(2 * math.pi * 45.0, rel=1e-14)
+    assert program.highest_harmonic_hz == 300.0
+    assert program.envelope_at(np.array([1.0])).tolist() == [100.0]
+    constant = drive_program("full_wave", 49.0, 80.0)
+    assert constant.highest_harmonic_hz == 98.0
+    assert constant.frequency_at(np.array([0.0, 7.0])).tolist() == [49.0, 49.0]
+    assert constant.envelope_at(np.array([0.0, 7.0])).tolist() == [80.0, 80.0]
+
+
+def test_drive_program_needs_exactly_one_of_a_frequency_and_a_schedule(tmp_path):
+    """Neither, or both, is an error naming frequency_hz; a bad frequency is a SimulationError
+    naming it; a schedule given as a path (str or Path), as rows or as a DriveSchedule gives
+    the same program. Bugs caught: the checks swapped or dropped, a path read as rows."""
+    with pytest.raises(SimulationError) as info:
+        drive_program("sine", None, 100.0)
+    assert str(info.value) == "frequency_hz: required unless a schedule gives the drive"
+    rows = [(0.0, 40.0, 100.0), (1.0, 50.0, 100.0)]
+    with pytest.raises(SimulationError) as info:
+        drive_program("sine", 49.0, 100.0, schedule=rows)
+    assert str(info.value) == ("frequency_hz=49.0: give either a frequency or a schedule, "
+                               "not both")
+    with pytest.raises(SimulationError, match=r"^frequency_hz=-1"):
+        drive_program("sine", -1.0, 100.0)
+    path = tmp_path / "s.csv"
+    path.write_text("0,40,100\n1,50,100\n")
+    for schedule in (str(path), path, rows, DriveSchedule.from_rows(rows)):
+        program = drive_program("sine", None, 0.0, schedule=schedule)
+        assert program.schedule.frequency_hz.tolist() == [40.0, 50.0]
+
+
+def test_schedule_csv_details(tmp_path):
+    """Blank lines, lines of empty fields and indented comments are skipped; fields are
+    stripped; an upper-case header names the columns; a short numeric line gets no header
+    hint; the header error ends with the accepted columns; a missing file names the reason
+    (strerror), a non-UTF-8 one the decoding error. Bugs caught: empty lines read as rows,
+    the header matched case-sensitively, the hint on every short line, a message cut short."""
+    path = tmp_path / "s.csv"
+    path.write_text("\n  # note\n,,\nFORCE_N , Time_S,frequency_hz\n 100 , 0 ,40\n\n200,1,60\n")
+    s = read_schedule(path)
+    assert (s.time_s.tolist(), s.frequency_hz.tolist(), s.force_n.tolist()) == \
+        ([0.0, 1.0], [40.0, 60.0], [100.0, 200.0])
+    assert s.held_before_first_row() is None
+    src = f"schedule={str(path)!r}"
+    path.write_text("0,40,100\n1,50\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == (f"{src} line 2: ['1', '50']: expected three numbers "
+                               "time_s,frequency_hz,force_n")
+    path.write_text("time_s,frequency_hz\n0,40\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == (f"{src} line 1: header ['time_s', 'frequency_hz']: missing "
+                               "force_n (the columns are time_s,frequency_hz,force_n, in any "
+                               "order)")
+    path.write_text("# nothing\n\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == f"{src}: no rows (expected time_s, frequency_hz, force_n)"
+    path.write_bytes(b"\xff0,40,100\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value).startswith(f"{src}: cannot read: 'utf-8' codec can't decode byte 0xff")
+    missing = tmp_path / "missing.csv"
+    with pytest.raises(SimulationError) as info:
+        read_schedule(missing)
+    assert str(info.value) == f"schedule={str(missing)!r}: cannot read: No such file or directory"

@@ -77,9 +77,10 @@ def resonance_of_load(model, parts_mass) -> np.ndarray:
     """The model's mode-3 natural frequency (Hz) for each parts mass (kg; one model per mass
     rounded to 0.1 g)."""
     cache = {}
-    out = np.empty(np.shape(parts_mass))
-    for i, mass in enumerate(np.round(np.asarray(parts_mass, dtype=float), 4)):
+    masses = np.round(np.asarray(parts_mass, dtype=float), 4)
+    out = np.empty(masses.shape)
+    for i, mass in enumerate(masses.flat):
         if mass not in cache:
             cache[mass] = model.with_parameters(parts_mass=float(mass)).natural_frequencies[2]
-        out[i] = cache[mass]
+        out.flat[i] = cache[mass]
     return out

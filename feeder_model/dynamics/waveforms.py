@@ -76,7 +76,8 @@ def harmonic_coefficients(waveform: str, max_order: int) -> np.ndarray:
     check_waveform(waveform)
     c = np.zeros(max_order + 1)
     if waveform == "sine":
-        c[1] = 1.0
+        if max_order >= 1:
+            c[1] = 1.0
     elif waveform == "full_wave":
         c[0] = 0.5
         if max_order >= 2:
@@ -176,10 +177,10 @@ class DriveSchedule:
             except Exception as exc:  # DriveCommandError: name the row
                 raise SimulationError(f"{where}: {exc}") from None
             table[i - 1] = values
-        for column in table.T:
+        columns = [table[:, j].copy() for j in range(3)]
+        for column in columns:   # read-only: the schedule is validated once
             column.setflags(write=False)
-        return cls(time_s=table[:, 0].copy(), frequency_hz=table[:, 1].copy(),
-                   force_n=table[:, 2].copy())
+        return cls(time_s=columns[0], frequency_hz=columns[1], force_n=columns[2])
 
     def frequency_at(self, t) -> np.ndarray:
         """Drive frequency at times ``t`` (Hz)."""
