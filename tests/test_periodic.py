@@ -81,14 +81,15 @@ def test_half_wave_rms_from_parseval(bfv):
 @pytest.mark.parametrize("waveform", ["half_wave", "full_wave"])
 def test_rms_includes_the_mean(bfv, waveform):
     """Parseval with the DC term: the reported RMS of every output equals the RMS of the
-    periodic signal itself (the mean of its square over one period, by quadrature on 4096
-    equally spaced points of s.at, which test_harmonic_superposition_equals_long_simulation ties
+    periodic signal itself (the mean of its square over one period, by quadrature on 1024
+    equally spaced points of s.at, exact for the square of a series of order 499 < 1024 / 2;
+    s.at is what test_harmonic_superposition_equals_long_simulation ties
     to the simulation), and for the bowl's displacement, whose mean is the static gap of
     test_half_wave_static_part, the mean's share is far above the tolerance.
     Bug caught: the RMS summed over n >= 1 only (the DC term dropped: only the sine, which has
     none, was checked), or the DC term halved like the harmonics."""
     s = periodic_steady_state(bfv, 49.0, waveform=waveform)
-    t = np.arange(4096) / (4096 * 49.0)
+    t = np.arange(1024) / (1024 * 49.0)
     for group in ("displacement", "acceleration", "floor_force"):
         for key in s.rms[group]:
             signal = s.at(group, key, t)
