@@ -201,3 +201,96 @@ def test_settling_summary_numbers_and_bad_tolerances(bfv):
         with pytest.raises(SimulationError) as info:
             settling_time(bfv, 49.0, tolerance=bad)
         assert str(info.value) == f"tolerance={bad!r}: must be within (0, 1)"
+
+
+def test_the_cycle_is_the_harmonic_sum_over_one_period(bfv):
+    """``time`` is one period in CYCLE_POINTS equal steps (0 .. T - T/4096) and ``cycle`` is
+    every output on it, equal to the direct sum of s.at (the FFT against the explicit
+    series); a series longer than the cycle gets at least 4 points a period of its highest
+    harmonic. Bugs caught: the time scaled by f instead of 1/f, the cycle or the time left
+    out, fewer points than harmonics."""
+    s = periodic_steady_state(bfv, 49.0, waveform="half_wave")
+    assert s.time.size == 4096
+    assert s.time[1] - s.time[0] == pytest.approx(1 / (4096 * 49.0), rel=1e-12)
+    assert s.time[-1] == pytest.approx((1 - 1 / 4096) / 49.0, rel=1e-12)
+    for group, key in (("displacement", "zp"), ("acceleration", "bowl_vertical"),
+                       ("floor_force", "vertical")):
+        direct = s.at(group, key, s.time[::8])
+        assert s.cycle[group][key][::8] == pytest.approx(direct, abs=1e-9 * s.peak[group][key])
+    long = periodic_steady_state(bfv, 49.0, waveform="half_wave", max_order=1500)
+    assert long.time.size >= 4 * 1501
+    assert long.peak["acceleration"]["bowl_vertical"] == pytest.approx(
+        s.peak["acceleration"]["bowl_vertical"], rel=1e-6)
+
+
+def test_table_is_relative_to_the_peak_force_for_a_small_force(bfv):
+    """The table keeps the harmonics of at least 1e-3 of the peak force whatever the force:
+    at 0.5 N the half wave's orders are those at 325 N. Bug caught: the threshold on the
+    force in newtons (a divisor floored at 1 N instead of at 1e-300)."""
+    small = periodic_steady_state(bfv, 49.0, 0.5, waveform="half_wave")
+    assert small.table_orders().tolist() == [0, 1, 2, 3, 5, 7, 9]
+
+
+def test_settled_from_the_start_when_the_state_is_the_steady_state(bfv):
+    """Started in the steady state itself (at 0.3 s) the bowl is settled at once; started
+    0.01 % off it, the deviation's bound (sum_j 2 |r_j|, at most 1e-4 of the response) is
+    inside the 2 % tolerance from the start: settled at 0.3 s too. Both report the
+    tolerance, predict's peak and the slowest decay of the modes excited. A state given as
+    column vectors is the same state. Bugs caught: the tolerance or the peak dropped from
+    these early returns, the peak as threshold x tolerance, the state's shape not
+    flattened."""
+    s = periodic_steady_state(bfv, 49.0)
+    peak = bfv.predict(49.0).accelerations["bowl_vertical"]
+    q = np.array([s.at("displacement", k, 0.3) for k in ("zb", "theta_b", "zp")])
+    v = np.array([s.at("velocity", k, 0.3) for k in ("zb", "theta_b", "zp")])
+    exact = settling_time(bfv, 49.0, start_time_s=0.3, state=(q, v), steady=s)
+    assert (exact.settling_time_s, exact.tolerance, exact.initial_deviation) == (0.3, 0.02, 0.0)
+    assert exact.steady_peak == pytest.approx(peak, rel=1e-6)
+    near = settling_time(bfv, 49.0, start_time_s=0.3, state=(q * (1 + 1e-4), v), steady=s)
+    assert (near.settling_time_s, near.tolerance) == (0.3, 0.02)
+    assert near.steady_peak == pytest.approx(peak, rel=1e-6)
+    assert 0.0 < near.initial_deviation < 0.02 * peak
+    zeta = np.array(bfv.params.modal_damping)
+    omega = 2 * np.pi * np.array(bfv.natural_frequencies)
+    assert near.slowest_decay_rate == pytest.approx(float(np.min(zeta * omega)), rel=1e-12)
+    column = settling_time(bfv, 49.0, start_time_s=0.3, state=(q.reshape(3, 1) * (1 + 1e-4),
+                                                              v.reshape(3, 1)), steady=s)
+    assert column.initial_deviation == near.initial_deviation
+
+
+def test_release_in_mode_3_decays_at_its_own_rate(bfv):
+    """Drive off, bowl released from rest in the shape of mode 3 alone: the deviation is
+    that mode's free decay, a(t) = -omega_3^2 eta(t), whose envelope bound at t = 0 is
+    |a(0)| / sqrt(1 - zeta_3^2) with a(0) = -omega_3^2 q_zp (K phi = omega^2 M phi), decaying
+    at zeta_3 omega_3 (modes 1 and 2 not excited); never settled within a tolerance of zero.
+    Bugs caught: the bound's factor 2 changed, the decay rate of a mode that is not excited,
+    the tolerance or the decay rate dropped from the zero-amplitude return."""
+    b = bfv.basis
+    shape = b.mode_shapes[:3, 2]
+    q = 1e-4 * shape / abs(shape[2])          # bowl 0.1 mm up, in mode 3's shape
+    result = settling_time(bfv, 49.0, magnet_force=0.0, state=(q, np.zeros(3)))
+    zeta3, omega3 = bfv.params.modal_damping[2], 2 * np.pi * bfv.natural_frequencies[2]
+    assert result.initial_deviation == pytest.approx(omega3 ** 2 * 1e-4 / math.sqrt(1 - zeta3 ** 2),
+                                                     rel=1e-9)
+    assert result.slowest_decay_rate == pytest.approx(zeta3 * omega3, rel=1e-12)
+    assert (result.settling_time_s, result.tolerance, result.steady_peak) == (math.inf, 0.02, 0.0)
+
+
+def test_tight_tolerance_settling_equals_simulated(bfv):
+    """0.01 % of the peak (sine, 49 Hz; the integrator's error at 400 samples a period is
+    below 1e-7 of it): the modal decay's settling time, past 2 s (so the bound, at least the
+    deviation, is still above the tolerance at 2 s and its end must be searched beyond), is
+    the simulated one to a sample. From rest the deviation's bound at t = 0 is at least the deviation itself,
+    |a(0) - a_ss(0)| with a(0) = (M^-1 Q F)_zp (rest: only the force accelerates).
+    Bugs caught: the search for the bound's end stuck at a fixed 2 s (an endless loop), the
+    initial deviation left out of the result."""
+    result = settling_time(bfv, 49.0, tolerance=1e-4)
+    run = bfv.simulate(6.0, RATE_49, 49.0)
+    s = periodic_steady_state(bfv, 49.0)
+    dev = bowl_vertical_deviation(s, run)
+    last = run.time[np.flatnonzero(dev > 1e-4 * s.peak["acceleration"]["bowl_vertical"])[-1]]
+    assert 2.0 < last < 5.5
+    assert last <= result.settling_time_s <= last + 1 / RATE_49
+    b = bfv.basis
+    a0 = np.linalg.solve(b.mass, b.excitation * 325.0)[2]
+    assert result.initial_deviation >= abs(a0 - s.at("acceleration", "bowl_vertical", 0.0))
