@@ -345,3 +345,60 @@ def test_schedule_csv_details(tmp_path):
     with pytest.raises(SimulationError) as info:
         read_schedule(missing)
     assert str(info.value) == f"schedule={str(missing)!r}: cannot read: No such file or directory"
+
+
+def test_schedule_messages_in_full(tmp_path):
+    """The whole of each message, not only its start: the row that is not three numbers and
+    the times that do not increase end with what to give; a CSV row that read_schedule
+    accepts as numbers but from_rows refuses is named by its file and line; a header names
+    every unknown and repeated column, and says nothing is missing when nothing is; a
+    non-number after the first line gets the header hint, a non-number after the first
+    field does not. Bugs caught: the ends of the messages lost, a line named 'row 1' or by
+    'schedule' instead of the file, the lists of columns run together, an empty 'missing',
+    the hint decided on the second field."""
+    with pytest.raises(SimulationError) as info:
+        DriveSchedule.from_rows([(0.0, "x", 1.0)])
+    assert str(info.value) == ("schedule row 1: [0.0, 'x', 1.0]: expected three numbers "
+                               "time_s, frequency_hz, force_n")
+    with pytest.raises(SimulationError) as info:
+        DriveSchedule.from_rows([(0.0, 49.0, 1.0), (0.0, 49.0, 1.0)])
+    assert str(info.value) == ("schedule row 2: time_s=0.0: times must increase strictly (for "
+                               "a step, give two rows a short time apart, e.g. 1 ms)")
+    path = tmp_path / "s.csv"
+    src = f"schedule={str(path)!r}"
+    path.write_text("# t, f, F\n0,40,100\n-1,40,100\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == f"{src} line 3: time_s=-1.0: must not be negative"
+    path.write_text("time_s,frequency_hz,force_n,a,b,a,b\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == (
+        f"{src} line 1: header ['time_s', 'frequency_hz', 'force_n', 'a', 'b', 'a', 'b']: "
+        "unknown 'a', 'b', 'a', 'b'; repeated a, b (the columns are "
+        "time_s,frequency_hz,force_n, in any order)")
+    path.write_text("time_s,frequency_hz,force_n\n0,40,100\nabc,50,100\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == (f"{src} line 3: ['abc', '50', '100']: expected three numbers "
+                               "time_s,frequency_hz,force_n (only the first line may be a "
+                               "header)")
+    path.write_text("0,40,100\n1,abc,100\n")
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    assert str(info.value) == (f"{src} line 2: ['1', 'abc', '100']: expected three numbers "
+                               "time_s,frequency_hz,force_n")
+
+
+def test_one_row_schedule_and_constant_drive_from_t0():
+    """A one-row schedule holds its row from t = 0: phase 2 pi 40 t (10 cycles at 0.25 s, 40
+    at 1 s, before and after its 0.5 s); a constant drive is the one-row schedule (0 s, f,
+    F), held from 0 with nothing to say. Bugs caught: the late start of a schedule tested
+    on its second row (an IndexError for one row), a constant drive starting at 1 s."""
+    s = DriveSchedule.from_rows([(0.5, 40.0, 100.0)])
+    assert s.phase_at(np.array([0.25, 1.0])) / (2 * math.pi) == pytest.approx([10.0, 40.0],
+                                                                            rel=1e-14)
+    constant = drive_program("sine", 49.0, 100.0).schedule
+    assert (constant.time_s.tolist(), constant.frequency_hz.tolist(),
+            constant.force_n.tolist()) == ([0.0], [49.0], [100.0])
+    assert constant.held_before_first_row() is None
