@@ -294,3 +294,33 @@ def test_tight_tolerance_settling_equals_simulated(bfv):
     b = bfv.basis
     a0 = np.linalg.solve(b.mass, b.excitation * 325.0)[2]
     assert result.initial_deviation >= abs(a0 - s.at("acceleration", "bowl_vertical", 0.0))
+
+
+def test_a_bound_above_the_tolerance_with_a_deviation_within_it_is_settled(bfv):
+    """From the steady state plus a velocity dv = 1 mm/s in mode 3's shape (zp component 1)
+    the deviation is that mode's free decay, by hand a(tau) = dv omega^2 / omega_d
+    e^{-sigma tau} sin(omega_d tau + psi), |sin psi| = 2 zeta sqrt(1 - zeta^2) = 0.026: the
+    bound is dv omega^2 / omega_d at tau = 0 but the deviation reaches only
+    e^{-sigma tau*} of it, about 0.98, at its first peak a quarter period later. With the
+    tolerance at 0.995 of the bound the bowl is settled from the start; at 0.95 it is not.
+    Bugs caught: the branch for a bound above and a deviation within the tolerance (no grid
+    point above it) crashing, or returning no tolerance, peak or decay rate."""
+    b = bfv.basis
+    s = periodic_steady_state(bfv, 49.0)
+    peak = s.peak["acceleration"]["bowl_vertical"]
+    q = np.array([s.at("displacement", k, 0.3) for k in ("zb", "theta_b", "zp")])
+    v = np.array([s.at("velocity", k, 0.3) for k in ("zb", "theta_b", "zp")])
+    shape = b.mode_shapes[:3, 2] / b.mode_shapes[2, 2]
+    zeta3, omega3 = bfv.params.modal_damping[2], 2 * np.pi * bfv.natural_frequencies[2]
+    bound = 1e-3 * omega3 / math.sqrt(1 - zeta3 ** 2)   # dv omega^2 / omega_d
+    state = (q, v + 1e-3 * shape)
+    within = settling_time(bfv, 49.0, tolerance=0.995 * bound / peak, start_time_s=0.3,
+                           state=state, steady=s)
+    assert within.initial_deviation == pytest.approx(bound, rel=1e-6)
+    assert within.settling_time_s == 0.3
+    assert within.tolerance == 0.995 * bound / peak
+    assert within.steady_peak == pytest.approx(peak, rel=1e-12)
+    assert within.slowest_decay_rate == pytest.approx(zeta3 * omega3, rel=1e-12)
+    outside = settling_time(bfv, 49.0, tolerance=0.95 * bound / peak, start_time_s=0.3,
+                            state=state, steady=s)
+    assert 0.3 < outside.settling_time_s < 0.3 + 0.02
