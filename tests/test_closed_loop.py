@@ -19,15 +19,15 @@ from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
 def test_one_row_a_measurement_with_the_acceptance_case_by_hand(bfv):
     """1 s of the acceptance case: 100 rows at t = 0.01 k s; the ground-truth load is
     5.1 - 0.05 t kg (drained within each tick); the first tick runs before any command, at the
-    sim's initial 50 Hz and 0 N (the bowl at rest: a true amplitude of exactly 0); from the second the drive is the search's: 20 N at the
-    search band's lower end inside 45-56 Hz; the estimate is still the model's 5.1 kg; the
-    measured amplitude is the true one plus the 0.1 m/s^2 sensor noise. on_tick sees every
-    measurement once, in order. Bugs caught: the loop one tick short or long, the command not
+    sim's initial 50 Hz and 0 N (the bowl at rest: a true amplitude of exactly 0); from the
+    second the drive is the search's: 20 N at the search band's lower end inside 45-56 Hz;
+    the estimate is still the model's 5.1 kg; the measured amplitude is the true one plus
+    the 0.1 m/s^2 sensor noise. on_tick sees every measurement once, in order. Bugs caught: the loop one tick short or long, the command not
     applied (or applied as frequency <-> force), columns swapped, the default sim or
     controller not the acceptance case, on_tick skipped or given another measurement."""
     seen = []
     run, ctl = run_closed_loop(bfv, 1.0, on_tick=lambda m, c: seen.append((m.time_s, c)))
-    assert isinstance(ctl, Controller)
+    assert isinstance(ctl, Controller) and ctl.settings == ACCEPTANCE_CONTROLLER
     k = np.arange(1, 101)
     assert run["t"] == pytest.approx(0.01 * k, abs=1e-9)
     assert [t for t, _ in seen] == pytest.approx(list(0.01 * k), abs=1e-9)
@@ -51,7 +51,12 @@ def test_one_row_a_measurement_with_the_acceptance_case_by_hand(bfv):
 def test_the_defaults_are_the_acceptance_case():
     """The issue's acceptance numbers (drain 5.1 -> 1.0 kg at 0.05 kg/s, noise 0.1 m/s^2,
     target 10 m/s^2 in 45-56 Hz at up to 400 N, 20 N search, 2 % below the resonance, 3 s soft
-    start, load estimated)."""
+    start, load estimated), run for 90 s: the 82 s of the drain (4.1 kg at 0.05 kg/s) after
+    the search. Bugs caught: another default duration, a default controller other than the
+    acceptance case's (the plain ControllerSettings() estimates no load)."""
+    import inspect
+    assert inspect.signature(run_closed_loop).parameters["duration_s"].default == 90.0
+    assert (5.1 - 1.0) / 0.05 == pytest.approx(82.0)
     assert (ACCEPTANCE_SIM.sensor_noise, ACCEPTANCE_SIM.parts_mass_rate,
             ACCEPTANCE_SIM.parts_mass_min) == (0.1, 0.05, 1.0)
     c = ACCEPTANCE_CONTROLLER

@@ -163,7 +163,8 @@ def test_summary_lists_the_harmonics_of_at_least_a_thousandth_of_the_force(bfv):
     assert d["harmonics"]["order"] == [0, 1, 2, 3, 5, 7, 9]
     assert d["period_s"] == pytest.approx(1 / 49.0, rel=1e-15)
     assert (d["frequency_hz"], d["magnet_force_n"], d["waveform"]) == (f, force, "half_wave")
-    hand = [0.25, 4 / (3 * math.pi), 0.25] + [4 / (math.pi * n * (n * n - 4)) for n in (3, 5, 7, 9)]
+    hand = ([0.25, 4 / (3 * math.pi), 0.25]
+            + [4 / (math.pi * n * (n * n - 4)) for n in (3, 5, 7, 9)])
     signs = [1, 1, 1, 1, -1, 1, -1]   # -sin(n pi / 2) for odd n >= 3: +, -, +, -
     assert d["harmonics"]["force_n"] == pytest.approx(
         [force * s_ * c for s_, c in zip(signs, hand)], rel=1e-12)
@@ -270,8 +271,8 @@ def test_release_in_mode_3_decays_at_its_own_rate(bfv):
     q = 1e-4 * shape / abs(shape[2])          # bowl 0.1 mm up, in mode 3's shape
     result = settling_time(bfv, 49.0, magnet_force=0.0, state=(q, np.zeros(3)))
     zeta3, omega3 = bfv.params.modal_damping[2], 2 * np.pi * bfv.natural_frequencies[2]
-    assert result.initial_deviation == pytest.approx(omega3 ** 2 * 1e-4 / math.sqrt(1 - zeta3 ** 2),
-                                                     rel=1e-9)
+    hand = omega3 ** 2 * 1e-4 / math.sqrt(1 - zeta3 ** 2)
+    assert result.initial_deviation == pytest.approx(hand, rel=1e-9)
     assert result.slowest_decay_rate == pytest.approx(zeta3 * omega3, rel=1e-12)
     assert (result.settling_time_s, result.tolerance, result.steady_peak) == (math.inf, 0.02, 0.0)
 
@@ -280,7 +281,8 @@ def test_tight_tolerance_settling_equals_simulated(bfv):
     """0.01 % of the peak (sine, 49 Hz; the integrator's error at 400 samples a period is
     below 1e-7 of it): the modal decay's settling time, past 2 s (so the bound, at least the
     deviation, is still above the tolerance at 2 s and its end must be searched beyond), is
-    the simulated one to a sample. From rest the deviation's bound at t = 0 is at least the deviation itself,
+    the simulated one to a sample. From rest the deviation's bound at t = 0 is at least the
+    deviation itself,
     |a(0) - a_ss(0)| with a(0) = (M^-1 Q F)_zp (rest: only the force accelerates).
     Bugs caught: the search for the bound's end stuck at a fixed 2 s (an endless loop), the
     initial deviation left out of the result."""

@@ -309,6 +309,14 @@ def test_drive_program_needs_exactly_one_of_a_frequency_and_a_schedule(tmp_path)
         assert program.schedule.frequency_hz.tolist() == [40.0, 50.0]
 
 
+def schedule_error(path, text):
+    """The message of read_schedule for a file of this text."""
+    path.write_text(text)
+    with pytest.raises(SimulationError) as info:
+        read_schedule(path)
+    return str(info.value)
+
+
 def test_schedule_csv_details(tmp_path):
     """Blank lines, lines of empty fields and indented comments are skipped; fields are
     stripped; an upper-case header names the columns; a short numeric line gets no header
@@ -322,21 +330,15 @@ def test_schedule_csv_details(tmp_path):
         ([0.0, 1.0], [40.0, 60.0], [100.0, 200.0])
     assert s.held_before_first_row() is None
     src = f"schedule={str(path)!r}"
-    path.write_text("0,40,100\n1,50\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == (f"{src} line 2: ['1', '50']: expected three numbers "
-                               "time_s,frequency_hz,force_n")
-    path.write_text("time_s,frequency_hz\n0,40\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == (f"{src} line 1: header ['time_s', 'frequency_hz']: missing "
-                               "force_n (the columns are time_s,frequency_hz,force_n, in any "
-                               "order)")
-    path.write_text("# nothing\n\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == f"{src}: no rows (expected time_s, frequency_hz, force_n)"
+    message = schedule_error(path, "0,40,100\n1,50\n")
+    assert message == (f"{src} line 2: ['1', '50']: expected three numbers "
+                       "time_s,frequency_hz,force_n")
+    message = schedule_error(path, "time_s,frequency_hz\n0,40\n")
+    assert message == (f"{src} line 1: header ['time_s', 'frequency_hz']: missing "
+                       "force_n (the columns are time_s,frequency_hz,force_n, in any "
+                       "order)")
+    message = schedule_error(path, "# nothing\n\n")
+    assert message == f"{src}: no rows (expected time_s, frequency_hz, force_n)"
     path.write_bytes(b"\xff0,40,100\n")
     with pytest.raises(SimulationError) as info:
         read_schedule(path)
@@ -366,28 +368,19 @@ def test_schedule_messages_in_full(tmp_path):
                                "a step, give two rows a short time apart, e.g. 1 ms)")
     path = tmp_path / "s.csv"
     src = f"schedule={str(path)!r}"
-    path.write_text("# t, f, F\n0,40,100\n-1,40,100\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == f"{src} line 3: time_s=-1.0: must not be negative"
-    path.write_text("time_s,frequency_hz,force_n,a,b,a,b\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == (
+    message = schedule_error(path, "# t, f, F\n0,40,100\n-1,40,100\n")
+    assert message == f"{src} line 3: time_s=-1.0: must not be negative"
+    assert schedule_error(path, "time_s,frequency_hz,force_n,a,b,a,b\n") == (
         f"{src} line 1: header ['time_s', 'frequency_hz', 'force_n', 'a', 'b', 'a', 'b']: "
         "unknown 'a', 'b', 'a', 'b'; repeated a, b (the columns are "
         "time_s,frequency_hz,force_n, in any order)")
-    path.write_text("time_s,frequency_hz,force_n\n0,40,100\nabc,50,100\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == (f"{src} line 3: ['abc', '50', '100']: expected three numbers "
-                               "time_s,frequency_hz,force_n (only the first line may be a "
-                               "header)")
-    path.write_text("0,40,100\n1,abc,100\n")
-    with pytest.raises(SimulationError) as info:
-        read_schedule(path)
-    assert str(info.value) == (f"{src} line 2: ['1', 'abc', '100']: expected three numbers "
-                               "time_s,frequency_hz,force_n")
+    message = schedule_error(path, "time_s,frequency_hz,force_n\n0,40,100\nabc,50,100\n")
+    assert message == (f"{src} line 3: ['abc', '50', '100']: expected three numbers "
+                       "time_s,frequency_hz,force_n (only the first line may be a "
+                       "header)")
+    message = schedule_error(path, "0,40,100\n1,abc,100\n")
+    assert message == (f"{src} line 2: ['1', 'abc', '100']: expected three numbers "
+                       "time_s,frequency_hz,force_n")
 
 
 def test_one_row_schedule_and_constant_drive_from_t0():
