@@ -286,3 +286,64 @@ def test_sim_settings_at_their_limits_are_accepted():
                                   "raw_tangential_axis": "z"})
     assert (s.sample_rate, s.raw_rate, s.measurement_rate, s.lockin_periods) == \
         (2000.0, 2000.0, 1000.0, 1)
+
+
+def test_sim_settings_name_their_section_and_replace_keeps_the_rest():
+    """An unknown key names the params-file section it was found in, feeder_sim_node, and the
+    closest known key; replace() changes the keys given and keeps every other. Bugs caught:
+    the section left out of the message, replace() losing the settings it copies."""
+    with pytest.raises(FeederConfigError) as info:
+        SimSettings.from_mapping({"measurment_rate": 10.0})
+    assert str(info.value) == ("feeder_sim_node: measurment_rate: unknown setting (did you "
+                               "mean 'measurement_rate'?)")
+    base = SimSettings(sensor_noise=0.2, seed=4)
+    changed = base.replace(seed=9, waveform="half_wave")
+    assert (changed.seed, changed.waveform, changed.sensor_noise) == (9, "half_wave", 0.2)
+    assert base.seed == 4
+
+
+def test_a_feeder_with_default_settings_and_without_a_drain_keeps_its_model(bfv):
+    """Without settings the feeder runs SimSettings(): ticks of 1 / 100 Hz = 10 ms of 50
+    samples at 5 kHz; without a drain the model it was given stays in force (no rebuild of
+    an unchanged model every model_update_s). Bugs caught: the default settings not used
+    (None kept), the tick period as the rate, a model swapped in although the parts mass did
+    not change."""
+    vf = VirtualFeeder(bfv)
+    assert vf.settings == SimSettings()
+    assert (vf.period_s, vf.samples_per_tick, vf.sample_rate_hz) == (0.01, 50, 5000.0)
+    for _ in range(30):   # 0.3 s: three model_update_s
+        m = vf.tick()
+    assert vf.model is bfv and m.parts_mass == bfv.params.parts_mass
+    assert VirtualFeeder(bfv, SimSettings(measurement_rate=40.0)).period_s == 0.025
+
+
+@pytest.mark.parametrize("frequency", [2.49, 4.0])
+def test_low_drive_frequencies_get_whole_lock_in_windows(bfv, frequency):
+    """Five periods of a slow drive are long windows: 2.0 s at 2.49 Hz (10040 samples at
+    5 kHz, just within the buffer's 2 s + one tick), 1.25 s at 4 Hz. The amplitude is still
+    predict's (quasi-static, below mode 1 at 8 Hz) to 1e-3. Bugs caught: a buffer shorter
+    than the window (2 s less a tick, or 0.5 s): the lock-in then demodulates a cut window
+    over a fractional number of periods."""
+    meas = steady(bfv, frequency, 90.0)
+    p = bfv.predict(frequency, 90.0)
+    assert meas.vertical == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-3)
+
+
+def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bfv):
+    """The same seed gives the same noisy measurements, another seed others (reproducible
+    runs); a draining load (0.05 kg/s) is put into the model at the first tick at or past
+    model_update_s = 0.1 s (the 10th of 10 ms), not before: the model after 9 ticks is still
+    the one given, after 10 it has 5.1 - 0.05 x 0.1 = 5.095 kg. Bugs caught: the seed
+    ignored, the first swap counted from an offset (at the first tick)."""
+    def amplitudes(seed):
+        vf = VirtualFeeder(bfv, SimSettings(sensor_noise=0.1, seed=seed, initial_frequency=51.0))
+        vf.command_force(90.0)
+        return [vf.tick().vertical for _ in range(5)]
+    assert amplitudes(3) == amplitudes(3)
+    assert amplitudes(3) != amplitudes(4)
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=0.05, parts_mass_min=1.0))
+    for _ in range(9):
+        vf.tick()
+    assert vf.model is bfv
+    vf.tick()
+    assert vf.model.params.parts_mass == pytest.approx(5.095, abs=1e-12)
