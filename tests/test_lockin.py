@@ -320,13 +320,14 @@ def test_a_feeder_with_default_settings_and_without_a_drain_keeps_its_model(bfv)
 @pytest.mark.parametrize("frequency", [2.49, 4.0])
 def test_low_drive_frequencies_get_whole_lock_in_windows(bfv, frequency):
     """Five periods of a slow drive are long windows: 2.0 s at 2.49 Hz (10040 samples at
-    5 kHz, just within the buffer's 2 s + one tick), 1.25 s at 4 Hz. The amplitude is still
-    predict's (quasi-static, below mode 1 at 8 Hz) to 1e-3. Bugs caught: a buffer shorter
-    than the window (2 s less a tick, or 0.5 s): the lock-in then demodulates a cut window
-    over a fractional number of periods."""
+    5 kHz, just within the buffer's 2 s + one tick), 1.25 s at 4 Hz. Over whole periods the
+    Hann window has no leakage from the -f image (10 bins away), so the amplitude is
+    predict's to 1e-5 (1e-7 measured). Bugs caught: a buffer shorter than the window (2 s
+    less a tick: 3e-5 low at 2.49 Hz; 0.5 s: 3e-4 at 4 Hz): the lock-in then demodulates a
+    cut window over a fractional number of periods."""
     meas = steady(bfv, frequency, 90.0)
     p = bfv.predict(frequency, 90.0)
-    assert meas.vertical == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-3)
+    assert meas.vertical == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-5)
 
 
 def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bfv):
@@ -347,3 +348,25 @@ def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bf
     assert vf.model is bfv
     vf.tick()
     assert vf.model.params.parts_mass == pytest.approx(5.095, abs=1e-12)
+
+
+def test_the_four_noise_components_are_independent(bfv):
+    """Each measured phasor gets its own complex Gaussian noise: against a noise-free twin
+    (the same drive, no controller, so the same motion) the noise on the vertical's
+    imaginary part and on the tangential's real part are uncorrelated over 400 ticks
+    (|r| < 5 / sqrt(400) = 0.25), and each has the 0.1 m/s^2 asked. Bug caught: a noise
+    sample shared between the two phasors (correlation 1)."""
+    def phasors(noise):
+        vf = VirtualFeeder(bfv, SimSettings(sensor_noise=noise, seed=11, initial_frequency=51.0))
+        vf.command_force(90.0)
+        out = []
+        for _ in range(400):
+            m = vf.tick()
+            out.append((cmath.rect(m.vertical, math.radians(m.vertical_phase_deg)),
+                        cmath.rect(m.tangential, math.radians(m.tangential_phase_deg))))
+        return np.array(out)
+    noise = phasors(0.1) - phasors(0.0)
+    r = np.corrcoef(noise[:, 0].imag, noise[:, 1].real)[0, 1]
+    assert abs(r) < 0.25
+    assert np.std(noise[:, 0].imag) == pytest.approx(0.1, rel=0.2)
+    assert np.std(noise[:, 1].real) == pytest.approx(0.1, rel=0.2)
