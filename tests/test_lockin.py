@@ -276,8 +276,9 @@ def test_every_bad_sim_setting_is_refused_with_its_own_message(settings, message
 
 def test_sim_settings_at_their_limits_are_accepted():
     """The limits themselves are valid: no noise, no drain, lockin_periods 1, no subscribers
-    waited for, raw_rate equal to sample_rate, sample_rate exactly twice measurement_rate.
-    Bugs caught: > for >= (or < for <=) in any of those checks."""
+    waited for, raw_rate equal to sample_rate or below 1 Hz, sample_rate exactly twice
+    measurement_rate. Bugs caught: > for >= (or < for <=) in any of those checks, a raw
+    rate floored at 1 Hz."""
     s = SimSettings.from_mapping({"sensor_noise": 0.0, "parts_mass_rate": 0.0,
                                   "parts_mass_min": 0.0, "raw_noise": 0.0,
                                   "wait_for_subscribers": 0, "lockin_periods": 1,
@@ -286,6 +287,7 @@ def test_sim_settings_at_their_limits_are_accepted():
                                   "raw_tangential_axis": "z"})
     assert (s.sample_rate, s.raw_rate, s.measurement_rate, s.lockin_periods) == \
         (2000.0, 2000.0, 1000.0, 1)
+    assert SimSettings.from_mapping({"raw_rate": 0.5}).raw_rate == 0.5   # (0, sample_rate]
 
 
 def test_sim_settings_name_their_section_and_replace_keeps_the_rest():
@@ -317,15 +319,18 @@ def test_a_feeder_with_default_settings_and_without_a_drain_keeps_its_model(bfv)
     assert VirtualFeeder(bfv, SimSettings(measurement_rate=40.0)).period_s == 0.025
 
 
-@pytest.mark.parametrize("frequency", [2.49, 4.0])
-def test_low_drive_frequencies_get_whole_lock_in_windows(bfv, frequency):
+@pytest.mark.parametrize("frequency, periods", [(2.49, 5), (4.0, 5)])
+def test_low_drive_frequencies_get_whole_lock_in_windows(bfv, frequency, periods):
     """Five periods of a slow drive are long windows: 2.0 s at 2.49 Hz (10040 samples at
     5 kHz, just within the buffer's 2 s + one tick), 1.25 s at 4 Hz. Over whole periods the
     Hann window has no leakage from the -f image (10 bins away), so the amplitude is
     predict's to 1e-5 (1e-7 measured). Bugs caught: a buffer shorter than the window (2 s
     less a tick: 3e-5 low at 2.49 Hz; 0.5 s: 3e-4 at 4 Hz): the lock-in then demodulates a
     cut window over a fractional number of periods."""
-    meas = steady(bfv, frequency, 90.0)
+    vf = VirtualFeeder(bfv, SimSettings(initial_frequency=frequency, lockin_periods=periods))
+    vf.command_force(90.0)
+    for _ in range(600):
+        meas = vf.tick()
     p = bfv.predict(frequency, 90.0)
     assert meas.vertical == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-5)
 
@@ -334,8 +339,11 @@ def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bf
     """The same seed gives the same noisy measurements, another seed others (reproducible
     runs); a draining load (0.05 kg/s) is put into the model at the first tick at or past
     model_update_s = 0.1 s (the 10th of 10 ms), not before: the model after 9 ticks is still
-    the one given, after 10 it has 5.1 - 0.05 x 0.1 = 5.095 kg. Bugs caught: the seed
-    ignored, the first swap counted from an offset (at the first tick)."""
+    the one given, after 10 it has 5.1 - 0.05 x 0.1 = 5.095 kg, after 19 still, after 20
+    5.09 kg; once the load is at its minimum no model is rebuilt; a minimum above the load
+    drains nothing. Bugs caught: the seed ignored, the first swap counted from an offset (at
+    the first tick), a swap at every tick after the first or every model_update_s without a
+    change, the load raised to a minimum above it."""
     def amplitudes(seed):
         vf = VirtualFeeder(bfv, SimSettings(sensor_noise=0.1, seed=seed, initial_frequency=51.0))
         vf.command_force(90.0)
@@ -348,14 +356,33 @@ def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bf
     assert vf.model is bfv
     vf.tick()
     assert vf.model.params.parts_mass == pytest.approx(5.095, abs=1e-12)
+    for _ in range(9):     # the next swap 0.1 s later, at the 20th tick
+        vf.tick()
+    assert vf.model.params.parts_mass == pytest.approx(5.095, abs=1e-12)
+    vf.tick()
+    assert vf.model.params.parts_mass == pytest.approx(5.09, abs=1e-12)
+    # 1 kg/s down to 5.0 kg: empty to the minimum at 0.1 s, then no more swaps
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=1.0, parts_mass_min=5.0))
+    for _ in range(20):
+        vf.tick()
+    held = vf.model
+    assert held.params.parts_mass == 5.0
+    for _ in range(30):
+        vf.tick()
+    assert vf.model is held and vf.parts_mass == 5.0
+    # a minimum above the load: nothing drains (never filled up to the minimum)
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=0.05, parts_mass_min=6.0))
+    for _ in range(20):
+        m = vf.tick()
+    assert m.parts_mass == 5.1 and vf.model is bfv
 
 
 def test_the_four_noise_components_are_independent(bfv):
     """Each measured phasor gets its own complex Gaussian noise: against a noise-free twin
     (the same drive, no controller, so the same motion) the noise on the vertical's
-    imaginary part and on the tangential's real part are uncorrelated over 400 ticks
-    (|r| < 5 / sqrt(400) = 0.25), and each has the 0.1 m/s^2 asked. Bug caught: a noise
-    sample shared between the two phasors (correlation 1)."""
+    and real parts of both are pairwise uncorrelated over 400 ticks (|r| < 5 / sqrt(400) =
+    0.25), and each has the 0.1 m/s^2 asked. Bugs caught: a noise sample shared between two
+    components (correlation 1), a phasor's imaginary noise left out (0)."""
     def phasors(noise):
         vf = VirtualFeeder(bfv, SimSettings(sensor_noise=noise, seed=11, initial_frequency=51.0))
         vf.command_force(90.0)
@@ -366,7 +393,8 @@ def test_the_four_noise_components_are_independent(bfv):
                         cmath.rect(m.tangential, math.radians(m.tangential_phase_deg))))
         return np.array(out)
     noise = phasors(0.1) - phasors(0.0)
-    r = np.corrcoef(noise[:, 0].imag, noise[:, 1].real)[0, 1]
-    assert abs(r) < 0.25
-    assert np.std(noise[:, 0].imag) == pytest.approx(0.1, rel=0.2)
-    assert np.std(noise[:, 1].real) == pytest.approx(0.1, rel=0.2)
+    components = [noise[:, 0].real, noise[:, 0].imag, noise[:, 1].real, noise[:, 1].imag]
+    r = np.corrcoef(components)
+    assert np.max(np.abs(r - np.eye(4))) < 0.25
+    for c in components:
+        assert np.std(c) == pytest.approx(0.1, rel=0.2)
