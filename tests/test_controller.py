@@ -490,3 +490,58 @@ def test_a_misspelt_setting_names_the_closest_one():
     with pytest.raises(FeederConfigError, match=r"sensor_nois: unknown setting \(did you mean "
                                                 r"'sensor_noise'\?\)"):
         Sim.from_mapping({"sensor_nois": 1.0})
+
+
+def test_noise_meter_means_by_hand():
+    """Noise-free phasors on the real axis whose second differences are known: z_k = k^2
+    (k = 1..25) has d2 = 2 at every step, so sigma = sqrt(E|d2|^2 / 12) = sqrt(4 / 12) once
+    20 second differences are in (None at 19), and the amplitude is the running mean of the
+    first 25 squares, 26 x 51 / 6 = 221 (window 100); relative() is their ratio, scale-free
+    (the same for z / 1000), infinite for a zero amplitude. z_k = k^3 has d2 = 6 (k - 1): the
+    mean of d2^2 over k = 3..25. With a window of 4 the means become exponential after four
+    samples: amplitudes 4, 8, 12, 16 average 10, then 20 and 0 give 12.5 and 9.375.
+    Bugs caught: the counts starting at 1 or stepping by 2, a weight other than 1/n then
+    1/window, the mean updated by a sum or a quotient, the second difference of the wrong
+    triple, relative() absent, inverted or infinite below 1 m/s^2."""
+    from feeder_model.control.supervision import NoiseMeter
+    meter, small = NoiseMeter(), NoiseMeter()
+    for k in range(1, 22):
+        meter.add(k * k, 0.0)
+    assert meter.sigma is None and meter.relative() is None   # 19 second differences
+    for k in range(22, 26):
+        meter.add(k * k, 0.0)
+    for k in range(1, 26):
+        small.add(k * k / 1000.0, 0.0)
+    assert meter.samples == 23
+    assert meter.sigma == pytest.approx(math.sqrt(4.0 / 12.0), rel=1e-12)
+    assert meter.amplitude == pytest.approx(221.0, rel=1e-12)
+    assert meter.relative() == pytest.approx(math.sqrt(4.0 / 12.0) / 221.0, rel=1e-12)
+    assert small.relative() == pytest.approx(meter.relative(), rel=1e-9)
+    cubic = NoiseMeter()
+    for k in range(1, 26):
+        cubic.add(k ** 3, 0.0)
+    d2 = 6.0 * (np.arange(3, 26) - 1.0)
+    assert cubic.sigma == pytest.approx(math.sqrt(np.mean(d2 ** 2) / 12.0), rel=1e-12)
+    zero = NoiseMeter()
+    for _ in range(25):
+        zero.add(0.0, 0.0)
+    assert zero.sigma == 0.0 and zero.relative() == math.inf
+    short = NoiseMeter(window=4)
+    for a in (4.0, 8.0, 12.0, 16.0):
+        short.add(a, 0.0)
+    assert short.amplitude == pytest.approx(10.0, rel=1e-12)
+    short.add(20.0, 0.0)
+    assert short.amplitude == pytest.approx(12.5, rel=1e-12)
+    short.add(0.0, 0.0)
+    assert short.amplitude == pytest.approx(9.375, rel=1e-12)
+    line = NoiseMeter(window=4)   # d2 of k^2 + (k^3 for k > 6): exponential past 4 samples
+    values = [k * k + (k ** 3 if k > 6 else 0) for k in range(1, 31)]
+    for v in values:
+        line.add(v, 0.0)
+    ms = 0.0
+    for n, k in enumerate(range(2, 30), start=1):
+        d = values[k] - 2 * values[k - 1] + values[k - 2]
+        ms += max(0.25, 1.0 / n) * (d * d - ms)
+    assert line.sigma == pytest.approx(math.sqrt(ms / 12.0), rel=1e-12)
+    meter.reset()
+    assert (meter.samples, meter.amplitude, meter.sigma) == (0, 0.0, None)
