@@ -545,3 +545,16 @@ def test_noise_meter_means_by_hand():
     assert line.sigma == pytest.approx(math.sqrt(ms / 12.0), rel=1e-12)
     meter.reset()
     assert (meter.samples, meter.amplitude, meter.sigma) == (0, 0.0, None)
+
+
+def test_watchdog_confirms_a_silence_after_exactly_confirm_s():
+    """A silence reaching loss_timeout_s (0.5 s) counts once it has lasted confirm_s (0.25 s,
+    exact in binary) of wall time more: None at 0.5 s, 0.75 s of silence at 0.75 s. Bug
+    caught: the confirmation only strictly after confirm_s (one watchdog period late)."""
+    from feeder_model.control.supervision import Watchdog
+    w = Watchdog(0.5, 2.0, confirm_s=0.25)
+    assert w.silent_s(0.1, 0.1) is None   # before the first measurement
+    w.on_measurement(0.0, 0.0)
+    assert w.silent_s(0.25, 0.25) == 0.25
+    assert w.silent_s(0.5, 0.5) is None
+    assert w.silent_s(0.75, 0.75) == 0.75
