@@ -368,19 +368,20 @@ def test_schedule_messages_in_full(tmp_path):
                                "a step, give two rows a short time apart, e.g. 1 ms)")
     path = tmp_path / "s.csv"
     src = f"schedule={str(path)!r}"
-    message = schedule_error(path, "# t, f, F\n0,40,100\n-1,40,100\n")
-    assert message == f"{src} line 3: time_s=-1.0: must not be negative"
-    assert schedule_error(path, "time_s,frequency_hz,force_n,a,b,a,b\n") == (
-        f"{src} line 1: header ['time_s', 'frequency_hz', 'force_n', 'a', 'b', 'a', 'b']: "
-        "unknown 'a', 'b', 'a', 'b'; repeated a, b (the columns are "
-        "time_s,frequency_hz,force_n, in any order)")
-    message = schedule_error(path, "time_s,frequency_hz,force_n\n0,40,100\nabc,50,100\n")
-    assert message == (f"{src} line 3: ['abc', '50', '100']: expected three numbers "
-                       "time_s,frequency_hz,force_n (only the first line may be a "
-                       "header)")
-    message = schedule_error(path, "0,40,100\n1,abc,100\n")
-    assert message == (f"{src} line 2: ['1', 'abc', '100']: expected three numbers "
-                       "time_s,frequency_hz,force_n")
+    cases = {
+        "# t, f, F\n0,40,100\n-1,40,100\n": "line 3: time_s=-1.0: must not be negative",
+        "time_s,frequency_hz,force_n,a,b,a,b\n":
+            "line 1: header ['time_s', 'frequency_hz', 'force_n', 'a', 'b', 'a', 'b']: "
+            "unknown 'a', 'b', 'a', 'b'; repeated a, b (the columns are "
+            "time_s,frequency_hz,force_n, in any order)",
+        "time_s,frequency_hz,force_n\n0,40,100\nabc,50,100\n":
+            "line 3: ['abc', '50', '100']: expected three numbers time_s,frequency_hz,force_n "
+            "(only the first line may be a header)",
+        "0,40,100\n1,abc,100\n":
+            "line 2: ['1', 'abc', '100']: expected three numbers time_s,frequency_hz,force_n",
+    }
+    for text, message in cases.items():
+        assert schedule_error(path, text) == f"{src} {message}"
 
 
 def test_one_row_schedule_and_constant_drive_from_t0():
