@@ -240,3 +240,161 @@ def test_lock_in_of_the_shortest_windows_by_hand():
                             pytest.approx(-math.pi / 2, rel=1e-12))
     with pytest.raises(SimulationError, match=r"^lock-in: need at least 2 samples$"):
         demod.demodulate([1.0], [0.0], 1000.0, 4000.0)
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"measurement_rate": -5.0}, "measurement_rate=-5.0: must be positive"),
+    ({"real_time_factor": 0.0}, "real_time_factor=0.0: must be positive"),
+    ({"sample_rate": 0.0}, "sample_rate=0.0: must be positive"),
+    ({"model_update_s": -0.1}, "model_update_s=-0.1: must be positive"),
+    ({"sensor_noise": -0.5}, "sensor_noise=-0.5: must be >= 0"),
+    ({"parts_mass_rate": -1.0}, "parts_mass_rate=-1.0: must be >= 0"),
+    ({"parts_mass_min": -1e-3}, "parts_mass_min=-0.001: must be >= 0"),
+    ({"raw_noise": -2.0}, "raw_noise=-2.0: must be >= 0"),
+    ({"wait_for_subscribers": -1}, "wait_for_subscribers=-1: must be >= 0"),
+    ({"lockin_periods": 0}, "lockin_periods=0: must be >= 1"),
+    ({"raw_rate": 6000.0}, "raw_rate=6000.0: must be positive and at most sample_rate (5000 Hz)"),
+    ({"raw_rate": 0.0}, "raw_rate=0.0: must be positive and at most sample_rate (5000 Hz)"),
+    ({"raw_vertical_axis": "w"}, "raw_vertical_axis, raw_tangential_axis=('w', 'y'): two "
+                                 "different axes of x, y, z"),
+    ({"raw_tangential_axis": "z"}, "raw_vertical_axis, raw_tangential_axis=('z', 'z'): two "
+                                   "different axes of x, y, z"),
+    ({"sample_rate": 1000.0, "raw_rate": 500.0, "measurement_rate": 600.0},
+     "sample_rate=1000.0: must be at least twice measurement_rate (600 Hz)"),
+    ({"waveform": "square"}, "waveform='square': unknown, expected one of sine, half_wave, "
+                             "full_wave"),
+    ({"initial_frequency": -50.0}, "frequency_hz=-50.0"),
+])
+def test_every_bad_sim_setting_is_refused_with_its_own_message(settings, message):
+    """Each check of SimSettings names the key, the value and the limit (the brief's one-line
+    error). Bugs caught: a check dropped or applied to another key, the wrong limit in the
+    message, a message lost (mutmut's "XX" strings), the frequency check skipped."""
+    with pytest.raises(FeederConfigError) as info:
+        SimSettings.from_mapping(settings)
+    assert str(info.value).startswith(message)
+
+
+def test_sim_settings_at_their_limits_are_accepted():
+    """The limits themselves are valid: no noise, no drain, lockin_periods 1, no subscribers
+    waited for, raw_rate equal to sample_rate or below 1 Hz, sample_rate exactly twice
+    measurement_rate. Bugs caught: > for >= (or < for <=) in any of those checks, a raw
+    rate floored at 1 Hz."""
+    s = SimSettings.from_mapping({"sensor_noise": 0.0, "parts_mass_rate": 0.0,
+                                  "parts_mass_min": 0.0, "raw_noise": 0.0,
+                                  "wait_for_subscribers": 0, "lockin_periods": 1,
+                                  "sample_rate": 2000.0, "raw_rate": 2000.0,
+                                  "measurement_rate": 1000.0, "raw_vertical_axis": "x",
+                                  "raw_tangential_axis": "z"})
+    assert (s.sample_rate, s.raw_rate, s.measurement_rate, s.lockin_periods) == \
+        (2000.0, 2000.0, 1000.0, 1)
+    assert SimSettings.from_mapping({"raw_rate": 0.5}).raw_rate == 0.5   # (0, sample_rate]
+
+
+def test_sim_settings_name_their_section_and_replace_keeps_the_rest():
+    """An unknown key names the params-file section it was found in, feeder_sim_node, and the
+    closest known key; replace() changes the keys given and keeps every other. Bugs caught:
+    the section left out of the message, replace() losing the settings it copies."""
+    with pytest.raises(FeederConfigError) as info:
+        SimSettings.from_mapping({"measurment_rate": 10.0})
+    assert str(info.value) == ("feeder_sim_node: measurment_rate: unknown setting (did you "
+                               "mean 'measurement_rate'?)")
+    base = SimSettings(sensor_noise=0.2, seed=4)
+    changed = base.replace(seed=9, waveform="half_wave")
+    assert (changed.seed, changed.waveform, changed.sensor_noise) == (9, "half_wave", 0.2)
+    assert base.seed == 4
+
+
+def test_a_feeder_with_default_settings_and_without_a_drain_keeps_its_model(bfv):
+    """Without settings the feeder runs SimSettings(): ticks of 1 / 100 Hz = 10 ms of 50
+    samples at 5 kHz; without a drain the model it was given stays in force (no rebuild of
+    an unchanged model every model_update_s). Bugs caught: the default settings not used
+    (None kept), the tick period as the rate, a model swapped in although the parts mass did
+    not change."""
+    vf = VirtualFeeder(bfv)
+    assert vf.settings == SimSettings()
+    assert (vf.period_s, vf.samples_per_tick, vf.sample_rate_hz) == (0.01, 50, 5000.0)
+    for _ in range(30):   # 0.3 s: three model_update_s
+        m = vf.tick()
+    assert vf.model is bfv and m.parts_mass == bfv.params.parts_mass
+    assert VirtualFeeder(bfv, SimSettings(measurement_rate=40.0)).period_s == 0.025
+
+
+@pytest.mark.parametrize("frequency, periods", [(2.49, 5), (4.0, 5)])
+def test_low_drive_frequencies_get_whole_lock_in_windows(bfv, frequency, periods):
+    """Five periods of a slow drive are long windows: 2.0 s at 2.49 Hz (10040 samples at
+    5 kHz, just within the buffer's 2 s + one tick), 1.25 s at 4 Hz. Over whole periods the
+    Hann window has no leakage from the -f image (10 bins away), so the amplitude is
+    predict's to 1e-5 (1e-7 measured). Bugs caught: a buffer shorter than the window (2 s
+    less a tick: 3e-5 low at 2.49 Hz; 0.5 s: 3e-4 at 4 Hz): the lock-in then demodulates a
+    cut window over a fractional number of periods."""
+    vf = VirtualFeeder(bfv, SimSettings(initial_frequency=frequency, lockin_periods=periods))
+    vf.command_force(90.0)
+    for _ in range(600):
+        meas = vf.tick()
+    p = bfv.predict(frequency, 90.0)
+    assert meas.vertical == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-5)
+
+
+def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bfv):
+    """The same seed gives the same noisy measurements, another seed others (reproducible
+    runs); a draining load (0.05 kg/s) is put into the model at the first tick at or past
+    model_update_s = 0.1 s (the 10th of 10 ms), not before: the model after 9 ticks is still
+    the one given, after 10 it has 5.1 - 0.05 x 0.1 = 5.095 kg, after 19 still, after 20
+    5.09 kg; once the load is at its minimum no model is rebuilt; a minimum above the load
+    drains nothing. Bugs caught: the seed ignored, the first swap counted from an offset (at
+    the first tick), a swap at every tick after the first or every model_update_s without a
+    change, the load raised to a minimum above it."""
+    def amplitudes(seed):
+        vf = VirtualFeeder(bfv, SimSettings(sensor_noise=0.1, seed=seed, initial_frequency=51.0))
+        vf.command_force(90.0)
+        return [vf.tick().vertical for _ in range(5)]
+    assert amplitudes(3) == amplitudes(3)
+    assert amplitudes(3) != amplitudes(4)
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=0.05, parts_mass_min=1.0))
+    for _ in range(9):
+        vf.tick()
+    assert vf.model is bfv
+    vf.tick()
+    assert vf.model.params.parts_mass == pytest.approx(5.095, abs=1e-12)
+    for _ in range(9):     # the next swap 0.1 s later, at the 20th tick
+        vf.tick()
+    assert vf.model.params.parts_mass == pytest.approx(5.095, abs=1e-12)
+    vf.tick()
+    assert vf.model.params.parts_mass == pytest.approx(5.09, abs=1e-12)
+    # 1 kg/s down to 5.0 kg: empty to the minimum at 0.1 s, then no more swaps
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=1.0, parts_mass_min=5.0))
+    for _ in range(20):
+        vf.tick()
+    held = vf.model
+    assert held.params.parts_mass == 5.0
+    for _ in range(30):
+        vf.tick()
+    assert vf.model is held and vf.parts_mass == 5.0
+    # a minimum above the load: nothing drains (never filled up to the minimum)
+    vf = VirtualFeeder(bfv, SimSettings(parts_mass_rate=0.05, parts_mass_min=6.0))
+    for _ in range(20):
+        m = vf.tick()
+    assert m.parts_mass == 5.1 and vf.model is bfv
+
+
+def test_the_four_noise_components_are_independent(bfv):
+    """Each measured phasor gets its own complex Gaussian noise: against a noise-free twin
+    (the same drive, no controller, so the same motion) the noise on the vertical's
+    and real parts of both are pairwise uncorrelated over 400 ticks (|r| < 5 / sqrt(400) =
+    0.25), and each has the 0.1 m/s^2 asked. Bugs caught: a noise sample shared between two
+    components (correlation 1), a phasor's imaginary noise left out (0)."""
+    def phasors(noise):
+        vf = VirtualFeeder(bfv, SimSettings(sensor_noise=noise, seed=11, initial_frequency=51.0))
+        vf.command_force(90.0)
+        out = []
+        for _ in range(400):
+            m = vf.tick()
+            out.append((cmath.rect(m.vertical, math.radians(m.vertical_phase_deg)),
+                        cmath.rect(m.tangential, math.radians(m.tangential_phase_deg))))
+        return np.array(out)
+    noise = phasors(0.1) - phasors(0.0)
+    components = [noise[:, 0].real, noise[:, 0].imag, noise[:, 1].real, noise[:, 1].imag]
+    r = np.corrcoef(components)
+    assert np.max(np.abs(r - np.eye(4))) < 0.25
+    for c in components:
+        assert np.std(c) == pytest.approx(0.1, rel=0.2)
