@@ -39,7 +39,8 @@ def soak(request):
 # scripts/test.sh runs the whole suite on two workers with ``--dist loadgroup``. The tests that
 # talk DDS (they use tests/ros_support.py) run one at a time on one worker, as they are written
 # to pass with another process keeping a core busy (docs/reliability.md), not beside a second
-# set of nodes; the Sphinx build writes docs/generated/ and must not run twice at once.
+# set of nodes; the Sphinx build writes docs/generated/ and must not run twice at once; the
+# doc examples run a page at a time (the pages that start nodes with the DDS tests).
 _GROUPS = {}
 
 
@@ -60,11 +61,27 @@ def _group_of(module):
     return _GROUPS[name]
 
 
+def _doc_page_groups(items):
+    """The doc-example blocks run page by page (a page's blocks share one namespace): one group
+    per page, and the pages that start nodes in the background go with the DDS tests."""
+    blocks = [getattr(getattr(item, "callspec", None), "params", {}).get("block")
+              for item in items]
+    blocks = [block for block in blocks if block is not None and hasattr(block, "path")]
+    with_nodes = {str(block.path) for block in blocks if block.mode == "background"}
+    return {str(block.path): "dds" if str(block.path) in with_nodes
+            else f"doc-page:{block.path}" for block in blocks}
+
+
 def pytest_collection_modifyitems(config, items):
     if not config.pluginmanager.hasplugin("xdist"):
         return
+    pages = _doc_page_groups(items)
     for item in items:
-        module = getattr(item, "module", None)
-        group = _group_of(module) if module is not None else None
+        block = getattr(getattr(item, "callspec", None), "params", {}).get("block")
+        if block is not None and hasattr(block, "path"):
+            group = pages[str(block.path)]
+        else:
+            module = getattr(item, "module", None)
+            group = _group_of(module) if module is not None else None
         if group:
             item.add_marker(pytest.mark.xdist_group(group))
