@@ -67,8 +67,10 @@ DIAGNOSTICS_PERIOD_S = 1.0
 #: for the newest prediction only: the vibration topics keep their latency, and a fast command
 #: stream supersedes conveying work instead of queueing it (at most ~1 ms in every 2 ms).
 CONVEYING_DELAY_S = 0.002
-#: After a conveying computation of d seconds the next one, of any feeder of this process,
-#: waits CONVEYING_BACKOFF * d: conveying takes at most 5 % of the process's time however
+#: After a conveying computation of d seconds of CPU time (the thread's: a process descheduled
+#: by a loaded machine mid-computation does not stretch the wait) the next one, of any feeder
+#: of this process, waits CONVEYING_BACKOFF * d: conveying takes at most 5 % of the process's
+#: time however
 #: many feeders it serves (1 ms points: updates at up to ~50 Hz, far faster than a feed rate
 #: changes), so a command stream the process keeps up with without conveying is kept up with
 #: when it is on. A feeder whose turn is deferred gets it with its next command or, at the
@@ -342,11 +344,12 @@ class FeederInterface:
         if not (self._conveying_pending and self.active) or started < _ConveyingBudget.allowed_at:
             return
         self._conveying_pending = False
+        cpu_started = time.thread_time()
         feed = self.service.conveying()
         if feed is None:
             return
-        finished = time.monotonic()
-        _ConveyingBudget.allowed_at = finished + CONVEYING_BACKOFF * (finished - started)
+        cost = time.thread_time() - cpu_started
+        _ConveyingBudget.allowed_at = time.monotonic() + CONVEYING_BACKOFF * cost
         if feed.runaway:   # no mean velocity: nothing to publish, the diagnostics WARN
             if self.service.conveying_level_changed():
                 self.publish_diagnostics()
