@@ -169,6 +169,9 @@ def summary(results: dict) -> str:
     if "raw_stream" in results:
         from bench import raw_stream_bench
         rows.append(raw_stream_bench.summary(results["raw_stream"]))
+    if "voltage_node" in results:
+        from bench import voltage_node_bench
+        rows.append(voltage_node_bench.summary(results["voltage_node"]))
     return "\n".join(rows)
 
 
@@ -215,6 +218,9 @@ def main(argv=None) -> int:
         from bench import raw_stream_bench
         section("raw_stream", raw_stream_bench.bench_raw_stream,
                 **({"seconds": 1.0} if quick else {}))
+        from bench import voltage_node_bench
+        section("voltage_node", voltage_node_bench.bench_voltage_node,
+                **({"commands": 5} if quick else {}))
     results["total_seconds"] = time.monotonic() - t0
     text = summary(results)
     results["summary"] = text.splitlines()

@@ -102,6 +102,17 @@ def bench_voltage_node(commands: int = 60, warmup: int = 5, timeout_s: float = 2
     return result
 
 
+def summary(result: dict) -> str:
+    """One line: the drive/voltage answer against the drive/amplitude one."""
+    a, v = result["amplitude"], result["voltage"]
+    if not (a.get("samples") and v.get("samples")):
+        return "drive/voltage answer: no samples"
+    return (f"drive/voltage answer: median {v['median_us'] / 1e3:.2f} ms (p90 "
+            f"{v['p90_us'] / 1e3:.2f}, max {v['max_us'] / 1e3:.2f}) over {v['samples']} "
+            f"commands; drive/amplitude {a['median_us'] / 1e3:.2f} ms; ratio "
+            f"{result['voltage_over_amplitude']:.2f} (target 25 ms median)")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--commands", type=int, default=60,
@@ -110,12 +121,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     result = bench_voltage_node(5 if args.quick else args.commands)
     print(json.dumps(result, indent=2))
-    a, v = result["amplitude"], result["voltage"]
-    if a.get("samples") and v.get("samples"):
-        print(f"drive/voltage answer: median {v['median_us'] / 1e3:.2f} ms (p90 "
-              f"{v['p90_us'] / 1e3:.2f}, max {v['max_us'] / 1e3:.2f}) over {v['samples']} "
-              f"commands; drive/amplitude {a['median_us'] / 1e3:.2f} ms; ratio "
-              f"{result['voltage_over_amplitude']:.2f} (target 25 ms median)")
+    print(summary(result))
     return 0
 
 
