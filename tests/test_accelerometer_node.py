@@ -90,10 +90,15 @@ def test_raw_stream_through_the_accelerometer_node_equals_the_sims_lockin(tmp_pa
         frequency.publish(Float64(data=49.0))
         amplitude.publish(Float64(data=300.0))
         assert harness.spin_until(lambda: len(sim_series.accel) > 0, 60.0), "no sim output"
-        assert harness.spin_until(
-            lambda: raw_series.accel and raw_series.accel[-1][0] > 3.0, 90.0), \
-            "the accelerometer node published nothing up to 3 s of feeder time"
         t0 = 2.0  # steady state: 8 time constants of mode 3
+        # wait for what is compared: the recorder may match the node's publishers late on a
+        # loaded machine (its first outputs, volatile, are then not heard)
+        assert harness.spin_until(
+            lambda: len(raw_series.after("accel", t0)) > 20
+            and len(raw_series.after("phase", t0)) > 20
+            and len(sim_series.after("accel", t0)) > 20
+            and len(sim_series.after("phase", t0)) > 20, 90.0), \
+            "the accelerometer node published fewer than 20 outputs after 2 s of feeder time"
         reference_a, measured_a = sim_series.after("accel", t0), raw_series.after("accel", t0)
         reference_p, measured_p = sim_series.after("phase", t0), raw_series.after("phase", t0)
         assert len(measured_a) > 20 and len(reference_a) > 20
