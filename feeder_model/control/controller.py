@@ -82,7 +82,7 @@ from scipy.optimize import brentq
 
 from feeder_model.control.lockin import DEFAULT_PERIODS, wrap_deg
 from feeder_model.control.supervision import NoiseMeter
-from feeder_model.core.errors import FeederConfigError
+from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.status import Level, Status
 from feeder_model.core.typed_settings import typed_settings
 from feeder_model.station.settings import DriveSettings
@@ -220,7 +220,6 @@ class ControllerSettings:
         if self.search_force > self.max_force:
             raise FeederConfigError(f"search_force={self.search_force!r}: above max_force "
                                     f"({self.max_force:g} N)")
-        from feeder_model.control.voltage_drive import check_voltage_settings
         check_voltage_settings(self)
 
     def replace(self, **changes) -> "ControllerSettings":
@@ -881,3 +880,34 @@ def _peak(sweep) -> float:
             if abs(offset) <= 0.3:
                 return float(f[i] + offset)
     return float(f[i])
+
+
+#: The controller's actuators (``output``): the magnet force or the supply voltage.
+OUTPUTS = ("force", "voltage")
+
+
+def check_voltage_settings(settings) -> None:
+    """The voltage output's keys of :class:`~feeder_model.control.controller.ControllerSettings`.
+
+    Raises
+    ------
+    FeederConfigError
+        One line naming the key, its value and the reason.
+    """
+    from feeder_model.electromagnet.coil import MAX_SUPPLY_VOLTAGE_V, check_firing_angle
+    if settings.output not in OUTPUTS:
+        raise FeederConfigError(f"output={settings.output!r}: must be one of "
+                                f"{', '.join(OUTPUTS)}")
+    if not 0.0 <= settings.max_voltage <= MAX_SUPPLY_VOLTAGE_V:
+        raise FeederConfigError(f"max_voltage={settings.max_voltage!r}: must be in "
+                                f"[0, {MAX_SUPPLY_VOLTAGE_V:g}] V (0: supply_voltage)")
+    if not (settings.max_current >= 0.0 and math.isfinite(settings.max_current)):
+        raise FeederConfigError(f"max_current={settings.max_current!r}: must be >= 0 A RMS "
+                                "(0: no limit)")
+    if not 0.0 <= settings.hammering_margin <= 0.05:
+        raise FeederConfigError(f"hammering_margin={settings.hammering_margin!r}: must be in "
+                                "[0, 0.05] m (0: 10 % of air_gap)")
+    try:
+        check_firing_angle(settings.firing_angle_deg)
+    except FeederModelError as exc:
+        raise FeederConfigError(str(exc)) from None

@@ -116,7 +116,6 @@ class SimSettings:
         except FeederModelError as exc:
             raise FeederConfigError(str(exc)) from None
         if self.drive_input == "voltage":
-            from feeder_model.control.virtual_supply import check_supply_settings
             check_supply_settings(self)
         elif self.drive_input != "force":
             raise FeederConfigError(f"drive_input={self.drive_input!r}: must be force or "
@@ -264,3 +263,22 @@ class VirtualFeeder:
             self.stepper.set_model(self._base_model.with_parameters(parts_mass=self.parts_mass))
             self._model_parts_mass = self.parts_mass
             self._since_model_s = 0.0
+
+
+def check_supply_settings(settings: SimSettings) -> None:
+    """The voltage drive's settings: a supply waveform and a firing angle it can take.
+
+    Raises
+    ------
+    FeederConfigError
+        One line naming the setting.
+    """
+    from feeder_model.electromagnet.coil import check_firing_angle, check_supply_waveform
+    try:
+        check_supply_waveform(settings.waveform)
+        check_firing_angle(settings.firing_angle_deg)
+    except FeederModelError as exc:
+        raise FeederConfigError(f"{exc} (drive_input voltage)") from None
+    if settings.waveform == "full_wave" and settings.firing_angle_deg != 0.0:
+        raise FeederConfigError(f"firing_angle_deg={settings.firing_angle_deg!r}: the "
+                                "full-wave supply has no thyristor (0 only)")

@@ -27,32 +27,14 @@ from typing import Optional
 import numpy as np
 
 from feeder_model.control.lockin import SampleBuffer
-from feeder_model.control.virtual_feeder import Measurement, SimSettings, VirtualFeeder
-from feeder_model.core.errors import DriveCommandError, FeederConfigError, FeederModelError
+from feeder_model.control.virtual_feeder import (Measurement, SimSettings, VirtualFeeder,
+                                                 check_supply_settings)
+from feeder_model.core.errors import DriveCommandError
 from feeder_model.core.status import Level, Status
 from feeder_model.dynamics.waveforms import TWO_PI
 
 #: The status is an ERROR for this long (s of feeder time) after a strike.
 STRIKE_STATUS_S = 1.0
-
-
-def check_supply_settings(settings: SimSettings) -> None:
-    """The voltage drive's settings: a supply waveform and a firing angle it can take.
-
-    Raises
-    ------
-    FeederConfigError
-        One line naming the setting.
-    """
-    from feeder_model.electromagnet.coil import check_firing_angle, check_supply_waveform
-    try:
-        check_supply_waveform(settings.waveform)
-        check_firing_angle(settings.firing_angle_deg)
-    except FeederModelError as exc:
-        raise FeederConfigError(f"{exc} (drive_input voltage)") from None
-    if settings.waveform == "full_wave" and settings.firing_angle_deg != 0.0:
-        raise FeederConfigError(f"firing_angle_deg={settings.firing_angle_deg!r}: the "
-                                "full-wave supply has no thyristor (0 only)")
 
 
 def period_rms(time_s: np.ndarray, phase_rad: np.ndarray, values: np.ndarray) -> float:

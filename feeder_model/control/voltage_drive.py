@@ -48,10 +48,8 @@ from typing import NamedTuple, Optional
 
 from feeder_model.control.controller import Command, Controller, State
 from feeder_model.control.lockin import wrap_deg
-from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.status import Status
 
-OUTPUTS = ("force", "voltage")
 #: The operating point's steady state is reused within this drive frequency change (Hz) ...
 POINT_FREQUENCY_STEP_HZ = 0.05
 #: ... and this relative change of the voltage.
@@ -68,33 +66,6 @@ GAP_MAX_EVALUATIONS = 12
 #: Fraction of air_gap of the default hammering margin (as feeder_model_node's).
 DEFAULT_HAMMERING_FRACTION = 0.1
 LIMIT_STATES = ("voltage", "gap", "current", "force")
-
-
-def check_voltage_settings(settings) -> None:
-    """The voltage output's keys of :class:`~feeder_model.control.controller.ControllerSettings`.
-
-    Raises
-    ------
-    FeederConfigError
-        One line naming the key, its value and the reason.
-    """
-    from feeder_model.electromagnet.coil import MAX_SUPPLY_VOLTAGE_V, check_firing_angle
-    if settings.output not in OUTPUTS:
-        raise FeederConfigError(f"output={settings.output!r}: must be one of "
-                                f"{', '.join(OUTPUTS)}")
-    if not 0.0 <= settings.max_voltage <= MAX_SUPPLY_VOLTAGE_V:
-        raise FeederConfigError(f"max_voltage={settings.max_voltage!r}: must be in "
-                                f"[0, {MAX_SUPPLY_VOLTAGE_V:g}] V (0: supply_voltage)")
-    if not (settings.max_current >= 0.0 and math.isfinite(settings.max_current)):
-        raise FeederConfigError(f"max_current={settings.max_current!r}: must be >= 0 A RMS "
-                                "(0: no limit)")
-    if not 0.0 <= settings.hammering_margin <= 0.05:
-        raise FeederConfigError(f"hammering_margin={settings.hammering_margin!r}: must be in "
-                                "[0, 0.05] m (0: 10 % of air_gap)")
-    try:
-        check_firing_angle(settings.firing_angle_deg)
-    except FeederModelError as exc:
-        raise FeederConfigError(str(exc)) from None
 
 
 class VoltageCommand(NamedTuple):

@@ -57,7 +57,8 @@ from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_QOS, LATCHED_QOS,
                                         quiet_at_shutdown, status_message)
 from feeder_model.ros.controller_track import TRACK_CONTROL_PARAMETERS, attach_track_control
-from feeder_model.ros.sim_node import MEASUREMENT_QOS, MODEL_NODE_NAME, declare_settings
+from feeder_model.ros.interface import MEASUREMENT_QOS
+from feeder_model.ros.sim_node import MODEL_NODE_NAME, declare_settings
 
 NODE_NAME = "feeder_controller_node"
 #: Measurements are used newest-first: a controller that falls behind (a busy machine) drops

@@ -18,7 +18,7 @@ class VoltageOutput:
 
     def __init__(self, node):
         from std_msgs.msg import Float64
-        from feeder_model.ros.sim_node import MEASUREMENT_QOS
+        from feeder_model.ros.interface import MEASUREMENT_QOS
         self.node = node
         self._Float64 = Float64
         self._voltage_pub = node.create_publisher(Float64, "drive/voltage", COMMAND_QOS)

@@ -55,14 +55,12 @@ from feeder_model.files.config_files import (is_ros_own_parameter, read_yaml,
                                              resolve_node_parameters, split_parameters)
 from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
-from feeder_model.ros.interface import COMMAND_QOS, quiet_at_shutdown
+from feeder_model.ros.interface import COMMAND_QOS, MEASUREMENT_QOS, quiet_at_shutdown
 from feeder_model.ros.sim_station import attach_station, declare_station
 from feeder_model.ros.sim_raw import RawOutput
 
 NODE_NAME = "feeder_sim_node"
 MODEL_NODE_NAME = "feeder_model_node"
-MEASUREMENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                             history=HistoryPolicy.KEEP_LAST)
 
 
 class MeasurementPublishers:

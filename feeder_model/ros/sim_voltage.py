@@ -30,7 +30,7 @@ class SupplyTopics:
     def __init__(self, node):
         from diagnostic_msgs.msg import DiagnosticArray
         from std_msgs.msg import Float64
-        from feeder_model.ros.sim_node import MEASUREMENT_QOS
+        from feeder_model.ros.interface import MEASUREMENT_QOS
         self.node = node
         self._Float64, self._DiagnosticArray = Float64, DiagnosticArray
         voltage_sub = node.create_subscription(Float64, "drive/voltage", self.on_voltage,
