@@ -44,6 +44,40 @@ def test_status_name_is_the_name_the_node_publishes():
         ros.close()
 
 
+def test_waiting_for_listeners_does_not_count_the_demo_itself():
+    """Catches the demo counting its own /diagnostics and feed_rate subscriptions as the
+    listener it waits for (it would start the sweep before the listener is there), and a wait
+    that ends before the node's next diagnostics period (two statuses) once the listener shows."""
+    from feeder_model.ros.demo_client import wait_for_listeners
+
+    class Graph:
+        subscribers = {"/diagnostics": 1, "/a/prediction/feed_rate": 1}  # the demo's own
+
+        def count_subscribers(self, topic):
+            return self.subscribers[topic]
+
+    def spin_until(predicate, timeout):
+        return predicate()
+
+    graph, statuses = Graph(), ["old"]
+    assert not wait_for_listeners(graph, "/a", 1, statuses, spin_until, 1.0)
+    graph.subscribers = {"/diagnostics": 2, "/a/prediction/feed_rate": 1}
+    assert not wait_for_listeners(graph, "/a", 1, statuses, spin_until, 1.0)
+    graph.subscribers = {"/diagnostics": 2, "/a/prediction/feed_rate": 2}
+    assert not wait_for_listeners(graph, "/a", 1, statuses, spin_until, 1.0)  # no status since
+    arrivals = iter([["s1"], ["s1", "s2"]])
+
+    def spin_with_statuses(predicate, timeout):
+        for heard in arrivals:
+            statuses[:] = heard
+            if predicate():
+                return True
+        return predicate()
+
+    assert wait_for_listeners(graph, "/a", 1, statuses, spin_with_statuses, 1.0)
+    assert statuses == ["s1", "s2"]
+
+
 # ---------------------------------------------------------------- scripts/demo.sh end to end
 ROOT = Path(__file__).resolve().parents[1]
 NAMESPACE = "/line1/feeder_a"
@@ -71,7 +105,10 @@ def run_demo_listening(*demo_args):
 
         client.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 1000)
         env = dict(os.environ, ROS_DOMAIN_ID=str(ros.domain_id))
-        demo = subprocess.Popen([str(ROOT / "scripts" / "demo.sh"), *demo_args], cwd=ROOT,
+        # --wait-for-listeners 1: the demo's first step waits until this listener is matched
+        # (a listener discovered after the first step missed that step's status under load)
+        demo = subprocess.Popen([str(ROOT / "scripts" / "demo.sh"), *demo_args,
+                                 "--wait-for-listeners", "1"], cwd=ROOT,
                                 env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + 120

@@ -94,12 +94,33 @@ def parse_args(argv):
     parser.add_argument("--amplitude", type=float, default=None,
                         help="magnet force amplitude to command (N); default: the node's")
     parser.add_argument("--timeout", type=float, default=30.0, help="wait for the node (s)")
-    return parser.parse_args(argv)
+    parser.add_argument("--wait-for-listeners", type=int, default=0, metavar="N",
+                        help="before the sweep, wait until N other subscribers listen to the "
+                             "node's /diagnostics and prediction/feed_rate (a recorder or a "
+                             "test that must see every step), then one diagnostics period more")
+    args = parser.parse_args(argv)
+    if args.wait_for_listeners < 0:
+        parser.error(f"--wait-for-listeners: {args.wait_for_listeners} is negative")
+    return args
 
 
 def _frequencies(start, stop, step):
     count = int(round((stop - start) / step)) + 1
     return [start + i * step for i in range(max(count, 1))]
+
+
+def wait_for_listeners(node, ns, count, statuses, spin_until, timeout) -> bool:
+    """Wait until ``count`` subscribers besides this demo's own are in the graph on
+    ``/diagnostics`` and ``{ns}/prediction/feed_rate``, then until two more statuses of the
+    node arrive: the graph shows a subscriber once this demo's participant has discovered it;
+    the node's participant discovers it at the same time, and one diagnostics period (1 s)
+    later its writers have matched the new readers too."""
+    topics = ("/diagnostics", f"{ns}/prediction/feed_rate")
+    if not spin_until(lambda: all(node.count_subscribers(t) >= count + 1 for t in topics),
+                      timeout):
+        return False
+    statuses.clear()
+    return spin_until(lambda: len(statuses) >= 2, timeout)
 
 
 def run(args) -> int:
@@ -141,6 +162,12 @@ def run(args) -> int:
                           args.timeout):
             print(f"feeder_model_demo: error: no feeder_model_node found in namespace "
                   f"'{ns or '/'}' within {args.timeout:g} s", file=sys.stderr)
+            return 1
+        if args.wait_for_listeners > 0 and not wait_for_listeners(
+                node, ns, args.wait_for_listeners, statuses, spin_until, args.timeout):
+            print(f"feeder_model_demo: error: fewer than {args.wait_for_listeners} other "
+                  f"listener(s) of /diagnostics and {ns}/prediction/feed_rate within "
+                  f"{args.timeout:g} s", file=sys.stderr)
             return 1
         print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in latest["modes"]))
         if args.amplitude is not None:
