@@ -6,6 +6,11 @@
 #   scripts/mutation.sh                  every module of the table below, one after the other
 #   scripts/mutation.sh control/lockin   one module (or several), by its path under feeder_model/
 #   scripts/mutation.sh --list           the modules and their test files
+#   MUTATION_SAMPLE=300 scripts/mutation.sh control/controller
+#                                        a seeded random sample of 300 of the module's mutants
+#                                        (MUTATION_SEED, default 17): for the modules whose every
+#                                        mutant takes seconds of closed-loop tests (hours in all);
+#                                        the score line then gives the sample's Wilson 95 % interval
 #
 # Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
 # by git; the work tree is never modified), one test process at a time (--max-children 1: the
@@ -17,6 +22,8 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv=$("$root/scripts/setup_venv.sh")
 children=${MUTATION_CHILDREN:-1}
+sample=${MUTATION_SAMPLE:-}
+seed=${MUTATION_SEED:-17}
 
 # module (under feeder_model/) -> the test files that exercise it (fast ones only)
 declare -A TESTS=(
@@ -35,6 +42,11 @@ declare -A TESTS=(
   [control/closed_loop]="tests/test_closed_loop.py"
   [control/supervision]="tests/test_controller.py"
   [control/stream_lockin]="tests/test_stream_lockin.py"
+  [control/voltage_drive]="tests/test_voltage_drive.py"
+  [control/virtual_supply]="tests/test_voltage_drive.py"
+  [control/track_drive]="tests/test_track_drive.py"
+  [control/raw_link]="tests/test_raw_link.py"
+  [control/stream_health]="tests/test_raw_link.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -47,7 +59,8 @@ declare -A SELECT=(
 ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
-       control/stream_lockin)
+       control/stream_lockin control/voltage_drive control/virtual_supply control/track_drive
+       control/raw_link control/stream_health)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -72,9 +85,11 @@ for m in "${modules[@]}"; do
   # stats run; a session- or module-scoped model fixture is built in the first test that uses
   # it, so every later test would be left out (and the mutant "survive"). In the scratch copy
   # the cheap model fixtures are made function-scoped (not where a costly module fixture, the
-  # closed loop's, depends on them).
+  # closed loop's, depends on them) and not for the control modules the model fixtures never
+  # call (a module fixture of theirs may depend on a model fixture).
   case "$m" in
-    control/controller) ;;
+    control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
+    control/track_drive|control/raw_link|control/stream_health) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
@@ -103,24 +118,55 @@ PY
     echo "    -q"
   } >> "$work/setup.cfg"
   echo "== $m (tests: ${TESTS[$m]})" >&2
-  (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" >"$work/run.log" 2>&1) \
+  names=()
+  if [ -n "$sample" ]; then
+    # generate the mutants and the stats (a filter that matches none stops mutmut there), list
+    # them, and draw the sample
+    (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" \
+       "mutation.sh-generate-only" >"$work/generate.log" 2>&1) || true
+    (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/all.txt" 2>&1) || true
+    mapfile -t names < <("$venv/bin/python" - "$work/all.txt" "$sample" "$seed" <<'PY'
+import random, sys
+names = sorted(line.split(":", 1)[0].strip() for line in open(sys.argv[1], encoding="utf-8")
+               if "__mutmut_" in line)
+if not names:
+    sys.exit("mutation.sh: no mutants generated, see generate.log")
+for name in sorted(random.Random(int(sys.argv[3])).sample(names, min(int(sys.argv[2]), len(names)))):
+    print(name)
+PY
+)
+    echo "$m: a sample of ${#names[@]} mutants (seed $seed)" >&2
+  fi
+  (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" "${names[@]}" \
+     >"$work/run.log" 2>&1) \
     || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
          exit 1; }
   (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
   "$venv/bin/python" - "$m" "$work/results.txt" <<'EOF'
-import collections, sys
+import collections, math, sys
 module, path = sys.argv[1], sys.argv[2]
 counts = collections.Counter()
 for line in open(path, encoding="utf-8"):
     if ":" in line and "__mutmut_" in line:
         counts[line.rsplit(":", 1)[1].strip()] += 1
+generated = sum(counts.values())
+unchecked = counts.pop("not checked", 0)  # outside the sample
 total = sum(counts.values())
 killed = counts["killed"]
 survived = counts["survived"]
 timeout = counts["timeout"]
 other = total - killed - survived - timeout
 score = 100.0 * (killed + timeout) / total if total else float("nan")
-print(f"{module}: {total} mutants, {killed} killed, {survived} survived, {timeout} timeout, "
-      f"{other} other -> {score:.1f} %")
+line = (f"{module}: {total} mutants, {killed} killed, {survived} survived, {timeout} timeout, "
+        f"{other} other -> {score:.1f} %")
+if unchecked and total:
+    # Wilson score interval of the killed fraction (95 %, z = 1.96) of a random sample
+    z, n, p = 1.96, total, (killed + timeout) / total
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    line += (f" (a random sample of {total} of {generated}: 95 % interval "
+             f"{100 * (centre - half):.1f}-{100 * (centre + half):.1f} %)")
+print(line)
 EOF
 done
+
