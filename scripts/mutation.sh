@@ -52,9 +52,12 @@ declare -A TESTS=(
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
 # the drive program: tests/test_waveforms.py checks the program by hand). dynamics/periodic
 # runs all of tests/test_periodic.py: its settling-time tests are the only ones of settling_time.
+# dynamics/time_domain leaves out the 8 s schedule sweep against solve_ivp (the schedule's phase
+# and its hold are checked in closed form by the others).
 declare -A SELECT=(
   [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated and not after_a_ramp"
   [control/supervision]="noise_meter or watchdog"
+  [dynamics/time_domain]="not schedule_sweep_matches_ode"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
@@ -109,6 +112,9 @@ PY
     # a mutant gets (its tests' CPU time + 1 s) x 8 of CPU time before it counts as a timeout
     # (mutmut's default x 30 spent minutes on every endless loop a mutant makes)
     echo "timeout_multiplier = 4.0"
+    # the scratch copy sits in the repository: a commit made while it runs must not make a
+    # later mutmut call of this module forget its stats
+    echo "use_git_change_detection = false"
     echo "pytest_add_cli_args_test_selection ="
     for t in ${TESTS[$m]}; do echo "    $t"; done
     if [ -n "${SELECT[$m]:-}" ]; then echo "    -k"; echo "    ${SELECT[$m]}"; fi
@@ -121,7 +127,8 @@ PY
   names=()
   if [ -n "$sample" ]; then
     # generate the mutants and the stats (a filter that matches none stops mutmut there), list
-    # them, and draw the sample
+    # them, draw the sample, and start again from nothing (a second call on the same mutants/
+    # loses the stats' test mapping in mutmut 3.10: every mutant then reads "no tests")
     (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" \
        "mutation.sh-generate-only" >"$work/generate.log" 2>&1) || true
     (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/all.txt" 2>&1) || true
@@ -135,6 +142,7 @@ for name in sorted(random.Random(int(sys.argv[3])).sample(names, min(int(sys.arg
     print(name)
 PY
 )
+    rm -rf "$work/mutants"
     echo "$m: a sample of ${#names[@]} mutants (seed $seed)" >&2
   fi
   (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" "${names[@]}" \
