@@ -58,6 +58,7 @@ declare -A SELECT=(
   [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated and not after_a_ramp"
   [control/supervision]="noise_meter or watchdog"
   [dynamics/time_domain]="not schedule_sweep_matches_ode"
+  [control/controller]="not frequency_tracking_does_not_need_the_load_estimate"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
