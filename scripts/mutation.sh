@@ -11,6 +11,9 @@
 #                                        (MUTATION_SEED, default 17): for the modules whose every
 #                                        mutant takes seconds of closed-loop tests (hours in all);
 #                                        the score line then gives the sample's Wilson 95 % interval
+#   MUTATION_NAMES=FILE scripts/mutation.sh MODULE
+#                                        only the mutants named in FILE, one a line (a sample's
+#                                        survivors again, once tests for them are written)
 #
 # Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
 # by git; the work tree is never modified), one test process at a time (--max-children 1: the
@@ -24,6 +27,8 @@ venv=$("$root/scripts/setup_venv.sh")
 children=${MUTATION_CHILDREN:-1}
 sample=${MUTATION_SAMPLE:-}
 seed=${MUTATION_SEED:-17}
+names_file=${MUTATION_NAMES:-}
+[ -z "$names_file" ] || names_file=$(realpath "$names_file")
 
 # module (under feeder_model/) -> the test files that exercise it (fast ones only)
 declare -A TESTS=(
@@ -126,7 +131,10 @@ PY
   } >> "$work/setup.cfg"
   echo "== $m (tests: ${TESTS[$m]})" >&2
   names=()
-  if [ -n "$sample" ]; then
+  if [ -n "$names_file" ]; then
+    mapfile -t names < <(grep -o "[A-Za-z0-9_.ǁ]*__mutmut_[0-9]*" "$names_file" | sort -u)
+    echo "$m: the ${#names[@]} mutants of $names_file" >&2
+  elif [ -n "$sample" ]; then
     # generate the mutants and the stats (a filter that matches none stops mutmut there), list
     # them, draw the sample, and start again from nothing (a second call on the same mutants/
     # loses the stats' test mapping in mutmut 3.10: every mutant then reads "no tests")
@@ -151,9 +159,9 @@ PY
     || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
          exit 1; }
   (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
-  "$venv/bin/python" - "$m" "$work/results.txt" <<'EOF'
+  "$venv/bin/python" - "$m" "$work/results.txt" "$names_file" <<'EOF'
 import collections, math, sys
-module, path = sys.argv[1], sys.argv[2]
+module, path, named = sys.argv[1], sys.argv[2], sys.argv[3]
 counts = collections.Counter()
 for line in open(path, encoding="utf-8"):
     if ":" in line and "__mutmut_" in line:
@@ -168,7 +176,9 @@ other = total - killed - survived - timeout
 score = 100.0 * (killed + timeout) / total if total else float("nan")
 line = (f"{module}: {total} mutants, {killed} killed, {survived} survived, {timeout} timeout, "
         f"{other} other -> {score:.1f} %")
-if unchecked and total:
+if named:
+    line += f" (the mutants named in {named})"
+elif unchecked and total:
     # Wilson score interval of the killed fraction (95 %, z = 1.96) of a random sample
     z, n, p = 1.96, total, (killed + timeout) / total
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
