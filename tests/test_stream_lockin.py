@@ -164,3 +164,300 @@ def test_raw_stream_resamples_and_marks_every_period_start():
     assert np.allclose(values, np.cos(2 * np.pi * F * np.array(times) + 0.3), atol=2e-3)
     expected = (np.arange(1, 51) - 0.3 / (2 * np.pi)) / F
     assert np.allclose(syncs, expected, atol=1e-9)
+
+
+# ------------------------------------------------------------------ exact checks (issue 17)
+# Most checks below use the analytic-signal identity: with vertical = A cos(phi + theta) and
+# tangential = -A sin(phi + theta), (z_v - i z_h) / 2 is the lock-in of A e^{i(phi + theta)},
+# 2 sum W_n A e^{i theta} / sum W_n = 2 A e^{i theta} for ANY weights W_n, provided the reference
+# phase the lock-in uses equals the drive phase phi at every weighted sample. The result is
+# then A e^{i theta} to rounding (1e-9 here), whatever the window, the spacing or the holes,
+# and any error of the reference phase shows. Stamps k / 1024 s, a 64 Hz drive and windows of
+# 1/64 s multiples are binary fractions: window edges, gaps and ages compare exactly.
+
+A_TRUE, THETA_TRUE = 2.0, 0.7
+BIN_RATE, BIN_F = 1024.0, 64.0
+
+
+def _analytic_signal(phase, amplitude=A_TRUE, theta=THETA_TRUE):
+    return amplitude * np.cos(phase + theta), -amplitude * np.sin(phase + theta)
+
+
+def _analytic_value(m):
+    """(z_v - i z_h) / 2 from a measurement's amplitudes and phases."""
+    zv = m.vertical * np.exp(1j * np.radians(m.vertical_phase_deg))
+    zh = m.tangential * np.exp(1j * np.radians(m.tangential_phase_deg))
+    return (zv - 1j * zh) / 2
+
+
+def _assert_exact(m, amplitude=A_TRUE, theta=THETA_TRUE):
+    assert not m.stale, m.reason
+    assert m.reason == ""
+    assert abs(_analytic_value(m) - amplitude * np.exp(1j * theta)) < 1e-9 * amplitude
+
+
+def _binary_lockin(n, syncs, periods=4, stale_after_s=0.0625):
+    """A 64 Hz lock-in fed the samples k / 1024 s for k in ``n`` of the analytic signal on the
+    drive phase 2 pi 64 t (drive periods starting at multiples of 1/64 s) and ``syncs``."""
+    demod = StreamLockIn(periods=periods, stale_after_s=stale_after_s, frequency_hz=BIN_F)
+    t = np.asarray(n, dtype=float) / BIN_RATE
+    v, h = _analytic_signal(2 * np.pi * BIN_F * t)
+    _feed(demod, t, v, h, syncs)
+    return demod
+
+
+def _drive_phase(t, first_sync_s, periods_hz, before_hz, after_hz):
+    """A drive that runs at ``before_hz`` until ``first_sync_s``, then one period at each
+    frequency of ``periods_hz`` (the frequency changes at a period start), then at
+    ``after_hz``: its phase at ``t`` (rad) and its period starts (s)."""
+    starts = first_sync_s + np.concatenate(([0.0], np.cumsum(1.0 / np.asarray(periods_hz))))
+    phase = 2 * np.pi * before_hz * (t - starts[0])
+    for k, f in enumerate(periods_hz):
+        inside = (t >= starts[k]) & (t < starts[k + 1])
+        phase[inside] = 2 * np.pi * (k + f * (t[inside] - starts[k]))
+    late = t >= starts[-1]
+    phase[late] = 2 * np.pi * (len(periods_hz) + after_hz * (t[late] - starts[-1]))
+    return phase, starts
+
+
+def test_defaults_and_refused_arguments():
+    """Defaults: 5 periods of the 50 Hz drive (a 0.1 s window), stale after 50 ms; one period
+    and numpy integers are valid; a period count that is not an integer >= 1 and a stale time
+    that is not a positive finite time are refused, naming the value. Catches another default
+    frequency, a check that lets 0, True or 2.5 periods through or refuses 1, a stale time of
+    0 or inf accepted, and an error without the value."""
+    from feeder_model.core.errors import SimulationError
+    default = StreamLockIn()
+    assert default.window_s == pytest.approx(0.1, rel=1e-12)
+    assert default.stale_after_s == 0.05
+    assert StreamLockIn(periods=1).window_s == pytest.approx(0.02, rel=1e-12)
+    assert StreamLockIn(periods=np.int64(3), frequency_hz=60.0).window_s == pytest.approx(0.05)
+    assert StreamLockIn(stale_after_s=1e-6).stale_after_s == 1e-6
+    for periods in (0, -1, True, 2.5, "5"):
+        with pytest.raises(SimulationError) as error:
+            StreamLockIn(periods=periods)
+        assert str(error.value) == f"lock-in periods={periods!r}: must be an integer >= 1"
+    for stale in (0, 0.0, -0.01, math.inf, math.nan, "0.05"):
+        with pytest.raises(SimulationError) as error:
+            StreamLockIn(stale_after_s=stale)
+        assert str(error.value) == f"stale_after_s={stale!r}: must be a positive time (s)"
+
+
+def test_no_samples_is_stale_at_the_time_asked():
+    """Nothing received: stale, reason "no samples", no values, stamped with the time asked
+    (NaN when none). Catches a measurement claimed without samples, a lost reason or time."""
+    demod = StreamLockIn()
+    m = demod.measure()
+    assert m.stale is True and m.reason == "no samples" and m.samples == 0
+    assert math.isnan(m.time_s) and math.isnan(m.vertical) and math.isnan(m.tangential_phase_deg)
+    m = demod.measure(now_s=1.5)
+    assert m.stale is True and m.reason == "no samples" and m.time_s == 1.5
+
+
+def test_the_newest_sample_may_be_stale_after_s_old_and_no_older():
+    """Samples to 0.25 s, stale after 0.0625 s: asked at 0.3125 s (exactly that age) the
+    window is valid, the closed form, stamped 0.25 s, with the 65 samples of the window's
+    1/16 s at 1024 Hz (both ends on the grid) and the one before its start that bounds the
+    first trapezoid interval; asked 2^-20 s later it is stale and says how old the newest
+    sample is. Catches a strict age limit, a wrong age in the reason, a lost time stamp or
+    sample count."""
+    demod = _binary_lockin(np.arange(0, 257), np.arange(0, 17) / BIN_F)
+    m = demod.measure(now_s=0.3125)
+    _assert_exact(m)
+    assert m.time_s == 0.25 and m.samples == 66
+    m = demod.measure(now_s=0.3125 + 2.0 ** -20)
+    assert m.stale is True and m.time_s == 0.25 and math.isnan(m.vertical)
+    assert m.reason == "no sample for 0.0625 s"
+
+
+def test_the_sync_reference_lasts_stale_after_s_plus_one_period():
+    """Stale after 1/16 s at 64 Hz: the newest sync may be 1/16 + 1/64 s older than the newest
+    sample, not 2^-10 s more. With no sync at all the window is stale ("no drive sync
+    reference"); with a single sync in the window the phase runs at the commanded frequency
+    through it, before and after (the closed form). Catches the period left out of or doubled
+    in the limit, a strict limit, the limit taken from the second newest sync, a single sync
+    refused or a crash without one, and a phase outside the syncs extrapolated wrongly."""
+    syncs = np.arange(0, 12) / BIN_F             # the newest at 11/64 = 0.25 - 0.078125 s
+    _assert_exact(_binary_lockin(np.arange(0, 257), syncs).measure())
+    late = _binary_lockin(np.arange(0, 258), syncs).measure()
+    assert late.stale is True and late.reason == "no drive sync reference"
+    assert late.time_s == 257 / BIN_RATE
+    none = _binary_lockin(np.arange(0, 257), []).measure()
+    assert none.stale is True and none.reason == "no drive sync reference" and none.time_s == 0.25
+    # one sync at 0.2 s, inside the window [0.1875, 0.25] s, not on the period grid: the
+    # signal is built on the phase 2 pi 64 (t - 0.2)
+    demod = StreamLockIn(periods=4, stale_after_s=0.0625, frequency_hz=BIN_F)
+    t = np.arange(0, 257) / BIN_RATE
+    v, h = _analytic_signal(2 * np.pi * BIN_F * (t - 0.2))
+    _feed(demod, t, v, h, [0.2])
+    _assert_exact(demod.measure())
+
+
+def test_a_gap_of_exactly_stale_after_s_is_not_a_gap():
+    """No sample from 0.125 to 0.1875 s, a gap of exactly stale_after_s = 1/16 s, inside a
+    1/8 s window: still valid, and the closed form (the trapezoid bridges the hole). Catches
+    a gap counted from stale_after_s itself instead of beyond it."""
+    n = np.concatenate([np.arange(0, 129), np.arange(192, 257)])
+    demod = _binary_lockin(n, np.arange(0, 17) / BIN_F, periods=8)
+    _assert_exact(demod.measure())
+
+
+def test_after_a_gap_the_first_whole_window_is_valid():
+    """A gap of 65/1024 s (> 1/16 s) before the sample at 193/1024 s, a 1/32 s window: with
+    samples to 224/1024 s the window still reaches into the gap: stale ("gap in the samples:
+    waiting for a whole window"); the sample at 225/1024 s makes the window start exactly on
+    the first sample after the gap: valid, the closed form, 32 + 1 samples and the one before
+    the gap. A window whose start is 1e-12 s (stamp rounding) before that sample is valid too.
+    Catches the fresh window counted from the second sample after the gap, the rounding
+    slack dropped or turned against the window, a lost reason or time."""
+    n = np.concatenate([np.arange(0, 129), np.arange(193, 225)])
+    syncs = np.arange(0, 16) / BIN_F
+    demod = _binary_lockin(n, syncs, periods=2)
+    m = demod.measure()
+    assert m.stale is True and m.time_s == 224 / BIN_RATE
+    assert m.reason == "gap in the samples: waiting for a whole window"
+    t = 225 / BIN_RATE
+    v, h = _analytic_signal(2 * np.pi * BIN_F * t)
+    demod.add_sample(t, v, h)
+    m = demod.measure()
+    _assert_exact(m)
+    assert m.time_s == t and m.samples == 34
+    # the end 1e-12 s short of 225/1024 s: start = 193/1024 - 1e-12 s exactly (one binade)
+    demod = _binary_lockin(n, syncs, periods=2)
+    t = (193 / BIN_RATE - 1e-12) + 2 / BIN_F
+    assert t - 2 / BIN_F == 193 / BIN_RATE - 1e-12
+    demod.measure()
+    v, h = _analytic_signal(2 * np.pi * BIN_F * t)
+    demod.add_sample(t, v, h)
+    _assert_exact(demod.measure())
+
+
+def test_a_first_window_may_start_stale_after_s_before_the_first_sample():
+    """Samples from 0.125 s, a 1/8 s window, stale after 1/16 s: the first valid window ends
+    at 0.1875 s (its start is stale_after_s before the first sample), with all 65 samples;
+    one sample earlier it is stale. Catches a strict limit, the limit counted after the first
+    sample or from the second one, and the first sample left out of the window."""
+    syncs = np.arange(0, 17) / BIN_F
+    m = _binary_lockin(np.arange(128, 193), syncs, periods=8).measure()
+    _assert_exact(m)
+    assert m.samples == 65
+    m = _binary_lockin(np.arange(128, 192), syncs, periods=8).measure()
+    assert m.stale is True and m.reason == "gap in the samples: waiting for a whole window"
+
+
+def test_motion_before_the_window_has_no_weight():
+    """The motion changes at the window start (amplitude 3 at -1 rad before, 2 at 0.7 rad
+    from then on) and 10 samples are missing just after the start: exactly the new motion.
+    The sample 1/1024 s before the start is nearer to it than the next one, so its trapezoid
+    interval reaches into the window: a Hann weight not clipped to zero before the start
+    gives it ~3e-4 of the total. Catches that."""
+    n = np.concatenate([np.arange(0, 192), np.arange(202, 257)])   # window [192, 256] / 1024 s
+    t = n / BIN_RATE
+    phase = 2 * np.pi * BIN_F * t
+    v, h = _analytic_signal(phase)
+    before = t < 0.1875
+    v[before], h[before] = _analytic_signal(phase[before], 3.0, -1.0)
+    demod = StreamLockIn(periods=4, stale_after_s=0.0625, frequency_hz=BIN_F)
+    _feed(demod, t, v, h, np.arange(0, 17) / BIN_F)
+    _assert_exact(demod.measure())
+
+
+def test_gravity_is_rejected_over_two_periods_and_leaks_over_one():
+    """The vertical axis carries gravity, g + 3 cos(phi - 0.5). The Hann window's Fourier
+    coefficients are 1/2 at 0 and -1/4 at +/-1/W, zero beyond: over 5 periods the DC term
+    gives nothing (z = 3 e^{-0.5 i}); over one period (W = 1/f) it gives 2 g (-1/4)/(1/2) =
+    -g at the window's start phase (0 here: the window starts on a sync), z = 3 e^{-0.5 i} - g.
+    The discrete trapezoid sums at 40 samples per period are exact. Catches one period
+    refused, a window of a fraction of a period more or less and non-Hann weights."""
+    g = 9.81
+    t = np.arange(0, 601) / RATE                 # to 0.3 s, a sync every 1/50 s
+    phi = 2 * np.pi * F * t
+    for periods, expected in ((5, 3 * np.exp(-0.5j)), (1, 3 * np.exp(-0.5j) - g)):
+        demod = StreamLockIn(periods=periods, frequency_hz=F)
+        _feed(demod, t, g + 3 * np.cos(phi - 0.5), np.zeros_like(t), np.arange(16) / F)
+        m = demod.measure()
+        assert not m.stale
+        z = m.vertical * np.exp(1j * np.radians(m.vertical_phase_deg))
+        assert abs(z - expected) < 1e-9, periods
+
+
+def test_the_reference_phase_follows_each_sync_period_from_start_up():
+    """Start-up during a sweep: the drive runs at the commanded 50 Hz, its first sync comes
+    at 12.3 ms (not on a sample nor on the 50 Hz grid), then its periods are 47, 53, 45, 56
+    and 50 Hz long; samples from t = 0, the first window [0, 0.1] s. The reference phase must
+    be the drive's in every part: before the first sync (at the commanded frequency, from
+    that sync), in each period (linear over its own length), and the closed form follows.
+    Catches a phase before the first sync taken from the second sync, with the time plus the
+    stamp or at a wrong frequency; the first period treated as before the first sync or not
+    at all; a period counted from the sync before (k - 2) or after its own; and the whole
+    window extrapolated from one sync."""
+    t = np.arange(0, 201) / RATE
+    phase, syncs = _drive_phase(t, 0.0123, [47.0, 53.0, 45.0, 56.0, 50.0], F, F)
+    assert syncs[0] > t[0] and syncs[-1] > t[-1]
+    demod = StreamLockIn(periods=5, frequency_hz=F)
+    v, h = _analytic_signal(phase)
+    _feed(demod, t, v, h, syncs)
+    _assert_exact(demod.measure())
+
+
+def test_the_reference_phase_after_the_last_sync_follows_a_frequency_step():
+    """Live: a 50 Hz drive whose periods start at 12.3 ms + k/50 s steps to 55 Hz at its
+    15th period start, 7.7 ms before the newest sample; set_frequency(55) at the step. The
+    window (5 periods of 55 Hz) holds four 50 Hz periods and 7.7 ms at 55 Hz after the last
+    sync: the phase there is 2 pi 55 (t - s_last) on top of the whole turns. Catches the phase
+    after the last sync at a wrong frequency or from the wrong sync (the second newest, the
+    second one, the time plus the stamp), samples after the last sync left without a phase
+    or indexed past the syncs (a crash), the last 50 Hz period extrapolated at 55 Hz from the
+    last sync, and set_frequency not taking the new frequency."""
+    t = np.arange(0, 601) / RATE
+    phase, syncs = _drive_phase(t, 0.0123, [F] * 14, F, 55.0)
+    assert 0.0 < t[-1] - syncs[-1] < 0.01
+    demod = StreamLockIn(periods=5, frequency_hz=F)
+    v, h = _analytic_signal(phase)
+    _feed(demod, t, v, h, syncs)
+    demod.set_frequency(55.0)
+    assert demod.window_s == pytest.approx(5 / 55.0, rel=1e-12)
+    _assert_exact(demod.measure())
+
+
+def test_a_stamp_received_twice_keeps_the_first_sample():
+    """Every sample of 0.3 s arrives twice with the same stamp, in shuffled order, the second
+    copy carrying other values (a retransmission of an older reading): the samples received
+    first are the ones used, the closed form. Catches an unstable sort of the stamps (numpy's
+    default quicksort keeps one copy or the other at random)."""
+    rng = np.random.default_rng(7)
+    t = np.arange(0, 601) / RATE
+    v, h = _analytic_signal(2 * np.pi * F * t)
+    first, second = rng.permutation(t.size), rng.permutation(t.size)
+    demod = StreamLockIn(periods=5, frequency_hz=F)
+    _feed(demod, t[first], v[first], h[first], np.arange(16) / F)
+    _feed(demod, t[second], -3 * v[second], h[second] + 1.0, [])
+    _assert_exact(demod.measure())
+
+
+def test_the_lockin_keeps_window_plus_keep_s_of_stream():
+    """An 8 Hz drive, 5 periods (0.625 s, longer than KEEP_S = 0.5 s), 2 s at 1024 Hz fed in
+    1/8 s chunks with a measurement after each: stale until the window fits (its start at most
+    stale_after_s before the first sample), then every window is the closed form with its 641
+    samples (both ends on the grid) plus the one before its start. What is kept is window_s +
+    KEEP_S = 1.125 s of stream: 1153 samples and 10 syncs at the end. Catches a memory that
+    grows without bound (a node running for days), one that forgets what the window needs
+    (crash or stale with a window longer than KEEP_S) and off-by-ones at its edge."""
+    from feeder_model.control.stream_lockin import KEEP_S
+    f = 8.0
+    demod = StreamLockIn(periods=5, stale_after_s=0.05, frequency_hz=f)
+    assert demod.window_s + KEEP_S == 1.125
+    t = np.arange(0, 2049) / BIN_RATE
+    v, h = _analytic_signal(2 * np.pi * f * t)
+    for j in range(1, 17):
+        chunk = slice(0 if j == 1 else 128 * (j - 1) + 1, 128 * j + 1)
+        _feed(demod, t[chunk], v[chunk], h[chunk], [0.0, 1 / f] if j == 1 else [j / f])
+        m = demod.measure()
+        assert m.time_s == j / f
+        if j < 5:
+            assert m.stale and m.reason == "gap in the samples: waiting for a whole window", j
+        else:
+            _assert_exact(m)
+            assert m.samples == (641 if j == 5 else 642), j
+    assert len(demod._t) == 1153 and len(demod._v) == 1153 and len(demod._h) == 1153
+    assert demod._t[0] == 0.875 and len(demod._sync) == 10 and demod._sync[0] == 0.875
