@@ -461,3 +461,158 @@ def test_the_lockin_keeps_window_plus_keep_s_of_stream():
             assert m.samples == (641 if j == 5 else 642), j
     assert len(demod._t) == 1153 and len(demod._v) == 1153 and len(demod._h) == 1153
     assert demod._t[0] == 0.875 and len(demod._sync) == 10 and demod._sync[0] == 0.875
+
+
+# ------------------------------------------------------------------ RawStream (the sim's stand-in)
+def test_raw_stream_rate_must_be_positive_and_finite():
+    """Refused: 0, a negative rate, inf, NaN, a string, each named; accepted: any positive
+    rate, 0.5 Hz included. Catches a check that lets 0 or inf through or refuses rates below
+    1 Hz, and an error without the value."""
+    from feeder_model.control.stream_lockin import RawStream
+    from feeder_model.core.errors import FeederConfigError
+    for rate in (0, 0.0, -2000.0, math.inf, math.nan, "2000"):
+        with pytest.raises(FeederConfigError) as error:
+            RawStream(rate)
+        assert str(error.value) == f"raw_rate={rate!r}: must be a positive rate (Hz)"
+    assert RawStream(0.5).raw_rate_hz == 0.5
+    grid, _, _, _ = RawStream(0.5).add([0.0, 4.0], [0.0, 1.0], [0.0, 4.0], [0.0, 0.0])
+    assert np.allclose(grid, [0.0, 2.0, 4.0], atol=1e-12)
+
+
+def test_raw_stream_in_small_chunks_from_a_later_start():
+    """A stream that starts at 0.3 s (a restarted sim, a sensor switched on later), 5 kHz,
+    the phase 2 pi 50 t + 0.3, vertical cos(phase) and tangential sin(phase), fed in chunks of
+    1 to 7 samples (the first one alone): the 2 kHz grid from 0.3 s with no sample before the
+    data and none repeated or lost at the joints, both axes within the linear interpolation
+    bound (omega dt)^2 / 8 = 4.9e-4, every period start exact. The chunks end on grid points
+    and period starts fall in the last interval of chunks. Catches the first grid point
+    computed with t / rate or one sample early, the joint's next index off by two, the carried
+    last sample taking the wrong phase or tangential value, the crossing's turn count taken
+    two samples on, and the tangential axis not interpolated."""
+    from feeder_model.control.stream_lockin import RawStream
+    t = 0.3 + np.arange(0, 2501) / 5000.0
+    phase = 2 * np.pi * F * t + 0.3
+    sizes = np.resize([1, 2, 3, 7, 5, 4, 6], t.size)
+    ends = np.cumsum(sizes)
+    ends = ends[ends < t.size].tolist() + [t.size]
+    starts = [0] + ends[:-1]
+    turns = np.floor(phase / (2 * np.pi))
+    crossing_last = {e - 2 for e in ends} & set(np.flatnonzero(np.diff(turns) > 0))
+    assert any((e - 1) % 5 == 0 for e in ends) and crossing_last
+    raw = RawStream(2000.0)
+    times, vertical, tangential, syncs = [], [], [], []
+    for a, b in zip(starts, ends):
+        grid, v, h, sync = raw.add(t[a:b], phase[a:b], np.cos(phase[a:b]), np.sin(phase[a:b]))
+        times += list(grid)
+        vertical += list(v)
+        tangential += list(h)
+        syncs += list(sync)
+    expected = np.arange(600, 1601) / 2000.0
+    assert len(times) == expected.size and np.allclose(times, expected, atol=1e-12)
+    true_phase = 2 * np.pi * F * expected + 0.3
+    assert np.max(np.abs(np.array(vertical) - np.cos(true_phase))) < 4.9e-4
+    assert np.max(np.abs(np.array(tangential) - np.sin(true_phase))) < 4.9e-4
+    m = np.arange(16, 41)
+    assert np.allclose(syncs, (m - 0.3 / (2 * np.pi)) / F, atol=1e-9)
+
+
+def test_raw_stream_of_single_precision_input_works_in_double():
+    """Stamps and phases as float32 arrays (a sensor driver's native type) at t = 512 s: the
+    period starts are the exact crossings of the piecewise-linear phase through the given
+    points (numpy's inverse interpolation, to 1e-9 s). Catches the arithmetic left in single
+    precision (a float32 stamp at 512 s has a 61 us step: ~1 deg at 50 Hz)."""
+    from feeder_model.control.stream_lockin import RawStream
+    t32 = (512.0 + np.arange(0, 1025) / 1024.0 * 0.25).astype(np.float32)
+    phase32 = (2 * np.pi * F * (t32.astype(float) - 512.0) + 0.3).astype(np.float32)
+    grid, v, _, sync = RawStream(2000.0).add(t32, phase32, np.ones(t32.size), np.zeros(t32.size))
+    t64, phase64 = t32.astype(float), phase32.astype(float)
+    targets = 2 * np.pi * np.arange(1, 13)
+    assert np.allclose(sync, np.interp(targets, phase64, t64), rtol=0, atol=1e-9)
+    assert grid[0] == 512.0 and grid[-1] == 512.25 and grid.size == 501
+
+
+# ------------------------------------------------------------------ AccelerometerSettings
+_BAD_SETTINGS = [
+    ({"vertical_axis": "w"}, "vertical_axis='w': must be x, y or z"),
+    ({"tangential_axis": "Y"}, "tangential_axis='Y': must be x, y or z"),
+    ({"vertical_axis": "y"}, "tangential_axis='y': the same axis as vertical_axis"),
+    ({"vertical_sign": 0.5}, "vertical_sign=0.5: must be 1 or -1"),
+    ({"tangential_sign": -2.0}, "tangential_sign=-2.0: must be 1 or -1"),
+    ({"tangential_scale": 0.0}, "tangential_scale=0.0: must be positive"),
+    ({"tangential_scale": math.inf}, "tangential_scale=inf: must be positive"),
+    ({"measurement_rate": -100.0}, "measurement_rate=-100.0: must be positive"),
+    ({"measurement_rate": math.nan}, "measurement_rate=nan: must be positive"),
+    ({"stale_after_s": 0.0}, "stale_after_s=0.0: must be positive"),
+    ({"lockin_periods": 0}, "lockin_periods=0: must be >= 1"),
+    ({"nominal_rate": -1.0}, "nominal_rate=-1.0: must be a rate >= 0 (Hz; 0 = unknown)"),
+    ({"nominal_rate": math.inf}, "nominal_rate=inf: must be a rate >= 0 (Hz; 0 = unknown)"),
+    ({"initial_frequency": 0.0}, "initial_frequency: frequency_hz=0.0: must be positive"),
+    ({"initial_frequency": 2e4},
+     "initial_frequency: frequency_hz=20000.0: outside [0.001, 10000] Hz"),
+]
+
+
+@pytest.mark.parametrize("values, message", _BAD_SETTINGS)
+def test_accelerometer_settings_refuse_a_bad_value_naming_it(values, message):
+    """Each bad value of feeder_accelerometer_node is refused with one line naming the key,
+    the value and the reason. Catches a check that lets it through (an axis outside x/y/z,
+    both axes the same, a sign other than +/-1, a zero or infinite scale, rate or stale
+    time, zero lock-in periods, a negative or infinite nominal rate, a drive frequency out of
+    range) and a message that loses the key, the value or the reason."""
+    from feeder_model.control.stream_lockin import AccelerometerSettings
+    from feeder_model.core.errors import FeederConfigError
+    with pytest.raises(FeederConfigError) as error:
+        AccelerometerSettings(**values).check()
+    assert str(error.value) == message
+
+
+def test_accelerometer_settings_accept_each_boundary():
+    """Accepted: the defaults, every pair of distinct axes, signs -1 and +1, a scale, rate and
+    stale time of 0.5 (below 1), one lock-in period, a nominal rate of 0 (unknown) and the
+    drive frequency limits 1e-3 and 1e4 Hz. Catches limits one step too strict."""
+    from feeder_model.control.stream_lockin import AccelerometerSettings
+    AccelerometerSettings().check()
+    for vertical in "xyz":
+        for tangential in "xyz".replace(vertical, ""):
+            AccelerometerSettings(vertical_axis=vertical, tangential_axis=tangential).check()
+    AccelerometerSettings(vertical_sign=-1.0, tangential_sign=-1.0).check()
+    AccelerometerSettings(tangential_scale=0.5, measurement_rate=0.5, stale_after_s=0.5,
+                          lockin_periods=1, nominal_rate=0.0).check()
+    AccelerometerSettings(initial_frequency=1e-3).check()
+    AccelerometerSettings(initial_frequency=1e4).check()
+
+
+def test_accelerometer_components_map_the_imu_axes():
+    """An IMU mounted with x along the bowl's vertical pointing down and z along its
+    tangential direction reversed, at twice the model's radius (scale 0.5): linear
+    acceleration (2, 3, 5) m/s^2 is vertical -2 and tangential -0.5 * 5 = -2.5. Catches a
+    sign or scale dividing instead of multiplying."""
+    from types import SimpleNamespace
+
+    from feeder_model.control.stream_lockin import AccelerometerSettings
+    settings = AccelerometerSettings(vertical_axis="x", tangential_axis="z", vertical_sign=-1.0,
+                                     tangential_sign=-1.0, tangential_scale=0.5)
+    assert settings.components(SimpleNamespace(x=2.0, y=3.0, z=5.0)) == (-2.0, -2.5)
+    assert AccelerometerSettings().components(SimpleNamespace(x=2.0, y=3.0, z=5.0)) == (5.0, 3.0)
+
+
+def test_accelerometer_settings_from_a_params_mapping():
+    """The node's section as read from a params file: the defaults for an empty one, the
+    values given, an unknown key refused naming the section and the closest key, a value of
+    the wrong type refused, and the range checks applied. Catches the section's name lost
+    from the error and the checks skipped."""
+    from feeder_model.control.stream_lockin import AccelerometerSettings
+    from feeder_model.core.errors import FeederConfigError
+    assert AccelerometerSettings.from_mapping({}) == AccelerometerSettings()
+    s = AccelerometerSettings.from_mapping({"vertical_axis": "x", "tangential_axis": "z",
+                                            "lockin_periods": 3, "tangential_scale": 2})
+    assert (s.vertical_axis, s.tangential_axis, s.lockin_periods, s.tangential_scale) == \
+        ("x", "z", 3, 2.0)
+    for mapping, message in (
+            ({"vertical_axes": "z"}, "feeder_accelerometer_node: vertical_axes: unknown "
+             "setting (did you mean 'vertical_axis'?)"),
+            ({"lockin_periods": 2.5}, "lockin_periods=2.5: must be an integer"),
+            ({"vertical_sign": 0.5}, "vertical_sign=0.5: must be 1 or -1")):
+        with pytest.raises(FeederConfigError) as error:
+            AccelerometerSettings.from_mapping(mapping)
+        assert str(error.value) == message
