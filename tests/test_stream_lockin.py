@@ -345,6 +345,27 @@ def test_a_first_window_may_start_stale_after_s_before_the_first_sample():
     assert m.stale is True and m.reason == "gap in the samples: waiting for a whole window"
 
 
+def test_a_first_window_half_a_sample_before_the_first_sample():
+    """Start-up at 10000/200.5 = 49.875 Hz, 5 periods = 200.5 samples at 2 kHz, the first
+    sample at 1 s (a sensor switched on late): the first window ends on the 201st sample and starts half a sample before the first one, which then carries the
+    trapezoid interval from the window's start. 3 cos(phi - 0.5) gives amplitude 3 and phase
+    -0.5 rad to 1e-6: the window misses only a half sample where the Hann weight is ~6e-5,
+    and as the weight and its slope vanish at both ends the sampled sum's error is of order
+    f''(0) dx^3 / 24 ~ 1e-7 of the total. Catches the first sample's interval reaching past
+    its neighbour (trapezoid edges off the midpoints: the first sample then outweighs the
+    window)."""
+    f = 10000.0 / 200.5
+    t = 1.0 + np.arange(0, 201) / RATE
+    phi = 2 * np.pi * f * t
+    demod = StreamLockIn(periods=5, frequency_hz=f)
+    assert t[0] - (t[-1] - demod.window_s) == pytest.approx(0.5 / RATE, rel=1e-9)
+    _feed(demod, t, 3.0 * np.cos(phi - 0.5), np.zeros_like(t), np.arange(49, 57) / f)
+    m = demod.measure()
+    assert not m.stale and m.samples == 201
+    assert m.vertical == pytest.approx(3.0, rel=1e-6)
+    assert math.radians(m.vertical_phase_deg) == pytest.approx(-0.5, abs=1e-6)
+
+
 def test_motion_before_the_window_has_no_weight():
     """The motion changes at the window start (amplitude 3 at -1 rad before, 2 at 0.7 rad
     from then on) and 10 samples are missing just after the start: exactly the new motion.
@@ -517,18 +538,23 @@ def test_raw_stream_in_small_chunks_from_a_later_start():
 
 
 def test_raw_stream_of_single_precision_input_works_in_double():
-    """Stamps and phases as float32 arrays (a sensor driver's native type) at t = 512 s: the
-    period starts are the exact crossings of the piecewise-linear phase through the given
-    points (numpy's inverse interpolation, to 1e-9 s). Catches the arithmetic left in single
-    precision (a float32 stamp at 512 s has a 61 us step: ~1 deg at 50 Hz)."""
+    """Stamps and phases as float32 arrays (a sensor driver's native type) from
+    t0 = 512 + 21/1024 s, every stamp exact in float32: the 2 kHz grid starts at the first
+    point after t0, ceil(2000 t0) = 1024042 (2000 t0 = 1024041.015625, which float32 rounds to
+    1024041, a point before the data), and the period starts are the exact crossings of the
+    piecewise-linear phase through the given points (numpy's inverse interpolation, to
+    1e-9 s). Catches the arithmetic left in single precision (a float32 stamp at 512 s has a
+    61 us step: ~1 deg at 50 Hz)."""
     from feeder_model.control.stream_lockin import RawStream
-    t32 = (512.0 + np.arange(0, 1025) / 1024.0 * 0.25).astype(np.float32)
+    t32 = (512.0 + (21.0 + 0.25 * np.arange(0, 1025)) / 1024.0).astype(np.float32)
+    assert np.all(t32.astype(float) == 512.0 + (21.0 + 0.25 * np.arange(0, 1025)) / 1024.0)
     phase32 = (2 * np.pi * F * (t32.astype(float) - 512.0) + 0.3).astype(np.float32)
     grid, v, _, sync = RawStream(2000.0).add(t32, phase32, np.ones(t32.size), np.zeros(t32.size))
     t64, phase64 = t32.astype(float), phase32.astype(float)
-    targets = 2 * np.pi * np.arange(1, 13)
+    targets = 2 * np.pi * np.arange(2, 14)
     assert np.allclose(sync, np.interp(targets, phase64, t64), rtol=0, atol=1e-9)
-    assert grid[0] == 512.0 and grid[-1] == 512.25 and grid.size == 501
+    assert np.allclose(grid, np.arange(1024042, 1024542) / 2000.0, rtol=0, atol=1e-9)
+    assert np.all(v == 1.0)
 
 
 # ------------------------------------------------------------------ AccelerometerSettings
