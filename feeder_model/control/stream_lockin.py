@@ -12,9 +12,11 @@ with ``w`` the Hann window of :class:`~feeder_model.control.lockin.LockIn` over 
 and the integrals taken by the trapezoidal rule on the samples as they are spaced (so a
 dropped sample costs a local linear interpolation, not a bias). The drive phase ``phi(t)`` is
 ``2 pi (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency changes
-follow), and ``2 pi f (t - s_last)`` after the last one, ``f`` the commanded drive frequency.
+follow), ``2 pi f (t - s_last)`` after the last one and ``2 pi f (t - s_0)`` before the first,
+``f`` the commanded drive frequency.
 
-Samples and syncs are sorted by stamp, exact duplicates dropped. The measurement is **stale**
+Samples and syncs are sorted by stamp, duplicates dropped: of the samples with one stamp, the
+first received is used. The measurement is **stale**
 (:meth:`StreamLockIn.measure` returns a result with ``stale`` set and no values) when the
 window holds a gap between samples longer than ``stale_after_s``, the newest sample is older
 than that, or no sync reference came within ``stale_after_s`` plus a drive period; it stays
@@ -60,7 +62,8 @@ class StreamMeasurement:
     vertical_phase_deg, tangential_phase_deg : float
         Phases relative to the drive force ``F cos phi`` (deg, in (-180, 180]).
     samples : int
-        Samples in the window.
+        Samples the window's sums use: those in the window and the last one before its start
+        (it bounds the first sample's trapezoid interval; its Hann weight is zero).
     """
 
     time_s: float
