@@ -368,7 +368,7 @@ def test_a_first_window_half_a_sample_before_the_first_sample():
 
 def test_motion_before_the_window_has_no_weight():
     """The motion changes at the window start (amplitude 3 at -1 rad before, 2 at 0.7 rad
-    from then on) and 10 samples are missing just after the start: exactly the new motion.
+    from then on) and the 10 samples from the start on are missing: exactly the new motion.
     The sample 1/1024 s before the start is nearer to it than the next one, so its trapezoid
     interval reaches into the window: a Hann weight not clipped to zero before the start
     gives it ~3e-4 of the total. Catches that."""
