@@ -294,12 +294,36 @@ def test_the_sync_reference_lasts_stale_after_s_plus_one_period():
 
 
 def test_a_gap_of_exactly_stale_after_s_is_not_a_gap():
-    """No sample from 0.125 to 0.1875 s, a gap of exactly stale_after_s = 1/16 s, inside a
-    1/8 s window: still valid, and the closed form (the trapezoid bridges the hole). Catches
-    a gap counted from stale_after_s itself instead of beyond it."""
-    n = np.concatenate([np.arange(0, 129), np.arange(192, 257)])
-    demod = _binary_lockin(n, np.arange(0, 17) / BIN_F, periods=8)
+    """No sample from 0.125 to 0.140625 s, a gap of exactly stale_after_s = 1/64 s, at the
+    start of a 1/8 s window (where the Hann window weighs little): still valid, and the closed
+    form (the trapezoid bridges the hole). Catches a gap counted from stale_after_s itself
+    instead of beyond it."""
+    n = np.concatenate([np.arange(0, 129), np.arange(144, 257)])
+    demod = _binary_lockin(n, np.arange(0, 17) / BIN_F, periods=8, stale_after_s=1 / 64)
     _assert_exact(demod.measure())
+
+
+def test_a_hole_shorter_than_stale_after_s_but_where_the_window_weighs_is_a_gap():
+    """A one-period window (16 samples of 1/1024 s) with stale_after_s = 1/16 s: a hole of
+    24/1024 s, longer than the window and shorter than stale_after_s, left only the newest
+    sample with weight, and the lock-in of that one sample was returned as valid (a 50 Hz
+    cosine of amplitude 1 measured as 2.0). Now stale. At the window's middle (its Hann peak),
+    one sample missing leaves its neighbours 1.5/8 of the weight each: valid and exact; three
+    missing, 28 % > 1/4: stale. Catches the window's coverage unchecked, or a share compared
+    with the wrong limit."""
+    syncs = np.arange(0, 17) / BIN_F
+    demod = _binary_lockin(np.concatenate([np.arange(0, 129), [152]]), syncs, periods=1)
+    m = demod.measure()
+    assert m.stale is True and m.time_s == 152 / BIN_RATE
+    assert m.reason == ("one sample carries 100 % of the window's weight (a hole in the "
+                        "samples or fewer than 8 a window)")
+    whole = np.arange(0, 161)                    # window [144, 160] / 1024 s, its middle 152
+    _assert_exact(_binary_lockin(whole[whole != 152], syncs, periods=1).measure())
+    # samples 150 and 154 (x = 3/8, 5/8, Hann weight sin^2(3 pi / 8) = 0.854) each bridge
+    # 2.5 samples: 2.134 of the window's 7.637 (sample units, the 16 of a whole window's
+    # 8 less the three missing) = 28 %
+    m = _binary_lockin(whole[(whole < 151) | (whole > 153)], syncs, periods=1).measure()
+    assert m.stale is True and m.reason.startswith("one sample carries 28 %")
 
 
 def test_after_a_gap_the_first_whole_window_is_valid():
@@ -333,16 +357,20 @@ def test_after_a_gap_the_first_whole_window_is_valid():
 
 
 def test_a_first_window_may_start_stale_after_s_before_the_first_sample():
-    """Samples from 0.125 s, a 1/8 s window, stale after 1/16 s: the first valid window ends
-    at 0.1875 s (its start is stale_after_s before the first sample), with all 65 samples;
-    one sample earlier it is stale. Catches a strict limit, the limit counted after the first
-    sample or from the second one, and the first sample left out of the window."""
+    """Samples from 0.125 s, a 1/8 s window, stale after 1/64 s: the first valid window ends
+    at 0.234375 s (its start is stale_after_s before the first sample, where the Hann window
+    weighs little), with all 113 samples; one sample earlier it is stale. Catches a strict
+    limit, the limit counted after the first sample or from the second one, and the first
+    sample left out of the window. (With stale_after_s half the window, the first sample
+    would carry 2/3 of the window's weight: stale for that, see the next tests.)"""
     syncs = np.arange(0, 17) / BIN_F
-    m = _binary_lockin(np.arange(128, 193), syncs, periods=8).measure()
+    m = _binary_lockin(np.arange(128, 241), syncs, periods=8, stale_after_s=1 / 64).measure()
     _assert_exact(m)
-    assert m.samples == 65
-    m = _binary_lockin(np.arange(128, 192), syncs, periods=8).measure()
+    assert m.samples == 113
+    m = _binary_lockin(np.arange(128, 240), syncs, periods=8, stale_after_s=1 / 64).measure()
     assert m.stale is True and m.reason == "gap in the samples: waiting for a whole window"
+    m = _binary_lockin(np.arange(128, 193), syncs, periods=8).measure()
+    assert m.stale is True and m.reason.startswith("one sample carries 67 %")
 
 
 def test_a_first_window_half_a_sample_before_the_first_sample():

@@ -42,6 +42,8 @@ from feeder_model.dynamics.waveforms import TWO_PI
 
 #: Default longest gap between samples (s) before the measurement turns stale.
 DEFAULT_STALE_AFTER_S = 0.05
+#: No sample may carry more than 1/MAX_SAMPLE_SHARE of the lock-in window's Hann weight.
+MAX_SAMPLE_SHARE = 4.0
 #: Samples kept (s of stream) beyond the window, for late out-of-order messages.
 KEEP_S = 0.5
 
@@ -184,8 +186,16 @@ class StreamLockIn:
         dt = np.clip(np.diff(edges), 0.0, None)
         weight = w * dt
         total = weight.sum()
-        if not total > 0:
-            return StreamMeasurement(end, True, "no samples in the window")
+        # A hole shorter than stale_after_s can still be most of a short window (a one-period
+        # window at 50 Hz is 20 ms, the default stale_after_s 50 ms): the trapezoid across it
+        # would stand for motion no sample saw. With N samples evenly spread, the heaviest
+        # carries 2/N of the window's weight; one carrying more than 1/MAX_SAMPLE_SHARE means
+        # too few samples or a hole where the window weighs.
+        if not total > 0 or weight.max() > total / MAX_SAMPLE_SHARE:
+            share = 1.0 if not total > 0 else float(weight.max() / total)
+            return StreamMeasurement(
+                end, True, f"one sample carries {100 * share:.0f} % of the window's weight "
+                f"(a hole in the samples or fewer than {2 * MAX_SAMPLE_SHARE:g} a window)")
         rotation = np.exp(-1j * self._phase(tw, sync))
         zv = 2.0 * np.dot(weight, vw * rotation) / total
         zh = 2.0 * np.dot(weight, hw * rotation) / total
