@@ -52,6 +52,7 @@ declare -A TESTS=(
   [control/track_drive]="tests/test_track_drive.py"
   [control/raw_link]="tests/test_raw_link.py"
   [control/stream_health]="tests/test_raw_link.py"
+  [control/station_feeder]="tests/test_station_feeder.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -69,7 +70,7 @@ ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
        control/stream_lockin control/voltage_drive control/virtual_supply control/track_drive
-       control/raw_link control/stream_health)
+       control/raw_link control/stream_health control/station_feeder)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -98,7 +99,7 @@ for m in "${modules[@]}"; do
   # call (a module fixture of theirs may depend on a model fixture).
   case "$m" in
     control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
-    control/track_drive|control/raw_link|control/stream_health) ;;
+    control/track_drive|control/raw_link|control/stream_health|control/station_feeder) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
