@@ -6,7 +6,6 @@ bowl's parts are the feeder's load."""
 
 import dataclasses
 
-import numpy as np
 import pytest
 
 from feeder_model.control.station_feeder import MIN_FRACTION, StationFeeder
