@@ -314,3 +314,267 @@ def test_set_waveform_takes_the_new_force_at_once(bfv):
     other = TimeStepper(bfv, 5000.0, 49.0, magnet_force=325.0, phase_rad=math.pi)
     other.set_waveform("full_wave")
     assert other.sample().drive_force[0] == pytest.approx(325.0, rel=1e-12)
+
+
+# ---------------------------------------------------------------- issue 17: the module's mutants
+# Each test below names the one-line bug it catches; every reference is independent of the code
+# (a Gauss-Legendre quadrature, scipy's DOP853 at rtol 1e-11, a closed form or a hand value).
+
+def _hold_weights_by_quadrature(z):
+    """int_0^1 exp(z (1 - s)) L(s) ds for the Lagrange basis of s = 0, 1/2, 1, by 40-point
+    Gauss-Legendre: the integrand is entire, so for |z| <= 10 the rule is exact to rounding."""
+    x, w = np.polynomial.legendre.leggauss(40)
+    s, w = 0.5 * (x + 1.0), 0.5 * w
+    kernel = np.exp(z * (1.0 - s)) * w
+    return tuple(np.sum(kernel * basis) for basis in (2 * s * s - 3 * s + 1, 4 * s - 4 * s * s,
+                                                      2 * s * s - s))
+
+
+def test_quadratic_hold_weights_are_the_exact_integrals(bfv):
+    """The weights of u(0), u(h/2), u(h) in int_0^1 exp(z (1 - s)) u(s h) ds, for z = p h of
+    every mode of BFV at 40 Hz to 10 kHz (both branches: the series below |z| = 0.5, the closed
+    form above) and on either side of the switch, against a quadrature of the integral. Bug
+    caught: a wrong closed form (e^z - 2 instead of e^z - 1, (e^z - 1 + z) for J1, J2 times z^3
+    or divided by z times 3) that only runs for |p h| >= 0.5, i.e. below ~650 Hz for BFV's
+    52 Hz mode, where the 50-samples-a-period tests never go."""
+    from feeder_model.dynamics.time_domain import _quadratic_hold_weights
+    b = bfv.basis
+    poles = -b.damping * b.omega_n + 1j * b.omega_n * np.sqrt(1.0 - b.damping ** 2)
+    zs = [p / rate for p in poles for rate in (40.0, 80.0, 400.0, 650.0, 5000.0, 10_000.0)]
+    zs += [0.499j, 0.501j, -0.02 + 0.4999j, -0.02 + 0.5001j, -0.3 + 2.0j, -1.0 + 0.0j]
+    assert min(abs(z) for z in zs) < 0.05 and max(abs(z) for z in zs) > 2.0
+    for z in zs:
+        got = _quadratic_hold_weights(z)
+        want = _hold_weights_by_quadrature(z)
+        # the closed form cancels near |z| = 0.5: (e^z - 1 - z - z^2/2) / z^3 loses ~2 digits
+        assert np.max(np.abs(np.array(got) - np.array(want))) < 1e-12, z
+        # a constant force: the three weights sum to J0 = (e^z - 1) / z (hand integral)
+        assert sum(got) == pytest.approx((np.exp(z) - 1.0) / z, rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("rate", [80.0, 400.0])
+def test_modal_integrator_from_rest_is_exact_for_a_quadratic_force(bfv, rate):
+    """A force that is a quadratic in time, u = 325 N (t / 0.25 s)^2, is its own piecewise-
+    quadratic interpolant, so the modal recursion from rest (a fresh ModalIntegrator, as
+    tests/lab_data.py and the electromagnet use it) is exact at any step, even 80 or 400 samples
+    a second where |p h| > 0.5 (the hold weights' closed form): every output matches DOP853 to
+    1e-8 of its peak. Bugs caught: a fresh integrator without the zero force at sample 0 (None:
+    a TypeError), and a wrong closed form of the hold weights."""
+    from feeder_model.dynamics.time_domain import OUTPUT_ROWS, ModalIntegrator
+
+    def force_of_t(t):
+        return 325.0 * (t / 0.25) ** 2
+    n = int(round(0.25 * rate))
+    times = np.arange(1, n + 1) / rate
+    integrator = ModalIntegrator(bfv, rate)
+    parts = integrator.advance(force_of_t(times - 0.5 / rate), force_of_t(times))
+    rows = dict(zip(OUTPUT_ROWS, integrator.outputs(parts)))
+    ref = ode_reference(bfv, force_of_t, np.concatenate(([0.0], times)), max_step=2e-3)
+    names = {"zb": ("displacement", "zb"), "zp": ("displacement", "zp"),
+             "theta_p": ("displacement", "theta_p"),
+             "bowl_vertical": ("acceleration", "bowl_vertical"),
+             "base_tangential": ("acceleration", "base_tangential"),
+             "floor_torque": ("floor_force", "torque")}
+    for key, row in names.items():
+        assert np.max(np.abs(rows[row] - ref[key][1:])) < 1e-8 * np.max(np.abs(ref[key])), key
+
+
+def test_single_sample_advances_follow_the_ode(bfv):
+    """A live feeder advanced one sample per call (250 calls at 5 kHz, 49 Hz, 325 N) follows the
+    ODE of 325 cos(2 pi 49 t) from rest to 1e-5 of the peak (the hold's error at 100 samples a
+    period is ~1e-7). Bug caught: advance(1) indexing a second sample that is not there
+    (``n >= 1`` for ``n > 1``: IndexError), or the force history not carried between calls."""
+    stepper = TimeStepper(bfv, 5000.0, 49.0)
+    chunks = [stepper.advance(1) for _ in range(250)]
+    time = np.concatenate([c.time for c in chunks])
+    zp = np.concatenate([c.displacement["zp"] for c in chunks])
+    assert time == pytest.approx(np.arange(1, 251) / 5000.0, abs=1e-15)
+    ref = ode_reference(bfv, continuous_force("sine", 49.0, 325.0),
+                        np.concatenate(([0.0], time)), max_step=1 / (40 * 49.0))
+    assert np.max(np.abs(zp - ref["zp"][1:])) < 1e-5 * np.max(np.abs(ref["zp"]))
+
+
+def test_advance_ramps_the_force_linearly_to_the_new_value(bfv):
+    """advance(500, magnet_force=300) from 100 N at 5 kHz: the envelope is 100 + 200 t / 0.1 s
+    (hand), the force that envelope times cos(2 pi 49 t), and zp follows the ODE of that force
+    from rest to 1e-5 of its peak. Bug caught: the envelope going the wrong way
+    (a0 - (a1 - a0) t / T: 100 N down to -100 N while the stepper then reports 300 N)."""
+    stepper = TimeStepper(bfv, 5000.0, 49.0, magnet_force=100.0)
+    chunk = stepper.advance(500, magnet_force=300.0)
+    t = chunk.time
+    envelope = 100.0 + 200.0 * t / 0.1
+    assert chunk.drive_envelope == pytest.approx(envelope, abs=1e-9)
+    assert chunk.drive_force == pytest.approx(envelope * np.cos(2 * math.pi * 49.0 * t), abs=1e-9)
+    assert stepper.magnet_force_n == 300.0
+
+    def force_of_t(s):
+        return (100.0 + 2000.0 * s) * math.cos(2 * math.pi * 49.0 * s)
+    ref = ode_reference(bfv, force_of_t, np.concatenate(([0.0], t)), max_step=1 / (40 * 49.0))
+    zp = chunk.displacement["zp"]
+    assert np.max(np.abs(zp - ref["zp"][1:])) < 1e-5 * np.max(np.abs(ref["zp"]))
+
+
+def test_advance_program_takes_the_program_waveform_frequency_and_phase(bfv):
+    """A sine stepper driven by a half-wave program sweeping 40 -> 50 Hz over 0.1 s at 200 N:
+    after 250 samples (t = 0.05 s) the force is 200 max(0, cos phi)^2 with phi = 2 pi (40 t +
+    50 t^2) (the exact phase integral, by hand), the stepper has the half wave, 45 Hz, 200 N and
+    phase phi(0.05) mod 2 pi = pi / 4, and its current sample is at 0.05 s with force
+    200 cos(pi/4)^2 = 100 N. Bugs caught: the waveform switch dropped (set_waveform(None)),
+    the chunk's drive frequency lost (None), the stepper keeping the frequency of the sample
+    before the last (44.98 Hz) or the phase of the first new sample."""
+    from feeder_model.dynamics.waveforms import drive_program
+    program = drive_program("half_wave", None, 0.0, 0.0,
+                            schedule=[(0.0, 40.0, 200.0), (0.1, 50.0, 200.0)])
+    stepper = TimeStepper(bfv, 5000.0, 40.0, magnet_force=200.0)
+    chunk = stepper.advance_program(250, program)
+    t = chunk.time
+    phase = 2 * math.pi * (40.0 * t + 50.0 * t * t)
+    assert chunk.drive_force == pytest.approx(200.0 * np.maximum(np.cos(phase), 0.0) ** 2,
+                                              abs=1e-9)
+    assert chunk.drive_frequency == pytest.approx(40.0 + 100.0 * t, abs=1e-9)
+    assert stepper.waveform == "half_wave"
+    assert stepper.frequency_hz == pytest.approx(45.0, abs=1e-12)
+    assert stepper.magnet_force_n == pytest.approx(200.0, abs=1e-12)
+    assert stepper.phase_rad == pytest.approx(math.pi / 4, abs=1e-9)
+    now = stepper.sample()
+    assert now.time[0] == pytest.approx(0.05, abs=1e-15)
+    assert now.drive_force[0] == pytest.approx(100.0, abs=1e-9)
+    assert now.drive_frequency[0] == pytest.approx(45.0, abs=1e-12)
+
+
+def test_sample_is_the_current_sample(bfv):
+    """At rest at t = 0 the current sample has the force F cos(phase) (hand: 325 cos 1 N); after
+    advance(250) at 5 kHz it is at t = 0.05 s with the force 325 cos(1 + 2 pi 49 0.05) and the
+    same displacement as the last advanced sample. Bug caught: sample() without its time."""
+    stepper = TimeStepper(bfv, 5000.0, 49.0, phase_rad=1.0)
+    first = stepper.sample()
+    assert first.time[0] == 0.0 and len(first) == 1
+    assert first.drive_force[0] == pytest.approx(325.0 * math.cos(1.0), rel=1e-12)
+    assert first.displacement["zp"][0] == 0.0
+    chunk = stepper.advance(250)
+    now = stepper.sample()
+    assert now.time[0] == pytest.approx(0.05, abs=1e-15)
+    assert now.drive_force[0] == pytest.approx(325.0 * math.cos(1.0 + 2 * math.pi * 49 * 0.05),
+                                               abs=1e-9)
+    assert now.displacement["zp"][0] == chunk.displacement["zp"][-1]
+    assert now.drive_frequency[0] == 49.0 and now.drive_envelope[0] == 325.0
+
+
+def test_stepper_reports_the_model_in_force(bfv):
+    """``model`` is the model given, then the one swapped in (parts mass 10 kg). Bug caught: the
+    integrator not keeping its model (a front end reading ``stepper.model`` gets None)."""
+    stepper = TimeStepper(bfv, 5000.0, 49.0)
+    assert stepper.model is bfv
+    heavier = bfv.with_parameters(parts_mass=10.0)
+    stepper.set_model(heavier)
+    assert stepper.model is heavier and stepper.model.params.parts_mass == 10.0
+
+
+def test_peaks_from_a_start_time_and_after_the_end(bfv):
+    """peaks() of a 10 ms run at 10 kHz, 49 Hz: from t = 0 the drive force's peak is F cos 0 =
+    325 N (sample 0; no later sample reaches it); from 5 ms on, every peak is the ODE's over the
+    samples at t >= 5 ms (DOP853); after the end, the last sample alone (drive force
+    325 |cos(2 pi 49 0.01)|). Bugs caught: samples at exactly start_s left out (> for >=), the
+    after-the-end fallback broken (None mask, or no sample kept: an empty max), the floor
+    forces missing from the peaks."""
+    result = simulate(bfv, 0.01, 10_000.0, 49.0)
+    ref = ode_reference(bfv, continuous_force("sine", 49.0, 325.0), result.time,
+                        max_step=1 / (40 * 49.0))
+    assert result.peaks()["drive_force"] == 325.0
+    later = result.time >= 0.005
+    peaks = result.peaks(0.005)
+    for group, key, name in [("displacement", "zp", "zp"), ("displacement", "zb", "zb"),
+                             ("acceleration", "bowl_vertical", "bowl_vertical"),
+                             ("floor_force", "vertical", "floor_vertical"),
+                             ("floor_force", "torque", "floor_torque")]:
+        want = np.max(np.abs(ref[name][later]))
+        assert peaks[group][key] == pytest.approx(want, rel=1e-6), key
+    assert set(peaks["floor_force"]) == {"vertical", "tangential", "torque"}
+    end = result.peaks(1.0)
+    assert end["drive_force"] == pytest.approx(325.0 * abs(math.cos(2 * math.pi * 49 * 0.01)),
+                                               rel=1e-12)
+    assert end["floor_force"]["vertical"] == pytest.approx(abs(ref["floor_vertical"][-1]),
+                                                           rel=1e-6)
+    assert end["displacement"]["zp"] == pytest.approx(abs(ref["zp"][-1]), rel=1e-6)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(sample_rate_hz=2e7), "sample_rate_hz=20000000.0: above 1e+07 Hz"),
+    (dict(sample_rate_hz="fast"), "sample_rate_hz='fast': must be a number (Hz)"),
+    (dict(sample_rate_hz=-5.0), "sample_rate_hz=-5.0: must be positive and finite (Hz)"),
+    # cos: the drive frequency itself; 50 samples a period of 49 Hz = 2450 Hz
+    (dict(sample_rate_hz=90.0), "sample_rate_hz=90.0: below twice the highest significant "
+                                "harmonic of the sine drive (49 Hz, the drive frequency); use at "
+                                "least 2450 Hz (50 samples a period) for 1e-3 accuracy"),
+    # cos^2 = (1 + cos 2 phi) / 2: harmonic 2, 98 Hz; 50 samples a period = 4900 Hz
+    (dict(sample_rate_hz=150.0, waveform="full_wave"),
+     "sample_rate_hz=150.0: below twice the highest significant harmonic of the full_wave "
+     "drive (98 Hz, harmonic 2 of 49 Hz); use at least 4900 Hz (50 samples a period) for 1e-3 "
+     "accuracy"),
+])
+def test_sample_rate_refusals_name_the_unit_and_the_harmonic(bfv, kwargs, message):
+    """The whole one-line message of each refused sample rate: the unit is Hz, and the Nyquist
+    refusal names the harmonic that sets it. Bugs caught: a garbled unit ("HZ"), and the sine
+    drive's limit called "harmonic 1 of 49 Hz" while the full wave's is called "the drive
+    frequency" (the test for ``order == 1``)."""
+    args = dict(duration_s=1.0, sample_rate_hz=5000.0, frequency_hz=49.0)
+    args.update(kwargs)
+    with pytest.raises(SimulationError) as info:
+        simulate(bfv, **args)
+    assert str(info.value) == message
+
+
+@pytest.mark.parametrize("count", [2.5, True, "3", 0, -1, 20_000_001, np.float64(3.0)])
+def test_bad_sample_counts_are_refused_and_lose_nothing(bfv, count):
+    """advance and advance_program refuse a count that is not an integer in [1, 2e7] with one
+    line, and the stepper stays where it was (t = 0), so a following advance(np.int64(3)) lands
+    at 3 / 5000 s. Bug caught: the type test dropped (``and`` for ``or``): 2.5 would advance 2
+    samples, True one, "3" a TypeError."""
+    from feeder_model.dynamics.waveforms import drive_program
+    stepper = TimeStepper(bfv, 5000.0, 49.0)
+    message = f"n_samples={count!r}: must be an integer in [1, 20000000]"
+    with pytest.raises(SimulationError) as info:
+        stepper.advance(count)
+    assert str(info.value) == message
+    with pytest.raises(SimulationError) as info:
+        stepper.advance_program(count, drive_program("sine", 49.0, 325.0))
+    assert str(info.value) == message
+    assert stepper.time_s == 0.0
+    stepper.advance(np.int64(3))
+    assert stepper.time_s == pytest.approx(3 / 5000.0, abs=1e-15)
+
+
+def test_a_run_of_exactly_the_sample_limit_is_accepted(bfv, monkeypatch):
+    """The limit is inclusive ("more than MAX_SAMPLES" is refused): with the limit lowered to 101,
+    20 ms at 5 kHz (t = 0 ... 0.02 s, 101 samples) runs and 20.2 ms (102) is refused naming the
+    count. Bug caught: ``>=`` for ``>`` (a run of exactly the limit refused)."""
+    import feeder_model.dynamics.time_domain as time_domain
+    monkeypatch.setattr(time_domain, "MAX_SAMPLES", 101)
+    assert len(simulate(bfv, 0.02, 5000.0, 49.0)) == 101
+    with pytest.raises(SimulationError, match=r"^duration_s=0.0202, sample_rate_hz=5000.0: 102 "
+                                              r"samples, more than 101;"):
+        simulate(bfv, 0.0202, 5000.0, 49.0)
+
+
+def test_simulate_schedule_starts_on_its_first_row_and_keeps_its_settings(bfv):
+    """A schedule sweeping 40 -> 50 Hz over 0.1 s at 200 N, run for 50 ms at 5 kHz: the drive
+    frequency is 40 + 100 t Hz at every sample, sample 0 included (40 Hz, 200 N, force 200 N),
+    zp follows the ODE of 200 cos(2 pi (40 t + 50 t^2)) to 1e-5 of its peak, and the result
+    keeps its sample rate; a 20 ms soft start keeps its ramp_s and its envelope 325 t / 0.02 s.
+    Bugs caught: the first sample's frequency taken at t = 1 s (50 Hz), the chunks' frequency
+    lost (nan), the result's sample_rate_hz or ramp_s dropped (None)."""
+    result = simulate(bfv, 0.05, 5000.0, None, schedule=[(0.0, 40.0, 200.0), (0.1, 50.0, 200.0)])
+    t = result.time
+    assert result.drive_frequency == pytest.approx(40.0 + 100.0 * t, abs=1e-9)
+    assert result.drive_frequency[0] == 40.0 and result.drive_envelope[0] == 200.0
+    assert result.drive_force[0] == 200.0
+    assert result.sample_rate_hz == 5000.0 and result.ramp_s == 0.0
+
+    def force_of_t(s):
+        return 200.0 * math.cos(2 * math.pi * (40.0 * s + 50.0 * s * s))
+    ref = ode_reference(bfv, force_of_t, t, max_step=1 / (40 * 50.0))
+    assert np.max(np.abs(result.displacement["zp"] - ref["zp"])) < 1e-5 * np.max(np.abs(ref["zp"]))
+    ramped = simulate(bfv, 0.03, 5000.0, 49.0, ramp_s=0.02)
+    assert ramped.ramp_s == 0.02 and ramped.sample_rate_hz == 5000.0
+    assert ramped.drive_envelope == pytest.approx(325.0 * np.minimum(ramped.time / 0.02, 1.0),
+                                                  abs=1e-9)
