@@ -415,31 +415,35 @@ def test_advance_ramps_the_force_linearly_to_the_new_value(bfv):
 
 
 def test_advance_program_takes_the_program_waveform_frequency_and_phase(bfv):
-    """A sine stepper driven by a half-wave program sweeping 40 -> 50 Hz over 0.1 s at 200 N:
-    after 250 samples (t = 0.05 s) the force is 200 max(0, cos phi)^2 with phi = 2 pi (40 t +
-    50 t^2) (the exact phase integral, by hand), the stepper has the half wave, 45 Hz, 200 N and
-    phase phi(0.05) mod 2 pi = pi / 4, and its current sample is at 0.05 s with force
-    200 cos(pi/4)^2 = 100 N. Bugs caught: the waveform switch dropped (set_waveform(None)),
-    the chunk's drive frequency lost (None), the stepper keeping the frequency of the sample
-    before the last (44.98 Hz) or the phase of the first new sample."""
+    """A sine stepper driven by a half-wave program sweeping 40 -> 50 Hz and 200 -> 300 N over
+    0.1 s: after 250 samples (t = 0.05 s) the force is (200 + 1000 t) max(0, cos phi)^2 with
+    phi = 2 pi (40 t + 50 t^2) (the exact phase integral, by hand), the stepper has the half
+    wave, 45 Hz, 250 N and phase phi(0.05) mod 2 pi = pi / 4, and its current sample is at
+    0.05 s with force 250 cos(pi/4)^2 = 125 N. Bugs caught: the waveform switch dropped
+    (set_waveform(None)), the chunk's drive frequency lost (None), the stepper keeping the
+    frequency of the sample before the last (44.98 Hz), the envelope of the last midpoint
+    (249.9 N) or the phase of the first new sample."""
     from feeder_model.dynamics.waveforms import drive_program
     program = drive_program("half_wave", None, 0.0, 0.0,
-                            schedule=[(0.0, 40.0, 200.0), (0.1, 50.0, 200.0)])
+                            schedule=[(0.0, 40.0, 200.0), (0.1, 50.0, 300.0)])
     stepper = TimeStepper(bfv, 5000.0, 40.0, magnet_force=200.0)
     chunk = stepper.advance_program(250, program)
     t = chunk.time
     phase = 2 * math.pi * (40.0 * t + 50.0 * t * t)
-    assert chunk.drive_force == pytest.approx(200.0 * np.maximum(np.cos(phase), 0.0) ** 2,
+    envelope = 200.0 + 1000.0 * t
+    assert chunk.drive_force == pytest.approx(envelope * np.maximum(np.cos(phase), 0.0) ** 2,
                                               abs=1e-9)
+    assert chunk.drive_envelope == pytest.approx(envelope, abs=1e-9)
     assert chunk.drive_frequency == pytest.approx(40.0 + 100.0 * t, abs=1e-9)
     assert stepper.waveform == "half_wave"
     assert stepper.frequency_hz == pytest.approx(45.0, abs=1e-12)
-    assert stepper.magnet_force_n == pytest.approx(200.0, abs=1e-12)
+    assert stepper.magnet_force_n == pytest.approx(250.0, abs=1e-9)
     assert stepper.phase_rad == pytest.approx(math.pi / 4, abs=1e-9)
     now = stepper.sample()
     assert now.time[0] == pytest.approx(0.05, abs=1e-15)
-    assert now.drive_force[0] == pytest.approx(100.0, abs=1e-9)
+    assert now.drive_force[0] == pytest.approx(125.0, abs=1e-9)
     assert now.drive_frequency[0] == pytest.approx(45.0, abs=1e-12)
+    assert now.drive_envelope[0] == pytest.approx(250.0, abs=1e-9)
 
 
 def test_sample_is_the_current_sample(bfv):
@@ -547,13 +551,18 @@ def test_bad_sample_counts_are_refused_and_lose_nothing(bfv, count):
 def test_a_run_of_exactly_the_sample_limit_is_accepted(bfv, monkeypatch):
     """The limit is inclusive ("more than MAX_SAMPLES" is refused): with the limit lowered to 101,
     20 ms at 5 kHz (t = 0 ... 0.02 s, 101 samples) runs and 20.2 ms (102) is refused naming the
-    count. Bug caught: ``>=`` for ``>`` (a run of exactly the limit refused)."""
+    count; a stepper advances 101 samples at once and refuses 102. Bug caught: ``>=`` for ``>``
+    (a run or an advance of exactly the limit refused)."""
     import feeder_model.dynamics.time_domain as time_domain
     monkeypatch.setattr(time_domain, "MAX_SAMPLES", 101)
     assert len(simulate(bfv, 0.02, 5000.0, 49.0)) == 101
     with pytest.raises(SimulationError, match=r"^duration_s=0.0202, sample_rate_hz=5000.0: 102 "
                                               r"samples, more than 101;"):
         simulate(bfv, 0.0202, 5000.0, 49.0)
+    stepper = TimeStepper(bfv, 5000.0, 49.0)
+    assert len(stepper.advance(101)) == 101
+    with pytest.raises(SimulationError, match=r"^n_samples=102: must be an integer in \[1, 101\]$"):
+        stepper.advance(102)
 
 
 def test_simulate_schedule_starts_on_its_first_row_and_keeps_its_settings(bfv):
@@ -578,3 +587,80 @@ def test_simulate_schedule_starts_on_its_first_row_and_keeps_its_settings(bfv):
     assert ramped.ramp_s == 0.02 and ramped.sample_rate_hz == 5000.0
     assert ramped.drive_envelope == pytest.approx(325.0 * np.minimum(ramped.time / 0.02, 1.0),
                                                   abs=1e-9)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(duration_s=2e6), "duration_s=2000000.0: above 1e+06 s"),
+    (dict(duration_s=float(np.nextafter(1e6, np.inf))),
+     f"duration_s={float(np.nextafter(1e6, np.inf))!r}: above 1e+06 s"),
+    (dict(duration_s="long"), "duration_s='long': must be a number (s)"),
+    (dict(duration_s=True), "duration_s=True: must be a number (s)"),
+    (dict(sample_rate_hz=True), "sample_rate_hz=True: must be a number (Hz)"),
+    (dict(sample_rate_hz=float(np.nextafter(1e7, np.inf))),
+     f"sample_rate_hz={float(np.nextafter(1e7, np.inf))!r}: above 1e+07 Hz"),
+    # exactly 1e6 s passes the duration check and is refused for its sample count instead
+    (dict(duration_s=1e6, sample_rate_hz=100.0), "duration_s=1000000.0, sample_rate_hz=100.0: "
+                                                 "100000001 samples, more than 20000000; shorten "
+                                                 "the run or lower the rate"),
+    (dict(sample_rate_hz=97.9), "sample_rate_hz=97.9: below twice the highest significant "
+                                "harmonic of the sine drive (49 Hz, the drive frequency); use at "
+                                "least 2450 Hz (50 samples a period) for 1e-3 accuracy"),
+    (dict(magnet_force=-5.0), "magnet_force_n=-5.0: must be positive or 0 (drive off)"),
+])
+def test_duration_and_rate_limits_are_inclusive_and_named(bfv, kwargs, message):
+    """Each bound of a run, on its edge: a duration above 1e6 s or a rate one ulp above 1e7 Hz
+    is refused with its unit, exactly 1e6 s is not (it fails on its sample count), True is not
+    a number, a rate just under twice the drive frequency is refused, and a negative magnet
+    force is one SimulationError with the drive check's reason. Bugs caught: a wrong unit, a
+    bound made exclusive or moved, a bool taken for 1, the drive check's message lost."""
+    args = dict(duration_s=1.0, sample_rate_hz=5000.0, frequency_hz=49.0)
+    args.update(kwargs)
+    with pytest.raises(SimulationError) as info:
+        simulate(bfv, **args)
+    assert str(info.value) == message
+
+
+def test_rate_and_force_at_their_limits_are_accepted(bfv):
+    """The accepted edges: 1e7 Hz exactly (as float), an integer rate, a rate of exactly twice
+    the drive frequency (98 Hz for 49 Hz: 50 ms is samples 0 ... 4), and an explicit magnet
+    force (100 N: the force at t = 0 is 100 cos 0 = 100 N, not the model's 325 N). Bugs caught:
+    ``>=`` for ``>`` in the rate or Nyquist checks, the magnet_force argument ignored."""
+    from feeder_model.dynamics.time_domain import check_sample_rate
+    assert check_sample_rate(1e7) == 1e7
+    rate = check_sample_rate(np.int64(5000))
+    assert rate == 5000.0 and type(rate) is float
+    assert len(simulate(bfv, 0.05, 98.0, 49.0)) == 5
+    result = simulate(bfv, 0.01, 5000.0, 49.0, magnet_force=100.0)
+    assert result.drive_force[0] == 100.0 and np.all(result.drive_envelope == 100.0)
+
+
+def test_stepper_refuses_a_drive_change_it_cannot_sample(bfv):
+    """A stepper at 200 Hz driving 49 Hz refuses to ramp to 120 Hz (twice 120 Hz is above its
+    rate: the check uses the higher of the two frequencies) and a negative frequency, and stays
+    at t = 0 and 49 Hz. Bugs caught: the Nyquist check on the lower end of the ramp, or on the
+    old frequency only; the new frequency not checked."""
+    from feeder_model.core.errors import DriveCommandError
+    stepper = TimeStepper(bfv, 200.0, 49.0)
+    with pytest.raises(SimulationError) as info:
+        stepper.advance(10, frequency_hz=120.0)
+    assert str(info.value).startswith("sample_rate_hz=200.0: below twice the highest "
+                                      "significant harmonic of the sine drive (120 Hz,")
+    with pytest.raises(DriveCommandError, match=r"^frequency_hz=-3.0: must be positive"):
+        stepper.advance(10, frequency_hz=-3.0)
+    with pytest.raises(DriveCommandError, match=r"^magnet_force_n=-1.0: must be positive"):
+        stepper.advance(10, magnet_force=-1.0)
+    assert stepper.time_s == 0.0 and stepper.frequency_hz == 49.0
+    assert stepper.magnet_force_n == 325.0
+
+
+def test_progress_is_reported_after_each_chunk(bfv):
+    """A run of 2 s at 10 kHz (20 001 samples, more than one chunk) calls progress with the
+    samples done after each chunk and the total: (1 + CHUNK, 20001), then (20001, 20001).
+    Bugs caught: progress not called, called with a wrong count or total, or a chunk lost."""
+    from feeder_model.dynamics.time_domain import CHUNK
+    assert CHUNK < 20_000
+    calls = []
+    result = simulate(bfv, 2.0, 10_000.0, 49.0, progress=lambda done, total: calls.append(
+        (done, total)))
+    assert calls == [(1 + CHUNK, 20_001), (20_001, 20_001)]
+    assert len(result) == 20_001 and result.time[-1] == 2.0
