@@ -38,6 +38,8 @@ declare -A TESTS=(
   [core/drive]="tests/test_drive_limits.py tests/test_model_physics.py tests/test_phases_and_outputs.py"
   [conveying/track]="tests/test_conveying.py"
   [conveying/solver]="tests/test_conveying.py"
+  [conveying/fixed_step]="tests/test_conveying.py"
+  [core/parameters]="tests/test_parameters.py"
   [dynamics/waveforms]="tests/test_waveforms.py tests/test_periodic.py"
   [dynamics/periodic]="tests/test_periodic.py"
   [dynamics/time_domain]="tests/test_time_domain.py"
@@ -66,7 +68,8 @@ declare -A SELECT=(
   [dynamics/time_domain]="not schedule_sweep_matches_ode"
   [control/controller]="not frequency_tracking_does_not_need_the_load_estimate"
 )
-ORDER=(core/outputs core/matrices core/modal core/drive conveying/track dynamics/waveforms
+ORDER=(core/outputs core/matrices core/modal core/drive core/parameters conveying/track
+       conveying/fixed_step dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
        control/stream_lockin control/voltage_drive control/virtual_supply control/track_drive
