@@ -10,7 +10,10 @@ one-period flight of the plastic bouncing ball; dimensional analysis; mirror sym
 from __future__ import annotations
 
 import cmath
+import dataclasses
+import json
 import math
+from fractions import Fraction
 
 import pytest
 from scipy.optimize import brentq
@@ -523,3 +526,261 @@ def test_onset_factors_of_small_limits_and_amplitudes():
     tiny = onsets(50.0, 0.0, 1e-6, 3.0, 0.5)
     assert tiny.hop == pytest.approx(G * math.cos(a) / (w2 * 1e-6), rel=1e-12)
     assert tiny.hop == pytest.approx(99.25, rel=1e-3)
+
+
+# ----------------------------------------------------------------------------- the solver's parts
+# The helpers of the event-driven solver against hand values and closed forms: each of them
+# is exact by construction, so a plausible slip in one (an operator, a coefficient, an index)
+# moves the velocities above by less than their tolerances but fails here.
+def exact_series(d):
+    """``(d^2/2 - 1 + cos d, d - sin d, 1 - cos d, sin d)`` from their Taylor series summed in
+    exact rational arithmetic (the float ``d`` taken exactly), rounded once at the end."""
+    x = Fraction(d)
+    c4 = s3 = c2 = sd = Fraction(0)
+    term = x   # x^n / n!, n = 1, 2, ...
+    for n in range(1, 80):
+        sign = -1 if (n // 2) % 2 else 1   # (-1)^k of the term x^(2k) or x^(2k+1)
+        if n % 2:   # sin x = sum (-1)^k x^(2k+1) / (2k+1)!; x - sin x from k = 1
+            sd += sign * term
+            if n >= 3:
+                s3 -= sign * term
+        else:       # 1 - cos x = -sum_{k>=1} (-1)^k x^(2k) / (2k)!; the c4 form from k = 2
+            c2 -= sign * term
+            if n >= 4:
+                c4 += sign * term
+        term = term * x / (n + 1)
+    return float(c4), float(s3), float(c2), float(sd)
+
+
+def assert_relative(got, expected, rel):
+    assert abs(got - expected) <= rel * abs(expected), (got, expected)
+
+
+@pytest.mark.parametrize("d", [0.0, 1e-8, 1e-4, 0.01, 0.1, 0.15, 0.19, 0.199, 0.1999999, 0.2,
+                               math.nextafter(0.2, 1.0), 0.201, 0.25, 0.5, 0.9, 1.0, 1.19,
+                               1.2, 1.21, 2.0, 3.0, 5.0])
+def test_closed_form_terms_match_their_exact_series(d):
+    # The phases' closed form uses (d^2/2 - 1 + cos d, d - sin d, 1 - cos d, sin d); below
+    # d = 0.2 the first two come from a truncated series (no cancellation), above it from
+    # sin/cos. Both must agree with the exact series to 1e-12 relative on either side of the
+    # branch point and at the series' edge. Bugs caught: a wrong series coefficient (1/25,
+    # 1/721, 1/40321, ... or a + for a -), the branch point moved up (the truncated series at
+    # d = 1 is 5e-8 off), a term dropped from the direct form.
+    got = conveying._c4_s3(d)
+    expected = exact_series(d)
+    for value, reference in zip(got, expected):
+        assert_relative(value, reference, 1e-12)
+
+
+def test_normal_force_of_a_part_in_contact():
+    # N = m (g cos a + u_n''), u_n = Re(n e^{i tau}) g / w^2, so N / (m g) = cos a - Re(n e^{i tau})
+    # (hand values at four phases of an out-of-phase normal motion). Bugs caught: the track's
+    # acceleration added instead of subtracted, the phase with the wrong sign or doubled.
+    a = math.radians(3.0)
+    n = 0.8 * cmath.exp(0.6j)
+    track = conveying._Track(0.3, n, math.sin(a), math.cos(a), 0.4, 0.5, 0.2)
+    for phase in (0.5, 1.1, 2.5, 4.0):
+        assert track.normal_force(phase) == pytest.approx(
+            math.cos(a) - 0.8 * math.cos(phase + 0.6), rel=1e-14, abs=1e-15)
+
+
+def section(v, h=0.0, h1=0.0, s=0.0, times=(0.0, 0.0, 0.0), mode=conveying._FLIGHT):
+    """A Poincare-section record (mode, sigma, s, s', h, h', t_flight, t_slide, t_back)."""
+    return (mode, 0, s, v, h, h1) + tuple(times)
+
+
+def test_section_distance_is_the_sum_of_the_state_differences():
+    # |ds'| + |dh| + |dh'| by hand (0.5 + 0.25 + 2.0). Bug caught: a difference subtracted
+    # (states differing only in their normal velocity called a repeat).
+    assert conveying._distance(section(1.0, 2.0, 3.0), section(0.5, 2.25, 1.0)) == 2.75
+    assert conveying._distance(section(1.0, 2.0, 3.0), section(1.0, 2.0, 5.0)) == 2.0
+
+
+def test_averages_over_a_two_period_orbit_by_hand():
+    # Section k holds the part's position at it and the times spent in flight, sliding and
+    # sliding back in the period ending there; from section 1 to section 3 (two periods,
+    # 4 pi): velocity (4 - 1) / 4 pi, fractions of sections 2 and 3 only. Bugs caught: the
+    # span starting a section early or ending one late, the period multiplied where it
+    # divides.
+    records = [section(0.0, s=0.0, times=(0.1, 0.2, 0.05)),
+               section(0.0, s=1.0, times=(0.3, 0.4, 0.1)),
+               section(0.0, s=2.5, times=(0.5, 0.25, 0.125)),
+               section(0.0, s=4.0, times=(0.75, 0.5, 0.25)),
+               section(0.0, s=9.0, times=(1.0, 1.0, 1.0))]
+    total = 4 * math.pi
+    assert conveying._averages(records, 1, 2) == pytest.approx(
+        (3.0 / total, 1.25 / total, 0.75 / total, 0.375 / total, 2, 1), rel=1e-15)
+
+
+def converging(*values):
+    return [section(v) for v in values]
+
+
+def test_a_repeat_still_closing_in_on_a_shorter_period_is_recognised():
+    # _still_converging(records, k, p): a repeat after p periods is a transient if, for a q
+    # dividing p, the q-distance at k shrank below half of what it was p periods earlier.
+    # Oscillating approach to a period-1 orbit with multiplier -0.6 (1-distance shrinks by
+    # 0.36 every 2 periods): a 2-repeat at k = 4 (and already at k = 3, the first k with
+    # p + q records before it) is still converging. Bugs caught: q = 1 left out of the
+    # divisors, every q skipped, the earlier distance taken one section later (ratio 0.6 >
+    # 1/2: missed), a comparison needing one record more than there is, the answer inverted.
+    records = converging(*[(-0.6) ** i for i in range(5)])
+    assert conveying._still_converging(records, 4, 2) is True
+    assert conveying._still_converging(records[:4], 3, 2) is True
+    # Closing in on period 3 over a 9-repeat: 3 divides 9, 2 (between them) does not.
+    # Bug caught: the search stopping at the first non-divisor.
+    phases = {1: 3.0, 2: 5.0}
+    records = converging(*[phases.get(i % 3, 0.5 ** (i // 3)) for i in range(13)])
+    assert conveying._still_converging(records, 12, 9) is True
+
+
+def test_a_true_or_an_untestable_repeat_is_not_still_converging():
+    # A period-2 orbit keeps its 1-distance (0.25 then 0.25); a standstill keeps a zero
+    # distance (nothing shrank); a 3-repeat whose 2-distance shrank is not closing in on
+    # period 2 (2 does not divide 3); a 4-repeat at k = 4 has no record p + q sections back
+    # to compare with. Bugs caught: 0.5 / before for 0.5 * before, <= (a standstill called
+    # converging: a steady state of zero distances never accepted), non-divisors tested,
+    # records read from the end of the list by a negative index.
+    period_two = converging(0.25, 0.5, 0.25, 0.5, 0.25)
+    assert conveying._still_converging(period_two, 4, 2) is False
+    standstill = converging(0.5, 0.5, 0.5, 0.5, 0.5)
+    assert conveying._still_converging(standstill, 4, 2) is False
+    not_a_divisor = converging(0.0, 1.0, 2.0, 1.9, 1.0, 2.0)
+    assert conveying._still_converging(not_a_divisor, 5, 3) is False
+    too_early = converging(0.0, 5.0, 0.125, 1.0, 0.0)
+    assert conveying._still_converging(too_early, 4, 4) is False
+
+
+def still_track(alpha_deg=0.0, n=0.0, mu=0.5, e=0.5):
+    """A track (units g / w^2) with no tangential motion and normal motion ``n`` at angle
+    alpha, mu_s = mu_k = mu."""
+    a = math.radians(alpha_deg)
+    return conveying._Track(0.0, n, math.sin(a), math.cos(a), mu, mu, e)
+
+
+def test_landing_impulse_by_hand():
+    # Newton: rebound h' = -e v_n; Coulomb-bounded tangential impulse mu_k (1 + e) |v_n|,
+    # never reversing the slide. Level still track, mu_k = 0.5:
+    # e = 0.5, s' = 1.0, v_n = -0.5: rebound 0.25 (a flight of 0.5 rad), s' = 1 - 0.375;
+    # e = 0, s' = +-0.5, v_n = -0.25: slide on at s' = +-0.375 in contact (h = h' = 0);
+    # e = 0, s' = 0.1, v_n = -0.5: the impulse 0.25 stops the part: stuck, at rest;
+    # a touch while moving away from the track (h' = +0.25) exchanges no impulse.
+    # Bugs caught: the approach velocity clipped at 1 instead of 0, a part at s' = 1 exactly
+    # taken as at rest, the slide's sign from s' > 1, a part in contact left with h or h' of
+    # 1 (its runaway test and section states shifted).
+    bouncy, plastic = still_track(e=0.5), still_track(e=0.0)
+    mode, _, s1, h, h1 = conveying._land(bouncy, 0.3, 1.0, -0.5)
+    assert (mode, s1, h, h1) == (conveying._FLIGHT, 0.625, 0.0, 0.25)
+    assert conveying._land(plastic, 0.3, 0.5, -0.25) == (conveying._SLIDE, 1, 0.375, 0.0, 0.0)
+    assert conveying._land(plastic, 0.3, -0.5, -0.25) == (conveying._SLIDE, -1, -0.375, 0.0,
+                                                          0.0)
+    assert conveying._land(plastic, 0.3, 0.1, -0.5) == (conveying._STICK, 0, 0.0, 0.0, 0.0)
+    assert conveying._land(bouncy, 0.3, 0.5, 0.25) == (conveying._SLIDE, 1, 0.5, 0.0, 0.0)
+
+
+def test_chatter_ends_below_the_chatter_phase():
+    # On a track without normal motion a rebound at h' = r flies for exactly 2 r / cos(a)
+    # (ballistic under g cos a). A rebound that would fly for less than CHATTER_PHASE ends
+    # the chatter (the part slides on in contact), one that flies for 1.1 CHATTER_PHASE (or
+    # exactly CHATTER_PHASE: "less than") flies. Bugs caught: the flight time from 3 r, from
+    # 2 / r, or with N in the denominator; the test made only above N = m g; <= for <.
+    chatter = conveying.CHATTER_PHASE
+    incline = still_track(alpha_deg=30.0, e=0.5)
+    ca = math.cos(math.radians(30.0))
+    for flight, expected in ((0.9, conveying._SLIDE), (1.1, conveying._FLIGHT)):
+        v_normal = -flight * chatter * ca   # rebound e |v| = flight * chatter * ca / 2
+        mode, _, s1, h, h1 = conveying._land(incline, 1.0, 0.25, v_normal)
+        assert mode == expected, flight
+        assert h1 == (0.0 if expected == conveying._SLIDE else pytest.approx(-0.5 * v_normal))
+    level = still_track(e=0.5)
+    assert conveying._land(level, 1.0, 0.25, -chatter)[0] == conveying._FLIGHT
+
+
+def test_plastic_landing_at_zero_and_at_negative_normal_force():
+    # Gamma = 1 exactly (n = 1, level track): at phase 0 N = m g (1 - cos tau) touches 0 and
+    # is positive on both sides: a plastic landing then stays on the track, sliding on. At
+    # Gamma = 2, phase 0, N = -m g: the track falls away faster than g and the part leaves it
+    # at once, keeping its tangential velocity after the impulse (0.75 - 0.5 * 0.5).
+    # Bugs caught: a landing with no rebound sent into flight when N = 0 (an endless loop of
+    # zero-length flights), the falling track missed when the part still slides.
+    touching = still_track(n=1.0, e=0.0)
+    assert conveying._land(touching, 0.0, 0.5, -0.25) == (conveying._SLIDE, 1, 0.375, 0.0, 0.0)
+    falling = still_track(n=2.0, e=0.0)
+    mode, _, s1, h, h1 = conveying._land(falling, 0.0, 0.75, -0.5)
+    assert (mode, s1, h, h1) == (conveying._FLIGHT, 0.5, 0.0, 0.0)
+
+
+# ----------------------------------------------------------------------------- the feeder's track
+def without(*keys):
+    """BFV's parameters without the given keys."""
+    mapping = feeder_model.load("bfv").params.to_mapping()
+    for key in keys:
+        del mapping[key]
+    return feeder_model.FeederModel.from_mapping(mapping).params
+
+
+def test_track_parameters_defaults_of_the_params_reference():
+    # The params reference: track_angle_deg "default 0, level", static_friction_coefficient
+    # "default friction_coefficient", restitution "(default 0)"; given values pass through.
+    # Bugs caught: a default of 1 (a 1 deg track, a fully elastic landing), None passed on
+    # (convey then refuses track_angle_deg=None), mu_s left unset.
+    bare = conveying.track_parameters(
+        without("track_angle_deg", "static_friction_coefficient", "restitution"))
+    assert bare == conveying.TrackParameters(radius=0.1605, angle_deg=0.0, friction=0.4,
+                                             static_friction=0.4, restitution=0.0,
+                                             part_pitch=0.025)
+    p = feeder_model.load("bfv").params
+    given = conveying.track_parameters(p)
+    assert (given.angle_deg, given.static_friction, given.restitution) == (
+        p.track_angle_deg, p.static_friction_coefficient, p.restitution) == (3.0, 0.5, 0.2)
+
+
+@pytest.mark.parametrize("key, unit", [("part_pitch", ", m"), ("friction_coefficient", "")])
+def test_missing_track_key_message_names_key_description_and_unit(key, unit):
+    # One line: the key, what it is with its unit (none for a dimensionless coefficient), how
+    # to set it. Bugs caught: the unit dropped, "None" or a stray ", " in the text.
+    from feeder_model.core.parameters import SPECS_BY_NAME
+    with pytest.raises(ConveyingError) as error:
+        conveying.track_parameters(without(key))
+    assert str(error.value) == (
+        f"{key}: missing, required for conveying ({SPECS_BY_NAME[key].description}{unit}); "
+        f"set it in the params file or with --set {key}=VALUE")
+
+
+def test_convey_feeder_reports_its_drive_and_passes_max_cycles_on():
+    # The FeedResult names the drive it was computed at (the requested frequency and force,
+    # the preset's 325 N by default), and max_cycles bounds the periods simulated: transient
+    # plus period cycles of a run capped at 4 cannot exceed 4 (BFV at 52 Hz hops for 30
+    # cycles before a period-7 orbit at the default cap). Bugs caught: the drive fields left
+    # empty, max_cycles dropped on the way to convey (the node's bounded answer time lost).
+    model = feeder_model.load("bfv")
+    feed = conveying.convey_feeder(model, 45.0, 100.0)
+    assert (feed.frequency_hz, feed.magnet_force_n) == (45.0, 100.0)
+    assert (feed.to_dict()["frequency_hz"], feed.to_dict()["magnet_force_n"]) == (45.0, 100.0)
+    assert conveying.convey_feeder(model, 45.0).magnet_force_n == 325.0
+    capped = conveying.convey_feeder(model, 52.0, max_cycles=4).conveying
+    assert capped.transient_cycles + capped.period_cycles <= 4
+
+
+def test_conveying_result_json_has_every_field_with_its_unit():
+    # The JSON form: one key per dataclass field, named with its SI unit where it has one
+    # (mean_velocity_m_s, mean_acceleration_m_s2), the values unchanged; a runaway's velocity
+    # is JSON null and its acceleration a number. Bugs caught: a key misspelt or renamed
+    # (the CLI's and the node's consumers read these names).
+    result = conveying.ConveyingResult(
+        frequency_hz=50.0, mean_velocity=0.0125, regime="hopping", throw_number=1.5,
+        flight_fraction=0.25, slide_fraction=0.5, backward_slide_fraction=0.125,
+        period_cycles=2, transient_cycles=7)
+    units = {"mean_velocity": "mean_velocity_m_s", "mean_acceleration": "mean_acceleration_m_s2"}
+    expected = {units.get(f.name, f.name): getattr(result, f.name)
+                for f in dataclasses.fields(result)}
+    assert result.to_dict() == expected
+    assert expected == {"frequency_hz": 50.0, "mean_velocity_m_s": 0.0125, "regime": "hopping",
+                        "throw_number": 1.5, "flight_fraction": 0.25, "slide_fraction": 0.5,
+                        "backward_slide_fraction": 0.125, "period_cycles": 2,
+                        "transient_cycles": 7, "mean_acceleration_m_s2": None}
+    runaway = dataclasses.replace(result, mean_velocity=None, regime="runaway",
+                                  period_cycles=0, mean_acceleration=-1.25)
+    text = json.loads(json.dumps(runaway.to_dict()))
+    assert text["mean_velocity_m_s"] is None and text["mean_acceleration_m_s2"] == -1.25
+    assert text["regime"] == "runaway"
