@@ -784,3 +784,205 @@ def test_conveying_result_json_has_every_field_with_its_unit():
     text = json.loads(json.dumps(runaway.to_dict()))
     assert text["mean_velocity_m_s"] is None and text["mean_acceleration_m_s2"] == -1.25
     assert text["regime"] == "runaway"
+
+
+# ----------------------------------------------------------------------------- messages and limits
+@pytest.mark.parametrize("changes, message", [
+    (dict(track_angle_deg="3"), "track_angle_deg='3': must be a number, got str"),
+    (dict(friction=10 ** 400), f"friction={10 ** 400!r}: too large to be a number"),
+    (dict(frequency_hz=math.nan), "frequency_hz=nan: must be finite"),
+    (dict(track_angle_deg=31.0), "track_angle_deg=31.0: must be in [-30, 30]"),
+    (dict(friction=0.0), "friction=0.0: must be in (0, 1e+06]"),
+    (dict(restitution=1.0), "restitution=1.0: must be in [0, 1)"),
+    (dict(vertical="1e-4"), "vertical='1e-4': must be a complex amplitude (m), got str"),
+    (dict(vertical=10 ** 400), f"vertical={10 ** 400!r}: must be a complex amplitude (m)"),
+    (dict(tangential=complex(math.nan, 0)), "tangential=(nan+0j): must be finite"),
+    # (2 pi 50 Hz)^2 * 1 m / g = 1.01e4 g on a level track (along = x, normal = z)
+    (dict(tangential=1.0), "tangential=1.0: track acceleration 1.01e+04 g is beyond the "
+                           "model's range (<= 1000 g)"),
+    (dict(vertical=1.0), "vertical=1.0: track acceleration 1.01e+04 g is beyond the model's "
+                         "range (<= 1000 g)"),
+])
+def test_bad_value_messages_name_the_value_and_the_reason(changes, message):
+    # The whole one-line message: the argument, the value given, the reason with the range in
+    # interval notation (open or closed ends). Bugs caught: the value or the reason lost
+    # (None in the text), a reason in capitals or a mangled bracket, the other amplitude's
+    # value in the message, a TypeError instead of the message.
+    kw = dict(frequency_hz=50.0, vertical=1e-4, tangential=3e-4, track_angle_deg=0.0,
+              friction=0.4)
+    kw.update(changes)
+    with pytest.raises(ConveyingError) as error:
+        convey(kw.pop("frequency_hz"), kw.pop("vertical"), kw.pop("tangential"), **kw)
+    assert str(error.value) == message
+
+
+@pytest.mark.parametrize("c1, c2, c3, m4", [
+    (1.0, -1.0, 0.0, 24.0), (1e-3, 2.0, -3.0, 0.5), (2.0, 0.0, 0.0, 0.0),
+    (0.0, 1.0, -2.0, 5.0), (0.0, 0.5, 0.0, 1e-3), (0.0, 0.0, 1.0, 3.0)])
+def test_safe_start_is_a_delay_on_which_the_lower_bound_stays_positive(c1, c2, c3, m4):
+    # _safe_start(c1, c2, c3, m4): a delay 0 < d <= 1 on which
+    # c1 t + c2 t^2/2 + c3 t^3/6 - m4 t^4/24 > 0 (checked on 200 points of (0, d]), the
+    # first non-zero coefficient positive. Bug caught: the m4 term added with the wrong sign
+    # (a step beyond the root: a missed landing or slide stop; here a negative delay).
+    d = conveying._safe_start(c1, c2, c3, m4)
+    assert 0.0 < d <= 1.0
+    for j in range(1, 201):
+        t = d * j / 200
+        assert c1 * t + c2 * t * t / 2 + c3 * t ** 3 / 6 - m4 * t ** 4 / 24 > 0.0
+
+
+@pytest.mark.parametrize("c1, c2, c3", [(-1.0, 5.0, 5.0), (0.0, -1.0, 5.0), (0.0, 0.0, -1.0),
+                                        (0.0, 0.0, 0.0)])
+def test_safe_start_is_zero_when_the_function_does_not_become_positive(c1, c2, c3):
+    # First non-zero coefficient negative (or none): no phase starts. Bug caught: a default
+    # delay returned (a flight or slide started that the part never makes).
+    assert conveying._safe_start(c1, c2, c3, 1.0) == 0.0
+
+
+def test_contact_mode_of_a_part_at_rest():
+    # By hand (units g): level still track: stuck. Tangential amplitude 2 at phase 0: the
+    # track accelerates by -2 g (towards -s), the part's inertia 2 m g beats friction
+    # 0.5 m g: it slides forward; with -2 backward; on a still 30 deg track with
+    # mu_s = 0.5 < tan 30 deg it slides back at once; Gamma = 2 at phase 0 (N = -m g) it flies.
+    # Bugs caught: a slip test read at the wrong delay (backward slip never found: the part
+    # left stuck), forward and backward swapped.
+    level = still_track()
+    assert level.contact_mode(0.0) == (conveying._STICK, 0)
+    forward = conveying._Track(2.0, 0.0, 0.0, 1.0, 0.5, 0.5, 0.0)
+    assert forward.contact_mode(0.0) == (conveying._SLIDE, 1)
+    backward = conveying._Track(-2.0, 0.0, 0.0, 1.0, 0.5, 0.5, 0.0)
+    assert backward.contact_mode(0.0) == (conveying._SLIDE, -1)
+    assert still_track(alpha_deg=30.0).contact_mode(1.0) == (conveying._SLIDE, -1)
+    assert still_track(n=2.0).contact_mode(0.0)[0] == conveying._FLIGHT
+
+
+@pytest.mark.parametrize("e", [0.0, 0.3])
+def test_runaway_bound_from_its_energy_argument(e):
+    # runaway_speed: B0 = |W| - Im W + mu_k H, W = x - mu_k n, H = 2 |n| + e L, L the
+    # landing speed solving L = |n| + sqrt((|n| + e L)^2 + 4 ca |n|) (energy of a flight;
+    # solved here with brentq, not the quadratic the code uses). Without lift-off
+    # (|n| <= cos a) H = 0; not steeper than the friction angle: None.
+    # Bugs caught: a wrong coefficient in the quadratic's root (2 + e, / (1 + e), 5 ca), the
+    # normal term subtracted (a bound too small: a part that still stops called a runaway).
+    a = math.radians(30.0)
+    sa, ca, mu = math.sin(a), math.cos(a), 0.4
+    x, n = 0.3 + 0.2j, 1.8 * cmath.exp(0.5j)
+    w = x - mu * n
+    r = abs(n)
+    landing = brentq(lambda v: v - r - math.sqrt((r + e * v) ** 2 + 4 * ca * r), 0.0, 1e3,
+                     xtol=1e-15)
+    expected = abs(w) - w.imag + mu * (2 * r + e * landing)
+    assert conveying.runaway_speed(x, n, sa, ca, mu, e) == pytest.approx(expected, rel=1e-12)
+    low = 0.5 * ca * cmath.exp(0.5j)
+    w_low = x - mu * low
+    assert conveying.runaway_speed(x, low, sa, ca, mu, e) == pytest.approx(
+        abs(w_low) - w_low.imag, rel=1e-12)
+    assert conveying.runaway_speed(x, n, sa, ca, 0.6, e) is None   # tan 30 deg < 0.6
+
+
+def test_runaway_of_a_still_part_is_proven_at_the_first_section():
+    # Drive off, 0.05 deg steeper than atan(mu_k): the part released at rest slides down the
+    # whole first period; without vibration the bound B is 0, so the first section proves
+    # the runaway: transient 0, the period's fractions all sliding down, no flight, throw
+    # number 0, no period. Bugs caught: the part not starting at rest (proof a period late),
+    # None for the throw number or the fractions of a runaway.
+    alpha = friction_angle_deg(0.4) + 0.05
+    result = convey(50.0, 0.0, 0.0, track_angle_deg=alpha, friction=0.4)
+    assert result.regime == "runaway"
+    assert (result.throw_number, result.flight_fraction, result.period_cycles,
+            result.transient_cycles) == (0.0, 0.0, 0, 0)
+    assert result.slide_fraction == pytest.approx(1.0, rel=1e-12)
+    assert result.backward_slide_fraction == pytest.approx(1.0, rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- runs cut short
+def bfv_track_motion(frequency_hz):
+    """BFV's track motion at a frequency (325 N) and its track keywords for convey."""
+    model = feeder_model.load("bfv")
+    p = model.params
+    _, _, zp, theta_p = model.predict(frequency_hz).response
+    kw = dict(track_angle_deg=p.track_angle_deg, friction=p.friction_coefficient,
+              static_friction=p.static_friction_coefficient, restitution=p.restitution)
+    return zp, p.track_radius * theta_p, kw
+
+
+@pytest.mark.parametrize("max_cycles", [4, 8])
+def test_a_capped_run_reports_the_mean_of_the_second_half_of_its_periods(max_cycles):
+    # BFV at 52 Hz (throw number 5.7, bouncing): capped at 4 or 8 periods from rest, the
+    # velocity is the mean over the last half of them (convey's max_cycles): the independent
+    # fixed-step (Moreau-Jean) run from rest over the same periods agrees to 1e-3 (2e-5 and
+    # 5e-5 at 10^4 steps per period). Bugs caught: periods counted twice (the mean of the
+    # wrong periods), the mean over the last two thirds, max_cycles not reaching the run.
+    zp, tangential, kw = bfv_track_motion(52.0)
+    result = convey(52.0, zp, tangential, max_cycles=max_cycles, **kw)
+    half = max_cycles // 2
+    reference = fixed_step_velocity(52.0, zp, tangential, steps_per_period=10_000,
+                                    transient_periods=max_cycles - half,
+                                    measured_periods=half, **kw)
+    assert result.mean_velocity == pytest.approx(reference, rel=1e-3)
+
+
+def test_a_capped_run_ending_on_an_extrapolation_still_reports_the_part_sliding():
+    # The sliding case of the convergence tests (the part slides all the time) capped at 5
+    # periods: the last one used to extrapolate the state (Aitken) and empty the records,
+    # so the run reported "rest" at 0 m/s (and the same at 7 periods at BFV 49.5 Hz).
+    # Expected: sliding the whole period, up the track at the fixed-step (Moreau-Jean)
+    # steady velocity to 1e-3 (the extrapolated state is within 2e-5 of the steady state).
+    (vertical, tangential), kw = CONVERGENCE_CASES["sliding"]
+    result = convey(50.0, vertical, tangential, max_cycles=5, **kw)
+    assert result.regime == "sliding"
+    assert result.slide_fraction == pytest.approx(1.0, rel=1e-12)
+    reference = fixed_step_velocity(50.0, vertical, tangential, steps_per_period=10_000,
+                                    transient_periods=20, measured_periods=1, **kw)
+    assert result.mean_velocity == pytest.approx(reference, rel=1e-3)
+
+
+def test_the_event_guard_ends_a_run(monkeypatch):
+    # MAX_EVENTS guards against a grazing loop: past it the run ends at the next section
+    # with the mean of what was run. With 30 events BFV at 52 Hz (several events a period)
+    # can simulate at most 31 periods, so transient plus period cycles <= 31 (its steady
+    # state is found only after 37). Bug caught: the event count reset or counted down (the
+    # guard never fires: a grazing case hangs a node that must answer).
+    monkeypatch.setattr(conveying, "MAX_EVENTS", 30)
+    zp, tangential, kw = bfv_track_motion(52.0)
+    result = convey(52.0, zp, tangential, **kw)
+    assert result.period_cycles + result.transient_cycles <= 31
+    assert result.mean_velocity is not None
+
+
+# ----------------------------------------------------------------------------- long flights
+def test_two_period_flight_plateau_and_its_period_doubling():
+    # Plastic bouncing (e = 0, mu -> inf) with flights of n periods: take-off where
+    # Gamma cos(phi) = n pi (the part returns to the track n periods later), landing while
+    # the track falls faster than g (Gamma sin(phi) > 1, from Gamma > sqrt(1 + n^2 pi^2)),
+    # velocity v w / (g cos a) = n pi (cot psi - tan a), multiplier 1 - sqrt(Gamma^2 -
+    # n^2 pi^2): for n = 2 stable from Gamma = 6.36 to sqrt(4 + 4 pi^2) = 6.59, then period
+    # doubling (a period of 4). Bug caught: the height of a flight that spans a whole period
+    # restarted from 0 at the section (the flight state across two sections lost).
+    psi, alpha = math.radians(30.0), math.radians(3.0)
+    omega = 2 * math.pi * 50.0
+    plateau = 2 * math.pi * (1 / math.tan(psi) - math.tan(alpha)) * G * math.cos(alpha) / omega
+    for gamma in (6.4, 6.5):
+        result = convey(50.0, *straight_line(gamma, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                        friction=1e5)
+        assert result.period_cycles == 2
+        assert result.flight_fraction == pytest.approx(1.0, abs=1e-4)
+        assert result.mean_velocity == pytest.approx(plateau, rel=1e-4)
+    doubled = convey(50.0, *straight_line(6.6, 30.0, 3.0, 50.0), track_angle_deg=3.0,
+                     friction=1e5)
+    assert doubled.period_cycles == 4
+
+
+def test_a_grazing_touch_of_the_slip_limit_starts_no_slide():
+    # Level track, pure tangential vibration of 0.51 g (units g / w^2: x = 0.5 + 1.5e-14
+    # + 0.1 i), mu = 0.5: at phase 0 the forward slip function is +1.5e-14 (rounding level)
+    # and falling, so the part must not slide then (it slides later in the period, forward
+    # and back). By the mirror symmetry of the motion (x e^{i(tau + pi)} = -x e^{i tau}) the
+    # steady state slides as long forward as back and conveys nothing.
+    # Bugs caught: the grazing branch failing (a TypeError) or leaving the run (None).
+    x = complex(0.5 + 1.5e-14, 0.1)
+    track = conveying._Track(x, 0.0, 0.0, 1.0, 0.5, 0.5, 0.0)
+    assert track.contact_mode(0.0) == (conveying._SLIDE, 1)   # by the rounding-level margin
+    velocity, flight, slide, backward, period, _ = conveying._steady_state(track, 200)
+    assert abs(velocity) < 1e-12 and flight == 0.0 and period == 1
+    assert slide > 0.1 and backward == pytest.approx(slide / 2, rel=1e-9)

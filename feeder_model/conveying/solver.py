@@ -454,10 +454,12 @@ def _steady_state(track: _Track, max_cycles: int = MAX_CYCLES) -> tuple:
                 velocity, flight, slide, back, _, _ = _averages(records, k - p, p)
                 return velocity, flight, slide, back, p, start_cycle + k - p
         cycles += 1
-        if mode != _STICK and jumps < MAX_EXTRAPOLATIONS and len(records) >= 3:
+        if (mode != _STICK and jumps < MAX_EXTRAPOLATIONS and len(records) >= 3
+                and cycles < max_cycles):
             # The same phase at the section three periods running, converging geometrically
             # along one direction (one dominant multiplier of the smooth map there): Aitken's
-            # extrapolation of the state (s', h, h') jumps to its limit.
+            # extrapolation of the state (s', h, h') jumps to its limit. Never on the last
+            # cycle: the mean of the run is taken from the records, which a jump empties.
             r0, r1, r2 = records[-3:]
             if r0[0] == r1[0] == mode and r0[1] == r1[1] == sigma:
                 d1 = (r1[3] - r0[3], r1[4] - r0[4], r1[5] - r0[5])
