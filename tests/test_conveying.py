@@ -222,22 +222,33 @@ def test_one_period_flight_plateau_and_period_doubling():
     # v w / (g cos a) = pi (cot psi - tan a) whatever Gamma. That orbit's multiplier is
     # 1 - sqrt(Gamma^2 - pi^2): stable up to Gamma = sqrt(4 + pi^2) = 3.72, then period 2.
     # Bug caught: a landing during downward track acceleration > g treated as contact.
-    psi, alpha = math.radians(30.0), math.radians(3.0)
-    omega = 2 * math.pi * 50.0
-    plateau = math.pi * (1 / math.tan(psi) - math.tan(alpha)) * G * math.cos(alpha) / omega
     velocity_at_onset, delta = stick_hop_velocity(math.sqrt(1 + math.pi ** 2) - 1e-9,
                                                   30.0, 3.0, 50.0)
     assert delta == pytest.approx(2 * math.pi, rel=1e-4)
-    assert velocity_at_onset == pytest.approx(plateau, rel=1e-4)
-    for gamma in (3.4, 3.65):
+    assert velocity_at_onset == pytest.approx(plateau_velocity(1), rel=1e-4)
+    check_flight_plateau(1, (3.4, 3.65), 3.8)
+
+
+def plateau_velocity(n):
+    """v = n pi (cot psi - tan a) g cos a / w of plastic no-slip bouncing with flights of n
+    periods (psi = 30 deg, alpha = 3 deg, 50 Hz)."""
+    psi, alpha = math.radians(30.0), math.radians(3.0)
+    omega = 2 * math.pi * 50.0
+    return n * math.pi * (1 / math.tan(psi) - math.tan(alpha)) * G * math.cos(alpha) / omega
+
+
+def check_flight_plateau(n, plateau_gammas, doubling_gamma):
+    """On the n-period plateau the state repeats after n periods, the part is always in
+    flight at the plateau velocity; at doubling_gamma the period doubles to 2 n."""
+    for gamma in plateau_gammas:
         result = convey(50.0, *straight_line(gamma, 30.0, 3.0, 50.0), track_angle_deg=3.0,
                         friction=1e5)
-        assert result.period_cycles == 1
+        assert result.period_cycles == n
         assert result.flight_fraction == pytest.approx(1.0, abs=1e-4)
-        assert result.mean_velocity == pytest.approx(plateau, rel=1e-4)
-    doubled = convey(50.0, *straight_line(3.8, 30.0, 3.0, 50.0), track_angle_deg=3.0,
-                     friction=1e5)
-    assert doubled.period_cycles == 2
+        assert result.mean_velocity == pytest.approx(plateau_velocity(n), rel=1e-4)
+    doubled = convey(50.0, *straight_line(doubling_gamma, 30.0, 3.0, 50.0),
+                     track_angle_deg=3.0, friction=1e5)
+    assert doubled.period_cycles == 2 * n
 
 
 def test_velocity_scales_with_frequency_through_the_dimensionless_groups():
@@ -959,18 +970,7 @@ def test_two_period_flight_plateau_and_its_period_doubling():
     # n^2 pi^2): for n = 2 stable from Gamma = 6.36 to sqrt(4 + 4 pi^2) = 6.59, then period
     # doubling (a period of 4). Bug caught: the height of a flight that spans a whole period
     # restarted from 0 at the section (the flight state across two sections lost).
-    psi, alpha = math.radians(30.0), math.radians(3.0)
-    omega = 2 * math.pi * 50.0
-    plateau = 2 * math.pi * (1 / math.tan(psi) - math.tan(alpha)) * G * math.cos(alpha) / omega
-    for gamma in (6.4, 6.5):
-        result = convey(50.0, *straight_line(gamma, 30.0, 3.0, 50.0), track_angle_deg=3.0,
-                        friction=1e5)
-        assert result.period_cycles == 2
-        assert result.flight_fraction == pytest.approx(1.0, abs=1e-4)
-        assert result.mean_velocity == pytest.approx(plateau, rel=1e-4)
-    doubled = convey(50.0, *straight_line(6.6, 30.0, 3.0, 50.0), track_angle_deg=3.0,
-                     friction=1e5)
-    assert doubled.period_cycles == 4
+    check_flight_plateau(2, (6.4, 6.5), 6.6)
 
 
 def test_a_grazing_touch_of_the_slip_limit_starts_no_slide():
