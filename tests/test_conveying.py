@@ -986,3 +986,71 @@ def test_a_grazing_touch_of_the_slip_limit_starts_no_slide():
     velocity, flight, slide, backward, period, _ = conveying._steady_state(track, 200)
     assert abs(velocity) < 1e-12 and flight == 0.0 and period == 1
     assert slide > 0.1 and backward == pytest.approx(slide / 2, rel=1e-9)
+
+
+# ----------------------------------------------------------------------------- roots
+def test_next_upcrossing_by_hand():
+    # c + Re(w e^{i tau}) with c = -0.5, w = e^{0.4 i}: cos(tau + 0.4) = 0.5 rising at
+    # tau + 0.4 = -pi/3 (mod 2 pi), i.e. tau = 5 pi / 3 - 0.4; from phase 1.0 (or 2.0) the
+    # delay is 5 pi / 3 - 1.4 (- 2.4). Positive already (phases 0 and 5.5: cos(0.4) and
+    # cos(5.9) > 0.5): 0; exactly at the rising zero: 0; never above the constant
+    # (c = -1.5): inf; no sinusoid, c < 0: inf.
+    # Bugs caught: the falling zero (+acos) taken, the phase not subtracted, a delay not
+    # wrapped into [0, 2 pi), a rising zero counted as not yet positive.
+    w = cmath.exp(0.4j)
+    rising = 5 * math.pi / 3 - 0.4
+    assert conveying._next_upcrossing(-0.5, w, 1.0) == pytest.approx(rising - 1.0, rel=1e-13)
+    assert conveying._next_upcrossing(-0.5, w, 2.0) == pytest.approx(rising - 2.0, rel=1e-13)
+    assert conveying._next_upcrossing(-0.5, w, 0.0) == 0.0
+    assert conveying._next_upcrossing(-0.5, w, 5.5) == 0.0
+    assert conveying._next_upcrossing(-0.5, w, rising) == 0.0
+    assert conveying._next_upcrossing(-1.5, w, 1.0) == math.inf
+    assert conveying._next_upcrossing(-0.5, 0j, 1.0) == math.inf
+
+
+def closed_form(y0, y1, a0, r, i, d):
+    """y(d) = y0 + y1 d + a0 d^2/2 - r (d^2/2 - 1 + cos d) - i (d - sin d), written out."""
+    return y0 + y1 * d + a0 * d * d / 2 - r * (d * d / 2 - 1 + math.cos(d)) - i * (d - math.sin(d))
+
+
+def closed_form_slope(y1, a0, r, i, d):
+    return y1 + a0 * d - r * (d - math.sin(d)) - i * (1 - math.cos(d))
+
+
+def test_first_root_of_a_flight_and_of_a_slide_against_brentq():
+    # A flight from the track at h' = 0.3 under -1 + Re(0.6 e^{i(tau + 0.5)}) (units g / w^2)
+    # lands at the first root of h; a slide at s' = 0.4 decelerating under
+    # -0.7 + Re(0.5 e^{i(tau + 1)}) stops at the first root of s'. Expected: brentq on the
+    # written-out closed form, bracketed by a scan, to 1e-12. Bugs caught: a safeguarded step
+    # that jumps over the root (a later root) or falls short, the final Newton step with the
+    # wrong sign (visible at a loose tolerance), the terms of the function or its slope with
+    # a wrong sign.
+    w = 0.6 * cmath.exp(0.5j)
+    r, i = w.real, w.imag
+    a0 = -1.0 + r
+    bound = 1.0 + abs(w)
+    start = conveying._safe_start(0.3, a0, -i, abs(w))
+    landing = conveying._first_root(0.0, 0.3, a0, r, i, 1.0, 0, start, 2 * math.pi, bound,
+                                    1e-15)
+    t = 1e-3
+    while closed_form(0.0, 0.3, a0, r, i, t + 1e-3) > 0:
+        t += 1e-3
+    root = brentq(lambda d: closed_form(0.0, 0.3, a0, r, i, d), t, t + 1e-3, xtol=1e-15)
+    assert landing == pytest.approx(root, rel=1e-12)
+    # Stopped at a loose tolerance (f <= 1e-6, ~1e-6 rad before the root), the last Newton
+    # step from the safe side still lands within ~1e-12 of it.
+    loose = conveying._first_root(0.0, 0.3, a0, r, i, 1.0, 0, start, 2 * math.pi, bound, 1e-6)
+    assert loose == pytest.approx(root, rel=1e-9)
+    w = 0.5 * cmath.exp(1j)
+    r, i = w.real, w.imag
+    a0 = -0.7 + r
+    stop = conveying._first_root(0.0, 0.4, a0, r, i, 1.0, 1, 0.0, 2 * math.pi, abs(w) + 1e-300,
+                                 1e-15)
+    t = 0.0
+    while closed_form_slope(0.4, a0, r, i, t + 1e-3) > 0:
+        t += 1e-3
+    assert stop == pytest.approx(
+        brentq(lambda d: closed_form_slope(0.4, a0, r, i, d), t, t + 1e-3, xtol=1e-15),
+        rel=1e-12)
+    # No root before the limit: None.
+    assert conveying._first_root(0.0, 0.4, a0, r, i, 1.0, 1, 0.0, 0.1, abs(w), 1e-15) is None
