@@ -92,3 +92,32 @@ def test_the_bowls_parts_are_the_feeders_load():
     assert mass == pytest.approx(feeder.station.bowl * 0.010, rel=1e-12)
     assert feeder.parts_on_track == feeder.station.queue + len(feeder.station.moving) > 0
     assert 400 - feeder.station.bowl >= feeder.parts_on_track
+
+
+def test_the_station_runs_on_the_model_given_with_the_seed_given():
+    """Leaf springs 5 % stiffer than the params file's: the held drives are at the given
+    model's resonance (its natural frequency in the band at the bowl's count, less the 2 %
+    offset), not the file's; the station's draws (tooling pass fraction 0.5, machine stops)
+    follow the seed, 0 by default. Catches the model dropped (the station would build the
+    file's) and the seed lost or defaulted to another value."""
+    config = read_station_config("station_example")
+    stiffer = FeederModel(config.feeder).with_parameters(
+        spring_stiffness=1.05 * config.feeder.spring_stiffness)
+    feeder = StationFeeder(config, stiffer, seed=3)
+    lo, hi = config.drive.frequency_band
+    for count, drive in zip(feeder.station.table.counts[:3], feeder.station.table.drives[:3]):
+        loaded = stiffer.with_parameters(parts_mass=count * 0.010)
+        resonance = [f for f in loaded.natural_frequencies if lo <= f <= hi]
+        assert drive.frequency_hz == pytest.approx(0.98 * resonance[0], rel=1e-12)
+    plain = FeederModel(config.feeder).with_parameters(parts_mass=0.0)
+    assert min(abs(f - feeder.station.table.drives[0].frequency_hz / 0.98)
+               for f in plain.natural_frequencies) > 0.5   # Hz: the file's resonance is elsewhere
+
+    def delivered(*seed):
+        run = StationFeeder(config, FeederModel(config.feeder), *seed)
+        run.step(60.0, TARGET)
+        return run.station.bowl, run.parts_on_track
+
+    default = delivered()
+    assert default == delivered(0)
+    assert default != delivered(1)

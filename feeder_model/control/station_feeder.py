@@ -59,8 +59,9 @@ class StationFeeder:
     def drive_fraction(self, bowl_vertical: float) -> float:
         """The drive as a fraction of the held drive at the bowl's parts count now: the bowl's
         vertical acceleration ``bowl_vertical`` (m/s^2, zero-to-peak) over the held drive's."""
+        # held > 0: the feed table refuses a held drive whose parts do not climb
         held = float(np.interp(self.station.bowl, self._counts, self._held_vertical))
-        fraction = bowl_vertical / held if held > 0.0 else 0.0
+        fraction = bowl_vertical / held
         return fraction if fraction >= MIN_FRACTION else 0.0
 
     def step(self, time_s: float, bowl_vertical: float) -> float:
