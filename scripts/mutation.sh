@@ -45,7 +45,7 @@ declare -A TESTS=(
   [dynamics/time_domain]="tests/test_time_domain.py"
   [control/lockin]="tests/test_lockin.py"
   [control/virtual_feeder]="tests/test_lockin.py tests/test_closed_loop.py"
-  [control/controller]="tests/test_controller.py"
+  [control/controller]="tests/test_controller.py tests/test_voltage_drive.py"
   [control/closed_loop]="tests/test_closed_loop.py"
   [control/supervision]="tests/test_controller.py"
   [control/stream_lockin]="tests/test_stream_lockin.py"
@@ -66,7 +66,7 @@ declare -A SELECT=(
   [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated and not after_a_ramp"
   [control/supervision]="noise_meter or watchdog"
   [dynamics/time_domain]="not schedule_sweep_matches_ode"
-  [control/controller]="not frequency_tracking_does_not_need_the_load_estimate"
+  [control/controller]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters conveying/track
        conveying/fixed_step dynamics/waveforms
