@@ -214,3 +214,284 @@ def test_low_max_current_ends_current_limited(bfv):
     assert rows[late, 2].max() <= 0.25 * 1.005
     assert rows[late, 2].min() > 0.24          # it holds the limit, not far below
     assert np.nanmax(rows[:, 2]) <= 0.25 * 1.02
+
+
+# ---------------------------------------------------------------- issue 17: mutation survivors
+# The model check and the controller's limits called directly (no closed loop): each test
+# names the one-line bug it catches; references are the diode-RL closed form of a coil at a
+# fixed gap, the electromagnet's steady state (supply_steady_state / periodic_supply_solution,
+# an independent solver of the coupled equations) and a bisection done here.
+
+from feeder_model.control.controller import Controller, State  # noqa: E402
+from feeder_model.control.voltage_drive import (  # noqa: E402
+    GAP_MAX_EVALUATIONS, make_controller)
+from feeder_model.electromagnet.coil import coil_from_parameters  # noqa: E402
+
+THRESHOLD_M = 0.15e-3     # 10 % of the BFV's 1.5 mm rest gap (gap_stop 0)
+
+
+@pytest.fixture(scope="module")
+def gap_limit_51(bfv):
+    """The largest voltage whose steady least gap at 51 Hz stays >= 0.15 mm: a bisection on
+    supply_steady_state's min_air_gap_m over [300, 600] V to 0.02 V."""
+    lo, hi = 300.0, 600.0
+    for _ in range(14):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if bfv.supply_steady_state(51.0, mid).min_air_gap_m >= THRESHOLD_M \
+            else (lo, mid)
+    return lo
+
+
+def diode_rl_period(coil, frequency_hz, voltage_v):
+    """One coil at its rest gap behind a diode, V = U cos(theta): the closed form
+    i = U/Z [cos(theta - phi) - cos(theta0 - phi) exp(-(theta - theta0) R / (w L))] from the
+    rising zero crossing theta0 = -pi/2 to the extinction (brentq), force F = (L i)^2 / (2 k)
+    (eq. 19's circuit with its inductance). Returns (RMS current over the period, complex
+    first harmonic of the force relative to U cos(w t))."""
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+    w = 2.0 * math.pi * frequency_hz
+    inductance, resistance = coil.inductance(coil.air_gap_m), coil.resistance_ohm
+    z, phi, theta0 = math.hypot(resistance, w * inductance), math.atan2(w * inductance,
+                                                                      resistance), -math.pi / 2
+
+    def current(theta):
+        return voltage_v / z * (math.cos(theta - phi) - math.cos(theta0 - phi)
+                                * math.exp(-(theta - theta0) * resistance / (w * inductance)))
+    end = brentq(current, theta0 + 0.1, theta0 + 2.0 * math.pi - 1e-9)
+    rms = math.sqrt(quad(lambda t: current(t) ** 2, theta0, end, limit=200)[0]
+                    / (2.0 * math.pi))
+
+    def force(theta):
+        return (inductance * current(theta)) ** 2 / (2.0 * coil.k)
+    first = complex(quad(lambda t: force(t) * math.cos(t), theta0, end, limit=200)[0],
+                    -quad(lambda t: force(t) * math.sin(t), theta0, end, limit=200)[0]) / math.pi
+    return rms, first
+
+
+def test_operating_point_is_the_diode_rl_closed_form(bfv):
+    """At 20 V, 51 Hz the gap moves 2.4 um of 1.625 mm of reluctance length: the coil is the
+    fixed-gap diode-RL circuit. kappa = |F_1| / U^2 within 0.1 %, the phase of F_1 relative to
+    the supply voltage within 0.02 deg (-85.96 deg), the RMS current per volt within 0.5 %
+    (the moving gap's share), and a closure of a few um. Bugs: the RMS from the mean of i^3,
+    the force's harmonic taken at the firing instant's phase (a -90 deg shift of the
+    reference), kappa per volt instead of per volt squared."""
+    rms, first = diode_rl_period(coil_from_parameters(bfv.params), 51.0, 20.0)
+    point = SupplyModelCheck().evaluate(bfv, 51.0, 20.0)
+    assert point.frequency_hz == 51.0 and point.supply_voltage_v == 20.0
+    assert point.kappa == pytest.approx(abs(first) / 20.0 ** 2, rel=1e-3)
+    assert point.force_phase_deg == pytest.approx(math.degrees(np.angle(first)), abs=0.02)
+    assert point.current_ratio == pytest.approx(rms / 20.0, rel=5e-3)
+    assert 1e-6 < point.closure_m < 5e-6
+
+
+def test_operating_points_are_cached_within_their_steps(bfv):
+    """One steady state per operating point: a command 0.04 Hz and 6.7 % away reuses it (the
+    module's 0.05 Hz and 10 % steps), 0.1 Hz or 13 % away solves a new one; the gap limit's
+    point has its own slot (the command's survives a gap limit at another frequency, as on the
+    soft start's way), and an exact gap limit is reused within 0.01 Hz without a steady state.
+    Bugs: evaluations counted twice, the model compared with the cached point (a steady state
+    every tick, ~2 ms each at 20 commands/s), the cache keyed on f + f' (never hit), the gap's
+    point in the command's slot (both recomputed every tick while they differ), the gap cache
+    compared with the threshold instead of the frequency."""
+    check = SupplyModelCheck()
+    first = check.point(bfv, 51.0, 150.0)
+    assert check.evaluations == 1
+    assert check.point(bfv, 51.04, 160.0) is first and check.evaluations == 1
+    assert check.point(bfv, 51.1, 150.0).frequency_hz == 51.1 and check.evaluations == 2
+    moved = check.point(bfv, 51.1, 170.0)
+    assert moved.supply_voltage_v == 170.0 and check.evaluations == 3
+    limit, exact = check.gap_voltage(bfv, 52.0, THRESHOLD_M, 400.0)
+    assert exact
+    solved = check.evaluations
+    assert check.point(bfv, 51.1, 170.0) is moved and check.evaluations == solved
+    assert check.gap_voltage(bfv, 52.0, THRESHOLD_M, 400.0) == (limit, True)
+    assert check.gap_voltage(bfv, 52.008, THRESHOLD_M, 400.0) == (limit, True)
+    assert check.evaluations == solved
+    assert check.gap_voltage(bfv, 52.02, THRESHOLD_M, 400.0)[0] != limit
+    assert check.evaluations > solved
+
+
+def test_gap_limit_far_below_is_the_square_law_estimate(bfv, gap_limit_51):
+    """A command of 100 V at 51 Hz, far below the gap limit (~472 V): the limit is the U^2
+    estimate from the 100 V point, not solved (exact False), above the bisection's limit by
+    under 1 % (the closure grows faster than U^2 near the stop) and one steady state only.
+    Bugs: the estimate U / sqrt(allowed / closure) (21 V), the check fraction divided by the
+    estimate (always solved: ~4 steady states per tick far below the limit)."""
+    check = SupplyModelCheck()
+    voltage, exact = check.gap_voltage(bfv, 51.0, THRESHOLD_M, 100.0)
+    assert not exact and check.evaluations == 1
+    assert gap_limit_51 <= voltage <= 1.01 * gap_limit_51
+
+
+def test_gap_limit_solved_from_below_reaches_the_limit(bfv, gap_limit_51):
+    """The threshold moves from 0.5 mm to 0.15 mm: the secant starts at the 0.5 mm limit
+    (~407 V, safe but 26 % short of the allowed travel) and still ends at the bisection's
+    limit (within 0.2 % of the travel in the least gap, within 0.1 % in voltage) in at most
+    three more steady states. Bugs: the first safe voltage returned (the tolerance 2 - tol),
+    a secant slope that is never updated or is multiplied by the step."""
+    check = SupplyModelCheck()
+    check.gap_voltage(bfv, 51.0, 0.5e-3, 1e4)
+    before = check.evaluations
+    voltage, exact = check.gap_voltage(bfv, 51.0, THRESHOLD_M, 400.0)
+    assert exact
+    allowed = bfv.params.air_gap - THRESHOLD_M
+    least = bfv.supply_steady_state(51.0, voltage).min_air_gap_m
+    assert THRESHOLD_M <= least <= THRESHOLD_M + 2e-3 * allowed
+    assert voltage == pytest.approx(gap_limit_51, rel=1e-3)
+    assert check.evaluations - before <= 1 + 3   # the 400 V point and the secant's
+
+
+def test_gap_limit_restarts_from_the_last_limit(bfv):
+    """At 40 Hz the closure moves 0.02 % per 0.015 Hz: the limit solved at 40 Hz is, at
+    39.985 Hz (past the 0.01 Hz step), within the secant's 0.1 % of the allowed closure and
+    safe (checked on the electromagnet's steady state): it is kept with one steady state.
+    Bug: the secant restarted from the U^2 estimate instead of the last limit (a steady state
+    more at every frequency step while tracking)."""
+    from feeder_model.electromagnet.steady_state import periodic_supply_solution
+    check = SupplyModelCheck()
+    limit, exact = check.gap_voltage(bfv, 40.0, THRESHOLD_M, 1000.0)
+    assert exact
+    allowed = bfv.params.air_gap - THRESHOLD_M
+    closure = bfv.params.air_gap - np.min(periodic_supply_solution(bfv, 39.985, limit)
+                                          .air_gap_m)
+    assert allowed * (1.0 - 1e-3) <= closure <= allowed   # the precondition, independently
+    before = check.evaluations
+    assert check.gap_voltage(bfv, 39.985, THRESHOLD_M, limit) == (limit, True)
+    assert check.evaluations == before + 1
+
+
+def test_gap_limit_out_of_the_secants_reach_stays_safe(bfv):
+    """A threshold 0.1 pm from the rest gap (limit ~4 mV by the U^2 law, exact in this linear
+    regime) after one of 0.15 mm (~472 V), and back: GAP_MAX_EVALUATIONS steps of at most a
+    factor e cannot cover the factor 1e5. Going down no voltage was seen safe: the limit is
+    0 V, never above the U^2 limit; going up every voltage was safe: the limit is the largest
+    of them, positive and below the bisection's ~472 V. Bugs: a limit of 1 V never seen safe
+    (best_ok starting at 1), the safe voltages forgotten (None: the controller's min fails)."""
+    air_gap = bfv.params.air_gap
+    tiny = air_gap - 1e-13
+    reference = bfv.supply_steady_state(51.0, 20.0)
+    square_law = 20.0 * math.sqrt((air_gap - tiny) / (air_gap - reference.min_air_gap_m))
+    down = SupplyModelCheck()
+    down.gap_voltage(bfv, 51.0, THRESHOLD_M, 400.0)
+    before = down.evaluations
+    voltage, exact = down.gap_voltage(bfv, 51.0, tiny, 1.0)
+    assert down.evaluations - before == GAP_MAX_EVALUATIONS + 1   # the point and the secant
+    assert exact and 0.0 <= voltage <= 1.001 * square_law
+    up = SupplyModelCheck()
+    low, _ = up.gap_voltage(bfv, 51.0, tiny, 1.0)
+    assert 0.0 < low <= 1.001 * square_law   # 20 V's closure is 0.1 % above the U^2 law
+    voltage, exact = up.gap_voltage(bfv, 51.0, THRESHOLD_M, 400.0)
+    assert exact and 0.0 < voltage <= 472.0
+    assert bfv.supply_steady_state(51.0, voltage).min_air_gap_m >= THRESHOLD_M
+
+
+def voltage_controller(model, **settings):
+    ctl = VoltageController(model, ControllerSettings(output="voltage", **settings))
+    ctl.frequency_hz = 51.0
+    ctl.state = State.TRACKING
+    return ctl
+
+
+def test_status_before_any_command_names_the_voltage_limit(bfv):
+    """A fresh voltage controller: no voltage yet (0), no limit computed (max_voltage, inf),
+    no current measured (nan) — and formatting that does not fail. Bugs: the current
+    initialised to None (status raises), the limit's name None or misspelt."""
+    values = VoltageController(bfv, ControllerSettings(output="voltage")).status().values
+    assert values[-4:] == (("supply_voltage_v", "0"), ("voltage_limit_v", "inf"),
+                           ("limit", "voltage"), ("coil_current_rms_a", "nan"))
+
+
+def test_voltage_limit_binds_and_reports_itself(bfv):
+    """max_voltage 200 V at 51 Hz, the command at 150 V: the limit is the voltage's, its
+    force kappa U^2 = supply_steady_state's equivalent force at 200 V within 1 % (the U^2
+    law from the 150 V point); force-limited there the status says "voltage-limited" with
+    max_voltage, first in the values, the drive frequency kept, and the drive's values under
+    their names. Bugs: the cap's key misspelt (the voltage limit reported as another), the
+    text's branch inverted, the state written over drive_frequency_hz, misspelt keys."""
+    ctl = voltage_controller(bfv, max_voltage=200.0)
+    ctl.voltage_v = 150.0
+    force = ctl.force_limit()
+    assert ctl.limit == "voltage" and ctl.voltage_limit_v == 200.0
+    assert force == pytest.approx(bfv.supply_steady_state(51.0, 200.0)
+                                  .equivalent_magnet_force_n, rel=0.01)
+    ctl.state = State.FORCE_LIMITED
+    status = ctl.status()
+    assert status.message.startswith("voltage-limited: 10 m/s^2 needs more than max_voltage "
+                                     "200 V; holding 150.0 V")
+    values = status.values
+    assert values[0] == ("state", "voltage-limited")
+    assert [key for key, _ in values].count("state") == 1
+    assert dict(values)["drive_frequency_hz"] == "51"
+    assert values[-4:] == (("supply_voltage_v", "150"), ("voltage_limit_v", "200"),
+                           ("limit", "voltage"), ("coil_current_rms_a", "nan"))
+
+
+def test_max_force_binds_as_force_limited(bfv):
+    """max_force 20 N where 325.3 V would give ~140 N at 51 Hz: the limit is max_force (20 N),
+    named "force", with the force controller's text. Bugs: the name None (status "None-
+    limited"), the voltage-limited text for every other limit."""
+    ctl = voltage_controller(bfv, max_force=20.0, search_force=10.0)
+    ctl.voltage_v = 100.0
+    assert ctl.force_limit() == 20.0 and ctl.limit == "force"
+    ctl.state = State.FORCE_LIMITED
+    status = ctl.status()
+    assert status.message.startswith("force-limited: 10 m/s^2 needs more than max_force 20 N")
+    assert status.values[0] == ("state", "force-limited")
+    assert dict(status.values)["limit"] == "force"
+
+
+def test_current_limit_from_the_model_and_the_measurement(bfv):
+    """max_current 0.2 A RMS. Drive off (0 V) with a current measured before: the model's
+    ratio at the floor point (16.3 V, from supply_steady_state's current_rms_a) sets the cap,
+    no division by the zero voltage; at 100 V with 0.25 A measured (above the model's ~0.19
+    A) the measured ratio binds: 0.2 / (0.25 / 100) = 80 V, and the text names both currents.
+    Bugs: the measured ratio taken at 0 V (ZeroDivisionError: 'or' for 'and', '>=' for '>')."""
+    ctl = voltage_controller(bfv, max_current=0.2)
+    ctl.on_coil_current(0.3)
+    ctl.force_limit()
+    floor = 0.05 * bfv.params.supply_voltage
+    model_ratio = bfv.supply_steady_state(51.0, floor).current_rms_a / floor
+    assert ctl.limit == "current"
+    assert ctl.voltage_limit_v == pytest.approx(0.2 / model_ratio, rel=1e-3)
+    ctl.voltage_v = 100.0
+    ctl.on_coil_current(0.25)
+    ctl.force_limit()
+    assert ctl.limit == "current" and ctl.voltage_limit_v == pytest.approx(80.0, rel=1e-12)
+    ctl.state = State.FORCE_LIMITED
+    assert ctl.status().message.startswith(
+        "current-limited: 10 m/s^2 needs more than max_current 0.2 A RMS (measured 0.250 A)")
+
+
+def test_gap_limited_text_gives_the_kept_gap_in_mm(bfv):
+    """hammering_margin 1 mm (gap_stop 0): the gap binds below the 325.3 V mains and the
+    text gives the 1.000 mm kept from the stop. Bug: the metre-to-mm factor 1001 (1.001 mm;
+    invisible at the default 0.150 mm)."""
+    ctl = voltage_controller(bfv, hammering_margin=1e-3, max_force=1500.0)
+    ctl.voltage_v = 200.0
+    ctl.force_limit()
+    assert ctl.limit == "gap" and ctl.voltage_limit_v < bfv.params.supply_voltage
+    ctl.state = State.FORCE_LIMITED
+    assert "whose least air gap by the model is the 1.000 mm kept from the stop" in \
+        ctl.status().message
+
+
+def test_small_forces_get_their_voltage(bfv):
+    """0.5 N equivalent at 51 Hz (a soft start's first commands): the voltage whose steady
+    state gives 0.5 N within 1 % (~13 V); 0 N gives 0 V. Bug: a dead band below 1 N (the
+    bowl starts with a jump)."""
+    ctl = VoltageController(bfv, ControllerSettings(output="voltage"))
+    voltage = ctl.voltage_for_force(51.0, 0.5)
+    assert bfv.supply_steady_state(51.0, voltage).equivalent_magnet_force_n == \
+        pytest.approx(0.5, rel=0.01)
+    assert ctl.voltage_for_force(51.0, 0.0) == 0.0
+
+
+def test_make_controller_keeps_the_force_settings(bfv):
+    """output force with max_force 123 N: a force Controller limited at 123 N (not the
+    default 400 N); output voltage: a VoltageController. Bug: the settings dropped for the
+    force output (the default max_force: a safety limit ignored)."""
+    ctl = make_controller(bfv, ControllerSettings(max_force=123.0))
+    assert type(ctl) is Controller and ctl.force_limit() == 123.0
+    assert isinstance(make_controller(bfv, ControllerSettings(output="voltage")),
+                      VoltageController)
