@@ -342,6 +342,24 @@ def test_gap_limit_solved_from_below_reaches_the_limit(bfv, gap_limit_51):
     assert check.evaluations - before <= 1 + 3   # the 400 V point and the secant's
 
 
+def test_gap_limit_solved_from_above_converges_as_a_secant(bfv):
+    """The threshold moves from 0.15 mm to 0.5 mm at 51 Hz: from the 0.15 mm limit (~472 V,
+    16 % above) the secant reaches the 0.5 mm limit (least gap within 0.2 % of the allowed
+    travel above 0.5 mm, and below it at 1 % more voltage) in at most three steady states: a
+    secant converges superlinearly. Bug: the slope of the U^2 law kept for the second step
+    (a fixed-slope iteration: four steady states here, more near the stop)."""
+    check = SupplyModelCheck()
+    check.gap_voltage(bfv, 51.0, THRESHOLD_M, 1e4)
+    before = check.evaluations
+    voltage, exact = check.gap_voltage(bfv, 51.0, 0.5e-3, 1e4)   # the 1e4 V point is cached
+    assert exact
+    allowed = bfv.params.air_gap - 0.5e-3
+    assert 0.5e-3 <= bfv.supply_steady_state(51.0, voltage).min_air_gap_m \
+        <= 0.5e-3 + 2e-3 * allowed
+    assert bfv.supply_steady_state(51.0, 1.01 * voltage).min_air_gap_m < 0.5e-3
+    assert check.evaluations - before <= 3
+
+
 def test_gap_limit_restarts_from_the_last_limit(bfv):
     """At 40 Hz the closure moves 0.02 % per 0.015 Hz: the limit solved at 40 Hz is, at
     39.985 Hz (past the 0.01 Hz step), within the secant's 0.1 % of the allowed closure and
