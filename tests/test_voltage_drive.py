@@ -513,3 +513,153 @@ def test_make_controller_keeps_the_force_settings(bfv):
     assert type(ctl) is Controller and ctl.force_limit() == 123.0
     assert isinstance(make_controller(bfv, ControllerSettings(output="voltage")),
                       VoltageController)
+
+
+# ---------------------------------------------------------------- virtual_supply's survivors
+def test_period_rms_of_one_period_sampled_at_its_ends():
+    """A constant 1.5 A over exactly one period (2 samples at phases 0 and 2 pi, then 3 samples
+    whose period starts inside the first interval): RMS 1.5 A; less than a period (phases
+    from 100 rad): NaN. Bugs: 2 samples refused ('<= 2'), exactly one period refused ('<= 2
+    pi'), the span from the second-to-last sample, the span as a sum of phases (short spans
+    accepted at large phases), the cumulative integral starting at 1 (A^2 s)."""
+    f = 51.0
+    two = period_rms(np.array([0.0, 1 / f]), np.array([0.0, 2 * math.pi]), np.full(2, 1.5))
+    assert two == pytest.approx(1.5, rel=1e-12)
+    three = period_rms(np.array([0.0, 0.75, 1.25]) / f, 2 * math.pi * np.array([0.0, 0.75, 1.25]),
+                       np.full(3, -1.5))
+    assert three == pytest.approx(1.5, rel=1e-12)
+    short = 100.0 + np.linspace(0.0, 0.9 * 2 * math.pi, 50)
+    assert math.isnan(period_rms(short / (2 * math.pi * f), short, np.ones(50)))
+
+
+def test_supply_feeder_at_rest_is_dead_and_says_so(bfv):
+    """Built without settings (a half-wave supply, drive_input voltage) and never commanded:
+    after 3 ticks (1.5 periods at 50 Hz) no current flowed (0 A RMS exactly), the gap is the
+    1.5 mm rest gap, the lock-in reads 0, and the status is OK "supply 0.0 V ... least air
+    gap 1.500 mm; 0 strikes" with its values under their names; before the first tick the
+    period values are nan (formatted, no TypeError). Bugs: settings None kept, the default
+    waveform or drive_input wrong, the supply starting at 1 V, the command starting at 1 V or
+    None, the period values None, the gap in mm as 1e3 / gap or 1001 gap, values None."""
+    feeder = VirtualSupplyFeeder(bfv)
+    assert (feeder.settings.drive_input, feeder.settings.waveform) == ("voltage", "half_wave")
+    assert feeder.harmonic == 1 and feeder.voltage_command_v == 0.0   # the drive off
+    before = dict(feeder.status().values)
+    assert (before["coil_current_rms_a"], before["least_air_gap_m"]) == ("nan", "nan")
+    for _ in range(3):
+        meas = feeder.tick()
+    assert feeder.coil_current_rms_a == 0.0 and feeder.peak_force_n == 0.0
+    assert feeder.least_gap_m == bfv.params.air_gap and meas.vertical == 0.0
+    status = feeder.status()
+    assert status.level is Level.OK
+    assert status.message == ("supply 0.0 V at 50.00 Hz: 0.000 A RMS per coil, least air "
+                              "gap 1.500 mm; 0 strikes")
+    assert status.values == (("supply_voltage_v", "0"), ("drive_frequency_hz", "50"),
+                             ("coil_current_rms_a", "0"), ("least_air_gap_m", "0.0015"),
+                             ("strikes", "0"), ("first_contact_s", ""))
+
+
+def test_period_values_wait_for_a_whole_period(bfv):
+    """5 kHz, 50 samples a tick, 100 V: after 2 ticks the 100 samples span 99 steps of
+    2 pi f / 5000: at 50 Hz 0.99 of a period (least gap, peak force and RMS current NaN), at
+    50.8 Hz 1.006 periods (98 steps: 0.996) and they exist. Bugs: the span as a sum of
+    phases (0.99 period accepted), the span from the second sample (1.006 refused)."""
+    for frequency, whole in ((50.0, False), (50.8, True)):
+        feeder = VirtualSupplyFeeder(bfv, SimSettings(drive_input="voltage",
+                                                      waveform="half_wave",
+                                                      initial_frequency=frequency))
+        feeder.command_voltage(100.0)
+        feeder.tick()
+        feeder.tick()
+        values = (feeder.least_gap_m, feeder.peak_force_n, feeder.coil_current_rms_a)
+        if whole:
+            assert 0.0 < feeder.least_gap_m < bfv.params.air_gap
+            assert feeder.peak_force_n > 0.0 and feeder.coil_current_rms_a > 0.0
+        else:
+            assert all(math.isnan(v) for v in values), values
+
+
+def test_switched_off_force_decays_and_is_measured_over_one_period(bfv):
+    """100 V at 50 Hz for 0.3 s, then off: the diode's flux decays through R (no supply), so
+    the force F = lambda^2 / (2 k) falls monotonically and its peak over the last period is
+    the force at the period's first sample (phase >= last - 2 pi), reported as the
+    measurement's magnet_force_n. Bugs: the window one sample longer (a force 0.4 % older),
+    the peak None in the measurement."""
+    feeder = VirtualSupplyFeeder(bfv, SimSettings(drive_input="voltage", waveform="half_wave"))
+    feeder.command_voltage(100.0)
+    for _ in range(30):
+        feeder.tick()
+    feeder.command_voltage(0.0)
+    phases, forces = [], []
+    for _ in range(5):
+        meas = feeder.tick()
+        phases.append(feeder.last_signals.phase_rad)
+        forces.append(feeder.last_signals.drive_force)
+    phase, force = np.concatenate(phases), np.concatenate(forces)
+    window = phase >= phase[-1] - 2 * math.pi
+    assert np.all(np.diff(force[window]) < 0.0)          # monotone decay, off
+    assert meas.magnet_force_n == feeder.peak_force_n == pytest.approx(force[window][0],
+                                                                      rel=1e-12)
+    assert force[window][0] < force[~window][-1] * (1 - 1e-3)   # the sample before: older
+
+
+def test_strike_error_clears_one_second_after_the_last_strike(bfv):
+    """715 V at 51 Hz strikes from ~0.09 s; off at 0.3 s, the strikes stop: the status is an
+    ERROR (with the first contact among its values) until STRIKE_STATUS_S (1 s) after the
+    tick of the last strike, then OK. Bugs: the strike count forgotten (None: an ERROR every
+    tick for ever), the ERROR's values None."""
+    from feeder_model.control.virtual_supply import STRIKE_STATUS_S
+    feeder = VirtualSupplyFeeder(bfv, SimSettings(drive_input="voltage", waveform="half_wave",
+                                                  initial_frequency=51.0))
+    feeder.command_voltage(715.0)
+    strikes, last_strike, levels = 0, None, []
+    for k in range(150):
+        if k == 30:
+            feeder.command_voltage(0.0)
+        feeder.tick()
+        if feeder.strikes != strikes:
+            strikes, last_strike = feeder.strikes, feeder.time_s
+        levels.append((feeder.time_s, feeder.status()))
+    assert strikes >= 5 and last_strike < 0.45
+    for time_s, status in levels:
+        if time_s >= last_strike and time_s - last_strike < STRIKE_STATUS_S - 1e-9:
+            assert status.level is Level.ERROR
+            assert dict(status.values)["first_contact_s"] == f"{feeder.first_contact_s:.6g}"
+        elif time_s - last_strike > STRIKE_STATUS_S + 1e-9:
+            assert status.level is Level.OK, time_s
+
+
+def test_full_wave_supply_vibrates_at_twice_the_frequency(bfv):
+    """Bipolar 150 V at 40 Hz (no diode): the force is i^2, the bowl vibrates at 80 Hz and
+    the lock-in demodulates there: after 1.5 s its vertical amplitude is predict at 80 Hz
+    with the steady state's equivalent (2nd-harmonic) force within 0.5 %. Bugs: the lock-in
+    at the supply frequency (harmonic 1: ~0), the base feeder built with the supply's
+    waveform."""
+    feeder = VirtualSupplyFeeder(bfv, SimSettings(drive_input="voltage", waveform="full_wave",
+                                                  initial_frequency=40.0))
+    assert feeder.harmonic == 2
+    feeder.command_voltage(150.0)
+    for _ in range(150):
+        meas = feeder.tick()
+    steady = bfv.supply_steady_state(40.0, 150.0, waveform="full_wave")
+    predicted = bfv.predict(80.0, steady.equivalent_magnet_force_n).acceleration[3]
+    assert meas.vertical == pytest.approx(predicted, rel=5e-3)
+
+
+def test_force_command_refused_with_one_whole_line(bfv):
+    """The whole refusal (bug: words added around the advice, a regex that accepted them)."""
+    feeder = VirtualSupplyFeeder(bfv)
+    with pytest.raises(DriveCommandError) as error:
+        feeder.command_force(100.0)
+    assert str(error.value) == ("magnet_force=100.0: this feeder is driven by its supply "
+                                "voltage (drive_input voltage): send drive/voltage")
+
+
+def test_virtual_feeder_of_each_drive_input(bfv):
+    """drive_input voltage: the supply feeder on the given model; force (or no settings): the
+    force feeder. Bugs: the test inverted or misspelt, the model or its argument dropped."""
+    from feeder_model.control.virtual_feeder import VirtualFeeder
+    from feeder_model.control.virtual_supply import virtual_feeder
+    supplied = virtual_feeder(bfv, SimSettings(drive_input="voltage", waveform="half_wave"))
+    assert type(supplied) is VirtualSupplyFeeder and supplied.model is bfv
+    assert type(virtual_feeder(bfv, SimSettings())) is VirtualFeeder
+    assert type(virtual_feeder(bfv)) is VirtualFeeder
