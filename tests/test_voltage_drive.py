@@ -360,6 +360,34 @@ def test_gap_limit_solved_from_above_converges_as_a_secant(bfv):
     assert check.evaluations - before <= 3
 
 
+def test_gap_limit_tolerance_includes_its_edge(bfv):
+    """A threshold chosen (ulp by ulp) so that the closure at the cached 51 Hz limit is
+    exactly allowed * (1 - GAP_TOLERANCE): that voltage is within the tolerance ("stops within
+    this relative error") and is the new limit at its first steady state. Bug: the edge
+    excluded ('>' for '>='), a secant step more for a limit already found."""
+    from feeder_model.control.voltage_drive import GAP_TOLERANCE
+    check = SupplyModelCheck()
+    start, _ = check.gap_voltage(bfv, 51.0, THRESHOLD_M, 400.0)
+    closure = SupplyModelCheck().evaluate(bfv, 51.0, start).closure_m
+    air_gap = bfv.params.air_gap
+    allowed = closure / (1.0 - GAP_TOLERANCE)
+    for _ in range(64):   # the float whose product with (1 - tol) rounds to the closure
+        product = allowed * (1.0 - GAP_TOLERANCE)
+        if product == closure:
+            break
+        allowed = np.nextafter(allowed, math.inf if product < closure else -math.inf)
+    threshold = air_gap - allowed
+    for _ in range(64):   # ... and a threshold that gives exactly that allowed closure
+        if air_gap - threshold == allowed:
+            break
+        threshold = np.nextafter(threshold, math.inf if air_gap - threshold > allowed
+                                 else -math.inf)
+    assert (air_gap - threshold) * (1.0 - GAP_TOLERANCE) == closure   # the edge, exactly
+    before = check.evaluations
+    assert check.gap_voltage(bfv, 51.0, float(threshold), start) == (start, True)
+    assert check.evaluations == before + 2   # the point at the start voltage, then the start
+
+
 def test_gap_limit_restarts_from_the_last_limit(bfv):
     """At 40 Hz the closure moves 0.02 % per 0.015 Hz: the limit solved at 40 Hz is, at
     39.985 Hz (past the 0.01 Hz step), within the secant's 0.1 % of the allowed closure and
