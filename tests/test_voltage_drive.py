@@ -407,12 +407,12 @@ def test_gap_limit_restarts_from_the_last_limit(bfv):
     assert check.evaluations == before + 1
 
 
-def test_gap_limit_out_of_the_secants_reach_stays_safe(bfv):
+def test_gap_limit_out_of_the_secants_reach_stays_safe(bfv, gap_limit_51):
     """A threshold 0.1 pm from the rest gap (limit ~4 mV by the U^2 law, exact in this linear
     regime) after one of 0.15 mm (~472 V), and back: GAP_MAX_EVALUATIONS steps of at most a
     factor e cannot cover the factor 1e5. Going down no voltage was seen safe: the limit is
     0 V, never above the U^2 limit; going up every voltage was safe: the limit is the largest
-    of them, positive and below the bisection's ~472 V. Bugs: a limit of 1 V never seen safe
+    of them, positive and at most the bisection's limit (~472 V). Bugs: a limit of 1 V never seen safe
     (best_ok starting at 1), the safe voltages forgotten (None: the controller's min fails)."""
     air_gap = bfv.params.air_gap
     tiny = air_gap - 1e-13
@@ -428,7 +428,7 @@ def test_gap_limit_out_of_the_secants_reach_stays_safe(bfv):
     low, _ = up.gap_voltage(bfv, 51.0, tiny, 1.0)
     assert 0.0 < low <= 1.001 * square_law   # 20 V's closure is 0.1 % above the U^2 law
     voltage, exact = up.gap_voltage(bfv, 51.0, THRESHOLD_M, 400.0)
-    assert exact and 0.0 < voltage <= 472.0
+    assert exact and 0.0 < voltage <= gap_limit_51
     assert bfv.supply_steady_state(51.0, voltage).min_air_gap_m >= THRESHOLD_M
 
 
@@ -474,7 +474,7 @@ def test_voltage_limit_binds_and_reports_itself(bfv):
 
 
 def test_max_force_binds_as_force_limited(bfv):
-    """max_force 20 N where 325.3 V would give ~140 N at 51 Hz: the limit is max_force (20 N),
+    """max_force 20 N where 325.3 V would give ~310 N at 51 Hz: the limit is max_force (20 N),
     named "force", with the force controller's text. Bugs: the name None (status "None-
     limited"), the voltage-limited text for every other limit."""
     ctl = voltage_controller(bfv, max_force=20.0, search_force=10.0)
