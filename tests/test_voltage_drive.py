@@ -413,7 +413,8 @@ def test_gap_limit_out_of_the_secants_reach_stays_safe(bfv, gap_limit_51):
     factor e cannot cover the factor 1e5. Going down no voltage was seen safe: the limit is
     0 V, never above the U^2 limit; going up every voltage was safe: the limit is the largest
     of them, positive and at most the bisection's limit (~472 V). Bugs: a limit of 1 V never seen safe
-    (best_ok starting at 1), the safe voltages forgotten (None: the controller's min fails)."""
+    (best_ok starting at 1), the safe voltages forgotten (None: the controller's min fails), the
+    0 V limit used as the next solve's start."""
     air_gap = bfv.params.air_gap
     tiny = air_gap - 1e-13
     reference = bfv.supply_steady_state(51.0, 20.0)
@@ -424,6 +425,10 @@ def test_gap_limit_out_of_the_secants_reach_stays_safe(bfv, gap_limit_51):
     voltage, exact = down.gap_voltage(bfv, 51.0, tiny, 1.0)
     assert down.evaluations - before == GAP_MAX_EVALUATIONS + 1   # the point and the secant
     assert exact and 0.0 <= voltage <= 1.001 * square_law
+    # the next frequency step restarts from the estimate, not from 0 V (bug: a steady state
+    # at 0 V, ZeroDivisionError), and finds the limit there
+    voltage, exact = down.gap_voltage(bfv, 51.05, tiny, 1.0)
+    assert exact and 0.5 * square_law < voltage <= 1.001 * square_law
     up = SupplyModelCheck()
     low, _ = up.gap_voltage(bfv, 51.0, tiny, 1.0)
     assert 0.0 < low <= 1.001 * square_law   # 20 V's closure is 0.1 % above the U^2 law

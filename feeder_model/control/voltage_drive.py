@@ -164,7 +164,10 @@ class SupplyModelCheck:
         estimate = point.supply_voltage_v * math.sqrt(allowed / max(point.closure_m, 1e-15))
         if command_v < GAP_CHECK_FRACTION * estimate:
             return estimate, False
-        start = cached[3] if cached is not None and cached[0] is model else estimate
+        # the last limit is the better start (a frequency step away), unless no voltage was
+        # seen safe there (0 V: no start for a secant in log U)
+        start = (cached[3] if cached is not None and cached[0] is model and cached[3] > 0.0
+                 else estimate)
         voltage = self._solve_gap(model, frequency_hz, allowed, start)
         self._gap = (model, frequency_hz, threshold_m, voltage)
         return voltage, True
