@@ -558,3 +558,140 @@ def test_watchdog_confirms_a_silence_after_exactly_confirm_s():
     assert w.silent_s(0.25, 0.25) == 0.25
     assert w.silent_s(0.5, 0.5) is None
     assert w.silent_s(0.75, 0.75) == 0.75
+
+
+# --------------------------------------------------------------------------- unit tests (issue 17's
+# mutation bar: the controller's methods called directly, no closed loop)
+PEAK_F0, PEAK_A, PEAK_C = 52.037, 10.0, 4.0   # a parabola A - C (f - f0)^2: m/s^2, Hz, m/s^2/Hz^2
+
+
+def _parabola_sweep(f):
+    return list(zip(f, PEAK_A - PEAK_C * (np.asarray(f) - PEAK_F0) ** 2))
+
+
+@pytest.mark.parametrize("case", ["fine", "coarse", "short", "ringing start"])
+def test_peak_of_a_sweep_is_the_vertex_of_a_parabola(case):
+    """`_peak` on an exact parabola A - C (f - f0)^2 (f0 52.037 Hz, off every grid; C 4, so a
+    misplaced 2 in -c1 / (2 c2) shows): the least-squares parabola through the points within
+    0.3 Hz of the smoothed maximum is the parabola itself, its vertex f0 by hand.
+    fine: 0.05 Hz grid, 13 points in the window -> f0. Bugs: the window |f + f_i| (empty: the
+    grid point 52.05), the fit in f + f_i, -c1 / (2 / c2), the index of the maximum 2 k samples
+    (0.5 Hz) too low (outside the 0.3 Hz window: 51.55).
+    coarse: 0.2 Hz grid, 3 points in the window: too few to trust a fit, the grid point of
+    the maximum, 52.0 Hz. Bug: fitting when fewer than 5 points (an 'or' for the 'and').
+    short: 7 points (a sweep shorter than 2 k + 1): the maximum over all of them, then the
+    fit -> f0. Bug: that branch broken (a crash).
+    ringing start: the fine sweep whose first 3 samples are 30 m/s^2 (the bowl still ringing
+    from before the sweep): the first and last k smoothed points are not searched -> f0. Bug:
+    the maximum searched over the whole smoothed sweep (its padded edge: 50.0 Hz)."""
+    from feeder_model.control.controller import _peak
+    if case == "coarse":
+        sweep, expected = _parabola_sweep(np.arange(50.0, 54.1, 0.2)), 52.0
+    elif case == "short":
+        sweep, expected = _parabola_sweep(52.0 + 0.1 * np.arange(-3, 4)), PEAK_F0
+    else:
+        sweep, expected = _parabola_sweep(np.arange(50.0, 54.025, 0.05)), PEAK_F0
+        if case == "ringing start":
+            sweep[:3] = [(f, 30.0) for f, _ in sweep[:3]]
+    assert _peak(sweep) == pytest.approx(expected, abs=1e-9)
+
+
+def _mode_tolerance_hz(model, mode, rate):
+    """The search's tolerance for up and down peaks, by hand: the half-power bandwidth
+    2 zeta f_n plus 4 search_rate tau, tau = 1 / (zeta omega_n) (Hz)."""
+    zeta, f_n = float(model.basis.damping[mode]), float(model.natural_frequencies[mode])
+    return 2.0 * zeta * f_n + 4.0 * rate * (1.0 / (zeta * 2.0 * math.pi * f_n))
+
+
+def _with_peaks(ctl, model, up, down):
+    """The controller with a finished search's sweep peaks (Hz), their amplitudes the
+    model's at search_force at their mean (a plausible peak height)."""
+    ctl._peaks = [up, down]
+    expected = model.predict(0.5 * (up + down), ctl.settings.search_force)
+    ctl._peak_amplitudes = [expected.accelerations["bowl_vertical"]] * 2
+    return ctl.search_problem()
+
+
+@pytest.mark.parametrize("mode, band", [(0, (5.0, 11.0)), (2, (45.0, 56.0))])
+def test_search_tolerance_is_the_bandwidth_plus_the_sweep_lag_of_the_nearest_mode(bfv, mode,
+                                                                                   band):
+    """Sweep peaks around the BFV's mode 1 (8.05 Hz, zeta 0.046, tau 0.43 s: tolerance 2.46 Hz)
+    or mode 3 (52.03 Hz, zeta 0.013, tau 0.235 s: 2.29 Hz), search_rate 1 Hz/s: 1 % beyond
+    the tolerance by hand is implausible (the message gives it to 0.01 Hz), 1 % inside
+    plausible. Bugs: the mode nearest to -f_mid (always mode 1), the lag rate / tau or
+    5 rate tau, the tolerance's tau always the resonant mode's (3) whatever mode is near."""
+    ctl = Controller(bfv, ControllerSettings(frequency_band=band, search_margin=0.5))
+    ctl.on_measurement(0.0, 0.0, 0.0)           # one sample: no noise estimate yet
+    f_n = float(bfv.natural_frequencies[mode])
+    tol = _mode_tolerance_hz(bfv, mode, ctl.settings.search_rate)
+    lo, hi = ctl.search_band
+    assert lo + 0.02 * (hi - lo) < f_n - 0.6 * tol and f_n + 0.6 * tol < hi - 0.02 * (hi - lo)
+    problem = _with_peaks(ctl, bfv, f_n + 0.505 * tol, f_n - 0.505 * tol)
+    assert f"disagree by more than {tol:.2f} Hz" in problem
+    assert _with_peaks(ctl, bfv, f_n + 0.495 * tol, f_n - 0.495 * tol) == ""
+
+
+def test_default_settings_and_the_status_values(bfv):
+    """A controller made without settings has the defaults (band 45-56 Hz, first command at
+    45 Hz); its status values carry their documented keys and numbers: the noise of amplitudes
+    k^2 (second differences 2: sigma sqrt(4 / 12) m/s^2 by hand), the parts-mass error, the
+    phase to 4 decimals. Bugs: settings=None kept (a crash), a key misspelt (a dashboard
+    reading 'measured_phase_deg' gets nothing), the noise or the error dropped."""
+    ctl = Controller(bfv)
+    assert ctl.settings == ControllerSettings() and ctl.frequency_hz == 45.0
+    for k in range(1, 26):
+        ctl.on_measurement(0.01 * k, float(k * k), 12.34)
+    ctl.parts_mass_error = 0.125
+    values = dict(ctl.status().values)
+    assert set(values) == {"state", "drive_frequency_hz", "magnet_force_n",
+                           "target_bowl_acceleration_m_s2", "measured_bowl_acceleration_m_s2",
+                           "measured_phase_deg", "parts_mass_estimate_kg",
+                           "parts_mass_error_kg", "measurement_noise_m_s2"}
+    assert values["target_bowl_acceleration_m_s2"] == "10"
+    assert values["measured_phase_deg"] == "12.3400"
+    assert values["parts_mass_error_kg"] == "0.1250"
+    assert float(values["measurement_noise_m_s2"]) == pytest.approx(math.sqrt(4.0 / 12.0),
+                                                                    rel=1e-3)
+
+
+def test_a_new_model_replaces_the_inverted_one_and_retries_a_band_without_resonance(bfv):
+    """set_model with a stiffer BFV (springs x 1.002, mode 3 +0.05 Hz, same 5.1 kg): the load estimate inverts
+    the new model's phase (the phase, at 51 Hz, of the returned parts mass is the one given,
+    within 0.01 deg, by the new model), not the old one's, even for the parts masses the old
+    one was evaluated at; without estimate_load the parts mass is the new model's (3.0 kg),
+    with it the estimate is kept; a controller in no-resonance (band 40-48 Hz) waits to
+    search again and says so. Bugs: the old base model or its cached per-mass models kept,
+    the parts mass not taken from the new model (or taken with estimate_load), the message
+    lost."""
+    from feeder_model.control.controller import acceleration_phase_deg
+    stiff = bfv.with_parameters(spring_stiffness=1.002 * bfv.params.spring_stiffness)
+    assert stiff.natural_frequencies[2] != bfv.natural_frequencies[2]
+    ctl = Controller(bfv, ControllerSettings(estimate_load=True))
+    target = ctl.phase_at(51.0, bfv.with_parameters(parts_mass=4.0))
+    assert ctl.invert_phase(51.0, target) == pytest.approx(4.0, abs=2e-3)
+    ctl.set_model(stiff)
+    assert ctl.parts_mass_estimate == 5.1
+    mass = ctl.invert_phase(51.0, target)
+    phase = acceleration_phase_deg(stiff.with_parameters(parts_mass=mass).predict(51.0, 1.0))
+    assert phase == pytest.approx(target, abs=0.01)
+    assert abs(mass - 4.0) > 0.1                  # the old model's answer is not the new one's
+    ctl = Controller(bfv, ControllerSettings(frequency_band=(40.0, 48.0)))
+    ctl.on_measurement(0.0, 0.05, 0.0)
+    assert ctl.state is State.NO_RESONANCE
+    ctl.set_model(bfv.with_parameters(parts_mass=3.0))
+    assert ctl.parts_mass_estimate == 3.0 and ctl.state is State.WAITING
+    assert ctl.status().message == "new model: waiting for measurements to search again"
+
+
+def test_the_sweep_follows_the_search_rate_after_the_settle_time(bfv):
+    """Band 51-53 Hz (the search band: mode 3 at 52.03 Hz inside, the margin wider), settle
+    1 s, 1 Hz/s, measurements every 0.25 s (exact in binary): the commands are 51 Hz until
+    t = 1 s, then 51 + (t - 1) Hz up to 53 Hz, reached exactly at t = 3 s where the sweep
+    turns, then 53 - (t - 3) Hz. Bugs: a settle of 2 s (an 'elapsed < 1'), turning only past
+    the band's top (one more command at 53 Hz, the down-sweep 0.25 s late)."""
+    ctl = Controller(bfv, ControllerSettings(frequency_band=(51.0, 53.0)))
+    times = 0.25 * np.arange(0, 21)
+    commands = [ctl.on_measurement(float(t), 1.0, 0.0) for t in times]
+    assert ctl.search_band == (51.0, 53.0)
+    expected = np.where(times <= 1.0, 51.0, np.where(times <= 3.0, 50.0 + times, 56.0 - times))
+    assert [c.frequency_hz for c in commands] == pytest.approx(list(expected), abs=1e-12)
