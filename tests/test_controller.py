@@ -695,3 +695,172 @@ def test_the_sweep_follows_the_search_rate_after_the_settle_time(bfv):
     assert ctl.search_band == (51.0, 53.0)
     expected = np.where(times <= 1.0, 51.0, np.where(times <= 3.0, 50.0 + times, 56.0 - times))
     assert [c.frequency_hz for c in commands] == pytest.approx(list(expected), abs=1e-12)
+
+
+def _tau3_s(model):
+    """Mode 3's envelope time constant 1 / (zeta omega_n) by hand (s): 0.235 s for the BFV."""
+    return 1.0 / (float(model.basis.damping[2]) * 2.0 * math.pi
+                  * float(model.natural_frequencies[2]))
+
+
+def _bowl_gain(model, frequency_hz):
+    """The model's bowl vertical acceleration per newton (m/s^2/N), the feed-forward's g(f)."""
+    return model.predict(frequency_hz, 1.0).accelerations["bowl_vertical"]
+
+
+def _resumed(model, amplitude=2.0, **settings):
+    """A controller told its operating point is 51 Hz and resumed at t = 0 from
+    ``amplitude`` (m/s^2): the soft start without a search."""
+    ctl = Controller(model, ControllerSettings(**settings))
+    assert ctl.resume(0.0, amplitude) is False      # no operating point yet: nothing done
+    ctl.operating_hz = 51.0
+    assert ctl.resume(0.0, amplitude) is True
+    return ctl
+
+
+def test_resume_soft_starts_with_the_lead_of_the_mode_and_ends_at_the_target(bfv):
+    """resume(0 s, 2 m/s^2) at 51 Hz, soft_start_s 3 s, kp 0.2, no integral: a measurement at
+    1.5 s (x = 1/2, 5 m/s^2 measured) gets a command at once, 51 Hz, of
+    (A_set + tau A' + kp (A_set - A)) / g = (6 + 0.235 x 8 / 3 + 0.2 x 1) / g(51 Hz) (tau
+    mode 3's 1 / (zeta omega)); one at 4.5 s (x 1.5: the start is over, 9 m/s^2 measured) is
+    (10 + 0.2 x 1) / g and the state tracking. Bugs: the lead subtracted, the ramp's x
+    allowed past 1 (a set-point of 14 m/s^2), the measurement time forgotten as '' (a crash
+    on the next measurement), the start's message lost."""
+    ctl = _resumed(bfv)
+    assert ctl.state is State.STARTING
+    assert ctl.status().message == "soft start at the tracked operating point 51.000 Hz (no search)"
+    g = _bowl_gain(bfv, 51.0)
+    command = ctl.on_measurement(1.5, 5.0, 0.0)
+    assert command.frequency_hz == 51.0
+    lead = _tau3_s(bfv) * 8.0 / 3.0
+    assert command.magnet_force_n == pytest.approx((6.0 + lead + 0.2 * 1.0) / g, rel=1e-9)
+    command = ctl.on_measurement(4.5, 9.0, 0.0)
+    assert ctl.state is State.TRACKING and command.frequency_hz == 51.0
+    assert command.magnet_force_n == pytest.approx((10.0 + 0.2 * 1.0) / g, rel=1e-9)
+
+
+def test_a_lowered_target_ramps_then_integrates_from_the_ramps_end(bfv):
+    """Tracking at 4 s with 10 m/s^2 measured, the target lowered to 5: a smooth-step ramp
+    over 3 s x 5 / 5 = 3 s; at 7 s (x = 1 exactly) the ramp is over: the integral takes its
+    first step, ki e dt = 1 x (5 - 4) x 1 s, and the force is (5 + 0.2 x 1 + 1) / g(51 Hz)
+    (4 m/s^2 measured, the phase on target: the frequency stays). Bug: the ramp kept at
+    x = 1 (no integral that tick: (5 + 0.2) / g)."""
+    ctl = _resumed(bfv, frequency_bandwidth=1e-9)
+    ctl.on_measurement(4.0, 10.0, 0.0)
+    assert ctl.state is State.TRACKING
+    ctl.update_settings(target_bowl_acceleration=5.0)
+    phase = ctl.target_phase_deg()
+    ctl.on_measurement(6.0, 6.0, phase)
+    command = ctl.on_measurement(7.0, 4.0, phase)
+    assert command.magnet_force_n == pytest.approx((5.0 + 0.2 + 1.0) / _bowl_gain(bfv, 51.0),
+                                                   rel=1e-9)
+
+
+def test_a_target_met_already_needs_no_ramp_and_a_flat_phase_holds_the_frequency(bfv):
+    """Tracking with 8 m/s^2 measured, the target set to 8: nothing to ramp; 7 m/s^2 measured
+    1 s later gives (8 + 0.2 x 1 + 1 x 1 x 1 s) / g(51 Hz). A phase with no slope (a model
+    whose phase does not move with frequency) gives the phase loop no direction: the
+    frequency is held at 51 Hz. Bugs: a ramp of zero length (a division by zero), a phase
+    slope of 0 divided by."""
+    ctl = _resumed(bfv, amplitude=8.0)
+    ctl.on_measurement(4.0, 8.0, 0.0)
+    assert ctl.state is State.TRACKING
+    ctl.update_settings(target_bowl_acceleration=8.0)
+    command = ctl.on_measurement(5.0, 7.0, ctl.target_phase_deg())
+    assert command.magnet_force_n == pytest.approx((8.0 + 0.2 + 1.0) / _bowl_gain(bfv, 51.0),
+                                                   rel=1e-9)
+    ctl._phase_slope = lambda frequency_hz: 0.0
+    command = ctl.on_measurement(6.0, 8.0, ctl.target_phase_deg() + 5.0)
+    assert command.frequency_hz == 51.0 and ctl.frequency_hz == 51.0
+
+
+def test_a_quasi_static_search_finds_the_models_peak_and_a_later_search_starts_clean(bfv):
+    """Fed the model's steady amplitude at search_force at each command's frequency (a feeder
+    without lag), every 0.01 s: the sweeps peak where the model's bowl acceleration does
+    (scipy's bounded minimisation of -|a(f)|, within 0.005 Hz), so the resonance found is that
+    peak and the search is plausible. After it, a loss and a new search: level OK (no
+    implausible search behind it), and one implausible search (an undriven feeder) with
+    max_searches 2 is searched again, not yet no-resonance. Bug: the implausible-search count
+    not reset by a plausible search."""
+    from scipy.optimize import minimize_scalar
+    ctl = Controller(bfv, ControllerSettings(max_searches=2))
+    force = ctl.settings.search_force
+    t, command = 0.0, ctl.on_measurement(0.0, 0.0, 0.0)
+    frequency = command.frequency_hz
+    while ctl.state is State.SEARCHING:
+        t += 0.01
+        a = bfv.predict(frequency, force).accelerations["bowl_vertical"]
+        command = ctl.on_measurement(t, a, 0.0)
+        frequency = command.frequency_hz if command else frequency
+    peak = minimize_scalar(lambda f: -bfv.predict(f, force).accelerations["bowl_vertical"],
+                           bounds=ctl.search_band, method="bounded",
+                           options={"xatol": 1e-6}).x
+    assert ctl.state is State.STARTING
+    assert ctl.resonance_found_hz == pytest.approx(peak, abs=0.005)
+    ctl.on_silence(1.0)
+    assert ctl.state is State.LOST
+    t += 1.0
+    ctl.on_measurement(t, 0.0, 0.0)
+    assert ctl.state is State.SEARCHING and ctl.status().level is Level.OK
+    while ctl.state is State.SEARCHING and ctl._searches == 0:
+        t += 0.01
+        ctl.on_measurement(t, 0.0, 0.0)         # nothing moves: an implausible search
+    assert ctl.state is State.SEARCHING and ctl.status().level is Level.WARN
+
+
+def test_load_estimates_every_period_and_a_phase_no_load_gives_is_held(bfv):
+    """Tracking (resumed at 51 Hz, estimate_load), fed every 0.01 s the model's phase for a
+    load draining 4.0 -> 2.8 kg over 3 s: estimates come after ESTIMATE_SETTLE_S and
+    ESTIMATE_FIRST_SAMPLES measurements, then every estimate_period_s (0.5 s), so the estimate
+    changes at most 6 times in 3 s (bug: an estimate every measurement, 200 of them). Estimates
+    of exactly one parameter_step (0.25 kg, exact in binary) from the last one sent are sent
+    (bug: '>' for '>='), smaller ones not, nor any before estimate_period_s. Then a phase
+    90 deg away from the model's at 5.1 kg: once the low-passed phase is beyond any parts
+    mass's, the estimate is held, with a WARN saying so (bug: the warning lost)."""
+    ctl = _resumed(bfv, estimate_load=True, frequency_bandwidth=1e-9, parameter_step=0.25)
+    ctl.on_measurement(3.0, 10.0, ctl.target_phase_deg())
+    assert ctl.state is State.TRACKING
+    estimates = []
+    for k in range(1, 301):
+        mass = 4.0 - 0.004 * k
+        t = 3.0 + 0.01 * k
+        ctl.on_measurement(t, 10.0, ctl.phase_at(51.0, bfv.with_parameters(parts_mass=mass)))
+        estimates.append(ctl.parts_mass_estimate)
+    changes = np.count_nonzero(np.diff(estimates)) + (estimates[0] != 5.1)
+    assert 3 <= changes <= 6
+    assert ctl.parts_mass_estimate < 5.0
+    ctl.parts_mass_estimate = 4.5
+    assert ctl.take_parameter_update(10.0) == 4.5
+    ctl.parts_mass_estimate = 4.25
+    assert ctl.take_parameter_update(10.4) is None     # before estimate_period_s
+    assert ctl.take_parameter_update(10.5) == 4.25
+    ctl.parts_mass_estimate = 4.125
+    assert ctl.take_parameter_update(11.0) is None     # less than parameter_step
+    wrong = ctl.phase_at(51.0) + 90.0
+    held = []
+    for k in range(1, 801):                     # the low-passed phase goes over (tau 2 s)
+        ctl.on_measurement(6.0 + 0.01 * k, 10.0, wrong)
+        held.append(ctl.parts_mass_estimate)
+    status = ctl.status()
+    assert held[-1] == held[-200]               # no estimate in the last 2 s
+    assert status.level is Level.WARN and "no parts mass gives the phase" in status.message
+
+
+def test_load_estimate_error_is_the_phase_noise_over_the_phase_per_kilogram(bfv):
+    """sigma_m = sigma_phi / |dphi/dm|: the noise of amplitudes k^2 (second differences 2:
+    sigma sqrt(1/3) m/s^2 on a mean amplitude of 221 m/s^2, by hand) is sqrt(1/3) / 221 rad
+    of phase, times sqrt(0.1) (the variance factor of a mean of 10), over the model's phase
+    slope at 0.5 kg and 51 Hz (-0.866 deg/kg, central difference of 1 g): within 1e-4
+    (the controller's difference over +-50 g is exact to ~1e-6 on this almost linear phase).
+    Bug: a difference over +-1.05 kg (clipped at 0 kg: 0.5 % off)."""
+    from feeder_model.control.controller import acceleration_phase_deg
+    ctl = Controller(bfv)
+    for k in range(1, 26):
+        ctl.noise.add(float(k * k), 0.0)
+    ctl._freq_avg, ctl._variance_factor = 51.0, 0.1
+
+    def phase(mass):
+        return acceleration_phase_deg(bfv.with_parameters(parts_mass=mass).predict(51.0, 1.0))
+    slope = (phase(0.501) - phase(0.499)) / 0.002
+    expected = math.degrees(math.sqrt(1.0 / 3.0) / 221.0) * math.sqrt(0.1) / abs(slope)
+    assert ctl.estimate_error(0.5) == pytest.approx(expected, rel=1e-4)
