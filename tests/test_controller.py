@@ -635,10 +635,16 @@ def test_default_settings_and_the_status_values(bfv):
     """A controller made without settings has the defaults (band 45-56 Hz, first command at
     45 Hz); its status values carry their documented keys and numbers: the noise of amplitudes
     k^2 (second differences 2: sigma sqrt(4 / 12) m/s^2 by hand), the parts-mass error, the
-    phase to 4 decimals. Bugs: settings=None kept (a crash), a key misspelt (a dashboard
-    reading 'measured_phase_deg' gets nothing), the noise or the error dropped."""
+    phase to 4 decimals; before any measurement the measured values are nan and the quality
+    warning ''. Bugs: settings=None kept (a crash), a key misspelt (a dashboard reading
+    'measured_phase_deg' gets nothing), the noise or the error dropped, None for the
+    unmeasured amplitude or phase (the status cannot be formatted) or for the warning."""
     ctl = Controller(bfv)
     assert ctl.settings == ControllerSettings() and ctl.frequency_hz == 45.0
+    assert ctl.quality_warning == ""             # documented: '' when not doubtful
+    values = dict(ctl.status().values)           # before any measurement: nothing measured
+    assert values["measured_bowl_acceleration_m_s2"] == "nan"
+    assert values["measured_phase_deg"] == "nan"
     for k in range(1, 26):
         ctl.on_measurement(0.01 * k, float(k * k), 12.34)
     ctl.parts_mass_error = 0.125
@@ -864,3 +870,35 @@ def test_load_estimate_error_is_the_phase_noise_over_the_phase_per_kilogram(bfv)
     slope = (phase(0.501) - phase(0.499)) / 0.002
     expected = math.degrees(math.sqrt(1.0 / 3.0) / 221.0) * math.sqrt(0.1) / abs(slope)
     assert ctl.estimate_error(0.5) == pytest.approx(expected, rel=1e-4)
+
+
+def test_a_command_for_every_measurement_at_the_command_rate(bfv):
+    """command_rate 20 Hz, measurements at t = 0.05 k (k = 0..40: their differences are 0.05 s
+    up to a rounding of ~1e-17 either way): every one gets a command; one 1 ns short of the
+    period after a command still gets one (the slack for the caller's rounding), one 2 ns
+    short does not. Bugs: the slack added instead of subtracted (every other measurement
+    commanded: 10 Hz), '>' for '>=' (the slack's own edge lost)."""
+    ctl = Controller(bfv)
+    commands = [ctl.on_measurement(0.05 * k, 0.0, 0.0) for k in range(41)]
+    assert all(c is not None for c in commands)
+    period = 1.0 / ctl.settings.command_rate
+    ctl = Controller(bfv)
+    assert ctl.on_measurement(0.0, 0.0, 0.0) is not None
+    assert ctl.on_measurement(period - 2e-9, 0.0, 0.0) is None
+    assert ctl.on_measurement(period - 1e-9, 0.0, 0.0) is not None
+
+
+@pytest.mark.parametrize("settings, words", [
+    ({"output": "current"}, r"output='current': must be one of force, voltage"),
+    ({"output": "voltage", "max_voltage": -1.0}, r"max_voltage=-1.0: must be in \[0, 100000\] V"),
+    ({"output": "voltage", "max_current": math.inf}, r"max_current=inf: must be >= 0 A RMS"),
+    ({"output": "voltage", "max_current": -1.0}, r"max_current=-1.0: must be >= 0 A RMS"),
+    ({"output": "voltage", "firing_angle_deg": 200.0},
+     r"firing_angle_deg=200.0: must be in \[0, 180\) deg"),
+])
+def test_bad_voltage_settings_are_named(settings, words):
+    """The voltage output's keys: one line naming the key, the value and the reason. Bugs: a
+    message lost (None), the list of outputs garbled, an infinite current limit accepted
+    (an 'or' for the 'and': inf >= 0)."""
+    with pytest.raises(FeederConfigError, match=words):
+        ControllerSettings(**settings).check()
