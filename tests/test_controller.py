@@ -558,3 +558,347 @@ def test_watchdog_confirms_a_silence_after_exactly_confirm_s():
     assert w.silent_s(0.25, 0.25) == 0.25
     assert w.silent_s(0.5, 0.5) is None
     assert w.silent_s(0.75, 0.75) == 0.75
+
+
+# --------------------------------------------------------------------------- unit tests (issue 17's
+# mutation bar: the controller's methods called directly, no closed loop)
+PEAK_F0, PEAK_A, PEAK_C = 52.037, 10.0, 4.0   # a parabola A - C (f - f0)^2: m/s^2, Hz, m/s^2/Hz^2
+
+
+def _parabola_sweep(f):
+    return list(zip(f, PEAK_A - PEAK_C * (np.asarray(f) - PEAK_F0) ** 2))
+
+
+@pytest.mark.parametrize("case", ["fine", "coarse", "short", "ringing start"])
+def test_peak_of_a_sweep_is_the_vertex_of_a_parabola(case):
+    """`_peak` on an exact parabola A - C (f - f0)^2 (f0 52.037 Hz, off every grid; C 4, so a
+    misplaced 2 in -c1 / (2 c2) shows): the least-squares parabola through the points within
+    0.3 Hz of the smoothed maximum is the parabola itself, its vertex f0 by hand.
+    fine: 0.05 Hz grid, 13 points in the window -> f0. Bugs: the window |f + f_i| (empty: the
+    grid point 52.05), the fit in f + f_i, -c1 / (2 / c2), the index of the maximum 2 k samples
+    (0.5 Hz) too low (outside the 0.3 Hz window: 51.55).
+    coarse: 0.2 Hz grid, 3 points in the window: too few to trust a fit, the grid point of
+    the maximum, 52.0 Hz. Bug: fitting when fewer than 5 points (an 'or' for the 'and').
+    short: 7 points (a sweep shorter than 2 k + 1): the maximum over all of them, then the
+    fit -> f0. Bug: that branch broken (a crash).
+    ringing start: the fine sweep whose first 3 samples are 30 m/s^2 (the bowl still ringing
+    from before the sweep): the first and last k smoothed points are not searched -> f0. Bug:
+    the maximum searched over the whole smoothed sweep (its padded edge: 50.0 Hz)."""
+    from feeder_model.control.controller import _peak
+    if case == "coarse":
+        sweep, expected = _parabola_sweep(np.arange(50.0, 54.1, 0.2)), 52.0
+    elif case == "short":
+        sweep, expected = _parabola_sweep(52.0 + 0.1 * np.arange(-3, 4)), PEAK_F0
+    else:
+        sweep, expected = _parabola_sweep(np.arange(50.0, 54.025, 0.05)), PEAK_F0
+        if case == "ringing start":
+            sweep[:3] = [(f, 30.0) for f, _ in sweep[:3]]
+    assert _peak(sweep) == pytest.approx(expected, abs=1e-9)
+
+
+def _mode_tolerance_hz(model, mode, rate):
+    """The search's tolerance for up and down peaks, by hand: the half-power bandwidth
+    2 zeta f_n plus 4 search_rate tau, tau = 1 / (zeta omega_n) (Hz)."""
+    zeta, f_n = float(model.basis.damping[mode]), float(model.natural_frequencies[mode])
+    return 2.0 * zeta * f_n + 4.0 * rate * (1.0 / (zeta * 2.0 * math.pi * f_n))
+
+
+def _with_peaks(ctl, model, up, down):
+    """The controller with a finished search's sweep peaks (Hz), their amplitudes the
+    model's at search_force at their mean (a plausible peak height)."""
+    ctl._peaks = [up, down]
+    expected = model.predict(0.5 * (up + down), ctl.settings.search_force)
+    ctl._peak_amplitudes = [expected.accelerations["bowl_vertical"]] * 2
+    return ctl.search_problem()
+
+
+@pytest.mark.parametrize("mode, band", [(0, (5.0, 11.0)), (2, (45.0, 56.0))])
+def test_search_tolerance_is_the_bandwidth_plus_the_sweep_lag_of_the_nearest_mode(bfv, mode,
+                                                                                   band):
+    """Sweep peaks around the BFV's mode 1 (8.05 Hz, zeta 0.046, tau 0.43 s: tolerance 2.46 Hz)
+    or mode 3 (52.03 Hz, zeta 0.013, tau 0.235 s: 2.29 Hz), search_rate 1 Hz/s: 1 % beyond
+    the tolerance by hand is implausible (the message gives it to 0.01 Hz), 1 % inside
+    plausible. Bugs: the mode nearest to -f_mid (always mode 1), the lag rate / tau or
+    5 rate tau, the tolerance's tau always the resonant mode's (3) whatever mode is near."""
+    ctl = Controller(bfv, ControllerSettings(frequency_band=band, search_margin=0.5))
+    ctl.on_measurement(0.0, 0.0, 0.0)           # one sample: no noise estimate yet
+    f_n = float(bfv.natural_frequencies[mode])
+    tol = _mode_tolerance_hz(bfv, mode, ctl.settings.search_rate)
+    lo, hi = ctl.search_band
+    assert lo + 0.02 * (hi - lo) < f_n - 0.6 * tol and f_n + 0.6 * tol < hi - 0.02 * (hi - lo)
+    problem = _with_peaks(ctl, bfv, f_n + 0.505 * tol, f_n - 0.505 * tol)
+    assert f"disagree by more than {tol:.2f} Hz" in problem
+    assert _with_peaks(ctl, bfv, f_n + 0.495 * tol, f_n - 0.495 * tol) == ""
+
+
+def test_default_settings_and_the_status_values(bfv):
+    """A controller made without settings has the defaults (band 45-56 Hz, first command at
+    45 Hz); its status values carry their documented keys and numbers: the noise of amplitudes
+    k^2 (second differences 2: sigma sqrt(4 / 12) m/s^2 by hand), the parts-mass error, the
+    phase to 4 decimals; before any measurement the measured values are nan and the quality
+    warning ''. Bugs: settings=None kept (a crash), a key misspelt (a dashboard reading
+    'measured_phase_deg' gets nothing), the noise or the error dropped, None for the
+    unmeasured amplitude or phase (the status cannot be formatted) or for the warning."""
+    ctl = Controller(bfv)
+    assert ctl.settings == ControllerSettings() and ctl.frequency_hz == 45.0
+    assert ctl.quality_warning == ""             # documented: '' when not doubtful
+    values = dict(ctl.status().values)           # before any measurement: nothing measured
+    assert values["measured_bowl_acceleration_m_s2"] == "nan"
+    assert values["measured_phase_deg"] == "nan"
+    for k in range(1, 26):
+        ctl.on_measurement(0.01 * k, float(k * k), 12.34)
+    ctl.parts_mass_error = 0.125
+    values = dict(ctl.status().values)
+    assert set(values) == {"state", "drive_frequency_hz", "magnet_force_n",
+                           "target_bowl_acceleration_m_s2", "measured_bowl_acceleration_m_s2",
+                           "measured_phase_deg", "parts_mass_estimate_kg",
+                           "parts_mass_error_kg", "measurement_noise_m_s2"}
+    assert values["target_bowl_acceleration_m_s2"] == "10"
+    assert values["measured_phase_deg"] == "12.3400"
+    assert values["parts_mass_error_kg"] == "0.1250"
+    assert float(values["measurement_noise_m_s2"]) == pytest.approx(math.sqrt(4.0 / 12.0),
+                                                                    rel=1e-3)
+
+
+def test_a_new_model_replaces_the_inverted_one_and_retries_a_band_without_resonance(bfv):
+    """set_model with a stiffer BFV (springs x 1.002, mode 3 +0.05 Hz, same 5.1 kg): the load estimate inverts
+    the new model's phase (the phase, at 51 Hz, of the returned parts mass is the one given,
+    within 0.01 deg, by the new model), not the old one's, even for the parts masses the old
+    one was evaluated at; without estimate_load the parts mass is the new model's (3.0 kg),
+    with it the estimate is kept; a controller in no-resonance (band 40-48 Hz) waits to
+    search again and says so. Bugs: the old base model or its cached per-mass models kept,
+    the parts mass not taken from the new model (or taken with estimate_load), the message
+    lost."""
+    from feeder_model.control.controller import acceleration_phase_deg
+    stiff = bfv.with_parameters(spring_stiffness=1.002 * bfv.params.spring_stiffness)
+    assert stiff.natural_frequencies[2] != bfv.natural_frequencies[2]
+    ctl = Controller(bfv, ControllerSettings(estimate_load=True))
+    target = ctl.phase_at(51.0, bfv.with_parameters(parts_mass=4.0))
+    assert ctl.invert_phase(51.0, target) == pytest.approx(4.0, abs=2e-3)
+    ctl.set_model(stiff)
+    assert ctl.parts_mass_estimate == 5.1
+    mass = ctl.invert_phase(51.0, target)
+    phase = acceleration_phase_deg(stiff.with_parameters(parts_mass=mass).predict(51.0, 1.0))
+    assert phase == pytest.approx(target, abs=0.01)
+    assert abs(mass - 4.0) > 0.1                  # the old model's answer is not the new one's
+    ctl = Controller(bfv, ControllerSettings(frequency_band=(40.0, 48.0)))
+    ctl.on_measurement(0.0, 0.05, 0.0)
+    assert ctl.state is State.NO_RESONANCE
+    ctl.set_model(bfv.with_parameters(parts_mass=3.0))
+    assert ctl.parts_mass_estimate == 3.0 and ctl.state is State.WAITING
+    assert ctl.status().message == "new model: waiting for measurements to search again"
+
+
+def test_the_sweep_follows_the_search_rate_after_the_settle_time(bfv):
+    """Band 51-53 Hz (the search band: mode 3 at 52.03 Hz inside, the margin wider), settle
+    1 s, 1 Hz/s, measurements every 0.25 s (exact in binary): the commands are 51 Hz until
+    t = 1 s, then 51 + (t - 1) Hz up to 53 Hz, reached exactly at t = 3 s where the sweep
+    turns, then 53 - (t - 3) Hz. Bugs: a settle of 2 s (an 'elapsed < 1'), turning only past
+    the band's top (one more command at 53 Hz, the down-sweep 0.25 s late)."""
+    ctl = Controller(bfv, ControllerSettings(frequency_band=(51.0, 53.0)))
+    times = 0.25 * np.arange(0, 21)
+    commands = [ctl.on_measurement(float(t), 1.0, 0.0) for t in times]
+    assert ctl.search_band == (51.0, 53.0)
+    expected = np.where(times <= 1.0, 51.0, np.where(times <= 3.0, 50.0 + times, 56.0 - times))
+    assert [c.frequency_hz for c in commands] == pytest.approx(list(expected), abs=1e-12)
+
+
+def _tau3_s(model):
+    """Mode 3's envelope time constant 1 / (zeta omega_n) by hand (s): 0.235 s for the BFV."""
+    return 1.0 / (float(model.basis.damping[2]) * 2.0 * math.pi
+                  * float(model.natural_frequencies[2]))
+
+
+def _bowl_gain(model, frequency_hz):
+    """The model's bowl vertical acceleration per newton (m/s^2/N), the feed-forward's g(f)."""
+    return model.predict(frequency_hz, 1.0).accelerations["bowl_vertical"]
+
+
+def _resumed(model, amplitude=2.0, **settings):
+    """A controller told its operating point is 51 Hz and resumed at t = 0 from
+    ``amplitude`` (m/s^2): the soft start without a search."""
+    ctl = Controller(model, ControllerSettings(**settings))
+    assert ctl.resume(0.0, amplitude) is False      # no operating point yet: nothing done
+    ctl.operating_hz = 51.0
+    assert ctl.resume(0.0, amplitude) is True
+    return ctl
+
+
+def test_resume_soft_starts_with_the_lead_of_the_mode_and_ends_at_the_target(bfv):
+    """resume(0 s, 2 m/s^2) at 51 Hz, soft_start_s 3 s, kp 0.2, no integral: a measurement at
+    1.5 s (x = 1/2, 5 m/s^2 measured) gets a command at once, 51 Hz, of
+    (A_set + tau A' + kp (A_set - A)) / g = (6 + 0.235 x 8 / 3 + 0.2 x 1) / g(51 Hz) (tau
+    mode 3's 1 / (zeta omega)); one at 4.5 s (x 1.5: the start is over, 9 m/s^2 measured) is
+    (10 + 0.2 x 1) / g and the state tracking. Bugs: the lead subtracted, the ramp's x
+    allowed past 1 (a set-point of 14 m/s^2), the measurement time forgotten as '' (a crash
+    on the next measurement), the start's message lost."""
+    ctl = _resumed(bfv)
+    assert ctl.state is State.STARTING
+    assert ctl.status().message == "soft start at the tracked operating point 51.000 Hz (no search)"
+    g = _bowl_gain(bfv, 51.0)
+    command = ctl.on_measurement(1.5, 5.0, 0.0)
+    assert command.frequency_hz == 51.0
+    lead = _tau3_s(bfv) * 8.0 / 3.0
+    assert command.magnet_force_n == pytest.approx((6.0 + lead + 0.2 * 1.0) / g, rel=1e-9)
+    command = ctl.on_measurement(4.5, 9.0, 0.0)
+    assert ctl.state is State.TRACKING and command.frequency_hz == 51.0
+    assert command.magnet_force_n == pytest.approx((10.0 + 0.2 * 1.0) / g, rel=1e-9)
+
+
+def test_a_lowered_target_ramps_then_integrates_from_the_ramps_end(bfv):
+    """Tracking at 4 s with 10 m/s^2 measured, the target lowered to 5: a smooth-step ramp
+    over 3 s x 5 / 5 = 3 s; at 7 s (x = 1 exactly) the ramp is over: the integral takes its
+    first step, ki e dt = 1 x (5 - 4) x 1 s, and the force is (5 + 0.2 x 1 + 1) / g(51 Hz)
+    (4 m/s^2 measured, the phase on target: the frequency stays). Bug: the ramp kept at
+    x = 1 (no integral that tick: (5 + 0.2) / g)."""
+    ctl = _resumed(bfv, frequency_bandwidth=1e-9)
+    ctl.on_measurement(4.0, 10.0, 0.0)
+    assert ctl.state is State.TRACKING
+    ctl.update_settings(target_bowl_acceleration=5.0)
+    phase = ctl.target_phase_deg()
+    ctl.on_measurement(6.0, 6.0, phase)
+    command = ctl.on_measurement(7.0, 4.0, phase)
+    assert command.magnet_force_n == pytest.approx((5.0 + 0.2 + 1.0) / _bowl_gain(bfv, 51.0),
+                                                   rel=1e-9)
+
+
+def test_a_target_met_already_needs_no_ramp_and_a_flat_phase_holds_the_frequency(bfv):
+    """Tracking with 8 m/s^2 measured, the target set to 8: nothing to ramp; 7 m/s^2 measured
+    1 s later gives (8 + 0.2 x 1 + 1 x 1 x 1 s) / g(51 Hz). A phase with no slope (a model
+    whose phase does not move with frequency) gives the phase loop no direction: the
+    frequency is held at 51 Hz. Bugs: a ramp of zero length (a division by zero), a phase
+    slope of 0 divided by."""
+    ctl = _resumed(bfv, amplitude=8.0)
+    ctl.on_measurement(4.0, 8.0, 0.0)
+    assert ctl.state is State.TRACKING
+    ctl.update_settings(target_bowl_acceleration=8.0)
+    command = ctl.on_measurement(5.0, 7.0, ctl.target_phase_deg())
+    assert command.magnet_force_n == pytest.approx((8.0 + 0.2 + 1.0) / _bowl_gain(bfv, 51.0),
+                                                   rel=1e-9)
+    ctl._phase_slope = lambda frequency_hz: 0.0
+    command = ctl.on_measurement(6.0, 8.0, ctl.target_phase_deg() + 5.0)
+    assert command.frequency_hz == 51.0 and ctl.frequency_hz == 51.0
+
+
+def test_a_quasi_static_search_finds_the_models_peak_and_a_later_search_starts_clean(bfv):
+    """Fed the model's steady amplitude at search_force at each command's frequency (a feeder
+    without lag), every 0.01 s: the sweeps peak where the model's bowl acceleration does
+    (scipy's bounded minimisation of -|a(f)|, within 0.005 Hz), so the resonance found is that
+    peak and the search is plausible. After it, a loss and a new search: level OK (no
+    implausible search behind it), and one implausible search (an undriven feeder) with
+    max_searches 2 is searched again, not yet no-resonance. Bug: the implausible-search count
+    not reset by a plausible search."""
+    from scipy.optimize import minimize_scalar
+    ctl = Controller(bfv, ControllerSettings(max_searches=2))
+    force = ctl.settings.search_force
+    t, command = 0.0, ctl.on_measurement(0.0, 0.0, 0.0)
+    frequency = command.frequency_hz
+    while ctl.state is State.SEARCHING:
+        t += 0.01
+        a = bfv.predict(frequency, force).accelerations["bowl_vertical"]
+        command = ctl.on_measurement(t, a, 0.0)
+        frequency = command.frequency_hz if command else frequency
+    peak = minimize_scalar(lambda f: -bfv.predict(f, force).accelerations["bowl_vertical"],
+                           bounds=ctl.search_band, method="bounded",
+                           options={"xatol": 1e-6}).x
+    assert ctl.state is State.STARTING
+    assert ctl.resonance_found_hz == pytest.approx(peak, abs=0.005)
+    ctl.on_silence(1.0)
+    assert ctl.state is State.LOST
+    t += 1.0
+    ctl.on_measurement(t, 0.0, 0.0)
+    assert ctl.state is State.SEARCHING and ctl.status().level is Level.OK
+    while ctl.state is State.SEARCHING and ctl._searches == 0:
+        t += 0.01
+        ctl.on_measurement(t, 0.0, 0.0)         # nothing moves: an implausible search
+    assert ctl.state is State.SEARCHING and ctl.status().level is Level.WARN
+
+
+def test_load_estimates_every_period_and_a_phase_no_load_gives_is_held(bfv):
+    """Tracking (resumed at 51 Hz, estimate_load), fed every 0.01 s the model's phase for a
+    load draining 4.0 -> 2.8 kg over 3 s: estimates come after ESTIMATE_SETTLE_S and
+    ESTIMATE_FIRST_SAMPLES measurements, then every estimate_period_s (0.5 s), so the estimate
+    changes at most 6 times in 3 s (bug: an estimate every measurement, 200 of them). Estimates
+    of exactly one parameter_step (0.25 kg, exact in binary) from the last one sent are sent
+    (bug: '>' for '>='), smaller ones not, nor any before estimate_period_s. Then a phase
+    90 deg away from the model's at 5.1 kg: once the low-passed phase is beyond any parts
+    mass's, the estimate is held, with a WARN saying so (bug: the warning lost)."""
+    ctl = _resumed(bfv, estimate_load=True, frequency_bandwidth=1e-9, parameter_step=0.25)
+    ctl.on_measurement(3.0, 10.0, ctl.target_phase_deg())
+    assert ctl.state is State.TRACKING
+    estimates = []
+    for k in range(1, 301):
+        mass = 4.0 - 0.004 * k
+        t = 3.0 + 0.01 * k
+        ctl.on_measurement(t, 10.0, ctl.phase_at(51.0, bfv.with_parameters(parts_mass=mass)))
+        estimates.append(ctl.parts_mass_estimate)
+    changes = np.count_nonzero(np.diff(estimates)) + (estimates[0] != 5.1)
+    assert 3 <= changes <= 6
+    assert ctl.parts_mass_estimate < 5.0
+    ctl.parts_mass_estimate = 4.5
+    assert ctl.take_parameter_update(10.0) == 4.5
+    ctl.parts_mass_estimate = 4.25
+    assert ctl.take_parameter_update(10.4) is None     # before estimate_period_s
+    assert ctl.take_parameter_update(10.5) == 4.25
+    ctl.parts_mass_estimate = 4.125
+    assert ctl.take_parameter_update(11.0) is None     # less than parameter_step
+    wrong = ctl.phase_at(51.0) + 90.0
+    held = []
+    for k in range(1, 801):                     # the low-passed phase goes over (tau 2 s)
+        ctl.on_measurement(6.0 + 0.01 * k, 10.0, wrong)
+        held.append(ctl.parts_mass_estimate)
+    status = ctl.status()
+    assert held[-1] == held[-200]               # no estimate in the last 2 s
+    assert status.level is Level.WARN and "no parts mass gives the phase" in status.message
+
+
+def test_load_estimate_error_is_the_phase_noise_over_the_phase_per_kilogram(bfv):
+    """sigma_m = sigma_phi / |dphi/dm|: the noise of amplitudes k^2 (second differences 2:
+    sigma sqrt(1/3) m/s^2 on a mean amplitude of 221 m/s^2, by hand) is sqrt(1/3) / 221 rad
+    of phase, times sqrt(0.1) (the variance factor of a mean of 10), over the model's phase
+    slope at 0.5 kg and 51 Hz (-0.866 deg/kg, central difference of 1 g): within 1e-4
+    (the controller's difference over +-50 g is exact to ~1e-6 on this almost linear phase).
+    Bug: a difference over +-1.05 kg (clipped at 0 kg: 0.5 % off)."""
+    from feeder_model.control.controller import acceleration_phase_deg
+    ctl = Controller(bfv)
+    for k in range(1, 26):
+        ctl.noise.add(float(k * k), 0.0)
+    ctl._freq_avg, ctl._variance_factor = 51.0, 0.1
+
+    def phase(mass):
+        return acceleration_phase_deg(bfv.with_parameters(parts_mass=mass).predict(51.0, 1.0))
+    slope = (phase(0.501) - phase(0.499)) / 0.002
+    expected = math.degrees(math.sqrt(1.0 / 3.0) / 221.0) * math.sqrt(0.1) / abs(slope)
+    assert ctl.estimate_error(0.5) == pytest.approx(expected, rel=1e-4)
+
+
+def test_a_command_for_every_measurement_at_the_command_rate(bfv):
+    """command_rate 20 Hz, measurements at t = 0.05 k (k = 0..40: their differences are 0.05 s
+    up to a rounding of ~1e-17 either way): every one gets a command; one 1 ns short of the
+    period after a command still gets one (the slack for the caller's rounding), one 2 ns
+    short does not. Bugs: the slack added instead of subtracted (every other measurement
+    commanded: 10 Hz), '>' for '>=' (the slack's own edge lost)."""
+    ctl = Controller(bfv)
+    commands = [ctl.on_measurement(0.05 * k, 0.0, 0.0) for k in range(41)]
+    assert all(c is not None for c in commands)
+    period = 1.0 / ctl.settings.command_rate
+    ctl = Controller(bfv)
+    assert ctl.on_measurement(0.0, 0.0, 0.0) is not None
+    assert ctl.on_measurement(period - 2e-9, 0.0, 0.0) is None
+    assert ctl.on_measurement(period - 1e-9, 0.0, 0.0) is not None
+
+
+@pytest.mark.parametrize("settings, words", [
+    ({"output": "current"}, r"output='current': must be one of force, voltage"),
+    ({"output": "voltage", "max_voltage": -1.0}, r"max_voltage=-1.0: must be in \[0, 100000\] V"),
+    ({"output": "voltage", "max_current": math.inf}, r"max_current=inf: must be >= 0 A RMS"),
+    ({"output": "voltage", "max_current": -1.0}, r"max_current=-1.0: must be >= 0 A RMS"),
+    ({"output": "voltage", "firing_angle_deg": 200.0},
+     r"firing_angle_deg=200.0: must be in \[0, 180\) deg"),
+])
+def test_bad_voltage_settings_are_named(settings, words):
+    """The voltage output's keys: one line naming the key, the value and the reason. Bugs: a
+    message lost (None), the list of outputs garbled, an infinite current limit accepted
+    (an 'or' for the 'and': inf >= 0)."""
+    with pytest.raises(FeederConfigError, match=words):
+        ControllerSettings(**settings).check()
