@@ -805,6 +805,7 @@ def test_conveying_result_json_has_every_field_with_its_unit():
     (dict(track_angle_deg=31.0), "track_angle_deg=31.0: must be in [-30, 30]"),
     (dict(friction=0.0), "friction=0.0: must be in (0, 1e+06]"),
     (dict(restitution=1.0), "restitution=1.0: must be in [0, 1)"),
+    (dict(static_friction=0.0), "static_friction=0.0: must be in (0, 1e+06]"),
     (dict(vertical="1e-4"), "vertical='1e-4': must be a complex amplitude (m), got str"),
     (dict(vertical=10 ** 400), f"vertical={10 ** 400!r}: must be a complex amplitude (m)"),
     (dict(tangential=complex(math.nan, 0)), "tangential=(nan+0j): must be finite"),
@@ -829,7 +830,10 @@ def test_bad_value_messages_name_the_value_and_the_reason(changes, message):
 
 @pytest.mark.parametrize("c1, c2, c3, m4", [
     (1.0, -1.0, 0.0, 24.0), (1e-3, 2.0, -3.0, 0.5), (2.0, 0.0, 0.0, 0.0),
-    (0.0, 1.0, -2.0, 5.0), (0.0, 0.5, 0.0, 1e-3), (0.0, 0.0, 1.0, 3.0)])
+    (0.0, 1.0, -2.0, 5.0), (0.0, 0.5, 0.0, 1e-3), (0.0, 0.0, 1.0, 3.0),
+    # t^2 - t^3 - t^4 > 0 only below t = 0.618 (a delay 0.25 x c2 x (...) would be 1.0);
+    # c3 t^3 / 6 - t^4 / 24 with 2 c3 / m4 = 2: the delay capped at 1 rad (the m4 bound's range)
+    (0.0, 2.0, -6.0, 24.0), (0.0, 0.0, 1.0, 1.0)])
 def test_safe_start_is_a_delay_on_which_the_lower_bound_stays_positive(c1, c2, c3, m4):
     # _safe_start(c1, c2, c3, m4): a delay 0 < d <= 1 on which
     # c1 t + c2 t^2/2 + c3 t^3/6 - m4 t^4/24 > 0 (checked on 200 points of (0, d]), the
