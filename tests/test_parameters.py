@@ -226,3 +226,77 @@ def test_bad_magnet_force_is_rejected(bfv, force):
 def test_bad_entry_in_a_sweep_is_named(bfv):
     with pytest.raises(feeder_model.DriveCommandError, match=r"frequencies_hz\[2\]"):
         bfv.sweep([10.0, 20.0, math.nan])
+
+
+# ---------------------------------------------------------------- whole messages (issue 17)
+COIL = ("coil_turns", "coil_resistance", "pole_area", "air_gap", "iron_path_length",
+        "iron_relative_permeability", "supply_voltage")  # docs/electromagnet.md, in file order
+NEEDED = "needed: " + ", ".join(COIL)
+
+
+def _without_coil(mapping):
+    for key in COIL + ("gap_stop", "saturation_flux_density"):
+        mapping.pop(key, None)
+    return mapping
+
+
+def test_a_feeder_without_a_coil_needs_none_of_its_keys(bfv_mapping):
+    """Catches the coil group checked although no coil key is given (every force-driven
+    feeder would be refused)."""
+    params = parameters_from_mapping(_without_coil(bfv_mapping))
+    assert params.coil_turns is None and params.air_gap is None
+
+
+@pytest.mark.parametrize("given, message", [
+    ({"coil_turns": 800}, "coil_resistance: missing, the coil parameters go together "
+                          f"(coil_turns is given; {NEEDED})"),
+    ({"gap_stop": 0.0002}, "coil_turns: missing, the coil parameters go together "
+                           f"(gap_stop is given; {NEEDED})"),
+    ({"supply_voltage": 325.3, "pole_area": 0.003756},
+     f"coil_turns: missing, the coil parameters go together (pole_area is given; {NEEDED})"),
+])
+def test_coil_keys_go_together_and_the_message_names_the_first_missing(bfv_mapping, given,
+                                                                       message):
+    """The whole one-line message: the first missing key in file order, the first given one,
+    the full list. Catches a partial coil accepted (only the optional keys, or a check
+    skipped when no optional key is given), the wrong key named, a message lost."""
+    mapping = _without_coil(bfv_mapping)
+    mapping.update(given)
+    with pytest.raises(FeederConfigError) as error:
+        parameters_from_mapping(mapping)
+    assert str(error.value) == message
+
+
+def test_the_gap_at_rest_must_be_above_the_stop(bfv_mapping):
+    """air_gap 0.2 mm with gap_stop 0.2 mm: the armature would rest on its stop. Catches the
+    key or its value misnamed and the reason lost."""
+    bfv_mapping.update(air_gap=0.0002, gap_stop=0.0002)
+    with pytest.raises(FeederConfigError) as error:
+        parameters_from_mapping(bfv_mapping)
+    assert str(error.value) == ("air_gap=0.0002: must be > gap_stop (0.0002 m): the armature "
+                                "would rest on the pole")
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("iron_relative_permeability", "2000", "iron_relative_permeability='2000': must be a "
+                                           "number (dimensionless), got str"),
+    ("air_gap", "1.5 mm", "air_gap='1.5 mm': must be a number (m), got str"),
+    ("spring_stiffness", 10 ** 400, f"spring_stiffness={10 ** 400!r}: too large to be a number"),
+    ("bowl_mass", math.inf, "bowl_mass=inf: must be finite"),
+])
+def test_bad_number_messages_are_whole(bfv_mapping, key, value, message):
+    """Catches the unit (or "dimensionless") lost, the value dropped from the message, the
+    reason in capitals."""
+    bfv_mapping[key] = value
+    with pytest.raises(FeederConfigError) as error:
+        parameters_from_mapping(bfv_mapping)
+    assert str(error.value) == message
+
+
+def test_to_mapping_writes_lists_as_lists(bfv_mapping):
+    """modal_damping (a float_list) comes back as a YAML-ready list, not a tuple. Catches the
+    float_list kind misread (a tuple is dumped by PyYAML as a python/tuple tag)."""
+    out = parameters_from_mapping(bfv_mapping).to_mapping()
+    assert type(out["modal_damping"]) is list
+    assert out["modal_damping"] == list(bfv_mapping["modal_damping"])
+    assert "!!python" not in yaml.dump(out)
