@@ -204,7 +204,9 @@ def test_stream_status_before_any_sample():
     (the float formatting of the diagnostic raises)."""
     health = StreamHealth(nominal_rate_hz=2000.0)
     assert math.isnan(health.first_s) and math.isnan(health.newest_s)
-    values = dict(health.status("no sample yet").values)
+    status = health.status("no sample yet")
+    assert status.level is Level.WARN and status.message == "stale: no sample yet"
+    values = dict(status.values)
     assert values["samples_received"] == "0" and values["sample_rate_hz"] == "0.0"
     assert values["newest_sample_s"] == "nan"
 
