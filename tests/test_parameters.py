@@ -105,6 +105,13 @@ def test_unknown_key_is_named_with_a_suggestion(bfv_mapping):
     assert message.startswith("sprng_count") and "spring_count" in message
 
 
+def test_an_unknown_key_like_none_gets_no_suggestion(bfv_mapping):
+    """The whole message when no key is close: no hint, no filler. Catches a hint text
+    written where there is no suggestion."""
+    bfv_mapping["qqqq"] = 4
+    assert _error_for(bfv_mapping) == "qqqq: unknown parameter"
+
+
 @pytest.mark.parametrize("spec", [s for s in PARAMETER_SPECS if s.required], ids=lambda s: s.name)
 def test_missing_required_key_is_named(bfv_mapping, spec):
     del bfv_mapping[spec.name]
