@@ -1054,3 +1054,56 @@ def test_first_root_of_a_flight_and_of_a_slide_against_brentq():
         rel=1e-12)
     # No root before the limit: None.
     assert conveying._first_root(0.0, 0.4, a0, r, i, 1.0, 1, 0.0, 0.1, abs(w), 1e-15) is None
+
+
+# ------------------------------------------------------- the fixed-step reference itself
+def _slide_down_mean(frequency_hz, alpha_deg, mu_k, transient, measured, steps):
+    """Mean velocity (m/s) of the stepped slide down an undriven track steeper than its
+    friction angle, by hand: each step adds -a dt (a = sin - mu_k cos, in g) to the velocity
+    and then dt times the new velocity to the position, so after K steps s = -a dt^2 K(K+1)/2
+    and the mean over periods P..P+M is -g a (2P + M + 1/T) / (2 f): the continuous
+    -g a (t1 + t2) / 2 plus the half step the position leads by (first order)."""
+    alpha = math.radians(alpha_deg)
+    a = math.sin(alpha) - mu_k * math.cos(alpha)
+    return -G * a * (2 * transient + measured + 1 / steps) / (2 * frequency_hz)
+
+
+def test_the_stepped_slide_down_a_steep_undriven_track_is_the_hand_computed_one():
+    # 30 deg, mu 0.5 < tan 30 deg, no vibration: the part slides from rest with the uniform
+    # acceleration -g (sin a - mu cos a). With the documented defaults (10 000 steps per
+    # period, 40 transient and 12 measured periods) the mean is the hand-computed discrete
+    # one to 1e-9; from rest over one period (0 transient) to 1e-11, where one step more per
+    # period moves it by 1e-8 and a resting part falling freely for its first step (a strict
+    # contact test at zero height) by 1e-7. Bugs caught: a default of 41 transient or 13
+    # measured periods, 10 001 steps per period; the contact test missing a part on the track.
+    kw = dict(track_angle_deg=30.0, friction=0.5)
+    default = fixed_step_velocity(50.0, 0j, 0j, **kw)
+    assert default == pytest.approx(_slide_down_mean(50.0, 30.0, 0.5, 40, 12, 10_000),
+                                    rel=1e-9)
+    first = fixed_step_velocity(50.0, 0j, 0j, transient_periods=0, measured_periods=1, **kw)
+    assert first == pytest.approx(_slide_down_mean(50.0, 30.0, 0.5, 0, 1, 10_000), rel=1e-11)
+
+
+def test_a_part_at_rest_below_its_friction_angle_never_moves_from_the_first_step():
+    # 20 deg, mu 0.5 > tan 20 deg, no vibration, measured from rest (0 transient periods):
+    # static friction holds the part at every step, so it never moves (exactly 0, as every
+    # step sets the velocity to 0). Bug caught: a strict contact test (mid-step height < 0)
+    # lets the resting part fall freely through the track for its first step (-sin a dt^2).
+    stepped = fixed_step_velocity(50.0, 0j, 0j, track_angle_deg=20.0, friction=0.5,
+                                  steps_per_period=1000, transient_periods=0,
+                                  measured_periods=1)
+    assert stepped == 0.0
+
+
+def test_the_default_restitution_is_a_plastic_landing():
+    # The hopping convergence case (throw number 1.5) with restitution left out: the
+    # fixed-step reference must land plastically (e = 0, as convey's default), so it agrees
+    # with the event-driven solver at e = 0 to 1e-3 (first order at 10^4 steps per period).
+    # Bug caught: a default of e = 1 (elastic bounces, a different motion).
+    (vertical, tangential), kw = CONVERGENCE_CASES["hopping"]
+    kw = dict(kw, restitution=0.0)
+    reference = convey(50.0, vertical, tangential, **kw).mean_velocity
+    del kw["restitution"]
+    stepped = fixed_step_velocity(50.0, vertical, tangential, transient_periods=20,
+                                  measured_periods=2, **kw)
+    assert stepped == pytest.approx(reference, rel=1e-3)
