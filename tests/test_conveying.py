@@ -1107,3 +1107,30 @@ def test_the_default_restitution_is_a_plastic_landing():
     stepped = fixed_step_velocity(50.0, vertical, tangential, transient_periods=20,
                                   measured_periods=2, **kw)
     assert stepped == pytest.approx(reference, rel=1e-3)
+
+
+def test_four_stepped_half_periods_follow_the_impulse_rules_by_hand():
+    # Two steps per period (dt = pi in w t): over each half period the exact free motion of a
+    # sinusoidal drive is a kick of -+2 Im(u) (g/w units) plus gravity's -pi (sin a, cos a).
+    # 30 deg, mu 0.5, e 0.1; along and normal amplitudes Im(u_t) = -3 pi / 4, Im(u_n) =
+    # -c pi (c = cos 30 deg, s = 1/2), from rest. By hand, step by step (velocity, then height):
+    #   1. kicks +c pi (normal), +pi (along): the part lifts off, no impulse; height c pi^2;
+    #   2. in flight (mid-step height > 0): normal velocity -2 c pi, along -pi; height -c pi^2;
+    #   3. lands (mid-step height < 0, approaching): bounce to +2 e c pi with the impulse
+    #      P = 1.2 c pi; the along velocity -pi + pi = 0 sticks; height -0.8 c pi^2;
+    #   4. still below the track (mid-step -0.7 c pi^2) but moving away (+2 e c pi = 0.54):
+    #      the free normal velocity -2.8 c pi is stopped at 0 (P = 2.8 c pi, not at -2 e^2 c pi),
+    #      the along velocity -2 pi slides to -2 pi + mu P.
+    # The along position is then pi times that last velocity; the mean over the two periods
+    # is g (-2 + 1.4 c) / (8 f). Bug caught: the restitution target -e v_n applied to a part
+    # moving away from the track (it is pushed back in: P smaller by 2 e^2 c pi, so the
+    # friction at step 4 is too small), and any other rule of the impulse law broken.
+    f, alpha = 50.0, math.radians(30.0)
+    unit = G / (2 * math.pi * f) ** 2
+    along, normal = -0.75j * math.pi * unit, -1j * math.cos(alpha) * math.pi * unit
+    vertical = along * math.sin(alpha) + normal * math.cos(alpha)
+    tangential = along * math.cos(alpha) - normal * math.sin(alpha)
+    stepped = fixed_step_velocity(f, vertical, tangential, track_angle_deg=30.0, friction=0.5,
+                                  restitution=0.1, steps_per_period=2, transient_periods=0,
+                                  measured_periods=2)
+    assert stepped == pytest.approx(G * (-2 + 1.4 * math.cos(alpha)) / (8 * f), rel=1e-10)

@@ -4,8 +4,9 @@ Independent of the event-driven solver (no closed forms, no event times): every 
 ``2 pi / steps_per_period`` in ``tau = w t`` integrates the free relative velocity exactly over
 the step, then applies one contact impulse if the part is on (or in) the track at mid-step:
 
-* normal: the least impulse ``P_n >= 0`` with ``v_n+ >= -e v_n-`` (Newton's law, Moreau's
-  impulse form; in persistent contact ``v_n- = 0`` and the constraint is ``v_n+ >= 0``);
+* normal: the least impulse ``P_n >= 0`` with ``v_n+ >= -e v_n-`` for a part approaching the
+  track (``v_n- < 0``: Newton's law, Moreau's impulse form), else ``v_n+ >= 0`` (in persistent
+  contact ``v_n- = 0``; a part moving away is not pushed back in);
 * tangential: stick if ``|v_t free| <= mu_s P_n``, else ``v_t free - mu_k P_n sign(v_t free)``
   (Coulomb on impulses).
 
