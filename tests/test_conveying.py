@@ -1134,3 +1134,17 @@ def test_four_stepped_half_periods_follow_the_impulse_rules_by_hand():
                                   restitution=0.1, steps_per_period=2, transient_periods=0,
                                   measured_periods=2)
     assert stepped == pytest.approx(G * (-2 + 1.4 * math.cos(alpha)) / (8 * f), rel=1e-10)
+
+
+def test_a_part_exactly_at_its_static_friction_angle_stays_at_rest():
+    # 45 deg, mu_s = tan 45 deg, mu_k 0.5, no vibration: the along force equals the static
+    # friction bound exactly (in floating point too: tan 45 deg times the step's normal
+    # impulse cos a dt rounds to the along impulse sin a dt), and Coulomb's law sticks on the
+    # bound (|F_t| <= mu_s F_n), so the part never moves (exactly 0). Bug caught: a strict
+    # stick test (|v_t| < mu_s P_n) that lets the part slide at mu_k (a runaway at
+    # -g (sin a - mu_k cos a)).
+    stepped = fixed_step_velocity(50.0, 0j, 0j, track_angle_deg=45.0, friction=0.5,
+                                  static_friction=math.tan(math.radians(45.0)),
+                                  steps_per_period=1000, transient_periods=0,
+                                  measured_periods=1)
+    assert stepped == 0.0
