@@ -18,6 +18,7 @@ from feeder_model.control.closed_loop import run_station_loop
 from feeder_model.control.controller import Controller, ControllerSettings, State
 from feeder_model.control.track_drive import TrackDrive
 from feeder_model.control.virtual_feeder import SimSettings
+from feeder_model.core.status import Level, Status
 from feeder_model.station.settings import from_sections
 from feeder_model.station.track_control import TrackControlSettings
 
@@ -147,3 +148,197 @@ def test_a_stop_waits_for_the_operating_point():
     assert ctl.state is State.SEARCHING and drive.phase == "running"
     assert command.magnet_force_n == ctl.settings.search_force
     assert drive.stops == 0 and not math.isfinite(drive.track.next_deadline())
+
+
+# --------------------------------------------------------------------------- status and reset
+# Direct unit tests of TrackDrive.status() (the diagnostics the controller node publishes,
+# feeder_model/ros/controller_track.py) and TrackDrive.reset() in every track-control state,
+# on hand-built sensor timelines (the delays and the time-out of issue 19: timed from the
+# first / last part, the time-out from the later of the last part and the switch-on). No
+# simulation: the controller is put at an operating point through its public attributes.
+
+F_OP = 50.1234   # Hz, the operating point of the hand-made tracking controller
+SETTINGS = TrackControlSettings("single", on_delay_s=0.5, off_delay_s=2.0, sensor_timeout_s=60.0)
+
+
+@pytest.fixture(scope="module")
+def bfv():
+    return feeder_model.load("bfv")
+
+
+def tracking(model, frequency_hz=F_OP, force_n=200.0):
+    """A controller at an operating point, as a search and a soft start leave it (state
+    tracking, its frequency and force in force)."""
+    ctl = Controller(model, ControllerSettings())
+    ctl.state = State.TRACKING
+    ctl.frequency_hz = ctl.operating_hz = frequency_hz
+    ctl.force_n = force_n
+    ctl.message = "tracking 10 m/s^2"
+    return ctl
+
+
+def test_status_while_running_reports_the_timers_from_the_start_clock(bfv):
+    """Running, the controller still waiting: its status passes through (level, message,
+    state, drive frequency), with the track control's values added. The sensor time-out is
+    timed from the drive's start on the caller's clock (start 100 s + 60 s = due at 160 s: 30 s
+    left at 130 s); a part at 101 s starts the off-delay (due 103 s: 0.400 s left at 102.6 s,
+    0.000 s, never negative, past due before the timers are advanced); off at 103 s while the
+    controller waits: track control stopped, the drive still running, no timer pending (the
+    sensor covered). Bugs: the start time not passed on (time-out due at 60 s), the
+    controller's values or message replaced while running, a key misspelt, a sensor state
+    inverted, the pending time with the wrong sign or floored at 1 s, counts not counted."""
+    ctl = Controller(bfv, ControllerSettings())
+    drive = TrackDrive(SETTINGS, SOFT_STOP_S, start_s=100.0)
+    before = ctl.status()
+    s = drive.status(before, 130.0)
+    assert s.level == Level.OK and s.message == before.message == "waiting for measurements"
+    values = dict(s.values)
+    assert values == {**dict(before.values),
+                      "state": "waiting",
+                      "track_control": "single", "track_control_state": "running",
+                      "track_control_drive": "running", "track_control_switches": "0",
+                      "track_control_restarts": "0", "sensor_timeouts": "0",
+                      "sensor_single": "free",
+                      "track_control_pending": "sensor-timeout in 30.000 s"}
+    assert drive.track.next_timer() == (160.0, "sensor-timeout")
+    drive.sensor("single", True, 101.0)
+    values = dict(drive.status(ctl.status(), 102.6).values)
+    assert values["sensor_single"] == "covered"
+    assert values["track_control_pending"] == "off-delay in 0.400 s"
+    assert dict(drive.status(ctl.status(), 103.5).values)["track_control_pending"] == \
+        "off-delay in 0.000 s"
+    drive.advance(103.0)
+    s = drive.status(ctl.status(), 103.0)
+    values = dict(s.values)
+    assert s.level == Level.OK and s.message == "waiting for measurements"
+    assert values["state"] == "waiting"
+    assert (values["track_control_state"], values["track_control_drive"]) == ("stopped",
+                                                                              "running")
+    assert values["track_control_switches"] == "1" and values["sensor_timeouts"] == "0"
+    assert "track_control_pending" not in values
+
+
+def test_status_through_a_soft_stop_a_stop_and_a_restart(bfv):
+    """A tracking controller at 50.1234 Hz, 200 N; off at 2 s (parts from 0 s, off_delay 2
+    s). Soft stop: state 'stopping', the force 200 (1 - 0.15 / 0.3) = 100 N at mid-ramp, the
+    message naming the held frequency and the on-delay; 'stopped' at 0 N after soft_stop_s;
+    a gap at 3 s: the on-delay pending, 0.300 s left at 3.2 s; on at 3.5 s: a restart
+    (counted), the controller's own status again (starting). Bugs: the drive's phase not
+    reported as the state, the message lost or naming a wrong frequency or delay, the
+    restart or switch counts wrong, the stopped text shown while running."""
+    ctl = tracking(bfv)
+    drive = TrackDrive(SETTINGS, SOFT_STOP_S)
+    drive.sensor("single", True, 0.0)
+    drive.advance(2.0)
+    assert drive.on_measurement(ctl, 10.0, 15.9, -90.0) == (F_OP, 200.0)
+    s = drive.status(ctl.status(), 2.0)
+    values = dict(s.values)
+    assert s.level == Level.OK
+    assert s.message == ("track control: feeder stopping at 50.1234 Hz (parts at the sensor); "
+                         "soft start at that operating point after a gap of 0.5 s")
+    assert (values["state"], values["track_control_state"], values["track_control_drive"],
+            values["track_control_switches"], values["track_control_restarts"],
+            values["sensor_single"], values["magnet_force_n"]) == (
+        "stopping", "stopped", "stopping", "1", "0", "covered", "200")
+    assert "track_control_pending" not in values
+    drive.on_measurement(ctl, 10.15, 8.0, -90.0)
+    assert float(dict(drive.status(ctl.status(), 2.2).values)["magnet_force_n"]) == \
+        pytest.approx(100.0, rel=1e-9)
+    drive.on_measurement(ctl, 10.3, 1.0, -90.0)
+    drive.sensor("single", False, 3.0)
+    s = drive.status(ctl.status(), 3.2)
+    values = dict(s.values)
+    assert s.message == ("track control: feeder stopped at 50.1234 Hz (parts at the sensor); "
+                         "soft start at that operating point after a gap of 0.5 s")
+    assert (values["state"], values["track_control_drive"], values["magnet_force_n"],
+            values["sensor_single"], values["track_control_pending"]) == (
+        "stopped", "stopped", "0", "free", "on-delay in 0.300 s")
+    drive.advance(3.5)
+    drive.on_measurement(ctl, 11.0, 0.5, -90.0)
+    before = ctl.status()
+    s = drive.status(before, 3.5)
+    values = dict(s.values)
+    assert ctl.state is State.STARTING and s.message == before.message
+    assert (values["state"], values["track_control_state"], values["track_control_drive"],
+            values["track_control_switches"], values["track_control_restarts"]) == (
+        "starting", "running", "running", "2", "1")
+
+
+def test_sensor_timeout_is_an_error_latched_until_reset(bfv):
+    """Hand timeline (on 0.5 s, off 2 s, time-out 5 s): parts 1-4 s (off at 3 s), a gap from
+    4 s (on at 4.5 s), then no part: the time-out at 4.5 + 5 = 9.5 s. ERROR with the time-out's
+    text, latched (a part passing at 21-22 s switches nothing, no timer runs, still ERROR at
+    100 s, over a controller that says OK); one time-out among three switches; reset at
+    100 s: True, the feeder on (switch at 100 s), the controller's level again, the time-out
+    timed from the reset (5 s left); a second reset: False. Bugs: the ERROR level or text
+    lost, time-outs miscounted (all switches, or twice each), reset not reporting the latch
+    (None), the reset switch without its time."""
+    settings = TrackControlSettings("single", on_delay_s=0.5, off_delay_s=2.0, sensor_timeout_s=5.0)
+    drive = TrackDrive(settings, SOFT_STOP_S)
+    ctl = tracking(bfv)
+    drive.sensor("single", True, 1.0)
+    drive.sensor("single", False, 4.0)
+    drive.advance(20.0)
+    assert [(w.time_s, w.feeder_on, w.reason) for w in drive.track.switches] == [
+        (3.0, False, "off-delay"), (4.5, True, "on-delay"), (9.5, False, "sensor-timeout")]
+    drive.sensor("single", True, 21.0)
+    drive.sensor("single", False, 22.0)
+    drive.advance(100.0)
+    assert ctl.status().level == Level.OK
+    s = drive.status(ctl.status(), 100.0)
+    values = dict(s.values)
+    assert s.level == Level.ERROR
+    assert s.message == ("track control: sensor time-out: no part at the sensor for 5 s while "
+                         "the feeder ran (bowl empty? parts jammed?); feeder off, latched "
+                         "until reset")
+    assert (values["track_control_state"], values["track_control_switches"],
+            values["sensor_timeouts"]) == ("sensor-timeout", "3", "1")
+    assert "track_control_pending" not in values
+    assert drive.reset(100.0) is True
+    last = drive.track.switches[-1]
+    assert (last.time_s, last.feeder_on, last.reason) == (100.0, True, "reset")
+    s = drive.status(ctl.status(), 100.0)
+    values = dict(s.values)
+    assert s.level == Level.OK and s.message == "tracking 10 m/s^2"
+    assert (values["track_control_state"], values["track_control_switches"],
+            values["sensor_timeouts"], values["track_control_pending"]) == (
+        "running", "4", "1", "sensor-timeout in 5.000 s")
+    assert drive.reset(101.0) is False
+    assert len(drive.track.switches) == 4
+
+
+def test_a_timer_that_never_fires_is_not_pending():
+    """off_delay_s = inf (parts at the sensor never switch the feeder off; the settings
+    accept it: >= 0): a covered sensor runs no timer that will fire, so none is reported
+    pending. Bug: 'off-delay in inf s' in the diagnostics (the finiteness check dropped)."""
+    drive = TrackDrive(TrackControlSettings("single", off_delay_s=math.inf), SOFT_STOP_S)
+    drive.sensor("single", True, 1.0)
+    drive.advance(1e6)
+    assert drive.track.feeder_on
+    values = dict(drive.status(Status(Level.OK, "tracking", (("drive_frequency_hz", "50"),)),
+                               2.0).values)
+    assert values["sensor_single"] == "covered"
+    assert "track_control_pending" not in values
+
+
+def test_a_controller_lost_while_stopped_gets_the_measurements_on_the_feeder_clock(bfv):
+    """Stopped at the operating point, the controller loses the feeder (on_silence past
+    loss_timeout_s): the next measurement (feeder clock 12 s) goes to the controller, which
+    starts a search there at search_force from the search band's low edge; 1.5 s later
+    (search_settle_s 1 s, search_rate 1 Hz/s) the sweep is at lo + 0.5 Hz (hand formula).
+    Bug: the measurement handed on without its time (the search timed from nothing)."""
+    ctl = tracking(bfv)
+    drive = TrackDrive(TrackControlSettings("single"), SOFT_STOP_S)
+    drive.sensor("single", True, 0.0)
+    assert not drive.track.feeder_on
+    drive.on_measurement(ctl, 10.0, 15.9, -90.0)
+    drive.on_measurement(ctl, 10.3, 1.0, -90.0)
+    assert drive.phase == "stopped"
+    ctl.on_silence(ctl.settings.loss_timeout_s + 1.0)
+    assert ctl.state is State.LOST
+    command = drive.on_measurement(ctl, 12.0, 0.05, 0.0)
+    lo = ctl.search_band[0]
+    assert drive.phase == "running" and ctl.state is State.SEARCHING
+    assert command == (lo, ctl.settings.search_force)
+    drive.on_measurement(ctl, 13.5, 0.05, 0.0)
+    assert ctl.frequency_hz == pytest.approx(lo + 0.5, abs=1e-9)
