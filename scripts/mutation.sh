@@ -40,6 +40,8 @@ declare -A TESTS=(
   [conveying/solver]="tests/test_conveying.py"
   [conveying/fixed_step]="tests/test_conveying.py"
   [core/parameters]="tests/test_parameters.py"
+  [core/typed_settings]="tests/test_stream_lockin.py tests/test_lockin.py"
+  [core/status]="tests/test_track_drive.py tests/test_raw_link.py tests/test_voltage_drive.py"
   [dynamics/waveforms]="tests/test_waveforms.py tests/test_periodic.py"
   [dynamics/periodic]="tests/test_periodic.py"
   [dynamics/time_domain]="tests/test_time_domain.py"
@@ -68,7 +70,8 @@ declare -A SELECT=(
   [dynamics/time_domain]="not schedule_sweep_matches_ode"
   [control/controller]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
 )
-ORDER=(core/outputs core/matrices core/modal core/drive core/parameters conveying/track
+ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
+       core/status conveying/track
        conveying/fixed_step dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
@@ -102,7 +105,8 @@ for m in "${modules[@]}"; do
   # call (a module fixture of theirs may depend on a model fixture).
   case "$m" in
     control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
-    control/track_drive|control/raw_link|control/stream_health|control/station_feeder) ;;
+    control/track_drive|control/raw_link|control/stream_health|control/station_feeder|\
+    core/typed_settings|core/status) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
