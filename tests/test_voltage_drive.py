@@ -696,3 +696,22 @@ def test_virtual_feeder_of_each_drive_input(bfv):
     assert type(supplied) is VirtualSupplyFeeder and supplied.model is bfv
     assert type(virtual_feeder(bfv, SimSettings())) is VirtualFeeder
     assert type(virtual_feeder(bfv)) is VirtualFeeder
+
+
+def test_a_lost_measurement_ramps_the_voltage_down_to_exactly_zero(bfv):
+    """Tracking at 51 Hz with 92 N equivalent, then no measurement: past loss_timeout_s the
+    force ramps linearly to 0 over ramp_down_s (the force controller's rule), and the voltage
+    follows it through the model (half way: the voltage of 46 N, 92 N x 1/2, which
+    supply_steady_state turns back into 46 N +- 1 %); at the end exactly 0 V, the supply off.
+    Catches the silence handled without the voltage conversion (a force command where a
+    voltage is due, or a crash) and a floor under the force (a feeder never switched off)."""
+    ctl = voltage_controller(bfv)
+    ctl.force_n = 92.0
+    s = ctl.settings
+    assert ctl.on_silence(0.5 * s.loss_timeout_s) is None
+    half = ctl.on_silence(s.loss_timeout_s + 0.5 * s.ramp_down_s)
+    assert ctl.state is State.LOST and half.magnet_force_n == pytest.approx(46.0, rel=1e-12)
+    steady = bfv.supply_steady_state(half.frequency_hz, half.supply_voltage_v)
+    assert steady.equivalent_magnet_force_n == pytest.approx(46.0, rel=0.01)
+    off = ctl.on_silence(s.loss_timeout_s + 2.0 * s.ramp_down_s)
+    assert off.magnet_force_n == 0.0 and off.supply_voltage_v == 0.0
