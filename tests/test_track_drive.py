@@ -342,3 +342,64 @@ def test_a_controller_lost_while_stopped_gets_the_measurements_on_the_feeder_clo
     assert command == (lo, ctl.settings.search_force)
     drive.on_measurement(ctl, 13.5, 0.05, 0.0)
     assert ctl.frequency_hz == pytest.approx(lo + 0.5, abs=1e-9)
+
+
+def stopping(model, soft_stop_s=SOFT_STOP_S):
+    """A tracking controller (50.1234 Hz, 200 N) whose track sensor has been covered past
+    its off-delay (from 0 s, off at 2 s): the next measurement starts the soft stop."""
+    ctl = tracking(model)
+    drive = TrackDrive(SETTINGS, soft_stop_s)
+    drive.sensor("single", True, 0.0)
+    drive.advance(2.0)
+    return ctl, drive
+
+
+def test_soft_stop_commands_go_out_at_the_command_rate(bfv):
+    """The stop's first measurement (feeder clock 0 s) sends 200 N at once; after that one
+    command every 1 / command_rate = 0.05 s, with 1e-9 s of slack for the clock's rounding:
+    a measurement exactly 0.05 s - 1e-9 s later gets one, 2e-9 s short of the period none,
+    a whole period later one. Catches the slack dropped or turned against the period, a
+    strict comparison, a period of two commands."""
+    period = 1.0 / ControllerSettings().command_rate
+    assert period == 0.05
+    ctl, drive = stopping(bfv)
+    assert drive.on_measurement(ctl, 0.0, 15.9, -90.0) == (F_OP, 200.0)
+    edge = period - 1e-9
+    assert drive.on_measurement(ctl, edge, 15.9, -90.0) is not None
+    ctl, drive = stopping(bfv)
+    drive.on_measurement(ctl, 0.0, 15.9, -90.0)
+    assert drive.on_measurement(ctl, period - 2e-9, 15.9, -90.0) is None
+    assert drive.on_measurement(ctl, period, 15.9, -90.0) is not None
+
+
+def test_without_a_soft_stop_the_feeder_stops_at_once_and_never_above_its_force(bfv):
+    """soft_stop_s 0: the stop's first command is 0 N (stopped at once, no division by the
+    ramp's zero length). With a ramp, a measurement stamped before the stop began (a late
+    one) keeps the held 200 N, never more. Catches the zero ramp divided by, and the ramp's
+    factor not capped at 1."""
+    ctl, drive = stopping(bfv, soft_stop_s=0.0)
+    assert drive.on_measurement(ctl, 10.0, 15.9, -90.0) == (F_OP, 0.0)
+    assert drive.phase == "stopped"
+    ctl, drive = stopping(bfv)
+    drive.on_measurement(ctl, 10.0, 15.9, -90.0)
+    drive.on_measurement(ctl, 9.9, 15.9, -90.0)   # 0.1 s before the stop's start
+    assert ctl.force_n == 200.0
+
+
+def test_each_stop_and_each_restart_is_counted(bfv):
+    """Two cycles of parts at the sensor past the off-delay, then a gap past the on-delay:
+    2 stops and 2 restarts. Catches counts set instead of added, or by two."""
+    ctl, drive = stopping(bfv)
+    t = 10.0
+    for cycle in range(2):
+        drive.on_measurement(ctl, t, 15.9, -90.0)          # the soft stop starts
+        drive.on_measurement(ctl, t + 1.0, 0.0, -90.0)     # stopped
+        gap = 2.0 + 10.0 * cycle
+        drive.sensor("single", False, gap)
+        drive.advance(gap + 0.5)                           # on-delay over: feeder on
+        drive.on_measurement(ctl, t + 2.0, 0.0, -90.0)     # restart (soft start)
+        ctl.state = State.TRACKING                         # as the soft start ends
+        drive.sensor("single", True, gap + 1.0)
+        drive.advance(gap + 3.0)                           # off-delay over: feeder off
+        t += 5.0
+    assert (drive.stops, drive.restarts) == (2, 2)
