@@ -72,6 +72,8 @@ def test_unknown_settings_name_the_closest_or_list_the_known_and_the_others():
         "node: zzz: unknown setting (known: band, count, rate)")
     assert str(unknown_setting_error(["zzz", "rat", "qqq"], known, "node")) == (
         "node: qqq: unknown setting (known: band, count, rate); also unknown: rat, zzz")
+    assert str(unknown_setting_error(["zzz", "rat"], known, "node")) == (
+        "node: rat: unknown setting (did you mean 'rate'?); also unknown: zzz")
     with pytest.raises(FeederConfigError) as error:
         typed_settings(Example, {"rat": 1.0, "mode": "x"}, "feeder_sim_node")
     assert str(error.value) == "feeder_sim_node: rat: unknown setting (did you mean 'rate'?)"
