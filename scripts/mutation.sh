@@ -41,7 +41,6 @@ declare -A TESTS=(
   [conveying/fixed_step]="tests/test_conveying.py"
   [core/parameters]="tests/test_parameters.py"
   [core/typed_settings]="tests/test_typed_settings.py tests/test_stream_lockin.py tests/test_lockin.py"
-  [core/status]="tests/test_track_drive.py tests/test_raw_link.py tests/test_voltage_drive.py"
   [dynamics/waveforms]="tests/test_waveforms.py tests/test_periodic.py"
   [dynamics/periodic]="tests/test_periodic.py"
   [dynamics/time_domain]="tests/test_time_domain.py"
@@ -71,7 +70,7 @@ declare -A SELECT=(
   [control/controller]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
-       core/status conveying/track
+       conveying/track
        conveying/fixed_step dynamics/waveforms
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
@@ -106,7 +105,7 @@ for m in "${modules[@]}"; do
   case "$m" in
     control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
     control/track_drive|control/raw_link|control/stream_health|control/station_feeder|\
-    core/typed_settings|core/status) ;;
+    core/typed_settings) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')

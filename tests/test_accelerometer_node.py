@@ -85,7 +85,11 @@ def test_raw_stream_through_the_accelerometer_node_equals_the_sims_lockin(tmp_pa
                         merge_stderr=True)
     try:
         # the sim waits for the recorder (bowl_phase); both nodes subscribe drive/frequency
-        assert harness.spin_until(lambda: frequency.get_subscription_count() >= 2, 120.0), \
+        # ... and the sim drive/amplitude: a command sent before its subscription matched is
+        # lost (volatile), the sim then runs undriven and both lock-ins read 0 (0/0 below:
+        # failed once in a fresh-clone CI run on a loaded machine)
+        assert harness.spin_until(lambda: frequency.get_subscription_count() >= 2
+                                  and amplitude.get_subscription_count() >= 1, 120.0), \
             "the sim and the accelerometer node never subscribed"
         frequency.publish(Float64(data=49.0))
         amplitude.publish(Float64(data=300.0))
