@@ -78,6 +78,22 @@ def test_waiting_for_listeners_does_not_count_the_demo_itself():
     assert statuses == ["s1", "s2"]
 
 
+def test_the_go_gate_waits_for_a_line_and_takes_only_it():
+    """Catches --wait-for-go starting the sweep before its harness spoke (a select that blocks
+    or reports an empty pipe readable), eating more than the go line, or hanging on a harness
+    that closed its end (end of input is a go: nothing will ever come)."""
+    from feeder_model.ros.demo_client import line_ready
+    read_end, write_end = os.pipe()
+    with os.fdopen(read_end) as stream, os.fdopen(write_end, "w") as harness:
+        assert not line_ready(stream)
+        harness.write("go\nnext\n")
+        harness.flush()
+        assert line_ready(stream)
+        assert stream.readline() == "next\n"  # only the go line was taken
+        harness.close()
+        assert line_ready(stream)  # end of input
+
+
 # ---------------------------------------------------------------- scripts/demo.sh end to end
 ROOT = Path(__file__).resolve().parents[1]
 NAMESPACE = "/line1/feeder_a"
@@ -94,8 +110,9 @@ def run_demo_listening(*demo_args):
     statuses, feed_rates = [], []
     try:
         client = ros.client("demo_listener")
-        client.create_subscription(Float64, f"{NAMESPACE}/prediction/feed_rate",
-                                   lambda m: feed_rates.append(m.data), 1000)
+        feed_rate_reader = client.create_subscription(
+            Float64, f"{NAMESPACE}/prediction/feed_rate", lambda m: feed_rates.append(m.data),
+            1000)
         name = status_name(NAMESPACE)
 
         def on_diagnostics(message):
@@ -105,34 +122,50 @@ def run_demo_listening(*demo_args):
 
         client.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 1000)
         env = dict(os.environ, ROS_DOMAIN_ID=str(ros.domain_id))
-        # --wait-for-listeners 1: the demo's first step waits until this listener is matched
-        # (a listener discovered after the first step missed that step's status under load)
+        # --wait-for-listeners 1: the demo holds its sweep until it sees this listener;
+        # --wait-for-go: and until this listener says it hears the node itself (the node's
+        # writers matched to its readers: a status heard after its feed_rate reader matched) -
+        # by events, not by luck (a listener the node had not matched yet missed the first
+        # step's status under load: issue 25 item 31).
         demo = subprocess.Popen([str(ROOT / "scripts" / "demo.sh"), *demo_args,
-                                 "--wait-for-listeners", "1"], cwd=ROOT,
-                                env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                 "--wait-for-listeners", "1", "--wait-for-go"], cwd=ROOT,
+                                env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + 120
+        heard_after_match, went = None, False  # statuses heard when feed_rate had matched
         while demo.poll() is None and time.monotonic() < deadline:
             ros.executor.spin_once(timeout_sec=0.05)  # the listener hears while the demo runs
+            if went:
+                continue
+            if heard_after_match is None and feed_rate_reader.get_publisher_count() >= 1:
+                heard_after_match = len(statuses)
+            if heard_after_match is not None and len(statuses) > heard_after_match:
+                statuses.clear()  # what the sweep publishes from here on
+                demo.stdin.write("go\n")
+                demo.stdin.flush()  # (communicate() closes it)
+                went = True
         if demo.poll() is None:
             demo.kill()
         out, err = demo.communicate()
-        # Drain what was sent before the demo exited: a listener that fell behind under load
-        # still has messages queued; stop when 0.5 s pass with nothing new (at most 10 s).
-        heard, quiet_until, end = -1, 0.0, time.monotonic() + 10.0
-        while time.monotonic() < end:
-            count = len(statuses) + len(feed_rates)
-            if count != heard:
-                heard, quiet_until = count, time.monotonic() + 0.5
-            elif time.monotonic() > quiet_until:
-                break
+        # Drain what was sent before the demo exited (a listener that fell behind under load
+        # still has messages queued): until every step the demo printed with its conveying is
+        # heard here too, its status and its feed_rate message (at most 10 s).
+        printed = [row.groupdict() for row in map(ROW.match, out.splitlines()) if row]
+
+        def heard_every_step():
+            return all(any(same_feed_rate(rate, values["feed_rate_parts_per_min"])
+                           for values in the_status_of(statuses, float(row["f"]))
+                           for rate in feed_rates)
+                       for row in printed if row["regime"] != "-")
+
+        end = time.monotonic() + 10.0
+        while time.monotonic() < end and not heard_every_step():
             ros.executor.spin_once(timeout_sec=0.05)
     finally:
         ros.close()
     assert demo.returncode == 0, err[-3000:]
     assert "node stopped cleanly (exit 0)" in out
-    rows = [ROW.match(line) for line in out.splitlines()]
-    return [row.groupdict() for row in rows if row], statuses, feed_rates
+    return printed, statuses, feed_rates
 
 
 def the_status_of(statuses, frequency_hz):

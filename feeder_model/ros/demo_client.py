@@ -17,6 +17,7 @@ feeder without a track (no conveying) prints ``-`` for the feed rate and the reg
 from __future__ import annotations
 
 import argparse
+import select
 import sys
 import time
 
@@ -98,6 +99,10 @@ def parse_args(argv):
                         help="before the sweep, wait until N other subscribers listen to the "
                              "node's /diagnostics and prediction/feed_rate (a recorder or a "
                              "test that must see every step), then one diagnostics period more")
+    parser.add_argument("--wait-for-go", action="store_true",
+                        help="before the sweep (after --wait-for-listeners), wait for a line on "
+                             "standard input: a harness that must see every step sends it once "
+                             "it hears the node itself (its own readers matched)")
     args = parser.parse_args(argv)
     if args.wait_for_listeners < 0:
         parser.error(f"--wait-for-listeners: {args.wait_for_listeners} is negative")
@@ -121,6 +126,41 @@ def wait_for_listeners(node, ns, count, statuses, spin_until, timeout) -> bool:
         return False
     statuses.clear()
     return spin_until(lambda: len(statuses) >= 2, timeout)
+
+
+def line_ready(stream) -> bool:
+    """Whether ``stream`` (standard input) has a line, or its end, to read now: ``select`` with
+    no wait, so the demo keeps spinning its subscriptions while it waits for the go."""
+    if stream.closed:
+        return True
+    readable, _, _ = select.select([stream], [], [], 0.0)
+    if readable:
+        stream.readline()  # the go line (or '' at end of input: a harness that went away)
+        return True
+    return False
+
+
+def wait_before_sweep(args, node, ns, latest, statuses, frequency_pub, spin_until):
+    """Wait for the node (its latched modes, a subscriber of the drive), then for the listeners
+    (``--wait-for-listeners``) and the harness's go (``--wait-for-go``). Returns None, or the
+    one-line reason the sweep cannot start."""
+    if not spin_until(lambda: "modes" in latest and frequency_pub.get_subscription_count(),
+                      args.timeout):
+        return f"no feeder_model_node found in namespace '{ns or '/'}' within {args.timeout:g} s"
+    if args.wait_for_listeners > 0 and not wait_for_listeners(
+            node, ns, args.wait_for_listeners, statuses, spin_until, args.timeout):
+        return (f"fewer than {args.wait_for_listeners} other listener(s) of /diagnostics and "
+                f"{ns}/prediction/feed_rate within {args.timeout:g} s")
+    went = []  # latched: spin_until asks its predicate once more after it held
+
+    def go():
+        if not went and line_ready(sys.stdin):
+            went.append(True)
+        return bool(went)
+
+    if args.wait_for_go and not spin_until(go, args.timeout):
+        return f"no go line on standard input within {args.timeout:g} s (--wait-for-go)"
+    return None
 
 
 def run(args) -> int:
@@ -158,16 +198,9 @@ def run(args) -> int:
         return predicate()
 
     try:
-        if not spin_until(lambda: "modes" in latest and frequency_pub.get_subscription_count(),
-                          args.timeout):
-            print(f"feeder_model_demo: error: no feeder_model_node found in namespace "
-                  f"'{ns or '/'}' within {args.timeout:g} s", file=sys.stderr)
-            return 1
-        if args.wait_for_listeners > 0 and not wait_for_listeners(
-                node, ns, args.wait_for_listeners, statuses, spin_until, args.timeout):
-            print(f"feeder_model_demo: error: fewer than {args.wait_for_listeners} other "
-                  f"listener(s) of /diagnostics and {ns}/prediction/feed_rate within "
-                  f"{args.timeout:g} s", file=sys.stderr)
+        refusal = wait_before_sweep(args, node, ns, latest, statuses, frequency_pub, spin_until)
+        if refusal:
+            print(f"feeder_model_demo: error: {refusal}", file=sys.stderr)
             return 1
         print("natural frequencies [Hz]: " + ", ".join(f"{f:.2f}" for f in latest["modes"]))
         if args.amplitude is not None:
