@@ -27,10 +27,21 @@ class LifecycleClient:
         self.events = Recorder(node, TransitionEvent, f"{fqn}/transition_event", 100)
 
     def wait(self, timeout=60.0):
+        """Wait until the node's services are ready and it answers: a client sees a service
+        ready once it discovered the server's request reader, but the server may not have
+        discovered the client's reply reader yet, and a reply sent before it has is lost (a
+        change_state that never answers under load). So the idempotent get_state is asked
+        until an answer comes (each try 2 s): then the node has discovered this client's
+        participant, whose endpoints are all announced together."""
         end = time.monotonic() + timeout
         for client in (self.change, self.get, self.transitions, self.set_params):
             assert self.ros.spin_until(client.service_is_ready, max(0.1, end - time.monotonic())), \
                 f"{client.srv_name} not available"
+        while True:
+            future = self.get.call_async(GetState.Request())
+            if self.ros.spin_until(future.done, min(2.0, max(0.1, end - time.monotonic()))):
+                return
+            assert time.monotonic() < end, f"no answer from {self.get.srv_name}"
 
     def _call(self, client, request, timeout=20.0):
         future = client.call_async(request)
