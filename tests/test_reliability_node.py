@@ -57,6 +57,19 @@ class Attacker:
                                    and self.amplitude.get_subscription_count() >= 1
                                    and len(self.diagnostics) >= 1, 30.0)
 
+    def handshake(self, frequency_hz):
+        """Send one valid command and wait for its four predictions and a diagnostic counting
+        it, then forget them: the graph shows this writer matched once this side discovered
+        the node's reader, not once the node's reader matched this writer (a flood sent before
+        that is never heard: 0 predictions in 120 s under load). Returns the (accepted,
+        rejected) counters then, the baseline of what follows."""
+        self.frequency.publish(Float64(data=frequency_hz))
+        assert self.wait_predictions(1, 60.0), "the node never answered the handshake"
+        assert self.ros.spin_until(lambda: self.counters()[0] >= 1, 30.0)
+        for recorder in (self.bowl, self.base, self.force, self.response):
+            recorder.messages.clear()
+        return self.counters()
+
     def errors(self):
         return [s for a in self.diagnostics.messages for s in a.status if level(s) == ERROR]
 
@@ -159,6 +172,7 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
     model = feeder_model.load("bfv")
     newest = model.predict(47.25)
     try:
+        base = attacker.handshake(46.0)  # (not 47.25: the newest must be distinct)
         values = flood_values(20000) + [47.25]  # the newest command is valid and distinct
         start = time.monotonic()
         msg = Float64()
@@ -180,16 +194,17 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
         assert stale <= 2 * COMMAND_QOS.depth, stale
         # the counters stay exact: one prediction per accepted frequency command
         assert attacker.wait_counted(0, 5.0)
-        assert attacker.ros.spin_until(lambda: attacker.counters()[0] == len(attacker.bowl),
-                                       5.0), (attacker.counters(), len(attacker.bowl))
-        accepted, rejected = attacker.counters()
+        assert attacker.ros.spin_until(
+            lambda: attacker.counters()[0] - base[0] == len(attacker.bowl), 5.0), \
+            (attacker.counters(), base, len(attacker.bowl))
+        accepted, rejected = (now - then for now, then in zip(attacker.counters(), base))
         assert accepted + rejected <= len(values) and rejected > 0
         errors = attacker.errors()
         reports = [e for e in errors if e.message.startswith("rejected drive/frequency")]
         assert len(reports) <= REJECTION_REPORTS_PER_S * handled_s + 3, len(reports)
         numbered = [int(kv.value) for e in reports for kv in e.values
                     if kv.key == "commands_rejected"]
-        assert numbered == sorted(numbered) and numbered[-1] <= rejected
+        assert numbered == sorted(numbered) and numbered[-1] <= rejected + base[1]
         assert attacker.all_outputs_finite()
         assert node.proc.poll() is None  # still up
     finally:
