@@ -35,53 +35,51 @@ def soak(request):
     return request.config.getoption("--soak")
 
 
-# ------------------------------------------------------------------ parallel runs (pytest-xdist)
-# scripts/test.sh runs the whole suite on two workers with ``--dist loadgroup``. The tests that
-# talk DDS (they use tests/ros_support.py) run one at a time on one worker, as they are written
-# to pass with another process keeping a core busy (docs/reliability.md), not beside a second
-# set of nodes; the Sphinx build writes docs/generated/ and must not run twice at once; the
-# doc examples run a page at a time (the pages that start nodes with the DDS tests).
-_GROUPS = {}
+# ------------------------------------------------------------------ markers and parallel runs
+# Tests say what they need by markers (setup.cfg, --strict-markers): ``ros`` for those that talk
+# DDS (tests/ros_support.py), ``slow`` for those over ~5 s on an idle core, ``docs_build`` for
+# the Sphinx builds. ``./scripts/test.sh --quick`` runs ``-m "not slow and not ros"``.
+# scripts/test.sh runs the whole suite on two workers with ``--dist loadgroup``: the ``ros``
+# tests run one at a time on one worker, as they are written to pass with another process
+# keeping a core busy (docs/reliability.md), not beside a second set of nodes; the Sphinx
+# builds write docs/generated/ and must not run twice at once; the doc examples run a page at
+# a time (a page's blocks share one namespace), and the pages that start nodes in the
+# background are ``ros``.
+ROS_HELPERS = ("ros_support", "lifecycle_support")
 
 
-def _group_of(module):
-    name = module.__name__
-    if name not in _GROUPS:
-        import inspect
-        try:
-            source = inspect.getsource(module)
-        except (OSError, TypeError):
-            source = ""
-        if "ros_support" in source or "import rclpy" in source:
-            _GROUPS[name] = "dds"
-        elif "sphinx" in source:
-            _GROUPS[name] = "sphinx"
-        else:
-            _GROUPS[name] = None
-    return _GROUPS[name]
+def _block_of(item):
+    block = getattr(getattr(item, "callspec", None), "params", {}).get("block")
+    return block if block is not None and hasattr(block, "path") else None
 
 
-def _doc_page_groups(items):
-    """The doc-example blocks run page by page (a page's blocks share one namespace): one group
-    per page, and the pages that start nodes in the background go with the DDS tests."""
-    blocks = [getattr(getattr(item, "callspec", None), "params", {}).get("block")
-              for item in items]
-    blocks = [block for block in blocks if block is not None and hasattr(block, "path")]
-    with_nodes = {str(block.path) for block in blocks if block.mode == "background"}
-    return {str(block.path): "dds" if str(block.path) in with_nodes
-            else f"doc-page:{block.path}" for block in blocks}
+def _unmarked_ros_module(item):
+    """The module of ``item`` when it uses the DDS helpers at module level without the ``ros``
+    marker (a DDS test that --quick would run, and xdist beside other DDS tests), else None."""
+    module = getattr(item, "module", None)
+    if module is None or item.get_closest_marker("ros") is not None:
+        return None
+    names = vars(module).values()
+    uses = any(getattr(value, "__module__", None) in ROS_HELPERS
+               or getattr(value, "__name__", None) in ROS_HELPERS for value in names)
+    return module.__name__ if uses else None
 
 
 def pytest_collection_modifyitems(config, items):
+    unmarked = sorted({name for name in map(_unmarked_ros_module, items) if name})
+    if unmarked:
+        raise pytest.UsageError(f"{', '.join(unmarked)}: uses tests/ros_support.py but is not "
+                                "marked ros (pytestmark = pytest.mark.ros)")
     if not config.pluginmanager.hasplugin("xdist"):
         return
-    pages = _doc_page_groups(items)
     for item in items:
-        block = getattr(getattr(item, "callspec", None), "params", {}).get("block")
-        if block is not None and hasattr(block, "path"):
-            group = pages[str(block.path)]
+        block = _block_of(item)
+        if item.get_closest_marker("ros") is not None:
+            group = "dds"
+        elif block is not None:
+            group = f"doc-page:{block.path}"
+        elif item.get_closest_marker("docs_build") is not None:
+            group = "sphinx"
         else:
-            module = getattr(item, "module", None)
-            group = _group_of(module) if module is not None else None
-        if group:
-            item.add_marker(pytest.mark.xdist_group(group))
+            continue
+        item.add_marker(pytest.mark.xdist_group(group))

@@ -31,6 +31,7 @@ def test_every_command_has_help_and_json(capsys, name):
     assert f"feeder-model {name}" in out and "--json" in out
 
 
+@pytest.mark.slow
 def test_sweep_json_csv_and_plot(capsys, tmp_path):
     csv_path, png = tmp_path / "s.csv", tmp_path / "s.png"
     status, out, _ = run(capsys, "sweep", "bfv", "--start", "40", "--stop", "60", "--points",
@@ -57,6 +58,7 @@ def test_sweep_table(capsys):
     assert f"{f3:.6g}" in out
 
 
+@pytest.mark.slow
 def test_validate_writes_the_report(capsys, tmp_path):
     status, out, _ = run(capsys, "validate", "--out", str(tmp_path / "v"))
     assert status == 0
@@ -94,6 +96,7 @@ def test_sensitivity_json_matches_the_api(capsys):
     assert "spring_stiffness" in out and "a_bowl_v" in out
 
 
+@pytest.mark.slow
 def test_tune_json_reaches_the_target(capsys, tmp_path):
     status, out, _ = run(capsys, "tune", "bfv", "--band", "45", "55", "--target-bowl-accel",
                          "12", "--max-force", "400", "--objective", "magnet-force",
@@ -176,6 +179,7 @@ def test_calibrate_bad_fit_key_exit_2(capsys, tmp_path):
     assert status == 2 and "only scalar real" in err
 
 
+@pytest.mark.slow
 def test_matplotlib_is_imported_only_for_plots():
     script = (
         "import sys\n"

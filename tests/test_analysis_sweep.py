@@ -128,6 +128,7 @@ def test_to_dict_is_json_ready(bfv):
     assert math.isclose(data["peaks"]["bowl_vertical"]["frequency_hz"], 52.0)
 
 
+@pytest.mark.slow
 def test_plot_is_a_small_png(tmp_path, bfv):
     path = plot_sweep(run_sweep(bfv, 1.0, 200.0, 2000, log=True), tmp_path / "s.png", "BFV")
     data = path.read_bytes()

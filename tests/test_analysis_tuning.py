@@ -110,6 +110,7 @@ def test_bad_or_infeasible_requests(bfv, kwargs, error, fragment):
         tune(bfv, **kwargs)
 
 
+@pytest.mark.slow
 def test_json_and_plot(tmp_path, bfv):
     r = tune(bfv, (45.0, 55.0), max_force=400.0)
     data = json.loads(json.dumps(r.to_dict(), allow_nan=False))

@@ -94,6 +94,7 @@ def test_paper_numbers_come_from_the_paper_module(monkeypatch):
     assert "| 99.25 |" in md
 
 
+@pytest.mark.slow
 def test_write_creates_markdown_and_small_figures(tmp_path, report):
     paths = report.write(tmp_path / "out")
     md = paths["markdown"].read_text()
@@ -142,6 +143,7 @@ def test_complex_sum_option(bfv):
         frf_sum(bfv, f, kind="other")
 
 
+@pytest.mark.slow
 def test_figures_in_their_own_directory_are_linked_relatively(tmp_path, report):
     paths = report.write(tmp_path / "docs", tmp_path / "docs" / "img")
     md = paths["markdown"].read_text()

@@ -17,17 +17,20 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 LINT = Path(sys.executable).with_name("lint-imports")
-pytestmark = pytest.mark.skipif(not LINT.exists(), reason="import-linter not installed")
 
 
 def lint(package_parent: Path) -> subprocess.CompletedProcess:
-    """Run lint-imports with the project's contracts on the package found in *package_parent*."""
+    """Run lint-imports with the project's contracts on the package found in *package_parent*.
+    A missing import-linter fails (it is in the ``test`` extra): a skip would let the layers
+    go unchecked on a machine set up by hand."""
+    assert LINT.exists(), f"{LINT}: import-linter not installed (pip install -e .[test])"
     env = dict(os.environ, PYTHONPATH=str(package_parent))
     return subprocess.run([str(LINT), "--no-cache", str(ROOT / ".importlinter")],
                           cwd=package_parent, env=env, capture_output=True, text=True,
                           timeout=120)
 
 
+@pytest.mark.slow
 def test_the_package_keeps_its_layers_and_the_ros_boundary():
     # Bug caught: any upward import (e.g. core importing the model facade, the service
     # importing a ROS front end) or an rclpy import outside feeder_model.ros.
@@ -40,6 +43,7 @@ LAYERS = "Layers"
 NO_ROS = "Only feeder_model.ros imports rclpy"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("module, planted, contracts", [
     # core reaching up to the facade: the layers contract must break
     ("core/constants.py", "import feeder_model.model", {LAYERS}),

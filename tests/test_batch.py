@@ -49,6 +49,7 @@ def assert_matches_scalar(model, samples, frequency_hz, force):
     assert worst < RTOL
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset,seed", [("bfv", 1), ("bft", 2)])
 def test_batched_equals_scalar_on_random_feeders(preset, seed):
     """5000 random feeders per architecture (10^4 in all): masses, inertias, stiffnesses,

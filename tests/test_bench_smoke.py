@@ -36,6 +36,7 @@ def test_state_space_and_direct_solve_baselines_equal_sweep(core_bench, preset):
     assert worst["python_control"] <= 1e-9 and worst["numpy_direct_solve"] <= 1e-9
 
 
+@pytest.mark.slow
 def test_bench_sections_run_tiny(core_bench):
     pytest.importorskip("control")
     predict = core_bench.bench_predict(repeats=200, naive_repeats=20, check_points=5)

@@ -143,6 +143,7 @@ class _nothing:
         return False
 
 
+@pytest.mark.slow
 def test_console_entry_point_no_traceback_and_status_2(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("feeder_model_node: {ros__parameters: [")
@@ -170,6 +171,7 @@ def test_json_output_is_finite(capsys):
     walk(json.loads(out))
 
 
+@pytest.mark.slow
 def test_module_entry_point_has_the_analysis_subcommands():
     proc = subprocess.run([sys.executable, "-m", "feeder_model.cli", "sweep", "bfv", "--start",
                            "40", "--stop", "60", "--points", "11", "--json"],
@@ -178,6 +180,7 @@ def test_module_entry_point_has_the_analysis_subcommands():
     assert json.loads(proc.stdout)
 
 
+@pytest.mark.slow
 def test_output_into_a_closed_pipe_ends_without_traceback():
     proc = subprocess.run(f"{sys.executable} -m feeder_model.cli sweep bft --start 1 --stop 200 "
                           "--points 5000 --json | head -1", shell=True, capture_output=True,

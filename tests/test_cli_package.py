@@ -58,6 +58,7 @@ def test_two_modules_defining_one_name_is_an_error(monkeypatch):
         CLI_MAIN.commands()
 
 
+@pytest.mark.slow
 def test_python_dash_m_lists_every_subcommand():
     """Catches ``python -m feeder_model.cli`` seeing fewer commands than the console script."""
     proc = subprocess.run([sys.executable, "-m", "feeder_model.cli", "--help"],

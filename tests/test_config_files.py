@@ -324,6 +324,7 @@ def test_config_dir_is_searched_without_a_bfv_preset(tmp_path, monkeypatch, caps
 
 
 # --------------------------------------------------------------------------- calibrate --out
+@pytest.mark.slow
 def test_calibrate_out_applies_in_any_namespace(tmp_path, capsys):
     """calibrate --out wrote 'feeder_model_node:', which ROS applies only in the root
     namespace; it must write '/**/feeder_model_node:' like the presets."""

@@ -39,6 +39,7 @@ def after_start(run):
     return run["t"] >= run["t"][tracking[0]] + SETTLE_S
 
 
+@pytest.mark.slow
 def test_search_finds_the_resonance(loop, bfv):
     """Within 0.3 Hz of mode 3 for the parts mass at the end of the search. Bugs: the peak
     of one sweep only (late by the mode's time constant x sweep rate), the wrong mode."""
@@ -48,6 +49,7 @@ def test_search_finds_the_resonance(loop, bfv):
     assert abs(ctl.resonance_found_hz - truth) < 0.3
 
 
+@pytest.mark.slow
 def test_amplitude_held_within_3_percent(loop):
     """Bowl amplitude within +-3 % of 10 m/s^2 from the soft start's end (+1 s) to the end:
     the true amplitude, and the measured one averaged over 0.5 s (one noisy sample has
@@ -61,6 +63,7 @@ def test_amplitude_held_within_3_percent(loop):
     assert np.all(np.abs(smooth / 10.0 - 1.0) < 0.03)
 
 
+@pytest.mark.slow
 def test_frequency_follows_the_moving_resonance(loop, bfv):
     """Drive within 0.1 % of f_res(t) (1 - offset). Mode 3 moves 0.3 % over the drain, so a
     controller that holds the frequency found by the search fails this."""
@@ -74,12 +77,14 @@ def test_frequency_follows_the_moving_resonance(loop, bfv):
     assert np.max(np.abs(held / target - 1.0)) > 1e-3
 
 
+@pytest.mark.slow
 def test_force_within_limit(loop):
     run, _ = loop
     assert run["force"].max() <= 400.0
     assert run["force"][after_start(run)].max() < 150.0   # ~ 10 / 0.11 m/s^2/N = 90 N
 
 
+@pytest.mark.slow
 def test_load_estimate_follows_the_drain(loop):
     """Median error within 0.5 kg, worst 1 kg, from the soft start's end on. Bug: the
     estimate from the resonance frequency alone (0.04 Hz/kg, the search's 0.05 Hz error
@@ -92,6 +97,7 @@ def test_load_estimate_follows_the_drain(loop):
     assert run["parts_mass"][-1] == 1.0 and run["estimate"][-1] == pytest.approx(1.0, abs=0.5)
 
 
+@pytest.mark.slow
 def test_predictions_for_the_estimate_match_the_measurement(loop, bfv):
     """What the prediction node predicts once the controller keeps its parts_mass in step:
     predict(f, F) for the estimated load within 5 % of the measured amplitude (0.5 s means).
@@ -111,6 +117,7 @@ def test_predictions_for_the_estimate_match_the_measurement(loop, bfv):
     assert worst_fixed > 0.05
 
 
+@pytest.mark.slow
 def test_unreachable_target_is_force_limited_not_oscillating(bfv):
     """30 m/s^2 with max_force 200 N (the BFV gives ~0.11 m/s^2/N at the offset): the force
     sits at the limit, state force-limited (WARN), the amplitude steady (no limit cycle
@@ -131,6 +138,7 @@ def test_unreachable_target_is_force_limited_not_oscillating(bfv):
     assert np.mean(run["frequency"][late]) == pytest.approx(f_op, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_lost_measurement_ramps_the_force_down(loop):
     """No measurement for loss_timeout_s: ERROR 'lost' and the force ramps to 0 over
     ramp_down_s, monotonically (bug: holding full force on a feeder nobody watches)."""
@@ -163,6 +171,7 @@ def test_bad_settings_are_named(settings, words):
         ControllerSettings.from_mapping(settings)
 
 
+@pytest.mark.slow
 def test_frequency_tracking_does_not_need_the_load_estimate(bfv):
     """Without estimate_load the controller keeps the prediction node's 5.1 kg, and still
     follows the resonance within 0.1 %: at a fixed offset the phase phi* hardly depends on the
@@ -203,6 +212,7 @@ def drained(t):
     return max(1.0, 5.1 - 0.05 * t)
 
 
+@pytest.mark.slow
 def test_a_restarted_feeder_gets_a_clean_restart(bfv):
     """The feeder restarts while tracking (its clock starts at 0 again, its bowl full): the
     controller sees the clock go back and restarts: its first command comes at once, at
@@ -270,6 +280,7 @@ def test_a_band_without_a_natural_frequency_is_an_error_and_never_drives(bfv, ba
     assert ctl.state is State.SEARCHING
 
 
+@pytest.mark.slow
 def test_commands_stay_in_the_band_when_the_operating_point_is_not(bfv):
     """Band 51.5-56 Hz holds the resonance (52.03 Hz) but not the operating point 2 % below
     it (51.0 Hz): the feeder never runs below 51.5 Hz, and the status warns that the
@@ -283,6 +294,7 @@ def test_commands_stay_in_the_band_when_the_operating_point_is_not(bfv):
     assert status.level is Level.WARN and "outside frequency_band" in status.message
 
 
+@pytest.mark.slow
 def test_a_noisy_sensor_stops_the_search_without_driving(bfv):
     """sensor_noise 5 m/s^2 against a peak of ~11 m/s^2 at search_force 20 N: each search is
     implausible (a peak below 10 x the measured noise); after max_searches the state is
@@ -305,6 +317,7 @@ def test_a_noisy_sensor_stops_the_search_without_driving(bfv):
     assert run["t"][second] > 11.0   # a second search ran: WARN while it did
 
 
+@pytest.mark.slow
 def test_poor_measurements_warn_and_hold_the_frequency_and_the_estimate(bfv):
     """sensor_noise 0.8 m/s^2 with a search at 50 N: the search passes (sweep peaks ~10.5
     m/s^2, 13 x the noise), but at 10 m/s^2 the noise is 8 % of the amplitude (max_relative_noise
@@ -381,6 +394,7 @@ def test_uncertain_load_estimates_are_held(bfv, tracking_for_synthetic):
     assert status.level is Level.WARN and "load estimate held" in status.message
 
 
+@pytest.mark.slow
 def test_limit_changes_and_a_lower_target_are_bumpless(bfv):
     """30 m/s^2 is out of reach at 250 N and at 200 N (~0.108 m/s^2/N at the offset point):
     force-limited, and the WARN reports the current limit, force and amplitude (the amplitude

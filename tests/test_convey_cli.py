@@ -57,6 +57,7 @@ def test_convey_amplitude_and_set(capsys):
                                                                        rel=1e-12)
 
 
+@pytest.mark.slow
 def test_convey_sweep_writes_csv_and_png(capsys, tmp_path):
     # Bug caught: a CSV without units in its header, rows out of order, an empty figure.
     csv_path, png_path = tmp_path / "c.csv", tmp_path / "c.png"
@@ -128,6 +129,7 @@ def test_convey_runaway_has_no_velocity_in_json_or_text(capsys, alpha):
     assert float(row.split()[2]) == pytest.approx(expected, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_convey_sweep_through_runaway_writes_null_and_empty_cells(capsys, tmp_path):
     # 24 deg: runaway at 45-46 Hz for the BFV (friction angle 21.8 deg). JSON null, CSV empty
     # cells, the PNG still drawn. Bug caught: NaN in the JSON (invalid), "nan" in the CSV, a

@@ -276,6 +276,7 @@ CONVERGENCE_CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(CONVERGENCE_CASES))
 def test_converged_to_a_tenth_of_a_percent(case, monkeypatch):
     # 1. The event-driven solution moves by < 1e-5 when its tolerances shrink 100-fold

@@ -186,8 +186,14 @@ def outputs(processes) -> str:
     return "\n---\n".join(texts)
 
 
-@pytest.mark.parametrize("block", [b for b in BLOCKS if b.runs or b.mode == "covered-by"],
-                         ids=lambda b: b.where)
+#: The pages that start nodes in the background: all their blocks talk DDS (marked ``ros``).
+PAGES_WITH_NODES = {block.path for block in BLOCKS if block.mode == "background"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("block", [
+    pytest.param(b, marks=[pytest.mark.ros] if b.path in PAGES_WITH_NODES else [], id=b.where)
+    for b in BLOCKS if b.runs or b.mode == "covered-by"])
 def test_block_runs(block, page_of):
     """Catches a documented command, call or output that drifted from the code: a renamed
     option, a changed number in an asserted example, a node that no longer starts from the

@@ -45,6 +45,8 @@ def site(tmp_path_factory):
     return result, out / "html"
 
 
+@pytest.mark.docs_build
+@pytest.mark.slow
 def test_site_builds_without_a_warning(site):
     """Catches a broken link or reference, a missing figure, a docstring napoleon cannot parse,
     a page left out of every toctree: each is a warning, and -W makes it an error."""
@@ -53,6 +55,8 @@ def test_site_builds_without_a_warning(site):
     assert "WARNING" not in result.stderr and "ERROR" not in result.stderr, result.stderr[-6000:]
 
 
+@pytest.mark.docs_build
+@pytest.mark.slow
 def test_site_has_the_capability_pages_and_the_api_reference(site):
     """Catches a page dropped from the toctree or an API reference that generated nothing
     (the page writer of conf.py not run, a subpackage that does not import, a module page
@@ -80,6 +84,8 @@ def test_site_has_the_capability_pages_and_the_api_reference(site):
             assert (html / "_images" / figure.name).is_file(), figure.name
 
 
+@pytest.mark.docs_build
+@pytest.mark.slow
 def test_planted_errors_fail_the_build(tmp_path):
     """Catches a build that would pass a broken reference, a missing image or a bad docstring
     (-W dropped, nitpicky off, napoleon not checking): each planted error is reported with its

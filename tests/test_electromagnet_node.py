@@ -11,6 +11,8 @@ from std_msgs.msg import Float64  # noqa: E402
 
 from test_node import NS, NodeUnderTest, statuses  # noqa: E402
 
+pytestmark = pytest.mark.ros
+
 
 @pytest.fixture()
 def node():

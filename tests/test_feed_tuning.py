@@ -52,6 +52,7 @@ def _floor_total(model, f, force):
     return math.hypot(ff["vertical"], ff["tangential"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", [(100, 0.03), (300, 0.03), (100, 0.0)])
 def test_the_tuned_drive_conveys_the_target_feed_rate(bfv, tuned, key):
     # Bug caught: reporting the bracket's grid force (or the last Brent iterate) instead of the
@@ -66,6 +67,7 @@ def test_the_tuned_drive_conveys_the_target_feed_rate(bfv, tuned, key):
     assert r.mean_velocity == pytest.approx(key[0] * 0.025 / 60.0, rel=5e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", [(100, 0.03), (300, 0.03), (100, 0.0)])
 def test_no_smaller_force_at_the_chosen_frequency_reaches_the_target(bfv, tuned, key):
     # The feed rate is not monotonic in the force while hopping: at 51 Hz it rises past
@@ -83,6 +85,7 @@ def test_no_smaller_force_at_the_chosen_frequency_reaches_the_target(bfv, tuned,
         assert r.magnet_force_n < 172.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", [(100, 0.03), (300, 0.03)])
 def test_the_floor_force_is_least_over_the_band(bfv, tuned, key):
     # Independent least force (1 % ascending steps + bisection) at three other allowed grid
@@ -94,6 +97,7 @@ def test_the_floor_force_is_least_over_the_band(bfv, tuned, key):
         assert r.floor_force_total < _floor_total(bfv, f, force)
 
 
+@pytest.mark.slow
 def test_floor_forces_are_linear_in_the_force_and_match_predict(bfv, tuned):
     # Physics: the vibration model is linear, the floor forces are k |coordinate| x F.
     # Bug caught: floor forces from a unit-force prediction not scaled, or from another drive.
@@ -108,6 +112,7 @@ def test_floor_forces_are_linear_in_the_force_and_match_predict(bfv, tuned):
     assert r.acceleration["bowl_vertical"] == pytest.approx(a["bowl_vertical"], rel=1e-12)
 
 
+@pytest.mark.slow
 def test_resonance_margin_is_reported_and_respected(bfv, tuned):
     # Bug caught: the margin measured to the wrong mode, unsigned, or not enforced.
     f3 = bfv.natural_frequencies[2]
@@ -119,6 +124,7 @@ def test_resonance_margin_is_reported_and_respected(bfv, tuned):
     assert tuned[(300, 0.03)].resonance.relative_distance == pytest.approx(-0.03, abs=1e-4)
 
 
+@pytest.mark.slow
 def test_a_jump_across_the_target_reports_the_upper_end_and_the_rate_reached(bfv):
     # At 51 Hz the rate jumps from ~520 to ~557 parts/min near 256.7 N (a change of the
     # hopping orbit): 540 is never met exactly. Bug caught: a Brent "root" whose rate is
@@ -176,6 +182,7 @@ def _run(capsys, *argv):
     return status, out, err
 
 
+@pytest.mark.slow
 def test_cli_json_keys_units_and_values(capsys, bfv, tuned):
     # Bug caught: keys without units, a result other than the API's, NaN in the JSON.
     status, out, _ = _run(capsys, "tune", "bfv", "--band", "45", "51", "--target-feed-rate",
@@ -198,6 +205,7 @@ def test_cli_json_keys_units_and_values(capsys, bfv, tuned):
     assert status == 0 and "margin to mode 3" in out and "parts/min" in out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv, fragment", [
     (["--band", "45", "51", "--target-feed-rate", "-1"], "target_feed_rate=-1.0"),
     (["--band", "51", "45", "--target-feed-rate", "100"], "must be below"),
@@ -253,6 +261,7 @@ def test_runaway_drives_are_never_a_candidate(bfv):
     assert candidate.feed_rate is None and candidate.regime == "runaway"
 
 
+@pytest.mark.slow
 def test_the_two_objectives_pick_their_own_least_drive_above_the_resonance(bfv):
     # In 54-70 Hz (above the BFV's 51.6 Hz mode) the least magnet force is at the band's low
     # end (near the resonance: ~261 N at 54 Hz) and the least floor force at its top (~1720 N

@@ -4,6 +4,7 @@ the drive off. Each failed on the code before the hardening."""
 import json
 
 import numpy as np
+import pytest
 
 import feeder_model
 from feeder_model.cli import main
@@ -97,6 +98,7 @@ def test_a_reversed_band_says_which_end_is_which(capsys):
                            "be below the stop 40 Hz")
 
 
+@pytest.mark.ros
 def test_misspelt_node_settings_stop_the_nodes_with_a_hint(tmp_path):
     """Issue 17: `-p max_forc:=3.0` (a safety limit) and `sensor_nois` were ignored and the
     defaults (400 N, no noise) used. Now exit 1 and one FATAL line with the closest name, as

@@ -66,6 +66,7 @@ def _check_modes(data, model, modes=(1, 2, 3)):
     assert len(ratio) == 1 and ratio[0] == pytest.approx(expected, rel=0.05)
 
 
+@pytest.mark.slow
 def test_impact_series_csv_gives_back_the_three_modes_and_the_file_calibrate_reads(
         lab, bfv, capsys):
     """Catches an FRF estimator of the wrong kind (H2, a conjugated cross-spectrum: the poles
@@ -85,6 +86,7 @@ def test_impact_series_csv_gives_back_the_three_modes_and_the_file_calibrate_rea
     assert any(o.kind == "ratio" and o.mode == 3 and o.ratio == "zp/zb" for o in observations)
 
 
+@pytest.mark.slow
 def test_identify_then_calibrate_recovers_the_spring_and_mount_stiffness(lab, bfv, capsys):
     """The pipeline: identify's file fitted by calibrate from a model 8-12 % off. Catches
     ratios or frequencies written in the wrong units or order (the fit then settles
@@ -102,6 +104,7 @@ def test_identify_then_calibrate_recovers_the_spring_and_mount_stiffness(lab, bf
         assert fitted[name] == pytest.approx(getattr(bfv.params, name), rel=0.03), name
 
 
+@pytest.mark.slow
 def test_slow_sweep_uff_time_records_give_back_the_three_modes(lab, bfv, capsys):
     """A drive sweep (the magnet's own force) in UFF 58 time records read with pyuff.
     Catches a UFF reader that mixes up records (ID line 1), loses the abscissa increment
@@ -113,6 +116,7 @@ def test_slow_sweep_uff_time_records_give_back_the_three_modes(lab, bfv, capsys)
     assert data["band_hz"][0] >= 3.5 and data["band_hz"][1] <= 71.0
 
 
+@pytest.mark.slow
 def test_a_short_bag_resolves_the_modes_its_lines_allow(lab, bfv, capsys):
     """The package's own MCAP bag, 16 s at 500 Hz with 4 s segments (0.25 Hz lines): modes 2
     and 3 span 5 lines of their half-power band, mode 1 (0.74 Hz band) only 3, below the 4
@@ -124,6 +128,7 @@ def test_a_short_bag_resolves_the_modes_its_lines_allow(lab, bfv, capsys):
     _check_modes(data, bfv, modes=(2, 3))
 
 
+@pytest.mark.slow
 def test_an_imu_bag_with_a_force_topic_gives_back_mode_3(tmp_path, bfv):
     """sensor_msgs/Imu (stamped) and std_msgs/Float64 (log time) in one bag, 12 s at 500 Hz,
     4 s segments, analysed in the band 30-100 Hz (mode 3 alone). Catches Imu fields read
@@ -187,6 +192,7 @@ def test_a_file_in_a_wrong_format_is_one_line_exit_2(tmp_path, capsys):
         assert name in err
 
 
+@pytest.mark.slow
 def test_a_missing_channel_is_one_line_naming_it_exit_2(lab, capsys):
     """Catches a KeyError traceback and a message that does not say which channels exist."""
     status, err = _error(capsys, ["identify", str(lab["csv"]), "--excitation", "force",
@@ -214,6 +220,7 @@ def test_a_record_too_short_to_resolve_a_mode_is_one_line_exit_2(tmp_path, bfv, 
     assert "resolves no mode" in err or "too short" in err
 
 
+@pytest.mark.slow
 def test_measured_file_is_plain_yaml_without_numpy_types(lab, capsys):
     """Catches numpy scalars dumped as python/object tags (yaml.safe_load then fails)."""
     out = lab["folder"] / "plain.yaml"
@@ -246,6 +253,7 @@ def test_csv_units_are_converted_to_si(tmp_path):
         read_csv(path)
 
 
+@pytest.mark.slow
 def test_the_plot_is_a_png(lab, tmp_path, capsys):
     """Catches --plot silently skipped or a figure that fails to render."""
     out = tmp_path / "frf.png"

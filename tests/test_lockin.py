@@ -95,6 +95,7 @@ def test_parts_load_drains_and_the_model_follows(bfv):
     assert abs(meas.vertical / full - 1.0) > 0.02
 
 
+@pytest.mark.slow
 def test_sensor_noise_has_the_standard_deviation_asked(bfv):
     """sensor_noise 0.1 m/s^2: the amplitudes scatter with that standard deviation around the
     noise-free value, unbiased; the phase by about noise / amplitude rad."""
@@ -319,6 +320,7 @@ def test_a_feeder_with_default_settings_and_without_a_drain_keeps_its_model(bfv)
     assert VirtualFeeder(bfv, SimSettings(measurement_rate=40.0)).period_s == 0.025
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("frequency, periods", [(2.49, 5), (4.0, 5)])
 def test_low_drive_frequencies_get_whole_lock_in_windows(bfv, frequency, periods):
     """Five periods of a slow drive are long windows: 2.0 s at 2.49 Hz (10040 samples at
@@ -377,6 +379,7 @@ def test_noise_follows_the_seed_and_the_model_is_swapped_every_model_update_s(bf
     assert m.parts_mass == 5.1 and vf.model is bfv
 
 
+@pytest.mark.slow
 def test_the_four_noise_components_are_independent(bfv):
     """Each measured phasor gets its own complex Gaussian noise: against a noise-free twin
     (the same drive, no controller, so the same motion) the noise on the vertical's

@@ -28,6 +28,7 @@ def prefix(tmp_path_factory):
     return target
 
 
+@pytest.mark.slow
 def test_wheel_installs_configs_and_console_scripts(prefix):
     assert (prefix / "share" / "feeder_model" / "config" / "bfv.yaml").is_file()
     assert (prefix / "share" / "feeder_model" / "package.xml").is_file()
@@ -35,12 +36,14 @@ def test_wheel_installs_configs_and_console_scripts(prefix):
     assert {"feeder-model", "feeder_model_node", "feeder_model_demo"} <= scripts
 
 
+@pytest.mark.slow
 def test_the_environment_keeps_its_own_install(prefix):
     out = subprocess.run([sys.executable, "-m", "pip", "show", "feeder_model"],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, "the test's pip install removed the environment's feeder_model"
 
 
+@pytest.mark.slow
 def test_presets_resolve_from_the_installed_prefix(prefix):
     purelib = sysconfig.get_path("purelib", vars={"base": str(prefix), "platbase": str(prefix)})
     env = dict(os.environ, PYTHONPATH=purelib)

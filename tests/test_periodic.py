@@ -41,6 +41,7 @@ def test_sine_steady_state_is_predict(bfv):
     assert s.peak["floor_force"]["vertical"] == pytest.approx(p.floor_forces["vertical"], rel=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("waveform", ["half_wave", "full_wave"])
 def test_harmonic_superposition_equals_long_simulation(bfv, waveform):
     """After 12 s from rest the simulation is periodic and equals the superposition of the

@@ -72,6 +72,7 @@ def _finite(value):
     return all(math.isfinite(abs(v)) for v in np.ravel(value))
 
 
+@pytest.mark.slow
 @PROFILE
 @given(realistic_feeders(), st.floats(0.5, 400.0))
 def test_receptance_is_symmetric_for_any_feeder(mapping, frequency):
@@ -81,6 +82,7 @@ def test_receptance_is_symmetric_for_any_feeder(mapping, frequency):
     np.testing.assert_allclose(h, h.T, rtol=0, atol=1e-12 * scale)
 
 
+@pytest.mark.slow
 @PROFILE
 @given(realistic_feeders())
 def test_static_limit_is_k_inverse_q_for_any_feeder(mapping):
@@ -92,6 +94,7 @@ def test_static_limit_is_k_inverse_q_for_any_feeder(mapping):
                                atol=1e-6 * np.abs(static).max())
 
 
+@pytest.mark.slow
 @PROFILE
 @given(realistic_feeders(), st.floats(0.5, 400.0), st.floats(1.0, 1e4), st.floats(0.01, 100.0))
 def test_response_scales_linearly_with_magnet_force(mapping, frequency, force, factor):
@@ -103,6 +106,7 @@ def test_response_scales_linearly_with_magnet_force(mapping, frequency, force, f
         assert b == pytest.approx(a * factor, rel=1e-12, abs=1e-300)
 
 
+@pytest.mark.slow
 @PROFILE
 @given(realistic_feeders(), st.lists(st.floats(1e-3, 1e4), min_size=1, max_size=20))
 def test_natural_frequencies_positive_ascending_and_outputs_finite(mapping, frequencies):
@@ -117,6 +121,7 @@ def test_natural_frequencies_positive_ascending_and_outputs_finite(mapping, freq
     assert _finite(model.mode_shapes) and _finite(model.modal_masses)
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(extreme_feeders(), st.floats(1e-3, 1e4))
 def test_any_in_range_feeder_builds_finite_or_raises_the_documented_error(mapping, frequency):
@@ -149,6 +154,7 @@ def _physical(spec, value):
     return False
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None)
 @given(st.sampled_from([s for s in PARAMETER_SPECS if s.kind in ("float", "int")]),
        st.sampled_from(BAD_NUMBERS), st.sampled_from([BFV, BFT]))
@@ -202,6 +208,7 @@ def test_damping_outside_0_1_raises(index, bad):
         parameters_from_mapping(dict(BFV, modal_damping=damping))
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 10 ** 6)),
        st.sampled_from(["frequency", "force"]))

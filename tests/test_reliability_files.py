@@ -28,6 +28,7 @@ def write_case(tmp_path, name):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_cli_exits_2_with_one_line(tmp_path, name):
     path = write_case(tmp_path, name)
@@ -39,6 +40,7 @@ def test_cli_exits_2_with_one_line(tmp_path, name):
     assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target, message", [("missing", "no such file"),
                                              ("directory", "is a directory")])
 def test_cli_missing_file_and_directory(tmp_path, target, message):

@@ -269,6 +269,7 @@ def test_an_update_names_what_changes_including_a_key_that_is_unset(service):
     assert update.changed == ("frame_id", "base_mass", "track_radius")
 
 
+@pytest.mark.slow
 def test_a_chaotic_part_motion_is_bounded_in_the_service():
     # BFT at 49.98 Hz: the part's bouncing has no periodic steady state (period 0); offline
     # convey runs 2000 drive periods (140 ms), which stalled a node's command stream past its

@@ -37,6 +37,7 @@ def test_json_summary_sine(capsys):
     assert data["steady_state"]["harmonics"]["order"] == [1]
 
 
+@pytest.mark.slow
 def test_csv_plot_mcap_written_and_read_back(capsys, tmp_path):
     """Half-wave drive with a ramp: the CSV has one row a sample with units in the header and
     equals the API's run; the PNG is a PNG; the bag has one message a sample and topic."""
@@ -135,6 +136,7 @@ def test_bad_input_one_line_exit_2(capsys, tmp_path, argv, start):
         assert "line 3: time_s=0.0: times must increase strictly" in err
 
 
+@pytest.mark.slow
 def test_console_script_no_traceback_and_quiet_progress(tmp_path):
     """Through the installed entry point with stderr not a terminal: no progress bar text, and
     a malformed schedule is one line, exit 2."""

@@ -268,6 +268,7 @@ def shared_table(bfv_params):
                      PART_MASS, (0, 300))
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
 @given(data=st.data())

@@ -70,6 +70,7 @@ def test_bare_off_reads_as_false_and_means_no_track_control(tmp_path, capsys):
     assert data["feeder_switches"] == 0 and data["feeder_duty_cycle"] == 1.0
 
 
+@pytest.mark.slow
 def test_json_has_exactly_the_issue_keys_and_conserves_parts(tmp_path, capsys):
     """Catches a renamed or missing KPI, and parts created or lost in the CLI's run; the CSV has
     one row per sample_period_s and the figure is a PNG."""

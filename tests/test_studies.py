@@ -78,6 +78,7 @@ def yield_json(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_yield_equals_the_exact_probability(yield_json, bfv):
     """Only k_s ~ N(k0, 5 % k0) and a mode-3 window: a build passes iff k_lo <= k_s <= k_hi,
     so the yield is Phi(k_hi) - Phi(k_lo) (0.6669). The estimate's 95 % Wilson interval must
@@ -94,6 +95,7 @@ def test_yield_equals_the_exact_probability(yield_json, bfv):
     assert data["failures"]["mode3_window_hz"] == pytest.approx(1.0 - data["yield"], abs=1e-12)
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_json_with_1_and_2_workers(yield_json):
     """Catches samples drawn per worker or per task (a different stream), results gathered
     in completion order, or chunks lost or doubled on a cluster."""
@@ -101,6 +103,7 @@ def test_the_same_seed_gives_the_same_json_with_1_and_2_workers(yield_json):
     assert yield_json["w2"] == yield_json["process"]
 
 
+@pytest.mark.slow
 def test_retune_share_equals_the_exact_probability(yield_json, bfv):
     """Mode 3 depends on n_s k_s only (s = n_s k_s / cos^2 phi_z): with one spring more a
     build lands in the window iff k_lo n/(n+1) <= k_s <= k_hi n/(n+1). The share of the
@@ -171,6 +174,7 @@ def _linear(samples, *, weights):
     return {"y": sum(w * samples[name] for name, w in weights.items())}
 
 
+@pytest.mark.slow
 def test_sobol_indices_of_a_linear_function():
     """y = sum a_i x_i with independent x_i: S_i = S_Ti = a_i^2 Var x_i / sum a_j^2 Var x_j,
     for a normal, a uniform and a lognormal input from the spec parser, through
@@ -257,6 +261,7 @@ def test_bad_specs_give_one_line_and_exit_2(tmp_path, capsys, spec_text, message
     assert err.count("\n") == 1 and message in err
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_gives_one_line_and_exit_2(tmp_path, capsys):
     """Nothing listens on port 9 of loopback: a short connect timeout, one line. Catches a
     hang, or a traceback from distributed."""
@@ -268,6 +273,7 @@ def test_an_unreachable_scheduler_gives_one_line_and_exit_2(tmp_path, capsys):
     assert err.count("\n") == 1 and "--scheduler='tcp://127.0.0.1:9'" in err
 
 
+@pytest.mark.slow
 def test_plot_and_csv_files(tmp_path, capsys):
     """One CSV row per build with the sampled parameter and pass flag consistent with the
     window; a PNG written. Catches rows out of order with their outputs."""

@@ -30,6 +30,7 @@ STIFFNESS_ONLY = {"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.
                   "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0}}
 
 
+@pytest.mark.slow
 def test_global_sensitivity_includes_the_feed_rate_with_a_track(tmp_path, capsys, bfv):
     """The BFV preset has its track: `sensitivity --global` reports the feed rate without
     being asked, and --no-feed-rate leaves it out. With one toleranced parameter the feed

@@ -79,6 +79,7 @@ def continuous_force(waveform, frequency, force, ramp_s=0.0):
     return f
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("waveform,highest_harmonic", [("sine", 1), ("half_wave", 5),
                                                        ("full_wave", 2)])
 def test_each_waveform_matches_ode_at_50_samples_per_period(bfv, waveform, highest_harmonic):
@@ -94,6 +95,7 @@ def test_each_waveform_matches_ode_at_50_samples_per_period(bfv, waveform, highe
     assert worst_relative_error(result, ref) < 1e-3
 
 
+@pytest.mark.slow
 def test_convergence_is_fourth_order_for_a_sine(bfv):
     """The piecewise-quadratic hold is exact but for the force's interpolation: the error falls
     as h^4 (measured rate 3.9-4.1). A first-order hold would give rate 2 and 1.3e-3 at 50
@@ -112,6 +114,7 @@ def test_convergence_is_fourth_order_for_a_sine(bfv):
     assert errors[1] < 1e-6   # 50 samples a period: far inside the 1e-3 of the issue
 
 
+@pytest.mark.slow
 def test_ramp_matches_ode(bfv):
     """A 0.2 s soft start: the envelope F t / ramp_s, then F. Catches a ramp applied to the
     phase instead of the envelope, or one that ends at the wrong time."""
@@ -124,6 +127,7 @@ def test_ramp_matches_ode(bfv):
         325.0 * result.time[result.time <= 0.2] / 0.2, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_schedule_sweep_matches_ode(bfv):
     """A frequency sweep 40 -> 60 Hz with a force step, piecewise linear: the phase is the exact
     integral of the frequency (a phase f(t) t instead would double the chirp rate and fail)."""
@@ -292,6 +296,7 @@ def test_time_domain_bench_runs_tiny():
     assert max(r["agreement_worst_relative_error"].values()) < 1e-3
 
 
+@pytest.mark.slow
 def test_set_waveform_takes_the_new_force_at_once(bfv):
     """At rest at drive phase pi, a sine drive pushes -325 N; switched to the half wave before
     the first step, the force of the current sample is max(0, cos pi)^2 325 N = 0 (hand), and

@@ -55,6 +55,7 @@ def commands(rows):
     return [(r[0], r[2], r[3], r[5]) for r in rows if r[2] is not None]
 
 
+@pytest.mark.slow
 def test_soft_stop_is_a_linear_ramp_to_zero_at_the_frequency_in_force(loop):
     """Each stop: the forces sent follow F0 (1 - (t - t0) / soft_stop_s) (hand formula, F0 the
     force when the stop began) down to 0 N, at the frequency in force (the last command's
@@ -80,6 +81,7 @@ def test_soft_stop_is_a_linear_ramp_to_zero_at_the_frequency_in_force(loop):
         assert cmds[j - 1][2] == 0.0 and cmds[j - 1][0] - t0 >= SOFT_STOP_S - 1e-9
 
 
+@pytest.mark.slow
 def test_restart_soft_starts_at_the_tracked_operating_point_without_a_search(loop):
     """Each restart: the first command is at the frequency held while stopped (the tracked
     operating point), the controller goes starting -> tracking and never searches again,
@@ -113,6 +115,7 @@ def test_restart_soft_starts_at_the_tracked_operating_point_without_a_search(loo
     assert min(held) - 0.1 <= after.min() and after.max() <= max(held) + 0.1
 
 
+@pytest.mark.slow
 def test_the_station_on_the_feeder_is_fed_and_conserves_parts(loop):
     """After the first part the machine never waits (the feeder overfeeds by 1.5 x and the
     sensor holds 4 parts of buffer, 10 s of the machine's), parts are conserved and the queue

@@ -39,6 +39,7 @@ def run_supply(model, voltage, frequency, seconds, **settings):
     return feeder, meas, np.array(gaps)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("firing_angle_deg", [0.0, 60.0])
 def test_live_stepper_is_the_harmonic_balance_steady_state(bfv, firing_angle_deg):
     """At 150 V, 51.3 Hz (near the mode: slowest to settle), after 3 s: the sim's RMS coil
@@ -180,6 +181,7 @@ def closed_loop(model, seconds, **settings):
     return ctl, feeder, np.array(rows)
 
 
+@pytest.mark.slow
 def test_hammering_target_ends_gap_limited(bfv):
     """80 m/s^2 (the BFV would need ~500 V and strike) with max_voltage 600 V, max_force
     1500 N: WARN gap-limited with the values in the text, no strike in the sim, every
@@ -200,6 +202,7 @@ def test_hammering_target_ends_gap_limited(bfv):
     assert rows[late, 1].max() < 500.0
 
 
+@pytest.mark.slow
 def test_low_max_current_ends_current_limited(bfv):
     """max_current 0.25 A RMS where 10 m/s^2 needs ~0.32 A: WARN current-limited, and the
     sim's RMS coil current over the last 2 s <= 0.25 A + 0.5 % (the measured ratio I/U taken

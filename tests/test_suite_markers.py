@@ -1,0 +1,53 @@
+"""The suite's own selection (issue 26, item 5): tests say by markers what they need, and a
+module that talks DDS without the ``ros`` marker stops the collection, naming it (it would run
+in ``--quick`` and beside the other DDS tests under xdist)."""
+
+import types
+
+import pytest
+
+import conftest
+
+
+class Item:
+    """What the collection hook reads of a test item: its module and its closest markers."""
+
+    def __init__(self, module, *marks):
+        self.module, self.marks = module, set(marks)
+
+    def get_closest_marker(self, name):
+        return getattr(pytest.mark, name).mark if name in self.marks else None
+
+
+def module_using(helper_module):
+    """A test module that imported a class from ``helper_module`` at module level."""
+    harness = type("RosHarness", (), {"__module__": helper_module})
+    return types.SimpleNamespace(__name__="test_fake", RosHarness=harness)
+
+
+def test_a_dds_module_without_the_ros_marker_is_named():
+    """Catches the guard missing a module that imports the DDS helpers (it would then run in
+    --quick, and under xdist beside another test's nodes on the shared graph)."""
+    assert conftest._unmarked_ros_module(Item(module_using("ros_support"))) == "test_fake"
+    assert conftest._unmarked_ros_module(Item(module_using("lifecycle_support"))) == "test_fake"
+
+
+def test_a_marked_or_unrelated_module_passes():
+    """Catches the guard refusing a correctly marked DDS module, or any module that merely
+    has classes of its own."""
+    assert conftest._unmarked_ros_module(Item(module_using("ros_support"), "ros")) is None
+    assert conftest._unmarked_ros_module(Item(module_using("test_fake"))) is None
+
+
+def test_the_markers_are_declared_and_strict():
+    """Catches a marker used but not declared (a typo such as @pytest.mark.slwo would select
+    nothing and pass silently without --strict-markers)."""
+    import configparser
+    from pathlib import Path
+    config = configparser.ConfigParser()
+    config.read(Path(__file__).resolve().parents[1] / "setup.cfg")
+    section = config["tool:pytest"]
+    declared = {line.split(":")[0].strip() for line in section["markers"].splitlines()
+                if line.strip()}
+    assert declared == {"ros", "slow", "docs_build"}
+    assert "--strict-markers" in section["addopts"].split()
