@@ -48,7 +48,7 @@ NO_ROS = "Only feeder_model.ros imports rclpy"
     # core reaching up to the facade: the layers contract must break
     ("core/constants.py", "import feeder_model.model", {LAYERS}),
     # the service importing a front end: upward, and through it std_msgs reaches the service
-    ("service.py", "from feeder_model.ros import node", {LAYERS, NO_ROS}),
+    ("service/feeder_service.py", "from feeder_model.ros import node", {LAYERS, NO_ROS}),
     # conveying importing the time domain: siblings of one layer are independent
     ("conveying/track.py", "import feeder_model.dynamics.waveforms", {LAYERS}),
     # rclpy in the pure-Python controller: only the forbidden contract breaks

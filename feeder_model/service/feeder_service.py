@@ -33,12 +33,13 @@ from feeder_model.conveying.solver import REQUIRED_TRACK_KEYS, FeedResult, conve
 from feeder_model.core.drive import (MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ, check_frequency,
                                      check_magnet_force)
 from feeder_model.core.errors import DriveCommandError, FeederModelError
-from feeder_model.core.monitoring import resonance_margin, validity_note
+from feeder_model.core.monitoring import resonance_margin
 from feeder_model.core.node_settings import NodeSettings
 from feeder_model.core.outputs import Prediction
 from feeder_model.core.parameters import parameters_from_mapping
-from feeder_model.core.status import Level, Status
+from feeder_model.core.status import Finding, Level, Status, merge_findings
 from feeder_model.model import FeederModel
+from feeder_model.service.checks import FREQUENCY_TOPIC, STATUS_CHECKS
 
 #: At most this many per-command ERROR reports a second (a flood of garbage must not flood
 #: every diagnostics aggregator on the line); the counters stay exact and the full status
@@ -49,19 +50,10 @@ REJECTION_REPORTS_PER_S = 10.0
 #: to ~15 ms where the offline default (2000) took 140 ms at BFT 49.98 Hz and stalled a node's
 #: command stream. Periodic motions converge long before; only the chaotic mean is coarser.
 CONVEYING_MAX_CYCLES = 200
-FREQUENCY_TOPIC = "drive/frequency"
 AMPLITUDE_TOPIC = "drive/amplitude"
 VOLTAGE_TOPIC = "drive/voltage"
 #: Default hammering margin (fraction of ``air_gap``) when the setting is 0.
 DEFAULT_HAMMERING_FRACTION = 0.1
-
-
-def _warn(level, message: str, warning: str) -> tuple:
-    """The status after one more WARN reason: a first WARN replaces an OK message, a further
-    one is appended (an operator sees every reason at once)."""
-    if level < Level.WARN:
-        return Level.WARN, warning
-    return level, f"{message}; {warning}"
 
 
 class CommandOutcome(NamedTuple):
@@ -381,87 +373,11 @@ class FeederService:
         inactive : bool
             A managed node that is not active: commands are not predicted (WARN).
         """
-        model, prediction = self.model, self.prediction
-        values = [("architecture", model.params.architecture),
-                  ("natural_frequencies_hz",
-                   ", ".join(f"{f:.4g}" for f in model.natural_frequencies)),
-                  ("rigid_body_limit_hz", f"{model.params.rigid_body_limit:g}"),
-                  ("commands_accepted", str(self.accepted)),
-                  ("commands_rejected", str(self.rejected))]
-        level, message = Level.OK, f"waiting for {FREQUENCY_TOPIC}"
-        if prediction is not None:
-            margin = resonance_margin(model.natural_frequencies, prediction.frequency_hz)
-            acc, ff = prediction.accelerations, prediction.floor_forces
-            values += [("drive_frequency_hz", f"{prediction.frequency_hz:.6g}"),
-                       ("magnet_force_n", f"{prediction.magnet_force_n:.6g}"),
-                       ("bowl_vertical_acceleration_m_s2", f"{acc['bowl_vertical']:.6g}"),
-                       ("bowl_tangential_acceleration_m_s2", f"{acc['bowl_tangential']:.6g}"),
-                       ("base_vertical_acceleration_m_s2", f"{acc['base_vertical']:.6g}"),
-                       ("floor_force_vertical_n", f"{ff['vertical']:.6g}"),
-                       ("floor_force_tangential_n", f"{ff['tangential']:.6g}"),
-                       ("nearest_mode", str(margin.mode)),
-                       ("resonance_distance", f"{margin.relative_distance:+.4f}")]
-            f = prediction.frequency_hz
-            limit = model.params.rigid_body_limit
-            if prediction.magnet_force_n == 0.0:
-                message = f"drive off (magnet force 0 N) at {f:g} Hz: no motion"
-            else:
-                message = f"bowl {acc['bowl_vertical']:.3g} m/s^2 vertical at {f:g} Hz"
-            note = validity_note(limit, f)
-            if note is not None:
-                level, message = Level.WARN, f"drive {note}"
-            elif margin.within(self.settings.resonance_warning_band):
-                level = Level.WARN
-                message = (f"drive {f:g} Hz within {100 * abs(margin.relative_distance):.2f} % "
-                           f"of mode {margin.mode} ({margin.natural_frequency_hz:.2f} Hz): "
-                           "fragile operating point")
-        supply = self.supply if prediction is not None else None
-        if supply is not None:
-            params = model.params
-            values += [("supply_voltage_v", f"{supply.supply_voltage_v:.6g}"),
-                       ("coil_current_rms_a", f"{supply.current_rms_a:.6g}"),
-                       ("min_air_gap_m", f"{supply.min_air_gap_m:.6g}"),
-                       ("equivalent_magnet_force_n", f"{supply.equivalent_magnet_force_n:.6g}"),
-                       ("flux_density_peak_t", f"{supply.flux_density_peak_t:.4g}")]
-            gap = self._gap_level()
-            if gap == "contact":
-                level, message = Level.ERROR, (
-                    f"hammering: at {supply.supply_voltage_v:g} V the armature strikes its stop "
-                    f"(gap_stop {params.gap_stop_m:g} m); lower the voltage")
-            elif gap == "near":
-                level, message = _warn(level, message, (
-                    f"least air gap {1e3 * supply.min_air_gap_m:.3g} mm within the hammering "
-                    "margin of the stop"))
-            if supply.saturated:
-                level, message = _warn(level, message, (
-                    f"flux density {supply.flux_density_peak_t:.3g} T above "
-                    "saturation_flux_density"))
-        feed = self.feed if (prediction is not None and self._feed_of is prediction) else None
-        if feed is not None:
-            values += [("conveying_regime", feed.regime),
-                       ("throw_number", f"{feed.throw_number:.4g}")]
-            if feed.runaway:   # no mean velocity, no feed rate: never a number for them
-                values.append(("mean_part_acceleration_m_s2",
-                               f"{feed.conveying.mean_acceleration:.6g}"))
-            else:
-                values += [("mean_part_velocity_m_s", f"{feed.mean_velocity:.6g}"),
-                           ("feed_rate_parts_per_min", f"{feed.feed_rate:.6g}")]
-            warning = self._conveying_warning()
-            if warning is not None:
-                level, message = _warn(level, message, warning)
-        timeout = self.settings.stale_timeout
-        if timeout > 0.0 and self.last_command_s is not None:
-            age = now_s - self.last_command_s
-            values.append(("seconds_since_last_command", f"{age:.3f}"))
-            if age > timeout:
-                level, message = _warn(level, message, f"stale: no drive command for "
-                                                       f"{age:.1f} s (stale_timeout {timeout:g} s)")
-        if self.last_rejection is not None:
-            level, message = Level.ERROR, f"rejected {self.last_rejection}"
-            values.append(("last_rejection", self.last_rejection))
+        findings = [check(self, now_s) for check in STATUS_CHECKS]
         if inactive:
-            level, message = Level.WARN, "inactive: drive commands are not predicted"
-        return Status(level, message, tuple(values))
+            findings.append(Finding(Level.WARN, "inactive: drive commands are not predicted",
+                                    overrides=True))
+        return merge_findings(findings)
 
     def rejection_status(self) -> Status:
         """The lean ERROR status of a rejected command (the counters, the reason)."""
