@@ -120,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
     for mode in result.modes:
         if not mode.resolved:
             print(f"not resolved: {mode.natural_frequency_hz:.4g} Hz: {mode.reason}")
+    for line in result.missing:
+        print(f"not found: {line}")
     if result.mode_ratios:
         print()
         print(format_table(["mode", "ratio", "value"],

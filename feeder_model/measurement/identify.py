@@ -23,7 +23,8 @@ import numpy as np
 from feeder_model.files.measured_data import RATIO_UNITS, measured_document
 from feeder_model.measurement.errors import MeasurementError
 from feeder_model.measurement.frf import estimate_h1
-from feeder_model.measurement.modal import MAX_MODES, identify_modes, mode_ratio
+from feeder_model.measurement.modal import (MAX_MODES, StabilisationDiagram, identify_modes,
+                                            mode_ratio)
 from feeder_model.measurement.records import FrfRecord, TimeRecord
 
 #: The response quantities identify accepts (acceleration keys of ``predict``).
@@ -62,6 +63,10 @@ class Identification:
         Lines of the fitted FRFs (Hz).
     fitted : dict
         By quantity: the FRF synthesized from the identified modes and residuals (LSFD).
+    missing : tuple of str
+        One line per model mode looked for (``--config``) and not found.
+    stabilisation : StabilisationDiagram
+        The LSCF poles of every model order and their stability.
     """
 
     source: str
@@ -80,6 +85,8 @@ class Identification:
     mode_ratios: tuple
     fitted_frequency_hz: np.ndarray
     fitted: dict
+    missing: tuple = ()
+    stabilisation: Optional[StabilisationDiagram] = None
 
     def coherence_at_modes(self) -> list:
         """Per mode 1-3: ``{quantity: coherence}`` at its natural frequency, None if unresolved."""
@@ -98,7 +105,8 @@ class Identification:
         modes = []
         for number, mode in zip(self.mode_numbers, self.modes):
             modes.append({"mode": number, "natural_frequency_hz": mode.natural_frequency_hz,
-                          "damping_ratio": mode.damping_ratio, "peak_hz": mode.peak_hz,
+                          "damping_ratio": mode.damping_ratio,
+                          "stable_orders": mode.stable_orders,
                           "resolved": mode.resolved, "reason": mode.reason,
                           "coherence": mode.coherence})
         return {
@@ -111,27 +119,16 @@ class Identification:
             "band_hz": list(self.band_hz),
             "resolution_hz": float(self.frequency_hz[1] - self.frequency_hz[0]),
             "segment_s": self.segment_s, "averages": self.averages,
-            "modes": modes,
+            "modes": modes, "missing": list(self.missing),
+            "model_orders": None if self.stabilisation is None else self.stabilisation.orders,
         }
 
 
-def _number_modes(modes, nominal_hz):
-    """Mode numbers 1-3: ascending, or the nearest nominal natural frequency (resolved modes
-    choose first, so that a spurious peak cannot take a real mode's number)."""
-    if nominal_hz is None:
-        return tuple(range(1, len(modes) + 1))
-    nominal = np.asarray(nominal_hz, dtype=float)
-    numbers = [0] * len(modes)
-    taken = set()
-    for i in sorted(range(len(modes)), key=lambda i: not modes[i].resolved):
-        mode = modes[i]
-        f = mode.natural_frequency_hz if mode.natural_frequency_hz > 0 else mode.peak_hz
-        distance = np.abs(np.log(f / nominal))
-        for number in taken:
-            distance[number - 1] = np.inf
-        numbers[i] = int(np.argmin(distance)) + 1
-        taken.add(numbers[i])
-    return tuple(numbers)
+def _number_modes(modes):
+    """Mode numbers 1-3: the model mode each was looked for as (``--config``), else ascending."""
+    if all(m.number is not None for m in modes):
+        return tuple(m.number for m in modes)
+    return tuple(range(1, len(modes) + 1))
 
 
 def _ratios(modes, numbers, available, base_radius, bowl_radius):
@@ -178,8 +175,10 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         Welch segment (s) of a time record; default
         :func:`~feeder_model.measurement.frf.default_segment_s`.
     nominal_frequencies_hz : sequence of float, optional
-        A model's natural frequencies: each identified mode takes the number of the nearest
-        (default: ascending order from mode 1).
+        A model's natural frequencies (Hz): each model mode is looked for in a window around
+        its own (:func:`~feeder_model.measurement.modal.select_columns`) and the mode found
+        takes its number (default: the most persistent stable poles, numbered ascending
+        from mode 1).
     base_sensor_radius, bowl_sensor_radius : float, optional
         Radii of the tangential sensors (m), for the ratios with rotations.
 
@@ -223,12 +222,13 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         band = (max(DEFAULT_BAND_HZ[0], excited[0]), min(DEFAULT_BAND_HZ[1], excited[1]))
     else:
         band = (float(band_hz[0]), float(band_hz[1]))
-    modes, fitted_frequency, fitted = identify_modes(frequency, frfs, coherence, band,
-                                                     record.source)
+    fit = identify_modes(frequency, frfs, coherence, band, record.source,
+                         nominal_frequencies_hz)
+    modes = fit.modes
     if not any(m.resolved for m in modes):
         reasons = "; ".join(f"{m.natural_frequency_hz:.4g} Hz: {m.reason}" for m in modes)
         raise MeasurementError(f"{record.source}: the record resolves no mode ({reasons})")
-    numbers = _number_modes(modes, nominal_frequencies_hz)
+    numbers = _number_modes(modes)
     frequencies, damping = [None] * MAX_MODES, [None] * MAX_MODES
     for number, mode in zip(numbers, modes):
         if mode.resolved:
@@ -240,5 +240,6 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         band_hz=band, frequency_hz=frequency, frfs=frfs, coherence=coherence,
         segment_s=segment, averages=averages, modes=tuple(modes), mode_numbers=numbers,
         natural_frequencies_hz=tuple(frequencies), damping_ratios=tuple(damping),
-        mode_ratios=ratios, fitted_frequency_hz=fitted_frequency, fitted=fitted)
+        mode_ratios=ratios, fitted_frequency_hz=fit.fitted_frequency_hz, fitted=fit.fitted,
+        missing=fit.missing, stabilisation=fit.stabilisation)
 
