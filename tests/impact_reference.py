@@ -70,12 +70,14 @@ def reference(feeder: dict) -> Reference:
 
 
 def hit_vector(feeder: dict, direction: str) -> np.ndarray:
-    """Generalized force ``Q`` of a unit hammer force on the bowl: ``vertical`` (on zp) or
-    ``tangential`` at the spring radius (virtual work ``F rp d theta_p``, eq. 4)."""
-    if direction == "vertical":
-        return np.array([0.0, 0.0, 1.0])
+    """Generalized force ``Q`` of a unit hammer force on the bowl: ``vertical`` (on zp),
+    ``tangential`` at the spring radius (virtual work ``F rp d theta_p``, eq. 4) or
+    ``oblique`` (45 deg between the two, on the bowl's rim)."""
     _, _, _, a = matrices(feeder)
-    return feeder["rp"] * np.array([a, 1.0, -a])
+    vertical = np.array([0.0, 0.0, 1.0])
+    tangential = feeder["rp"] * np.array([a, 1.0, -a])
+    return {"vertical": vertical, "tangential": tangential,
+            "oblique": (vertical + tangential) / math.sqrt(2.0)}[direction]
 
 
 def hammer_force(rate_hz, duration_s, first_s, spacing_s, hits, pulse_s, peak_n, seed):

@@ -270,23 +270,39 @@ def plot_tuning(result, path, title: str = "") -> Path:
     return _save(fig, path)
 
 
-def plot_identification(result, path, title: str = "") -> Path:
-    """Measured and fitted FRFs of ``feeder-model identify``, with their coherence.
+#: Markers of the stabilisation diagram by pole status (new, stable in frequency, stable).
+_STABILITY_STYLE = (("o", "0.75", "new"), ("x", "tab:orange", "stable frequency"),
+                    ("s", "tab:green", "stable frequency and damping"))
 
-    Parameters
-    ----------
-    result : Identification
-        From :func:`feeder_model.measurement.identify`.
-    path : str or path
-        PNG file to write.
-    title : str
-    """
-    fig = _figure(9.0, 7.0)
-    grid = fig.add_gridspec(3, 1, height_ratios=[2.2, 1.2, 1.0])
-    ax_mag = fig.add_subplot(grid[0])
-    ax_phase = fig.add_subplot(grid[1], sharex=ax_mag)
-    ax_coh = fig.add_subplot(grid[2], sharex=ax_mag)
+
+def _stabilisation_panel(ax, result, lo, hi) -> None:
+    """The stabilisation diagram: each LSCF pole at its frequency and model order."""
+    from feeder_model.measurement.modal import NEW, STABLE, STABLE_IN_FREQUENCY
+    diagram = result.stabilisation
+    if diagram is None:
+        return
+    for status, (marker, color, label) in zip((NEW, STABLE_IN_FREQUENCY, STABLE),
+                                              _STABILITY_STYLE):
+        chosen = diagram.status == status
+        colors = dict(color=color) if marker == "x" else dict(facecolors="none",
+                                                               edgecolors=color)
+        ax.scatter(diagram.frequency_hz[chosen], diagram.order[chosen], marker=marker, s=10,
+                   linewidths=0.8, label=label, **colors)
+    ax.set_ylabel("model order (poles)")
+    ax.set_title(f"stabilisation diagram (LSCF, {diagram.orders} orders)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", ncol=3)
+
+
+def identification_figure(result, title: str = ""):
+    """The figure of :func:`plot_identification` (a :class:`matplotlib.figure.Figure`)."""
+    fig = _figure(9.0, 9.5)
+    grid = fig.add_gridspec(4, 1, height_ratios=[1.6, 2.2, 1.2, 1.0])
+    ax_stab = fig.add_subplot(grid[0])
+    ax_mag = fig.add_subplot(grid[1], sharex=ax_stab)
+    ax_phase = fig.add_subplot(grid[2], sharex=ax_stab)
+    ax_coh = fig.add_subplot(grid[3], sharex=ax_stab)
     lo, hi = result.band_hz
+    _stabilisation_panel(ax_stab, result, lo, hi)
     f = result.frequency_hz
     inside = (f >= lo) & (f <= hi)
     for quantity in result.responses:
@@ -304,7 +320,7 @@ def plot_identification(result, path, title: str = "") -> Path:
             ax_coh.plot(f[inside], result.coherence[quantity][inside], color=color,
                         linewidth=1.0)
     identified = [fn for fn in result.natural_frequencies_hz if fn is not None]
-    for ax in (ax_mag, ax_phase, ax_coh):
+    for ax in (ax_stab, ax_mag, ax_phase, ax_coh):
         for fn in identified:
             ax.axvline(fn, color="0.45", linestyle="--", linewidth=0.9, zorder=1)
     for j, fn in enumerate(result.natural_frequencies_hz):
@@ -316,8 +332,8 @@ def plot_identification(result, path, title: str = "") -> Path:
                             textcoords="offset points", ha="left", va="top", fontsize=8,
                             color="0.25")
     ax_mag.set_ylabel("|H| ((m/s^2)/N)")
-    ax_mag.set_title(title or f"identify: {Path(result.source).name}, excitation "
-                              f"{result.excitation}")
+    fig.suptitle(title or f"identify: {Path(result.source).name}, excitation "
+                          f"{result.excitation}", fontsize=10)
     ax_mag.legend(fontsize=7, ncol=2, loc="lower right")
     ax_phase.set_ylabel("phase (deg)")
     ax_phase.set_yticks([-180, -90, 0, 90, 180])
@@ -326,7 +342,22 @@ def plot_identification(result, path, title: str = "") -> Path:
     ax_coh.set_xlabel("frequency (Hz)")
     ax_mag.set_xscale("log")
     ax_mag.set_xlim(lo, hi)
-    for ax in (ax_mag, ax_phase, ax_coh):
+    for ax in (ax_stab, ax_mag, ax_phase, ax_coh):
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
+
+
+def plot_identification(result, path, title: str = "") -> Path:
+    """Stabilisation diagram, measured and fitted FRFs and coherence of ``feeder-model
+    identify`` (a PNG).
+
+    Parameters
+    ----------
+    result : Identification
+        From :func:`feeder_model.measurement.identify`.
+    path : str or path
+        PNG file to write.
+    title : str
+    """
+    return _save(identification_figure(result, title), path)
