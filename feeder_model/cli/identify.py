@@ -84,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
         base_radius = base_radius or model.params.base_sensor_radius_m
         bowl_radius = bowl_radius or model.params.bowl_sensor_radius_m
     record = read_data(args.data, [args.excitation] + list(responses.values()))
+    for warning in getattr(record, "warnings", ()):
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
     result = identify(record, args.excitation, responses, band_hz=args.band,
                       segment_s=args.segment, nominal_frequencies_hz=nominal,
                       base_sensor_radius=base_radius, bowl_sensor_radius=bowl_radius)

@@ -109,11 +109,17 @@ def estimate_h1(excitation: np.ndarray, responses: Mapping[str, np.ndarray],
     Raises
     ------
     MeasurementError
-        For a segment that does not fit at least :data:`MIN_AVERAGES` times into the record,
-        or an excitation without energy.
+        For a sample that is not finite, a segment that does not fit at least
+        :data:`MIN_AVERAGES` times into the record, or an excitation without energy.
     """
     x = np.asarray(excitation, dtype=float)
     n = x.size
+    for name, values in [("excitation", x)] + [(k, np.asarray(v, dtype=float))
+                                                for k, v in responses.items()]:
+        if not np.all(np.isfinite(values)):
+            raise MeasurementError(f"{source}: {name}: sample "
+                                   f"{int(np.flatnonzero(~np.isfinite(values))[0])}: a value "
+                                   "is not finite")
     duration = n / sample_rate_hz
     if segment_s is None:
         segment_s = default_segment_s(duration)

@@ -209,8 +209,9 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         segment, averages = None, None
         excited = (float(frequency[0]), float(frequency[-1]))
     elif isinstance(record, TimeRecord):
-        force = record.channel(excitation, "excitation")
-        signals = {q: record.channel(c, "response") for q, c in responses.items()}
+        force = record.channel(excitation, "excitation", "force")
+        signals = {q: record.channel(c, "response", "acceleration")
+                   for q, c in responses.items()}
         estimate = estimate_h1(force, signals, record.sample_rate_hz, segment_s, record.source)
         frequency, frfs, coherence = estimate.frequency_hz, estimate.frfs, estimate.coherence
         segment, averages = estimate.segment_s, estimate.averages
@@ -223,7 +224,7 @@ def identify(record, excitation: str, responses: Mapping[str, str],
     else:
         band = (float(band_hz[0]), float(band_hz[1]))
     fit = identify_modes(frequency, frfs, coherence, band, record.source,
-                         nominal_frequencies_hz)
+                         nominal_frequencies_hz, band_given=band_hz is not None)
     modes = fit.modes
     if not any(m.resolved for m in modes):
         reasons = "; ".join(f"{m.natural_frequency_hz:.4g} Hz: {m.reason}" for m in modes)

@@ -289,14 +289,26 @@ def select_columns(columns: Sequence[PoleColumn], band: tuple,
     return selected, tuple(missing)
 
 
-def _check_band(frequency_hz, band):
+#: Fewest frequency lines the analysis band must span.
+MIN_BAND_LINES = 10
+
+
+def _check_band(frequency_hz, band, source, given=True):
+    """The band must lie within the lines and span :data:`MIN_BAND_LINES`; the message names
+    ``--band`` only when the user gave it (else the record is too short for the default)."""
     low, high = band
     df = float(frequency_hz[1] - frequency_hz[0])
-    if not (frequency_hz[0] <= low < high <= frequency_hz[-1]) or high - low < 10 * df:
+    if frequency_hz[0] <= low < high <= frequency_hz[-1] and high - low >= MIN_BAND_LINES * df:
+        return
+    if not given:
         raise MeasurementError(
-            f"--band={low:g},{high:g}: must lie within the measured lines "
-            f"{frequency_hz[0]:g}-{frequency_hz[-1]:g} Hz and span at least 10 of them "
-            f"({df:.4g} Hz apart)")
+            f"{source}: record too short: its lines are {df:.4g} Hz apart (the inverse of "
+            f"the Welch segment) and the analysis band {low:g}-{high:g} Hz spans fewer than "
+            f"{MIN_BAND_LINES} of them: record longer")
+    raise MeasurementError(
+        f"--band={low:g},{high:g}: must lie within the measured lines "
+        f"{frequency_hz[0]:g}-{frequency_hz[-1]:g} Hz and span at least {MIN_BAND_LINES} of "
+        f"them ({df:.4g} Hz apart)")
 
 
 def _lscf(frequency_hz, frfs, names, band, source):
@@ -354,7 +366,8 @@ def _mode(column, number, constants, names, frequency_hz, frfs, coherence, df):
 
 def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: tuple,
                    source: str = "record",
-                   nominal_frequencies_hz: Optional[Sequence[float]] = None) -> ModalFit:
+                   nominal_frequencies_hz: Optional[Sequence[float]] = None,
+                   band_given: bool = True) -> ModalFit:
     """Modes of FRFs of one excitation (see the module docstring), ascending in frequency.
 
     Parameters
@@ -371,6 +384,9 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
         The record's name, for messages.
     nominal_frequencies_hz : sequence of float, optional
         A model's natural frequencies (Hz), ascending: each mode is looked for near its own.
+    band_given : bool
+        Whether the user chose ``band`` (``--band``), for the message of a band the lines do
+        not resolve.
 
     Returns
     -------
@@ -381,7 +397,7 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
     MeasurementError
         For a band outside the lines, a fit that fails or no stable pole in the band.
     """
-    _check_band(frequency_hz, band)
+    _check_band(frequency_hz, band, source, band_given)
     names = list(frfs)
     model = _lscf(frequency_hz, frfs, names, band, source)
     diagram = stabilisation(model.all_poles, band)

@@ -6,8 +6,13 @@
     A header row of column names with units in brackets, e.g. ``time [s],force [N],
     bowl [m/s^2]`` (``#`` comment lines before it are skipped), one row a sample. A column
     named ``time`` (or ``t``, seconds) gives the sample times, which must be uniform. Columns
-    in ``g`` are converted to m/s^2 and ``kN`` to N. A channel is a column's name without
-    its unit. ``feeder-model simulate --csv`` writes this format.
+    in the units of :data:`ACCELERATION_UNITS` (``m/s^2``, ``mm/s^2``, ``g``) are converted to
+    m/s^2 and in those of :data:`FORCE_UNITS` (``N``, ``kN``, ``lbf``) to N; a column without
+    a unit is taken as SI; a channel in any other unit (``V``, ``mV``, ``mg``...) is refused
+    when it is used, naming the column and the units known (a response in volts taken as
+    m/s^2 made a ratio 100 x wrong). A channel is a column's name without its unit. A UTF-8
+    byte-order mark (Excel's "CSV UTF-8") is skipped. ``feeder-model simulate --csv`` writes
+    this format.
 ``.uff``, ``.unv``
     Universal File Format, dataset 58 records read with pyuff: either time series (function
     type 1, a channel is the record's ID line 1) or FRFs (function type 4, with coherence
@@ -21,7 +26,10 @@
     (``geometry_msgs/AccelStamped``) or ``/simulation/drive_force/data``
     (``std_msgs/Float64``). Samples are timed by ``header.stamp`` where the message has one,
     else by the log time; every channel is brought onto the excitation's sample times
-    (exactly where the stamps agree, else by linear interpolation).
+    (exactly where the stamps agree, else by linear interpolation). Where a channel's
+    messages span less time than the excitation's, the record is trimmed to the span that all
+    channels cover, with a warning (:attr:`TimeRecord.warnings`), never extrapolated; less
+    than :data:`MIN_COMMON_SAMPLES` samples in common is refused.
 
 Every problem is one :class:`~feeder_model.measurement.errors.MeasurementError` line naming
 the file and what is wrong.
@@ -30,7 +38,6 @@ the file and what is wrong.
 from __future__ import annotations
 
 import csv
-import io
 import re
 from pathlib import Path
 from typing import Sequence
@@ -44,8 +51,20 @@ from feeder_model.measurement.records import FrfRecord, TimeRecord, uniform_rate
 CSV_SUFFIXES = (".csv", ".txt")
 UFF_SUFFIXES = (".uff", ".unv")
 MCAP_SUFFIXES = (".mcap",)
+#: Acceleration units of a CSV column and their factor to m/s^2.
+ACCELERATION_UNITS = {"m/s^2": 1.0, "m/s2": 1.0, "m/s\u00b2": 1.0, "mm/s^2": 1e-3,
+                      "g": STANDARD_GRAVITY}
+#: Force units of a CSV column and their factor to N (lbf: the international avoirdupois
+#: pound-force, 0.45359237 kg x 9.80665 m/s^2).
+FORCE_UNITS = {"N": 1.0, "kN": 1e3, "lbf": 4.4482216152605}
 #: Unit conversions to SI: unit -> (SI unit, factor).
-UNIT_TO_SI = {"g": ("m/s^2", STANDARD_GRAVITY), "kN": ("N", 1e3), "mm/s^2": ("m/s^2", 1e-3)}
+UNIT_TO_SI = {**{u: ("m/s^2", k) for u, k in ACCELERATION_UNITS.items()},
+              **{u: ("N", k) for u, k in FORCE_UNITS.items()}}
+#: Magnitude from which a sample counts as not finite: no sensor reads 1e300, and pyuff
+#: writes an inf as the largest float (1.797e308), which reads back finite.
+INFINITE_STAND_IN = 1e300
+#: Fewest samples a bag's channels must have in common.
+MIN_COMMON_SAMPLES = 16
 TIME_NAMES = ("time", "t")
 #: UFF dataset 58 function types.
 UFF_TIME_RESPONSE, UFF_FRF, UFF_COHERENCE = 1, 4, 6
@@ -83,8 +102,27 @@ def read_data(path, channels: Sequence[str] = ()):
 
 
 def _to_si(unit: str, values: np.ndarray):
+    """``(unit after conversion, values)``: SI for a unit of :data:`UNIT_TO_SI`, else the
+    file's unit and values unchanged (refused when the channel is used)."""
     si, factor = UNIT_TO_SI.get(unit, (unit, 1.0))
     return si, values * factor if factor != 1.0 else values
+
+
+def _csv_table(path, rows, columns: int) -> np.ndarray:
+    """The data rows as floats; a row of another length or a cell that is not a number is
+    one line naming the row (its line in the file)."""
+    table = np.empty((len(rows), columns))
+    for i, (line_number, cells) in enumerate(rows):
+        if len(cells) != columns:
+            raise MeasurementError(f"{path}: line {line_number}: {len(cells)} values, the "
+                                   f"header names {columns} columns")
+        try:
+            table[i] = [float(cell) for cell in cells]
+        except ValueError:
+            bad = next(c for c in cells if not _is_number(c))
+            raise MeasurementError(f"{path}: line {line_number}: {bad.strip()!r} is not a "
+                                   "number") from None
+    return table
 
 
 # ---------------------------------------------------------------------------------- CSV
@@ -92,14 +130,14 @@ def read_csv(path) -> TimeRecord:
     """A CSV time series (header with names and units, a time column); see the module."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is not a name
     except (OSError, UnicodeDecodeError) as exc:
         raise MeasurementError(f"{path}: cannot read as a CSV text file: {exc}") from None
-    lines = [line for line in text.splitlines() if line.strip() and not line.lstrip()
-             .startswith("#")]
+    lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+             if line.strip() and not line.lstrip().startswith("#")]
     if len(lines) < 3:
         raise MeasurementError(f"{path}: not a CSV time series: needs a header row and samples")
-    header = next(csv.reader([lines[0]]))
+    header = next(csv.reader([lines[0][1]]))
     names, units = [], []
     for cell in header:
         match = _HEADER.match(cell)
@@ -110,16 +148,13 @@ def read_csv(path) -> TimeRecord:
         units.append((match["unit"] or "").strip())
     if len(set(names)) != len(names):
         raise MeasurementError(f"{path}: header: a column name appears twice")
-    try:
-        table = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
-    except ValueError as exc:
-        raise MeasurementError(f"{path}: not a numeric CSV table: {exc}") from None
-    if table.shape[1] != len(names):
-        raise MeasurementError(f"{path}: {table.shape[1]} values a row but {len(names)} "
-                               "column names")
-    if not np.all(np.isfinite(table)):
-        row = int(np.argwhere(~np.isfinite(table))[0][0])
-        raise MeasurementError(f"{path}: data row {row + 1}: a value is not finite")
+    rows = [(n, cells) for n, cells in zip((n for n, _ in lines[1:]),
+                                           csv.reader(line for _, line in lines[1:]))]
+    table = _csv_table(path, rows, len(names))
+    if np.any(_not_finite(table)):
+        row, column = (int(i) for i in np.argwhere(_not_finite(table))[0])
+        raise MeasurementError(f"{path}: line {rows[row][0]}, column {names[column]!r}: "
+                               "a value is not finite")
     lowered = [n.lower() for n in names]
     time_index = next((lowered.index(t) for t in TIME_NAMES if t in lowered), None)
     if time_index is None:
@@ -127,12 +162,13 @@ def read_csv(path) -> TimeRecord:
     if units[time_index] not in ("", "s"):
         raise MeasurementError(f"{path}: time unit {units[time_index]!r}: must be s")
     rate = uniform_rate(str(path), table[:, time_index])
-    channels, si_units = {}, {}
+    channels, si_units, file_units = {}, {}, {}
     for i, (name, unit) in enumerate(zip(names, units)):
         if i == time_index:
             continue
         si_units[name], channels[name] = _to_si(unit, table[:, i])
-    return TimeRecord(str(path), rate, channels, si_units)
+        file_units[name] = unit
+    return TimeRecord(str(path), rate, channels, si_units, file_units=file_units)
 
 
 def _is_number(text: str) -> bool:
@@ -185,12 +221,29 @@ def read_uff(path):
         if name in channels:
             raise MeasurementError(f"{path}: two records have the ID {name!r}")
         rate = this_rate
-        channels[name] = np.asarray(record["data"], dtype=float)
+        channels[name] = _finite(path, name, np.asarray(record["data"], dtype=float))
     lengths = {len(v) for v in channels.values()}
     if len(lengths) != 1:
         raise MeasurementError(f"{path}: the time records have different lengths "
                                f"({sorted(lengths)})")
     return TimeRecord(str(path), rate, channels, {})
+
+
+def _not_finite(values: np.ndarray) -> np.ndarray:
+    """Where ``values`` are NaN, infinite or at least :data:`INFINITE_STAND_IN` in magnitude
+    (pyuff writes an inf as the largest float, 1.797e308, and reads it back finite)."""
+    with np.errstate(invalid="ignore"):
+        return ~np.isfinite(values) | (np.abs(values) >= INFINITE_STAND_IN)
+
+
+def _finite(path, name, values: np.ndarray) -> np.ndarray:
+    """``values``, or one line naming the record and the first sample that is not finite
+    (NaN or inf: an overload or a dropout of the DAQ)."""
+    bad = np.flatnonzero(_not_finite(values))
+    if bad.size:
+        raise MeasurementError(f"{path}: record {name!r}, sample {int(bad[0])}: a value is "
+                               "not finite")
+    return values
 
 
 def _uff_frfs(path, records) -> FrfRecord:
@@ -205,18 +258,19 @@ def _uff_frfs(path, records) -> FrfRecord:
             frequency = x
         elif x.shape != frequency.shape or not np.allclose(x, frequency):
             raise MeasurementError(f"{path}: FRF {name!r}: other frequency lines than the first")
-        frfs[name] = np.asarray(record["data"], dtype=complex)
+        frfs[name] = _finite(path, name, np.asarray(record["data"], dtype=complex))
         references.add(str(record.get("ref_node")))
         by_dof[(record.get("rsp_node"), record.get("rsp_dir"))] = name
     for record in records:
         if int(record["func_type"]) == UFF_COHERENCE:
             name = by_dof.get((record.get("rsp_node"), record.get("rsp_dir")))
             if name is not None and len(record["data"]) == len(frequency):
-                coherence[name] = np.real(np.asarray(record["data"])).astype(float)
+                coherence[name] = _finite(path, f"{name} (coherence)", np.real(
+                    np.asarray(record["data"])).astype(float))
     if len(references) != 1:
         raise MeasurementError(f"{path}: FRFs with several reference nodes "
                                f"({', '.join(sorted(references))}): one excitation at a time")
-    uniform_rate(f"{path}: frequency lines", frequency)
+    uniform_rate(f"{path}: frequency lines", frequency, axis="frequency", unit="Hz")
     return FrfRecord(str(path), references.pop(), frequency, frfs, coherence)
 
 
@@ -295,13 +349,39 @@ def read_mcap(path, channels: Sequence[str]) -> TimeRecord:
     base = base[order]
     rate = uniform_rate(f"{path}: {channels[0]}", base * 1e-9)
     data = {channels[0]: np.asarray(values[channels[0]])[order]}
+    others = {}
     for name in channels[1:]:
         t = np.asarray(times[name], dtype=np.int64)
-        v = np.asarray(values[name])
         o = np.argsort(t, kind="stable")
-        t, v = t[o], v[o]
+        others[name] = (t[o], np.asarray(values[name])[o])
+    keep, note = _common_span(path, channels[0], base, others)
+    base, data[channels[0]] = base[keep], data[channels[0]][keep]
+    for name, (t, v) in others.items():
         if t.shape == base.shape and np.array_equal(t, base):
             data[name] = v
         else:
             data[name] = np.interp(base * 1e-9, t * 1e-9, v)
-    return TimeRecord(str(path), rate, data, {})
+    return TimeRecord(str(path), rate, data, {}, warnings=note)
+
+
+def _common_span(path, first, base, others) -> tuple:
+    """``(mask of the excitation's samples inside every channel's span, warnings)``: a
+    channel is interpolated only between its own first and last message, never held
+    beyond them (np.interp would hold its first and last values)."""
+    start = max([base[0]] + [t[0] for t, _ in others.values()])
+    end = min([base[-1]] + [t[-1] for t, _ in others.values()])
+    keep = (base >= start) & (base <= end)
+    if int(np.count_nonzero(keep)) < MIN_COMMON_SAMPLES:
+        spans = ", ".join(f"{n} {t[0] * 1e-9:.6g}-{t[-1] * 1e-9:.6g} s"
+                          for n, (t, _) in others.items())
+        raise MeasurementError(
+            f"{path}: the channels have {int(np.count_nonzero(keep))} samples in common "
+            f"(needs {MIN_COMMON_SAMPLES}): {first} spans {base[0] * 1e-9:.6g}-"
+            f"{base[-1] * 1e-9:.6g} s, {spans}")
+    if keep.all():
+        return keep, ()
+    short = [n for n, (t, _) in others.items() if t[0] > base[0] or t[-1] < base[-1]]
+    return keep, (f"{path}: {', '.join(short)} cover(s) only {start * 1e-9:.6g}-"
+                  f"{end * 1e-9:.6g} s of {first}'s {base[0] * 1e-9:.6g}-"
+                  f"{base[-1] * 1e-9:.6g} s: the record is trimmed to that span "
+                  f"({(end - start) * 1e-9:.6g} s)",)
