@@ -55,8 +55,9 @@ def test_recovers_known_parameters_from_synthetic_data(bfv):
 
 
 def test_fit_stays_within_the_parameter_bounds(bfv):
+    # (50 kHz is no mode of the BFV: the match check is off to reach the bound)
     result = calibrate(bfv, parse_measured({"natural_frequencies_hz": [None, None, 50000.0]}),
-                       fit=["spring_stiffness"], prior_width=None)
+                       fit=["spring_stiffness"], prior_width=None, max_frequency_factor=None)
     (p,) = result.parameters
     assert p.at_bound and p.fitted == pytest.approx(1e10, rel=1e-6)
 

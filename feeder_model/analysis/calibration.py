@@ -45,6 +45,32 @@ DEFAULT_PRIOR_WIDTH = 2.0
 DEFAULT_MAX_EVALUATIONS = 2000
 #: Widest range a fit may explore around a starting value, when the spec has no bound.
 _FREE_RANGE = 1e6
+#: A measured natural frequency more than this factor from the model's mode of the same
+#: number is not that mode (a stiffness 4 x off; modes at 1, 2, 500 Hz against the BFV's
+#: 8, 14, 52 Hz fitted the bowl mass +687 % and the spring +10 156 %).
+MAX_FREQUENCY_FACTOR = 2.0
+
+
+def check_modes_match(model: FeederModel, observations: Sequence[Observation],
+                      factor: float = MAX_FREQUENCY_FACTOR, source: str = "measured data"
+                      ) -> None:
+    """Refuse a measured natural frequency that cannot be the model's mode of its number:
+    more than ``factor`` above or below it (one line naming the key, both frequencies).
+
+    Raises
+    ------
+    FeederConfigError
+    """
+    for o in observations:
+        if o.kind != "frequency":
+            continue
+        f_model = model.natural_frequencies[o.mode - 1]
+        if not f_model / factor <= o.value <= f_model * factor:
+            raise FeederConfigError(
+                f"{source}: natural_frequencies_hz[{o.mode - 1}]={o.value:g}: mode {o.mode} of "
+                f"the model is at {f_model:.4g} Hz; a measured mode more than {factor:g} x "
+                "away cannot be matched to it (check the mode numbering, null for a mode not "
+                "measured, and the configuration)")
 
 
 def model_value(model: FeederModel, obs: Observation) -> float:
@@ -228,7 +254,9 @@ class CalibrationResult:
 def calibrate(model: FeederModel, observations: Sequence[Observation],
               fit: Sequence[str] = DEFAULT_FIT,
               prior_width: Optional[float] = DEFAULT_PRIOR_WIDTH,
-              max_evaluations: int = DEFAULT_MAX_EVALUATIONS) -> CalibrationResult:
+              max_evaluations: int = DEFAULT_MAX_EVALUATIONS,
+              max_frequency_factor: Optional[float] = MAX_FREQUENCY_FACTOR,
+              source: str = "measured data") -> CalibrationResult:
     """Fit parameters of ``model`` to observations by bounded least squares in log space.
 
     Parameters
@@ -245,6 +273,11 @@ def calibrate(model: FeederModel, observations: Sequence[Observation],
     max_evaluations : int
         Model evaluations the least squares may spend (default
         :data:`DEFAULT_MAX_EVALUATIONS`); a fit that needs more ends with ``success`` False.
+    max_frequency_factor : float or None
+        Refuse measured natural frequencies further than this factor from the model's
+        (:func:`check_modes_match`); None skips the check.
+    source : str
+        The measured file, for messages.
 
     Returns
     -------
@@ -253,7 +286,7 @@ def calibrate(model: FeederModel, observations: Sequence[Observation],
     Raises
     ------
     FeederConfigError
-        For bad parameter names.
+        For bad parameter names, or a measured mode that cannot be the model's.
     AnalysisError
         For a bad prior width or no observations.
     """
@@ -262,6 +295,8 @@ def calibrate(model: FeederModel, observations: Sequence[Observation],
     observations = tuple(observations)
     if not observations:
         raise AnalysisError("calibrate: no observations")
+    if max_frequency_factor is not None:
+        check_modes_match(model, observations, max_frequency_factor, source)
     if prior_width is not None and not (isinstance(prior_width, (int, float))
                                         and math.isfinite(prior_width) and prior_width > 1):
         raise AnalysisError(f"prior_width={prior_width!r}: must be a factor > 1 (or none)")

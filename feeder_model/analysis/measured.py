@@ -24,7 +24,9 @@ accelerations zero-to-peak unless given as ``value_pp``::
         magnet_force: 325.0         # optional (N); default the parameter file's
         sigma: 2.0                  # optional, in the same unit; default 10 % of the value
 
-Each observation enters the least squares as ``(model - measured) / sigma``. Any problem is a
+Each observation enters the least squares as ``(model - measured) / sigma``; each is given
+once (two ``mode 3 zp/zb`` entries, or two accelerations of one quantity at one frequency and
+force, are refused). Any problem is a
 :class:`~feeder_model.core.errors.FeederConfigError` naming the file and the key.
 """
 
@@ -111,6 +113,15 @@ def _unknown(source, key, item, allowed):
                                 f"(allowed: {', '.join(allowed)})")
 
 
+def _once(source, seen, identity, key, what):
+    """Refuse an observation given twice (two ``mode 3 zp/zb``): the fit would count it
+    double, and two values of one quantity are a copy-and-paste slip, not two measurements."""
+    if identity in seen:
+        raise FeederConfigError(f"{source}: {key}: {what} is given twice (also "
+                                f"{seen[identity]}): give each observation once")
+    seen[identity] = key
+
+
 def parse_measured(document, source: str = "measured data") -> tuple:
     """Validate a measured-data mapping and return its :class:`Observation` tuple.
 
@@ -154,6 +165,7 @@ def parse_measured(document, source: str = "measured data") -> tuple:
     elif "frequency_sigma_hz" in document:
         raise FeederConfigError(f"{source}: frequency_sigma_hz: given without "
                                 "natural_frequencies_hz")
+    seen = {}
     for i, item in enumerate(document.get("mode_ratios") or []):
         key = f"mode_ratios[{i}]"
         item = _mapping(source, key, item)
@@ -167,6 +179,7 @@ def parse_measured(document, source: str = "measured data") -> tuple:
                                     f"{', '.join(RATIOS)}")
         if "value" not in item:
             raise FeederConfigError(f"{source}: {key}.value: missing")
+        _once(source, seen, (mode, ratio), key, f"mode {mode} {ratio}")
         value = _number(source, f"{key}.value", item["value"], positive=False, nonzero=True)
         sigma = DEFAULT_RATIO_SIGMA * abs(value) if item.get("sigma") is None else \
             _number(source, f"{key}.sigma", item["sigma"])
@@ -201,6 +214,8 @@ def parse_measured(document, source: str = "measured data") -> tuple:
             _number(source, f"{key}.sigma", item["sigma"])
         force = None if item.get("magnet_force") is None else \
             _number(source, f"{key}.magnet_force", item["magnet_force"])
+        _once(source, seen, (quantity, frequency, force), key,
+              f"{quantity} at {frequency:g} Hz" + ("" if force is None else f", {force:g} N"))
         observations.append(Observation(
             "acceleration", f"{quantity} at {frequency:g} Hz", units[quantity], value * scale,
             sigma * scale, frequency_hz=frequency, magnet_force=force, quantity=quantity))

@@ -489,7 +489,7 @@ def run_calibrate(args) -> int:
     if args.out:
         check_output_path("--out", args.out)
     result = calibrate(model, observations, fit, None if args.no_prior else args.prior_width,
-                       max_evaluations=args.max_evaluations)
+                       max_evaluations=args.max_evaluations, source=str(args.measured))
     refused = not result.success and not args.allow_unconverged
     header = [f"Calibrated by feeder-model calibrate: {args.config} fitted to {args.measured}",
               f"Fitted: {', '.join(fit)}; RMS normalized residual {result.rms_before:.3g} -> "
