@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 
 import pytest
 import yaml
@@ -251,3 +252,65 @@ def test_an_unconverged_fit_exits_1_and_writes_no_params_file(tmp_path, capsys):
     capsys.readouterr()
     assert main(argv[:-2]) == 0   # the default limit: converged, written
     assert "(converged: " in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("content, fragment", [
+    ("natural_frequencies_hz: [8.0, 14.1, 52.0]\nmode_ratios:\n"
+     "  - {mode: 3, ratio: zp/zb, value: -1.16}\n  - {mode: 3, ratio: zp/zb, value: -1.2}\n",
+     "mode_ratios[1]: mode 3 zp/zb is given twice (also mode_ratios[0]): give each "
+     "observation once"),
+    ("accelerations:\n  - {frequency_hz: 49, quantity: bowl_vertical, value: 20}\n"
+     "  - {frequency_hz: 49.0, quantity: bowl_vertical, value_pp: 41}\n",
+     "accelerations[1]: bowl_vertical at 49 Hz is given twice (also accelerations[0]): give "
+     "each observation once"),
+])
+def test_an_observation_given_twice_is_refused_naming_it(tmp_path, content, fragment):
+    """Issue 25 item 27: two ``mode 3 zp/zb`` entries were both fitted (counted double, the two
+    values pulling apart). Catches the duplicate accepted, for ratios and for accelerations
+    (the same quantity at the same frequency and force)."""
+    path = tmp_path / "m.yaml"
+    path.write_text(content)
+    with pytest.raises(FeederConfigError) as info:
+        read_measured(path)
+    assert str(info.value) == f"{path}: {fragment}"
+
+
+def test_the_same_ratio_of_two_modes_or_an_acceleration_at_two_forces_is_not_a_duplicate():
+    """The duplicate check keys on the whole identity: zp/zb of modes 2 and 3, and one
+    quantity at one frequency under two magnet forces, are distinct observations."""
+    observations = parse_measured({
+        "mode_ratios": [{"mode": 2, "ratio": "zp/zb", "value": 1.0},
+                        {"mode": 3, "ratio": "zp/zb", "value": -1.16}],
+        "accelerations": [
+            {"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 20.0},
+            {"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 10.0,
+             "magnet_force": 162.5}]})
+    assert len(observations) == 4
+
+
+def test_modes_far_from_the_models_are_refused_and_no_file_written(tmp_path, capsys):
+    """Issue 25 item 27: modes at 1, 2, 500 Hz against the BFV's 8.05, 14.14, 52.03 Hz were
+    fitted (bowl mass +687 %, spring +10 156 %) and the params file written. Catches the
+    match check missing or a factor applied one way only: 500 Hz (9.6 x above mode 3) and
+    4 Hz on mode 2 (3.5 x below) are refused; Table 4's experimental modes (within 8 %) and
+    a mode 1.9 x off are fitted."""
+    from feeder_model.cli import main
+    path, out = tmp_path / "far.yaml", tmp_path / "calibrated.yaml"
+    path.write_text("natural_frequencies_hz: [1, 2, 500]\n")
+    assert main(["calibrate", "bfv", "--measured", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"feeder-model: error: {path}: natural_frequencies_hz[0]=1: mode 1 of the "
+                   "model is at 8.047 Hz; a measured mode more than 2 x away cannot be "
+                   "matched to it (check the mode numbering, null for a mode not measured, "
+                   "and the configuration)"]
+    assert not out.exists()
+    bfv = feeder_model.load("bfv")
+    for frequencies, key in (([None, None, 500.0], "natural_frequencies_hz[2]=500"),
+                             ([None, 4.0, None], "natural_frequencies_hz[1]=4")):
+        with pytest.raises(FeederConfigError, match=r"^m\.yaml: " + re.escape(key) + ": "):
+            calibrate(bfv, parse_measured({"natural_frequencies_hz": frequencies}),
+                      source="m.yaml")
+    assert calibrate(bfv, parse_measured({"natural_frequencies_hz": [7.7, 15.3, 50.1]})).success
+    near_edge = calibrate(bfv, parse_measured({"natural_frequencies_hz": [None, None, 98.0]}),
+                          fit=["spring_stiffness"])
+    assert near_edge.model.natural_frequencies[2] == pytest.approx(98.0, rel=0.01)
