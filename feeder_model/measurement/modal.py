@@ -32,7 +32,7 @@ damping) and (b) the best coherence of the responses at the pole is at least
 :data:`MIN_COHERENCE`. Unresolved modes are reported as None.
 
 sdypy-EMA raises bare ``Exception`` on bad input and prints progress bars: every call goes
-through :func:`_quiet`, which silences it and turns its failures into one
+through ``_quiet``, which silences it and turns its failures into one
 :class:`~feeder_model.measurement.errors.MeasurementError` line.
 """
 
@@ -49,6 +49,7 @@ import numpy as np
 
 from feeder_model.measurement.errors import MeasurementError
 
+#: Modes of the model (three degrees of freedom): the most a record is searched for.
 MAX_MODES = 3
 #: Lines the half-power band ``2 zeta f_n`` must span for the mode to count as resolved.
 MIN_LINES_PER_BANDWIDTH = 4.0
@@ -66,8 +67,9 @@ MIN_DOMINANCE = 0.5
 MIN_VISIBILITY = 0.1
 #: Highest LSCF model order (sdypy-EMA's ``pol_order_high``: up to twice as many poles).
 POLYNOMIAL_ORDER = 24
-#: Stabilisation: relative change of frequency and of damping ratio from the previous order.
+#: Stabilisation: largest relative change of frequency from the previous order.
 STABLE_FREQUENCY = 0.01
+#: Stabilisation: largest relative change of damping ratio from the previous order.
 STABLE_DAMPING = 0.05
 #: Poles with a damping ratio outside (0, MAX_DAMPING) are not physical modes of a feeder.
 MAX_DAMPING = 0.3
