@@ -154,12 +154,15 @@ def test_a_model_7_percent_off_still_separates_the_modes(hits):
 def test_a_second_feeder_bft_hit_obliquely_gives_all_three_modes(hits, capsys):
     """A second independent data set: the BFT (other masses, springs, damping 2.9/1.4/3.2 %),
     an oblique hit that excites all three modes, four sensors at 1 kHz. Catches a selection
-    tuned to the BFV's numbers and ratios with rotations scaled by the wrong radius."""
+    tuned to the BFV's numbers and ratios with rotations scaled by the wrong radius. (20 s
+    segments, 0.05 Hz lines, as a lab would choose for the 1.4 % mode 2: its half-power band
+    of 0.28 Hz spans 5.6 lines; the default 15 s segments of a 60 s record give 4.2, at the
+    edge of the 4 lines a mode needs to count as resolved.)"""
     truth = reference(PAPER_FEEDERS["bft"])
     responses = [arg for q in ("base_vertical", "bowl_vertical", "base_tangential",
                                "bowl_tangential") for arg in ("--response", f"{q}={q}")]
     data = _run_json(capsys, ["identify", str(hits["bft_csv"]), "--excitation", "force",
-                              "--config", "bft", *responses,
+                              "--config", "bft", "--segment", "20", *responses,
                               "--base-sensor-radius", str(BFT_RADII["base"]),
                               "--bowl-sensor-radius", str(BFT_RADII["bowl"])])
     ratios = _check(data, truth, modes=(1, 2, 3))
