@@ -2,8 +2,9 @@
 ``calibrate``.
 
 Reads an impact series or a drive sweep (CSV, UFF dataset 58, ROS 2 bag) or measured FRFs
-(UFF), estimates H1 FRFs with coherence, identifies the modes (sdypy-EMA's LSCF/LSFD) and
-writes, on request, the measured-data file and a figure of the measured and fitted FRFs.
+(UFF), estimates H1 FRFs with coherence, identifies the modes (sdypy-EMA's LSCF with a
+stabilisation check, then LSFD) and writes, on request, the measured-data file and a figure
+of the stabilisation diagram and the measured and fitted FRFs.
 Parse, call, print: the work is in :mod:`feeder_model.measurement`.
 """
 
@@ -34,7 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="FILE.yaml",
                         help="write the measured-data file that feeder-model calibrate reads")
     parser.add_argument("--plot", metavar="PATH",
-                        help="write a PNG of the measured and fitted FRFs with coherence")
+                        help="write a PNG of the stabilisation diagram and the measured and "
+                             "fitted FRFs with coherence")
     parser.add_argument("--segment", type=float, default=None, metavar="S",
                         help="Welch segment length (s): the line spacing is 1/S; default the "
                              "longest up to 16 s that tiles the record with 5 or more averages")
@@ -42,8 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="analysis band (Hz); default the excited part of 2-100 Hz below "
                              "0.4 x the sample rate")
     parser.add_argument("--config", default=None, metavar="CONFIG",
-                        help="a params file or preset of the feeder: modes are numbered by the "
-                             "nearest of its natural frequencies (default: ascending from "
+                        help="a params file or preset of the feeder: each of its modes is "
+                             "looked for among the stable poles within 25%% of its natural "
+                             "frequency (default: the most persistent poles, numbered from "
                              "mode 1) and its sensor radii give the ratios with rotations")
     parser.add_argument("--base-sensor-radius", type=float, default=None, metavar="M",
                         help="radius of the base's tangential sensor (m), for theta_b ratios")
