@@ -258,3 +258,61 @@ def test_estimate_h1_refuses_samples_not_finite():
     with pytest.raises(MeasurementError, match=r"^rec: bowl: sample 10: a value is not "
                                                r"finite$"):
         estimate_h1(x, {"bowl": y}, 1000.0, source="rec")
+
+
+def _uff_record(path, t, channels, labels=None, types=None):
+    """UFF 58 time records with given ordinate unit labels and data types (pyuff)."""
+    import pyuff
+    path.unlink(missing_ok=True)
+    uff = pyuff.UFF(str(path))
+    for node, (name, data) in enumerate(channels.items(), start=1):
+        uff.write_sets(pyuff.prepare_58(
+            binary=0, id1=name, func_type=1, rsp_node=node, rsp_dir=3, ref_node=1, ref_dir=3,
+            data=np.asarray(data, dtype=float), x=np.asarray(t), abscissa_spacing=1,
+            abscissa_inc=float(t[1] - t[0]), abscissa_spec_data_type=17,
+            ordinate_spec_data_type=(types or {}).get(name, 0), orddenom_spec_data_type=0,
+            ordinate_axis_units_lab=(labels or {}).get(name, "NONE")), mode="add")
+    return path
+
+
+def test_uff_unit_labels_are_converted_or_refused_like_csv_units(tmp_path, capsys):
+    """Issue 25 item 14 in UFF 58: the ordinate's unit label (record 9) was ignored, a record
+    in g taken as m/s^2. Catches the label ignored: g converted (x 9.80665), V refused naming
+    the record and the units known, NONE taken as SI."""
+    t = np.arange(8) / 1000.0
+    x = np.linspace(-1.0, 1.0, 8)
+    path = _uff_record(tmp_path / "g.uff", t, {"force": x, "bowl": x, "base": x},
+                       labels={"force": "kN", "bowl": "g"})
+    r = read_data(path)
+    # (pyuff writes 12 significant digits)
+    assert r.channel("force") == pytest.approx(1e3 * x, rel=1e-9)
+    assert r.channel("bowl") == pytest.approx(9.80665 * x, rel=1e-9)
+    assert r.channel("base") == pytest.approx(x, rel=1e-9)
+    assert r.units == {"force": "N", "bowl": "m/s^2", "base": ""}
+    path = _uff_record(tmp_path / "volts.uff", t, {"force": x, "bowl": x}, labels={"bowl": "V"})
+    with pytest.raises(MeasurementError) as error:
+        read_data(path).channel("bowl", "response", "acceleration")
+    assert str(error.value) == (f"{path}: response 'bowl': unit 'V' is not a unit of "
+                                "acceleration that can be converted to m/s^2 (known: m/s^2, "
+                                "mm/s^2, g)")
+
+
+def test_a_uff_record_of_another_quantity_is_refused_where_it_is_used(tmp_path):
+    """A displacement record (ordinate data type 8) given as a response, or an acceleration
+    (12) as the excitation, is refused naming it: the FRF would be a receptance or a ratio
+    of accelerations, identified as accelerance. Type 0 (unknown) is taken as asked."""
+    t = np.arange(8) / 1000.0
+    x = np.linspace(-1.0, 1.0, 8)
+    path = _uff_record(tmp_path / "kinds.uff", t, {"force": x, "disp": x, "acc": x, "any": x},
+                       types={"force": 13, "disp": 8, "acc": 12})
+    r = read_data(path)
+    with pytest.raises(MeasurementError) as error:
+        r.channel("disp", "response", "acceleration")
+    assert str(error.value) == (f"{path}: response 'disp': the file records it as "
+                                "displacement; the response must be an acceleration")
+    with pytest.raises(MeasurementError) as error:
+        r.channel("acc", "excitation", "force")
+    assert str(error.value) == (f"{path}: excitation 'acc': the file records it as "
+                                "acceleration; the excitation must be a force")
+    assert r.channel("force", "excitation", "force") == pytest.approx(x)
+    assert r.channel("any", "response", "acceleration") == pytest.approx(x)

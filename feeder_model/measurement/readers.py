@@ -15,7 +15,9 @@
     this format.
 ``.uff``, ``.unv``
     Universal File Format, dataset 58 records read with pyuff: either time series (function
-    type 1, a channel is the record's ID line 1) or FRFs (function type 4, with coherence
+    type 1, a channel is the record's ID line 1; its ordinate unit label converted as a CSV
+    column's unit, "NONE" taken as SI, and a record whose ordinate data type names another
+    quantity, e.g. a displacement used as a response, refused when it is used) or FRFs (function type 4, with coherence
     records, type 6, where the file has them; a response channel is the FRF record's ID line
     1, the excitation its reference node number).
 ``.mcap``
@@ -28,7 +30,7 @@
     else by the log time; every channel is brought onto the excitation's sample times
     (exactly where the stamps agree, else by linear interpolation). Where a channel's
     messages span less time than the excitation's, the record is trimmed to the span that all
-    channels cover, with a warning (:attr:`TimeRecord.warnings`), never extrapolated; less
+    channels cover, with a warning (the record's ``warnings``), never extrapolated; less
     than :data:`MIN_COMMON_SAMPLES` samples in common is refused.
 
 Every problem is one :class:`~feeder_model.measurement.errors.MeasurementError` line naming
@@ -66,6 +68,11 @@ INFINITE_STAND_IN = 1e300
 #: Fewest samples a bag's channels must have in common.
 MIN_COMMON_SAMPLES = 16
 TIME_NAMES = ("time", "t")
+#: UFF dataset 58 ordinate specific data types -> the quantity (0 unknown and 1 general are
+#: taken as what the command asks for).
+UFF_QUANTITIES = {2: "stress", 3: "strain", 5: "temperature", 8: "displacement",
+                  9: "force", 11: "velocity", 12: "acceleration", 13: "force",
+                  15: "pressure", 16: "mass", 17: "time", 18: "frequency"}
 #: UFF dataset 58 function types.
 UFF_TIME_RESPONSE, UFF_FRF, UFF_COHERENCE = 1, 4, 6
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\(]+?)\s*(?:[\[\(](?P<unit>[^\]\)]*)[\]\)])?\s*$")
@@ -210,7 +217,7 @@ def read_uff(path):
     if types != {UFF_TIME_RESPONSE}:
         raise MeasurementError(f"{path}: dataset 58 function types {sorted(types)}: expected "
                                "time responses (1) or FRFs (4, with coherence 6)")
-    channels, rate = {}, None
+    channels, rate, units, file_units, kinds = {}, None, {}, {}, {}
     for record in records:
         name = str(record.get("id1", "")).strip()
         x = np.asarray(record["x"], dtype=float)
@@ -221,12 +228,18 @@ def read_uff(path):
         if name in channels:
             raise MeasurementError(f"{path}: two records have the ID {name!r}")
         rate = this_rate
-        channels[name] = _finite(path, name, np.asarray(record["data"], dtype=float))
+        label = str(record.get("ordinate_axis_units_lab", "")).strip()
+        label = "" if label.upper() == "NONE" else label
+        file_units[name] = label
+        units[name], data = _to_si(label, np.asarray(record["data"], dtype=float))
+        channels[name] = _finite(path, name, data)
+        kinds[name] = UFF_QUANTITIES.get(int(record.get("ordinate_spec_data_type", 0) or 0),
+                                         "")
     lengths = {len(v) for v in channels.values()}
     if len(lengths) != 1:
         raise MeasurementError(f"{path}: the time records have different lengths "
                                f"({sorted(lengths)})")
-    return TimeRecord(str(path), rate, channels, {})
+    return TimeRecord(str(path), rate, channels, units, file_units=file_units, kinds=kinds)
 
 
 def _not_finite(values: np.ndarray) -> np.ndarray:

@@ -42,6 +42,9 @@ class TimeRecord:
         own unit where it is not one the reader converts).
     file_units : mapping
         Channel name -> the unit as the file gave it (for messages).
+    kinds : mapping
+        Channel name -> the quantity the file says it is ("force", "acceleration",
+        "displacement"...; "" or missing when it does not say).
     warnings : tuple of str
         What the reader did to the data that the user should know (one line each), e.g. a
         bag trimmed to the span all its channels cover.
@@ -52,6 +55,7 @@ class TimeRecord:
     channels: Mapping[str, np.ndarray]
     units: Mapping[str, str] = field(default_factory=dict)
     file_units: Mapping[str, str] = field(default_factory=dict)
+    kinds: Mapping[str, str] = field(default_factory=dict)
     warnings: tuple = ()
 
     @property
@@ -65,10 +69,16 @@ class TimeRecord:
 
         ``quantity`` (``"force"`` or ``"acceleration"``): the channel must be in its SI unit
         (N, m/s^2) after the reader's conversion, or have no unit; another unit is one line
-        naming the column, its unit and the units known (:data:`KNOWN_UNITS`)."""
+        naming the column, its unit and the units known (:data:`KNOWN_UNITS`); so is a
+        channel the file records as another quantity (``kinds``)."""
         if name not in self.channels:
             raise _missing(self.source, kind, name, self.channels)
         if quantity is not None:
+            said = self.kinds.get(name, "")
+            if said not in ("", quantity):
+                article = "an" if quantity[0] in "aeiou" else "a"
+                raise MeasurementError(f"{self.source}: {kind} {name!r}: the file records it "
+                                       f"as {said}; the {kind} must be {article} {quantity}")
             si, known = KNOWN_UNITS[quantity]
             if self.units.get(name, "") not in ("", si):
                 unit = self.file_units.get(name, self.units[name])
