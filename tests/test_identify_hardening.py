@@ -316,3 +316,26 @@ def test_a_uff_record_of_another_quantity_is_refused_where_it_is_used(tmp_path):
                                 "acceleration; the excitation must be a force")
     assert r.channel("force", "excitation", "force") == pytest.approx(x)
     assert r.channel("any", "response", "acceleration") == pytest.approx(x)
+
+
+def test_a_gap_inside_a_response_topic_is_warned_of(tmp_path):
+    """A response that stops for 1 s in the middle of the record is interpolated across the
+    hole; the reader must say so (a straight line through 1 s of a ringing feeder is no
+    measurement). Catches the gap passed silently; a stream without gaps gives no warning."""
+    path = _partial_bag(tmp_path / "gap.mcap", (0.0, 6.0), (0.0, 6.0))
+    assert read_data(path, CHANNELS).warnings == ()
+    from mcap_ros2.writer import Writer
+    with open(tmp_path / "hole.mcap", "wb") as stream:
+        writer = Writer(stream)
+        scalar = writer.register_msgdef("std_msgs/msg/Float64", "float64 data\n")
+        for t in np.arange(3000) / 500.0:
+            ns = int(round(t * 1e9))
+            writer.write_message("/drive/force", scalar, {"data": 1.0}, log_time=ns,
+                                 publish_time=ns)
+            if not 2.0 < t < 3.0:
+                writer.write_message("/bowl", scalar, {"data": 2.0}, log_time=ns,
+                                     publish_time=ns)
+        writer.finish()
+    r = read_data(tmp_path / "hole.mcap", ["/drive/force/data", "/bowl/data"])
+    assert r.warnings == (f"{tmp_path / 'hole.mcap'}: /bowl/data: no message for 1 s after "
+                          "2 s: interpolated linearly across the gap",)

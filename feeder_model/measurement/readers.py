@@ -31,7 +31,9 @@
     (exactly where the stamps agree, else by linear interpolation). Where a channel's
     messages span less time than the excitation's, the record is trimmed to the span that all
     channels cover, with a warning (the record's ``warnings``), never extrapolated; less
-    than :data:`MIN_COMMON_SAMPLES` samples in common is refused.
+    than :data:`MIN_COMMON_SAMPLES` samples in common is refused; a channel silent for more
+    than :data:`MAX_GAP_STEPS` sample steps inside the record is interpolated across the
+    hole with a warning.
 
 Every problem is one :class:`~feeder_model.measurement.errors.MeasurementError` line naming
 the file and what is wrong.
@@ -65,6 +67,8 @@ UNIT_TO_SI = {**{u: ("m/s^2", k) for u, k in ACCELERATION_UNITS.items()},
 #: Magnitude from which a sample counts as not finite: no sensor reads 1e300, and pyuff
 #: writes an inf as the largest float (1.797e308), which reads back finite.
 INFINITE_STAND_IN = 1e300
+#: A bag channel's gap longer than this many of the excitation's sample steps is warned of.
+MAX_GAP_STEPS = 2.5
 #: Fewest samples a bag's channels must have in common.
 MIN_COMMON_SAMPLES = 16
 TIME_NAMES = ("time", "t")
@@ -369,12 +373,30 @@ def read_mcap(path, channels: Sequence[str]) -> TimeRecord:
         others[name] = (t[o], np.asarray(values[name])[o])
     keep, note = _common_span(path, channels[0], base, others)
     base, data[channels[0]] = base[keep], data[channels[0]][keep]
+    note = note + _gaps(path, base, others)
     for name, (t, v) in others.items():
         if t.shape == base.shape and np.array_equal(t, base):
             data[name] = v
         else:
             data[name] = np.interp(base * 1e-9, t * 1e-9, v)
     return TimeRecord(str(path), rate, data, {}, warnings=note)
+
+
+def _gaps(path, base, others) -> tuple:
+    """A warning per channel whose messages leave a gap of more than :data:`MAX_GAP_STEPS`
+    of the excitation's sample steps inside the record (it is interpolated across)."""
+    step = float(np.median(np.diff(base)))
+    notes = []
+    for name, (t, _) in others.items():
+        inside = t[(t >= base[0]) & (t <= base[-1])]
+        if inside.size < 2:
+            continue
+        gaps = np.diff(inside)
+        worst = int(np.argmax(gaps))
+        if gaps[worst] > MAX_GAP_STEPS * step:
+            notes.append(f"{path}: {name}: no message for {gaps[worst] * 1e-9:.6g} s after "
+                         f"{inside[worst] * 1e-9:.6g} s: interpolated linearly across the gap")
+    return tuple(notes)
 
 
 def _common_span(path, first, base, others) -> tuple:
