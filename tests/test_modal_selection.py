@@ -130,3 +130,22 @@ def test_a_columns_pole_is_the_damped_pole_of_its_frequency_and_damping():
     assert abs(p) == pytest.approx(2 * math.pi * 52.0, rel=1e-12)
     assert -p.real / abs(p) == pytest.approx(0.013, rel=1e-12)
     assert p.imag > 0
+
+
+def test_a_column_needs_three_orders_however_few_orders_were_fitted():
+    """With 4 orders a quarter is 1, but a pole stable in two orders is a coincidence as
+    often as a mode: three at least. Catches the floor of three dropped."""
+    rows = [(2, 20.0, 0.01, STABLE), (4, 20.05, 0.01, STABLE),
+            (2, 40.0, 0.01, STABLE), (4, 40.0, 0.01, STABLE), (6, 40.0, 0.01, STABLE)]
+    columns = stable_columns(_diagram(rows, 4))
+    assert [(c.frequency_hz, c.stable_orders) for c in columns] == [(40.0, 3)]
+
+
+def test_a_model_mode_outside_the_band_is_not_reported_missing():
+    """Analysed in 45-60 Hz, the BFV's modes 1 and 2 (8, 14 Hz) are not looked for and not
+    'missing'; mode 3 is found. Catches empty windows searched (a 'no stable pole between
+    45 and 10 Hz' line for every mode outside a --band)."""
+    selected, missing = select_columns([PoleColumn(52.2, 0.013, 20)], (45.0, 60.0),
+                                       [8.0, 14.0, 52.0])
+    assert [(n, c.frequency_hz) for n, c in selected] == [(3, 52.2)]
+    assert missing == ()
