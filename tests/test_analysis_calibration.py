@@ -306,10 +306,16 @@ def test_modes_far_from_the_models_are_refused_and_no_file_written(tmp_path, cap
     assert not out.exists()
     bfv = feeder_model.load("bfv")
     for frequencies, key in (([None, None, 500.0], "natural_frequencies_hz[2]=500"),
-                             ([None, 4.0, None], "natural_frequencies_hz[1]=4")):
+                             ([None, 4.0, None], "natural_frequencies_hz[1]=4"),
+                             ([None, None, 105.0], "natural_frequencies_hz[2]=105"),
+                             ([None, 7.0, None], "natural_frequencies_hz[1]=7")):
         with pytest.raises(FeederConfigError, match=r"^m\.yaml: " + re.escape(key) + ": "):
             calibrate(bfv, parse_measured({"natural_frequencies_hz": frequencies}),
                       source="m.yaml")
+    # 2.02 x above and below are refused (above), 1.96 x below and 1.88 x above are not
+    from feeder_model.analysis.calibration import check_modes_match
+    check_modes_match(bfv, parse_measured({"natural_frequencies_hz": [8.05 / 1.96, None,
+                                                                      98.0]}))
     assert calibrate(bfv, parse_measured({"natural_frequencies_hz": [7.7, 15.3, 50.1]})).success
     near_edge = calibrate(bfv, parse_measured({"natural_frequencies_hz": [None, None, 98.0]}),
                           fit=["spring_stiffness"])

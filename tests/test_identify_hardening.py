@@ -122,15 +122,19 @@ def test_known_units_are_converted_lbf_kn_g_mm_per_s2(record, tmp_path):
     definition), 1 kN = 1000 N, 1 g = 9.80665 m/s^2, 1 mm/s^2 = 0.001 m/s^2; and a response
     in lbf identifies the same frequencies as in N."""
     path = tmp_path / "lbf.csv"
-    path.write_text("time [s],force [lbf],a [kN],b [g],c [mm/s^2],d [m/s^2]\n"
-                    "0,1,1,1,1,1\n0.001,2,2,2,2,2\n0.002,-1,-1,-1,-1,-1\n")
+    path.write_text("time [s],force [lbf],a [kN],b [g],c [mm/s^2],d [m/s^2],e [m/s2],"
+                    "f [m/s\u00b2],h [N]\n0,1,1,1,1,1,1,1,1\n0.001,2,2,2,2,2,2,2,2\n"
+                    "0.002,-1,-1,-1,-1,-1,-1,-1,-1\n", encoding="utf-8")
     r = read_csv(path)
     assert list(r.channel("force")) == pytest.approx([LBF_IN_N, 2 * LBF_IN_N, -LBF_IN_N],
                                                      rel=1e-12)
     assert list(r.channel("a")) == pytest.approx([1e3, 2e3, -1e3], rel=1e-12)
     assert list(r.channel("b")) == pytest.approx([9.80665, 19.6133, -9.80665], rel=1e-12)
     assert list(r.channel("c")) == pytest.approx([1e-3, 2e-3, -1e-3], rel=1e-12)
-    assert r.units == {"force": "N", "a": "N", "b": "m/s^2", "c": "m/s^2", "d": "m/s^2"}
+    for name in ("d", "e", "f", "h"):
+        assert list(r.channel(name)) == [1.0, 2.0, -1.0]
+    assert r.units == {"force": "N", "a": "N", "b": "m/s^2", "c": "m/s^2", "d": "m/s^2",
+                       "e": "m/s^2", "f": "m/s^2", "h": "N"}
 
 
 def test_a_utf8_byte_order_mark_is_read_as_no_mark(record, tmp_path):
