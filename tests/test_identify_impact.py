@@ -5,6 +5,7 @@ package's model or modal integrator): repeated hammer hits, 0.5 % noise, leakage
 * the BFV hit vertically on the bowl ten times, 4 s apart, 2 kHz for 40 s, hammer and two
   vertical accelerometers (base and bowl), the record cut 0.2 s after the last hit (issue 25,
   item 1), as CSV and as UFF 58;
+* the same hits seen by four accelerometers (the tangential ones show mode 1);
 * the BFT hit obliquely on the bowl's rim twelve times, 5 s apart, 1 kHz for 60 s, four
   accelerometers (a second feeder, a second hit direction, another rate).
 
@@ -39,13 +40,14 @@ def hits(tmp_path_factory):
     folder = tmp_path_factory.mktemp("impact")
     t, force = hammer_force(BFV_RATE, BFV_DURATION, BFV_FIRST, BFV_SPACING, BFV_HITS,
                             pulse_s=0.004, peak_n=300.0, seed=1)
-    bfv = simulate(PAPER_FEEDERS["bfv"], t, force, "vertical", noise=0.005, seed=7)
-    bfv = {k: bfv[k] for k in ("force", "base_vertical", "bowl_vertical")}
+    bfv4 = simulate(PAPER_FEEDERS["bfv"], t, force, "vertical", noise=0.005, seed=7)
+    bfv = {k: bfv4[k] for k in ("force", "base_vertical", "bowl_vertical")}
     t2, force2 = hammer_force(1000.0, 60.0, 4.3, 5.0, 12, pulse_s=0.005, peak_n=200.0, seed=3)
     bft = simulate(PAPER_FEEDERS["bft"], t2, force2, "oblique", noise=0.005, seed=11,
                    base_radius=BFT_RADII["base"], bowl_radius=BFT_RADII["bowl"])
     return {"bfv": bfv, "bfv_csv": write_csv(t, bfv, folder / "bfv_hits.csv"),
             "bfv_uff": write_uff(t, bfv, folder / "bfv_hits.uff"),
+            "bfv4_csv": write_csv(t, bfv4, folder / "bfv_hits_four_sensors.csv"),
             "bft_csv": write_csv(t2, bft, folder / "bft_hits.csv"), "folder": folder}
 
 
@@ -118,6 +120,24 @@ def test_the_same_hits_in_uff_58_give_the_same_modes(hits, capsys):
     data = _identify_bfv(capsys, hits["bfv_uff"])
     ratios = _check(data, truth, modes=(2, 3))
     assert set(ratios) == {(2, "zp/zb"), (3, "zp/zb")}
+
+
+def test_the_same_hits_with_tangential_sensors_too_give_mode_1(hits, capsys):
+    """The same ten vertical hits with the base and bowl tangential accelerometers added:
+    mode 1, the twist the vertical sensors cannot see, stands out in the tangential ones at a
+    fiftieth of mode 3's accelerance peak. Catches a pole estimator that weighs the lines by
+    their accelerance (mode 1's damping came out 10-17 % low) and a mode 1 left unfound."""
+    truth = reference(PAPER_FEEDERS["bfv"])
+    responses = [arg for q in ("base_vertical", "bowl_vertical", "base_tangential",
+                               "bowl_tangential") for arg in ("--response", f"{q}={q}")]
+    data = _run_json(capsys, ["identify", str(hits["bfv4_csv"]), "--excitation", "force",
+                              "--config", "bfv", *responses])
+    ratios = _check(data, truth, modes=(1, 2, 3))
+    assert {(2, "zp/zb"), (3, "zp/zb"), (3, "theta_b/zb"), (3, "theta_p/zb")} <= set(ratios)
+    assert data["missing"] == []
+    # Tighter on mode 1 than the 15 % bound: six noise draws and hit timings gave 0.5-4.5 %
+    # off, the accelerance-weighted fit 10.6-17.2 % low (a bias, not scatter).
+    assert data["damping_ratios"][0] == pytest.approx(truth.damping[0], rel=0.075)
 
 
 def test_identify_then_calibrate_recovers_the_spring_from_300_kn_per_m(hits, capsys):

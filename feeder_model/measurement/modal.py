@@ -5,7 +5,9 @@ Method
 1. **LSCF** (least-squares complex frequency domain, Guillaume et al. 2003; the
    implementation of sdypy-EMA, ``sdypy.EMA.Model.get_poles``) fits a common-denominator
    model of all the FRFs over the analysis band, at every model order from 2 to
-   2 x :data:`POLYNOMIAL_ORDER` poles.
+   2 x :data:`POLYNOMIAL_ORDER` poles; the FRFs are fitted as receptances, each channel
+   scaled to its maximum (:func:`lscf_weighting`), so that the low modes and the quiet
+   channels weigh in.
 2. **Stabilisation** (:func:`stabilisation`): a pole of one order is *stable* when the
    previous order has a pole within :data:`STABLE_FREQUENCY` in frequency and
    :data:`STABLE_DAMPING` in damping ratio (the usual chart of PolyMAX and LSCF users;
@@ -324,10 +326,34 @@ def _lscf(frequency_hz, frfs, names, band, source):
     df = float(frequency_hz[1] - frequency_hz[0])
     keep = frequency_hz <= high + 2 * df
     matrix = np.array([frfs[n][keep] for n in names])
-    model = _quiet(source, EMA.Model, matrix, frequency_hz[keep], lower=low, upper=high,
+    model = _quiet(source, EMA.Model, lscf_weighting(frequency_hz[keep], matrix, band),
+                   frequency_hz[keep], lower=low, upper=high,
                    pol_order_high=POLYNOMIAL_ORDER, frf_form="accelerance")
+    kept = model.frf.shape[1]  # sdypy-EMA drops the lines above the band
     _quiet(source, model.get_poles, method="lscf", show_progress=False)
+    # LSFD fits the measured accelerances (sdypy-EMA pads lines below the first with zeros)
+    padding = model.frf.shape[1] - kept
+    model.frf = np.hstack([np.zeros((matrix.shape[0], padding), dtype=complex),
+                           matrix[:, :kept]])
     return model
+
+
+def lscf_weighting(frequency_hz: np.ndarray, accelerance: np.ndarray, band: tuple
+                   ) -> np.ndarray:
+    """The FRFs as LSCF fits them: receptances ``-H / omega^2`` (0 at 0 Hz), each channel
+    (row) scaled to its largest magnitude in ``band``.
+
+    LSCF's least squares weighs every line by its magnitude. In accelerance the high modes
+    dominate: on the BFV hit vertically, with tangential sensors, mode 3's peak stands 50 x
+    above mode 1's and mode 1's damping came out 10-17 % low; a channel of large response
+    outweighs the others. In receptance, each channel scaled to 1, mode 1 came within 4.5 %
+    and no mode of the other records moved by more than 0.14 % in frequency. The poles do
+    not depend on the form; the modal constants are fitted to the accelerances (LSFD)."""
+    omega2 = (2 * math.pi * np.asarray(frequency_hz, dtype=float)) ** 2
+    receptance = np.where(omega2 > 0, -accelerance / np.where(omega2 > 0, omega2, 1.0), 0.0)
+    inside = (frequency_hz >= band[0]) & (frequency_hz <= band[1])
+    scale = np.max(np.abs(receptance[:, inside]), axis=1, keepdims=True)
+    return receptance / np.where(scale > 0, scale, 1.0)
 
 
 def _lsfd(model, columns, source):
