@@ -343,3 +343,18 @@ def test_a_gap_inside_a_response_topic_is_warned_of(tmp_path):
     r = read_data(tmp_path / "hole.mcap", ["/drive/force/data", "/bowl/data"])
     assert r.warnings == (f"{tmp_path / 'hole.mcap'}: /bowl/data: no message for 1 s after "
                           "2 s: interpolated linearly across the gap",)
+
+
+def test_an_frf_record_not_finite_is_refused_naming_it(tmp_path, capsys):
+    """Measured FRFs (function type 4) with a NaN line, as an exporter writes it: one line
+    naming the record and the line (the FRF path went unchecked into the fit)."""
+    f = np.arange(0.0, 50.0, 0.0625)
+    h = 1.0 / (1e4 - (2 * np.pi * f) ** 2 + 2j * np.pi * f * 5.0)
+    h[100] = 1.2345678901e-3
+    path = write_uff_frf(f, {"bowl": h}, {"bowl": np.ones_like(f)}, tmp_path / "frf.uff")
+    text = path.read_text()
+    assert text.count("1.23456789010e-03") == 1
+    path.write_text(text.replace("1.23456789010e-03", "NaN".rjust(17)))
+    assert _error_line(capsys, ["identify", str(path), "--excitation", "1", "--response",
+                                "bowl_vertical=bowl"]) == \
+        f"{path}: record 'bowl', sample 100: a value is not finite"
