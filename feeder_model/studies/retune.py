@@ -11,6 +11,7 @@ spring a supplier would have to deliver to hit the target exactly.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Optional
 
@@ -90,6 +91,16 @@ class RetuneResult:
                 "options": [o.to_dict() for o in self.options]}
 
 
+def positive_frequency(option: str, value) -> float:
+    """``value`` as a frequency (Hz): a positive, finite number, else one line naming the
+    option (a NaN, negative or zero frequency is not a mode no spring stiffness reaches: it is
+    no frequency at all)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value) or not value > 0.0:
+        raise StudyError(f"{option}={value!r}: must be a positive, finite number (Hz)")
+    return float(value)
+
+
 def _mode3(model: FeederModel, count: int, stiffness: float) -> float:
     return model.with_parameters(spring_count=count, spring_stiffness=stiffness) \
         .natural_frequencies[2]
@@ -138,20 +149,22 @@ def retune(model: FeederModel, measured_f3_hz: float, target_f3_hz: Optional[flo
     Raises
     ------
     StudyError
-        For a missing or doubled target, a margin outside (-0.5, 0.5), or a frequency that
-        no spring stiffness reaches.
+        For a missing or doubled target, a margin outside (-0.5, 0.5), a frequency that is
+        not a positive, finite number, or one that no spring stiffness reaches.
     """
     if (target_f3_hz is None) == (drive_frequency_hz is None):
         raise StudyError("retune: give --target-f3 HZ or --drive-frequency HZ --margin M")
+    measured_f3_hz = positive_frequency("--measured-f3", measured_f3_hz)
     if target_f3_hz is None:
         margin = 0.03 if margin is None else margin
         if not -0.5 < margin < 0.5:
             raise StudyError(f"--margin={margin!r}: must be in (-0.5, 0.5)")
-        if not drive_frequency_hz > 0:
-            raise StudyError(f"--drive-frequency={drive_frequency_hz!r}: must be > 0")
+        drive_frequency_hz = positive_frequency("--drive-frequency", drive_frequency_hz)
         target_f3_hz = drive_frequency_hz * (1.0 + margin)
     elif margin is not None:
         raise StudyError("--margin: only with --drive-frequency")
+    else:
+        target_f3_hz = positive_frequency("--target-f3", target_f3_hz)
     if frequency_hz is None:
         frequency_hz = drive_frequency_hz if drive_frequency_hz is not None else 50.0
     params = model.params
