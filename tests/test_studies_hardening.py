@@ -49,3 +49,27 @@ def test_retune_refuses_a_nan_target_or_drive(capsys, option):
     assert f"{option}=nan: must be a positive, finite number (Hz)" in _one_line_error(capsys)
     assert main(["retune", "bfv", "--measured-f3", "49.6", f"{option}=inf"]) == 2
     assert f"{option}=inf: must be a positive" in _one_line_error(capsys)
+
+
+# ----------------------------------------------------------------------- Sobol seed (item 13)
+def test_global_sensitivity_with_seed_0_is_reproducible(bfv):
+    """SALib seeds its bootstrap only when the seed is truthy, so the default seed 0 drew the
+    resamples from numpy's global state: the confidence half-widths changed from run to run.
+    Two runs with seed 0 give identical half-widths; seeds 0 and 1 give different ones (the
+    seed reaches the bootstrap at all)."""
+    from feeder_model.studies.sobol import global_sensitivity
+    from feeder_model.studies.spec import parse_spec
+    spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.05}},
+                                      "bowl_mass": {"uniform": {"rel": 0.03}}},
+                       "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0}},
+                      bfv.params)
+
+    def half_widths(seed):
+        indices = global_sensitivity(bfv.params, spec, 256, seed=seed, feed=False)
+        return [v[c] for by in indices.values() for v in by.values()
+                for c in ("first_conf", "total_conf")]
+
+    first = half_widths(0)
+    np.random.seed(12345)    # the global state SALib fell back on: moved between the runs
+    assert half_widths(0) == first
+    assert half_widths(1) != first

@@ -54,7 +54,8 @@ def sobol_indices(distributions, function: Callable, n: int, seed: int = 0,
     n : int
         Saltelli base sample count (a power of 2); ``n (d + 2)`` evaluations.
     seed : int
-        Seed of the scrambled Sobol' sequence and of the bootstrap.
+        Seed of the scrambled Sobol' sequence and of the bootstrap (0 included: the same
+        seed gives the same indices and the same confidence half-widths).
 
     Returns
     -------
@@ -77,8 +78,11 @@ def sobol_indices(distributions, function: Callable, n: int, seed: int = 0,
         y = np.concatenate([p[key] for p in parts])
         if not np.all(np.isfinite(y)):
             raise StudyError(f"{key}: the model gave a non-finite value on the Saltelli design")
+        # SALib seeds its bootstrap only for a truthy seed (``if seed:``): 0 would draw
+        # from numpy's global state, unseeded. A SeedSequence is always truthy and gives
+        # default_rng(seed)'s stream, the same as SALib's for every other seed.
         indices = analyze.analyze(problem, y, calc_second_order=False, conf_level=0.95,
-                                  seed=seed)
+                                  seed=np.random.SeedSequence(seed))
         result[key] = {name: {"first": float(indices["S1"][i]),
                               "total": float(indices["ST"][i]),
                               "first_conf": float(indices["S1_conf"][i]),
