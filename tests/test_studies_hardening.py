@@ -73,3 +73,75 @@ def test_global_sensitivity_with_seed_0_is_reproducible(bfv):
     np.random.seed(12345)    # the global state SALib fell back on: moved between the runs
     assert half_widths(0) == first
     assert half_widths(1) != first
+
+
+# ----------------------------------------------------------------------- spec numbers (item 23)
+def test_spec_numbers_without_a_dot_read_as_the_params_files_read_them(tmp_path, capsys, bfv):
+    """PyYAML (YAML 1.1) reads `1e4` and `35e4` as strings, so the spec refused them as "not
+    a number" while a params file takes `spring_stiffness: 35e4`. A uniform law written
+    `{low: 33e4, high: 37e4}` is the same study as `{low: 330000.0, high: 370000.0}`: the
+    same builds, the same yield to the last digit (the spec read as the params files are,
+    rcl's rules, one source of truth)."""
+    spec = ("parameters:\n  spring_stiffness: {{uniform: {{low: {lo}, high: {hi}}}}}\n"
+            "operating_point: {{frequency_hz: 5e1, magnet_force: 325}}\n"
+            "criteria: {{mode3_window_hz: [50.5, 53.0], max_floor_force_n: 1.2e2}}\n")
+    yields = []
+    for lo, hi, name in (("33e4", "37e4", "a.yaml"), ("330000.0", "370000.0", "b.yaml")):
+        path = _write(tmp_path, spec.format(lo=lo, hi=hi), name)
+        assert main(["tolerance", "bfv", "--spec", path, "--samples", "2000", "--json"]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["parameters"]["spring_stiffness"] == {"kind": "uniform", "low": 330000.0,
+                                                          "high": 370000.0}
+        yields.append(data["yield"])
+    assert yields[0] == yields[1]
+
+
+def test_a_key_given_twice_in_a_spec_is_refused(tmp_path, capsys):
+    """A duplicated key kept only the second mapping (PyYAML), silently: refused as in the
+    params files, naming the key and its line."""
+    path = _write(tmp_path, "parameters:\n  bowl_mass: {uniform: {rel: 0.03}}\n"
+                            "  bowl_mass: {uniform: {rel: 0.3}}\n"
+                            "operating_point: {frequency_hz: 50.0}\n")
+    assert main(["tolerance", "bfv", "--spec", path, "--samples", "10"]) == 2
+    assert "duplicate key 'bowl_mass' (line 3)" in _one_line_error(capsys)
+
+
+# ----------------------------------------------------------------------- physical range (item 20)
+@pytest.mark.parametrize("entry, message", [
+    ("spring_stiffness: {normal: {mean: -1.0e6, sigma: 1000.0}}",
+     "parameters.spring_stiffness.normal: the distribution (mean -1e+06, sigma 1000) lies "
+     "entirely outside the physical range [1, 1e+10] N/m"),
+    ("modal_damping_3: {uniform: {low: 2.0, high: 3.0}}",
+     "parameters.modal_damping_3.uniform: the distribution (low 2, high 3) lies entirely "
+     "outside the physical range [0.001, 0.999]"),
+    ("modal_damping_1: {normal: {mean: 0.5, sigma: 1.0}, truncate: [1.5, 2.0]}",
+     "parameters.modal_damping_1.normal: the distribution (mean 0.5, sigma 1, truncated to "
+     "[1.5, 2]) lies entirely outside the physical range [0.001, 0.999]"),
+])
+@pytest.mark.parametrize("mode", ["count", "truncate"])
+def test_a_law_entirely_outside_the_physical_range_is_a_spec_error(tmp_path, capsys, entry,
+                                                                  message, mode):
+    """Every build of such a law is out of range: the study reported "yield 0 %" (count) as if
+    the production failed, where the spec is wrong. One line naming the parameter, its law
+    and the range, exit 2, with either out_of_range policy. (A spring stiffness of -1000 kN/m
+    has probability Phi((1 - -1e6) / 1e3) - 1 = 0 to double precision of being >= 1 N/m.)"""
+    path = _write(tmp_path, f"parameters:\n  {entry}\nout_of_range: {mode}\n"
+                            "operating_point: {frequency_hz: 50.0, magnet_force: 325.0}\n")
+    assert main(["tolerance", "bfv", "--spec", path, "--samples", "100"]) == 2
+    err = _one_line_error(capsys)
+    assert message in err and "yield" not in err
+
+
+def test_a_law_partly_inside_the_range_still_counts_its_outside_builds(bfv):
+    """The refusal is for no probability inside, not for some outside: a normal spring
+    stiffness of mean 1 N/m (half its mass below the range's 1 N/m) is a study whose
+    outside_physical_range share is 1/2 (Phi(0)), within 4 binomial sigmas at 4000 builds."""
+    from feeder_model.studies.montecarlo import tolerance_study
+    from feeder_model.studies.spec import parse_spec
+    spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"mean": 1.0,
+                                                                      "sigma": 0.5}}},
+                       "operating_point": {"frequency_hz": 50.0, "magnet_force": 325.0}},
+                      bfv.params)
+    share = tolerance_study(bfv.params, spec, 4000, seed=3).to_dict()["failures"][
+        "outside_physical_range"]
+    assert share == pytest.approx(0.5, abs=4 * 0.5 / np.sqrt(4000))

@@ -231,7 +231,33 @@ def _distribution(name: str, entry, nominal: float) -> Distribution:
         if kept[1] - kept[0] <= 1e-12:
             raise _fail(f"parameters.{name}.truncate", list(entry["truncate"]),
                         "keeps no probability of the distribution")
+    _check_inside_physical_range(name, path, dist)
     return dist
+
+
+#: A law keeping at most this probability inside the physical range lies outside it.
+NO_PROBABILITY = 1e-12
+
+
+def _describe(dist: Distribution) -> str:
+    names = {"normal": ("mean", "sigma"), "uniform": ("low", "high"),
+             "lognormal": ("median", "sigma_log")}[dist.kind]
+    text = f"{names[0]} {dist.location:g}, {names[1]} {dist.spread:g}"
+    if dist.low is not None or dist.high is not None:
+        text += f", truncated to [{dist.low if dist.low is not None else '-inf':g}, " \
+                f"{dist.high if dist.high is not None else 'inf':g}]"
+    return text
+
+
+def _check_inside_physical_range(name: str, path: str, dist: Distribution) -> None:
+    """Refuse a law with no probability in the parameter's physical range: every build
+    would be out of range (a "yield 0 %" that is a spec error, not a production's)."""
+    meta = sample_spec(name)
+    inside = dist.truncated(meta.low, meta.high).cdf_bounds()
+    if not inside[1] - inside[0] > NO_PROBABILITY:
+        raise StudyError(f"{path}: the distribution ({_describe(dist)}) lies entirely "
+                         f"outside the physical range {meta.range_text} "
+                         f"{meta.unit}".rstrip())
 
 
 def _choice(name: str, path: str, args) -> Distribution:
@@ -382,11 +408,19 @@ def parse_spec(mapping, base: FeederParameters) -> ToleranceSpec:
 
 
 def load_spec(path, base: FeederParameters) -> ToleranceSpec:
-    """Read and validate a TOL.yaml file (see :func:`parse_spec`)."""
+    """Read and validate a TOL.yaml file (see :func:`parse_spec`).
+
+    Numbers are read as the params files read them
+    (:func:`feeder_model.files.rcl_yaml.load_yaml`, rcl's rules): ``1e4`` and ``35e4`` are
+    numbers, not YAML 1.1's strings; a key given twice in one mapping is an error; plain
+    ``null`` is None.
+    """
     import yaml
+
+    from feeder_model.files.rcl_yaml import load_yaml
     try:
         with open(path, encoding="utf-8") as handle:
-            data = yaml.safe_load(handle)
+            data = load_yaml(handle.read(), nulls=True)
     except OSError as exc:
         raise StudyError(f"{path}: cannot read the tolerance spec: "
                          f"{exc.strerror or exc}") from None
