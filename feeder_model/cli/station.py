@@ -6,15 +6,23 @@
 CONFIG is a params file with the feeder's section, ``feeder_sim_node``'s ``station`` mapping
 and ``feeder_controller_node``'s track-control keys (:mod:`feeder_model.station.settings`).
 The whole file is checked as the nodes would check it before any simulation: a bad value is
-one line and exit 2. A progress bar shows on a terminal only.
+one line and exit 2, and so is a ``--csv``/``--plot`` path that cannot be written. ``--set``
+takes the feeder's parameters, the ``station.*`` keys and the controller's track-control and
+drive keys (``parts_mass`` is refused: the station sets it from the bowl's parts). The time
+series is recorded only for ``--csv``/``--plot`` (the KPIs accumulate as the run goes, in
+constant memory); a series longer than
+:data:`~feeder_model.station.simulation.MAX_SERIES_SAMPLES` is refused up front. A held drive
+below the target (force-limited) is one warning line. A progress bar shows on a terminal only.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from feeder_model.cli.common import (Command, Progress, add_config_arguments, format_table,
-                                     print_json, read_config)
+import sys
+
+from feeder_model.cli.common import (PROG, Command, Progress, add_config_arguments,
+                                     check_output_path, format_table, print_json, read_config)
 from feeder_model.files.config_files import is_ros_own_parameter, parse_overrides
 
 #: Runs longer than this (station seconds) show a progress bar (on a terminal).
@@ -54,21 +62,37 @@ def check_node_sections(loaded) -> None:
             raise FeederConfigError(f"{loaded.path}: {prefix}{text}") from None
 
 
+def _warn_force_limited(result, part_mass: float) -> None:
+    """The controller's force-limited WARN, as one warning line: the held drive is below the
+    target at some parts count (the lowest acceleration named)."""
+    if result.force_limited:
+        worst = min(result.force_limited, key=lambda d: d.bowl_vertical)
+        print(f"{PROG}: warning: {worst.force_limited_text(part_mass)}",
+              file=sys.stderr)
+
+
 def _run(args: argparse.Namespace) -> int:
     from feeder_model.core.errors import FeederConfigError
     from feeder_model.station.settings import read_station_config
-    from feeder_model.station.simulation import simulate_station
+    from feeder_model.station.simulation import check_series_size, simulate_station
     if not args.duration > 0.0 or args.duration == float("inf"):
         raise FeederConfigError(f"--duration={args.duration!r}: must be a positive, finite "
                                 "number of seconds")
+    check_output_path("--csv", args.csv)      # before simulating, as simulate does
+    check_output_path("--plot", args.plot)
     loaded = read_config(args)
     check_node_sections(loaded)
     config = read_station_config(loaded.path, loaded.node, parse_overrides(args.overrides))
+    series = bool(args.csv or args.plot)      # the series only when a file wants it
+    if series:
+        check_series_size(config, args.duration)
     progress = Progress(args.duration, "station", args.duration > PROGRESS_S, unit="s")
     try:
-        result = simulate_station(config, args.duration, args.seed, progress=progress)
+        result = simulate_station(config, args.duration, args.seed, progress=progress,
+                                  record_series=series)
     finally:
         progress.close()
+    _warn_force_limited(result, config.station.part_mass)
     if args.csv:
         from feeder_model.station.plots import write_csv
         write_csv(result, args.csv)

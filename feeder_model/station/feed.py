@@ -42,12 +42,29 @@ class Drive:
         Peak force of one magnet for the target acceleration, at most ``max_force`` (N).
     bowl_vertical : float
         The bowl's vertical acceleration at that force (m/s^2, zero-to-peak).
+    force_limited : bool
+        The target acceleration needs more than ``max_force``: the force is held at the
+        limit and ``bowl_vertical`` is below the target (the controller's "force-limited").
+    target_bowl_acceleration : float
+        The target (m/s^2).
+    max_force : float
+        The force limit (N).
     """
 
     parts_mass: float
     frequency_hz: float
     magnet_force_n: float
     bowl_vertical: float
+    force_limited: bool = False
+    target_bowl_acceleration: float = float("nan")
+    max_force: float = float("nan")
+
+    def force_limited_text(self, part_mass: float) -> str:
+        """One line as the controller's WARN says it, with the bowl's parts count."""
+        return (f"force-limited: target_bowl_acceleration {self.target_bowl_acceleration:g} "
+                f"m/s^2 needs more than max_force {self.max_force:g} N at "
+                f"{self.frequency_hz:.2f} Hz with {self.parts_mass / part_mass:.0f} parts in "
+                f"the bowl; the station ran at {self.bowl_vertical:.2f} m/s^2")
 
 
 def held_drive(model: FeederModel, drive) -> Drive:
@@ -74,8 +91,10 @@ def held_drive(model: FeederModel, drive) -> Drive:
     f_res = min(inside, key=lambda f: abs(f - centre))
     frequency = f_res * (1.0 - drive.resonance_offset)
     per_newton = model.predict(frequency, 1.0).acceleration[BOWL_VERTICAL]
-    force = min(drive.max_force, drive.target_bowl_acceleration / per_newton)
-    return Drive(model.params.parts_mass, frequency, force, force * per_newton)
+    needed = drive.target_bowl_acceleration / per_newton
+    force = min(drive.max_force, needed)
+    return Drive(model.params.parts_mass, frequency, force, force * per_newton,
+                 needed > drive.max_force, drive.target_bowl_acceleration, drive.max_force)
 
 
 class FeedTable:
@@ -122,6 +141,8 @@ class FeedTable:
                     f"{velocity[i, -1] * 1e3:.3g} mm/s); raise the target")
         #: Velocities are clipped at 0: a part does not slide back down onto the tooling.
         self.velocity = np.maximum(velocity, 0.0)
+        #: The held drives that the force limit keeps below the target (by parts count).
+        self.force_limited = tuple(d for d in self.drives if d.force_limited)
         self._counts = self.counts.tolist()
         self._rows = self.velocity.tolist()
         self._last_count = None

@@ -346,6 +346,48 @@ def section_values(path: Path, feeder_node: str, node_name: str) -> dict:
     return resolve_node_parameters(read_yaml(path), node_fqn(feeder_node, node_name))
 
 
+#: ``--set`` keys the station reads from the controller section (track control and drive).
+CONTROLLER_OVERRIDE_KEYS = TRACK_CONTROL_KEYS + DRIVE_KEYS
+
+
+def split_overrides(overrides: Optional[Mapping]) -> tuple:
+    """``(feeder, sim, controller)`` overrides from one ``--set`` mapping.
+
+    ``station.*`` keys go to the sim section, the track-control and drive keys
+    (:data:`CONTROLLER_OVERRIDE_KEYS`) to the controller section, the rest to the feeder.
+
+    Raises
+    ------
+    FeederConfigError
+        For ``parts_mass``: the station sets it from the bowl's parts.
+    """
+    feeder, sim, controller = {}, {}, {}
+    for key, value in (overrides or {}).items():
+        if key == "parts_mass":
+            raise FeederConfigError(
+                f"--set parts_mass={value!r}: the station sets the parts mass itself (the "
+                f"bowl's parts x {STATION_PREFIX}part_mass, as they change); set "
+                f"{STATION_PREFIX}initial_parts or {STATION_PREFIX}part_mass instead")
+        if str(key).startswith(STATION_PREFIX):
+            sim[key] = value
+        elif key in CONTROLLER_OVERRIDE_KEYS:
+            controller[key] = value
+        else:
+            feeder[key] = value
+    return feeder, sim, controller
+
+
+def _name_set_as_source(text: str, overridden) -> str:
+    """An error about an overridden key names ``--set`` as its source, not the section."""
+    for section in (SIM_SECTION, CONTROLLER_SECTION):
+        head = f"{section}: "
+        if text.startswith(head):
+            rest = text[len(head):]
+            if any(rest.startswith((f"{key}=", f"{key}:")) for key in overridden):
+                return f"--set {rest}"
+    return text
+
+
 def read_station_config(path_or_preset: PathLike, node: Optional[str] = None,
                         overrides: Optional[Mapping] = None) -> StationConfig:
     """Read and check a station's params file (or a shipped example by name).
@@ -359,22 +401,28 @@ def read_station_config(path_or_preset: PathLike, node: Optional[str] = None,
         The feeder node (``--node``); the sim and controller nodes are taken in its
         namespace.
     overrides : Mapping, optional
-        Feeder-parameter overrides (``--set``).
+        ``--set`` overrides (:func:`split_overrides`): feeder parameters, ``station.*`` keys
+        of the sim section, track-control and drive keys of the controller section; not
+        ``parts_mass``, which the station sets.
 
     Raises
     ------
     FeederConfigError
-        One line naming the file, the key, the value and the reason, before any simulation.
+        One line naming the file (or ``--set``), the key, the value and the reason, before
+        any simulation.
     """
+    feeder_overrides, sim_overrides, controller_overrides = split_overrides(overrides)
     loaded = read_node_parameters(path_or_preset, node)
     try:
-        feeder = parameters_from_file(loaded, overrides)
-        config = from_sections(feeder, section_values(loaded.path, loaded.node, SIM_SECTION),
-                               section_values(loaded.path, loaded.node, CONTROLLER_SECTION),
-                               str(loaded.path))
+        feeder = parameters_from_file(loaded, feeder_overrides, "--set")
+        sim = section_values(loaded.path, loaded.node, SIM_SECTION)
+        controller = section_values(loaded.path, loaded.node, CONTROLLER_SECTION)
+        sim.update(sim_overrides)
+        controller.update(controller_overrides)
+        config = from_sections(feeder, sim, controller, str(loaded.path))
     except FeederConfigError as exc:
-        text = str(exc)
-        raise FeederConfigError(text if text.startswith(str(loaded.path))
+        text = _name_set_as_source(str(exc), {**sim_overrides, **controller_overrides})
+        raise FeederConfigError(text if text.startswith((str(loaded.path), "--set"))
                                 else f"{loaded.path}: {text}") from None
     return config
 

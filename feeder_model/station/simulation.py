@@ -33,6 +33,7 @@ The model of the station (SI units):
 
 from __future__ import annotations
 
+import array
 import math
 import random
 from collections import deque
@@ -41,7 +42,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from feeder_model.core.errors import SimulationError
+from feeder_model.core.errors import FeederConfigError, SimulationError
 from feeder_model.model import FeederModel
 from feeder_model.station.feed import FeedTable
 from feeder_model.station.settings import StationConfig
@@ -56,6 +57,18 @@ MAX_EVENTS_AT_ONE_TIME = 100_000
 #: Position tolerance (m) of the track's events.
 EPS_M = 1e-9
 INF = math.inf
+
+#: The recorded series: name -> array typecode (8-byte floats and integers, 1-byte flags).
+SERIES_TYPES = {"time_s": "d", "queue_parts": "q", "moving_parts": "q", "bowl_parts": "q",
+                "hopper_parts": "q", "parts_delivered": "q", "feeder_on": "b",
+                "drive_fraction": "d", "velocity_m_s": "d", "machine_starved": "b",
+                "machine_down": "b"}
+#: Memory of one recorded sample (bytes), a sensor's flag aside.
+SAMPLE_BYTES = sum(array.array(code).itemsize for code in SERIES_TYPES.values())
+#: The most samples a run records for ``--csv``/``--plot`` (about 150 MB of series, and a
+#: CSV of about 150 MB; 23 days of station time at the default 1 s period).
+MAX_SERIES_SAMPLES = 2_000_000
+_NUMPY_TYPES = {"d": np.float64, "q": np.int64, "b": np.bool_}
 
 #: The keys of :meth:`StationResult.to_dict` (``feeder-model station --json``), in order.
 KPI_KEYS = ("duration_s", "parts_delivered", "machine_demand_parts", "machine_starved_fraction",
@@ -111,10 +124,13 @@ class StationResult:
     duration_s : float
         Station time simulated (s).
     parts_delivered : int
-        Parts the machine took.
+        Parts the machine took in ``[0, duration_s]`` (a part taken at the end counts).
     machine_demand_parts : int
-        Parts the machine would have taken in its running time had it never waited:
-        ``floor(running time / machine_cycle_s)``.
+        Parts the machine would have taken in its running time ``R`` (stops excluded) had it
+        never waited: it takes a part at the start of each cycle, at running times 0,
+        ``c``, ``2c``, ... up to ``R`` (``c = machine_cycle_s``), so ``floor(R / c) + 1``.
+        A machine that waits only delays its next cycle, so ``parts_delivered <=
+        machine_demand_parts``, equal when it never waited.
     machine_starved_fraction : float
         Fraction of the machine's running time (stops excluded) spent waiting for a part.
     feeder_duty_cycle : float
@@ -152,7 +168,13 @@ class StationResult:
         Every change of the feeder command.
     control_state : str
         The track control's state at the end.
-    series : StationSeries
+    force_limited : tuple of Drive
+        The held drives (one per parts count of the feed table) whose
+        ``target_bowl_acceleration`` needs more than ``max_force``: the station ran at the
+        force limit, below the target (empty: the target was reached).
+    series : StationSeries or None
+        The time series; None for a run that did not record it (``record_series=False``,
+        and then ``switches`` is empty: only their counts are kept).
     """
 
     duration_s: float
@@ -181,6 +203,7 @@ class StationResult:
     capacity_parts: int = 0
     switches: tuple = ()
     control_state: str = "running"
+    force_limited: tuple = ()
     series: Optional[StationSeries] = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
@@ -205,10 +228,14 @@ class Station:
         The track control fed by the station's sensors (default: one from
         ``config.control``). ``None`` makes the feeder command external
         (:meth:`command_feeder`), as when a controller node drives it.
+    record_series : bool
+        Record the time series (every ``sample_period_s``) and every switch (default);
+        False: the KPIs only, in constant memory however long the run.
     """
 
     def __init__(self, config: StationConfig, seed: int = 0, model: Optional[FeederModel] = None,
-                 feed_table: Optional[FeedTable] = None, control="default"):
+                 feed_table: Optional[FeedTable] = None, control="default",
+                 record_series: bool = True):
         self.config = config
         st = config.station
         if model is None:
@@ -219,7 +246,9 @@ class Station:
         self.table = feed_table
         self.capacity = st.capacity_parts
         self.slots = config.control.sensor_slots()
-        self.control = TrackControl(config.control.track) if control == "default" else control
+        self.record_series = bool(record_series)
+        self.control = (TrackControl(config.control.track, keep_switches=self.record_series)
+                        if control == "default" else control)
         self._rng = random.Random(seed)
         self.time_s = 0.0
         # Parts.
@@ -250,12 +279,10 @@ class Station:
         self.first_part_s = math.nan
         self.starved_after_first_s = 0.0
         self.min_queue = self.max_queue = 0
-        self._samples = {k: [] for k in ("time_s", "queue_parts", "moving_parts", "bowl_parts",
-                                         "hopper_parts", "parts_delivered", "feeder_on",
-                                         "drive_fraction", "velocity_m_s", "machine_starved",
-                                         "machine_down")}
-        self._sensor_samples = {name: [] for name in self.slots}
-        self.next_sample_s = 0.0
+        # The series in typed buffers (a sample's 11 values in 67 bytes, not 11 objects).
+        self._samples = {k: array.array(code) for k, code in SERIES_TYPES.items()}
+        self._sensor_samples = {name: array.array("b") for name in self.slots}
+        self.next_sample_s = 0.0 if self.record_series else INF
         self._take()
 
     # ------------------------------------------------------------------ helpers
@@ -547,24 +574,32 @@ class Station:
             self._update_sensors()
 
     # ------------------------------------------------------------------ results
+    def _series(self) -> Optional[StationSeries]:
+        if not self.record_series:
+            return None
+        # Copies: a buffer exported to numpy could not grow on a later advance_to.
+        samples = {k: np.frombuffer(v, dtype=_NUMPY_TYPES[v.typecode]).copy()
+                   for k, v in self._samples.items()}
+        sensors = {n: np.frombuffer(v, dtype=np.bool_).copy()
+                   for n, v in self._sensor_samples.items()}
+        return StationSeries(sensors=sensors, **samples)
+
     def result(self) -> StationResult:
         """The KPIs and series so far."""
         st = self.config.station
         duration = self.time_s
-        samples = {k: np.asarray(v) for k, v in self._samples.items()}
-        series = StationSeries(sensors={n: np.asarray(v, dtype=bool)
-                                        for n, v in self._sensor_samples.items()}, **samples)
         control = self.control
         switches = tuple(control.switches) if control is not None else ()
-        timeouts = sum(1 for s in switches if s.reason == "sensor-timeout")
+        count = control.switch_count if control is not None else 0
+        timeouts = control.timeout_count if control is not None else 0
         return StationResult(
             duration_s=duration,
             parts_delivered=self.delivered,
-            machine_demand_parts=int(math.floor(self.running_s / st.machine_cycle_s + 1e-9)),
+            machine_demand_parts=int(math.floor(self.running_s / st.machine_cycle_s + 1e-9)) + 1,
             machine_starved_fraction=(self.starved_s / self.running_s if self.running_s > 0
                                       else 0.0),
             feeder_duty_cycle=self.vibrating_s / duration if duration > 0 else 0.0,
-            feeder_switches=len(switches),
+            feeder_switches=count,
             mean_queue_parts=self.queue_area / duration if duration > 0 else 0.0,
             min_queue_parts=self.min_queue,
             max_queue_parts=self.max_queue,
@@ -586,12 +621,40 @@ class Station:
             capacity_parts=self.capacity,
             switches=switches,
             control_state=control.state if control is not None else "external",
-            series=series)
+            force_limited=self.table.force_limited,
+            series=self._series())
+
+
+def series_samples(config: StationConfig, duration_s: float) -> int:
+    """Samples of a run's time series: at 0, ``sample_period_s``, ... up to ``duration_s``."""
+    return int(math.floor(duration_s / config.station.sample_period_s + 1e-9)) + 1
+
+
+def check_series_size(config: StationConfig, duration_s: float) -> None:
+    """Refuse, before any simulation, a time series longer than :data:`MAX_SERIES_SAMPLES`.
+
+    Raises
+    ------
+    FeederConfigError
+        One line: the samples and memory the run would need, the limit, and what to do.
+    """
+    n = series_samples(config, duration_s)
+    if n > MAX_SERIES_SAMPLES:
+        per_sample = SAMPLE_BYTES + len(config.control.sensor_slots())
+        period = config.station.sample_period_s
+        raise FeederConfigError(
+            f"--duration={duration_s:.10g}: the time series (--csv, --plot) would hold {n} "
+            f"samples (one per station.sample_period_s = {period:g} s, "
+            f"{n * per_sample / 1e9:.2g} GB), more than {MAX_SERIES_SAMPLES}; shorten the "
+            f"run, raise station.sample_period_s (--set station.sample_period_s="
+            f"{period * n / MAX_SERIES_SAMPLES:.2g}) or leave out --csv and --plot (the "
+            "KPIs need no series)")
 
 
 def simulate_station(config: StationConfig, duration_s: float, seed: int = 0,
                      progress: Optional[Callable[[float, float], None]] = None,
-                     model: Optional[FeederModel] = None) -> StationResult:
+                     model: Optional[FeederModel] = None,
+                     record_series: bool = True) -> StationResult:
     """Run a feeding station for ``duration_s`` of station time.
 
     Parameters
@@ -606,6 +669,9 @@ def simulate_station(config: StationConfig, duration_s: float, seed: int = 0,
         ``progress(done_s, total_s)``, called about every 1 % of the run.
     model : FeederModel, optional
         The model of ``config.feeder``, if already built.
+    record_series : bool
+        Record the time series and the switches (default); False: the KPIs only, in
+        constant memory (the series is None).
 
     Returns
     -------
@@ -614,16 +680,18 @@ def simulate_station(config: StationConfig, duration_s: float, seed: int = 0,
     Raises
     ------
     FeederConfigError
-        For a bad duration.
+        For a bad duration, or a series longer than :data:`MAX_SERIES_SAMPLES` (checked
+        before any simulation).
     ConveyingError
         If the parts do not climb the track at the held drive.
     """
-    from feeder_model.core.errors import FeederConfigError
     if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s)
             and duration_s > 0):
         raise FeederConfigError(f"--duration={duration_s!r}: must be a positive number of "
                                 "seconds")
-    station = Station(config, seed, model)
+    if record_series:
+        check_series_size(config, duration_s)
+    station = Station(config, seed, model, record_series=record_series)
     chunks = 100 if progress is not None else 1
     for k in range(1, chunks + 1):
         station.advance_to(duration_s * k / chunks)

@@ -94,10 +94,14 @@ class TrackControl:
         The time the controller starts (s); the feeder starts switched on.
     covered : dict, optional
         The sensors' states at the start (name -> covered); default every sensor free.
+    keep_switches : bool
+        Keep every :class:`Switch` in :attr:`switches` (default); False keeps only the
+        counts (:attr:`switch_count`, :attr:`timeout_count`): constant memory however long
+        the run (about 230 switches an hour in the shipped example).
     """
 
     def __init__(self, settings: TrackControlSettings, start_s: float = 0.0,
-                 covered: Optional[dict] = None):
+                 covered: Optional[dict] = None, keep_switches: bool = True):
         self.settings = settings
         self.sensor_names = SENSORS[settings.mode]
         self.covered = {name: False for name in self.sensor_names}
@@ -111,6 +115,10 @@ class TrackControl:
         self.on_since_s = start_s
         self.off_since_s = start_s
         self.switches: list = []
+        self.keep_switches = bool(keep_switches)
+        #: Changes of the feeder command so far, and the sensor time-outs among them.
+        self.switch_count = 0
+        self.timeout_count = 0
 
     # ------------------------------------------------------------------ inputs
     def sensor(self, name: str, covered: bool, now_s: float) -> None:
@@ -189,7 +197,11 @@ class TrackControl:
             self.on_since_s = time_s
         else:
             self.off_since_s = time_s
-        self.switches.append(Switch(time_s, on, reason))
+        self.switch_count += 1
+        if reason == "sensor-timeout":
+            self.timeout_count += 1
+        if self.keep_switches:
+            self.switches.append(Switch(time_s, on, reason))
 
     # ------------------------------------------------------------------ reporting
     @property
