@@ -313,4 +313,4 @@ def test_no_part_is_created_or_lost_over_random_stations(bfv_params, shared_tabl
     assert_conserved(result)
     assert list(result.to_dict()) == list(KPI_KEYS)
     assert result.max_queue_parts <= result.capacity_parts
-    assert result.parts_delivered <= result.machine_demand_parts + 1
+    assert result.parts_delivered <= result.machine_demand_parts   # floor(R / c) + 1 starts
