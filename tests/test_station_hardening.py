@@ -202,3 +202,21 @@ def test_an_unreachable_target_is_reported_force_limited(example, capsys):
     assert f"the station ran at {worst.bowl_vertical:.2f} m/s^2" in warning
     assert main(["station", "station_example", "--duration", "30"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_the_csv_is_written_block_by_block_without_losing_a_row(example, tmp_path, monkeypatch):
+    """The CSV made every value of the series a Python object at once (~30 times the series'
+    memory); it is now written in blocks. With blocks of 7 rows, a 100 s series (101 samples,
+    14 full blocks and a partial one) gives exactly 101 rows, each the sample's time and
+    queue. Catches a block boundary that drops or repeats a row."""
+    import csv
+
+    from feeder_model.station import plots
+    monkeypatch.setattr(plots, "CSV_BLOCK_ROWS", 7)
+    result = simulate_station(example, 100.0, seed=1)
+    path = plots.write_csv(result, tmp_path / "s.csv")
+    with path.open() as stream:
+        rows = list(csv.reader(stream))[1:]
+    assert len(rows) == 101 == len(result.series.time_s)
+    assert [float(r[0]) for r in rows] == [float(f"{t:.9g}") for t in result.series.time_s]
+    assert [int(r[1]) for r in rows] == result.series.queue_parts.tolist()

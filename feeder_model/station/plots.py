@@ -35,16 +35,25 @@ def csv_columns(result) -> list:
     return columns
 
 
+#: Rows converted to text at a time (the whole series as Python objects would take ~30 times
+#: the memory of its arrays).
+CSV_BLOCK_ROWS = 10000
+
+
 def write_csv(result, path) -> Path:
-    """The time series as CSV, one row a sample; raises FeederModelError if it cannot write."""
+    """The time series as CSV, one row a sample, written block by block (constant memory
+    beyond the series); raises FeederModelError if it cannot write."""
     path = Path(path)
     columns = csv_columns(result)
+    n = len(columns[0][1])
     try:
         with path.open("w", newline="", encoding="utf-8") as stream:
             writer = csv.writer(stream)
             writer.writerow([h for h, _ in columns])
-            for row in zip(*(values.tolist() for _, values in columns)):
-                writer.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in row])
+            for start in range(0, n, CSV_BLOCK_ROWS):
+                block = (values[start:start + CSV_BLOCK_ROWS].tolist() for _, values in columns)
+                writer.writerows([f"{v:.9g}" if isinstance(v, float) else v for v in row]
+                                 for row in zip(*block))
     except OSError as exc:
         raise _write_error(path, "CSV", exc) from None
     return path
