@@ -34,24 +34,62 @@ class Runner:
     workers = 1
 
     def map(self, function: Callable, chunks: Sequence, shared: dict,
-            progress: Optional[Callable] = None) -> list:
-        """Results of every chunk, in order; ``progress(done, total)`` after each."""
+            progress: Optional[Callable] = None,
+            collect: Optional[Callable] = None) -> Optional[list]:
+        """Results of every chunk, in order; ``progress(done, total)`` after each.
+
+        With ``collect``, each result is handed to ``collect(index, result)`` as it comes
+        (in any order) and not kept: the study stores it where it belongs, and ``None`` is
+        returned.
+        """
         results = []
         for i, chunk in enumerate(chunks):
-            results.append(function(chunk, **shared))
+            result = function(chunk, **shared)
+            if collect is None:
+                results.append(result)
+            else:
+                collect(i, result)
             if progress is not None:
                 progress(i + 1, len(chunks))
-        return results
+        return results if collect is None else None
+
+
+def _lost_cluster_errors() -> tuple:
+    """The exceptions of a cluster that lost a study's tasks (not the tasks' own errors)."""
+    from concurrent.futures import CancelledError
+
+    from distributed import KilledWorker
+    from distributed.comm.core import CommClosedError
+    return CancelledError, KilledWorker, CommClosedError, OSError, TimeoutError
 
 
 class DaskRunner(Runner):
-    """Runs the chunks as tasks of a dask.distributed client."""
+    """Runs the chunks as tasks of a dask.distributed client.
 
-    def __init__(self, client):
+    Parameters
+    ----------
+    client : distributed.Client
+    label : str
+        The option that chose the cluster (``--scheduler='tcp://...'``), for messages.
+    """
+
+    def __init__(self, client, label: str = "--scheduler"):
         self.client = client
+        self.label = label
         self.workers = max(1, len(client.scheduler_info().get("workers", {})))
 
-    def map(self, function, chunks, shared, progress=None) -> list:
+    def map(self, function, chunks, shared, progress=None, collect=None):
+        done = [0]
+        try:
+            return self._map(function, chunks, shared, progress, collect, done)
+        except _lost_cluster_errors() as exc:
+            text = str(exc).splitlines()[0] if str(exc) else ""
+            reason = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+            raise StudyError(f"{self.label}: the Dask cluster lost the study's tasks after "
+                             f"{done[0]} of {len(chunks)} chunks ({reason}); did its last "
+                             "worker leave? Start workers and run the study again") from None
+
+    def _map(self, function, chunks, shared, progress, collect, done) -> Optional[list]:
         from distributed import as_completed
         # hash=False: a key of its own per call. A content-hashed key is the same on the
         # next call with the same data, whose scatter can race the release of the previous
@@ -60,12 +98,20 @@ class DaskRunner(Runner):
                      for k, v in shared.items()}
         futures = [self.client.submit(function, chunk, pure=False, **scattered)
                    for chunk in chunks]
-        done = 0
-        for _ in as_completed(futures):
-            done += 1
+        index = {future.key: i for i, future in enumerate(futures)}
+        results = [None] * len(futures)
+        for future, result in as_completed(futures, with_results=True):
+            i = index[future.key]
+            if collect is None:
+                results[i] = result
+            else:
+                collect(i, result)
+            futures[i] = None          # released: the worker frees the chunk's result
+            future.release()
+            done[0] += 1
             if progress is not None:
-                progress(done, len(chunks))
-        return self.client.gather(futures)
+                progress(done[0], len(chunks))
+        return results if collect is None else None
 
 
 def _check_address(address: str) -> str:
@@ -100,7 +146,10 @@ def runner(workers: Optional[int] = None, scheduler: Optional[str] = None):
             raise StudyError(f"--scheduler={address!r}: no Dask scheduler answers within "
                              f"{CONNECT_TIMEOUT_S:g} s ({reason})") from None
         try:
-            yield DaskRunner(client)
+            if not client.scheduler_info().get("workers"):
+                raise StudyError(f"--scheduler={address!r}: the scheduler has no workers; "
+                                 f"start some (dask worker {address})")
+            yield DaskRunner(client, f"--scheduler={address!r}")
         finally:
             client.close()
         return
@@ -115,7 +164,7 @@ def runner(workers: Optional[int] = None, scheduler: Optional[str] = None):
         try:
             client = Client(cluster)
             try:
-                yield DaskRunner(client)
+                yield DaskRunner(client, f"--workers={workers}")
             finally:
                 client.close()
         finally:

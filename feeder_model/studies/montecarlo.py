@@ -2,7 +2,10 @@
 
 Each build draws its parameters from the spec's distributions (seeded), is evaluated at the
 operating point by the batched model (:mod:`feeder_model.batch`), and passes when it meets
-every criterion. The yield's 95 % interval is the Wilson score interval of the binomial
+every criterion. The builds are drawn and evaluated chunk by chunk (each task draws its own:
+:func:`~feeder_model.studies.sampling.draw_chunk`), and each chunk's parameters and outputs
+are stored as it comes back, so a study holds its builds' results (about
+:data:`BYTES_PER_BUILD` bytes a build) and one chunk's work, never the whole draw at once. The yield's 95 % interval is the Wilson score interval of the binomial
 proportion (``scipy.stats.binomtest(...).proportion_ci(method="wilson")``).
 """
 
@@ -19,14 +22,20 @@ from feeder_model.core.parameters import FeederParameters
 from feeder_model.studies.errors import StudyError
 from feeder_model.studies.evaluation import OUTPUT_UNITS, evaluate_builds
 from feeder_model.studies.execution import Runner
-from feeder_model.studies.sampling import chunks, distribution_summary, draw_samples
+from feeder_model.studies.sampling import blocks, distribution_summary, draw_chunk
 from feeder_model.studies.spec import ToleranceSpec
 
 #: Builds per task: large for the vectorized model, small with the (scalar) conveying solver
 #: so that the workers share the load. Fixed, so results never depend on the worker count.
 CHUNK = 65536
 FEED_CHUNK = 16
-MAX_SAMPLES = 10 ** 8
+#: The most builds of one study: every build's parameters and outputs are kept for the
+#: percentiles, the CSV and the histograms (:data:`BYTES_PER_BUILD` each: ~1.5 GB here).
+MAX_SAMPLES = 10 ** 7
+#: Memory a build takes in the result with 3 toleranced parameters (bytes; measured by
+#: tracemalloc in tests/test_studies_hardening.py): 3 parameters and 15 outputs of 8 bytes,
+#: the pass and failure flags.
+BYTES_PER_BUILD = 150
 DEFAULT_SEED = 0
 CI_METHOD = "wilson"
 #: Outputs whose percentiles are reported.
@@ -150,10 +159,46 @@ def failures(spec: ToleranceSpec, outputs: dict, evaluated: np.ndarray) -> dict:
 
 
 def check_samples(n) -> int:
-    """A sample count in [1, 1e8]."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_SAMPLES:
-        raise StudyError(f"--samples={n!r}: must be an integer in [1, {MAX_SAMPLES:.0e}]")
+    """A sample count in [1, :data:`MAX_SAMPLES`] (one line naming the limit and why)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise StudyError(f"--samples={n!r}: must be an integer in [1, {MAX_SAMPLES}]")
+    if n > MAX_SAMPLES:
+        raise StudyError(f"--samples={n!r}: at most {MAX_SAMPLES} builds (the study keeps "
+                         f"each build's parameters and outputs, ~{BYTES_PER_BUILD} B a build: "
+                         f"{n * BYTES_PER_BUILD / 1e9:.3g} GB for {n}); the yield's 95 % "
+                         f"interval at {MAX_SAMPLES} builds is within +-0.031 %")
     return int(n)
+
+
+def evaluate_chunk(block: tuple, *, base: FeederParameters, spec: ToleranceSpec, n: int,
+                   seed: int, feed: bool, retune: int) -> dict:
+    """One task: draw builds ``block = (start, size)`` of the n and evaluate them.
+
+    Returns
+    -------
+    dict
+        ``{"samples": {parameter: array}, "outputs": {output: array}}``.
+    """
+    start, size = block
+    samples = draw_chunk(spec, n, seed, start, size)
+    return {"samples": samples,
+            "outputs": evaluate_builds(samples, base=base, spec=spec, feed=feed, retune=retune)}
+
+
+class _Store:
+    """The builds' parameters and outputs, filled chunk by chunk as the results arrive."""
+
+    def __init__(self, n: int):
+        self.n, self.samples, self.outputs = n, {}, {}
+
+    def __call__(self, index: int, part: dict, size: int) -> None:
+        start = index * size
+        for target, values in ((self.samples, part["samples"]),
+                               (self.outputs, part["outputs"])):
+            for key, array in values.items():
+                if key not in target:
+                    target[key] = np.empty(self.n, dtype=np.asarray(array).dtype)
+                target[key][start:start + len(array)] = array
 
 
 def tolerance_study(base: FeederParameters, spec: ToleranceSpec, n: int,
@@ -187,13 +232,15 @@ def tolerance_study(base: FeederParameters, spec: ToleranceSpec, n: int,
     if spec.needs_feed_rate:
         from feeder_model.conveying.solver import track_parameters
         track_parameters(base)  # a missing track key is an error now, not in every task
-    samples = draw_samples(spec, n, seed)
     retune = spec.retune_springs if spec.criteria.mode3_window_hz is not None else 0
-    task = functools.partial(evaluate_builds, feed=spec.needs_feed_rate, retune=retune)
+    task = functools.partial(evaluate_chunk, n=n, seed=seed, feed=spec.needs_feed_rate,
+                             retune=retune)
     size = FEED_CHUNK if spec.needs_feed_rate else CHUNK
     runner = runner or Runner()
-    parts = runner.map(task, chunks(samples, size), {"base": base, "spec": spec}, progress)
-    outputs = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    store = _Store(n)
+    runner.map(task, blocks(n, size), {"base": base, "spec": spec}, progress,
+               collect=lambda index, part: store(index, part, size))
+    samples, outputs = store.samples, store.outputs
     evaluated = np.isfinite(outputs["natural_frequency_3"])
     failed = failures(spec, outputs, evaluated)
     passed = np.ones(n, dtype=bool)

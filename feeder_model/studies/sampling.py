@@ -1,7 +1,10 @@
-"""The builds of a study: every sample drawn from the seed, up front, in spec order.
+"""The builds of a study: every sample drawn from the seed, in spec order.
 
 ``u = numpy.random.default_rng(seed).random((d, n))`` then each parameter's inverse CDF:
-the samples depend on the seed and n only, never on how the work is split later.
+the samples depend on the seed and n only, never on how the work is split later. A chunk of
+builds ``[start, start + size)`` is drawn on its own (:func:`draw_chunk`), the generator
+advanced to its numbers (PCG64 ``advance``: one 64-bit draw per double), so a study of any
+size never holds more than its chunks' uniforms, with the very numbers of the whole draw.
 """
 
 from __future__ import annotations
@@ -29,13 +32,35 @@ def values_from_uniforms(distributions, u: np.ndarray) -> dict:
     return {name: dist.ppf(row) for (name, dist), row in zip(distributions, u)}
 
 
-def draw_samples(spec: ToleranceSpec, n: int, seed: int) -> dict:
-    """The n builds of a Monte Carlo study: ``{parameter: array of n}``."""
-    u = np.random.default_rng(seed).random((len(spec.parameters), n))
+def chunk_uniforms(seed: int, d: int, n: int, start: int, size: int) -> np.ndarray:
+    """Columns ``[start, start + size)`` of ``default_rng(seed).random((d, n))`` (d, size),
+    drawn without the others: row j's numbers are draws ``j n + start`` onwards."""
+    u = np.empty((d, size))
+    for j in range(d):
+        bits = np.random.PCG64(seed)        # default_rng(seed)'s generator
+        bits.advance(j * n + start)
+        u[j] = np.random.Generator(bits).random(size)
+    return u
+
+
+def draw_chunk(spec: ToleranceSpec, n: int, seed: int, start: int, size: int) -> dict:
+    """Builds ``[start, start + size)`` of the n of a Monte Carlo study: ``{parameter: array
+    of size}``, equal to the same slice of :func:`draw_samples`."""
+    u = chunk_uniforms(seed, len(spec.parameters), n, start, size)
     # random() is in [0, 1): keep 0 off the inverse CDF's -inf.
     u = np.maximum(u, np.finfo(float).tiny)
     return values_from_uniforms(physical_distributions(spec, spec.out_of_range == "truncate"),
                                 u)
+
+
+def draw_samples(spec: ToleranceSpec, n: int, seed: int) -> dict:
+    """The n builds of a Monte Carlo study: ``{parameter: array of n}``."""
+    return draw_chunk(spec, n, seed, 0, n)
+
+
+def blocks(n: int, size: int) -> list:
+    """``(start, size)`` of consecutive chunks of at most ``size`` of n builds."""
+    return [(start, min(size, n - start)) for start in range(0, n, size)]
 
 
 def chunks(samples: dict, size: int) -> list:

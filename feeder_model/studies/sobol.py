@@ -30,12 +30,25 @@ CHUNK = 65536
 FEED_CHUNK = 16
 
 
+#: The largest Saltelli base sample count. SALib's bootstrap holds N x 100 resamples of
+#: every output (``r``, ``A[r]``, ``B[r]``, ``AB[r]``: ~5 arrays of 8 N 100 bytes), so the
+#: memory grows with N: 2^16 took 0.76 GB and 10-30 s (3 parameters, no feed rate), 2^20
+#: more than 7 GB and 2 minutes. The 95 % half-widths at 2^16: 0.013 at most (BFV, 3
+#: parameters).
+MAX_BASE_SAMPLES = 2 ** 16
+
+
 def check_base_samples(n) -> int:
-    """A Saltelli base sample count: a power of 2 in [16, 2^24]."""
+    """A Saltelli base sample count: a power of 2 in [16, :data:`MAX_BASE_SAMPLES`]."""
     if (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 16
-            or n > 2 ** 24 or n & (n - 1)):
+            or n & (n - 1)):
         raise StudyError(f"--samples={n!r}: the Saltelli base sample count must be a power "
-                         "of 2 in [16, 2^24]")
+                         "of 2 in [16, 2^16]")
+    if n > MAX_BASE_SAMPLES:
+        raise StudyError(f"--samples={n!r}: at most 2^16 = {MAX_BASE_SAMPLES} (SALib's "
+                         "bootstrap holds 100 resamples of each output, "
+                         f"~{n * 100 * 8 * 5 / 1e9:.2g} GB at {n}); the indices' 95 % "
+                         "half-widths at 2^16 are about 0.01")
     return int(n)
 
 
