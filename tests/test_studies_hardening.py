@@ -3,6 +3,7 @@ bootstrap seed, spec numbers as the params files read them, distributions outsid
 physical range, the memory of large studies and a Dask cluster that loses its workers."""
 
 import json
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -145,3 +146,101 @@ def test_a_law_partly_inside_the_range_still_counts_its_outside_builds(bfv):
     share = tolerance_study(bfv.params, spec, 4000, seed=3).to_dict()["failures"][
         "outside_physical_range"]
     assert share == pytest.approx(0.5, abs=4 * 0.5 / np.sqrt(4000))
+
+
+# ----------------------------------------------------------------------- scale (item 9)
+THREE = ("parameters:\n  spring_stiffness: {normal: {sigma_rel: 0.05}}\n"
+         "  bowl_mass: {uniform: {rel: 0.03}}\n"
+         "  mount_stiffness_vertical: {lognormal: {sigma_rel: 0.15}}\n"
+         "operating_point: {frequency_hz: 50.0, magnet_force: 325.0}\n"
+         "criteria: {mode3_window_hz: [50.5, 53.0], max_floor_force_n: 120.0}\n")
+
+
+def test_each_chunk_draws_the_very_builds_of_the_whole_draw(bfv):
+    """Chunks drawn on their own (the generator advanced to their numbers) are the columns of
+    the whole draw: u = default_rng(seed).random((d, n)) then each inverse CDF, computed here
+    with scipy.stats directly. Catches a chunk drawn from a seed of its own (results that
+    change with the chunk size), rows and columns swapped in the advance (j n + start), or a
+    chunk starting one number off."""
+    import scipy.stats
+
+    from feeder_model.studies.sampling import draw_chunk
+    from feeder_model.studies.spec import parse_spec
+    spec = parse_spec({"parameters": {"spring_stiffness": {"normal": {"sigma_rel": 0.05}},
+                                      "bowl_mass": {"uniform": {"rel": 0.03}}},
+                       "operating_point": {"frequency_hz": 50.0}}, bfv.params)
+    n, seed = 1000, 11
+    u = np.random.default_rng(seed).random((2, n))
+    k0, m0 = bfv.params.spring_stiffness, bfv.params.bowl_mass
+    stiffness = scipy.stats.norm(k0, 0.05 * k0).ppf(u[0])
+    mass = scipy.stats.uniform(0.97 * m0, 0.06 * m0).ppf(u[1])
+    for start, size in ((0, n), (0, 1), (417, 250), (999, 1)):
+        chunk = draw_chunk(spec, n, seed, start, size)
+        np.testing.assert_allclose(chunk["spring_stiffness"], stiffness[start:start + size],
+                                   rtol=1e-14)
+        np.testing.assert_allclose(chunk["bowl_mass"], mass[start:start + size], rtol=1e-14)
+
+
+@pytest.mark.parametrize("samples", ["100000000", "10000001"])
+def test_a_study_too_large_for_memory_is_refused_in_one_line(tmp_path, capsys, monkeypatch,
+                                                            samples):
+    """`tolerance --samples 100000000` was allowed and drew every build up front (~29 GB, a
+    traceback). The limit is 1e7 builds, ~150 B each in the result: one line naming it and
+    the memory asked for (1e8 x 150 B = 15 GB), before any build is drawn."""
+    from feeder_model.studies import montecarlo, sampling
+    for module, name in ((sampling, "draw_chunk"), (sampling, "draw_samples"),
+                         (montecarlo, "draw_samples")):
+        monkeypatch.setattr(module, name, lambda *a, **k: pytest.fail("drew builds"),
+                            raising=False)
+    path = _write(tmp_path, THREE)
+    assert main(["tolerance", "bfv", "--spec", path, "--samples", samples]) == 2
+    err = _one_line_error(capsys)
+    assert f"--samples={samples}: at most 10000000 builds" in err
+    assert f"{int(samples) * 150 / 1e9:.3g} GB for {samples}" in err
+
+
+def test_a_study_keeps_about_150_bytes_a_build(bfv):
+    """Constant work memory: the study draws and evaluates chunk by chunk, so the peak grows
+    by what the result keeps of a build (3 parameters and 15 outputs of 8 bytes, the flags:
+    ~150 B), not by the whole draw too (the uniforms, the values, the list of every
+    chunk's outputs and their concatenation: 227 B a build measured before the fix, plus
+    the peaks of the summaries). tracemalloc's peaks at 2 and 4 chunks of 65 536 builds
+    differ by at most 170 B a build (measured: 145)."""
+    from feeder_model.studies.montecarlo import tolerance_study
+    from feeder_model.studies.spec import load_spec
+    import tempfile
+    import os
+    with tempfile.TemporaryDirectory() as folder:
+        path = os.path.join(folder, "tol.yaml")
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.write(THREE)
+        spec = load_spec(path, bfv.params)
+    tolerance_study(bfv.params, spec, 100, seed=1)     # the kernel compiled or loaded
+    peaks = []
+    for n in (2 * 65536, 4 * 65536):
+        tracemalloc.start()
+        try:
+            result = tolerance_study(bfv.params, spec, n, seed=1)
+            result.to_dict()
+            peaks.append(tracemalloc.get_traced_memory()[1])
+        finally:
+            tracemalloc.stop()
+        del result
+    per_build = (peaks[1] - peaks[0]) / (2 * 65536)
+    assert per_build <= 170.0, per_build
+
+
+def test_sensitivity_beyond_the_bootstrap_limit_is_refused(tmp_path, capsys, monkeypatch):
+    """`sensitivity --global --samples 1048576` ran past 2 minutes and 7 GB (SALib's bootstrap
+    holds N x 100 resamples of each output): refused in one line naming the limit 2^16,
+    before the Saltelli design is drawn; 2^16 itself is a valid base count."""
+    from SALib.sample import sobol as saltelli
+
+    from feeder_model.studies.sobol import check_base_samples
+    monkeypatch.setattr(saltelli, "sample", lambda *a, **k: pytest.fail("drew the design"))
+    path = _write(tmp_path, THREE)
+    assert main(["sensitivity", "bfv", "--global", "--spec", path, "--samples",
+                 "1048576"]) == 2
+    assert "--samples=1048576: at most 2^16 = 65536 (SALib's bootstrap" in \
+        _one_line_error(capsys)
+    assert check_base_samples(65536) == 65536
