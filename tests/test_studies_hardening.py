@@ -244,3 +244,62 @@ def test_sensitivity_beyond_the_bootstrap_limit_is_refused(tmp_path, capsys, mon
     assert "--samples=1048576: at most 2^16 = 65536 (SALib's bootstrap" in \
         _one_line_error(capsys)
     assert check_base_samples(65536) == 65536
+
+
+# ----------------------------------------------------------------------- lost cluster (item 10)
+import threading  # noqa: E402
+
+_STARTED = threading.Event()
+_RELEASE = threading.Event()
+
+
+def _blocking_chunk(block, **kwargs):
+    """A study's task that waits (on an event, bounded) until the test has closed its worker."""
+    _STARTED.set()
+    _RELEASE.wait(30.0)
+    return {}
+
+
+def test_a_cluster_that_loses_its_last_worker_gives_one_line(tmp_path, capsys, monkeypatch):
+    """`--scheduler` on a cluster whose last worker leaves mid-study: the scattered feeder and
+    spec go with it, Dask cancels the tasks and the CLI printed a 28-line traceback
+    (FutureCancelledError). An in-process LocalCluster of one worker, closed while the
+    study's only task runs: one line naming the option, the chunks done (0 of 1) and the
+    reason, exit 2, within seconds (every wait bounded by an event)."""
+    import logging
+    import time
+
+    from distributed import LocalCluster
+
+    from feeder_model.studies import montecarlo
+    monkeypatch.setattr(montecarlo, "evaluate_chunk", _blocking_chunk, raising=False)
+    monkeypatch.setattr(montecarlo, "evaluate_builds", _blocking_chunk)
+    _STARTED.clear()
+    _RELEASE.clear()
+    path = _write(tmp_path, THREE)
+    cluster = LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                           dashboard_address=None, silence_logs=logging.CRITICAL)
+    try:
+        address = cluster.scheduler_address
+        worker = next(iter(cluster.workers.values()))
+
+        def close_the_worker():
+            if _STARTED.wait(30.0):
+                cluster.sync(worker.close)
+
+        closer = threading.Thread(target=close_the_worker, daemon=True)
+        closer.start()
+        start = time.monotonic()
+        status = main(["tolerance", "bfv", "--spec", path, "--samples", "200",
+                       "--scheduler", address])
+        elapsed = time.monotonic() - start
+        _RELEASE.set()
+        closer.join(30.0)
+        assert _STARTED.is_set() and status == 2
+        err = _one_line_error(capsys)
+        assert err.startswith(f"feeder-model: error: --scheduler={address!r}: the Dask "
+                              "cluster lost the study's tasks after 0 of 1 chunks")
+        assert "CancelledError" in err and elapsed < 30.0
+    finally:
+        _RELEASE.set()
+        cluster.close()

@@ -101,6 +101,12 @@ class DaskRunner(Runner):
         index = {future.key: i for i, future in enumerate(futures)}
         results = [None] * len(futures)
         for future, result in as_completed(futures, with_results=True):
+            if future.status != "finished":
+                # A cancelled future comes with its exception as the result; an erred one
+                # raises the task's own (a FeederModelError: one line as in one process).
+                if isinstance(result, BaseException):
+                    raise result
+                future.result()
             i = index[future.key]
             if collect is None:
                 results[i] = result
