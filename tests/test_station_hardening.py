@@ -220,3 +220,15 @@ def test_the_csv_is_written_block_by_block_without_losing_a_row(example, tmp_pat
     assert len(rows) == 101 == len(result.series.time_s)
     assert [float(r[0]) for r in rows] == [float(f"{t:.9g}") for t in result.series.time_s]
     assert [int(r[1]) for r in rows] == result.series.queue_parts.tolist()
+
+
+def test_the_sim_nodes_station_records_no_series(example):
+    """feeder_sim_node's station (StationFeeder) runs for days and recorded a sample every
+    sample_period_s for ever (a leak of ~13 MB a day): it keeps the KPIs only. An hour of
+    feeder time driven at full drive: parts delivered, no series, no switch list."""
+    from feeder_model.control.station_feeder import StationFeeder
+    feeder = StationFeeder(example, FeederModel(example.feeder), seed=1)
+    feeder.station.drive_at(1.0)
+    feeder.station.advance_to(3600.0)
+    result = feeder.station.result()
+    assert result.parts_delivered > 100 and result.series is None

@@ -50,7 +50,8 @@ class StationFeeder:
         self.part_mass = st.part_mass
         #: The feeder at the bowl's initial parts (``initial_parts x part_mass``).
         self.model = model.with_parameters(parts_mass=st.initial_parts * st.part_mass)
-        self.station = Station(config, seed, self.model, control=None)
+        # A node runs for days: the KPIs only, no time series (constant memory).
+        self.station = Station(config, seed, self.model, control=None, record_series=False)
         self.station.drive_at(0.0)
         table = self.station.table
         self._counts = table.counts
