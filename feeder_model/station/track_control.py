@@ -96,7 +96,7 @@ class TrackControl:
         The sensors' states at the start (name -> covered); default every sensor free.
     keep_switches : bool
         Keep every :class:`Switch` in :attr:`switches` (default); False keeps only the
-        counts (:attr:`switch_count`, :attr:`timeout_count`): constant memory however long
+        counts (``switch_count``, ``timeout_count``): constant memory however long
         the run (about 230 switches an hour in the shipped example).
     """
 

@@ -68,7 +68,8 @@ class DaskRunner(Runner):
 
     Parameters
     ----------
-    client : distributed.Client
+    client : object
+        A ``distributed.Client``.
     label : str
         The option that chose the cluster (``--scheduler='tcp://...'``), for messages.
     """

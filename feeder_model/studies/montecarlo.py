@@ -5,8 +5,9 @@ operating point by the batched model (:mod:`feeder_model.batch`), and passes whe
 every criterion. The builds are drawn and evaluated chunk by chunk (each task draws its own:
 :func:`~feeder_model.studies.sampling.draw_chunk`), and each chunk's parameters and outputs
 are stored as it comes back, so a study holds its builds' results (about
-:data:`BYTES_PER_BUILD` bytes a build) and one chunk's work, never the whole draw at once. The yield's 95 % interval is the Wilson score interval of the binomial
-proportion (``scipy.stats.binomtest(...).proportion_ci(method="wilson")``).
+:data:`BYTES_PER_BUILD` bytes a build) and one chunk's work, never the whole draw at once.
+The yield's 95 % interval is the Wilson score interval of the binomial proportion
+(``scipy.stats.binomtest(...).proportion_ci(method="wilson")``).
 """
 
 from __future__ import annotations
