@@ -50,7 +50,8 @@ def test_a_series_too_long_for_memory_is_refused_before_simulating(capsys, no_si
     err = one_line(capsys)
     assert "--duration=36000000: the time series (--csv, --plot) would hold 36000001 " \
            "samples" in err
-    assert f"more than {simulation.MAX_SERIES_SAMPLES}" in err and "station.sample_period_s=18" in err
+    assert f"more than {simulation.MAX_SERIES_SAMPLES}" in err
+    assert "station.sample_period_s=18" in err
 
 
 def test_the_series_limit_is_exact(example):

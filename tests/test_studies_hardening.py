@@ -3,6 +3,7 @@ bootstrap seed, spec numbers as the params files read them, distributions outsid
 physical range, the memory of large studies and a Dask cluster that loses its workers."""
 
 import json
+import threading
 import tracemalloc
 
 import numpy as np
@@ -206,10 +207,11 @@ def test_a_study_keeps_about_150_bytes_a_build(bfv):
     chunk's outputs and their concatenation: 227 B a build measured before the fix, plus
     the peaks of the summaries). tracemalloc's peaks at 2 and 4 chunks of 65 536 builds
     differ by at most 170 B a build (measured: 145)."""
+    import os
+    import tempfile
+
     from feeder_model.studies.montecarlo import tolerance_study
     from feeder_model.studies.spec import load_spec
-    import tempfile
-    import os
     with tempfile.TemporaryDirectory() as folder:
         path = os.path.join(folder, "tol.yaml")
         with open(path, "w", encoding="utf-8") as handle:
@@ -247,8 +249,6 @@ def test_sensitivity_beyond_the_bootstrap_limit_is_refused(tmp_path, capsys, mon
 
 
 # ----------------------------------------------------------------------- lost cluster (item 10)
-import threading  # noqa: E402
-
 _STARTED = threading.Event()
 _RELEASE = threading.Event()
 
