@@ -200,23 +200,16 @@ def test_a_study_too_large_for_memory_is_refused_in_one_line(tmp_path, capsys, m
     assert f"{int(samples) * 150 / 1e9:.3g} GB for {samples}" in err
 
 
-def test_a_study_keeps_about_150_bytes_a_build(bfv):
+def test_a_study_keeps_about_150_bytes_a_build(bfv, tmp_path):
     """Constant work memory: the study draws and evaluates chunk by chunk, so the peak grows
     by what the result keeps of a build (3 parameters and 15 outputs of 8 bytes, the flags:
     ~150 B), not by the whole draw too (the uniforms, the values, the list of every
     chunk's outputs and their concatenation: 227 B a build measured before the fix, plus
     the peaks of the summaries). tracemalloc's peaks at 2 and 4 chunks of 65 536 builds
     differ by at most 170 B a build (measured: 145)."""
-    import os
-    import tempfile
-
     from feeder_model.studies.montecarlo import tolerance_study
     from feeder_model.studies.spec import load_spec
-    with tempfile.TemporaryDirectory() as folder:
-        path = os.path.join(folder, "tol.yaml")
-        with open(path, "w", encoding="utf-8") as handle:
-            handle.write(THREE)
-        spec = load_spec(path, bfv.params)
+    spec = load_spec(_write(tmp_path, THREE), bfv.params)
     tolerance_study(bfv.params, spec, 100, seed=1)     # the kernel compiled or loaded
     peaks = []
     for n in (2 * 65536, 4 * 65536):
