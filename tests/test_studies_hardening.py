@@ -296,3 +296,23 @@ def test_a_cluster_that_loses_its_last_worker_gives_one_line(tmp_path, capsys, m
     finally:
         _RELEASE.set()
         cluster.close()
+
+
+def test_a_scheduler_without_workers_gives_one_line(tmp_path, capsys):
+    """A scheduler that answers but has no worker: scattering the feeder to every worker
+    ended in a traceback ("TimeoutError: No valid workers found"). One line naming the
+    address and what to start, exit 2."""
+    import logging
+
+    from distributed import LocalCluster
+    path = _write(tmp_path, THREE)
+    cluster = LocalCluster(n_workers=0, processes=False, dashboard_address=None,
+                           silence_logs=logging.CRITICAL)
+    try:
+        address = cluster.scheduler_address
+        assert main(["tolerance", "bfv", "--spec", path, "--samples", "100", "--scheduler",
+                     address]) == 2
+        assert f"--scheduler={address!r}: the scheduler has no workers; start some" in \
+            _one_line_error(capsys)
+    finally:
+        cluster.close()
