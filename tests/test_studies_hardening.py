@@ -79,16 +79,17 @@ def test_global_sensitivity_with_seed_0_is_reproducible(bfv):
 
 # ----------------------------------------------------------------------- spec numbers (item 23)
 def test_spec_numbers_without_a_dot_read_as_the_params_files_read_them(tmp_path, capsys, bfv):
-    """PyYAML (YAML 1.1) reads `1e4` and `35e4` as strings, so the spec refused them as "not
-    a number" while a params file takes `spring_stiffness: 35e4`. A uniform law written
-    `{low: 33e4, high: 37e4}` is the same study as `{low: 330000.0, high: 370000.0}`: the
+    """PyYAML (YAML 1.1) reads `1e4`, `35e4` and `3.0e5` (no sign in the exponent) as
+    strings, so the spec refused them as "not a number" while a params file takes
+    `spring_stiffness: 35e4`. A uniform law written `{low: 33e4, high: 3.7e5}` is the same
+    study as `{low: 330000.0, high: 370000.0}`: the
     same builds, the same yield to the last digit (the spec read as the params files are,
     rcl's rules, one source of truth)."""
     spec = ("parameters:\n  spring_stiffness: {{uniform: {{low: {lo}, high: {hi}}}}}\n"
             "operating_point: {{frequency_hz: 5e1, magnet_force: 325}}\n"
             "criteria: {{mode3_window_hz: [50.5, 53.0], max_floor_force_n: 1.2e2}}\n")
     yields = []
-    for lo, hi, name in (("33e4", "37e4", "a.yaml"), ("330000.0", "370000.0", "b.yaml")):
+    for lo, hi, name in (("33e4", "3.7e5", "a.yaml"), ("330000.0", "370000.0", "b.yaml")):
         path = _write(tmp_path, spec.format(lo=lo, hi=hi), name)
         assert main(["tolerance", "bfv", "--spec", path, "--samples", "2000", "--json"]) == 0
         data = json.loads(capsys.readouterr().out)
