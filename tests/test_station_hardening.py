@@ -44,14 +44,29 @@ def test_a_series_too_long_for_memory_is_refused_before_simulating(capsys, no_si
     """`station station_example --duration 36000000 --csv F` kept every sample as Python
     objects (5.5 GB, then a MemoryError traceback). One sample per second for 3.6e7 s is
     36 000 001 samples, over the 2e6 limit: one line naming the duration, the samples, the
-    limit and the period that would fit (3.6e7 / 2e6 = 18 s), before any simulation."""
+    limit and a period that fits, before any simulation: 18 s would still give
+    floor(3.6e7 / 18) + 1 = 2 000 001 samples, so 19 s (two digits, rounded up)."""
     assert main(["station", "station_example", "--duration", "36000000", "--csv",
                  "/tmp/station_series.csv"]) == 2
     err = one_line(capsys)
     assert "--duration=36000000: the time series (--csv, --plot) would hold 36000001 " \
            "samples" in err
     assert f"more than {simulation.MAX_SERIES_SAMPLES}" in err
-    assert "station.sample_period_s=18" in err
+    assert "station.sample_period_s=19)" in err
+
+
+@pytest.mark.parametrize("duration", [36e6, 2_000_000.0, 3.3e6, 1e9, 7_777_777.7])
+def test_the_suggested_period_fits(example, duration):
+    """The period the refusal suggests must be accepted for that duration (18 s for 3.6e7 s
+    did not: one sample too many), and be short: within 10 % of the shortest that fits,
+    duration / (2e6 - 1), rounded up to two digits."""
+    import re
+    with pytest.raises(Exception) as refusal:
+        simulation.check_series_size(example, duration)
+    period = float(re.search(r"sample_period_s=([0-9.e+]+)\)", str(refusal.value)).group(1))
+    simulation.check_series_size(with_station(example, sample_period_s=period), duration)
+    shortest = duration / (simulation.MAX_SERIES_SAMPLES - 1)
+    assert shortest <= period <= shortest * 1.1
 
 
 def test_the_series_limit_is_exact(example):

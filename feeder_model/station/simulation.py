@@ -630,6 +630,12 @@ def series_samples(config: StationConfig, duration_s: float) -> int:
     return int(math.floor(duration_s / config.station.sample_period_s + 1e-9)) + 1
 
 
+def _round_up(value: float, digits: int = 2) -> float:
+    """``value`` rounded up to ``digits`` significant digits."""
+    scale = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return float(f"{math.ceil(value / scale - 1e-9) * scale:.{digits}g}")
+
+
 def check_series_size(config: StationConfig, duration_s: float) -> None:
     """Refuse, before any simulation, a time series longer than :data:`MAX_SERIES_SAMPLES`.
 
@@ -647,8 +653,8 @@ def check_series_size(config: StationConfig, duration_s: float) -> None:
             f"samples (one per station.sample_period_s = {period:g} s, "
             f"{n * per_sample / 1e9:.2g} GB), more than {MAX_SERIES_SAMPLES}; shorten the "
             f"run, raise station.sample_period_s (--set station.sample_period_s="
-            f"{period * n / MAX_SERIES_SAMPLES:.2g}) or leave out --csv and --plot (the "
-            "KPIs need no series)")
+            f"{_round_up(duration_s / (MAX_SERIES_SAMPLES - 1)):g}) or leave out --csv and "
+            "--plot (the KPIs need no series)")
 
 
 def simulate_station(config: StationConfig, duration_s: float, seed: int = 0,
