@@ -110,3 +110,41 @@ class Reference:
             if self.waveform == "half_wave" and not on:
                 on = True
         return np.concatenate(ts), np.concatenate(ys, axis=1), first
+
+
+def period_energies(ref, t0, mechanical_state, options=None):
+    """``(electrical, copper, damping)`` of one coil over one supply period from the firing
+    instant ``t0`` (J): ``int V i dt``, ``int R i^2 dt`` and the mechanics' ``int v^T C v dt``
+    (all magnets' force: divide by n_e for one coil's share), integrated as extra states of
+    the ODE with the coil from ``lam = 0`` at ``t0`` to the zero of its current (an event),
+    then off (half-wave), or over the whole period (full-wave, ``lam`` from the state).
+
+    ``mechanical_state`` = (q, q') at ``t0`` (6 values), or 7 with ``lam`` for full-wave.
+    """
+    opts = options or dict(method="DOP853", rtol=1e-11, atol=1e-16)
+    period = 1.0 / ref.f
+
+    def rhs(t, y, on):
+        base = ref.rhs(t, y[:7], on)
+        q, v, lam = y[:3], y[3:6], y[6]
+        current = lam * (ref.ell + ref.gap(q)) / ref.k if on else 0.0
+        volt = ref.U * math.cos(ref.omega * t)
+        return np.concatenate((base, [volt * current, ref.R * current * current,
+                                      v @ ref.C @ v]))
+
+    y0 = np.concatenate((np.asarray(mechanical_state, float)[:6],
+                         [mechanical_state[6] if len(mechanical_state) > 6 else 0.0],
+                         [0.0, 0.0, 0.0]))
+    extinct = lambda t, y, on: y[6]  # noqa: E731
+    extinct.terminal = True
+    extinct.direction = -1
+    events = [extinct] if ref.waveform == "half_wave" else None
+    sol = solve_ivp(rhs, (t0, t0 + period), y0, args=(True,), events=events, **opts)
+    y = sol.y[:, -1]
+    if sol.status == 1:   # extinct: the mechanics alone to the period's end
+        y = sol.y_events[0][0].copy()
+        y[6] = 0.0
+        sol = solve_ivp(rhs, (float(sol.t_events[0][0]), t0 + period), y, args=(False,),
+                        **opts)
+        y = sol.y[:, -1]
+    return float(y[7]), float(y[8]), float(y[9])

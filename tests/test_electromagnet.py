@@ -297,3 +297,97 @@ def test_a_safe_steady_state_can_strike_at_start_up(bfv):
     assert checked.hammering
     _, _, first = Reference(bfv, 50.0, 560.0).run(0.5, stop_at_contact=True)
     assert checked.first_contact_s == pytest.approx(first, rel=0.01)
+
+
+# ----------------------------------------------------------------- issue 25 items 15, 16, 28
+@pytest.mark.parametrize("angle", [0.0, 90.0, 150.0, 175.0, 179.0])
+def test_the_power_balances_at_every_firing_angle(bfv, angle):
+    """Over one steady period the magnetic energy returns to its start, so the electrical
+    power is the copper loss plus the work of the magnets' force, which the damping takes
+    (>= 0): P_el = P_cu + P_mech. Electrical power and copper loss within 2e-5 of an
+    independent solve_ivp of the coil ODE with both integrals as extra states (coil from
+    lam = 0 at the firing to the zero of its current), the difference within 1e-3 of the
+    reference's damped power where it is resolvable (the mechanics' share is 1e-13 of P_cu at
+    175 deg) and never below the copper loss. Bug caught (issue 25 item 15): the sample means
+    of V i and i^2, which a conduction a few samples long (179 deg: 2 deg) gets wrong: 150 deg
+    gave 1.7207e-2 W against a copper loss of 1.7226e-2 W, 179 deg a negative power."""
+    from electromagnet_reference import period_energies
+    solution = periodic_supply_solution(bfv, 50.0, MAINS, firing_angle_deg=angle)
+    ref = Reference(bfv, 50.0, MAINS, firing_angle_deg=angle)
+    state = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0]))
+    electrical, copper, damping = period_energies(ref, float(solution.time_s[0]), state)
+    n_e, f = bfv.params.magnet_count, 50.0
+    result = bfv.supply_steady_state(50.0, MAINS, firing_angle_deg=angle)
+    assert result.electrical_power_w == pytest.approx(n_e * electrical * f, rel=2e-5)
+    assert result.copper_loss_w == pytest.approx(n_e * copper * f, rel=2e-5)
+    assert result.copper_loss_w == pytest.approx(
+        n_e * bfv.params.coil_resistance * result.current_rms_a ** 2, rel=1e-12)
+    mechanical = result.electrical_power_w - result.copper_loss_w
+    assert mechanical >= -1e-9 * result.copper_loss_w
+    if angle <= 150.0:
+        assert mechanical == pytest.approx(damping * f, rel=1e-3)
+    else:
+        assert abs(mechanical - damping * f) < 1e-6 * result.copper_loss_w
+
+
+def _long_time_constant_closed_form(model, voltage, frequency):
+    """A diode and a coil with L/R >> the period: R i is negligible, so from each rising zero
+    crossing lam = (U/w)(1 - cos wt) >= 0, back to zero a period later (the current touches
+    zero once a period: a 100 % ripple on its mean U/(w L), not a DC), whatever the gap; then
+    F = lam^2/(2k) = (U/w)^2/(2k)(3/2 - 2 cos wt + 1/2 cos 2wt)."""
+    p = model.params
+    k = MU0 * p.coil_turns ** 2 * p.pole_area
+    scale = (voltage / (2 * math.pi * frequency)) ** 2 / (2 * k)
+    return 1.5 * scale, 2.0 * scale, 0.5 * scale
+
+
+@pytest.mark.parametrize("resistance", [0.01, 0.003, 0.001, 3e-4])
+def test_a_diode_holds_at_any_time_constant(bfv, resistance):
+    """The BFV's coil at 100 V, 50 Hz with R from 0.01 to 3e-4 ohm (L/R from 185 to 6200 s):
+    the force's mean, fundamental and 2nd harmonic within 1e-4 of the closed form of
+    _long_time_constant_closed_form, the current never negative, conducting all but the end
+    of the period. Bug caught (issue 25 item 16): an extinction that falls in the period's last
+    step taken for a continuous conduction, solved by the linear period map as if there were
+    no diode: at 0.001 ohm F1 went from 33.5 N to 0 with the force at 2 f."""
+    model = bfv.with_parameters(coil_resistance=resistance)
+    solution = periodic_supply_solution(model, 50.0, 100.0)
+    mean, first, second = _long_time_constant_closed_form(model, 100.0, 50.0)
+    h = np.abs(solution.force_harmonics)
+    np.testing.assert_allclose(h[:3], [mean, first, second], rtol=1e-4)
+    assert solution.current_a.min() >= 0.0
+    assert np.count_nonzero(solution.current_a > 0.0) >= 0.99 * solution.current_a.size
+    result = model.supply_steady_state(50.0, 100.0)
+    assert result.equivalent_magnet_force_n == pytest.approx(first, rel=1e-4)
+    assert result.electrical_power_w >= result.copper_loss_w
+
+
+def test_a_long_time_constant_against_the_reference_from_rest(bfv):
+    """R = 0.001 ohm: solve_ivp from rest with the diode as an event (steps of T/4096, which
+    cannot step over the 15 us the flux spends below zero before the next firing) gives the
+    same force harmonics in its second period (the coil's state resets at each extinction:
+    no memory of L/R), within 1e-4, and a flux never negative. Bug caught: the continuous-
+    conduction map of item 16 (the force at 2 f), a diode only in the reference."""
+    model = bfv.with_parameters(coil_resistance=0.001)
+    solution = periodic_supply_solution(model, 50.0, 100.0)
+    ref = Reference(model, 50.0, 100.0)
+    ref.options = dict(method="DOP853", rtol=1e-10, atol=1e-13, max_step=1.0 / (50.0 * 4096))
+    t, y, _ = ref.run(0.04, t_eval_step=1.0 / (50.0 * 1024))
+    assert y[6].min() >= 0.0
+    last = t >= 0.02 - 1e-12
+    theirs = _harmonics(t[last], y[6, last] ** 2 / (2 * ref.k), 50.0)
+    np.testing.assert_allclose(np.abs(solution.force_harmonics[:3]), theirs, rtol=1e-4)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: m.supply_steady_state(50.0, np.array([325.0])),
+     r"^supply_voltage=array\(\[325\.\]\): must be one number \(V\), not an array of shape "
+     r"\(1,\)$"),
+    (lambda m: m.supply_steady_state(50.0, firing_angle_deg=np.array([30.0, 60.0])),
+     r"^firing_angle_deg=array\(\[30\., 60\.\]\): must be one number \(deg\)"),
+])
+def test_an_array_for_a_number_is_one_clear_error(bfv, call, message):
+    """Bug caught (issue 25 item 28): a one-element array passed the number check and raised
+    numpy's raw TypeError ('only 0-dimensional arrays can be converted') from float()."""
+    with pytest.raises(DriveCommandError, match=message):
+        call(bfv)
+    assert bfv.supply_steady_state(50.0, np.float64(MAINS)).supply_voltage_v == MAINS

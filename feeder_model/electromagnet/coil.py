@@ -120,9 +120,18 @@ def eq19_force(params: FeederParameters, voltage_v: float,
 
 
 def _number(name: str, value, unit: str) -> float:
+    """``value`` as a finite float, or one :class:`DriveCommandError` naming ``name``.
+
+    An array of any shape but 0-d is refused as not one number (issue 25 item 28: a
+    one-element array reached ``float()`` and raised numpy's raw TypeError).
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(
             value, "__float__"):
         raise DriveCommandError(f"{name}={value!r}: must be a number ({unit})")
+    shape = getattr(value, "shape", ())
+    if shape != ():
+        raise DriveCommandError(f"{name}={value!r}: must be one number ({unit}), not an array "
+                                f"of shape {tuple(shape)}")
     number = float(value)
     if not math.isfinite(number):
         raise DriveCommandError(f"{name}={number!r}: must be finite ({unit})")

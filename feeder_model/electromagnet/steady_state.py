@@ -7,9 +7,10 @@ firing instant. Given the gap ``u(t)`` at the samples:
 1. the voltage equation ``d lambda/dt = V - R (a/mu_r + u) lambda / k`` is linear in the flux
    linkage for a known gap: it is stepped exactly for a voltage linear over a step and the
    step's mean reluctance (an exponential integrator, stable for any ``L/R``); the rectifier
-   clamps ``lambda >= 0`` and keeps the coil off from its extinction to the next firing; a
-   period with no extinction (continuous conduction) or the full-wave supply gets the
-   periodic initial flux from the linear period map, ``lambda_0 = B / (1 - P)``;
+   starts the coil at ``lambda = 0`` at the firing, clamps ``lambda >= 0`` and keeps the coil
+   off from its extinction to the next firing (which comes within the period at any ``L/R``:
+   see :func:`flux_over_period`); the full-wave supply gets the periodic initial flux from
+   the linear period map, ``lambda_0 = B / (1 - P)``;
 2. the force ``F = lambda^2 / (2 k)`` of one magnet goes through an FFT and the receptance of
    each harmonic (eq. 6, every mode) gives the exact periodic response of the mechanics
    ``M q'' + C q' + K q = Q F``; the closure of the gap is ``Q . q / n_e``;
@@ -18,6 +19,10 @@ firing instant. Given the gap ``u(t)`` at the samples:
 The map ``u -> u`` is iterated to its fixed point with Anderson acceleration (a few iterations:
 the gap changes the force only through the reluctance). The mechanical part is exact for the
 sampled force (no time-step error), the electrical part second-order in the step.
+
+The powers (``int V i dt``, ``int R i^2 dt`` over the period) are integrated exactly per step
+as the flux linkage is, to the extinction inside its step (:func:`period_energies`), so that
+the electrical power is the copper loss plus the magnets' work at any firing angle.
 
 After contact (the gap reaching ``gap_stop``) there is no periodic free motion: the model has
 no impact law. The reluctance then uses the gap clamped at the stop, the result says
@@ -69,6 +74,9 @@ class PeriodicSupplySolution:
         Complex amplitudes ``F_k`` of the force, ``F(t) = Re sum_k F_k exp(i k w t)`` (N).
     iterations : int
     converged : bool
+    electrical_energy_j, copper_energy_j : float
+        ``int V i dt`` and ``int R i^2 dt`` of one coil over the period (J), integrated exactly
+        per step (:func:`period_energies`).
     """
 
     time_s: np.ndarray
@@ -83,6 +91,8 @@ class PeriodicSupplySolution:
     force_harmonics: np.ndarray
     iterations: int
     converged: bool
+    electrical_energy_j: float
+    copper_energy_j: float
 
 
 @dataclass(frozen=True)
@@ -185,6 +195,31 @@ def _phi_weights(z: np.ndarray):
     return np.exp(-z), p1, p2
 
 
+def step_coefficients(coil: Coil, voltage: np.ndarray, gap: np.ndarray):
+    """``(beta, v_start, v_end)`` of each step m (sample m to m + 1, cyclic), arrays of n.
+
+    ``beta = R (a/mu_r + u) / k`` (1/s) at the mean reluctance of the step's two ends (gap
+    clamped at the stop), the voltage (V) at its two ends: within the step the voltage is
+    linear and ``d lambda/dt = V - beta lambda``.
+    """
+    reluctance = coil.iron_length_m + np.maximum(gap, coil.gap_stop_m)
+    beta = coil.resistance_ohm * reluctance / coil.k                    # 1/s
+    return 0.5 * (beta + np.roll(beta, -1)), voltage, np.roll(voltage, -1)
+
+
+def flux_within_steps(beta: np.ndarray, v_start: np.ndarray, v_end: np.ndarray,
+                      step_s: float, flux_start: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+    """The exact flux linkage (Wb) at fractions ``fraction`` (shape (n, g)) of each step.
+
+    ``lambda(s h) = e^{-beta s h} lambda_m + s h (V_m (p1 - p2) + V(s) p2)`` with the weights
+    of :func:`_phi_weights` at ``beta s h``: the step of :func:`flux_over_period` cut at s.
+    """
+    decay, p1, p2 = _phi_weights(beta[:, None] * step_s * fraction)
+    v_s = v_start[:, None] + fraction * (v_end - v_start)[:, None]
+    return (decay * flux_start[:, None]
+            + step_s * fraction * (v_start[:, None] * (p1 - p2) + v_s * p2))
+
+
 def flux_over_period(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: float,
                      rectified: bool) -> np.ndarray:
     """Periodic flux linkage of one coil at the samples for a known periodic gap (Wb).
@@ -192,13 +227,19 @@ def flux_over_period(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: f
     ``voltage`` and ``gap`` are the n samples of one period, the first at the firing instant
     (V, m). The steps use the mean reluctance of their two ends (gap clamped at the stop) and a
     voltage linear in between.
+
+    Rectified (half-wave), the coil starts at ``lambda = 0`` at the firing instant and conducts
+    until ``lambda`` returns to zero, then stays off to the next firing, at any ``L/R``: a
+    switch that passes only a positive current cannot conduct through a whole period against
+    a voltage of zero mean (over a period of conduction ``R mean(i) = mean(V) = 0`` with
+    ``i > 0``), so the extinction comes within the period, in its last step for a very long
+    ``L/R``. (Issue 25 item 16: with the extinction in the last step the periodic map of a
+    continuous conduction was taken, whose flux swings negative: a coil without its diode.)
+    The full-wave supply gets the periodic initial flux from the linear period map.
     """
-    reluctance = coil.iron_length_m + np.maximum(gap, coil.gap_stop_m)
-    beta = coil.resistance_ohm * reluctance / coil.k                    # 1/s
-    beta_step = 0.5 * (beta + np.roll(beta, -1))
+    beta_step, v0, v1 = step_coefficients(coil, voltage, gap)
     decay, p1, p2 = _phi_weights(beta_step * step_s)
-    v1 = np.roll(voltage, -1)
-    drive = step_s * (voltage * (p1 - p2) + v1 * p2)
+    drive = step_s * (v0 * (p1 - p2) + v1 * p2)
     log_decay = -beta_step * step_s
     if -float(np.sum(log_decay)) < MAX_VECTOR_DECAY:
         return _flux_vectorized(log_decay, drive, rectified)
@@ -221,11 +262,11 @@ def _flux_vectorized(log_decay: np.ndarray, drive: np.ndarray, rectified: bool) 
     p = np.exp(log_p)
     forced = p * partial                                              # lambda_m from 0
     if rectified:
-        off = np.flatnonzero(forced[1:n] <= 0.0)
+        out = forced[:n].copy()
+        off = np.flatnonzero(out[1:] <= 0.0)
         if off.size:
-            out = forced[:n].copy()
             out[off[0] + 1:] = 0.0
-            return out
+        return out
     lam0 = forced[n] / (1.0 - p[n])
     return forced[:n] + lam0 * p[:n]
 
@@ -239,10 +280,11 @@ def _flux_stepped(a_list, b_list, rectified: bool) -> np.ndarray:
         for m in range(n - 1):
             lam = a_list[m] * lam + b_list[m]
             if lam <= 0.0:
-                return np.array(out)
+                break
             out[m + 1] = lam
-    # No extinction (or full-wave): lambda_n = P lambda_0 + B is linear; the periodic lambda_0
-    # is B / (1 - P); then the period once more from it.
+        return np.array(out)
+    # Full-wave: lambda_n = P lambda_0 + B is linear; the periodic lambda_0 is B / (1 - P);
+    # then the period once more from it.
     product, lam = 1.0, 0.0
     for m in range(n):
         lam = a_list[m] * lam + b_list[m]
@@ -253,6 +295,90 @@ def _flux_stepped(a_list, b_list, rectified: bool) -> np.ndarray:
         lam = a_list[m] * lam + b_list[m]
         out[m + 1] = lam
     return np.array(out)
+
+
+#: Gauss-Legendre points of the power integrals within each (sub)step.
+GAUSS_POINTS = 8
+#: Largest ``beta h`` of one Gauss sub-interval: steps of a coil whose L/R is shorter than a
+#: quarter step are cut into sub-intervals (the integrand's exponential resolved).
+MAX_SUBSTEP_DECAY = 4.0
+
+
+def _extinction_fraction(beta: float, v_start: float, v_end: float, step_s: float,
+                         flux_start: float) -> float:
+    """The fraction of a step at which the flux linkage starting at ``flux_start`` >= 0
+    returns to zero (1 when it does not within the step).
+
+    From ``lambda = 0`` (a firing at the step's start) the root of ``lambda(s) / s``, which
+    starts at ``V_m``: the flux is positive just after a firing into a positive voltage.
+    """
+    from scipy.optimize import brentq
+
+    def flux(s):
+        decay, p1, p2 = (float(w) for w in _phi_weights(np.array(beta * step_s * s)))
+        value = (decay * flux_start + step_s * s * (v_start * (p1 - p2)
+                                                    + (v_start + s * (v_end - v_start)) * p2))
+        return value if flux_start > 0.0 else value / s
+
+    if flux(1.0) > 0.0:
+        return 1.0
+    low = 0.0 if flux_start > 0.0 else 1e-12
+    if flux(low) <= 0.0:
+        return 0.0
+    return float(brentq(flux, low, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps))
+
+
+def conduction_fractions(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: float,
+                         flux: np.ndarray, rectified: bool) -> np.ndarray:
+    """The fraction of each step during which the coil conducts (n values in [0, 1]).
+
+    Full-wave: every step whole. Half-wave: the steps up to the extinction whole, the
+    extinction's step up to the zero of the flux linkage, the rest 0 (the coil off).
+    """
+    n = flux.shape[0]
+    fractions = np.ones(n)
+    if not rectified:
+        return fractions
+    zero = np.flatnonzero(flux[1:] <= 0.0)
+    last = int(zero[0]) if zero.size else n - 1               # the step of the extinction
+    beta, v0, v1 = step_coefficients(coil, voltage, gap)
+    fractions[last] = _extinction_fraction(float(beta[last]), float(v0[last]),
+                                           float(v1[last]), step_s, float(flux[last]))
+    fractions[last + 1:] = 0.0
+    return fractions
+
+
+def period_energies(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: float,
+                    flux: np.ndarray, rectified: bool):
+    """``(electrical, copper)``: ``int V i dt`` and ``int R i^2 dt`` of one coil over the
+    period (J), integrated exactly per step as the flux linkage is.
+
+    Within a step (to the extinction for the half-wave supply) the flux linkage is the exact
+    solution of :func:`flux_within_steps` and ``i = lambda beta / R``; Gauss-Legendre
+    quadrature of those smooth integrands (:data:`GAUSS_POINTS` points, sub-intervals of
+    ``beta h`` <= :data:`MAX_SUBSTEP_DECAY`) is exact to rounding. Over a step ``V i - R i^2 =
+    (beta / 2R) d(lambda^2)/dt``: the difference of the two is the work of the magnet's
+    force, so ``electrical >= copper`` up to the mechanics. (Issue 25 item 15: the sample
+    means of ``V i`` and ``i^2`` put the electrical power below the copper loss from a
+    firing angle of ~145 deg, negative from ~177 deg, where the conduction spans a few
+    samples.)
+    """
+    ends = conduction_fractions(coil, voltage, gap, step_s, flux, rectified)
+    on = ends > 0.0
+    beta, v0, v1 = (x[on] for x in step_coefficients(coil, voltage, gap))
+    ends, flux = ends[on], flux[on]
+    substeps = int(min(256, max(1, math.ceil(float(np.max(beta)) * step_s
+                                              / MAX_SUBSTEP_DECAY))))
+    nodes, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+    fraction = ((np.arange(substeps)[:, None] + 0.5 * (nodes + 1.0)) / substeps).ravel()
+    weight = np.tile(0.5 * weights / substeps, substeps)
+    s = ends[:, None] * fraction[None, :]                                  # (n, g)
+    lam = flux_within_steps(beta, v0, v1, step_s, flux, s)
+    current = lam * (beta / coil.resistance_ohm)[:, None]
+    v_s = v0[:, None] + s * (v1 - v0)[:, None]
+    dt = step_s * ends[:, None] * weight[None, :]
+    return (float(np.sum(dt * v_s * current)),
+            float(np.sum(dt * coil.resistance_ohm * current * current)))
 
 
 class _PeriodicProblem:
@@ -331,11 +457,14 @@ class _PeriodicProblem:
         current = flux * reluctance / self.coil.k
         harmonics = spectrum * (2.0 / self.n)
         harmonics[0] *= 0.5
+        electrical, copper = period_energies(self.coil, self.voltage, gap_guess, self.step,
+                                             flux, self.rectified)
         return PeriodicSupplySolution(
             time_s=self.time, voltage_v=self.voltage, current_a=current, flux_linkage_wb=flux,
             force_n=force, air_gap_m=gap, displacement=displacement, velocity=velocity,
             acceleration=acceleration,
-            force_harmonics=harmonics, iterations=iterations, converged=converged)
+            force_harmonics=harmonics, iterations=iterations, converged=converged,
+            electrical_energy_j=electrical, copper_energy_j=copper)
 
 
 def periodic_supply_solution(model, frequency_hz: float, supply_voltage: float,
@@ -420,17 +549,18 @@ def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[flo
                       f"({coil.saturation_t:g} T), the linear magnetic circuit does not hold",
                       RuntimeWarning, stacklevel=2)
     accelerations, floor_forces = _output_peaks(model, solution)
-    n_e = coil.magnets
+    n_e, period = coil.magnets, 1.0 / f
     return SupplySteadyState(
         frequency_hz=f, supply_voltage_v=voltage, waveform=waveform, firing_angle_deg=alpha,
         current_peak_a=float(np.max(current)) if waveform == "half_wave"
         else float(np.max(np.abs(current))),
-        current_rms_a=float(np.sqrt(np.mean(current ** 2))),
+        current_rms_a=math.sqrt(solution.copper_energy_j
+                                / (coil.resistance_ohm * period)),
         force_peak_n=float(np.max(force)), force_mean_n=float(np.mean(force)),
         equivalent_magnet_force_n=float(abs(solution.force_harmonics[order])),
         min_air_gap_m=min_gap, hammering=bool(hammering), first_contact_s=first_contact,
-        electrical_power_w=float(n_e * np.mean(solution.voltage_v * current)),
-        copper_loss_w=float(n_e * coil.resistance_ohm * np.mean(current ** 2)),
+        electrical_power_w=n_e * solution.electrical_energy_j / period,
+        copper_loss_w=n_e * solution.copper_energy_j / period,
         flux_density_peak_t=flux_density, saturated=bool(saturated),
         vibration_frequency_hz=order * f, accelerations=accelerations,
         floor_forces=floor_forces, converged=solution.converged)
