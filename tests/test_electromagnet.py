@@ -391,3 +391,19 @@ def test_an_array_for_a_number_is_one_clear_error(bfv, call, message):
     with pytest.raises(DriveCommandError, match=message):
         call(bfv)
     assert bfv.supply_steady_state(50.0, np.float64(MAINS)).supply_voltage_v == MAINS
+
+
+def test_the_run_from_rest_honours_the_diode_at_a_long_time_constant(bfv):
+    """simulate --voltage 100 at 50 Hz with R = 0.001 ohm: the current never below zero (not
+    even by rounding, in the step of a firing at the voltage's zero crossing), and the force of
+    the last period gives the closed form's harmonics within 1e-3 (RK4 at 200 steps a period;
+    the coil resets at each extinction, so the second period is already steady). Bug caught:
+    the run from rest's flux left unclamped in a firing step (-1.4e-30 A), a diode missing
+    at long L/R."""
+    model = bfv.with_parameters(coil_resistance=0.001)
+    result = model.simulate(0.04, 51_200.0, 50.0, supply_voltage=100.0)
+    assert result.current.min() >= 0.0
+    last = result.time >= 0.02 - 1e-9
+    h = _harmonics(result.time[last], result.drive_force[last], 50.0)
+    np.testing.assert_allclose(h, _long_time_constant_closed_form(model, 100.0, 50.0),
+                               rtol=1e-3)

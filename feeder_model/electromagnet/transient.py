@@ -168,25 +168,33 @@ def grid_stepper(kernel, phase, envelope, h: float):
 def supply_step(rk4, state, m: int, phase, on: bool, next_fire: float, rectified: bool):
     """Step ``m`` with the rectifier: ``(state, on, next_fire)`` after it.
 
-    Half-wave: a coil that is off starts conducting at the firing phase ``next_fire`` when it
-    falls inside the step (the step is split there; the firing phase then moves on a period),
-    and stops when its flux linkage (so its current) returns to zero."""
+    Half-wave: the step is split at the firing phase ``next_fire`` when it falls inside (the
+    firing phase then moves on a period); the coil conducts from there, its flux linkage
+    starting from zero if it was off or had returned to zero before the firing, and stops
+    when its flux linkage (so its current) returns to zero.
+
+    A coil whose ``L/R`` is much longer than the period (issue 25 item 16) reaches zero only
+    just before the next rising zero crossing, almost tangentially: its flux linkage dips
+    below zero for a time shorter than a step, which the check at the step's end alone
+    misses (the coil then conducted through the firing, its flux drifting below the diode's:
+    17 % off in the force's harmonics at 0.001 ohm). Splitting the step at the firing and
+    clamping there catches it."""
     fired = False
     if rectified and phase[m + 1] >= next_fire:
         s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
         next_fire += TWO_PI
-        if not on:  # the firing instant falls in this step: split it there
-            state = rk4(state, m, 0.0, s, False)
-            state[6] = 0.0
-            state = rk4(state, m, s, 1.0, True)
-            on = fired = True
-        else:
-            state = rk4(state, m, 0.0, 1.0, True)
+        state = rk4(state, m, 0.0, s, on)
+        state[6] = max(state[6], 0.0)
+        state = rk4(state, m, s, 1.0, True)
+        on = fired = True
     else:
         state = rk4(state, m, 0.0, 1.0, on)
-    if rectified and on and not fired and state[6] <= 0.0:
+    if rectified and on and state[6] <= 0.0:
+        # Extinct, or (the step of a firing at a zero crossing of V) a rounding below zero:
+        # the diode passes no negative current either way. The coil fired in this step stays
+        # on: the next step's flux from zero decides.
         state[6] = 0.0
-        on = False
+        on = fired
     return state, on, next_fire
 
 
