@@ -287,6 +287,10 @@ class FeederModel:
         :func:`feeder_model.electromagnet.transient.simulate_supply`. ``waveform`` defaults
         to ``sine`` for a force drive, ``half_wave`` for a supply.
         """
+        if supply_voltage is None and firing_angle_deg != 0.0:
+            from feeder_model.core.errors import SimulationError
+            raise SimulationError(f"firing_angle_deg={firing_angle_deg!r}: needs supply_voltage "
+                                  "(the thyristor delay of a supply; a force drive has none)")
         if supply_voltage is not None:
             if magnet_force is not None:
                 from feeder_model.core.errors import SimulationError

@@ -92,5 +92,133 @@ def test_tune_by_voltage_reaches_the_target(capsys):
 def test_tune_by_voltage_refuses_a_hammering_target(capsys):
     """Bug caught: a drive that strikes its stop offered as the tuned one."""
     status, out, err = run_cli(capsys, "tune", "bfv", "--band", "50", "50", "--by-voltage",
-                               "--target-bowl-accel", "200")
+                               "--target-bowl-accel", "200", "--max-voltage", "2000")
     assert status == 2 and "hammers" in err and err.count("\n") == 1
+
+
+# ----------------------------------------------------------------- issue 25 items 17, 24, 25, 28
+def _predict_note(capsys, frequency):
+    """What predict prints on stderr at ``frequency`` (Hz): the one validity warning's text."""
+    status, _, err = run_cli(capsys, "predict", "bfv", "--frequency", str(frequency))
+    assert status == 0
+    return err.strip().split("warning: ", 1)[1] if err else ""
+
+
+@pytest.mark.parametrize("argv, vibration", [
+    (["supply", "bfv", "--frequency", "200"], 200),
+    (["supply", "bfv", "--frequency", "60", "--waveform", "full_wave"], 120),
+    (["simulate", "bfv", "--frequency", "200", "--duration", "0.01"], 200),
+    (["simulate", "bfv", "--frequency", "60", "--voltage", "100", "--waveform", "full_wave",
+      "--duration", "0.01"], 120),
+    (["simulate", "bfv", "--frequency", "200", "--voltage", "100", "--duration", "0.01"], 200),
+])
+def test_the_voltage_paths_warn_above_the_validity_limit_as_predict(capsys, argv, vibration):
+    """The BFV's rigid_body_limit_hz is 100 Hz: a drive whose bowl vibrates above it (a
+    full-wave supply at 60 Hz vibrates at 120 Hz) gets predict's warning at that frequency.
+    Bug caught (issue 25 item 24): supply, simulate and tune never warned; the supply's
+    frequency (60 Hz) taken for the vibration's."""
+    note = _predict_note(capsys, vibration)
+    assert f"{vibration} Hz is above the rigid-body validity limit 100 Hz" in note
+    status, _, err = run_cli(capsys, *argv, "--json")
+    assert status == 0
+    assert err.count("\n") == 1 and err.startswith("feeder-model: warning: ")
+    assert err.rstrip().endswith(note)
+
+
+@pytest.mark.parametrize("argv", [
+    ["supply", "bfv", "--frequency", "100"],
+    ["supply", "bfv", "--frequency", "50", "--waveform", "full_wave"],
+    ["simulate", "bfv", "--frequency", "50", "--voltage", "100", "--waveform", "full_wave",
+     "--duration", "0.01"],
+    ["tune", "bfv", "--band", "50", "50", "--by-voltage", "--target-bowl-accel", "15"],
+])
+def test_the_voltage_paths_stay_quiet_at_the_limit(capsys, argv):
+    """At or below 100 Hz of vibration (a full-wave 50 Hz supply: exactly 100 Hz) no warning.
+    Bug caught: the validity limit compared with 2 f for a half-wave supply, or '>=' for '>'."""
+    status, _, err = run_cli(capsys, *argv, "--json")
+    assert status == 0 and err == ""
+
+
+@pytest.mark.parametrize("argv, vibration, what", [
+    (["--band", "150", "200", "--by-voltage", "--max-voltage", "20000"], 200,
+     "the bowl's vibration at the band's top"),
+    (["--band", "60", "60", "--by-voltage", "--waveform", "full_wave", "--max-voltage", "5000"],
+     120, "the bowl's vibration at the band's top"),
+    (["--band", "150", "200"], 200, "the band's top"),
+])
+def test_tune_warns_for_a_band_above_the_validity_limit(capsys, argv, vibration, what):
+    """Bug caught (issue 25 item 24): tune (by voltage and by force) gave no validity warning
+    for a band above rigid_body_limit_hz, the full-wave supply's at the supply frequency."""
+    note = _predict_note(capsys, vibration)
+    status, _, err = run_cli(capsys, "tune", "bfv", *argv, "--target-bowl-accel", "1", "--json")
+    assert status == 0
+    assert err == f"feeder-model: warning: {what}, {note}\n"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "bfv", "--frequency", "50", "--firing-angle", "30"],
+     "--firing-angle=30: needs --voltage"),
+    (["tune", "bfv", "--band", "45", "55", "--max-voltage", "400"],
+     "--max-voltage: needs --by-voltage"),
+    (["tune", "bfv", "--band", "45", "55", "--firing-angle", "30"],
+     "--firing-angle: needs --by-voltage"),
+    (["tune", "bfv", "--band", "45", "55", "--hammering-margin", "0.2"],
+     "--hammering-margin: needs --by-voltage"),
+    (["tune", "bfv", "--band", "45", "55", "--waveform", "full_wave"],
+     "--waveform: needs --by-voltage"),
+    (["tune", "bfv", "--band", "45", "55", "--target-feed-rate", "10", "--max-voltage", "400"],
+     "--max-voltage: needs --by-voltage"),
+    (["tune", "bfv", "--band", "45", "55", "--max-voltage", "400", "--firing-angle", "30"],
+     "--firing-angle, --max-voltage: need --by-voltage"),
+    (["tune", "bfv", "--band", "50", "50", "--by-voltage", "--max-force", "100"],
+     "--by-voltage: --max-force applies to the force tuning only"),
+    (["tune", "bfv", "--band", "50", "50", "--by-voltage", "--plot", "x.png",
+      "--objective", "magnet-force"],
+     "--by-voltage: --objective, --plot apply to the force tuning only"),
+    (["tune", "bfv", "--band", "50", "50"],
+     "band=[50, 50] Hz: one frequency; this tuning searches a band LO < HI (one supply "
+     "frequency, LO = HI, is tuned by voltage: --by-voltage)"),
+])
+def test_an_option_the_run_would_ignore_is_refused(capsys, argv, message):
+    """One line, exit 2, naming the option and what it needs. Bug caught (issue 25 items 17,
+    28): simulate --firing-angle without --voltage, tune's supply options without
+    --by-voltage (and the force tuning's with it) silently ignored; tune --band 50 50 told
+    'the low end 50 Hz must be below the high end 50 Hz' as if equal ends were never valid."""
+    status, out, err = run_cli(capsys, *argv)
+    assert status == 2 and out == ""
+    assert err.startswith(f"feeder-model: error: {message}")
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_simulate_refuses_a_firing_angle_without_a_supply():
+    """Bug caught (issue 25 item 17, the API under the CLI): model.simulate(firing_angle_deg=30)
+    of a force drive ran the force drive and dropped the angle."""
+    from feeder_model.core.errors import SimulationError
+    with pytest.raises(SimulationError, match=r"^firing_angle_deg=30\.0: needs supply_voltage"):
+        feeder_model.load("bfv").simulate(0.01, 1000.0, 50.0, firing_angle_deg=30.0)
+
+
+def test_tune_by_voltage_stays_within_the_mains_by_default(capsys):
+    """The BFV reaches 20.27 m/s^2 at its 325.3 V mains (supply_steady_state); 25 m/s^2 needs
+    more. By default the tuning refuses it, naming max_voltage 325.3 V (the controller's
+    default, max_voltage 0 = supply_voltage); with --max-voltage 400 it finds a voltage above
+    the mains whose steady state gives 25 m/s^2. Bug caught (issue 25 item 25): a default of
+    4 x supply_voltage, which proposed 685 V to a 230 V-mains feeder."""
+    from feeder_model.analysis.errors import AnalysisError
+    from feeder_model.analysis.voltage_tuning import tune_voltage
+    bfv = feeder_model.load("bfv")
+    at_mains = bfv.supply_steady_state(50.0).accelerations["bowl_vertical"]
+    assert at_mains < 25.0
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "50", "50", "--by-voltage",
+                               "--target-bowl-accel", "25")
+    assert status == 2 and out == ""
+    assert err.rstrip().endswith("needs more than max_voltage 325.3 V")
+    with pytest.raises(AnalysisError, match=r"needs more than max_voltage 325\.3 V$"):
+        tune_voltage(bfv, (50.0, 50.0), target=25.0)
+    status, out, _ = run_cli(capsys, "tune", "bfv", "--band", "50", "50", "--by-voltage",
+                             "--target-bowl-accel", "25", "--max-voltage", "400", "--json")
+    assert status == 0
+    voltage = json.loads(out)["best"]["supply_voltage_v"]
+    assert 325.3 < voltage <= 400.0
+    assert bfv.supply_steady_state(50.0, voltage).accelerations["bowl_vertical"] == \
+        pytest.approx(25.0, rel=1e-3)

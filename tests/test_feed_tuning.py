@@ -157,7 +157,7 @@ def test_a_missing_track_key_is_the_conveying_error(bfv):
     (dict(target_feed_rate=-100.0, band=BAND), "target_feed_rate=-100.0"),
     (dict(target_feed_rate=float("nan"), band=BAND), "target_feed_rate=nan"),
     (dict(target_feed_rate=100.0, band=(51.0, 45.0)), "must be below"),
-    (dict(target_feed_rate=100.0, band=(48.0, 48.0)), "must be below"),
+    (dict(target_feed_rate=100.0, band=(48.0, 48.0)), "one frequency; this tuning searches a band"),
     (dict(target_feed_rate=100.0, band=BAND, force_points=2), "force_points=2"),
     (dict(target_feed_rate=100.0, band=BAND, max_throw=0.0), "max_throw=0.0"),
     (dict(target_feed_rate=100.0, band=BAND, objective="cost"), "objective"),

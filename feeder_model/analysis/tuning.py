@@ -231,12 +231,21 @@ class _Evaluator:
 
 def check_band(band) -> tuple:
     """A drive band ``(LO, HI)`` in Hz as two checked floats, LO < HI; AnalysisError naming
-    it otherwise."""
+    it otherwise.
+
+    Equal ends are one frequency, which the tuning by voltage takes (a mains feeder) and the
+    message says so (issue 25 item 28: "the low end 50 Hz must be below the high end 50 Hz"
+    read as if ``--band 50 50`` were wrong everywhere).
+    """
     try:
         lo, hi = (float(v) for v in band)
     except (TypeError, ValueError):
         raise AnalysisError(f"band={band!r}: must be two frequencies LO HI (Hz)") from None
     lo, hi = check_frequency(lo), check_frequency(hi)
+    if lo == hi:
+        raise AnalysisError(f"band=[{lo:g}, {hi:g}] Hz: one frequency; this tuning searches a "
+                            "band LO < HI (one supply frequency, LO = HI, is tuned by voltage: "
+                            "--by-voltage)")
     if not lo < hi:
         raise AnalysisError(f"band=[{lo:g}, {hi:g}] Hz: the low end {lo:g} Hz must be below "
                             f"the high end {hi:g} Hz")

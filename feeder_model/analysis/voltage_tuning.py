@@ -25,7 +25,7 @@ from feeder_model.analysis.tuning import (DEFAULT_MIN_MARGIN, DEFAULT_QUANTITY, 
                                           TARGET_QUANTITIES, check_band)
 from feeder_model.core.drive import check_frequency
 from feeder_model.core.errors import FeederModelError
-from feeder_model.electromagnet.coil import MAX_SUPPLY_VOLTAGE_V
+from feeder_model.electromagnet.coil import MAX_SUPPLY_VOLTAGE_V, vibration_frequency_hz
 
 #: Default least distance from the least gap to the stop, as a fraction of ``air_gap``.
 DEFAULT_HAMMERING_MARGIN = 0.1
@@ -165,7 +165,10 @@ def tune_voltage(model, band, target: float = DEFAULT_TARGET, quantity: str = DE
     waveform, firing_angle_deg
         The supply (see :meth:`FeederModel.supply_steady_state`).
     max_voltage : float, optional
-        Largest voltage amplitude (V); default four times ``supply_voltage``.
+        Largest voltage amplitude (V); default the feeder's ``supply_voltage``, as the
+        controller's ``max_voltage`` 0: a mains controller cannot exceed its mains (issue 25
+        item 25: four times it proposed 685 V on a 230 V-mains feeder). Give it to tune for an
+        inverter or a transformer above the mains.
     min_margin : float
         Least relative distance of the vibration frequency to every natural frequency.
     hammering_margin : float
@@ -192,20 +195,19 @@ def tune_voltage(model, band, target: float = DEFAULT_TARGET, quantity: str = DE
         if max_voltage is None:
             from feeder_model.electromagnet.coil import coil_from_parameters
             coil_from_parameters(params)
-            max_voltage = min(4.0 * params.supply_voltage, MAX_SUPPLY_VOLTAGE_V) \
-                if params.supply_voltage else MAX_SUPPLY_VOLTAGE_V
+            max_voltage = float(params.supply_voltage)
         if not (isinstance(max_voltage, (int, float)) and math.isfinite(max_voltage)
                 and 0 < max_voltage <= MAX_SUPPLY_VOLTAGE_V):
             raise AnalysisError(f"max_voltage={max_voltage!r}: must be in "
                                 f"(0, {MAX_SUPPLY_VOLTAGE_V:g}] V")
-        order = 1 if waveform == "half_wave" else 2
         grid = np.array([lo]) if hi == lo else np.linspace(lo, hi, int(points))
         natural = np.asarray(model.natural_frequencies)
         stop_limit = params.gap_stop_m + hammering_margin * params.air_gap
         table = []
         for f in grid:
             f = float(f)
-            margin = float(np.min(np.abs(order * f - natural) / natural))
+            margin = float(np.min(np.abs(vibration_frequency_hz(waveform, f) - natural)
+                                  / natural))
             voltage, steady = voltage_for_target(model, f, float(target), quantity, waveform,
                                                  firing_angle_deg, float(max_voltage))
             reason = ""

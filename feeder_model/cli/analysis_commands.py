@@ -286,15 +286,18 @@ def run_sensitivity(args) -> int:
 # ----------------------------------------------------------------------- tune --by-voltage
 def run_tune_by_voltage(args) -> int:
     """``feeder-model tune --by-voltage``: the supply voltage and frequency for the target."""
-    from feeder_model.analysis.voltage_tuning import tune_voltage
+    from feeder_model.analysis.voltage_tuning import DEFAULT_HAMMERING_MARGIN, tune_voltage
     if args.target_feed_rate is not None:
         raise AnalysisError("--by-voltage: tunes an acceleration target "
                             "(--target-bowl-accel), not --target-feed-rate")
     model = model_from_args(args)
     result = tune_voltage(model, args.band, target=args.target_bowl_accel,
-                          quantity=args.quantity, waveform=args.waveform,
-                          firing_angle_deg=args.firing_angle, max_voltage=args.max_voltage,
-                          min_margin=args.min_margin, hammering_margin=args.hammering_margin)
+                          quantity=args.quantity, waveform=args.waveform or "half_wave",
+                          firing_angle_deg=args.firing_angle or 0.0,
+                          max_voltage=args.max_voltage, min_margin=args.min_margin,
+                          hammering_margin=(DEFAULT_HAMMERING_MARGIN
+                                            if args.hammering_margin is None
+                                            else args.hammering_margin))
     if args.json:
         print_json(result.to_dict())
         return 0
@@ -362,14 +365,16 @@ def _tune_arguments(parser):
     voltage.add_argument("--by-voltage", dest="by_voltage", action="store_true",
                          help="tune the supply voltage (steady-state peaks of the coupled "
                               "coil and mechanics)")
-    voltage.add_argument("--waveform", default="half_wave", metavar="W",
+    voltage.add_argument("--waveform", default=None, metavar="W",
                          help="supply: half_wave (default) or full_wave")
-    voltage.add_argument("--firing-angle", dest="firing_angle", type=float, default=0.0,
+    voltage.add_argument("--firing-angle", dest="firing_angle", type=float, default=None,
                          metavar="DEG", help="thyristor delay, [0, 180) deg; default 0")
     voltage.add_argument("--max-voltage", dest="max_voltage", type=float, metavar="V",
-                         help="largest voltage amplitude (V); default 4 x supply_voltage")
+                         help="largest voltage amplitude (V); default the supply_voltage "
+                              "parameter (the mains: 325.3 V for 230 V), as the controller's "
+                              "max_voltage")
     voltage.add_argument("--hammering-margin", dest="hammering_margin", type=float,
-                         default=0.1, metavar="FRACTION",
+                         default=None, metavar="FRACTION",
                          help="least distance of the least gap to the stop, fraction of "
                               "air_gap (default 0.1)")
     _raw(parser, """
@@ -385,13 +390,66 @@ def _tune_arguments(parser):
         """, FEED_EPILOG)
 
 
+#: The options of the tuning by voltage only (dest, flag).
+VOLTAGE_ONLY_OPTIONS = (("waveform", "--waveform"), ("firing_angle", "--firing-angle"),
+                        ("max_voltage", "--max-voltage"),
+                        ("hammering_margin", "--hammering-margin"))
+def _force_only_options() -> tuple:
+    """The options of the force (and feed-rate) tuning that the tuning by voltage has not:
+    ``(dest, flag, default)``."""
+    from feeder_model.analysis.tuning import DEFAULT_LOAD_CHANGE
+    return (("objective", "--objective", "floor-force"), ("max_force", "--max-force", None),
+            ("load_change", "--load-change", DEFAULT_LOAD_CHANGE),
+            ("load_radius", "--load-radius", None),
+            ("max_load_effect", "--max-load-effect", None), ("plot", "--plot", None),
+            ("max_throw", "--max-throw", None), ("frequency_points", "--frequency-points", None),
+            ("force_points", "--force-points", None))
+
+
+def check_tune_options(args) -> None:
+    """Refuse, in one line, the options the chosen tuning would ignore.
+
+    Issue 25 item 17: ``--max-voltage``, ``--firing-angle``, ``--hammering-margin`` (and
+    ``--waveform``) without ``--by-voltage`` were dropped without a word, as were the force
+    tuning's options with it.
+    """
+    if not args.by_voltage:
+        given = [flag for dest, flag in VOLTAGE_ONLY_OPTIONS if getattr(args, dest) is not None]
+        if given:
+            raise AnalysisError(f"{', '.join(given)}: need{'s' if len(given) == 1 else ''} "
+                                "--by-voltage (the supply of the tuning by voltage)")
+        return
+    given = [flag for dest, flag, default in _force_only_options()
+             if getattr(args, dest) != default]
+    if given:
+        raise AnalysisError(f"--by-voltage: {', '.join(given)} appl"
+                            f"{'ies' if len(given) == 1 else 'y'} to the force tuning only")
+
+
+def warn_band_validity(args, vibration_top_hz: float, what: str = "the band's top") -> None:
+    """The rigid-body validity warning of ``predict`` for the band's top vibration frequency
+    (issue 25 item 24: no tuning gave it)."""
+    model = model_from_args(args)
+    note = validity_note(model.params.rigid_body_limit, vibration_top_hz)
+    if note is not None:
+        print(f"{PROG}: warning: {what}, {note}", file=sys.stderr)
+
+
 def run_tune(args) -> int:
     from feeder_model.analysis.tuning import tune
+    check_tune_options(args)
     if args.by_voltage:
-        return run_tune_by_voltage(args)
+        status = run_tune_by_voltage(args)
+        from feeder_model.electromagnet.coil import vibration_frequency_hz
+        warn_band_validity(args, vibration_frequency_hz(args.waveform or "half_wave",
+                                                        float(args.band[1])),
+                           "the bowl's vibration at the band's top")
+        return status
     if args.target_feed_rate is not None:
         from feeder_model.cli.tune_feed import run_tune_feed_rate
-        return run_tune_feed_rate(args)
+        status = run_tune_feed_rate(args)
+        warn_band_validity(args, float(args.band[1]))
+        return status
     if (args.max_throw, args.frequency_points, args.force_points) != (None, None, None):
         raise AnalysisError("--max-throw, --frequency-points and --force-points need "
                             "--target-feed-rate")
@@ -400,6 +458,7 @@ def run_tune(args) -> int:
                   objective=args.objective, max_force=args.max_force,
                   min_margin=args.min_margin, load_change=args.load_change,
                   load_radius=args.load_radius, max_load_effect=args.max_load_effect)
+    warn_band_validity(args, float(result.band_hz[1]))
     files = {}
     if args.plot:
         from feeder_model.analysis.plots import plot_tuning

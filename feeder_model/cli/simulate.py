@@ -14,10 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from feeder_model.cli.common import (Command, Progress, add_config_arguments, check_output_path,
-                                     format_table, model_from_args, print_json)
+from feeder_model.cli.common import (PROG, Command, Progress, add_config_arguments,
+                                     check_output_path, format_table, model_from_args,
+                                     print_json)
 from feeder_model.core.constants import STANDARD_GRAVITY
-from feeder_model.core.errors import SimulationError
+from feeder_model.core.errors import FeederModelError, SimulationError
 from feeder_model.core.matrices import COORDINATE_UNITS, COORDINATES
 from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
                                        FLOOR_FORCE_UNITS)
@@ -47,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="drive the magnets by their coils fed by a supply of this "
                              "amplitude (V) instead of a force; the ramp and the schedule's "
                              "third column act on the voltage; needs the coil parameters")
-    parser.add_argument("--firing-angle", dest="firing_angle", type=float, default=0.0,
+    parser.add_argument("--firing-angle", dest="firing_angle", type=float, default=None,
                         metavar="DEG", help="with --voltage: thyristor delay after the rising "
                                             "zero crossing, [0, 180) deg; default 0 (diode)")
     parser.add_argument("--duration", type=float, default=5.0, metavar="S",
@@ -207,8 +208,32 @@ def write_csv(result, path) -> Path:
     return path
 
 
+def check_options(args) -> None:
+    """Refuse, in one line, an option the run would ignore (issue 25 item 17: ``--firing-angle``
+    without ``--voltage`` was dropped without a word)."""
+    if args.firing_angle is not None and args.voltage is None:
+        raise FeederModelError(f"--firing-angle={args.firing_angle:g}: needs --voltage (the "
+                               "thyristor delay of a supply; a force drive has none)")
+
+
+def warn_run_validity(model, result, args) -> None:
+    """The rigid-body validity warning of ``predict`` at the run's highest vibration frequency
+    (the schedule's top; 2 f for full_wave): issue 25 item 24, simulate gave none."""
+    from feeder_model.core.monitoring import validity_note
+    from feeder_model.electromagnet.coil import vibration_frequency_hz
+    top = vibration_frequency_hz(result.waveform, float(result.program.schedule.max_frequency_hz))
+    note = validity_note(model.params.rigid_body_limit, top)
+    if note is None:
+        return
+    what = ["the schedule's top"] if args.schedule is not None else []
+    if result.waveform == "full_wave":
+        what.append("the bowl's vibration at twice the drive frequency")
+    print(f"{PROG}: warning: {''.join(w + ', ' for w in what)}{note}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """``feeder-model simulate``."""
+    check_options(args)
     model = model_from_args(args)
     for option in ("csv", "plot", "mcap"):   # before a run that may take minutes
         check_output_path(f"--{option}", getattr(args, option))
@@ -224,13 +249,14 @@ def run(args: argparse.Namespace) -> int:
             result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
                                     _waveform(args), args.ramp, args.schedule,
                                     progress=progress, supply_voltage=args.voltage,
-                                    firing_angle_deg=args.firing_angle)
+                                    firing_angle_deg=args.firing_angle or 0.0)
         else:
             result = model.simulate(args.duration, args.rate, args.frequency, args.amplitude,
                                     _waveform(args), args.ramp, args.schedule,
                                     progress=progress)
     finally:
         progress.close()
+    warn_run_validity(model, result, args)
     held = result.program.schedule.held_before_first_row() if args.schedule else None
     if held is not None:
         print(f"feeder-model: note: {held}", file=sys.stderr)

@@ -10,7 +10,7 @@ import sys
 import warnings
 
 from feeder_model.cli.common import (PROG, Command, add_config_arguments, format_table,
-                                     model_from_args, print_json)
+                                     model_from_args, print_json, warn_validity)
 from feeder_model.core.outputs import (ACCELERATION_KEYS, ACCELERATION_UNITS, FLOOR_FORCE_KEYS,
                                        FLOOR_FORCE_UNITS)
 
@@ -57,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
                                            check_startup=args.check_startup)
     for warning in caught:
         print(f"{PROG}: warning: {warning.message}", file=sys.stderr)
+    # at the bowl's vibration frequency, 2 f for full_wave (issue 25 item 24: none was given)
+    warn_validity(model, result.vibration_frequency_hz)
     data = result.to_dict()
     if args.json:
         print_json(data)

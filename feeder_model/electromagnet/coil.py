@@ -156,6 +156,16 @@ def check_firing_angle(firing_angle_deg) -> float:
     return number
 
 
+def vibration_frequency_hz(waveform: str, frequency_hz: float) -> float:
+    """The bowl's vibration frequency (Hz) under a supply, or a force waveform, of frequency f.
+
+    ``full_wave`` (unrectified AC, force ~ cos^2): 2 f; ``half_wave`` and ``sine``: f. The one
+    rule for every check made at the vibration frequency (the rigid-body validity limit, the
+    margin to the natural frequencies).
+    """
+    return (2.0 if waveform == "full_wave" else 1.0) * frequency_hz
+
+
 def check_supply_waveform(waveform) -> str:
     """A supply waveform name of :data:`SUPPLY_WAVEFORMS`."""
     if not isinstance(waveform, str) or waveform not in SUPPLY_WAVEFORMS:

@@ -42,7 +42,8 @@ import numpy as np
 from feeder_model.core.errors import SimulationError
 from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS
 from feeder_model.electromagnet.coil import (Coil, check_firing_angle, check_supply_voltage,
-                                             check_supply_waveform, coil_from_parameters)
+                                             check_supply_waveform, coil_from_parameters,
+                                             vibration_frequency_hz)
 
 TWO_PI = 2.0 * math.pi
 #: Samples of one supply period (a power of two for the FFT; the electrical step error is
@@ -212,7 +213,7 @@ def flux_within_steps(beta: np.ndarray, v_start: np.ndarray, v_end: np.ndarray,
     """The exact flux linkage (Wb) at fractions ``fraction`` (shape (n, g)) of each step.
 
     ``lambda(s h) = e^{-beta s h} lambda_m + s h (V_m (p1 - p2) + V(s) p2)`` with the weights
-    of :func:`_phi_weights` at ``beta s h``: the step of :func:`flux_over_period` cut at s.
+    of ``_phi_weights`` at ``beta s h``: the step of :func:`flux_over_period` cut at s.
     """
     decay, p1, p2 = _phi_weights(beta[:, None] * step_s * fraction)
     v_s = v_start[:, None] + fraction * (v_end - v_start)[:, None]
@@ -528,7 +529,7 @@ def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[flo
                                 "thyristor (0 only)")
     solution = _PeriodicProblem(model, coil, f, voltage, waveform, alpha).solution()
     current, force, gap = solution.current_a, solution.force_n, solution.air_gap_m
-    order = 1 if waveform == "half_wave" else 2
+    order = int(vibration_frequency_hz(waveform, 1.0))
     min_gap = float(np.min(gap))
     hammering = min_gap <= coil.gap_stop_m
     if not solution.converged and not hammering:
@@ -562,7 +563,7 @@ def supply_steady_state(model, frequency_hz: float, supply_voltage: Optional[flo
         electrical_power_w=n_e * solution.electrical_energy_j / period,
         copper_loss_w=n_e * solution.copper_energy_j / period,
         flux_density_peak_t=flux_density, saturated=bool(saturated),
-        vibration_frequency_hz=order * f, accelerations=accelerations,
+        vibration_frequency_hz=vibration_frequency_hz(waveform, f), accelerations=accelerations,
         floor_forces=floor_forces, converged=solution.converged)
 
 
