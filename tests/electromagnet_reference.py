@@ -121,8 +121,10 @@ def period_energies(ref, t0, mechanical_state, options=None):
 
     ``mechanical_state`` = (q, q') at ``t0`` (6 values), or 7 with ``lam`` for full-wave.
     """
-    opts = options or dict(method="DOP853", rtol=1e-11, atol=1e-16)
     period = 1.0 / ref.f
+    # a first step of 1e-7 of the period: a conduction shorter than the solver's first guess
+    # (10 us at 179.9 deg) would else end below zero, the event then found at t0 itself
+    opts = options or dict(method="DOP853", rtol=1e-11, atol=1e-16, first_step=1e-7 * period)
 
     def rhs(t, y, on):
         base = ref.rhs(t, y[:7], on)

@@ -300,7 +300,7 @@ def test_a_safe_steady_state_can_strike_at_start_up(bfv):
 
 
 # ----------------------------------------------------------------- issue 25 items 15, 16, 28
-@pytest.mark.parametrize("angle", [0.0, 90.0, 150.0, 175.0, 179.0])
+@pytest.mark.parametrize("angle", [0.0, 90.0, 150.0, 175.0, 179.0, 179.9])
 def test_the_power_balances_at_every_firing_angle(bfv, angle):
     """Over one steady period the magnetic energy returns to its start, so the electrical
     power is the copper loss plus the work of the magnets' force, which the damping takes
@@ -310,7 +310,8 @@ def test_the_power_balances_at_every_firing_angle(bfv, angle):
     reference's damped power where it is resolvable (the mechanics' share is 1e-13 of P_cu at
     175 deg) and never below the copper loss. Bug caught (issue 25 item 15): the sample means
     of V i and i^2, which a conduction a few samples long (179 deg: 2 deg) gets wrong: 150 deg
-    gave 1.7207e-2 W against a copper loss of 1.7226e-2 W, 179 deg a negative power."""
+    gave 1.7207e-2 W against a copper loss of 1.7226e-2 W, 179 deg a negative power; at
+    179.9 deg (0.2 deg of conduction, inside the firing's own step) no power at all."""
     from electromagnet_reference import period_energies
     solution = periodic_supply_solution(bfv, 50.0, MAINS, firing_angle_deg=angle)
     ref = Reference(bfv, 50.0, MAINS, firing_angle_deg=angle)
@@ -323,11 +324,30 @@ def test_the_power_balances_at_every_firing_angle(bfv, angle):
     assert result.copper_loss_w == pytest.approx(
         n_e * bfv.params.coil_resistance * result.current_rms_a ** 2, rel=1e-12)
     mechanical = result.electrical_power_w - result.copper_loss_w
-    assert mechanical >= -1e-9 * result.copper_loss_w
+    assert mechanical >= -1e-8 * result.copper_loss_w   # rounding: 1e-24 W at 179.9 deg
     if angle <= 150.0:
         assert mechanical == pytest.approx(damping * f, rel=1e-3)
     else:
         assert abs(mechanical - damping * f) < 1e-6 * result.copper_loss_w
+
+
+@pytest.mark.parametrize("waveform, angle", [("half_wave", 90.0), ("full_wave", 0.0)])
+def test_the_power_of_a_coil_much_faster_than_a_step(bfv, waveform, angle):
+    """One turn: L/R = 0.08 us, 250 times shorter than a step, fired at the voltage's peak (the
+    current's rise, a step's fraction, is the integrand's whole exponential). Both powers within
+    1e-5 of a Radau solve of the coil ODE with the integrals as states. Bug caught: Gauss
+    points over a whole step for a decay e^{-250 s} (no sub-intervals), 2e-5 to 4e-5 off."""
+    from electromagnet_reference import period_energies
+    model = bfv.with_parameters(coil_turns=1, coil_resistance=10.0, pole_area=1e-3)
+    solution = periodic_supply_solution(model, 50.0, 100.0, waveform, angle)
+    ref = Reference(model, 50.0, 100.0, waveform, angle)
+    state = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0],
+                            solution.flux_linkage_wb[:1]))
+    electrical, copper, _ = period_energies(
+        ref, float(solution.time_s[0]), state,
+        options=dict(method="Radau", rtol=1e-12, atol=1e-18, first_step=1e-12))
+    assert solution.electrical_energy_j == pytest.approx(electrical, rel=1e-5)
+    assert solution.copper_energy_j == pytest.approx(copper, rel=1e-5)
 
 
 def _long_time_constant_closed_form(model, voltage, frequency):
