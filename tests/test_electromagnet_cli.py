@@ -175,6 +175,14 @@ def test_tune_warns_for_a_band_above_the_validity_limit(capsys, argv, vibration,
     (["tune", "bfv", "--band", "50", "50", "--by-voltage", "--plot", "x.png",
       "--objective", "magnet-force"],
      "--by-voltage: --objective, --plot apply to the force tuning only"),
+    (["tune", "bfv", "--band", "50", "50", "--by-voltage", "--load-change", "0.2",
+      "--load-radius", "0.1", "--max-load-effect", "0.1"],
+     "--by-voltage: --load-change, --load-radius, --max-load-effect apply to the force tuning "
+     "only"),
+    (["tune", "bfv", "--band", "50", "50", "--by-voltage", "--max-throw", "2",
+      "--frequency-points", "5", "--force-points", "5"],
+     "--by-voltage: --max-throw, --frequency-points, --force-points apply to the force tuning "
+     "only"),
     (["tune", "bfv", "--band", "50", "50"],
      "band=[50, 50] Hz: one frequency; this tuning searches a band LO < HI (one supply "
      "frequency, LO = HI, is tuned by voltage: --by-voltage)"),
@@ -222,3 +230,18 @@ def test_tune_by_voltage_stays_within_the_mains_by_default(capsys):
     assert 325.3 < voltage <= 400.0
     assert bfv.supply_steady_state(50.0, voltage).accelerations["bowl_vertical"] == \
         pytest.approx(25.0, rel=1e-3)
+
+
+def test_simulate_warns_at_the_top_of_its_schedule(capsys, tmp_path):
+    """A schedule from 50 to 150 Hz: predict's warning at 150 Hz, said to be the schedule's
+    top; one from 40 to 90 Hz stays quiet. Bug caught (issue 25 item 24): the validity checked
+    at the first row, or not at all."""
+    note = _predict_note(capsys, 150)
+    for rows, expected in (("0,50,100\n0.01,150,100\n", f"the schedule's top, {note}"),
+                           ("0,40,100\n0.01,90,100\n", None)):
+        path = tmp_path / "schedule.csv"
+        path.write_text(rows)
+        status, _, err = run_cli(capsys, "simulate", "bfv", "--schedule", str(path),
+                                 "--duration", "0.02", "--json")
+        assert status == 0
+        assert err == ("" if expected is None else f"feeder-model: warning: {expected}\n")
