@@ -394,6 +394,8 @@ def _tune_arguments(parser):
 VOLTAGE_ONLY_OPTIONS = (("waveform", "--waveform"), ("firing_angle", "--firing-angle"),
                         ("max_voltage", "--max-voltage"),
                         ("hammering_margin", "--hammering-margin"))
+
+
 def _force_only_options() -> tuple:
     """The options of the force (and feed-rate) tuning that the tuning by voltage has not:
     ``(dest, flag, default)``."""
