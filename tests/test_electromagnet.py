@@ -427,3 +427,44 @@ def test_the_run_from_rest_honours_the_diode_at_a_long_time_constant(bfv):
     h = _harmonics(result.time[last], result.drive_force[last], 50.0)
     np.testing.assert_allclose(h, _long_time_constant_closed_form(model, 100.0, 50.0),
                                rtol=1e-3)
+
+
+def test_full_wave_steady_state_against_the_reference(bfv):
+    """The BFV's coil on 325.3 V bipolar AC at 50 Hz (the periodic map's lambda_0 = B/(1 - P)
+    with P = 0.5, in closed form): its force's mean, f and 2 f harmonics within 1e-4 of the
+    reference run 12 periods from the steady state's state. Bug caught: the full-wave periodic
+    flux of a long L/R wrong (only resistive full-wave coils, P ~ 0, were tested)."""
+    solution = periodic_supply_solution(bfv, 50.0, MAINS, "full_wave")
+    ref = Reference(bfv, 50.0, MAINS, "full_wave")
+    y0 = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0],
+                         solution.flux_linkage_wb[:1]))
+    t0 = float(solution.time_s[0])
+    t, y, _ = ref.run(t0 + 12 / 50.0, t_eval_step=1.0 / (50.0 * 1024), t0=t0, y0=y0, on=True)
+    last = t >= t0 + 11 / 50.0 - 1e-12
+    theirs = _harmonics(t[last], y[6, last] ** 2 / (2 * ref.k), 50.0)
+    mine = np.abs(solution.force_harmonics[:3])
+    np.testing.assert_allclose(mine[[0, 2]], theirs[[0, 2]], rtol=1e-4)
+    assert mine[1] < 1e-6 * mine[2] and theirs[1] < 1e-6 * theirs[2]
+
+
+def test_full_wave_at_a_long_time_constant_and_beyond(bfv):
+    """Bipolar AC, R = 0.001 ohm (L/R = 1850 s): the DC flux has decayed (mean current 0), so
+    lam = (U/w) sin wt and F = (U/w)^2/(4k)(1 - cos 2wt): mean and 2 f harmonic within 1e-4 of
+    that closed form. At R = 1e-15 ohm (1e17 periods) one clear FeederConfigError. Bug caught:
+    the period map's 1 - P lost to rounding (NaN, then a raw ValueError), lambda_0 of the wrong
+    sign or scale."""
+    model = bfv.with_parameters(coil_resistance=0.001)
+    solution = periodic_supply_solution(model, 50.0, 100.0, "full_wave")
+    mean, _, _ = _long_time_constant_closed_form(model, 100.0, 50.0)
+    quarter = mean / 1.5 / 2.0                  # (U/w)^2 / (4k)
+    h = np.abs(solution.force_harmonics)
+    np.testing.assert_allclose(h[[0, 2]], [quarter, quarter], rtol=1e-4)
+    assert h[1] < 1e-6 * h[2]
+    amplitude = 100.0 / (2 * math.pi * 50.0)
+    np.testing.assert_allclose(solution.flux_linkage_wb,
+                               amplitude * np.sin(2 * math.pi * 50.0 * solution.time_s),
+                               atol=1e-4 * amplitude)
+    with pytest.raises(FeederConfigError, match=r"^coil_resistance=1e-15: L/R = 1\.86e\+15 s "
+                                                r"is more than 1e\+08 supply periods"):
+        bfv.with_parameters(coil_resistance=1e-15).supply_steady_state(
+            50.0, 100.0, waveform="full_wave")

@@ -236,12 +236,28 @@ def flux_over_period(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: f
     ``i > 0``), so the extinction comes within the period, in its last step for a very long
     ``L/R``. (Issue 25 item 16: with the extinction in the last step the periodic map of a
     continuous conduction was taken, whose flux swings negative: a coil without its diode.)
-    The full-wave supply gets the periodic initial flux from the linear period map.
+    The full-wave supply gets the periodic initial flux from the linear period map,
+    ``lambda_0 = B / (1 - P)``: its DC flux decays over ``L/R``, and a coil whose decay over a
+    period ``1 - P`` is below :data:`MIN_FULL_WAVE_DECAY` is refused (the map is singular to
+    double precision: ``coil_resistance=1e-15`` gave NaN and a raw ValueError).
+
+    Raises
+    ------
+    FeederConfigError
+        For the full-wave supply and a coil of ``L/R`` beyond ``1 / MIN_FULL_WAVE_DECAY``
+        periods.
     """
     beta_step, v0, v1 = step_coefficients(coil, voltage, gap)
     decay, p1, p2 = _phi_weights(beta_step * step_s)
     drive = step_s * (v0 * (p1 - p2) + v1 * p2)
     log_decay = -beta_step * step_s
+    if not rectified and -float(np.sum(log_decay)) < MIN_FULL_WAVE_DECAY:
+        from feeder_model.core.errors import FeederConfigError
+        tau = coil.time_constant(coil.air_gap_m)
+        raise FeederConfigError(
+            f"coil_resistance={coil.resistance_ohm!r}: L/R = {tau:.3g} s is more than "
+            f"{1.0 / MIN_FULL_WAVE_DECAY:.0e} supply periods; the full-wave steady state, whose "
+            "DC flux decays over L/R, is not resolvable in double precision")
     if -float(np.sum(log_decay)) < MAX_VECTOR_DECAY:
         return _flux_vectorized(log_decay, drive, rectified)
     return _flux_stepped(decay.tolist(), drive.tolist(), rectified)
@@ -250,6 +266,9 @@ def flux_over_period(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: f
 #: Largest decay exponent int beta dt over a period solved in closed form (vectorized); a
 #: coil whose L/R is shorter steps sample by sample (exp would overflow).
 MAX_VECTOR_DECAY = 600.0
+#: Least decay exponent int beta dt over a period of a full-wave coil: below it the period
+#: map's ``1 - P`` is within the rounding of its drive (~1e-15 of the flux) by a factor 1e-7.
+MIN_FULL_WAVE_DECAY = 1e-8
 
 
 def _flux_vectorized(log_decay: np.ndarray, drive: np.ndarray, rectified: bool) -> np.ndarray:
@@ -268,7 +287,7 @@ def _flux_vectorized(log_decay: np.ndarray, drive: np.ndarray, rectified: bool) 
         if off.size:
             out[off[0] + 1:] = 0.0
         return out
-    lam0 = forced[n] / (1.0 - p[n])
+    lam0 = forced[n] / -math.expm1(log_p[n])
     return forced[:n] + lam0 * p[:n]
 
 
@@ -308,25 +327,24 @@ MAX_SUBSTEP_DECAY = 4.0
 def _extinction_fraction(beta: float, v_start: float, v_end: float, step_s: float,
                          flux_start: float) -> float:
     """The fraction of a step at which the flux linkage starting at ``flux_start`` >= 0
-    returns to zero (1 when it does not within the step).
+    returns to zero (1 when it does not within the step, a rounding of the last step).
 
-    From ``lambda = 0`` (a firing at the step's start) the root of ``lambda(s) / s``, which
-    starts at ``V_m``: the flux is positive just after a firing into a positive voltage.
+    From ``lambda = 0`` (a firing at the step's start) the root is searched from 1e-9 of the
+    step: the flux is positive just after a firing into a positive voltage (0 else).
     """
     from scipy.optimize import brentq
 
     def flux(s):
         decay, p1, p2 = (float(w) for w in _phi_weights(np.array(beta * step_s * s)))
-        value = (decay * flux_start + step_s * s * (v_start * (p1 - p2)
-                                                    + (v_start + s * (v_end - v_start)) * p2))
-        return value if flux_start > 0.0 else value / s
+        return (decay * flux_start + step_s * s * (v_start * (p1 - p2)
+                                                   + (v_start + s * (v_end - v_start)) * p2))
 
     if flux(1.0) > 0.0:
         return 1.0
-    low = 0.0 if flux_start > 0.0 else 1e-12
+    low = 0.0 if flux_start > 0.0 else 1e-9
     if flux(low) <= 0.0:
         return 0.0
-    return float(brentq(flux, low, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps))
+    return float(brentq(flux, low, 1.0, xtol=1e-15))
 
 
 def conduction_fractions(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: float,
