@@ -465,6 +465,9 @@ def test_full_wave_at_a_long_time_constant_and_beyond(bfv):
                                amplitude * np.sin(2 * math.pi * 50.0 * solution.time_s),
                                atol=1e-4 * amplitude)
     with pytest.raises(FeederConfigError, match=r"^coil_resistance=1e-15: L/R = 1\.86e\+15 s "
-                                                r"is more than 1e\+08 supply periods"):
+                                                r"is more than 1e\+08 supply periods; the "
+                                                r"full-wave steady state, whose DC flux decays "
+                                                r"over L/R, is not resolvable in double "
+                                                r"precision$"):
         bfv.with_parameters(coil_resistance=1e-15).supply_steady_state(
             50.0, 100.0, waveform="full_wave")
