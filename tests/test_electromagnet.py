@@ -471,3 +471,23 @@ def test_full_wave_at_a_long_time_constant_and_beyond(bfv):
                                                 r"precision$"):
         bfv.with_parameters(coil_resistance=1e-15).supply_steady_state(
             50.0, 100.0, waveform="full_wave")
+
+
+@pytest.mark.parametrize("angle", [90.0, 150.0])
+def test_a_thyristor_run_from_rest_matches_the_reference(bfv, angle):
+    """A thyristor fired at 90 deg (on a step boundary) and 150 deg (inside a step, into a
+    voltage of U/2): the run from rest's gap, current and force over 0.1 s within 1e-5 of the
+    reference's (measured: 2e-7 and below). A diode's firing at a zero of the voltage hides
+    errors of its timing (second order); these do not. Bug caught: the firing fraction of the
+    step wrong, the coil left off for the rest of its firing step (8 % of the force off at
+    150 deg), a coil that never switches off between extinction and firing."""
+    result = bfv.simulate(0.1, 10_000.0, 50.0, supply_voltage=MAINS, firing_angle_deg=angle)
+    ref = Reference(bfv, 50.0, MAINS, firing_angle_deg=angle)
+    t, y, _ = ref.run(0.1, t_eval_step=1e-4)      # the samples, and the extinctions between
+    gap = np.interp(result.time, t, ref.gap(y[:3]))
+    lam = np.interp(result.time, t, y[6])
+    current = lam * (ref.ell + gap) / ref.k
+    force = lam ** 2 / (2 * ref.k)
+    assert np.max(np.abs(result.air_gap - gap)) < 1e-5 * bfv.params.air_gap
+    assert np.max(np.abs(result.current - current)) < 1e-5 * current.max()
+    assert np.max(np.abs(result.drive_force - force)) < 1e-5 * force.max()
