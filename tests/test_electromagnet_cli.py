@@ -245,3 +245,18 @@ def test_simulate_warns_at_the_top_of_its_schedule(capsys, tmp_path):
                                  "--duration", "0.02", "--json")
         assert status == 0
         assert err == ("" if expected is None else f"feeder-model: warning: {expected}\n")
+
+
+def test_tune_by_voltage_keeps_the_vibration_away_from_the_modes(capsys):
+    """A full-wave supply at 26 Hz vibrates the bowl at 52 Hz, 0.1 % from the BFV's mode 3
+    (52.03 Hz): refused by the default 3 % margin; the half-wave supply at 26 Hz (vibration
+    26 Hz, 50 % below mode 3) is accepted, its margin that of 26 Hz. Bug caught: the margin
+    taken at the supply frequency for a full-wave supply."""
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "26", "26", "--by-voltage",
+                               "--waveform", "full_wave", "--target-bowl-accel", "1")
+    assert status == 2 and out == ""
+    assert err.rstrip().endswith("safely: 0.1 % from a natural frequency")
+    status, out, _ = run_cli(capsys, "tune", "bfv", "--band", "26", "26", "--by-voltage",
+                             "--target-bowl-accel", "1", "--json")
+    assert status == 0 and json.loads(out)["best"]["margin"] == pytest.approx(
+        min(abs(26.0 - f) / f for f in feeder_model.load("bfv").natural_frequencies))
