@@ -297,3 +297,197 @@ def test_a_safe_steady_state_can_strike_at_start_up(bfv):
     assert checked.hammering
     _, _, first = Reference(bfv, 50.0, 560.0).run(0.5, stop_at_contact=True)
     assert checked.first_contact_s == pytest.approx(first, rel=0.01)
+
+
+# ----------------------------------------------------------------- issue 25 items 15, 16, 28
+@pytest.mark.parametrize("angle", [0.0, 90.0, 150.0, 175.0, 179.0, 179.9])
+def test_the_power_balances_at_every_firing_angle(bfv, angle):
+    """Over one steady period the magnetic energy returns to its start, so the electrical
+    power is the copper loss plus the work of the magnets' force, which the damping takes
+    (>= 0): P_el = P_cu + P_mech. Electrical power and copper loss within 2e-5 of an
+    independent solve_ivp of the coil ODE with both integrals as extra states (coil from
+    lam = 0 at the firing to the zero of its current), the difference within 1e-3 of the
+    reference's damped power where it is resolvable (the mechanics' share is 1e-13 of P_cu at
+    175 deg) and never below the copper loss. Bug caught (issue 25 item 15): the sample means
+    of V i and i^2, which a conduction a few samples long (179 deg: 2 deg) gets wrong: 150 deg
+    gave 1.7207e-2 W against a copper loss of 1.7226e-2 W, 179 deg a negative power; at
+    179.9 deg (0.2 deg of conduction, inside the firing's own step) no power at all."""
+    from electromagnet_reference import period_energies
+    solution = periodic_supply_solution(bfv, 50.0, MAINS, firing_angle_deg=angle)
+    ref = Reference(bfv, 50.0, MAINS, firing_angle_deg=angle)
+    state = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0]))
+    electrical, copper, damping = period_energies(ref, float(solution.time_s[0]), state)
+    n_e, f = bfv.params.magnet_count, 50.0
+    result = bfv.supply_steady_state(50.0, MAINS, firing_angle_deg=angle)
+    assert result.electrical_power_w == pytest.approx(n_e * electrical * f, rel=2e-5)
+    assert result.copper_loss_w == pytest.approx(n_e * copper * f, rel=2e-5)
+    assert result.copper_loss_w == pytest.approx(
+        n_e * bfv.params.coil_resistance * result.current_rms_a ** 2, rel=1e-12)
+    mechanical = result.electrical_power_w - result.copper_loss_w
+    assert mechanical >= -1e-8 * result.copper_loss_w   # rounding: 1e-24 W at 179.9 deg
+    if angle <= 150.0:
+        assert mechanical == pytest.approx(damping * f, rel=1e-3)
+    else:
+        assert abs(mechanical - damping * f) < 1e-6 * result.copper_loss_w
+
+
+@pytest.mark.parametrize("waveform, angle", [("half_wave", 90.0), ("full_wave", 0.0)])
+def test_the_power_of_a_coil_much_faster_than_a_step(bfv, waveform, angle):
+    """One turn: L/R = 0.08 us, 250 times shorter than a step, fired at the voltage's peak (the
+    current's rise, a step's fraction, is the integrand's whole exponential). Both powers within
+    1e-5 of a Radau solve of the coil ODE with the integrals as states. Bug caught: Gauss
+    points over a whole step for a decay e^{-250 s} (no sub-intervals), 2e-5 to 4e-5 off."""
+    from electromagnet_reference import period_energies
+    model = bfv.with_parameters(coil_turns=1, coil_resistance=10.0, pole_area=1e-3)
+    solution = periodic_supply_solution(model, 50.0, 100.0, waveform, angle)
+    ref = Reference(model, 50.0, 100.0, waveform, angle)
+    state = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0],
+                            solution.flux_linkage_wb[:1]))
+    electrical, copper, _ = period_energies(
+        ref, float(solution.time_s[0]), state,
+        options=dict(method="Radau", rtol=1e-12, atol=1e-18, first_step=1e-12))
+    assert solution.electrical_energy_j == pytest.approx(electrical, rel=1e-5)
+    assert solution.copper_energy_j == pytest.approx(copper, rel=1e-5)
+
+
+def _long_time_constant_closed_form(model, voltage, frequency):
+    """A diode and a coil with L/R >> the period: R i is negligible, so from each rising zero
+    crossing lam = (U/w)(1 - cos wt) >= 0, back to zero a period later (the current touches
+    zero once a period: a 100 % ripple on its mean U/(w L), not a DC), whatever the gap; then
+    F = lam^2/(2k) = (U/w)^2/(2k)(3/2 - 2 cos wt + 1/2 cos 2wt)."""
+    p = model.params
+    k = MU0 * p.coil_turns ** 2 * p.pole_area
+    scale = (voltage / (2 * math.pi * frequency)) ** 2 / (2 * k)
+    return 1.5 * scale, 2.0 * scale, 0.5 * scale
+
+
+@pytest.mark.parametrize("resistance", [0.01, 0.003, 0.001, 3e-4])
+def test_a_diode_holds_at_any_time_constant(bfv, resistance):
+    """The BFV's coil at 100 V, 50 Hz with R from 0.01 to 3e-4 ohm (L/R from 185 to 6200 s):
+    the force's mean, fundamental and 2nd harmonic within 1e-4 of the closed form of
+    _long_time_constant_closed_form, the current never negative, conducting all but the end
+    of the period. Bug caught (issue 25 item 16): an extinction that falls in the period's last
+    step taken for a continuous conduction, solved by the linear period map as if there were
+    no diode: at 0.001 ohm F1 went from 33.5 N to 0 with the force at 2 f."""
+    model = bfv.with_parameters(coil_resistance=resistance)
+    solution = periodic_supply_solution(model, 50.0, 100.0)
+    mean, first, second = _long_time_constant_closed_form(model, 100.0, 50.0)
+    h = np.abs(solution.force_harmonics)
+    np.testing.assert_allclose(h[:3], [mean, first, second], rtol=1e-4)
+    assert solution.current_a.min() >= 0.0
+    assert np.count_nonzero(solution.current_a > 0.0) >= 0.99 * solution.current_a.size
+    result = model.supply_steady_state(50.0, 100.0)
+    assert result.equivalent_magnet_force_n == pytest.approx(first, rel=1e-4)
+    assert result.electrical_power_w >= result.copper_loss_w
+
+
+def test_a_long_time_constant_against_the_reference_from_rest(bfv):
+    """R = 0.001 ohm: solve_ivp from rest with the diode as an event (steps of T/4096, which
+    cannot step over the 15 us the flux spends below zero before the next firing) gives the
+    same force harmonics in its second period (the coil's state resets at each extinction:
+    no memory of L/R), within 1e-4, and a flux never negative. Bug caught: the continuous-
+    conduction map of item 16 (the force at 2 f), a diode only in the reference."""
+    model = bfv.with_parameters(coil_resistance=0.001)
+    solution = periodic_supply_solution(model, 50.0, 100.0)
+    ref = Reference(model, 50.0, 100.0)
+    ref.options = dict(method="DOP853", rtol=1e-10, atol=1e-13, max_step=1.0 / (50.0 * 4096))
+    t, y, _ = ref.run(0.04, t_eval_step=1.0 / (50.0 * 1024))
+    assert y[6].min() >= 0.0
+    last = t >= 0.02 - 1e-12
+    theirs = _harmonics(t[last], y[6, last] ** 2 / (2 * ref.k), 50.0)
+    np.testing.assert_allclose(np.abs(solution.force_harmonics[:3]), theirs, rtol=1e-4)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: m.supply_steady_state(50.0, np.array([325.0])),
+     r"^supply_voltage=array\(\[325\.\]\): must be one number \(V\), not an array of shape "
+     r"\(1,\)$"),
+    (lambda m: m.supply_steady_state(50.0, firing_angle_deg=np.array([30.0, 60.0])),
+     r"^firing_angle_deg=array\(\[30\., 60\.\]\): must be one number \(deg\)"),
+])
+def test_an_array_for_a_number_is_one_clear_error(bfv, call, message):
+    """Bug caught (issue 25 item 28): a one-element array passed the number check and raised
+    numpy's raw TypeError ('only 0-dimensional arrays can be converted') from float()."""
+    with pytest.raises(DriveCommandError, match=message):
+        call(bfv)
+    assert bfv.supply_steady_state(50.0, np.float64(MAINS)).supply_voltage_v == MAINS
+
+
+def test_the_run_from_rest_honours_the_diode_at_a_long_time_constant(bfv):
+    """simulate --voltage 100 at 50 Hz with R = 0.001 ohm: the current never below zero (not
+    even by rounding, in the step of a firing at the voltage's zero crossing), and the force of
+    the last period gives the closed form's harmonics within 1e-3 (RK4 at 200 steps a period;
+    the coil resets at each extinction, so the second period is already steady). Bug caught:
+    the run from rest's flux left unclamped in a firing step (-1.4e-30 A), a diode missing
+    at long L/R."""
+    model = bfv.with_parameters(coil_resistance=0.001)
+    result = model.simulate(0.04, 51_200.0, 50.0, supply_voltage=100.0)
+    assert result.current.min() >= 0.0
+    last = result.time >= 0.02 - 1e-9
+    h = _harmonics(result.time[last], result.drive_force[last], 50.0)
+    np.testing.assert_allclose(h, _long_time_constant_closed_form(model, 100.0, 50.0),
+                               rtol=1e-3)
+
+
+def test_full_wave_steady_state_against_the_reference(bfv):
+    """The BFV's coil on 325.3 V bipolar AC at 50 Hz (the periodic map's lambda_0 = B/(1 - P)
+    with P = 0.5, in closed form): its force's mean, f and 2 f harmonics within 1e-4 of the
+    reference run 12 periods from the steady state's state. Bug caught: the full-wave periodic
+    flux of a long L/R wrong (only resistive full-wave coils, P ~ 0, were tested)."""
+    solution = periodic_supply_solution(bfv, 50.0, MAINS, "full_wave")
+    ref = Reference(bfv, 50.0, MAINS, "full_wave")
+    y0 = np.concatenate((solution.displacement[:3, 0], solution.velocity[:3, 0],
+                         solution.flux_linkage_wb[:1]))
+    t0 = float(solution.time_s[0])
+    t, y, _ = ref.run(t0 + 12 / 50.0, t_eval_step=1.0 / (50.0 * 1024), t0=t0, y0=y0, on=True)
+    last = t >= t0 + 11 / 50.0 - 1e-12
+    theirs = _harmonics(t[last], y[6, last] ** 2 / (2 * ref.k), 50.0)
+    mine = np.abs(solution.force_harmonics[:3])
+    np.testing.assert_allclose(mine[[0, 2]], theirs[[0, 2]], rtol=1e-4)
+    assert mine[1] < 1e-6 * mine[2] and theirs[1] < 1e-6 * theirs[2]
+
+
+def test_full_wave_at_a_long_time_constant_and_beyond(bfv):
+    """Bipolar AC, R = 0.001 ohm (L/R = 1850 s): the DC flux has decayed (mean current 0), so
+    lam = (U/w) sin wt and F = (U/w)^2/(4k)(1 - cos 2wt): mean and 2 f harmonic within 1e-4 of
+    that closed form. At R = 1e-15 ohm (1e17 periods) one clear FeederConfigError. Bug caught:
+    the period map's 1 - P lost to rounding (NaN, then a raw ValueError), lambda_0 of the wrong
+    sign or scale."""
+    model = bfv.with_parameters(coil_resistance=0.001)
+    solution = periodic_supply_solution(model, 50.0, 100.0, "full_wave")
+    mean, _, _ = _long_time_constant_closed_form(model, 100.0, 50.0)
+    quarter = mean / 1.5 / 2.0                  # (U/w)^2 / (4k)
+    h = np.abs(solution.force_harmonics)
+    np.testing.assert_allclose(h[[0, 2]], [quarter, quarter], rtol=1e-4)
+    assert h[1] < 1e-6 * h[2]
+    amplitude = 100.0 / (2 * math.pi * 50.0)
+    np.testing.assert_allclose(solution.flux_linkage_wb,
+                               amplitude * np.sin(2 * math.pi * 50.0 * solution.time_s),
+                               atol=1e-4 * amplitude)
+    with pytest.raises(FeederConfigError, match=r"^coil_resistance=1e-15: L/R = 1\.86e\+15 s "
+                                                r"is more than 1e\+08 supply periods; the "
+                                                r"full-wave steady state, whose DC flux decays "
+                                                r"over L/R, is not resolvable in double "
+                                                r"precision$"):
+        bfv.with_parameters(coil_resistance=1e-15).supply_steady_state(
+            50.0, 100.0, waveform="full_wave")
+
+
+@pytest.mark.parametrize("angle", [90.0, 150.0])
+def test_a_thyristor_run_from_rest_matches_the_reference(bfv, angle):
+    """A thyristor fired at 90 deg (on a step boundary) and 150 deg (inside a step, into a
+    voltage of U/2): the run from rest's gap, current and force over 0.1 s within 1e-5 of the
+    reference's (measured: 2e-7 and below). A diode's firing at a zero of the voltage hides
+    errors of its timing (second order); these do not. Bug caught: the firing fraction of the
+    step wrong, the coil left off for the rest of its firing step (8 % of the force off at
+    150 deg), a coil that never switches off between extinction and firing."""
+    result = bfv.simulate(0.1, 10_000.0, 50.0, supply_voltage=MAINS, firing_angle_deg=angle)
+    ref = Reference(bfv, 50.0, MAINS, firing_angle_deg=angle)
+    t, y, _ = ref.run(0.1, t_eval_step=1e-4)      # the samples, and the extinctions between
+    gap = np.interp(result.time, t, ref.gap(y[:3]))
+    lam = np.interp(result.time, t, y[6])
+    current = lam * (ref.ell + gap) / ref.k
+    force = lam ** 2 / (2 * ref.k)
+    assert np.max(np.abs(result.air_gap - gap)) < 1e-5 * bfv.params.air_gap
+    assert np.max(np.abs(result.current - current)) < 1e-5 * current.max()
+    assert np.max(np.abs(result.drive_force - force)) < 1e-5 * force.max()

@@ -120,9 +120,18 @@ def eq19_force(params: FeederParameters, voltage_v: float,
 
 
 def _number(name: str, value, unit: str) -> float:
+    """``value`` as a finite float, or one :class:`DriveCommandError` naming ``name``.
+
+    An array of any shape but 0-d is refused as not one number (issue 25 item 28: a
+    one-element array reached ``float()`` and raised numpy's raw TypeError).
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(
             value, "__float__"):
         raise DriveCommandError(f"{name}={value!r}: must be a number ({unit})")
+    shape = getattr(value, "shape", ())
+    if shape != ():
+        raise DriveCommandError(f"{name}={value!r}: must be one number ({unit}), not an array "
+                                f"of shape {tuple(shape)}")
     number = float(value)
     if not math.isfinite(number):
         raise DriveCommandError(f"{name}={number!r}: must be finite ({unit})")
@@ -145,6 +154,16 @@ def check_firing_angle(firing_angle_deg) -> float:
         raise DriveCommandError(f"firing_angle_deg={number!r}: must be in [0, 180) deg "
                                 "(the delay after the rising zero crossing of the voltage)")
     return number
+
+
+def vibration_frequency_hz(waveform: str, frequency_hz: float) -> float:
+    """The bowl's vibration frequency (Hz) under a supply, or a force waveform, of frequency f.
+
+    ``full_wave`` (unrectified AC, force ~ cos^2): 2 f; ``half_wave`` and ``sine``: f. The one
+    rule for every check made at the vibration frequency (the rigid-body validity limit, the
+    margin to the natural frequencies).
+    """
+    return (2.0 if waveform == "full_wave" else 1.0) * frequency_hz
 
 
 def check_supply_waveform(waveform) -> str:
