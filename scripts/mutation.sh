@@ -4,7 +4,7 @@
 # dropped argument, ...) must make one of that module's tests fail.
 #
 #   scripts/mutation.sh                  every module of the table below, one after the other
-#   scripts/mutation.sh control/lockin   one module (or several), by its path under feeder_model/
+#   scripts/mutation.sh sensing/lockin   one module (or several), by its path under feeder_model/
 #   scripts/mutation.sh --list           the modules and their test files
 #   MUTATION_SAMPLE=300 scripts/mutation.sh control/controller
 #                                        a seeded random sample of 300 of the module's mutants
@@ -18,7 +18,7 @@
 # Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
 # by git; the work tree is never modified), one test process at a time (--max-children 1: the
 # machine is shared), and prints mutmut's per-mutant results and a score line
-#   control/lockin: 97 mutants, 90 killed, 7 survived, 0 timeout, 0 other -> 92.8 %
+#   sensing/lockin: 97 mutants, 90 killed, 7 survived, 0 timeout, 0 other -> 92.8 %
 # Not part of the test suite (a module takes minutes to an hour). Needs the `mutation` extra
 # (scripts/setup_venv.sh installs it). Survivors: `cd .mutation/<module> && mutmut show NAME`.
 set -euo pipefail
@@ -44,18 +44,18 @@ declare -A TESTS=(
   [dynamics/waveforms]="tests/test_waveforms.py tests/test_periodic.py"
   [dynamics/periodic]="tests/test_periodic.py"
   [dynamics/time_domain]="tests/test_time_domain.py"
-  [control/lockin]="tests/test_lockin.py"
-  [control/virtual_feeder]="tests/test_lockin.py tests/test_closed_loop.py"
+  [sensing/lockin]="tests/test_lockin.py"
+  [plant/virtual_feeder]="tests/test_lockin.py tests/test_closed_loop.py"
   [control/controller]="tests/test_controller.py tests/test_voltage_drive.py"
   [control/closed_loop]="tests/test_closed_loop.py"
   [control/supervision]="tests/test_controller.py"
-  [control/stream_lockin]="tests/test_stream_lockin.py"
+  [sensing/stream_lockin]="tests/test_stream_lockin.py"
   [control/voltage_drive]="tests/test_voltage_drive.py"
-  [control/virtual_supply]="tests/test_voltage_drive.py"
+  [plant/virtual_supply]="tests/test_voltage_drive.py"
   [control/track_drive]="tests/test_track_drive.py"
-  [control/raw_link]="tests/test_raw_link.py"
-  [control/stream_health]="tests/test_raw_link.py"
-  [control/station_feeder]="tests/test_station_feeder.py"
+  [plant/raw_link]="tests/test_raw_link.py"
+  [sensing/stream_health]="tests/test_raw_link.py"
+  [plant/station_feeder]="tests/test_station_feeder.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -72,10 +72,10 @@ declare -A SELECT=(
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
        conveying/fixed_step dynamics/waveforms
-       control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
+       sensing/lockin control/closed_loop dynamics/periodic plant/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
-       control/stream_lockin control/voltage_drive control/virtual_supply control/track_drive
-       control/raw_link control/stream_health control/station_feeder)
+       sensing/stream_lockin control/voltage_drive plant/virtual_supply control/track_drive
+       plant/raw_link sensing/stream_health plant/station_feeder)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -103,8 +103,8 @@ for m in "${modules[@]}"; do
   # closed loop's, depends on them) and not for the control modules the model fixtures never
   # call (a module fixture of theirs may depend on a model fixture).
   case "$m" in
-    control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
-    control/track_drive|control/raw_link|control/stream_health|control/station_feeder|\
+    control/controller|sensing/stream_lockin|control/voltage_drive|plant/virtual_supply|\
+    control/track_drive|plant/raw_link|sensing/stream_health|plant/station_feeder|\
     core/typed_settings) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys

@@ -13,7 +13,7 @@ import pytest
 from feeder_model.control.closed_loop import (ACCEPTANCE_CONTROLLER, ACCEPTANCE_SIM,
                                               resonance_of_load, run_closed_loop)
 from feeder_model.control.controller import Controller
-from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.plant.virtual_feeder import SimSettings, VirtualFeeder
 
 
 def test_one_row_a_measurement_with_the_acceptance_case_by_hand(bfv):

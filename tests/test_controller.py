@@ -1,5 +1,5 @@
 """The reference controller (feeder_model.control.controller) in closed loop with the virtual feeder
-(feeder_model.control.virtual_feeder), in a plain Python loop, no ROS: the acceptance numbers of
+(feeder_model.plant.virtual_feeder), in a plain Python loop, no ROS: the acceptance numbers of
 issue 12 on the BFV (config/bfv.yaml) with its parts load draining from 5.1 kg to 1.0 kg at
 0.05 kg/s, target 10 m/s^2, band 45-56 Hz, max_force 400 N, sensor noise 0.1 m/s^2.
 
@@ -15,7 +15,7 @@ from feeder_model.control.closed_loop import resonance_of_load, run_closed_loop
 from feeder_model.control.controller import Controller, ControllerSettings, State
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.service import Level
-from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.plant.virtual_feeder import SimSettings, VirtualFeeder
 
 OFFSET = 0.02  # the issue's resonance_offset, independent of the loop's settings
 SETTLE_S = 1.0  # after the soft start: one second for the amplitude loop to take over
@@ -497,7 +497,7 @@ def test_watchdog_counts_on_the_node_clock_with_a_wall_backstop():
 def test_a_misspelt_setting_names_the_closest_one():
     """`max_forc` (a safety limit) and `sensor_nois`: refused with the closest known name.
     Bug: a typo ignored and the default (400 N) used."""
-    from feeder_model.control.virtual_feeder import SimSettings as Sim
+    from feeder_model.plant.virtual_feeder import SimSettings as Sim
     with pytest.raises(FeederConfigError, match=r"max_forc: unknown setting \(did you mean "
                                                 r"'max_force'\?\)"):
         ControllerSettings.from_mapping({"max_forc": 3.0})

@@ -1,4 +1,4 @@
-"""The lock-in demodulator (feeder_model.control.lockin) and the virtual feeder (feeder_model.
+"""The lock-in demodulator (feeder_model.sensing.lockin) and the virtual feeder (feeder_model.
 virtual_feeder), without ROS: steady state against ``predict`` (acceleration = displacement
 + 180 deg), the half-wave drive's fundamental, the start-up transient of mode 3 (time constant
 1/(zeta omega)), the draining load (the model really swapped), the sensor noise, and the
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from feeder_model.core.errors import FeederConfigError, SimulationError
-from feeder_model.control.lockin import LockIn, wrap_deg
-from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.sensing.lockin import LockIn, wrap_deg
+from feeder_model.plant.virtual_feeder import SimSettings, VirtualFeeder
 from feeder_model.dynamics.waveforms import harmonic_coefficients
 
 
@@ -127,8 +127,8 @@ def test_bad_settings_are_named(settings, words):
 def test_docstring_example():
     """The module's example (a 3.0 amplitude at -0.5 rad) runs as written."""
     import doctest
-    import feeder_model.control.lockin
-    assert doctest.testmod(feeder_model.control.lockin).failed == 0
+    import feeder_model.sensing.lockin
+    assert doctest.testmod(feeder_model.sensing.lockin).failed == 0
 
 
 def test_reference_phase_follows_a_frequency_sweep(bfv):
@@ -172,7 +172,7 @@ def test_sample_buffer_keeps_the_newest_samples_in_order_across_wraps(capacity, 
     Bugs caught: a compaction off by one (a repeated or a skipped sample at the seam, or the
     newest sample dropped), a compaction that keeps fewer than ``capacity - k`` samples (a
     lock-in window cut short), signals shifted against each other."""
-    from feeder_model.control.lockin import SampleBuffer
+    from feeder_model.sensing.lockin import SampleBuffer
     buffer = SampleBuffer(capacity, names=("phase", "acceleration"))
     stream = []
     compactions = 0

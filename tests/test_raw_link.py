@@ -1,6 +1,6 @@
 """The raw stream's link, without ROS: the sim's seeded drops and stamp jitter
-(control/raw_link.RawFaults), its lockstep with the consumer (Lockstep) and the accelerometer
-node's stream counts and diagnostic (control/stream_health.StreamHealth), against counts and
+(plant/raw_link.RawFaults), its lockstep with the consumer (Lockstep) and the accelerometer
+node's stream counts and diagnostic (sensing/stream_health.StreamHealth), against counts and
 distributions worked out by hand."""
 
 import math
@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from feeder_model.control.raw_link import Lockstep, RawFaults
-from feeder_model.control.stream_health import StreamHealth
+from feeder_model.plant.raw_link import Lockstep, RawFaults
+from feeder_model.sensing.stream_health import StreamHealth
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.status import Level
 

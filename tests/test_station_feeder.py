@@ -1,4 +1,4 @@
-"""control/station_feeder: the station of ``feeder_sim_node`` driven by the feeder's vibration.
+"""plant/station_feeder: the station of ``feeder_sim_node`` driven by the feeder's vibration.
 
 The drive fraction is the bowl's vertical acceleration over the held drive's at the bowl's
 parts count now (linear between the feed table's counts), a stopped feeder below 1e-3; the
@@ -8,7 +8,7 @@ import dataclasses
 
 import pytest
 
-from feeder_model.control.station_feeder import MIN_FRACTION, StationFeeder
+from feeder_model.plant.station_feeder import MIN_FRACTION, StationFeeder
 from feeder_model.core.outputs import ACCELERATION_KEYS
 from feeder_model.model import FeederModel
 from feeder_model.station.settings import read_station_config

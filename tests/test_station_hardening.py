@@ -242,7 +242,7 @@ def test_the_sim_nodes_station_records_no_series(example):
     """feeder_sim_node's station (StationFeeder) runs for days and recorded a sample every
     sample_period_s for ever (a leak of ~13 MB a day): it keeps the KPIs only. An hour of
     feeder time driven at full drive: parts delivered, no series, no switch list."""
-    from feeder_model.control.station_feeder import StationFeeder
+    from feeder_model.plant.station_feeder import StationFeeder
     feeder = StationFeeder(example, FeederModel(example.feeder), seed=1)
     feeder.station.drive_at(1.0)
     feeder.station.advance_to(3600.0)

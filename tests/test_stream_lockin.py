@@ -1,13 +1,13 @@
-"""The lock-in on a raw timestamped stream (control/stream_lockin.py) against a closed form and
-against the virtual feeder's own lock-in (control/lockin.py) on the same feeder motion."""
+"""The lock-in on a raw timestamped stream (sensing/stream_lockin.py) against a closed form and
+against the virtual feeder's own lock-in (sensing/lockin.py) on the same feeder motion."""
 
 import math
 
 import numpy as np
 import pytest
 
-from feeder_model.control.lockin import LockIn
-from feeder_model.control.stream_lockin import StreamLockIn
+from feeder_model.sensing.lockin import LockIn
+from feeder_model.sensing.stream_lockin import StreamLockIn
 from feeder_model.dynamics.time_domain import TimeStepper
 
 RATE = 2000.0
@@ -149,7 +149,7 @@ def test_raw_stream_resamples_and_marks_every_period_start():
     stamps at k / 50 s and samples on the 2 kHz grid with no sample lost or repeated at chunk
     joints. Catches a sync at the force's zero crossing instead of its peak and an
     off-by-one at the joints."""
-    from feeder_model.control.stream_lockin import RawStream
+    from feeder_model.sensing.stream_lockin import RawStream
     t = np.arange(0, 5001) / 5000.0
     phase = 2 * np.pi * F * t + 0.3
     raw = RawStream(2000.0)
@@ -492,7 +492,7 @@ def test_the_lockin_keeps_window_plus_keep_s_of_stream():
     KEEP_S = 1.125 s of stream: 1153 samples and 10 syncs at the end. Catches a memory that
     grows without bound (a node running for days), one that forgets what the window needs
     (crash or stale with a window longer than KEEP_S) and off-by-ones at its edge."""
-    from feeder_model.control.stream_lockin import KEEP_S
+    from feeder_model.sensing.stream_lockin import KEEP_S
     f = 8.0
     demod = StreamLockIn(periods=5, stale_after_s=0.05, frequency_hz=f)
     assert demod.window_s + KEEP_S == 1.125
@@ -517,7 +517,7 @@ def test_raw_stream_rate_must_be_positive_and_finite():
     """Refused: 0, a negative rate, inf, NaN, a string, each named; accepted: any positive
     rate, 0.5 Hz included. Catches a check that lets 0 or inf through or refuses rates below
     1 Hz, and an error without the value."""
-    from feeder_model.control.stream_lockin import RawStream
+    from feeder_model.sensing.stream_lockin import RawStream
     from feeder_model.core.errors import FeederConfigError
     for rate in (0, 0.0, -2000.0, math.inf, math.nan, "2000"):
         with pytest.raises(FeederConfigError) as error:
@@ -538,7 +538,7 @@ def test_raw_stream_in_small_chunks_from_a_later_start():
     computed with t / rate or one sample early, the joint's next index off by two, the carried
     last sample taking the wrong phase or tangential value, the crossing's turn count taken
     two samples on, and the tangential axis not interpolated."""
-    from feeder_model.control.stream_lockin import RawStream
+    from feeder_model.sensing.stream_lockin import RawStream
     t = 0.3 + np.arange(0, 2501) / 5000.0
     phase = 2 * np.pi * F * t + 0.3
     sizes = np.resize([1, 2, 3, 7, 5, 4, 6], t.size)
@@ -573,7 +573,7 @@ def test_raw_stream_of_single_precision_input_works_in_double():
     piecewise-linear phase through the given points (numpy's inverse interpolation, to
     1e-9 s). Catches the arithmetic left in single precision (a float32 stamp at 512 s has a
     61 us step: ~1 deg at 50 Hz)."""
-    from feeder_model.control.stream_lockin import RawStream
+    from feeder_model.sensing.stream_lockin import RawStream
     t32 = (512.0 + (21.0 + 0.25 * np.arange(0, 1025)) / 1024.0).astype(np.float32)
     assert np.all(t32.astype(float) == 512.0 + (21.0 + 0.25 * np.arange(0, 1025)) / 1024.0)
     phase32 = (2 * np.pi * F * (t32.astype(float) - 512.0) + 0.3).astype(np.float32)
@@ -613,7 +613,7 @@ def test_accelerometer_settings_refuse_a_bad_value_naming_it(values, message):
     both axes the same, a sign other than +/-1, a zero or infinite scale, rate or stale
     time, zero lock-in periods, a negative or infinite nominal rate, a drive frequency out of
     range) and a message that loses the key, the value or the reason."""
-    from feeder_model.control.stream_lockin import AccelerometerSettings
+    from feeder_model.sensing.stream_lockin import AccelerometerSettings
     from feeder_model.core.errors import FeederConfigError
     with pytest.raises(FeederConfigError) as error:
         AccelerometerSettings(**values).check()
@@ -624,7 +624,7 @@ def test_accelerometer_settings_accept_each_boundary():
     """Accepted: the defaults, every pair of distinct axes, signs -1 and +1, a scale, rate and
     stale time of 0.5 (below 1), one lock-in period, a nominal rate of 0 (unknown) and the
     drive frequency limits 1e-3 and 1e4 Hz. Catches limits one step too strict."""
-    from feeder_model.control.stream_lockin import AccelerometerSettings
+    from feeder_model.sensing.stream_lockin import AccelerometerSettings
     AccelerometerSettings().check()
     for vertical in "xyz":
         for tangential in "xyz".replace(vertical, ""):
@@ -643,7 +643,7 @@ def test_accelerometer_components_map_the_imu_axes():
     sign or scale dividing instead of multiplying."""
     from types import SimpleNamespace
 
-    from feeder_model.control.stream_lockin import AccelerometerSettings
+    from feeder_model.sensing.stream_lockin import AccelerometerSettings
     settings = AccelerometerSettings(vertical_axis="x", tangential_axis="z", vertical_sign=-1.0,
                                      tangential_sign=-1.0, tangential_scale=0.5)
     assert settings.components(SimpleNamespace(x=2.0, y=3.0, z=5.0)) == (-2.0, -2.5)
@@ -655,7 +655,7 @@ def test_accelerometer_settings_from_a_params_mapping():
     values given, an unknown key refused naming the section and the closest key, a value of
     the wrong type refused, and the range checks applied. Catches the section's name lost
     from the error and the checks skipped."""
-    from feeder_model.control.stream_lockin import AccelerometerSettings
+    from feeder_model.sensing.stream_lockin import AccelerometerSettings
     from feeder_model.core.errors import FeederConfigError
     assert AccelerometerSettings.from_mapping({}) == AccelerometerSettings()
     s = AccelerometerSettings.from_mapping({"vertical_axis": "x", "tangential_axis": "z",

@@ -17,7 +17,7 @@ import feeder_model
 from feeder_model.control.closed_loop import run_station_loop
 from feeder_model.control.controller import Controller, ControllerSettings, State
 from feeder_model.control.track_drive import TrackDrive
-from feeder_model.control.virtual_feeder import SimSettings
+from feeder_model.plant.virtual_feeder import SimSettings
 from feeder_model.core.status import Level, Status
 from feeder_model.station.settings import from_sections
 from feeder_model.station.track_control import TrackControlSettings

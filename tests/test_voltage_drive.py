@@ -16,8 +16,8 @@ import pytest
 import feeder_model
 from feeder_model.control.closed_loop import run_closed_loop
 from feeder_model.control.controller import Command, ControllerSettings
-from feeder_model.control.virtual_feeder import SimSettings
-from feeder_model.control.virtual_supply import VirtualSupplyFeeder, period_rms
+from feeder_model.plant.virtual_feeder import SimSettings
+from feeder_model.plant.virtual_supply import VirtualSupplyFeeder, period_rms
 from feeder_model.control.voltage_drive import SupplyModelCheck, VoltageController
 from feeder_model.core.errors import DriveCommandError, FeederConfigError
 from feeder_model.core.status import Level
@@ -643,7 +643,7 @@ def test_strike_error_clears_one_second_after_the_last_strike(bfv):
     ERROR (with the first contact among its values) until STRIKE_STATUS_S (1 s) after the
     tick of the last strike, then OK. Bugs: the strike count forgotten (None: an ERROR every
     tick for ever), the ERROR's values None."""
-    from feeder_model.control.virtual_supply import STRIKE_STATUS_S
+    from feeder_model.plant.virtual_supply import STRIKE_STATUS_S
     feeder = VirtualSupplyFeeder(bfv, SimSettings(drive_input="voltage", waveform="half_wave",
                                                   initial_frequency=51.0))
     feeder.command_voltage(715.0)
@@ -693,8 +693,8 @@ def test_force_command_refused_with_one_whole_line(bfv):
 def test_virtual_feeder_of_each_drive_input(bfv):
     """drive_input voltage: the supply feeder on the given model; force (or no settings): the
     force feeder. Bugs: the test inverted or misspelt, the model or its argument dropped."""
-    from feeder_model.control.virtual_feeder import VirtualFeeder
-    from feeder_model.control.virtual_supply import virtual_feeder
+    from feeder_model.plant.virtual_feeder import VirtualFeeder
+    from feeder_model.plant.virtual_supply import virtual_feeder
     supplied = virtual_feeder(bfv, SimSettings(drive_input="voltage", waveform="half_wave"))
     assert type(supplied) is VirtualSupplyFeeder and supplied.model is bfv
     assert type(virtual_feeder(bfv, SimSettings())) is VirtualFeeder

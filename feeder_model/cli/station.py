@@ -44,7 +44,7 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
 def check_node_sections(loaded) -> None:
     """Check the sim and controller sections' other keys as the nodes do (unknown keys too)."""
     from feeder_model.control.controller import ControllerSettings
-    from feeder_model.control.virtual_feeder import SimSettings
+    from feeder_model.plant.virtual_feeder import SimSettings
     from feeder_model.core.errors import FeederConfigError
     from feeder_model.station.settings import (CONTROLLER_SECTION, SIM_SECTION, STATION_PREFIX,
                                                TRACK_CONTROL_KEYS, section_values)

@@ -1,7 +1,7 @@
 """The virtual feeder and the reference controller in one plain-Python loop (no ROS).
 
 The loop of ``feeder_sim_node`` and ``feeder_controller_node`` without DDS: every measurement
-of :class:`~feeder_model.control.virtual_feeder.VirtualFeeder` goes to
+of :class:`~feeder_model.plant.virtual_feeder.VirtualFeeder` goes to
 :class:`~feeder_model.control.controller.Controller`, whose commands drive the feeder. Deterministic
 (seeded noise), so the tests and the README's figure run the acceptance case of the virtual
 feeder issue with it.
@@ -14,7 +14,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from feeder_model.control.controller import Controller, ControllerSettings
-from feeder_model.control.virtual_feeder import SimSettings, VirtualFeeder
+from feeder_model.plant.virtual_feeder import SimSettings, VirtualFeeder
 
 #: The acceptance case: the BFV's parts load drains from 5.1 kg to 1.0 kg at 0.05 kg/s, sensor
 #: noise 0.1 m/s^2 (seeded) ...
@@ -54,7 +54,7 @@ def run_closed_loop(model, duration_s: float = 90.0, sim: Optional[SimSettings] 
     ctl : Controller
         The controller at the end of the run.
     """
-    from feeder_model.control.virtual_supply import virtual_feeder
+    from feeder_model.plant.virtual_supply import virtual_feeder
     from feeder_model.control.voltage_drive import make_controller
     feeder = feeder or virtual_feeder(model, sim or ACCEPTANCE_SIM)
     ctl = ctl or make_controller(model, controller or ACCEPTANCE_CONTROLLER)
@@ -100,7 +100,7 @@ def run_station_loop(model, config, duration_s: float, sim: SimSettings,
     """The station's loop of ``feeder_sim_node`` and ``feeder_controller_node`` without DDS.
 
     Each tick: the virtual feeder's measurement drives the station
-    (:class:`~feeder_model.control.station_feeder.StationFeeder`), the bowl's parts set the
+    (:class:`~feeder_model.plant.station_feeder.StationFeeder`), the bowl's parts set the
     feeder's parts mass, the sensors' states go to the track control at the tick's time and
     the measurement to the controller behind it
     (:class:`~feeder_model.control.track_drive.TrackDrive`), whose command drives the feeder.
@@ -128,7 +128,7 @@ def run_station_loop(model, config, duration_s: float, sim: SimSettings,
     (StationFeeder, Controller, TrackDrive)
         At the end of the run.
     """
-    from feeder_model.control.station_feeder import StationFeeder
+    from feeder_model.plant.station_feeder import StationFeeder
     from feeder_model.control.track_drive import TrackDrive
     feeder = StationFeeder(config, model, seed)
     virtual = VirtualFeeder(feeder.model, sim)

@@ -80,7 +80,7 @@ from typing import ClassVar, Mapping, NamedTuple, Optional
 import numpy as np
 from scipy.optimize import brentq
 
-from feeder_model.control.lockin import DEFAULT_PERIODS, wrap_deg
+from feeder_model.sensing.lockin import DEFAULT_PERIODS, wrap_deg
 from feeder_model.control.supervision import NoiseMeter
 from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.status import Level, Status

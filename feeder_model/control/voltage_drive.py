@@ -47,7 +47,7 @@ from dataclasses import dataclass, replace
 from typing import NamedTuple, Optional
 
 from feeder_model.control.controller import Command, Controller, State
-from feeder_model.control.lockin import wrap_deg
+from feeder_model.sensing.lockin import wrap_deg
 from feeder_model.core.status import Status
 
 #: The operating point's steady state is reused within this drive frequency change (Hz) ...

@@ -4,7 +4,7 @@ Subscribes the raw stream ``sensor/bowl_imu`` (sensor_msgs/Imu, one message a sa
 at the sample; ``linear_acceleration`` axes chosen by the settings), the drive's phase
 reference ``drive/sync`` (std_msgs/Header, stamped at the instant each drive period's force
 phase is zero) and ``drive/frequency`` (std_msgs/Float64, Hz). Demodulates on that reference
-(:class:`~feeder_model.control.stream_lockin.StreamLockIn`: jitter, gaps, out-of-order and
+(:class:`~feeder_model.sensing.stream_lockin.StreamLockIn`: jitter, gaps, out-of-order and
 duplicated samples) and publishes what the virtual feeder publishes
 (:mod:`feeder_model.ros.sim_node`): ``measurement/bowl_acceleration``
 (geometry_msgs/AccelStamped: ``linear.z`` vertical, ``linear.y`` tangential amplitude,
@@ -21,14 +21,14 @@ stopped also stops the node clock) is not published; ``/diagnostics``
 (diagnostic_msgs/DiagnosticArray, once a second on the wall clock and at each change) says
 WARN ``stale: no sample for X s`` (or the other reason) until samples come again, then OK,
 with the sample rate, the samples received, dropped (with ``nominal_rate``), duplicated and
-out of order as key-values (:class:`~feeder_model.control.stream_health.StreamHealth`).
+out of order as key-values (:class:`~feeder_model.sensing.stream_health.StreamHealth`).
 
 ``sensor/bowl_imu/received`` (std_msgs/Header) reports the newest sample stamp taken, at the
 same instants as the outputs: ``feeder_sim_node``'s lockstep (``raw_max_lag_s``) waits on it.
 
 Started as ``feeder_accelerometer_node --ros-args -r __ns:=NS --params-file SENSOR.yaml``
 (section ``feeder_accelerometer_node``: the fields of
-:class:`~feeder_model.control.stream_lockin.AccelerometerSettings`).
+:class:`~feeder_model.sensing.stream_lockin.AccelerometerSettings`).
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.stream_health import StreamHealth
-from feeder_model.control.stream_lockin import AccelerometerSettings, StreamLockIn
+from feeder_model.sensing.stream_health import StreamHealth
+from feeder_model.sensing.stream_lockin import AccelerometerSettings, StreamLockIn
 from feeder_model.core.errors import FeederModelError
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_PERIOD_S, DIAGNOSTICS_QOS,
                                         quiet_at_shutdown, status_message)

@@ -1,4 +1,4 @@
-"""``feeder_sim_node``: the virtual feeder (:mod:`feeder_model.control.virtual_feeder`) behind an rclpy
+"""``feeder_sim_node``: the virtual feeder (:mod:`feeder_model.plant.virtual_feeder`) behind an rclpy
 node. It stands in for the drive and the feeder: it takes the drive commands the prediction
 node takes and publishes what an accelerometer with a lock-in on the drive reference measures.
 
@@ -6,7 +6,7 @@ Started as ``feeder_sim_node --ros-args -r __ns:=NS --params-file FEEDER.yaml --
 SIM.yaml``. The feeder is the prediction node's: the ``feeder_model_node`` sections of the
 params files, resolved for ``NS/feeder_model_node`` exactly as that node resolves them
 (:func:`feeder_model.files.config_files.resolve_node_parameters`, files in order, later wins). The
-node's own settings (:class:`~feeder_model.control.virtual_feeder.SimSettings`) come from its
+node's own settings (:class:`~feeder_model.plant.virtual_feeder.SimSettings`) come from its
 ``feeder_sim_node`` sections.
 
 Subscribes ``drive/frequency`` (std_msgs/Float64, Hz), ``drive/amplitude`` (std_msgs/Float64,
@@ -46,8 +46,8 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.virtual_feeder import SimSettings
-from feeder_model.control.virtual_supply import virtual_feeder
+from feeder_model.plant.virtual_feeder import SimSettings
+from feeder_model.plant.virtual_supply import virtual_feeder
 from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.parameters import parameters_from_mapping
 from feeder_model.core.typed_settings import setting_names, unknown_setting_error

@@ -7,12 +7,12 @@ bowl's vertical and tangential acceleration on ``raw_vertical_axis`` and
 ``drive/sync`` (std_msgs/Header stamped at the start of each drive period, force phase zero;
 published before the samples of the same tick, so a consumer has the reference of a sample
 when the sample comes). With ``raw_max_lag_s`` > 0 it runs in lockstep with its consumer
-(:class:`~feeder_model.control.raw_link.Lockstep`): it subscribes ``sensor/bowl_imu/received``
+(:class:`~feeder_model.plant.raw_link.Lockstep`): it subscribes ``sensor/bowl_imu/received``
 (std_msgs/Header, the newest sample stamp the consumer took, which
 ``feeder_accelerometer_node`` publishes) and holds feeder time (and ``/clock``) while nobody
 subscribes ``sensor/bowl_imu`` or it is more than ``raw_max_lag_s`` ahead of the report; a
 new subscriber takes the stream from the feeder time it came at, and a consumer silent for
-:data:`~feeder_model.control.raw_link.LOCKSTEP_TIMEOUT_S` of wall time is given up on (the
+:data:`~feeder_model.plant.raw_link.LOCKSTEP_TIMEOUT_S` of wall time is given up on (the
 sim runs free until it reports again).
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.raw_link import Lockstep, RawFaults
-from feeder_model.control.stream_lockin import RawStream
+from feeder_model.plant.raw_link import Lockstep, RawFaults
+from feeder_model.sensing.stream_lockin import RawStream
 
 #: The raw stream: up to a second of 10 kHz samples queued.
 RAW_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
@@ -51,7 +51,7 @@ class RawOutput:
     Parameters
     ----------
     node : rclpy.node.Node
-    settings : feeder_model.control.virtual_feeder.SimSettings
+    settings : feeder_model.plant.virtual_feeder.SimSettings
     """
 
     def __init__(self, node, settings):

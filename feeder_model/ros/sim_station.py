@@ -3,7 +3,7 @@
 With a ``station`` mapping in its ``feeder_sim_node`` section (ROS parameters
 ``station.track_length``, ...; :class:`~feeder_model.station.settings.StationSettings`), the
 virtual feeder feeds a station, one measurement period per tick
-(:class:`~feeder_model.control.station_feeder.StationFeeder`: the parts move at the vibration
+(:class:`~feeder_model.plant.station_feeder.StationFeeder`: the parts move at the vibration
 the feeder runs at, noise-free; the sim's parts mass is the bowl's parts x
 ``station.part_mass``). ``parts_mass_rate`` must then be 0.
 
@@ -43,7 +43,7 @@ from typing import Sequence
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.station_feeder import StationFeeder
+from feeder_model.plant.station_feeder import StationFeeder
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.files.config_files import read_yaml, resolve_node_parameters
 from feeder_model.station.settings import (CONTROLLER_SECTION, STATION_PREFIX, StationSettings,

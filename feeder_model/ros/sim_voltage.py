@@ -1,6 +1,6 @@
 """The supply-voltage drive of ``feeder_sim_node`` (``drive_input: voltage``): its topics.
 
-It only translates :class:`~feeder_model.control.virtual_supply.VirtualSupplyFeeder`:
+It only translates :class:`~feeder_model.plant.virtual_supply.VirtualSupplyFeeder`:
 
 * subscribes ``drive/voltage`` (std_msgs/Float64, V: the supply voltage amplitude; a
   negative, NaN or infinite value is refused with one ERROR line and the last valid voltage

@@ -1,6 +1,6 @@
 """Lock-in demodulation of a raw, timestamped accelerometer stream on a drive sync reference.
 
-The lock-in of the virtual feeder (:mod:`feeder_model.control.lockin`) on real data: samples
+The lock-in of the virtual feeder (:mod:`feeder_model.sensing.lockin`) on real data: samples
 arrive one message each with their own stamps (jitter, dropped, duplicated and out-of-order
 messages), and the drive's phase reference is a stamp at the start of each drive period
 (force phase zero, ``drive/sync``). Over the last ``periods`` drive periods ending at the
@@ -8,7 +8,7 @@ newest sample,
 
     A e^{i theta} = 2 int w(t) a(t) e^{-i phi(t)} dt / int w(t) dt,
 
-with ``w`` the Hann window of :class:`~feeder_model.control.lockin.LockIn` over the window
+with ``w`` the Hann window of :class:`~feeder_model.sensing.lockin.LockIn` over the window
 and the integrals taken by the trapezoidal rule on the samples as they are spaced (so a
 dropped sample costs a local linear interpolation, not a bias). The drive phase ``phi(t)`` is
 ``2 pi (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency changes
@@ -34,7 +34,7 @@ from typing import Optional
 
 import numpy as np
 
-from feeder_model.control.lockin import DEFAULT_PERIODS
+from feeder_model.sensing.lockin import DEFAULT_PERIODS
 from feeder_model.core.drive import check_frequency
 from feeder_model.core.errors import FeederConfigError, SimulationError
 from feeder_model.core.typed_settings import typed_settings
@@ -84,7 +84,7 @@ class StreamLockIn:
     Parameters
     ----------
     periods : int
-        Drive periods in the window (>= 1), as :class:`~feeder_model.control.lockin.LockIn`.
+        Drive periods in the window (>= 1), as :class:`~feeder_model.sensing.lockin.LockIn`.
     stale_after_s : float
         Longest gap in the samples (or age of the newest one) that still gives a measurement.
     frequency_hz : float

@@ -6,7 +6,7 @@ frequency and force that were last commanded (reached linearly over the period,
 phase-continuously), the parts mass draining at ``parts_mass_rate`` down to ``parts_mass_min``
 (the model swapped with ``set_model`` every ``model_update_s``, q and q' carried over), and
 returns what an accelerometer with a lock-in demodulator on the drive reference measures
-(:mod:`feeder_model.control.lockin`): the amplitudes of the vertical and tangential bowl acceleration
+(:mod:`feeder_model.sensing.lockin`): the amplitudes of the vertical and tangential bowl acceleration
 (m/s^2) and their phases relative to the drive force (deg), transients included, with Gaussian
 sensor noise of ``sensor_noise`` (m/s^2) on each component of the demodulated phasor (so
 about that standard deviation on the amplitudes and ``noise / amplitude`` rad on the phases).
@@ -22,7 +22,7 @@ from typing import ClassVar, Mapping, Optional
 
 import numpy as np
 
-from feeder_model.control.lockin import DEFAULT_PERIODS, LockIn, SampleBuffer
+from feeder_model.sensing.lockin import DEFAULT_PERIODS, LockIn, SampleBuffer
 from feeder_model.core.drive import check_frequency, check_magnet_force
 from feeder_model.core.errors import FeederConfigError, FeederModelError
 from feeder_model.core.typed_settings import typed_settings

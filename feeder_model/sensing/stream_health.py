@@ -81,7 +81,7 @@ class StreamHealth:
 
     def status(self, stale_reason: Optional[str], measurement=None) -> Status:
         """The diagnostic: WARN ``stale: <reason>`` when ``stale_reason`` is given, else OK;
-        ``measurement`` (a fresh :class:`~feeder_model.control.stream_lockin.StreamMeasurement`)
+        ``measurement`` (a fresh :class:`~feeder_model.sensing.stream_lockin.StreamMeasurement`)
         adds the amplitudes and phases."""
         dropped = self.dropped
         values = [("sample_rate_hz", f"{self.rate_hz:.1f}"),

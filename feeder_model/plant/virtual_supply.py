@@ -1,7 +1,7 @@
 """The virtual feeder fed by a supply voltage (``feeder_sim_node`` with ``drive_input: voltage``).
 
 Pure Python (no ROS): :class:`VirtualSupplyFeeder` is the
-:class:`~feeder_model.control.virtual_feeder.VirtualFeeder` whose drive is the supply voltage
+:class:`~feeder_model.plant.virtual_feeder.VirtualFeeder` whose drive is the supply voltage
 amplitude ``U`` (V) of :class:`~feeder_model.electromagnet.transient.SupplyStepper`: the
 coils and the moving air gap make the force, live. Each tick it also measures, over the last
 drive period (the supply phase's last 2 pi, interpolated between samples):
@@ -26,8 +26,8 @@ from typing import Optional
 
 import numpy as np
 
-from feeder_model.control.lockin import SampleBuffer
-from feeder_model.control.virtual_feeder import (Measurement, SimSettings, VirtualFeeder,
+from feeder_model.sensing.lockin import SampleBuffer
+from feeder_model.plant.virtual_feeder import (Measurement, SimSettings, VirtualFeeder,
                                                  check_supply_settings)
 from feeder_model.core.errors import DriveCommandError
 from feeder_model.core.status import Level, Status
