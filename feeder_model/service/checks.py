@@ -1,7 +1,8 @@
-"""The checks that make up :meth:`feeder_model.service.FeederService.status`, each small and
-on its own (as ``diagnostic_updater`` composes its tasks): each takes the service (and the
-clock) and returns a :class:`~feeder_model.core.status.Finding`, or None where it has nothing to
-say; :func:`~feeder_model.core.status.merge_findings` merges them by level, in the order of
+"""The checks that make up
+:meth:`feeder_model.service.feeder_service.FeederService.status`, each small and on its own (as
+``diagnostic_updater`` composes its tasks): each takes the service (and the clock) and returns
+a :class:`~feeder_model.core.status.Finding`, or None where it has nothing to say;
+:func:`~feeder_model.core.status.merge_findings` merges them by level, in the order of
 :data:`STATUS_CHECKS`."""
 
 from __future__ import annotations
