@@ -356,21 +356,51 @@ def test_after_a_gap_the_first_whole_window_is_valid():
     _assert_exact(demod.measure())
 
 
-def test_a_first_window_may_start_stale_after_s_before_the_first_sample():
-    """Samples from 0.125 s, a 1/8 s window, stale after 1/64 s: the first valid window ends
-    at 0.234375 s (its start is stale_after_s before the first sample, where the Hann window
-    weighs little), with all 113 samples; one sample earlier it is stale. Catches a strict
-    limit, the limit counted after the first sample or from the second one, and the first
-    sample left out of the window. (With stale_after_s half the window, the first sample
-    would carry 2/3 of the window's weight: stale for that, see the next tests.)"""
+def test_the_first_window_must_be_whole():
+    """Samples from 0.125 s, a 1/8 s window, stale after 1/64 s: a window that starts on the
+    first sample is valid (129 samples), and so is one that starts a sample spacing before it
+    (the Hann weight there is 6e-4 of its peak); two spacings before it is stale and says how
+    much of the window has come. Issue 25: the first window could start
+    up to stale_after_s before the first sample (with the default 50 ms, half of a 100 ms
+    window), and on the BFV ringing up a window of which 20 ms had not come yet read 6.86
+    m/s^2 at OK against the true 6.07 (13 % high: the motion it had was weighed as the
+    window's). Catches that limit back, and a start counted from the second sample."""
     syncs = np.arange(0, 17) / BIN_F
-    m = _binary_lockin(np.arange(128, 241), syncs, periods=8, stale_after_s=1 / 64).measure()
+    m = _binary_lockin(np.arange(128, 257), syncs, periods=8, stale_after_s=1 / 64).measure()
     _assert_exact(m)
-    assert m.samples == 113
-    m = _binary_lockin(np.arange(128, 240), syncs, periods=8, stale_after_s=1 / 64).measure()
-    assert m.stale is True and m.reason == "gap in the samples: waiting for a whole window"
-    m = _binary_lockin(np.arange(128, 193), syncs, periods=8).measure()
-    assert m.stale is True and m.reason.startswith("one sample carries 67 %")
+    assert m.samples == 129
+    _assert_exact(_binary_lockin(np.arange(128, 256), syncs, periods=8,
+                                 stale_after_s=1 / 64).measure())
+    m = _binary_lockin(np.arange(128, 255), syncs, periods=8, stale_after_s=1 / 64).measure()
+    assert m.stale is True
+    assert m.reason == ("waiting for a whole window: 0.123 s of samples of the 0.125 s "
+                        "window (8 periods at 64 Hz)")
+    m = _binary_lockin(np.arange(128, 241), syncs, periods=8, stale_after_s=1 / 64).measure()
+    assert m.stale is True and m.reason.startswith("waiting for a whole window: 0.109 s")
+
+
+def test_a_ringing_up_feeder_reads_true_from_the_first_window(bfv):
+    """The BFV driven from rest at 50 Hz, 100 N, sampled at 2 kHz from 0.5 s on (a sensor
+    that came up late): every window the lock-in calls valid is within 0.5 % of the virtual
+    feeder's lock-in on the same samples. Issue 25: the first windows reached up to 50 ms
+    before the first sample and read up to 13 % high at OK."""
+    stepper = TimeStepper(bfv, RATE, 50.0, 100.0)
+    s = stepper.advance(int(1.0 * RATE))
+    t, v = s.time, s.acceleration["bowl_vertical"]
+    demod = StreamLockIn(periods=5, frequency_hz=50.0)
+    for sync in np.arange(0, 51) / 50.0:
+        demod.add_sync(sync)
+    lockin, checked = LockIn(5), 0
+    for k in np.flatnonzero(t >= 0.5):
+        demod.add_sample(t[k], v[k], 0.0)
+        if k % 20 == 0:
+            m = demod.measure()
+            if not m.stale:
+                window = slice(k - 199, k + 1)
+                ref, _ = lockin.demodulate(v[window], 2 * np.pi * 50.0 * t[window], 50.0, RATE)
+                assert m.vertical == pytest.approx(ref, rel=0.005), t[k]
+                checked += 1
+    assert checked >= 20
 
 
 def test_a_first_window_half_a_sample_before_the_first_sample():
@@ -411,23 +441,22 @@ def test_motion_before_the_window_has_no_weight():
     _assert_exact(demod.measure())
 
 
-def test_gravity_is_rejected_over_two_periods_and_leaks_over_one():
-    """The vertical axis carries gravity, g + 3 cos(phi - 0.5). The Hann window's Fourier
-    coefficients are 1/2 at 0 and -1/4 at +/-1/W, zero beyond: over 5 periods the DC term
-    gives nothing (z = 3 e^{-0.5 i}); over one period (W = 1/f) it gives 2 g (-1/4)/(1/2) =
-    -g at the window's start phase (0 here: the window starts on a sync), z = 3 e^{-0.5 i} - g.
-    The discrete trapezoid sums at 40 samples per period are exact. Catches one period
-    refused, a window of a fraction of a period more or less and non-Hann weights."""
+def test_gravity_is_rejected_over_two_periods_and_over_one():
+    """The vertical axis carries gravity, g + 3 cos(phi - 0.5): z = 3 e^{-0.5 i} over 5 periods
+    and over one. (The Hann lock-in sum leaked gravity over one period: its Fourier
+    coefficients are 1/2 at 0 and -1/4 at +/-1/W, so it gave 3 e^{-0.5 i} - g; the fit of
+    the tone with a constant takes gravity out.) Catches the constant left out of the fit,
+    one period refused, a window of a fraction of a period more or less."""
     g = 9.81
     t = np.arange(0, 601) / RATE                 # to 0.3 s, a sync every 1/50 s
     phi = 2 * np.pi * F * t
-    for periods, expected in ((5, 3 * np.exp(-0.5j)), (1, 3 * np.exp(-0.5j) - g)):
+    for periods in (5, 1):
         demod = StreamLockIn(periods=periods, frequency_hz=F)
         _feed(demod, t, g + 3 * np.cos(phi - 0.5), np.zeros_like(t), np.arange(16) / F)
         m = demod.measure()
         assert not m.stale
         z = m.vertical * np.exp(1j * np.radians(m.vertical_phase_deg))
-        assert abs(z - expected) < 1e-9, periods
+        assert abs(z - 3 * np.exp(-0.5j)) < 1e-9, periods
 
 
 def test_the_reference_phase_follows_each_sync_period_from_start_up():
@@ -486,8 +515,8 @@ def test_a_stamp_received_twice_keeps_the_first_sample():
 
 def test_the_lockin_keeps_window_plus_keep_s_of_stream():
     """An 8 Hz drive, 5 periods (0.625 s, longer than KEEP_S = 0.5 s), 2 s at 1024 Hz fed in
-    1/8 s chunks with a measurement after each: stale until the window fits (its start at most
-    stale_after_s before the first sample), then every window is the closed form with its 641
+    1/8 s chunks with a measurement after each: stale until the window fits (its start on the
+    first sample), then every window is the closed form with its 641
     samples (both ends on the grid) plus the one before its start. What is kept is window_s +
     KEEP_S = 1.125 s of stream: 1153 samples and 10 syncs at the end. Catches a memory that
     grows without bound (a node running for days), one that forgets what the window needs
@@ -504,7 +533,7 @@ def test_the_lockin_keeps_window_plus_keep_s_of_stream():
         m = demod.measure()
         assert m.time_s == j / f
         if j < 5:
-            assert m.stale and m.reason == "gap in the samples: waiting for a whole window", j
+            assert m.stale and m.reason.startswith("waiting for a whole window: "), j
         else:
             _assert_exact(m)
             assert m.samples == (641 if j == 5 else 642), j
@@ -603,6 +632,9 @@ _BAD_SETTINGS = [
     ({"initial_frequency": 0.0}, "initial_frequency: frequency_hz=0.0: must be positive"),
     ({"initial_frequency": 2e4},
      "initial_frequency: frequency_hz=20000.0: outside [0.001, 10000] Hz"),
+    # issue 25: a 0.01 Hz drive made a 500 s window, reported as "gap in the samples"
+    ({"initial_frequency": 2.4}, "initial_frequency: frequency_hz=2.4: the lock-in window of "
+     "5 periods would be 2.083 s, longer than 2 s (at least 2.5 Hz)"),
 ]
 
 
@@ -623,7 +655,8 @@ def test_accelerometer_settings_refuse_a_bad_value_naming_it(values, message):
 def test_accelerometer_settings_accept_each_boundary():
     """Accepted: the defaults, every pair of distinct axes, signs -1 and +1, a scale, rate and
     stale time of 0.5 (below 1), one lock-in period, a nominal rate of 0 (unknown) and the
-    drive frequency limits 1e-3 and 1e4 Hz. Catches limits one step too strict."""
+    drive frequency limits: 1e4 Hz, and at the low end the one whose window is MAX_WINDOW_S
+    (2.5 Hz for 5 periods, 0.5 Hz for one). Catches limits one step too strict."""
     from feeder_model.control.stream_lockin import AccelerometerSettings
     AccelerometerSettings().check()
     for vertical in "xyz":
@@ -632,7 +665,8 @@ def test_accelerometer_settings_accept_each_boundary():
     AccelerometerSettings(vertical_sign=-1.0, tangential_sign=-1.0).check()
     AccelerometerSettings(tangential_scale=0.5, measurement_rate=0.5, stale_after_s=0.5,
                           lockin_periods=1, nominal_rate=0.0).check()
-    AccelerometerSettings(initial_frequency=1e-3).check()
+    AccelerometerSettings(initial_frequency=2.5).check()
+    AccelerometerSettings(initial_frequency=0.5, lockin_periods=1).check()
     AccelerometerSettings(initial_frequency=1e4).check()
 
 

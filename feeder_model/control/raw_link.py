@@ -11,6 +11,11 @@ Pure Python (no ROS), for ``feeder_sim_node``'s ``publish_raw`` (:mod:`feeder_mo
   advance while its time is more than ``max_lag_s`` ahead of that report. On sim time
   (``/clock`` from the simulation) a machine too slow for the stream then slows the feeder's
   clock instead of losing samples, and every node of the graph sees the same, slower time.
+* :class:`StampBase` keeps the stream's stamps on one time base: feeder time plus an offset
+  to the node clock fixed at the first tick, as a sensor's own clock stamps its samples. (The
+  offset taken afresh each tick, as it was, moved every tick's samples and syncs by the
+  tick's lateness: on a busy machine the stamps ran up to a few % fast against the
+  samples' content, and the bowl amplitude read 1.6-9 % low, issue 25.)
 """
 
 from __future__ import annotations
@@ -25,6 +30,39 @@ from feeder_model.core.errors import FeederConfigError
 #: longer than a busy machine holds a process off the CPU (a consumer that is only slow must
 #: be waited for, or the loop it feeds hears the feeder late), short enough to notice.
 LOCKSTEP_TIMEOUT_S = 10.0
+
+
+#: Stamps that drift further than this (s) from the node clock are moved onto it at once (a
+#: jump of the time base, which the consumer sees as a gap), so that they never trail the
+#: clock by more than a consumer's ``stale_after_s`` (default 0.05 s).
+REBASE_S = 0.02
+
+
+class StampBase:
+    """The offset (s) from feeder time to the stamps of the raw stream.
+
+    :meth:`offset` takes the offset this tick would have on the node clock (its time less the
+    feeder time) and returns the one to stamp with: the first tick's, until the node clock
+    has drifted more than :data:`REBASE_S` from it (a tick late by more, a feeder slower or
+    faster than real time); then the time base jumps to the tick's offset (``jumps`` counts
+    it, ``last_jump_s`` is its size).
+    """
+
+    def __init__(self, rebase_s: float = REBASE_S):
+        self.rebase_s = float(rebase_s)
+        self.offset_s = None
+        self.jumps = 0
+        self.last_jump_s = 0.0
+
+    def offset(self, tick_offset_s: float) -> float:
+        """The offset (s) to stamp this tick's samples and syncs with."""
+        if self.offset_s is None:
+            self.offset_s = float(tick_offset_s)
+        elif abs(tick_offset_s - self.offset_s) > self.rebase_s:
+            self.last_jump_s = float(tick_offset_s) - self.offset_s
+            self.offset_s = float(tick_offset_s)
+            self.jumps += 1
+        return self.offset_s
 
 
 class RawFaults:

@@ -36,7 +36,7 @@ import numpy as np
 
 from feeder_model.control.lockin import DEFAULT_PERIODS
 from feeder_model.core.drive import check_frequency
-from feeder_model.core.errors import FeederConfigError, SimulationError
+from feeder_model.core.errors import DriveCommandError, FeederConfigError, SimulationError
 from feeder_model.core.typed_settings import typed_settings
 from feeder_model.dynamics.waveforms import TWO_PI
 
@@ -46,6 +46,29 @@ DEFAULT_STALE_AFTER_S = 0.05
 MAX_SAMPLE_SHARE = 4.0
 #: Samples kept (s of stream) beyond the window, for late out-of-order messages.
 KEEP_S = 0.5
+#: Fewest samples a drive period that give its tone (2 is Nyquist: the tone aliases to DC).
+MIN_SAMPLES_PER_PERIOD = 2.5
+#: A window sampled at less than this share of the sensor's nominal rate is no measurement.
+NOMINAL_SHARE = 0.5
+#: The accuracy promised at OK: the window's own error bound on the amplitude (from what the
+#: fitted tone leaves, :class:`StreamMeasurement`) at most this share of the amplitude ...
+QUALITY_LIMIT = 0.01
+#: ... or of this amplitude (m/s^2), below which the limit is absolute (a feeder at rest).
+QUALITY_FLOOR_M_S2 = 2.0
+#: A drive period (between syncs) off the commanded one by more than this share: the
+#: reference phase between the syncs is not to be trusted (WARN).
+SYNC_TOLERANCE = 0.005
+#: An error bound beyond this share: no measurement at all (stale).
+UNUSABLE_LIMIT = 0.05
+#: A stamp more than this ahead of the node's clock (s) is absurd: the sample is rejected.
+FUTURE_TOLERANCE_S = 1.0
+#: Longest window (s) the lock-in takes: a drive frequency whose window is longer is refused
+#: (0.01 Hz would be a 500 s window, a million samples kept at 2 kHz; a vibratory feeder
+#: runs at 25-200 Hz).
+MAX_WINDOW_S = 2.0
+#: Consecutive samples stamped before anything the window can use that mean the stream's
+#: time base jumped back (a driver restart): the lock-in re-syncs on them.
+JUMP_SAMPLES = 8
 
 
 @dataclass(frozen=True)
@@ -66,6 +89,19 @@ class StreamMeasurement:
     samples : int
         Samples the window's sums use: those in the window and the last one before its start
         (it bounds the first sample's trapezoid interval; its Hann weight is zero).
+    vertical_error, tangential_error : float
+        Bounds on the amplitudes' errors (m/s^2, about 95 %): the window's confidence, from
+        the scatter of its samples about the fitted tone (noise, stamp jitter, motion the
+        drive reference does not explain): twice the amplitude's standard deviation plus
+        the bias such scatter can cause (stamp jitter of standard deviation ``s`` reads
+        ``A (1 - omega^2 s^2 / 2)``: the residual's variance over ``A`` bounds it).
+    loss : float
+        Fraction of the window's samples that never came (0 to 1).
+    sync_deviation : float
+        The largest relative difference between a drive period of the window (between two
+        sync stamps) and the commanded period ``1 / frequency_hz``: stamps on a time base
+        that is not the drive's (a clock that runs fast or jumps) show here; the reference
+        phase is then wrong between the syncs.
     """
 
     time_s: float
@@ -76,6 +112,26 @@ class StreamMeasurement:
     vertical_phase_deg: float = math.nan
     tangential_phase_deg: float = math.nan
     samples: int = 0
+    vertical_error: float = math.nan
+    tangential_error: float = math.nan
+    loss: float = math.nan
+    sync_deviation: float = math.nan
+
+    def uncertainty(self) -> float:
+        """The larger error bound of the two amplitudes relative to that amplitude or to
+        :data:`QUALITY_FLOOR_M_S2`, whichever is larger (NaN when stale)."""
+        return max(error / max(amplitude, QUALITY_FLOOR_M_S2)
+                   for amplitude, error in ((self.vertical, self.vertical_error),
+                                            (self.tangential, self.tangential_error)))
+
+    def unusable(self) -> str:
+        """Why this window is no measurement ('' when it is one): an uncertainty beyond
+        :data:`UNUSABLE_LIMIT`."""
+        u = self.uncertainty()
+        if u > UNUSABLE_LIMIT:
+            return (f"the samples do not fit the drive's tone: amplitude uncertain by "
+                    f"{100 * u:.3g} % (more than {100 * UNUSABLE_LIMIT:g} %)")
+        return ""
 
 
 class StreamLockIn:
@@ -89,39 +145,114 @@ class StreamLockIn:
         Longest gap in the samples (or age of the newest one) that still gives a measurement.
     frequency_hz : float
         The drive frequency until :meth:`set_frequency` (Hz).
+    nominal_rate_hz : float
+        The sensor's sample rate (Hz; 0 = unknown): a window sampled at less than
+        :data:`NOMINAL_SHARE` of it is no measurement, and the loss is counted against it.
     """
 
     def __init__(self, periods: int = DEFAULT_PERIODS,
-                 stale_after_s: float = DEFAULT_STALE_AFTER_S, frequency_hz: float = 50.0):
+                 stale_after_s: float = DEFAULT_STALE_AFTER_S, frequency_hz: float = 50.0,
+                 nominal_rate_hz: float = 0.0):
         if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 1:
             raise SimulationError(f"lock-in periods={periods!r}: must be an integer >= 1")
         if not (isinstance(stale_after_s, (int, float)) and stale_after_s > 0
                 and math.isfinite(stale_after_s)):
             raise SimulationError(f"stale_after_s={stale_after_s!r}: must be a positive time (s)")
+        if not 0.0 <= nominal_rate_hz < math.inf:
+            raise SimulationError(f"nominal_rate_hz={nominal_rate_hz!r}: must be a rate >= 0 "
+                                  "(Hz; 0 = unknown)")
         self.periods = int(periods)
         self.stale_after_s = float(stale_after_s)
-        self.frequency_hz = check_frequency(frequency_hz)
+        self.frequency_hz = self._checked(frequency_hz)
+        self.nominal_rate_hz = float(nominal_rate_hz)
         self._t: list = []
         self._v: list = []
         self._h: list = []
         self._sync: list = []
         self._fresh_from = -math.inf  # samples before this (the end of a gap) are not used
+        self._newest = -math.inf
+        self._behind: list = []       # consecutive samples stamped before what is kept
+        self.resyncs = 0
 
     # ------------------------------------------------------------------ input
     def set_frequency(self, frequency_hz: float) -> None:
         """The commanded drive frequency (Hz): the window length and the phase after the
-        last sync."""
-        self.frequency_hz = check_frequency(frequency_hz)
+        last sync. A frequency that is not a drive frequency, or whose window of ``periods``
+        periods is longer than :data:`MAX_WINDOW_S`, raises
+        :class:`~feeder_model.core.errors.DriveCommandError` (the last one kept)."""
+        self.frequency_hz = self._checked(frequency_hz)
 
-    def add_sync(self, stamp_s: float) -> None:
-        """A drive period started (force phase zero) at ``stamp_s`` (s)."""
-        self._sync.append(float(stamp_s))
+    def _checked(self, frequency_hz) -> float:
+        frequency_hz = check_frequency(frequency_hz)
+        if self.periods / frequency_hz > MAX_WINDOW_S:
+            raise DriveCommandError(
+                f"frequency_hz={frequency_hz!r}: the lock-in window of {self.periods} periods "
+                f"would be {self.periods / frequency_hz:.4g} s, longer than {MAX_WINDOW_S:g} s "
+                f"(at least {self.periods / MAX_WINDOW_S:g} Hz)")
+        return frequency_hz
 
-    def add_sample(self, stamp_s: float, vertical: float, tangential: float) -> None:
-        """One accelerometer sample (m/s^2) taken at ``stamp_s`` (s)."""
-        self._t.append(float(stamp_s))
-        self._v.append(float(vertical))
-        self._h.append(float(tangential))
+    def add_sync(self, stamp_s: float) -> str:
+        """A drive period started (force phase zero) at ``stamp_s`` (s); '' when taken, else
+        why not (a stamp that is not finite or negative)."""
+        stamp_s = float(stamp_s)
+        if not (math.isfinite(stamp_s) and stamp_s >= 0.0):
+            return f"sync stamp {stamp_s!r} s: not a time >= 0"
+        self._sync.append(stamp_s)
+        return ""
+
+    def add_sample(self, stamp_s: float, vertical: float, tangential: float,
+                   now_s: Optional[float] = None) -> tuple:
+        """One accelerometer sample (m/s^2) taken at ``stamp_s`` (s), received at the
+        node's time ``now_s`` (s; None or <= 0: no clock yet, not checked).
+
+        Returns
+        -------
+        (kind, message) : tuple of str
+            ``("ok", "")`` when taken; ``("nonfinite", why)`` for a value that is not finite
+            and ``("stamp", why)`` for a stamp that is not finite, negative or more than
+            :data:`FUTURE_TOLERANCE_S` ahead of ``now_s`` (rejected, the stream unchanged);
+            ``("behind", why)`` for a stamp before anything a window can use (held: the
+            :data:`JUMP_SAMPLES`-th such sample in a row is ``("resync", why)``: the time
+            base jumped back, the lock-in starts again on those samples).
+        """
+        stamp_s, vertical, tangential = float(stamp_s), float(vertical), float(tangential)
+        if not (math.isfinite(vertical) and math.isfinite(tangential)):
+            return "nonfinite", f"sample at {stamp_s:.6f} s: value not finite " \
+                f"({vertical!r}, {tangential!r}), dropped"
+        if not (math.isfinite(stamp_s) and stamp_s >= 0.0):
+            return "stamp", f"sample stamp {stamp_s!r} s: not a time >= 0, dropped"
+        if now_s is not None and now_s > 0.0 and stamp_s > now_s + FUTURE_TOLERANCE_S:
+            return "stamp", (f"sample stamped {stamp_s - now_s:.3g} s ahead of the clock "
+                             f"(more than {FUTURE_TOLERANCE_S:g} s), dropped")
+        if stamp_s < self._newest - self.window_s - KEEP_S:
+            return self._held_behind(stamp_s, vertical, tangential)
+        self._behind = []
+        self._append(stamp_s, vertical, tangential)
+        return "ok", ""
+
+    def _append(self, stamp_s: float, vertical: float, tangential: float) -> None:
+        self._t.append(stamp_s)
+        self._v.append(vertical)
+        self._h.append(tangential)
+        self._newest = max(self._newest, stamp_s)
+
+    def _held_behind(self, stamp_s: float, vertical: float, tangential: float) -> tuple:
+        """A sample stamped before what the lock-in keeps: a message far too late, or the
+        first of a time base that jumped back (held until :data:`JUMP_SAMPLES` in a row)."""
+        self._behind.append((stamp_s, vertical, tangential))
+        jump = stamp_s - self._newest
+        if len(self._behind) < JUMP_SAMPLES:
+            return "behind", (f"sample stamped {-jump:.3g} s before the newest, older than "
+                              "any window: held (a time base that jumped back?)")
+        held, self._behind = self._behind, []
+        self._t, self._v, self._h = [], [], []
+        self._sync = [x for x in self._sync if x <= stamp_s + self.stale_after_s]
+        self._newest, self._fresh_from = -math.inf, held[0][0]
+        for sample in held:
+            self._append(*sample)
+        self.resyncs += 1
+        return "resync", (f"the stamps' time base jumped by {jump:+.6g} s: re-synced on "
+                          f"{len(held)} samples from {held[0][0]:.6f} s")
 
     @property
     def window_s(self) -> float:
@@ -171,20 +302,47 @@ class StreamLockIn:
         period = 1.0 / self.frequency_hz
         if sync.size == 0 or end - sync[-1] > self.stale_after_s + period:
             return StreamMeasurement(end, True, "no drive sync reference")
+        reason = self._coverage(t, end)
+        if reason:
+            return StreamMeasurement(end, True, reason)
+        start = end - self.window_s
+        lo = max(0, int(np.searchsorted(t, start, side="left")) - 1)
+        tw, vw, hw = t[lo:], v[lo:], h[lo:]
+        weight = _trapezoid_hann(tw, start, end)
+        reason = self._too_sparse(weight, tw, start)
+        if reason:
+            return StreamMeasurement(end, True, reason)
+        fit = _WindowFit(self._phase(tw, sync), weight, self._harmonics(tw.size))
+        (zv, sv), (zh, sh) = fit.tone(vw), fit.tone(hw)
+        m = StreamMeasurement(
+            end, False, "", float(abs(zv)), float(abs(zh)),
+            math.degrees(math.atan2(zv.imag, zv.real)),
+            math.degrees(math.atan2(zh.imag, zh.real)), int(tw.size), sv, sh,
+            self._loss(tw, start), self._sync_deviation(sync, start, end))
+        reason = m.unusable()
+        return StreamMeasurement(end, True, reason) if reason else m
+
+    def _coverage(self, t: np.ndarray, end: float) -> str:
+        """Why the window is not covered by samples ('' when it is): a gap longer than
+        ``stale_after_s``, or the stream younger than a window."""
         gaps = np.flatnonzero(np.diff(t) > self.stale_after_s)
         if gaps.size:
             self._fresh_from = max(self._fresh_from, float(t[gaps[-1] + 1]))
         start = end - self.window_s
-        if start < self._fresh_from - 1e-12 or start < t[0] - self.stale_after_s:
-            return StreamMeasurement(end, True, "gap in the samples: waiting for a whole window")
-        lo = max(0, int(np.searchsorted(t, start, side="left")) - 1)
-        tw, vw, hw = t[lo:], v[lo:], h[lo:]
-        # trapezoidal weights of the Hann window on the actual stamps, clipped to the window
-        x = np.clip((tw - start) / self.window_s, 0.0, 1.0)
-        w = np.sin(np.pi * x) ** 2
-        edges = np.concatenate(([start], 0.5 * (tw[1:] + tw[:-1]), [end]))
-        dt = np.clip(np.diff(edges), 0.0, None)
-        weight = w * dt
+        if start < self._fresh_from - 1e-12:
+            return "gap in the samples: waiting for a whole window"
+        # The first window must be whole: a window whose first 20 % are still to come (a
+        # stream that started 20 ms ago into a 100 ms window) weighs the motion it has as
+        # if it were the window's: 13 % high on a feeder still ringing up.
+        spacing = float(np.median(np.diff(t))) if t.size > 1 else math.inf
+        if start < t[0] - min(spacing, self.stale_after_s):
+            return (f"waiting for a whole window: {end - t[0]:.3g} s of samples of the "
+                    f"{self.window_s:.3g} s window ({self.periods} periods at "
+                    f"{self.frequency_hz:g} Hz)")
+        return ""
+
+    def _too_sparse(self, weight: np.ndarray, tw: np.ndarray, start: float) -> str:
+        """Why the window's samples cannot give the drive's tone ('' when they can)."""
         total = weight.sum()
         # A hole shorter than stale_after_s can still be most of a short window (a one-period
         # window at 50 Hz is 20 ms, the default stale_after_s 50 ms): the trapezoid across it
@@ -193,16 +351,102 @@ class StreamLockIn:
         # too few samples or a hole where the window weighs.
         if not total > 0 or weight.max() > total / MAX_SAMPLE_SHARE:
             share = 1.0 if not total > 0 else float(weight.max() / total)
-            return StreamMeasurement(
-                end, True, f"one sample carries {100 * share:.0f} % of the window's weight "
-                f"(a hole in the samples or fewer than {2 * MAX_SAMPLE_SHARE:g} a window)")
-        rotation = np.exp(-1j * self._phase(tw, sync))
-        zv = 2.0 * np.dot(weight, vw * rotation) / total
-        zh = 2.0 * np.dot(weight, hw * rotation) / total
-        return StreamMeasurement(
-            end, False, "", float(abs(zv)), float(abs(zh)),
-            math.degrees(math.atan2(zv.imag, zv.real)),
-            math.degrees(math.atan2(zh.imag, zh.real)), int(tw.size))
+            return (f"one sample carries {100 * share:.0f} % of the window's weight "
+                    f"(a hole in the samples or fewer than {2 * MAX_SAMPLE_SHARE:g} a window)")
+        inside = int(np.count_nonzero(tw >= start))
+        rate = inside / self.window_s
+        needed = MIN_SAMPLES_PER_PERIOD * self.frequency_hz
+        if rate < needed:
+            return (f"{rate:.4g} samples/s: too few for the {self.frequency_hz:g} Hz drive "
+                    f"(at least {MIN_SAMPLES_PER_PERIOD:g} a period, {needed:.4g}/s)")
+        if self.nominal_rate_hz > 0 and rate < NOMINAL_SHARE * self.nominal_rate_hz:
+            return (f"{rate:.4g} samples/s, far below nominal_rate "
+                    f"{self.nominal_rate_hz:g} Hz (at least {100 * NOMINAL_SHARE:g} % of it)")
+        return ""
+
+    def _sync_deviation(self, sync: np.ndarray, start: float, end: float) -> float:
+        """The largest |interval f - 1| of the sync intervals that overlap the window (0
+        with fewer than two syncs there)."""
+        lo = max(0, int(np.searchsorted(sync, start, side="right")) - 1)
+        hi = int(np.searchsorted(sync, end, side="left")) + 1
+        intervals = np.diff(sync[lo:hi])
+        if intervals.size == 0:
+            return 0.0
+        return float(np.max(np.abs(intervals * self.frequency_hz - 1.0)))
+
+    def _harmonics(self, samples: int) -> int:
+        """Harmonics of the drive fitted besides its tone: 2 and 3 when the window's samples
+        resolve them, so that a driven feeder's harmonics are not counted as noise."""
+        per_period = samples / self.periods
+        return 3 if per_period >= 2 * MIN_SAMPLES_PER_PERIOD * 3 else 1
+
+    def _loss(self, tw: np.ndarray, start: float) -> float:
+        """Fraction of the window's samples missing (against ``nominal_rate_hz``, else the
+        median spacing); 0 for a whole window."""
+        inside = tw[tw >= start]
+        if inside.size < 2:
+            return 1.0
+        spacing = (1.0 / self.nominal_rate_hz if self.nominal_rate_hz > 0
+                   else float(np.median(np.diff(inside))))
+        expected = self.window_s / spacing
+        return float(min(1.0, max(0.0, 1.0 - (inside.size - 1) / expected)))
+
+
+def _trapezoid_hann(tw: np.ndarray, start: float, end: float) -> np.ndarray:
+    """Trapezoidal weights of the Hann window over ``[start, end]`` on the actual stamps
+    ``tw`` (the first one at or before ``start``), clipped to the window."""
+    x = np.clip((tw - start) / (end - start), 0.0, 1.0)
+    w = np.sin(np.pi * x) ** 2
+    edges = np.concatenate(([start], 0.5 * (tw[1:] + tw[:-1]), [end]))
+    return w * np.clip(np.diff(edges), 0.0, None)
+
+
+class _WindowFit:
+    """Weighted least squares of a window's samples on the drive's tone, a constant and
+    ``harmonics`` - 1 further harmonics, with the samples' trapezoidal Hann weights ``u``.
+
+    On whole, evenly spaced periods the columns are orthogonal under these weights and the
+    tone's coefficient is the lock-in sum ``2 sum u a e^{-i phi} / sum u``; on holes, drops
+    and jitter it stays the amplitude of a tone (the lock-in sum is not: a hole near the
+    window's middle takes the e^{-2 i phi} term out of balance). The residual gives the
+    confidence: the standard deviation of the amplitude from the scatter the tone leaves
+    (noise, stamp jitter, motion the reference does not explain), by the sandwich estimate of
+    the weighted fit.
+    """
+
+    def __init__(self, phase: np.ndarray, u: np.ndarray, harmonics: int):
+        columns = [np.ones_like(phase)]
+        for k in range(1, harmonics + 1):
+            columns += [np.cos(k * phase), np.sin(k * phase)]
+        self.x = np.stack(columns, axis=1)
+        self.u = u / u.sum()
+        xu = self.x * self.u[:, None]
+        self.normal_inv = np.linalg.pinv(self.x.T @ xu)
+        self.xu = xu
+        self.n_eff = 1.0 / float(np.sum(self.u ** 2))
+
+    def tone(self, a: np.ndarray) -> tuple:
+        """``(A e^{i theta}, error)`` of ``a = A cos(phi + theta) + ...`` (sensor unit): the
+        error bound is twice the standard deviation of ``A`` plus the residual's variance
+        over ``A`` (the bias stamp jitter would cause if it were all the residual)."""
+        beta = self.normal_inv @ (self.xu.T @ a)
+        z = complex(beta[1], -beta[2])
+        residual = a - self.x @ beta
+        # sandwich, heteroscedasticity-consistent (stamp jitter scatters a sample by
+        # A omega dt sin(phi + theta): in quadrature, it moves the phase more than the
+        # amplitude): cov = N^-1 (X' U^2 R^2 X) N^-1, by n_eff / (n_eff - p) for the fit
+        ur = self.u * residual
+        meat = (self.x * (ur * ur)[:, None]).T @ self.x
+        dof = self.n_eff / max(1.0, self.n_eff - self.x.shape[1])
+        cov = self.normal_inv @ meat @ self.normal_inv * dof
+        amplitude = abs(z)
+        if amplitude > 0:
+            c, s = beta[1] / amplitude, beta[2] / amplitude
+            var_a = c * c * cov[1, 1] + s * s * cov[2, 2] + 2 * c * s * cov[1, 2]
+        else:
+            var_a = 0.5 * (cov[1, 1] + cov[2, 2])
+        bias = float(np.dot(self.u, residual ** 2)) / amplitude if amplitude > 0 else 0.0
+        return z, 2.0 * math.sqrt(max(0.0, var_a)) + bias
 
 
 AXES = ("x", "y", "z")
@@ -274,7 +518,7 @@ class AccelerometerSettings:
             raise FeederConfigError(f"nominal_rate={self.nominal_rate!r}: must be a rate >= 0 "
                                     "(Hz; 0 = unknown)")
         try:
-            check_frequency(self.initial_frequency)
+            StreamLockIn(self.lockin_periods, frequency_hz=self.initial_frequency)
         except Exception as exc:  # DriveCommandError: name the setting
             raise FeederConfigError(f"initial_frequency: {exc}") from None
 

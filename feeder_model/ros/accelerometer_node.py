@@ -44,6 +44,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from feeder_model.control.stream_health import StreamHealth
 from feeder_model.control.stream_lockin import AccelerometerSettings, StreamLockIn
 from feeder_model.core.errors import FeederModelError
+from feeder_model.core.status import Level
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_PERIOD_S, DIAGNOSTICS_QOS,
                                         quiet_at_shutdown, status_message)
 from feeder_model.ros.sim_node import MeasurementPublishers, declare_settings
@@ -86,7 +87,8 @@ class AccelerometerNode(Node):
         self.settings = AccelerometerSettings.from_mapping(
             declare_settings(self, AccelerometerSettings))
         s = self.settings
-        self.lockin = StreamLockIn(s.lockin_periods, s.stale_after_s, s.initial_frequency)
+        self.lockin = StreamLockIn(s.lockin_periods, s.stale_after_s, s.initial_frequency,
+                                   s.nominal_rate)
         self.health = StreamHealth(s.nominal_rate)
         self._output_period_s = 1.0 / s.measurement_rate
         self._next_output_s = -math.inf
@@ -121,11 +123,22 @@ class AccelerometerNode(Node):
     def _wall(self) -> float:
         return self._steady.now().nanoseconds * 1e-9
 
+    def _node_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     @quiet_at_shutdown
     def on_sample(self, msg) -> None:
         stamp = stamp_seconds(msg.header.stamp)
         vertical, tangential = self.settings.components(msg.linear_acceleration)
-        self.lockin.add_sample(stamp, vertical, tangential)
+        kind, why = self.lockin.add_sample(stamp, vertical, tangential, self._node_s())
+        if kind == "resync":
+            self.health.resync(why, self._wall())
+            self._next_output_s = -math.inf   # the output instants of the old time base
+            self.get_logger().warn(why)
+        elif kind != "ok":
+            self.health.refused(kind, why, self._wall())
+            self.get_logger().warn(f"sensor/bowl_imu: {why}", throttle_duration_sec=1.0)
+            return
         self.health.sample(stamp)
         if stamp >= self._next_output_s - 1e-9:
             self._output(stamp)
@@ -148,15 +161,21 @@ class AccelerometerNode(Node):
 
     @quiet_at_shutdown
     def on_sync(self, msg) -> None:
-        self.lockin.add_sync(stamp_seconds(msg.stamp))
+        why = self.lockin.add_sync(stamp_seconds(msg.stamp))
+        if why:
+            self.health.event("sync", Level.WARN, f"drive/sync: {why}, dropped", self._wall())
+            self.get_logger().warn(f"drive/sync: {why}", throttle_duration_sec=1.0)
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
         try:
             self.lockin.set_frequency(msg.data)
         except FeederModelError as exc:
-            self.get_logger().error(f"rejected command on drive/frequency: {exc} (keeping "
-                                    "the last)", throttle_duration_sec=1.0)
+            text = (f"rejected command on drive/frequency: {exc} (keeping "
+                    f"{self.lockin.frequency_hz:g} Hz)")
+            self.get_logger().error(text, throttle_duration_sec=1.0)
+            self.health.event("frequency", Level.ERROR, text, self._wall())
+            self.publish_diagnostics()
 
     @quiet_at_shutdown
     def on_tick(self) -> None:
@@ -190,7 +209,7 @@ class AccelerometerNode(Node):
 
     @quiet_at_shutdown
     def publish_diagnostics(self) -> None:
-        status = self.health.status(self._stale_reason, self._last_measurement)
+        status = self.health.status(self._stale_reason, self._last_measurement, self._wall())
         msg = self._DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.status = [status_message(status, self.diagnostic_name, "")]

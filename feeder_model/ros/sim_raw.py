@@ -22,7 +22,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from feeder_model.control.raw_link import Lockstep, RawFaults
+from feeder_model.control.raw_link import Lockstep, RawFaults, StampBase
 from feeder_model.control.stream_lockin import RawStream
 
 #: The raw stream: up to a second of 10 kHz samples queued.
@@ -61,6 +61,7 @@ class RawOutput:
         self.stream = RawStream(s.raw_rate)
         self.faults = RawFaults(s.raw_drop_fraction, s.raw_jitter_s, s.seed + 2)
         self.lockstep = Lockstep(s.raw_max_lag_s)
+        self.stamp_base = StampBase()
         self._consumers = 0   # subscriptions to sensor/bowl_imu at the last tick
         self._rng = np.random.default_rng(s.seed + 1)
         self._imu, self._header = Imu(), Header()
@@ -111,8 +112,18 @@ class RawOutput:
 
     def publish(self, samples, offset_s: float) -> None:
         """The tick's samples (``VirtualFeeder.last_samples``) as one Imu message each and
-        the period starts as Headers, stamped at feeder time + ``offset_s``."""
+        the period starts as Headers, stamped at feeder time plus the stream's offset
+        (:class:`~feeder_model.control.raw_link.StampBase`: this tick's ``offset_s``, the
+        node clock less feeder time, only when it drifted from the kept one)."""
         s = self.settings
+        base = self.stamp_base
+        jumps = base.jumps
+        offset_s = base.offset(offset_s)
+        if base.jumps > jumps:
+            self._logger.warn(
+                f"raw stream: the node clock drifted {base.last_jump_s:+.4f} s from the "
+                f"stamps' time base (a late tick, or a feeder not at real time): the stamps "
+                f"jump by that much", throttle_duration_sec=5.0)
         times, vertical, tangential, syncs = self.stream.add(*samples)
         if s.raw_noise > 0.0:
             vertical = vertical + s.raw_noise * self._rng.standard_normal(vertical.size)
