@@ -271,6 +271,7 @@ class Controller:
         self._last_t: Optional[float] = None
         self.last_amplitude = math.nan
         self.last_phase_deg = math.nan
+        self.nonfinite_in_a_row = 0      # measurements not finite since the last finite one
         self.noise = NoiseMeter()
         self._searches = 0
         self._restart_reason = ""
@@ -393,15 +394,20 @@ class Controller:
                        ) -> Optional[Command]:
         """One lock-in measurement at ``now_s`` (feeder clock, s): the command to send now,
         or None (commands go out at ``command_rate``). A ``now_s`` earlier than the last
-        measurement's is a restarted feeder: the controller restarts (a new search)."""
+        measurement's is a restarted feeder: the controller restarts (a new search). A
+        measurement that is not finite (a NaN amplitude or phase) is missing: counted and
+        named in the status, nothing else changes (issue 25: 8 s of NaN held 92 N at OK
+        "tracking"; the front end counts no measurement for the loss timeout either)."""
+        if not (math.isfinite(amplitude) and math.isfinite(phase_deg)):
+            self.nonfinite_in_a_row += 1
+            return None
+        self.nonfinite_in_a_row = 0
         if self._last_t is not None and now_s < self._last_t:
             self._restart(f"the feeder's clock went back from {self._last_t:.3f} s to "
                           f"{now_s:.3f} s (a restarted feeder)")
         dt = 0.0 if self._last_t is None else now_s - self._last_t
         self._last_t = now_s
         self.last_amplitude, self.last_phase_deg = float(amplitude), float(phase_deg)
-        if not (math.isfinite(amplitude) and math.isfinite(phase_deg)):
-            return None
         self.noise.add(amplitude, phase_deg)
         if self.state in (State.WAITING, State.LOST):
             self._begin_search(now_s)
@@ -440,7 +446,8 @@ class Controller:
             self._force_at_loss = self.force_n
             self.state = State.LOST
             self.message = (f"measurement lost: none for {silent_s:.2f} s "
-                            f"(loss_timeout_s {s.loss_timeout_s:g}); ramping the force down "
+                            f"(loss_timeout_s {s.loss_timeout_s:g}"
+                            f"{self._nonfinite_text(', the last ')}); ramping the force down "
                             f"from {self.force_n:.1f} N")
         fraction = max(0.0, 1.0 - (silent_s - s.loss_timeout_s) / s.ramp_down_s)
         self.force_n = self._force_at_loss * fraction
@@ -825,6 +832,11 @@ class Controller:
                 f"max_force {s.max_force:g} N at {self.frequency_hz:.2f} Hz; holding "
                 f"{self.force_n:.1f} N ({self.last_amplitude:.2f} m/s^2)")
 
+    def _nonfinite_text(self, lead: str) -> str:
+        """``lead`` + how many measurements in a row were not finite ('' for none)."""
+        n = self.nonfinite_in_a_row
+        return f"{lead}{n} not finite (NaN: missing)" if n else ""
+
     def status(self) -> Status:
         """The level, one line for people (current values) and the key values."""
         s = self.settings
@@ -834,7 +846,8 @@ class Controller:
         if self.state is State.SEARCHING and self._searches > 0:
             level = Level.WARN   # the last search was implausible (the message says why)
         warnings = [w for w in (self._band_warning, self.quality_warning,
-                                self._estimate_warning) if w]
+                                self._estimate_warning,
+                                self._nonfinite_text("measurements missing: ")) if w]
         if warnings and self.state not in (State.LOST, State.NO_RESONANCE, State.WAITING):
             message = "; ".join([message] + warnings)
             level = max(level, Level.WARN)

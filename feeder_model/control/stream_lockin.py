@@ -222,7 +222,7 @@ class StreamLockIn:
         if not (math.isfinite(stamp_s) and stamp_s >= 0.0):
             return "stamp", f"sample stamp {stamp_s!r} s: not a time >= 0, dropped"
         if now_s is not None and now_s > 0.0 and stamp_s > now_s + FUTURE_TOLERANCE_S:
-            return "stamp", (f"sample stamped {stamp_s - now_s:.3g} s ahead of the clock "
+            return "stamp", (f"sample stamped {stamp_s - now_s:.4g} s ahead of the clock "
                              f"(more than {FUTURE_TOLERANCE_S:g} s), dropped")
         if stamp_s < self._newest - self.window_s - KEEP_S:
             return self._held_behind(stamp_s, vertical, tangential)
@@ -240,9 +240,9 @@ class StreamLockIn:
         """A sample stamped before what the lock-in keeps: a message far too late, or the
         first of a time base that jumped back (held until :data:`JUMP_SAMPLES` in a row)."""
         self._behind.append((stamp_s, vertical, tangential))
-        jump = stamp_s - self._newest
+        jump = self._behind[0][0] - self._newest
         if len(self._behind) < JUMP_SAMPLES:
-            return "behind", (f"sample stamped {-jump:.3g} s before the newest, older than "
+            return "behind", (f"sample stamped {self._newest - stamp_s:.4g} s before the newest, older than "
                               "any window: held (a time base that jumped back?)")
         held, self._behind = self._behind, []
         self._t, self._v, self._h = [], [], []
@@ -353,8 +353,7 @@ class StreamLockIn:
             share = 1.0 if not total > 0 else float(weight.max() / total)
             return (f"one sample carries {100 * share:.0f} % of the window's weight "
                     f"(a hole in the samples or fewer than {2 * MAX_SAMPLE_SHARE:g} a window)")
-        inside = int(np.count_nonzero(tw >= start))
-        rate = inside / self.window_s
+        rate = (int(np.count_nonzero(tw >= start)) - 1) / self.window_s
         needed = MIN_SAMPLES_PER_PERIOD * self.frequency_hz
         if rate < needed:
             return (f"{rate:.4g} samples/s: too few for the {self.frequency_hz:g} Hz drive "

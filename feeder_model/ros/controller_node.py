@@ -36,6 +36,7 @@ outlet track's part sensors (:mod:`feeder_model.ros.controller_track`).
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 from typing import Optional, Sequence
 
@@ -244,7 +245,8 @@ class FeederControllerNode(Node):
         amplitude = self._pending_accel.pop(self._key(msg.header.stamp), None)
         if amplitude is None:
             return
-        self._watchdog.on_measurement(self._node_s(), self._wall())
+        if math.isfinite(amplitude) and math.isfinite(msg.vector.z):   # NaN: missing
+            self._watchdog.on_measurement(self._node_s(), self._wall())
         ctl = self.controller
         if ctl is None:
             self._request_model()
