@@ -401,3 +401,30 @@ def test_the_first_windows_wait_is_named_not_a_gap():
     m = _lockin_on(t, _tone(t)).measure()
     assert m.stale and m.reason == ("waiting for a whole window: 0.0395 s of samples of the "
                                     "0.1 s window (5 periods at 50 Hz)")
+
+
+def test_a_lost_sync_is_no_time_base_problem_but_a_stretched_period_is():
+    """Syncs every 20 ms with one lost (a 40 ms interval): sync_deviation 0 and the tone
+    exact (the phase runs two turns across the two periods; it ran one, every sample there
+    at half its phase, and on a busy machine that lost sync messages the window read wrong
+    or "do not fit"). A period of 20.2 ms (1 % long, a
+    time base that ran fast or jumped, or a drive off its command): sync_deviation 0.01 >
+    SYNC_TOLERANCE, WARN naming it (the fit is exact here: the signal follows the syncs; where
+    it does not, the window is no measurement, see the busy sim's test). Catches a lost
+    sync flagged as a time-base problem (issue 25 over DDS: "a drive period 120 % off" on a
+    busy machine that lost messages), a stretched period not flagged."""
+    t = np.arange(0, 0.3, 1 / 2000.0)
+    syncs = np.arange(16) / F
+    m = _lockin_on(t, _tone(t), syncs=np.delete(syncs, 12)).measure()
+    assert not m.stale and m.sync_deviation < 1e-12
+    assert m.vertical == pytest.approx(10.0, rel=1e-9)
+    stretched = syncs.copy()
+    stretched[13:] += 0.0002          # the drive's phase through these syncs, linear between
+    phase = np.interp(t, stretched, 2 * np.pi * np.arange(16))
+    m = _lockin_on(t, 10.0 * np.cos(phase - 1.0), syncs=stretched).measure()
+    assert not m.stale and m.vertical == pytest.approx(10.0, rel=1e-9)
+    assert m.sync_deviation == pytest.approx(0.01, rel=1e-6) and m.sync_deviation > SYNC_TOLERANCE
+    status = StreamHealth().status(None, m)
+    assert status.level is Level.WARN and status.message.startswith(
+        "stream quality: a drive period 1 % off the commanded one (more than 0.5 %: stamps on "
+        "another time base than the drive's); 0.0 % of the window's samples lost")

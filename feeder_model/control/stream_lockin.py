@@ -11,8 +11,9 @@ newest sample,
 with ``w`` the Hann window of :class:`~feeder_model.control.lockin.LockIn` over the window
 and the integrals taken by the trapezoidal rule on the samples as they are spaced (so a
 dropped sample costs a local linear interpolation, not a bias). The drive phase ``phi(t)`` is
-``2 pi (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency changes
-follow), ``2 pi f (t - s_last)`` after the last one and ``2 pi f (t - s_0)`` before the first,
+``2 pi n (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency changes
+follow; ``n`` the whole number of commanded periods nearest to the interval, at least 1:
+more than one where sync messages were lost), ``2 pi f (t - s_last)`` after the last one and ``2 pi f (t - s_0)`` before the first,
 ``f`` the commanded drive frequency.
 
 Samples and syncs are sorted by stamp, duplicates dropped: of the samples with one stamp, the
@@ -99,9 +100,9 @@ class StreamMeasurement:
         Fraction of the window's samples that never came (0 to 1).
     sync_deviation : float
         The largest relative difference between a drive period of the window (between two
-        sync stamps) and the commanded period ``1 / frequency_hz``: stamps on a time base
-        that is not the drive's (a clock that runs fast or jumps) show here; the reference
-        phase is then wrong between the syncs.
+        sync stamps; a whole number of them where a sync was lost) and the commanded period
+        ``1 / frequency_hz``: stamps on a time base that is not the drive's (a clock that
+        runs fast or jumps) show here; the reference phase is then wrong between the syncs.
     """
 
     time_s: float
@@ -276,7 +277,12 @@ class StreamLockIn:
         phase = np.empty_like(t)
         inside = (k >= 0) & (k < sync.size - 1)
         ki = k[inside]
-        phase[inside] = TWO_PI * (t[inside] - sync[ki]) / (sync[ki + 1] - sync[ki])
+        # whole periods between the syncs: one, or more where sync messages were lost (a busy
+        # machine loses them as it loses samples: one period across two read every sample
+        # of the second at half its phase)
+        span = sync[ki + 1] - sync[ki]
+        turns = np.maximum(1.0, np.round(span * self.frequency_hz))
+        phase[inside] = TWO_PI * turns * (t[inside] - sync[ki]) / span
         after = k >= sync.size - 1
         phase[after] = TWO_PI * self.frequency_hz * (t[after] - sync[-1])
         before = k < 0
@@ -364,14 +370,17 @@ class StreamLockIn:
         return ""
 
     def _sync_deviation(self, sync: np.ndarray, start: float, end: float) -> float:
-        """The largest |interval f - 1| of the sync intervals that overlap the window (0
-        with fewer than two syncs there)."""
+        """The largest |interval f / n - 1| of the sync intervals that overlap the window,
+        ``n`` the whole number of commanded periods nearest to ``interval f`` (at least 1:
+        a lost sync message leaves two periods between syncs, and the phase across them is
+        still right); 0 with fewer than two syncs there."""
         lo = max(0, int(np.searchsorted(sync, start, side="right")) - 1)
         hi = int(np.searchsorted(sync, end, side="left")) + 1
-        intervals = np.diff(sync[lo:hi])
-        if intervals.size == 0:
+        periods = np.diff(sync[lo:hi]) * self.frequency_hz
+        if periods.size == 0:
             return 0.0
-        return float(np.max(np.abs(intervals * self.frequency_hz - 1.0)))
+        whole = np.maximum(1.0, np.round(periods))
+        return float(np.max(np.abs(periods / whole - 1.0)))
 
     def _harmonics(self, samples: int) -> int:
         """Harmonics of the drive fitted besides its tone: 2 and 3 when the window's samples
