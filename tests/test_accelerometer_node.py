@@ -125,3 +125,109 @@ def test_raw_stream_through_the_accelerometer_node_equals_the_sims_lockin(tmp_pa
         _, _, accel_log, _ = accel.stop()
         harness.close()
         print(sim_log[-2000:], accel_log[-2000:])
+
+
+def _hog_on(cpu):
+    """A busy loop pinned to ``cpu``: a machine with that core kept busy."""
+    import subprocess
+    import sys
+    return subprocess.Popen([sys.executable, "-c", f"import os\nos.sched_setaffinity(0, {{{cpu}}})"
+                             "\nwhile True:\n    pass"])
+
+
+def test_a_starved_stream_is_never_a_biased_measurement_at_ok(tmp_path):
+    """Issue 25, item 2: feeder_sim_node on the wall clock (publish_raw at 2000 Hz, no noise,
+    no lockstep) driven at 50 Hz and 100 N through feeder_accelerometer_node (nominal_rate
+    2000), both processes then pinned to one core with a busy loop on it. The sim's own
+    lock-in holds the steady state (6.07 m/s^2); every output of the node heard between two
+    OK diagnostics is within 1 % of it, and the load shows as WARN diagnostics (stale, or
+    "stream quality: ..." naming the loss and the jitter). Before: the sim stamped each
+    tick's samples with the clock at the tick (late ticks moved them) and the Hann sum
+    weighed the holes: 168 outputs at OK, all 1-91 % off (median 4.28 m/s^2). Catches stamps
+    off the stream's time base, drops and lost syncs that bias, a quality problem at OK.
+    Waits are for events (outputs and diagnostics), each with a wall-clock bound."""
+    import os
+    import time
+    from diagnostic_msgs.msg import DiagnosticArray
+    if not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 1:
+        pytest.skip("no CPU affinity on this platform")
+    cpu = min(os.sched_getaffinity(0))
+    sim_file = tmp_path / "sim.yaml"
+    sim_file.write_text("/**/feeder_sim_node:\n  ros__parameters:\n"
+                        "    publish_raw: true\n    raw_rate: 2000.0\n"
+                        "    initial_frequency: 50.0\n    wait_for_subscribers: 1\n")
+    domain = next_domain_id()
+    harness = RosHarness(domain_id=domain)
+    client = harness.client("starved_recorder")
+    sim_series = Series(client, SIM_NS)
+    heard, diagnostics = [], []
+    client.create_subscription(
+        AccelStamped, f"{RAW_NS}/measurement/bowl_acceleration",
+        lambda m: heard.append((time.monotonic(), m.accel.linear.z)), QOS)
+
+    def on_diag(msg):
+        for status in msg.status:
+            if status.name.endswith(": accelerometer"):
+                level = status.level
+                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
+                diagnostics.append((time.monotonic(), level, status.message))
+
+    client.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
+    frequency = client.create_publisher(Float64, f"{SIM_NS}/drive/frequency", QOS)
+    amplitude = client.create_publisher(Float64, f"{SIM_NS}/drive/amplitude", QOS)
+    remaps = [a for topic in ("sensor/bowl_imu", "drive/sync", "drive/frequency",
+                              "sensor/bowl_imu/received")
+              for a in ("-r", f"{topic}:={SIM_NS}/{topic}")]
+    accel = ScriptProcess(domain, "feeder_accelerometer_node",
+                          ["--ros-args", "-r", f"__ns:={RAW_NS}", *remaps,
+                           "-p", "nominal_rate:=2000.0"], merge_stderr=True)
+    sim = ScriptProcess(domain, "feeder_sim_node",
+                        ["--ros-args", "-r", f"__ns:={SIM_NS}", "--params-file",
+                         str(resolve_config("bfv")), "--params-file", str(sim_file)],
+                        merge_stderr=True)
+    hog = None
+    try:
+        assert harness.spin_until(lambda: frequency.get_subscription_count() >= 2
+                                  and amplitude.get_subscription_count() >= 1, 120.0), \
+            "the sim and the accelerometer node never subscribed"
+        frequency.publish(Float64(data=50.0))
+        amplitude.publish(Float64(data=100.0))
+        # steady state: 3 s of feeder time (12 time constants of mode 3)
+        assert harness.spin_until(lambda: len(sim_series.accel) > 0
+                                  and sim_series.accel[-1][0] - sim_series.accel[0][0] > 3.0,
+                                  120.0), "the sim never reached 3 s of feeder time"
+        steady = float(np.median([row[1] for row in sim_series.accel[-20:]]))
+        for pid in (accel.proc.pid, sim.proc.pid):
+            os.sched_setaffinity(pid, {cpu})
+        hog = _hog_on(cpu)
+        loaded_from, n_diag = time.monotonic(), len(diagnostics)
+        assert harness.spin_until(lambda: len(diagnostics) - n_diag >= 8, 120.0), \
+            "fewer than 8 diagnostics of the accelerometer node under load"
+        truth = np.array([row[1] for row in sim_series.accel[-50:]])
+    finally:
+        if hog is not None:
+            hog.kill()
+            hog.wait()
+        _, _, sim_log, _ = sim.stop()
+        _, _, accel_log, _ = accel.stop()
+        harness.close()
+    assert steady == pytest.approx(6.067, rel=2e-3)          # the issue's steady state
+    assert np.all(np.abs(truth / steady - 1.0) < 1e-3), "the sim's own lock-in moved"
+    load = [d for d in diagnostics[n_diag:]]
+    times = np.array([d[0] for d in load])
+    levels = np.array([d[1] for d in load])
+    at_ok = []
+    for arrival, value in heard:
+        if arrival < loaded_from:
+            continue
+        i = int(np.searchsorted(times, arrival))
+        if 0 < i < len(times) and levels[i - 1] == 0 and levels[i] == 0:
+            at_ok.append(value)
+    at_ok = np.array(at_ok)
+    warned = [d[2] for d in load if d[1] == 1]
+    print(f"steady {steady:.4f} m/s^2; under load {len(heard)} outputs, {len(at_ok)} between "
+          f"two OK diagnostics ({at_ok.min() if at_ok.size else 0:.4f}-"
+          f"{at_ok.max() if at_ok.size else 0:.4f}); WARN: {warned[:3]}")
+    assert np.all(np.abs(at_ok / steady - 1.0) < 0.01), (at_ok.min(), at_ok.max())
+    for message in warned:
+        assert message.startswith(("stale: ", "stream quality: ")), message

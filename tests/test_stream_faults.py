@@ -428,3 +428,23 @@ def test_a_lost_sync_is_no_time_base_problem_but_a_stretched_period_is():
     assert status.level is Level.WARN and status.message.startswith(
         "stream quality: a drive period 1 % off the commanded one (more than 0.5 %: stamps on "
         "another time base than the drive's); 0.0 % of the window's samples lost")
+
+
+def test_a_stream_losing_more_than_a_tenth_is_named_even_when_its_windows_fit():
+    """2 kHz with 30 % of the samples lost (seeded): every window still fits the tone exactly
+    (no bias), but the health says WARN "stream quality: 30.x % of the samples lost over the
+    last second (more than 10 %)". Issue 25 over DDS: a starved node took half of a 2 kHz
+    stream and said OK "demodulating 1026 samples/s". Catches loss not judged."""
+    rng = np.random.default_rng(2)
+    t = np.arange(0, 1.5, 1 / 2000.0)
+    t = t[rng.random(t.size) >= 0.3]
+    health = StreamHealth(nominal_rate_hz=2000.0)
+    for s in t:
+        health.sample(s)
+    m = _lockin_on(t, _tone(t), nominal=2000.0).measure()
+    assert not m.stale and m.vertical == pytest.approx(10.0, rel=1e-9)
+    status = health.status(None, m)
+    assert status.level is Level.WARN
+    assert status.message.startswith(f"stream quality: {100 * health.loss:.1f} % of the "
+                                     "samples lost over the last second (more than 10 %); ")
+    assert health.loss == pytest.approx(0.3, abs=0.02)

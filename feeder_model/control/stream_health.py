@@ -11,7 +11,9 @@ bases that jumped (re-synced), bad drive messages. Its :meth:`StreamHealth.statu
 node's diagnostic: WARN ``stale: ...`` while the measurement is stale; WARN naming the
 stream's quality when the window's error bound exceeds
 :data:`~feeder_model.control.stream_lockin.QUALITY_LIMIT` or its drive periods are off the
-commanded one, and for :data:`EVENT_HOLD_S` after a refused sample or a re-sync; ERROR for
+commanded one or it lost more than :data:`~feeder_model.control.stream_lockin.LOSS_LIMIT`
+of its samples over the last second, and for :data:`EVENT_HOLD_S` after a refused sample or
+a re-sync; ERROR for
 that long after a refused drive command; OK otherwise; the counts as key-values.
 """
 
@@ -23,8 +25,8 @@ from typing import Optional
 
 import numpy as np
 
-from feeder_model.control.stream_lockin import (QUALITY_FLOOR_M_S2, QUALITY_LIMIT,
-                                                SYNC_TOLERANCE)
+from feeder_model.control.stream_lockin import (LOSS_LIMIT, QUALITY_FLOOR_M_S2,
+                                                QUALITY_LIMIT, SYNC_TOLERANCE)
 from feeder_model.core.status import Level, Status
 
 #: Span of stamps (s) over which the current sample rate, loss and jitter are counted.
@@ -178,11 +180,14 @@ class StreamHealth:
             problems.append(f"a drive period {100 * measurement.sync_deviation:.2g} % off the "
                             f"commanded one (more than {100 * SYNC_TOLERANCE:g} %: stamps on "
                             "another time base than the drive's)")
+        loss, jitter = self.loss, self.jitter_s
+        if loss > LOSS_LIMIT:
+            problems.append(f"{100 * loss:.1f} % of the samples lost over the last second "
+                            f"(more than {100 * LOSS_LIMIT:g} %)")
         if not problems:
             return ""
-        loss, jitter = self.loss, self.jitter_s
         measured = [f"{100 * measurement.loss:.1f} % of the window's samples lost"]
-        if not math.isnan(loss):
+        if not math.isnan(loss) and loss <= LOSS_LIMIT:
             measured.append(f"{100 * loss:.1f} % over the last second")
         if not math.isnan(jitter):
             measured.append(f"stamp jitter {1e3 * jitter:.2g} ms")

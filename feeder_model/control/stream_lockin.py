@@ -56,6 +56,9 @@ NOMINAL_SHARE = 0.5
 QUALITY_LIMIT = 0.01
 #: ... or of this amplitude (m/s^2), below which the limit is absolute (a feeder at rest).
 QUALITY_FLOOR_M_S2 = 2.0
+#: A stream losing more than this share of its samples over the last second is named (WARN)
+#: even when its windows fit (a link or a consumer that cannot keep up).
+LOSS_LIMIT = 0.1
 #: A drive period (between syncs) off the commanded one by more than this share: the
 #: reference phase between the syncs is not to be trusted (WARN).
 SYNC_TOLERANCE = 0.005
