@@ -10,6 +10,7 @@ published as the wall clock passes each sample's stamp."""
 import math
 import time
 
+import numpy as np
 import pytest
 
 from ros_support import RosHarness, ScriptProcess, next_domain_id  # noqa: I100 (skips without rclpy)
@@ -143,6 +144,104 @@ def test_stale_warning_and_counts_over_dds():
         mark = len(diagnostics)
         assert streaming_until(lambda: any(d[0] == 0 for d in diagnostics[mark:]), 30.0), \
             f"no OK after the stream came back: {diagnostics[-2:]}"
+    finally:
+        _, _, log, _ = accel.stop()
+        harness.close()
+        print(log[-1500:])
+
+
+def test_bad_samples_stamps_and_commands_are_named_and_the_stream_goes_on():
+    """Issue 25, items 4, 6, 7 over DDS (the node's wiring): a clean 500 Hz stream (a 10 m/s^2
+    tone) until OK; then one sample NaN, one stamped 1000 s ahead of the clock, one stamped
+    -5 s (a wrapped stamp), and drive/frequency NaN then 0.01 Hz. The diagnostic names them
+    all within EVENT_HOLD_S: ERROR (the refused command, the 0.01 Hz one: its window would be
+    500 s), the NaN, the stamp ahead, the negative stamp, counted as 1 non-finite sample and 2
+    refused stamps; the measurements go on, the tone within 0.1 %, at the 50 Hz kept; OK
+    again once the events are 5 s old. Before: the NaN made the outputs NaN at OK, the stamp
+    1000 s ahead stopped every later output ("stale: no sample"), the negative one left
+    dropped at 3.29e12, the bad commands were dropped without a diagnostic."""
+    from geometry_msgs.msg import AccelStamped
+    from std_msgs.msg import Float64
+    domain = next_domain_id()
+    harness = RosHarness(domain_id=domain)
+    node = harness.client("bad_stream_source")
+    diagnostics, outputs = [], []
+
+    def on_diag(msg):
+        for status in msg.status:
+            if status.name.endswith(": accelerometer"):
+                level = status.level
+                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
+                diagnostics.append((level, status.message,
+                                    {kv.key: kv.value for kv in status.values}))
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
+    node.create_subscription(AccelStamped, f"{NS}/measurement/bowl_acceleration",
+                             lambda m: outputs.append((m.header.stamp.sec
+                                                       + 1e-9 * m.header.stamp.nanosec,
+                                                       m.accel.linear.z)), QOS)
+    frequency = node.create_publisher(Float64, f"{NS}/drive/frequency", QOS)
+    accel = ScriptProcess(domain, "feeder_accelerometer_node",
+                          ["--ros-args", "-r", f"__ns:={NS}", "-p", f"nominal_rate:={RATE}",
+                           "-p", "stale_after_s:=0.1"], merge_stderr=True)
+    stream = Stream(node)
+    stream.faults = False
+    try:
+        assert harness.spin_until(lambda: stream.imu_pub.get_subscription_count() > 0
+                                  and frequency.get_subscription_count() > 0, 60.0), \
+            "the accelerometer node never subscribed"
+        stream.skip_to_now()
+        stream.t0 = time.time() - stream.k / RATE
+
+        def streaming_until(predicate, timeout):
+            def step():
+                stream.pump()
+                return predicate()
+            return harness.spin_until(step, timeout)
+
+        assert streaming_until(lambda: any(d[0] == 0 for d in diagnostics), 60.0), \
+            f"no OK diagnostic while streaming: {diagnostics[-2:]}"
+        stream.pump()
+        bad = stream._msg(stream.k)
+        bad.linear_acceleration.z = math.nan
+        stream.imu_pub.publish(bad)
+        stream.k += 1
+        injected_s = stream.t0 + stream.k / RATE
+        ahead = stream._msg(stream.k)
+        ahead.header.stamp.sec += 1000
+        stream.imu_pub.publish(ahead)
+        frequency.publish(Float64(data=math.nan))
+        frequency.publish(Float64(data=0.01))
+        named = ["rejected command on drive/frequency: frequency_hz=0.01: the lock-in window "
+                 "of 5 periods would be 500 s", "value not finite (nan, 0.0), dropped (1 so far)",
+                 "s ahead of the clock (more than 1 s), dropped (1 so far)"]
+
+        def all_named():
+            return [d for d in diagnostics if d[0] == 2 and all(n in d[1] for n in named)]
+
+        assert streaming_until(all_named, 30.0), \
+            f"not all named: {[d[:2] for d in diagnostics if d[0]][-1:]}"
+        stream.pump()
+        wrapped = stream._msg(stream.k)
+        wrapped.header.stamp.sec = -5      # a stamp that wrapped negative
+        stream.imu_pub.publish(wrapped)
+        print(f"named: {all_named()[-1][1]}")
+
+        def wrapped_named():
+            return [d for d in diagnostics
+                    if d[0] >= 1 and "s: not a time >= 0, dropped (2 so far)" in d[1]]
+
+        assert streaming_until(lambda: wrapped_named() and len(
+            [o for o in outputs if o[0] > injected_s + 0.2]) >= 10, 30.0), \
+            f"the wrapped stamp not named, or no outputs after the bad stamps: {diagnostics[-1:]}"
+        _, message, values = wrapped_named()[-1]
+        print(f"named: {message}")
+        assert values["nonfinite_samples"] == "1" and values["refused_stamps"] == "2"
+        after = np.array([o[1] for o in outputs if o[0] > injected_s + 0.2])
+        assert np.all(np.abs(after / 10.0 - 1.0) < 1e-3), (after.min(), after.max())
+        mark = len(diagnostics)
+        assert streaming_until(lambda: any(d[0] == 0 for d in diagnostics[mark:]), 30.0), \
+            f"no OK once the events were old: {diagnostics[-1:]}"
     finally:
         _, _, log, _ = accel.stop()
         harness.close()
