@@ -195,14 +195,23 @@ def test_load_estimate_through_the_raw_stream(raw_loop):
 
 
 def test_accelerometer_diagnostics_count_the_drops(raw_loop):
-    """The accelerometer node's diagnostics in the run: OK, about 2000 samples a second, 5 %
-    of the samples counted as dropped (the sim drops 5 %, seeded: within 4-6 %), none
-    duplicated. Bugs: drops counted from the received rate instead of the nominal one, the
-    diagnostic never published or stuck at the start-up's stale state."""
+    """The accelerometer node's diagnostics in the run, once fresh: about 2000 samples a
+    second, 5 % of the samples counted as dropped (the sim drops 5 %, seeded: within 4-6 %)
+    and lost over the last second (3-7 %), none duplicated, the stamp jitter measured as the
+    sim's +-0.5 ms uniform one (sigma 0.29 ms, within 0.22-0.36 ms), and WARN "stream quality:
+    amplitude uncertain by ..." with an error bound of 1-3 % (each 0.1 s window at 2 kHz
+    with this jitter scatters 0.6 % about a 0.4 % bias: above the 1 % promised at OK; issue
+    25). Bugs: drops counted from the received rate instead of the nominal one, the
+    diagnostic never published or stuck at the start-up's stale state, jitter not measured,
+    a stream this jittery reported OK."""
     log = raw_loop
-    ok = [d for d in log.accel_diag if d[0] == 0]
-    assert ok, f"no OK diagnostic of the accelerometer node: {log.accel_diag[-3:]}"
-    _, message, values = ok[-1]
+    fresh = [d for d in log.accel_diag if not d[1].startswith("stale")]
+    assert fresh, f"no fresh diagnostic of the accelerometer node: {log.accel_diag[-3:]}"
+    level, message, values = fresh[-1]
+    assert level == 1 and message.startswith("stream quality: amplitude uncertain by "), message
+    assert 1.0 < float(values["amplitude_error_bound_percent"]) < 3.0
+    assert 0.22 < float(values["stamp_jitter_ms"]) < 0.36
+    assert 3.0 < float(values["loss_last_second_percent"]) < 7.0
     received = int(values["samples_received"])
     dropped = int(values["dropped"])
     fraction = dropped / (received + dropped)

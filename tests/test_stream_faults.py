@@ -448,3 +448,16 @@ def test_a_stream_losing_more_than_a_tenth_is_named_even_when_its_windows_fit():
     assert status.message.startswith(f"stream quality: {100 * health.loss:.1f} % of the "
                                      "samples lost over the last second (more than 10 %); ")
     assert health.loss == pytest.approx(0.3, abs=0.02)
+
+
+def test_a_noisy_bowl_at_rest_is_still_a_measurement():
+    """A bowl at rest (0.03 m/s^2 of tone) under 0.5 m/s^2 of noise a sample at 2 kHz: the
+    window is a measurement (the controller must hear it to start its search), its error
+    bound relative to QUALITY_FLOOR_M_S2 and finite. Issue 25 while fixing it: the jitter
+    term (residual variance / amplitude) grew without bound as the amplitude went to 0 and
+    every window at rest was refused ("the controller never started its search")."""
+    rng = np.random.default_rng(4)
+    t = np.arange(0, 0.3, 1 / 2000.0)
+    m = _lockin_on(t, _tone(t, amplitude=0.03) + 0.5 * rng.standard_normal(t.size)).measure()
+    assert not m.stale, m.reason
+    assert m.vertical < 0.2 and 0.0 < m.uncertainty() < 0.2

@@ -98,7 +98,8 @@ class StreamMeasurement:
         the scatter of its samples about the fitted tone (noise, stamp jitter, motion the
         drive reference does not explain): twice the amplitude's standard deviation plus
         the bias such scatter can cause (stamp jitter of standard deviation ``s`` reads
-        ``A (1 - omega^2 s^2 / 2)``: the residual's variance over ``A`` bounds it).
+        ``A (1 - omega^2 s^2 / 2)``: the residual's variance over ``A`` bounds it, and ``A``
+        itself).
     loss : float
         Fraction of the window's samples that never came (0 to 1).
     sync_deviation : float
@@ -129,12 +130,15 @@ class StreamMeasurement:
                                             (self.tangential, self.tangential_error)))
 
     def unusable(self) -> str:
-        """Why this window is no measurement ('' when it is one): an uncertainty beyond
-        :data:`UNUSABLE_LIMIT`."""
-        u = self.uncertainty()
-        if u > UNUSABLE_LIMIT:
-            return (f"the samples do not fit the drive's tone: amplitude uncertain by "
-                    f"{100 * u:.3g} % (more than {100 * UNUSABLE_LIMIT:g} %)")
+        """Why this window is no measurement ('' when it is one): the error bound of an
+        amplitude of at least :data:`QUALITY_FLOOR_M_S2` beyond :data:`UNUSABLE_LIMIT` of it
+        (a smaller amplitude, a bowl at rest or barely driven, is always a measurement: the
+        controller must hear it to start)."""
+        for amplitude, error in ((self.vertical, self.vertical_error),
+                                 (self.tangential, self.tangential_error)):
+            if amplitude >= QUALITY_FLOOR_M_S2 and error > UNUSABLE_LIMIT * amplitude:
+                return (f"the samples do not fit the drive's tone: amplitude uncertain by "
+                        f"{100 * error / amplitude:.3g} % (more than {100 * UNUSABLE_LIMIT:g} %)")
         return ""
 
 
@@ -456,7 +460,10 @@ class _WindowFit:
             var_a = c * c * cov[1, 1] + s * s * cov[2, 2] + 2 * c * s * cov[1, 2]
         else:
             var_a = 0.5 * (cov[1, 1] + cov[2, 2])
-        bias = float(np.dot(self.u, residual ** 2)) / amplitude if amplitude > 0 else 0.0
+        # (jitter's bias is at most the amplitude: a residual of noise on a bowl at rest
+        # bounds nothing more)
+        bias = (min(float(np.dot(self.u, residual ** 2)) / amplitude, amplitude)
+                if amplitude > 0 else 0.0)
         return z, 2.0 * math.sqrt(max(0.0, var_a)) + bias
 
 
