@@ -62,8 +62,11 @@ LOSS_LIMIT = 0.1
 #: A drive period (between syncs) off the commanded one by more than this share: the
 #: reference phase between the syncs is not to be trusted (WARN).
 SYNC_TOLERANCE = 0.005
-#: An error bound beyond this share: no measurement at all (stale).
-UNUSABLE_LIMIT = 0.05
+#: An error bound beyond this share of an amplitude: no measurement at all (stale). Large: a
+#: window of a feeder in a transient (a resonance sweep, the soft start) fits a steady tone
+#: only within 5-13 % and is still the window's amplitude; stamps on a broken time base
+#: leave 30-60 %.
+UNUSABLE_LIMIT = 0.15
 #: A stamp more than this ahead of the node's clock (s) is absurd: the sample is rejected.
 FUTURE_TOLERANCE_S = 1.0
 #: Longest window (s) the lock-in takes: a drive frequency whose window is longer is refused
