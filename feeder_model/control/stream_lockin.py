@@ -4,27 +4,31 @@ The lock-in of the virtual feeder (:mod:`feeder_model.control.lockin`) on real d
 arrive one message each with their own stamps (jitter, dropped, duplicated and out-of-order
 messages), and the drive's phase reference is a stamp at the start of each drive period
 (force phase zero, ``drive/sync``). Over the last ``periods`` drive periods ending at the
-newest sample,
-
-    A e^{i theta} = 2 int w(t) a(t) e^{-i phi(t)} dt / int w(t) dt,
-
-with ``w`` the Hann window of :class:`~feeder_model.control.lockin.LockIn` over the window
-and the integrals taken by the trapezoidal rule on the samples as they are spaced (so a
-dropped sample costs a local linear interpolation, not a bias). The drive phase ``phi(t)`` is
-``2 pi n (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency changes
-follow; ``n`` the whole number of commanded periods nearest to the interval, at least 1:
-more than one where sync messages were lost), ``2 pi f (t - s_last)`` after the last one and ``2 pi f (t - s_0)`` before the first,
-``f`` the commanded drive frequency.
+newest sample, the amplitude and phase ``A e^{i theta}`` of the drive's tone
+``a = A cos(phi + theta)`` come from a weighted least-squares fit of the tone, a constant
+and (where the samples resolve them) the 2nd and 3rd harmonics, each sample weighted by
+``w(t) dt``: ``w`` the Hann window of :class:`~feeder_model.control.lockin.LockIn` over the
+window, ``dt`` the sample's trapezoid interval on the stamps as they are spaced. On whole,
+evenly spaced periods that is the lock-in sum ``2 int w a e^{-i phi} dt / int w dt``; on
+drops and holes it stays the tone's amplitude (the sum does not: issue 25). What the tone
+leaves gives each window its error bound (:class:`StreamMeasurement`). The drive phase
+``phi(t)`` is ``2 pi n (t - s_k) / (s_{k+1} - s_k)`` between sync stamps ``s_k`` (frequency
+changes follow; ``n`` the whole number of commanded periods nearest to the interval, at
+least 1: more than one where sync messages were lost), ``2 pi f (t - s_last)`` after the
+last one and ``2 pi f (t - s_0)`` before the first, ``f`` the commanded drive frequency.
 
 Samples and syncs are sorted by stamp, duplicates dropped: of the samples with one stamp, the
-first received is used. The measurement is **stale**
+first received is used; non-finite samples, absurd stamps and a time base that jumped back
+are refused or re-synced (:meth:`StreamLockIn.add_sample`). The measurement is **stale**
 (:meth:`StreamLockIn.measure` returns a result with ``stale`` set and no values) when the
 window holds a gap between samples longer than ``stale_after_s``, the newest sample is older
-than that, or no sync reference came within ``stale_after_s`` plus a drive period; it stays
-stale until a whole window of samples after the gap has arrived. Timestamp jitter of standard
-deviation ``sigma`` is noise on each window, about ``A omega sigma / sqrt(2 N_eff)``
-(``N_eff = 2 N / 3`` for the Hann window of ``N`` samples: 0.56 % for +/-0.5 ms at 2 kHz and
-50 Hz), with a small bias (``1 - sinc(omega a)`` = 0.4 % for uniform +/-``a``).
+than that, no sync reference came within ``stale_after_s`` plus a drive period, the window
+is not yet whole, too few samples a period (or far below the nominal rate) came, or its
+samples do not fit a tone; after a gap it stays stale until a whole window of samples after
+it has arrived. Timestamp jitter of standard deviation ``sigma`` is noise on each window,
+about ``A omega sigma / sqrt(2 N_eff)`` (``N_eff = 2 N / 3`` for the Hann window of ``N``
+samples: 0.6 % for +/-0.5 ms at 2 kHz and 50 Hz), with a bias (``1 - sinc(omega a)`` = 0.4 %
+low for uniform +/-``a``): both are in the window's error bound.
 """
 
 from __future__ import annotations
@@ -253,8 +257,9 @@ class StreamLockIn:
         self._behind.append((stamp_s, vertical, tangential))
         jump = self._behind[0][0] - self._newest
         if len(self._behind) < JUMP_SAMPLES:
-            return "behind", (f"sample stamped {self._newest - stamp_s:.4g} s before the newest, older than "
-                              "any window: held (a time base that jumped back?)")
+            return "behind", (f"sample stamped {self._newest - stamp_s:.4g} s before the "
+                              "newest, older than any window: held (a time base that jumped "
+                              "back?)")
         held, self._behind = self._behind, []
         self._t, self._v, self._h = [], [], []
         self._sync = [x for x in self._sync if x <= stamp_s + self.stale_after_s]

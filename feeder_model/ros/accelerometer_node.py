@@ -21,7 +21,16 @@ stopped also stops the node clock) is not published; ``/diagnostics``
 (diagnostic_msgs/DiagnosticArray, once a second on the wall clock and at each change) says
 WARN ``stale: no sample for X s`` (or the other reason) until samples come again, then OK,
 with the sample rate, the samples received, dropped (with ``nominal_rate``), duplicated and
-out of order as key-values (:class:`~feeder_model.control.stream_health.StreamHealth`).
+out of order, the loss and stamp jitter measured, the samples refused and the time-base
+re-syncs as key-values (:class:`~feeder_model.control.stream_health.StreamHealth`). A fresh
+measurement that misses the accuracy promised at OK (its error bound over 1 %, a drive
+period off the commanded one, more than 10 % of the samples lost) is published with WARN
+``stream quality: ...`` naming the bound, the loss and the jitter. A sample whose value is
+not finite, a stamp that is not finite, negative or more than
+:data:`~feeder_model.control.stream_lockin.FUTURE_TOLERANCE_S` ahead of the node clock, a
+bad sync stamp are dropped and named (WARN) for
+:data:`~feeder_model.control.stream_health.EVENT_HOLD_S`; a time base that jumped back is
+re-synced and named; a refused ``drive/frequency`` is an ERROR for as long.
 
 ``sensor/bowl_imu/received`` (std_msgs/Header) reports the newest sample stamp taken, at the
 same instants as the outputs: ``feeder_sim_node``'s lockstep (``raw_max_lag_s``) waits on it.

@@ -5,6 +5,7 @@ bowl's vertical and tangential acceleration on ``raw_vertical_axis`` and
 ``raw_tangential_axis`` of ``linear_acceleration``, Gaussian noise ``raw_noise``, a seeded
 ``raw_drop_fraction`` of the samples not sent, stamps off by up to ``raw_jitter_s / 2``) and
 ``drive/sync`` (std_msgs/Header stamped at the start of each drive period, force phase zero;
+both stamped on one time base, :class:`~feeder_model.control.raw_link.StampBase`;
 published before the samples of the same tick, so a consumer has the reference of a sample
 when the sample comes). With ``raw_max_lag_s`` > 0 it runs in lockstep with its consumer
 (:class:`~feeder_model.control.raw_link.Lockstep`): it subscribes ``sensor/bowl_imu/received``
