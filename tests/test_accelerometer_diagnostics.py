@@ -8,6 +8,7 @@ Waits are for events (diagnostics), each with a generous wall-clock bound; the s
 published as the wall clock passes each sample's stamp."""
 
 import math
+import re
 import time
 
 import numpy as np
@@ -242,6 +243,99 @@ def test_bad_samples_stamps_and_commands_are_named_and_the_stream_goes_on():
         mark = len(diagnostics)
         assert streaming_until(lambda: any(d[0] == 0 for d in diagnostics[mark:]), 30.0), \
             f"no OK once the events were old: {diagnostics[-1:]}"
+    finally:
+        _, _, log, _ = accel.stop()
+        harness.close()
+        print(log[-1500:])
+
+
+class SimTimeStream(Stream):
+    """The stream on a simulator's clock: stamps ``base + k / RATE`` (s of sim time), published
+    as the wall clock passes ``k / RATE`` from the start, each batch followed by /clock at the
+    newest stamp (as feeder_sim_node publishes /clock)."""
+
+    def __init__(self, node, base_s):
+        super().__init__(node)
+        from rosgraph_msgs.msg import Clock
+        self.base_s, self._clock_msg = base_s, Clock()
+        self.clock_pub = node.create_publisher(Clock, "/clock", QOS)
+        self.faults, self._started = False, False
+
+    def _msg(self, k):
+        msg = Imu()
+        ns = int(round((self.base_s + k / RATE) * 1e9))
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+        msg.linear_acceleration.z = 10.0 * math.cos(2.0 * math.pi * 50.0 * k / RATE)
+        return msg
+
+    def pump(self):
+        if not self._started:          # the grid starts at the first pump: no burst
+            self.t0, self._started = time.time(), True
+        super().pump()
+        self._clock_msg.clock = self._msg(max(self.k - 1, 0)).header.stamp
+        self.clock_pub.publish(self._clock_msg)
+
+
+def test_a_time_base_that_jumps_back_is_re_synced_over_dds():
+    """Issue 25, item 6, on sim time: a clean 500 Hz stream and /clock from 1000 s; then the
+    simulator restarts 100 s back (the stamps and /clock from 900 s on). The node re-syncs,
+    names it (WARN "the stamps' time base jumped by -100 s: re-synced ..."), counts one
+    re-sync, publishes the tone again (within 0.1 %) stamped on the new time base, and is OK
+    again. Before: stale for the whole phase (every sample older than the newest's window,
+    the next output instant 100 s ahead)."""
+    from geometry_msgs.msg import AccelStamped
+    domain = next_domain_id()
+    harness = RosHarness(domain_id=domain)
+    node = harness.client("restarting_stream_source")
+    diagnostics, outputs = [], []
+
+    def on_diag(msg):
+        for status in msg.status:
+            if status.name.endswith(": accelerometer"):
+                level = status.level
+                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
+                diagnostics.append((level, status.message,
+                                    {kv.key: kv.value for kv in status.values}))
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
+    node.create_subscription(AccelStamped, f"{NS}/measurement/bowl_acceleration",
+                             lambda m: outputs.append((m.header.stamp.sec
+                                                       + 1e-9 * m.header.stamp.nanosec,
+                                                       m.accel.linear.z)), QOS)
+    accel = ScriptProcess(domain, "feeder_accelerometer_node",
+                          ["--ros-args", "-r", f"__ns:={NS}", "-p", f"nominal_rate:={RATE}",
+                           "-p", "stale_after_s:=0.1", "-p", "use_sim_time:=true"],
+                          merge_stderr=True)
+    stream = SimTimeStream(node, 1000.0)
+    try:
+        assert harness.spin_until(lambda: stream.imu_pub.get_subscription_count() > 0, 60.0), \
+            "the accelerometer node never subscribed sensor/bowl_imu"
+
+        def streaming_until(predicate, timeout):
+            def step():
+                stream.pump()
+                return predicate()
+            return harness.spin_until(step, timeout)
+
+        assert streaming_until(lambda: len([o for o in outputs if o[0] > 1000.5]) >= 10,
+                               60.0), f"no outputs on the first time base: {diagnostics[-1:]}"
+        stream.base_s -= 100.0          # the restart: stamps and /clock 100 s back
+        jumped = re.compile(r"the stamps' time base jumped by (-[0-9.]+) s: re-synced on 8 "
+                            r"samples from ")
+
+        def resynced():     # the jump: -100 s less the samples between the last and the next
+            return [d for d in diagnostics if d[0] == 1 and jumped.search(d[1])
+                    and -100.5 < float(jumped.search(d[1]).group(1)) < -99.5]
+
+        assert streaming_until(lambda: resynced() and len(
+            [o for o in outputs if 900.3 < o[0] < 1000.0]) >= 10, 60.0), \
+            f"no re-sync, or no outputs on the new time base: {diagnostics[-1:]}"
+        assert resynced()[-1][2]["time_base_resyncs"] == "1"
+        after = np.array([o[1] for o in outputs if 900.3 < o[0] < 1000.0])
+        assert np.all(np.abs(after / 10.0 - 1.0) < 1e-3), (after.min(), after.max())
+        mark = len(diagnostics)
+        assert streaming_until(lambda: any(d[0] == 0 for d in diagnostics[mark:]), 30.0), \
+            f"no OK after the re-sync: {diagnostics[-1:]}"
     finally:
         _, _, log, _ = accel.stop()
         harness.close()

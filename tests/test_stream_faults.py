@@ -461,3 +461,14 @@ def test_a_noisy_bowl_at_rest_is_still_a_measurement():
     m = _lockin_on(t, _tone(t, amplitude=0.03) + 0.5 * rng.standard_normal(t.size)).measure()
     assert not m.stale, m.reason
     assert m.vertical < 0.2 and 0.0 < m.uncertainty() < 0.2
+
+
+def test_a_stamp_far_behind_the_clock_is_refused():
+    """On the node clock at 200 s, a sample stamped 100 s (a sensor whose time base jumped
+    back while the node's clock did not): refused, "sample stamped 100 s behind the clock
+    (more than 10 s), dropped"; 9.9 s behind is taken. (Taken, it could never be fresh: the
+    node clock would find it 100 s old for ever.) Catches no check behind the clock."""
+    demod = StreamLockIn()
+    assert demod.add_sample(100.0, 0.0, 0.0, now_s=200.0) == (
+        "stamp", "sample stamped 100 s behind the clock (more than 10 s), dropped")
+    assert demod.add_sample(190.1, 0.0, 0.0, now_s=200.0)[0] == "ok"

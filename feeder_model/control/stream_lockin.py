@@ -77,6 +77,10 @@ FUTURE_TOLERANCE_S = 1.0
 #: (0.01 Hz would be a 500 s window, a million samples kept at 2 kHz; a vibratory feeder
 #: runs at 25-200 Hz).
 MAX_WINDOW_S = 2.0
+#: A stamp more than this behind the node's clock (s) is absurd too: a message that late, or
+#: a sensor's time base that jumped back while the node's clock did not (on sim time a
+#: restarted simulator moves both: the lock-in then re-syncs).
+BEHIND_TOLERANCE_S = 10.0
 #: Consecutive samples stamped before anything the window can use that mean the stream's
 #: time base jumped back (a driver restart): the lock-in re-syncs on them.
 JUMP_SAMPLES = 8
@@ -224,8 +228,9 @@ class StreamLockIn:
         -------
         (kind, message) : tuple of str
             ``("ok", "")`` when taken; ``("nonfinite", why)`` for a value that is not finite
-            and ``("stamp", why)`` for a stamp that is not finite, negative or more than
-            :data:`FUTURE_TOLERANCE_S` ahead of ``now_s`` (rejected, the stream unchanged);
+            and ``("stamp", why)`` for a stamp that is not finite, negative, more than
+            :data:`FUTURE_TOLERANCE_S` ahead of ``now_s`` or :data:`BEHIND_TOLERANCE_S`
+            behind it (rejected, the stream unchanged);
             ``("behind", why)`` for a stamp before anything a window can use (held: the
             :data:`JUMP_SAMPLES`-th such sample in a row is ``("resync", why)``: the time
             base jumped back, the lock-in starts again on those samples).
@@ -239,6 +244,9 @@ class StreamLockIn:
         if now_s is not None and now_s > 0.0 and stamp_s > now_s + FUTURE_TOLERANCE_S:
             return "stamp", (f"sample stamped {stamp_s - now_s:.4g} s ahead of the clock "
                              f"(more than {FUTURE_TOLERANCE_S:g} s), dropped")
+        if now_s is not None and now_s > 0.0 and stamp_s < now_s - BEHIND_TOLERANCE_S:
+            return "stamp", (f"sample stamped {now_s - stamp_s:.4g} s behind the clock "
+                             f"(more than {BEHIND_TOLERANCE_S:g} s), dropped")
         if stamp_s < self._newest - self.window_s - KEEP_S:
             return self._held_behind(stamp_s, vertical, tangential)
         self._behind = []

@@ -105,6 +105,7 @@ class AccelerometerNode(Node):
         self._last_measurement = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_sample_wall = None
+        self._warned = {}
         self._measurement = MeasurementPublishers(self)
         self._progress_msg, self._output_stamp = Header(), Time()
         self._progress_pub = self.create_publisher(Header, PROGRESS_TOPIC, PROGRESS_QOS)
@@ -116,7 +117,9 @@ class AccelerometerNode(Node):
             self.create_subscription(Header, "drive/sync", self.on_sync, SAMPLE_QOS),
             self.create_subscription(Float64, "drive/frequency", self.on_frequency,
                                      COMMAND_QOS))
-        self._timer = self.create_timer(self._output_period_s, self.on_tick)
+        # on the steady clock, reading the node clock: a timer on sim time whose clock went
+        # back (a restarted simulator) is not to be trusted to keep its period
+        self._timer = self.create_timer(self._output_period_s, self.on_tick, clock=self._steady)
         self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self.on_diagnostics_timer,
                                              clock=self._steady)
         self.get_logger().info(
@@ -146,7 +149,7 @@ class AccelerometerNode(Node):
             self.get_logger().warn(why)
         elif kind != "ok":
             self.health.refused(kind, why, self._wall())
-            self.get_logger().warn(f"sensor/bowl_imu: {why}", throttle_duration_sec=1.0)
+            self._warn_once_a_second(kind, f"sensor/bowl_imu: {why}")
             return
         self.health.sample(stamp)
         if stamp >= self._next_output_s - 1e-9:
@@ -168,12 +171,22 @@ class AccelerometerNode(Node):
         set_stamp(self._output_stamp, meas.time_s)   # the window's end: the newest sample
         self._measurement.publish(self._output_stamp, meas)
 
+    def _warn_once_a_second(self, key: str, text: str) -> None:
+        """Log a warning at most once a second (wall) per ``key``, deciding before calling
+        the logger: rclpy's logger looks up its caller's source line on every call, even a
+        throttled one (~1 ms), and a stream of bad samples at 500/s then starved the node
+        (it fell 40 s behind its stream)."""
+        now, last = self._wall(), self._warned.get(key, -math.inf)
+        if now - last >= 1.0:
+            self._warned[key] = now
+            self.get_logger().warn(text)
+
     @quiet_at_shutdown
     def on_sync(self, msg) -> None:
         why = self.lockin.add_sync(stamp_seconds(msg.stamp))
         if why:
             self.health.event("sync", Level.WARN, f"drive/sync: {why}, dropped", self._wall())
-            self.get_logger().warn(f"drive/sync: {why}", throttle_duration_sec=1.0)
+            self._warn_once_a_second("sync", f"drive/sync: {why}")
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
