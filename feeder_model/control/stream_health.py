@@ -212,9 +212,11 @@ class StreamHealth:
         if stale_reason is not None:
             parts.append(f"stale: {stale_reason}")
             level = Level.WARN
-        elif self._quality(measurement):
-            parts.append(self._quality(measurement))
-            level = Level.WARN
+        else:
+            quality = self._quality(measurement)
+            if quality:
+                parts.append(quality)
+                level = Level.WARN
         for event_level, message in self._held_events(wall_s):
             parts.append(message)
             level = max(level, event_level)
