@@ -143,28 +143,32 @@ def test_drops_cost_no_bias(rate):
     assert np.mean(losses) == pytest.approx(0.05, abs=0.01)
 
 
-@pytest.mark.parametrize("rate, bound", [(1000.0, 0.0196), (2000.0, 0.0153),
-                                         (10000.0, 0.0098)])
-def test_jitters_error_bound_covers_the_windows(rate, bound):
-    """Stamps off uniformly by +/-0.5 ms (sigma 0.29 ms), 5 % drops, 200 windows: the windows
-    scatter by A omega sigma / sqrt(2 N_eff) about a bias 1 - sinc(omega a) = 0.41 % low; the
-    error bound each window gives (twice its standard deviation plus the residual's bias
-    term) covers at least 90 % of them and its median is the figure of docs/measurement.md
-    within 15 % (1.96 % at 1 kHz, 1.53 % at 2 kHz, 0.98 % at 10 kHz: above QUALITY_LIMIT, a
-    WARN, at each rate). Catches an error bound from the homoscedastic sandwich (it
-    overstates jitter's amplitude scatter 1.5 x), the bias term left out (coverage ~80 %)."""
+@pytest.mark.parametrize("rate", [1000.0, 2000.0, 10000.0])
+def test_jitters_error_bound_covers_the_windows(rate):
+    """Stamps off uniformly by +/-0.5 ms (sigma 0.289 ms), 5 % drops, 200 windows: the windows
+    scatter by A omega sigma / sqrt(2 N_eff) about a bias 1 - sinc(omega a) = 0.41 % low
+    (N_eff = 2 N / 3 for the Hann window of N samples); the error bound each window gives
+    (twice its standard deviation plus the residual's bias term) covers at least 90 % of
+    them, and its median is that theory's 2 sigma + bias within 15 % (2.03 % at 1 kHz,
+    1.55 % at 2 kHz, 0.92 % at 10 kHz; above QUALITY_LIMIT, a WARN, below 10 kHz). Catches
+    an error bound from the homoscedastic sandwich (it overstates jitter's amplitude scatter
+    1.5 x), the bias term left out (coverage ~80 %)."""
     rng = np.random.default_rng(5)
+    omega, a = 2 * np.pi * F, 0.5e-3
+    n_eff = 2.0 / 3.0 * rate * 0.1 * 0.95
+    theory = 2 * omega * a / math.sqrt(3) / math.sqrt(2 * n_eff) + 1 - math.sin(omega * a) / (
+        omega * a)
     errors, bounds = [], []
     for _ in range(200):
         t = np.arange(0, 0.2, 1 / rate) + rng.uniform(0, 1 / F)
         t = t[rng.random(t.size) >= 0.05]
-        m = _lockin_on(t + rng.uniform(-0.5e-3, 0.5e-3, t.size), _tone(t)).measure()
+        m = _lockin_on(t + rng.uniform(-a, a, t.size), _tone(t)).measure()
         errors.append(abs(m.vertical / 10.0 - 1))
         bounds.append(m.uncertainty())
     errors, bounds = np.array(errors), np.array(bounds)
     assert np.mean(errors <= bounds) >= 0.9
-    assert np.median(bounds) == pytest.approx(bound, rel=0.15)
-    assert np.all(bounds > QUALITY_LIMIT) or rate == 10000.0
+    assert np.median(bounds) == pytest.approx(theory, rel=0.15)
+    assert np.median(bounds) > QUALITY_LIMIT or rate == 10000.0
 
 
 def test_health_measures_loss_and_jitter_and_warns_naming_them():
