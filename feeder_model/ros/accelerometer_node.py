@@ -21,7 +21,16 @@ stopped also stops the node clock) is not published; ``/diagnostics``
 (diagnostic_msgs/DiagnosticArray, once a second on the wall clock and at each change) says
 WARN ``stale: no sample for X s`` (or the other reason) until samples come again, then OK,
 with the sample rate, the samples received, dropped (with ``nominal_rate``), duplicated and
-out of order as key-values (:class:`~feeder_model.sensing.stream_health.StreamHealth`).
+out of order, the loss and stamp jitter measured, the samples refused and the time-base
+re-syncs as key-values (:class:`~feeder_model.sensing.stream_health.StreamHealth`). A fresh
+measurement that misses the accuracy promised at OK (its error bound over 1 %, a drive
+period off the commanded one, more than 10 % of the samples lost) is published with WARN
+``stream quality: ...`` naming the bound, the loss and the jitter. A sample whose value is
+not finite, a stamp that is not finite, negative or more than
+:data:`~feeder_model.sensing.stream_lockin.FUTURE_TOLERANCE_S` ahead of the node clock, a
+bad sync stamp are dropped and named (WARN) for
+:data:`~feeder_model.sensing.stream_health.EVENT_HOLD_S`; a time base that jumped back is
+re-synced and named; a refused ``drive/frequency`` is an ERROR for as long.
 
 ``sensor/bowl_imu/received`` (std_msgs/Header) reports the newest sample stamp taken, at the
 same instants as the outputs: ``feeder_sim_node``'s lockstep (``raw_max_lag_s``) waits on it.
@@ -44,6 +53,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from feeder_model.sensing.stream_health import StreamHealth
 from feeder_model.sensing.stream_lockin import AccelerometerSettings, StreamLockIn
 from feeder_model.core.errors import FeederModelError
+from feeder_model.core.status import Level
 from feeder_model.ros.interface import (COMMAND_QOS, DIAGNOSTICS_PERIOD_S, DIAGNOSTICS_QOS,
                                         quiet_at_shutdown, status_message)
 from feeder_model.ros.sim_node import MeasurementPublishers, declare_settings
@@ -86,7 +96,8 @@ class AccelerometerNode(Node):
         self.settings = AccelerometerSettings.from_mapping(
             declare_settings(self, AccelerometerSettings))
         s = self.settings
-        self.lockin = StreamLockIn(s.lockin_periods, s.stale_after_s, s.initial_frequency)
+        self.lockin = StreamLockIn(s.lockin_periods, s.stale_after_s, s.initial_frequency,
+                                   s.nominal_rate)
         self.health = StreamHealth(s.nominal_rate)
         self._output_period_s = 1.0 / s.measurement_rate
         self._next_output_s = -math.inf
@@ -94,6 +105,7 @@ class AccelerometerNode(Node):
         self._last_measurement = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_sample_wall = None
+        self._warned = {}
         self._measurement = MeasurementPublishers(self)
         self._progress_msg, self._output_stamp = Header(), Time()
         self._progress_pub = self.create_publisher(Header, PROGRESS_TOPIC, PROGRESS_QOS)
@@ -105,7 +117,9 @@ class AccelerometerNode(Node):
             self.create_subscription(Header, "drive/sync", self.on_sync, SAMPLE_QOS),
             self.create_subscription(Float64, "drive/frequency", self.on_frequency,
                                      COMMAND_QOS))
-        self._timer = self.create_timer(self._output_period_s, self.on_tick)
+        # on the steady clock, reading the node clock: a timer on sim time whose clock went
+        # back (a restarted simulator) is not to be trusted to keep its period
+        self._timer = self.create_timer(self._output_period_s, self.on_tick, clock=self._steady)
         self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self.on_diagnostics_timer,
                                              clock=self._steady)
         self.get_logger().info(
@@ -121,11 +135,22 @@ class AccelerometerNode(Node):
     def _wall(self) -> float:
         return self._steady.now().nanoseconds * 1e-9
 
+    def _node_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     @quiet_at_shutdown
     def on_sample(self, msg) -> None:
         stamp = stamp_seconds(msg.header.stamp)
         vertical, tangential = self.settings.components(msg.linear_acceleration)
-        self.lockin.add_sample(stamp, vertical, tangential)
+        kind, why = self.lockin.add_sample(stamp, vertical, tangential, self._node_s())
+        if kind == "resync":
+            self.health.resync(why, self._wall())
+            self._next_output_s = -math.inf   # the output instants of the old time base
+            self.get_logger().warn(why)
+        elif kind != "ok":
+            self.health.refused(kind, why, self._wall())
+            self._warn_once_a_second(kind, f"sensor/bowl_imu: {why}")
+            return
         self.health.sample(stamp)
         if stamp >= self._next_output_s - 1e-9:
             self._output(stamp)
@@ -146,17 +171,33 @@ class AccelerometerNode(Node):
         set_stamp(self._output_stamp, meas.time_s)   # the window's end: the newest sample
         self._measurement.publish(self._output_stamp, meas)
 
+    def _warn_once_a_second(self, key: str, text: str) -> None:
+        """Log a warning at most once a second (wall) per ``key``, deciding before calling
+        the logger: rclpy's logger looks up its caller's source line on every call, even a
+        throttled one (~1 ms), and a stream of bad samples at 500/s then starved the node
+        (it fell 40 s behind its stream)."""
+        now, last = self._wall(), self._warned.get(key, -math.inf)
+        if now - last >= 1.0:
+            self._warned[key] = now
+            self.get_logger().warn(text)
+
     @quiet_at_shutdown
     def on_sync(self, msg) -> None:
-        self.lockin.add_sync(stamp_seconds(msg.stamp))
+        why = self.lockin.add_sync(stamp_seconds(msg.stamp))
+        if why:
+            self.health.event("sync", Level.WARN, f"drive/sync: {why}, dropped", self._wall())
+            self._warn_once_a_second("sync", f"drive/sync: {why}")
 
     @quiet_at_shutdown
     def on_frequency(self, msg) -> None:
         try:
             self.lockin.set_frequency(msg.data)
         except FeederModelError as exc:
-            self.get_logger().error(f"rejected command on drive/frequency: {exc} (keeping "
-                                    "the last)", throttle_duration_sec=1.0)
+            text = (f"rejected command on drive/frequency: {exc} (keeping "
+                    f"{self.lockin.frequency_hz:g} Hz)")
+            self.get_logger().error(text, throttle_duration_sec=1.0)
+            self.health.event("frequency", Level.ERROR, text, self._wall())
+            self.publish_diagnostics()
 
     @quiet_at_shutdown
     def on_tick(self) -> None:
@@ -190,7 +231,7 @@ class AccelerometerNode(Node):
 
     @quiet_at_shutdown
     def publish_diagnostics(self) -> None:
-        status = self.health.status(self._stale_reason, self._last_measurement)
+        status = self.health.status(self._stale_reason, self._last_measurement, self._wall())
         msg = self._DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.status = [status_message(status, self.diagnostic_name, "")]
