@@ -47,3 +47,36 @@ def test_the_architecture_page_and_the_layers_name_every_package():
     assert [p for p in packages if f"  {p}/" not in page] == []
     assert [p for p in packages if f"feeder_model.{p}\n" not in contracts
             and f"feeder_model.{p} " not in contracts] == []
+
+
+#: A face's name that is also a submodule's name hides the module on the package (``import
+#: feeder_model.studies.retune as m`` would give the function): these are left off the faces.
+#: measurement.identify and analysis.compare / .sensitivity did so before the faces and stay
+#: (their renames are the next step of issue 26).
+SHADOWING_KEPT = {"measurement": {"identify"}, "analysis": {"compare", "sensitivity"}}
+FACES = ["analysis", "batch", "conveying", "control", "core", "dynamics", "electromagnet",
+         "files", "measurement", "plant", "sensing", "service", "station", "studies"]
+
+
+@pytest.mark.parametrize("package", FACES)
+def test_every_face_says_what_it_offers(package):
+    """Catches a face that lists a name it does not have (``from feeder_model.X import *``
+    fails), a package without a face, and a new name that hides a submodule."""
+    import pkgutil
+    face = importlib.import_module(f"feeder_model.{package}")
+    assert face.__all__, f"feeder_model.{package} has no __all__"
+    assert [name for name in face.__all__ if not hasattr(face, name)] == []
+    submodules = {info.name for info in pkgutil.iter_modules(face.__path__)}
+    assert submodules & set(face.__all__) == SHADOWING_KEPT.get(package, set())
+
+
+def test_the_documented_spellings_import():
+    """Catches a face that drops a documented spelling (issue 26: ``from
+    feeder_model.conveying import convey`` and the like) or the old module path."""
+    from feeder_model.conveying import convey
+    from feeder_model.conveying.solver import convey as old
+    from feeder_model.electromagnet import Coil, supply_steady_state  # noqa: F401
+    from feeder_model.station import Station  # noqa: F401
+    from feeder_model.sensing import StreamLockIn  # noqa: F401
+    from feeder_model.control import Controller  # noqa: F401
+    assert convey is old

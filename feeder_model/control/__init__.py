@@ -19,3 +19,19 @@ for _name, _package in _MOVED.items():
     _sys.modules[f"{__name__}.{_name}"] = _module
     globals()[_name] = _module
 del _name, _package, _module
+
+from feeder_model.control.closed_loop import (ACCEPTANCE_CONTROLLER, ACCEPTANCE_SIM,
+                                              resonance_of_load, run_closed_loop, run_station_loop)
+from feeder_model.control.controller import (ESTIMATE_FIRST_SAMPLES, ESTIMATE_SETTLE_S,
+                                             RUNTIME_SETTINGS, acceleration_phase_deg, Command,
+                                             Controller, ControllerSettings, State)
+from feeder_model.control.supervision import NoiseMeter, Watchdog
+from feeder_model.control.track_drive import TrackDrive
+from feeder_model.control.voltage_drive import (GAP_TOLERANCE, make_controller, SupplyModelCheck,
+                                                VoltageController)
+
+__all__ = ["acceleration_phase_deg", "ACCEPTANCE_CONTROLLER", "ACCEPTANCE_SIM", "Command",
+           "Controller", "ControllerSettings", "ESTIMATE_FIRST_SAMPLES", "ESTIMATE_SETTLE_S",
+           "GAP_TOLERANCE", "make_controller", "NoiseMeter", "resonance_of_load",
+           "run_closed_loop", "run_station_loop", "RUNTIME_SETTINGS", "State", "SupplyModelCheck",
+           "TrackDrive", "VoltageController", "Watchdog"]

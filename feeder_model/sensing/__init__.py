@@ -2,3 +2,13 @@
 (:mod:`~feeder_model.sensing.lockin`), the same on a raw sample stream
 (:mod:`~feeder_model.sensing.stream_lockin`) and the stream's health
 (:mod:`~feeder_model.sensing.stream_health`)."""
+
+from feeder_model.sensing.lockin import DEFAULT_PERIODS, LockIn, SampleBuffer, wrap_deg
+from feeder_model.sensing.stream_health import EVENT_HOLD_S, StreamHealth
+from feeder_model.sensing.stream_lockin import (FUTURE_TOLERANCE_S, JUMP_SAMPLES, KEEP_S,
+                                                QUALITY_LIMIT, SYNC_TOLERANCE,
+                                                AccelerometerSettings, RawStream, StreamLockIn)
+
+__all__ = ["AccelerometerSettings", "DEFAULT_PERIODS", "EVENT_HOLD_S", "FUTURE_TOLERANCE_S",
+           "JUMP_SAMPLES", "KEEP_S", "LockIn", "QUALITY_LIMIT", "RawStream", "SampleBuffer",
+           "StreamHealth", "StreamLockIn", "SYNC_TOLERANCE", "wrap_deg"]
