@@ -108,3 +108,61 @@ def test_min_max_a_part_at_the_max_sensor_holds_the_feeder_off_below_min():
     s = TrackControlSettings("min_max")
     control, switches = run(s, [(2.0, "max", True), (3.0, "max", False)], 10.0)
     assert switches == [(2.0, False, "off-delay"), (3.0, True, "on-delay")]
+
+
+def test_a_reset_with_parts_long_at_the_sensor_keeps_the_feeder_off_until_the_sensor_clears():
+    """Issue 25, item 22. Hand timeline (on 0.5 s, off 2 s, time-out 5 s): parts 1-4 s (off at
+    3 s), a gap from 4 s (on at 4.5 s), no part: the time-out at 9.5 s, latched; the parts
+    come back and stand at the sensor from 20 s. The operator's reset at 100 s: the off-delay
+    counted from when the parts arrived (20 + 2 = 22 s) has long passed, so the feeder stays
+    off (no switch, no timer while the sensor is covered, the latch cleared); the sensor clears
+    at 110 s: on after the on-delay, at 110.5 s (and, no part coming, the time-out again at
+    115.5 s). Bug: the reset soft-starts the feeder onto a
+    full track, its off-delay timed from the reset (on at 100 s, off again at 102 s)."""
+    s = TrackControlSettings("single", on_delay_s=0.5, off_delay_s=2.0, sensor_timeout_s=5.0)
+    control, switches = run(s, [(1.0, "single", True), (4.0, "single", False),
+                                (20.0, "single", True)], 100.0)
+    assert switches == [(3.0, False, "off-delay"), (4.5, True, "on-delay"),
+                        (9.5, False, "sensor-timeout")]
+    control.reset(100.0)
+    assert not control.error and not control.feeder_on and control.state == "stopped"
+    assert control.next_timer() == (math.inf, None)
+    control.advance(109.0)
+    assert len(control.switches) == 3
+    control.sensor("single", False, 110.0)
+    control.advance(200.0)
+    last = control.switches[3:]
+    assert [(x.time_s, x.feeder_on, x.reason) for x in last] == [
+        (110.5, True, "on-delay"), (115.5, False, "sensor-timeout")]
+
+
+def test_a_reset_just_after_parts_arrived_times_the_off_delay_from_their_arrival():
+    """Issue 25, item 22. As above, the parts back at the sensor from 20 s, the reset at 21 s,
+    within the off-delay: the feeder switches on at the reset and off again at 20 + 2 = 22 s,
+    the off-delay timed from the first part (hand formula). Bug: the off-delay timed from the
+    reset (off at 23 s: a second of parts pushed onto a full track)."""
+    s = TrackControlSettings("single", on_delay_s=0.5, off_delay_s=2.0, sensor_timeout_s=5.0)
+    control, _ = run(s, [(1.0, "single", True), (4.0, "single", False),
+                         (20.0, "single", True)], 21.0)
+    control.reset(21.0)
+    assert control.feeder_on and control.next_timer() == (22.0, "off-delay")
+    control.advance(30.0)
+    assert [(x.time_s, x.feeder_on, x.reason) for x in control.switches[3:]] == [
+        (21.0, True, "reset"), (22.0, False, "off-delay")]
+
+
+def test_min_max_a_reset_with_the_max_sensor_long_covered_keeps_the_feeder_off():
+    """Issue 25, item 22, min_max: the time-out latched (min free for 3 s from the start), then
+    the track fills past max (covered from 10 s, off-delay 1 s); a reset at 50 s keeps the
+    feeder off; max and min clear at 60 and 61 s: on at 61 + 0.5 s (the time-out again 3 s later). Bug: the reset watching the
+    min sensor (or none) and switching on onto a track full to max."""
+    s = TrackControlSettings("min_max", on_delay_s=0.5, off_delay_s=1.0, sensor_timeout_s=3.0)
+    control, switches = run(s, [(10.0, "min", True), (10.0, "max", True)], 50.0)
+    assert switches == [(3.0, False, "sensor-timeout")]
+    control.reset(50.0)
+    assert not control.feeder_on and not control.error
+    control.sensor("max", False, 60.0)
+    control.sensor("min", False, 61.0)
+    control.advance(100.0)
+    assert [(x.time_s, x.feeder_on, x.reason) for x in control.switches[1:]] == [
+        (61.5, True, "on-delay"), (64.5, False, "sensor-timeout")]

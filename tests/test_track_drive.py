@@ -403,3 +403,60 @@ def test_each_stop_and_each_restart_is_counted(bfv):
         drive.advance(gap + 3.0)                           # off-delay over: feeder off
         t += 5.0
     assert (drive.stops, drive.restarts) == (2, 2)
+
+
+def test_a_feeder_lost_while_stopped_names_the_cause_and_the_last_time_it_was_heard(bfv):
+    """Issue 25, item 21. Tracking at 50.1234 Hz, the last measurement the controller takes
+    itself at 100 s; parts at the sensor from 101 s (off at 103 s); measurements on through
+    the stop, every 0.1 s to 120.5 s; then none (the sim lost): the controller's loss past
+    loss_timeout_s is an ERROR whose message names the loss first ("measurement lost"), with
+    the controller's state "lost", the held feeder after it; the sim restarted (its clock
+    back at 0.5 s): the restart names the last time the feeder was heard, 120.500 s. Bugs: the
+    ERROR's text replaced by "feeder stopped (parts at the sensor)" and its state by
+    "stopped" (the cause hidden); the restart quoting the last measurement before the stop
+    (100.000 s), the controller's clock frozen while track control held the feeder."""
+    ctl = tracking(bfv)
+    drive = TrackDrive(SETTINGS, SOFT_STOP_S, start_s=100.0)
+    drive.on_measurement(ctl, 100.0, 15.9, -90.0)
+    assert ctl.state is State.TRACKING
+    drive.sensor("single", True, 101.0)
+    drive.advance(103.0)
+    for k in range(176):                                   # 103.0, 103.1, ..., 120.5 s
+        drive.on_measurement(ctl, 103.0 + 0.1 * k, 0.0, -90.0)
+    assert drive.phase == "stopped" and ctl.force_n == 0.0
+    ctl.on_silence(ctl.settings.loss_timeout_s + 1.0)
+    s = drive.status(ctl.status(), 122.0)
+    values = dict(s.values)
+    assert s.level == Level.ERROR
+    assert s.message.startswith("measurement lost: none for 1.50 s"), s.message
+    assert s.message.endswith("; track control: feeder stopped at 50.1234 Hz (parts at the "
+                              "sensor); soft start at that operating point after a gap of "
+                              "0.5 s"), s.message
+    assert values["state"] == "lost" and values["track_control_drive"] == "stopped"
+    drive.on_measurement(ctl, 0.5, 0.0, 0.0)
+    assert ctl.state is State.SEARCHING
+    assert ctl.status().message.startswith(
+        "the feeder's clock went back from 120.500 s to 0.500 s (a restarted feeder): "
+        "restarting"), ctl.status().message
+
+
+def test_a_reset_onto_a_full_track_keeps_the_drive_stopped(bfv):
+    """Issue 25, item 22, through the drive: the sensor time-out (5 s from the start) stops a
+    tracking feeder (200 N ramped to 0 N); parts stand at the sensor from 20 s; the operator's
+    reset at 100 s clears the latch (True) but the off-delay, timed from the parts' arrival,
+    has long run out: the command stays 0 N at the held 50.1234 Hz, no restart, the status
+    'stopped' at OK. Bug: the reset soft-starting the feeder onto a full track (a restart,
+    the controller's soft start)."""
+    settings = TrackControlSettings("single", on_delay_s=0.5, off_delay_s=2.0, sensor_timeout_s=5.0)
+    drive = TrackDrive(settings, SOFT_STOP_S)
+    ctl = tracking(bfv)
+    drive.advance(5.0)
+    drive.on_measurement(ctl, 5.0, 15.9, -90.0)
+    drive.on_measurement(ctl, 6.0, 0.0, -90.0)
+    assert drive.phase == "stopped"
+    drive.sensor("single", True, 20.0)
+    assert drive.reset(100.0) is True
+    assert drive.on_measurement(ctl, 100.0, 0.0, -90.0) == (F_OP, 0.0)
+    assert ctl.state is State.TRACKING and drive.restarts == 0 and drive.phase == "stopped"
+    s = drive.status(ctl.status(), 100.0)
+    assert s.level == Level.OK and dict(s.values)["track_control_state"] == "stopped"

@@ -30,6 +30,8 @@ from feeder_model.station.track_control import TrackControl, TrackControlSetting
 
 #: Controller states with an operating point that a soft stop can start from.
 DRIVING = (State.STARTING, State.TRACKING, State.FORCE_LIMITED)
+#: The same, as the ``state`` values of the controller's status.
+DRIVING_STATES = tuple(state.value for state in DRIVING)
 #: The drive's phases under track control (the ``state`` of the diagnostics while stopped).
 RUNNING, STOPPING, STOPPED = "running", "stopping", "stopped"
 
@@ -96,6 +98,7 @@ class TrackDrive:
             self.restarts += 1
             return controller.on_measurement(now_s, amplitude, phase_deg)
         t0, frequency, force = self._stop
+        _hold_clock(controller, now_s)
         x = 1.0 if self.soft_stop_s <= 0.0 else (now_s - t0) / self.soft_stop_s
         controller.force_n = force * min(max(1.0 - x, 0.0), 1.0)
         controller.frequency_hz = frequency
@@ -116,10 +119,16 @@ class TrackDrive:
         level, message = controller_status.level, controller_status.message
         due, reason = t.next_timer()
         if self.phase != RUNNING:
-            values["state"] = self.phase
-            message = (f"track control: feeder {self.phase} at {values['drive_frequency_hz']} "
-                       f"Hz (parts at the sensor); soft start at that operating point after "
-                       f"a gap of {t.settings.on_delay_s:g} s")
+            held = (f"track control: feeder {self.phase} at {values['drive_frequency_hz']} "
+                    f"Hz (parts at the sensor); soft start at that operating point after "
+                    f"a gap of {t.settings.on_delay_s:g} s")
+            if values.get("state") in DRIVING_STATES:
+                values["state"] = self.phase
+                message = held
+            else:
+                # the controller left its operating point (a lost measurement, a clock that
+                # went back): its own state and message first, they name the cause
+                message = f"{message}; {held}"
         if t.error:
             level = Level.ERROR
             message = (f"track control: sensor time-out: no part at the sensor for "
@@ -138,3 +147,13 @@ class TrackDrive:
         if reason is not None and math.isfinite(due):
             values["track_control_pending"] = f"{reason} in {max(due - now_s, 0.0):.3f} s"
         return Status(Level(level), message, tuple(values.items()))
+
+
+def _hold_clock(controller: Controller, now_s: float) -> None:
+    """Keep the controller's last measurement time in step while track control holds the
+    feeder (its loops paused): a later restart (a clock that went back) then names the last
+    time the feeder was heard, not the time of the stop (s, feeder clock; never moved back: a
+    late measurement is not a newer one)."""
+    last = controller._last_t
+    if last is None or now_s > last:
+        controller._last_t = now_s

@@ -15,8 +15,9 @@ publisher, a PLC bridge's):
 ``station/track_sensor_max``
     ``min_max``: the max sensor.
 ``track_control/reset`` (std_msgs/Empty)
-    The operator's reset of a latched sensor time-out (the feeder soft-starts again), as the
-    reset input of a maker's controller.
+    The operator's reset of a latched sensor time-out (the feeder soft-starts again, unless
+    parts have stood at the (max) sensor for ``off_delay_s``, timed from their arrival: then it
+    stays off until the sensor clears), as the reset input of a maker's controller.
 
 The sensor edges are stamped with the node's clock (the feeder's time under
 ``use_sim_time``) when they arrive. A real sensor on a PLC bridge plugs in unchanged:
@@ -182,8 +183,11 @@ class TrackControlFrontEnd:
 
     def on_reset(self, _msg) -> None:
         if self.drive.reset(self._now()):
-            self.node.get_logger().info(f"{RESET_TOPIC}: sensor time-out reset; the feeder "
-                                        "soft-starts again")
+            self.node.get_logger().info(
+                f"{RESET_TOPIC}: sensor time-out reset; " + (
+                    "the feeder soft-starts again" if self.drive.track.feeder_on else
+                    "the feeder stays off (parts at the sensor past the off-delay) until the "
+                    "sensor clears"))
         self._changed()
 
     def check(self) -> None:

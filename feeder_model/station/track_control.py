@@ -24,7 +24,9 @@ Sensor time-out (``sensor_timeout_s`` > 0, modes ``single`` and ``min_max``): wh
 is switched on, no part at the sensor (``single``) or at the ``min`` sensor (``min_max``) for
 ``sensor_timeout_s``, timed from the later of the last part and the switch-on, raises the
 error state: the feeder is switched off and stays off (latched, as the controllers do until
-an operator resets them; :meth:`TrackControl.reset`).
+an operator resets them; :meth:`TrackControl.reset`). A reset with parts standing at the (max)
+sensor for ``off_delay_s`` already (timed from the first part, not from the reset) leaves the
+feeder off until the sensor clears and the on-delay has run.
 
 Usage: call :meth:`TrackControl.sensor` at every sensor edge and :meth:`TrackControl.advance`
 at every time (at least at :meth:`TrackControl.next_deadline`); read
@@ -126,10 +128,18 @@ class TrackControl:
         self.advance(now_s)
 
     def reset(self, now_s: float) -> None:
-        """Clear a latched time-out (the operator's reset): the feeder switches on."""
-        if self.error:
-            self.error = False
-            self._switch(True, now_s, "reset")
+        """Clear a latched time-out (the operator's reset): the feeder switches on, unless
+        parts have stood at the (max) sensor for ``off_delay_s`` already (timed from when they
+        arrived, not from the reset): then it stays off until the sensor clears and the
+        on-delay has run, as after an off-delay (a reset onto a full track would feed parts
+        onto it)."""
+        if not self.error:
+            return
+        self.error = False
+        off = self._off_sensor()
+        if self.covered[off] and self.since[off] + self.settings.off_delay_s <= now_s:
+            return
+        self._switch(True, now_s, "reset")
 
     # ------------------------------------------------------------------ timers
     def _off_sensor(self) -> Optional[str]:
@@ -148,7 +158,8 @@ class TrackControl:
             best = (INF, None)
             off = self._off_sensor()
             if self.covered[off]:
-                best = (max(self.since[off], self.on_since_s) + s.off_delay_s, "off-delay")
+                # from the first part, also when that was before a switch-on (a reset)
+                best = (self.since[off] + s.off_delay_s, "off-delay")
             watched = self._on_sensor()
             if s.sensor_timeout_s > 0.0 and not self.covered[watched]:
                 t = max(self.since[watched], self.on_since_s) + s.sensor_timeout_s
