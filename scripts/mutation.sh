@@ -56,6 +56,32 @@ declare -A TESTS=(
   [control/raw_link]="tests/test_raw_link.py"
   [control/stream_health]="tests/test_raw_link.py"
   [control/station_feeder]="tests/test_station_feeder.py"
+  [station/track_control]="tests/test_station_control.py tests/test_track_drive.py"
+  [station/feed]="tests/test_station.py"
+  [station/simulation]="tests/test_station.py tests/test_station_feeder.py"
+  [station/settings]="tests/test_station.py tests/test_station_cli.py"
+  [electromagnet/coil]="tests/test_electromagnet.py"
+  [electromagnet/steady_state]="tests/test_electromagnet.py"
+  [electromagnet/transient]="tests/test_electromagnet.py"
+  [measurement/frf]="tests/test_identify.py"
+  [measurement/modal]="tests/test_identify.py"
+  [measurement/identify]="tests/test_identify.py"
+  [measurement/readers]="tests/test_identify.py"
+  [measurement/records]="tests/test_identify.py"
+  [studies/distributions]="tests/test_studies.py"
+  [studies/sampling]="tests/test_studies.py"
+  [studies/evaluation]="tests/test_studies.py"
+  [studies/montecarlo]="tests/test_studies.py"
+  [studies/sobol]="tests/test_studies.py"
+  [studies/spec]="tests/test_studies.py"
+  [studies/reports]="tests/test_studies.py"
+  [studies/retune]="tests/test_studies.py"
+  [studies/execution]="tests/test_studies.py"
+  [batch/arrays]="tests/test_batch.py"
+  [batch/kernel]="tests/test_batch.py"
+  [batch/modal]="tests/test_batch.py"
+  [batch/feed]="tests/test_batch.py"
+  [batch/predict]="tests/test_batch.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -75,7 +101,14 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        control/lockin control/closed_loop dynamics/periodic control/virtual_feeder
        conveying/solver dynamics/time_domain control/controller control/supervision
        control/stream_lockin control/voltage_drive control/virtual_supply control/track_drive
-       control/raw_link control/stream_health control/station_feeder)
+       control/raw_link control/stream_health control/station_feeder
+       station/track_control station/feed station/simulation station/settings
+       electromagnet/coil electromagnet/steady_state electromagnet/transient
+       measurement/frf measurement/modal measurement/identify measurement/readers
+       measurement/records
+       studies/distributions studies/sampling studies/evaluation studies/montecarlo
+       studies/sobol studies/spec studies/reports studies/retune studies/execution
+       batch/arrays batch/kernel batch/modal batch/feed batch/predict)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -105,7 +138,7 @@ for m in "${modules[@]}"; do
   case "$m" in
     control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
     control/track_drive|control/raw_link|control/stream_health|control/station_feeder|\
-    core/typed_settings) ;;
+    core/typed_settings|station/track_control) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
