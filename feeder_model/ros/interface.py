@@ -178,8 +178,12 @@ class FeederInterface:
         self._reset_publish_timer()
         self._diagnostics_timer = node.create_timer(DIAGNOSTICS_PERIOD_S,
                                                     self.publish_diagnostics)
-        self._conveying_timer = node.create_timer(CONVEYING_DELAY_S, self._publish_conveying)
-        self._conveying_timer.cancel()  # armed by each prediction, fired once
+        # Armed by each prediction, fired once: only its own callback cancels it. A cancel
+        # from any other callback can land after an executor took the timer as ready and
+        # before it called it (a MultiThreadedExecutor's worker): rcl then raises "timer is
+        # canceled" there, and rclpy leaves the node's callback group taken for good.
+        self._conveying_timer = node.create_timer(CONVEYING_DELAY_S, self._on_conveying_timer,
+                                                  autostart=False)
         self._conveying_pending = False  # the newest prediction's conveying is not out yet
         # rclpy's add_*_set_parameters_callback return None: keep the callbacks to remove them.
         self._callbacks = (rp.coerce_parameters if coerce else None, self.validate_parameters,
@@ -340,10 +344,15 @@ class FeederInterface:
                 self._conveying_timer.reset()
 
     @quiet_at_shutdown
+    def _on_conveying_timer(self) -> None:
+        """The one-shot conveying timer: disarm (in its own callback only), then publish."""
+        self._conveying_timer.cancel()
+        self._publish_conveying()
+
     def _publish_conveying(self) -> None:
         """The parts' conveying of the newest prediction (deferred, see CONVEYING_DELAY_S and
-        CONVEYING_BACKOFF); also tried on each diagnostics tick while one is pending."""
-        self._conveying_timer.cancel()
+        CONVEYING_BACKOFF); also tried on each diagnostics tick while one is pending (the
+        timer, if armed, then fires with nothing to do)."""
         started = time.monotonic()
         if not (self._conveying_pending and self.active) or started < _ConveyingBudget.allowed_at:
             return
