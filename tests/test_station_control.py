@@ -166,3 +166,61 @@ def test_min_max_a_reset_with_the_max_sensor_long_covered_keeps_the_feeder_off()
     control.advance(100.0)
     assert [(x.time_s, x.feeder_on, x.reason) for x in control.switches[1:]] == [
         (61.5, True, "on-delay"), (64.5, False, "sensor-timeout")]
+
+
+def test_the_sensors_initial_states_are_taken_for_the_modes_sensors_only():
+    """A controller started with its sensor covered (``covered={"single": True}``, an unknown
+    name ignored): the off-delay runs from the start (start 10 s + 2 s: off at 12 s). Bugs (of
+    the mutation run): the initial states dropped (the feeder runs on a covered sensor until
+    its next edge), read as free, or only the unknown names taken."""
+    s = TrackControlSettings("single", off_delay_s=2.0)
+    control = TrackControl(s, start_s=10.0, covered={"single": 1, "max": True})
+    assert control.covered == {"single": True}
+    assert control.next_timer() == (12.0, "off-delay")
+    control.advance(12.0)
+    assert [(x.time_s, x.feeder_on, x.reason) for x in control.switches] == [
+        (12.0, False, "off-delay")]
+
+
+def test_an_unknown_sensor_is_refused_naming_the_modes_sensors():
+    """The KeyError names the mode, the sensor and the mode's sensors ("min, max"; "none" for
+    mode off). Bugs: the list's separator or the "none" mangled."""
+    with pytest.raises(KeyError) as info:
+        TrackControl(TrackControlSettings("min_max")).sensor("single", True, 0.0)
+    assert info.value.args[0] == ("track control 'min_max' has no sensor 'single' "
+                                  "(sensors: min, max)")
+    with pytest.raises(KeyError) as info:
+        TrackControl(TrackControlSettings("off")).sensor("single", True, 0.0)
+    assert info.value.args[0] == "track control 'off' has no sensor 'single' (sensors: none)"
+
+
+def test_a_reset_at_the_instant_the_off_delay_runs_out_keeps_the_feeder_off():
+    """Issue 25, item 22, at the edge: parts at the sensor from 20 s, off-delay 2 s, the reset at
+    exactly 22 s: the delay has run out, the feeder stays off (no switch at all). Bug: a strict
+    comparison, switching on at 22 s and off again at once (a soft start and stop for
+    nothing)."""
+    s = TrackControlSettings("single", on_delay_s=0.5, off_delay_s=2.0, sensor_timeout_s=5.0)
+    control, switches = run(s, [(20.0, "single", True)], 20.0)
+    assert switches == [(5.0, False, "sensor-timeout")]
+    control.reset(22.0)
+    control.advance(22.0)
+    assert not control.feeder_on and len(control.switches) == 1
+
+
+def test_a_sensor_timeout_shorter_than_a_second_runs():
+    """sensor_timeout_s = 0.5 s (the settings accept any > 0): no part from the start, the
+    time-out at 0.5 s. Bug: a time-out of a second or less taken as none."""
+    _, switches = run(TrackControlSettings("single", sensor_timeout_s=0.5), [], 10.0)
+    assert switches == [(0.5, False, "sensor-timeout")]
+
+
+def test_min_max_an_off_delay_due_with_the_timeout_switches_off_without_the_error():
+    """min_max, time-out 3 s, off-delay 1 s: a part covers the max sensor at 2 s with the min
+    sensor free from the start: the off-delay (2 + 1 s) and the time-out (0 + 3 s) are due
+    together. The off-delay wins: parts are arriving (one stands at max), the bowl is not
+    empty; the feeder off, no error. Bug: the tie given to the time-out (a latched ERROR on a
+    feeding bowl)."""
+    s = TrackControlSettings("min_max", off_delay_s=1.0, sensor_timeout_s=3.0)
+    control, switches = run(s, [(2.0, "max", True)], 3.0)
+    assert switches == [(3.0, False, "off-delay")]
+    assert not control.error
