@@ -252,6 +252,33 @@ def test_bad_command_line_is_refused(argv, fragment):
         parse_options(argv)
 
 
+@pytest.mark.parametrize("flag", ["-r", "--remap"])
+@pytest.mark.parametrize("remap", ["__ns:=/line2", "__node:=one_feeder", "__name:=one_feeder",
+                                   "feeder_model_node:__ns:=/line2",
+                                   "feeder_model_node:__node:=one_feeder"])
+def test_every_node_name_remap_is_refused_naming_it(flag, remap):
+    """Issue 25, item 3: each of the node-name remaps (``__ns``, ``__node`` and its alias
+    ``__name``, also with a node prefix, after ``-r`` or ``--remap``) is refused in one line
+    quoting the remap given. Bug (of the mutation run): one of the three names dropped from
+    the refused set, silently putting every feeder in one namespace or under one name (a
+    second feeder's topics then collide with the first's)."""
+    argv = ["feeder_line", "--ros-args", "--params-file", "x.yaml", flag, remap]
+    with pytest.raises(UsageError) as info:
+        parse_options(argv)
+    assert str(info.value) == (f"'-r {remap}' would apply to every feeder: each feeder's "
+                               "namespace comes from its section /<namespace>/feeder_model_node")
+
+
+@pytest.mark.parametrize("remap", ["drive/frequency:=cmd", "feeder_model_node:ns:=x",
+                                   "__nsx:=/a", "my__node:=b"])
+def test_topic_remaps_are_not_taken_for_node_name_remaps(remap):
+    """A topic remap, or a name that only contains ``__ns``/``__node``, is passed on to ROS.
+    Bug: a substring or prefix test refusing ordinary remaps."""
+    options = parse_options(["feeder_line", "--ros-args", "--params-file", "a.yaml",
+                             "-r", remap])
+    assert options.files == ["a.yaml"]
+
+
 def test_options_and_files_are_read():
     options = parse_options(["feeder_line", "--managed", "--autostart", "--skip-invalid",
                              "--ros-args", "--params-file", "a.yaml", "--params-file", "b.yaml",
