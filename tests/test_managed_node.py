@@ -302,3 +302,53 @@ def test_a_node_section_written_twice_fails_configure(tmp_path):
         assert node.trigger_configure() is not None and node.state == "unconfigured"
     finally:
         ros.close()
+
+
+def test_publisher_bookkeeping_over_deactivate_and_cleanup_cycles():
+    """Issue 25, item 3, in-process over DDS (the node and a client in one context): three
+    configure/activate/deactivate/cleanup cycles. Configured: exactly the interface's 9
+    lifecycle publishers are managed (not 18, 27: none of an earlier cycle kept); deactivated:
+    none is enabled, and a parameter update while inactive (a new model) reaches the latched
+    natural frequencies topic only at the next activate; cleaned up: none managed, and none
+    left on the graph. Bugs: destroy_publisher not forgetting a destroyed lifecycle publisher
+    (rclpy keeps it among the managed entities: one more set per cycle, enabled again on every
+    activate), on_deactivate without super() (the publishers stay enabled: an inactive node
+    publishes), cleanup leaving the publishers on the graph."""
+    from feeder_model.ros.managed_node import FeederManagedNode
+    path = str(resolve_config("bfv"))
+    harness = RosHarness(["--ros-args", "--params-file", path, "-r", f"__ns:={NS}"])
+    try:
+        node = harness.add(FeederManagedNode(context=harness.context, params_files=[path]))
+        client = harness.client()
+        modes = Recorder(client, Float64MultiArray, f"{NS}/prediction/natural_frequencies",
+                         LATCHED_QOS)
+        diagnostics = Recorder(client, DiagnosticArray, "/diagnostics", 100)
+        topic = f"{NS}/prediction/bowl_acceleration"
+        bowl_mass = node.get_parameter("bowl_mass").value
+        for cycle in range(3):
+            node.trigger_configure()
+            managed = set(node._managed_entities)
+            assert len(managed) == 9 and managed <= set(node.publishers), cycle
+            assert harness.spin_until(lambda: client.count_publishers(topic) == 1, 10.0)
+            node.trigger_activate()
+            assert all(p.is_activated for p in managed)
+            assert harness.spin_until(lambda: len(modes) == cycle + 1, 10.0), cycle
+            node.trigger_deactivate()
+            assert not any(p.is_activated for p in managed)
+            mark = len(diagnostics)
+            new_mass = bowl_mass * (1.1 + 0.1 * cycle)
+            node.set_parameters([Parameter("bowl_mass", value=new_mass)])
+            # the update's own diagnostics (not managed) are out: the executor has run since
+            assert harness.spin_until(lambda: len(diagnostics) >= mark + 2, 10.0)
+            assert len(modes) == cycle + 1, "an inactive node published its natural frequencies"
+            node.trigger_cleanup()
+            assert node._managed_entities == set()
+            assert harness.spin_until(lambda: client.count_publishers(topic) == 0, 10.0)
+        node.trigger_configure()
+        node.trigger_activate()
+        expected = list(feeder_model.load("bfv").with_parameters(
+            bowl_mass=bowl_mass * 1.3).natural_frequencies)
+        assert harness.spin_until(lambda: len(modes) == 4, 10.0)
+        assert list(modes.last.data) == pytest.approx(expected, rel=1e-12)
+    finally:
+        harness.close()
