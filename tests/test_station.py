@@ -314,3 +314,99 @@ def test_no_part_is_created_or_lost_over_random_stations(bfv_params, shared_tabl
     assert list(result.to_dict()) == list(KPI_KEYS)
     assert result.max_queue_parts <= result.capacity_parts
     assert result.parts_delivered <= result.machine_demand_parts + 1
+
+
+# --------------------------------------------------------------------------- next-event helpers
+# Issue 25, item 3: the station's next-event time helpers, by hand. "No event" is +inf (a time
+# never reached); 0 would be an event now, every step, and a stuck loop. A 0.2 m track of 20 mm
+# parts (10 places), the sensors at the middle of a part's place: slot n at
+# 0.2 - (n - 0.5) 0.02 m from the tooling's exit (slot 4: 0.13 m, slot 8: 0.05 m).
+
+def edge_station(shared_table, bfv_params, mode="single", sees=True):
+    station = {"part_mass": PART_MASS, "part_length": 0.02, "track_length": 0.2,
+               "initial_parts": 300, "orientation_efficiency": 1.0, "machine_cycle_s": 3.0,
+               "sensor_sees_passing_parts": sees}
+    control = {"target_bowl_acceleration": 16.0, "track_control": mode,
+               "sensor_position_parts": 4, "sensor_min_parts": 4, "sensor_max_parts": 8}
+    config = from_sections(bfv_params, {f"station.{k}": v for k, v in station.items()},
+                           {k: v for k, v in control.items()
+                            if mode != "off" or k in ("target_bowl_acceleration",
+                                                      "track_control")})
+    s = Station(config, feed_table=shared_table)
+    s.odometer_m = 1.0
+    return s
+
+
+def place(station, *fronts_m):
+    """Moving parts with their fronts at ``fronts_m`` from the tooling's exit, oldest (the
+    farthest along) first."""
+    station.moving.clear()
+    station.moving.extend(station.odometer_m - x for x in sorted(fronts_m, reverse=True))
+
+
+def test_sensor_edge_times_by_hand(shared_table, bfv_params):
+    """At 0.04 m/s: a part with its front at 0.05 m reaches the slot-4 sensor (0.13 m) in
+    (0.13 - 0.05) / 0.04 = 2 s; one under it (front 0.14 m) uncovers it when its back passes,
+    in (0.13 + 0.02 - 0.14) / 0.04 = 0.25 s; one past it (front 0.16 m) makes no edge. Bugs:
+    the part's length left out of the uncovering, the nearest edge not the minimum, a part
+    past the sensor counted."""
+    s = edge_station(shared_table, bfv_params)
+    place(s, 0.05)
+    assert s._sensor_edge_in(0.04) == pytest.approx(2.0, rel=1e-12)
+    place(s, 0.05, 0.14)
+    assert s._sensor_edge_in(0.04) == pytest.approx(0.25, rel=1e-12)
+    place(s, 0.05, 0.16)
+    assert s._sensor_edge_in(0.04) == pytest.approx(2.0, rel=1e-12)
+    # min_max: the part at 0.03 m reaches the slot-8 sensor (0.05 m) first, in 0.5 s
+    s = edge_station(shared_table, bfv_params, "min_max")
+    place(s, 0.03)
+    assert s._sensor_edge_in(0.04) == pytest.approx(0.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("case", ["standing", "no-part", "all-past", "blind", "no-sensor",
+                                  "queue-covers"])
+def test_no_sensor_edge_is_an_infinite_time(shared_table, bfv_params, case):
+    """No edge to come is +inf, never 0 or a finite time: the track standing (v = 0, and a
+    part in front of the sensor), no moving part, every part past the sensor, a sensor that
+    sees only the standing queue, track control off (no sensor), the sensor covered by the
+    queue (4 parts standing). Bugs: "no event" returned as 0 (an event at every step: the
+    station stuck at one time), a division by the standing track's zero speed, a sensor under
+    the queue timed as if free."""
+    mode = "off" if case == "no-sensor" else "single"
+    s = edge_station(shared_table, bfv_params, mode, sees=case != "blind")
+    place(s, 0.05)
+    v = 0.04
+    if case == "standing":
+        v = 0.0
+    elif case == "no-part":
+        place(s)
+    elif case == "all-past":
+        place(s, 0.16, 0.18)
+    elif case == "queue-covers":
+        s.queue = 4
+    assert s._sensor_edge_in(v) == math.inf
+
+
+def test_a_held_drive_has_no_ramp_event(shared_table, bfv_params):
+    """At full drive (a finished soft start) or with the feeder off at rest, no ramp sub-step
+    is pending: its end is +inf; a soft start from rest ends its first sub-step after
+    soft_start_s / 20. Bugs: a finished ramp's end set to now or 0 (a ramp event at every
+    step), the ramp's sub-step not a twentieth."""
+    s = edge_station(shared_table, bfv_params, "off")
+    d = s.config.drive
+    assert s.ramp == 0.0 and s.feeder_on
+    assert s.ramp_step_end == pytest.approx(d.soft_start_s / 20, rel=1e-12)
+    s.drive_at(1.0)
+    assert s.ramp_step_end == math.inf and s.ramp == 1.0
+    s.drive_at(0.0)
+    s.command_feeder(False)
+    assert s.ramp_step_end == math.inf and s.ramp == 0.0
+
+
+def test_a_machine_that_never_stops_has_no_stop_event(shared_table, bfv_params):
+    """machine_mtbf_s = 0 (no stops): the next stop and the repair are +inf. Bug: 0 for "none"
+    (the machine stopped at the start)."""
+    s = edge_station(shared_table, bfv_params, "off")
+    assert s.next_stop_s == math.inf and s.repair_s == math.inf
+    s.advance_to(100.0)
+    assert s.machine_up and s.next_stop_s == math.inf

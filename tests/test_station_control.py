@@ -224,3 +224,34 @@ def test_min_max_an_off_delay_due_with_the_timeout_switches_off_without_the_erro
     control, switches = run(s, [(2.0, "max", True)], 3.0)
     assert switches == [(3.0, False, "off-delay")]
     assert not control.error
+
+
+@pytest.mark.parametrize("case", ["mode-off", "latched", "stopped-covered", "running-free",
+                                  "min-max-stopped-max-covered"])
+def test_no_timer_running_is_an_infinite_deadline(case):
+    """Issue 25, item 3: "no timer" is (+inf, None) from next_timer and +inf from
+    next_deadline, never 0 or a finite time: mode off (even with a time-out set), the
+    time-out latched, stopped with the sensor covered (the on-delay waits for a gap), running
+    with the sensor free and no time-out, min_max stopped with the max sensor covered. Bugs:
+    "none" returned as 0 (the station's event loop fires a control event at every step and
+    sticks), a latched controller still timing."""
+    if case == "mode-off":
+        control = TrackControl(TrackControlSettings("off", sensor_timeout_s=1.0))
+    elif case == "latched":
+        control, _ = run(TrackControlSettings("single", sensor_timeout_s=1.0), [], 2.0)
+        assert control.error
+    elif case == "stopped-covered":
+        control, _ = run(TrackControlSettings("single", off_delay_s=1.0),
+                         [(1.0, "single", True)], 3.0)
+        assert not control.feeder_on
+    elif case == "running-free":
+        control = TrackControl(TrackControlSettings("single", off_delay_s=1.0))
+    else:
+        control, _ = run(TrackControlSettings("min_max", off_delay_s=1.0),
+                         [(1.0, "max", True)], 3.0)
+        assert not control.feeder_on
+    assert control.next_timer() == (math.inf, None)
+    assert control.next_deadline() == math.inf
+    switches = len(control.switches)
+    control.advance(1e300)
+    assert len(control.switches) == switches
