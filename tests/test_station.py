@@ -410,3 +410,93 @@ def test_a_machine_that_never_stops_has_no_stop_event(shared_table, bfv_params):
     assert s.next_stop_s == math.inf and s.repair_s == math.inf
     s.advance_to(100.0)
     assert s.machine_up and s.next_stop_s == math.inf
+
+
+# --------------------------------------------------------------------------- the event loop
+# Survivors of station/simulation's mutation sample (issue 25, item 3), by hand.
+
+def plain_station(shared_table, bfv_params, control="default", **drive):
+    """Track control off, no machine stops (running and, once the soft start has begun,
+    vibrating all the time), 1 s samples; ``control=None``: the feeder commanded from
+    outside."""
+    station = {"part_mass": PART_MASS, "part_length": 0.02, "track_length": 0.2,
+               "initial_parts": 300, "orientation_efficiency": 1.0, "machine_cycle_s": 3.0}
+    config = from_sections(bfv_params, {f"station.{k}": v for k, v in station.items()},
+                           {"target_bowl_acceleration": 16.0, "track_control": "off", **drive})
+    return Station(config, feed_table=shared_table, control=control)
+
+
+def test_an_advance_that_ends_between_events_runs_the_clock_to_its_end(shared_table,
+                                                                        bfv_params):
+    """advance_to(10.25) (between the samples at 10 and 11 s, the machine never stopping):
+    the station's time, its running and vibrating times are 10.25 s; a second call within the
+    same quiet span (10.5 s) adds the 0.25 s; a call to exactly the next sample's time (11 s)
+    records that sample. Bugs: the last stretch before the end not advanced (or by end + t),
+    an event due exactly at the end left for the next call."""
+    s = plain_station(shared_table, bfv_params)
+    s.advance_to(10.25)
+    assert (s.time_s, s.running_s, s.vibrating_s) == pytest.approx((10.25, 10.25, 10.25),
+                                                                   rel=1e-12)
+    s.advance_to(10.5)
+    assert (s.time_s, s.running_s) == pytest.approx((10.5, 10.5), rel=1e-12)
+    s.advance_to(11.0)
+    assert s._samples["time_s"][-1] == 11.0 and len(s._samples["time_s"]) == 12
+
+
+def test_a_run_records_the_sample_at_its_end(shared_table, bfv_params):
+    """A 10 s run with 1 s samples has the 11 samples 0, 1, ..., 10 s. Bug: the event due at
+    the run's end not processed (the last sample missing)."""
+    s = plain_station(shared_table, bfv_params)
+    s.advance_to(10.0)
+    assert s.result().series.time_s.tolist() == [float(k) for k in range(11)]
+
+
+def test_soft_start_and_stop_sub_steps_run_at_their_midpoint_level(shared_table, bfv_params):
+    """Soft start over 2 s from rest: the first of the 20 sub-steps lasts 0.1 s at the level
+    of its midpoint, 0.5 x 0.1 / 2 = 0.025; at full drive, a soft stop over 1 s: 0.05 s at
+    1 - 0.5 x 0.05 / 1 = 0.975. Bugs: the rate multiplied by the span instead of its inverse,
+    the stop's sub-step level above the drive (the ramp's direction lost)."""
+    s = plain_station(shared_table, bfv_params, soft_start_s=2.0, soft_stop_s=1.0)
+    assert s.ramp_level == pytest.approx(0.025, rel=1e-12)
+    assert s.ramp_step_end == pytest.approx(0.1, rel=1e-12)
+    s.advance_to(3.0)
+    assert s.ramp == s.ramp_level == 1.0 and s.ramp_step_end == math.inf
+    s.command_feeder(False)
+    assert s.ramp_level == pytest.approx(0.975, rel=1e-12)
+    assert s.ramp_step_end == pytest.approx(3.05, rel=1e-12)
+
+
+def test_a_drive_set_from_outside_switches_the_feeder_with_its_amplitude(shared_table,
+                                                                        bfv_params):
+    """drive_at (a controller's feeder): a positive fraction is a feeder on, 0 a feeder off,
+    in the state and in the recorded series. Bug: the on/off state not set (None)."""
+    s = plain_station(shared_table, bfv_params, control=None)
+    s.drive_at(0.5)
+    assert s.feeder_on is True and s.ramp == 0.5
+    s.advance_to(1.0)
+    s.drive_at(0.0)
+    assert s.feeder_on is False
+    s.advance_to(2.0)
+    assert s.result().series.feeder_on.tolist() == [True, True, False]
+
+
+def test_the_starved_machine_is_recorded_in_the_series(shared_table, bfv_params):
+    """At 0 s the track is empty and the machine waits: the first sample says starved (True,
+    a boolean series). Bug: the series filled with None."""
+    s = plain_station(shared_table, bfv_params)
+    s.advance_to(2.0)
+    starved = s.result().series.machine_starved
+    assert starved.dtype == bool and starved[0]
+
+
+def test_progress_is_reported_a_hundred_times_to_the_end(bfv_params):
+    """simulate_station(progress=...): 100 calls, at duration k / 100 for k = 1 ... 100. Bug: a
+    call at 0 s first (101 calls)."""
+    station = {"station.part_mass": PART_MASS, "station.part_length": 0.02,
+               "station.track_length": 0.2, "station.initial_parts": 10,
+               "station.orientation_efficiency": 1.0, "station.machine_cycle_s": 3.0}
+    config = from_sections(bfv_params, station, {"target_bowl_acceleration": 16.0,
+                                                 "track_control": "off"})
+    calls = []
+    simulate_station(config, 20.0, progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(20.0 * k / 100, 20.0) for k in range(1, 101)]
