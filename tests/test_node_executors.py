@@ -139,3 +139,33 @@ def test_the_node_survives_a_multithreaded_executor_at_170_commands_a_second():
 
 def _ns(stamp):
     return stamp.sec * 10 ** 9 + stamp.nanosec
+
+
+def test_a_timer_taken_as_ready_can_still_be_called_after_any_other_callback():
+    """Issue 25, item 12, the mechanism without a race: a command arms the conveying timer; once
+    it is ready (an executor's wait set would yield it), the diagnostics callback runs first
+    (another worker, or the same executor's next entity); then the executor calls the timer
+    it took, as rclpy's ``_take_timer`` does (``call_timer``), and runs its callback. Bug: the
+    diagnostics cancelling the conveying timer: rcl's "timer is canceled" from call_timer
+    (the MultiThreadedExecutor's worker dies holding the node's callback group)."""
+    from ros_support import RosHarness
+    path = str(resolve_config("bfv"))
+    harness = RosHarness(["--ros-args", "--params-file", path, "-r", f"__ns:={NS}"])
+    try:
+        node = harness.add(FeederModelNode(context=harness.context, params_files=[path]))
+        interface = node.interface
+        timer = interface._conveying_timer
+        interface.on_frequency(Float64(data=49.0))   # the first: a status change, published
+        interface.on_frequency(Float64(data=49.1))   # no status change: the timer armed
+        assert not timer.is_canceled()
+        deadline = time.monotonic() + 5.0
+        while not timer.is_ready() and time.monotonic() < deadline:
+            time.sleep(0.001)
+        assert timer.is_ready()
+        interface.publish_diagnostics()       # another callback first: conveying published
+        with timer.handle:
+            timer.handle.call_timer()         # the executor calls the timer it took
+        timer.callback()
+        assert timer.is_canceled()            # one-shot: disarmed by its own callback
+    finally:
+        harness.close()
