@@ -500,3 +500,72 @@ def test_progress_is_reported_a_hundred_times_to_the_end(bfv_params):
     calls = []
     simulate_station(config, 20.0, progress=lambda done, total: calls.append((done, total)))
     assert calls == [(20.0 * k / 100, 20.0) for k in range(1, 101)]
+
+
+# --------------------------------------------------------------------------- the feed table
+# Survivors of station/feed's mutation sample (issue 25, item 3).
+
+def test_the_held_drive_is_at_the_mode_nearest_the_bands_centre(bfv_params):
+    """A band holding two of the BFV's modes, 13-90 Hz (f2 = 14.14, f3 = 52.03 Hz; centre
+    51.5 Hz): the drive is held at f3 (1 - 0.02), its force for 16 m/s^2 (below max_force),
+    and it reports the model's parts mass and the acceleration it gives (16 m/s^2, hand:
+    force x the bowl's response per newton). Bugs: the centre as (lo - hi) / 2 or the
+    distance as f + centre (the lowest mode taken), the drive's parts mass or acceleration
+    not filled in."""
+    from feeder_model.station.feed import held_drive
+    from feeder_model.station.settings import DriveSettings
+    model = FeederModel(bfv_params)
+    f2, f3 = model.natural_frequencies[1:]
+    assert 13.0 < f2 < f3 < 90.0 and abs(f3 - 51.5) < abs(f2 - 51.5)
+    held = held_drive(model, DriveSettings(target_bowl_acceleration=16.0,
+                                           frequency_band=(13.0, 90.0)))
+    assert held.frequency_hz == pytest.approx(f3 * 0.98, rel=1e-12)
+    per_newton = model.predict(f3 * 0.98, 1.0).acceleration[3]
+    assert held.magnet_force_n == pytest.approx(16.0 / per_newton, rel=1e-12)
+    assert held.bowl_vertical == pytest.approx(16.0, rel=1e-12)
+    assert held.parts_mass == bfv_params.parts_mass
+
+
+def test_no_mode_in_the_band_names_the_models_modes(bfv_params):
+    """frequency_band 20-30 Hz holds none of the BFV's modes: the error names the band, the
+    parts mass and the modes to 2 decimals. Bug: the modes' list lost from the message."""
+    from feeder_model.core.errors import FeederConfigError
+    from feeder_model.station.feed import held_drive
+    from feeder_model.station.settings import DriveSettings
+    with pytest.raises(FeederConfigError) as info:
+        held_drive(FeederModel(bfv_params), DriveSettings(frequency_band=(20.0, 30.0)))
+    assert str(info.value) == ("frequency_band=[20.0, 30.0]: no natural frequency of the feeder "
+                               "at parts_mass 5.1 kg in it (natural frequencies 8.05, 14.14, "
+                               "52.03 Hz)")
+
+
+def test_the_table_grid_and_its_interpolation(shared_table, bfv_params):
+    """The table over 0-300 parts has the counts 0, 60, ..., 300 (6 points); between two of
+    them the velocity is the straight line between the solver's values at the nodes (30
+    parts: their mean); a ramp above 1 is the full drive; the feed rate is the velocity over
+    the part pitch (25 mm). Bugs: the grid drawn between the wrong ends, the first interval
+    clamped to its lower node, the ramp clipped at 2, the pitch multiplied."""
+    table = shared_table
+    assert table.counts.tolist() == [0.0, 60.0, 120.0, 180.0, 240.0, 300.0]
+    v0, v60 = (reference_velocity(bfv_params, n, 16.0) for n in (0, 60))
+    assert table.velocity_at(0, 1.0) == pytest.approx(v0, rel=1e-12)
+    assert table.velocity_at(30, 1.0) == pytest.approx(0.5 * (v0 + v60), rel=1e-12)
+    assert table.velocity_at(30, 1.5) == table.velocity_at(30, 1.0)
+    assert table.feed_rate_at(30, 1.0) == pytest.approx(0.5 * (v0 + v60) / 0.025, rel=1e-12)
+
+
+def test_a_target_too_low_to_climb_is_refused_in_one_line(bfv_params):
+    """target_bowl_acceleration 1 m/s^2: the track's acceleration stays far below what
+    friction holds (mu g), the parts rest: the table refuses it at its first count (0 parts,
+    the empty bowl's f3 x 0.98, hand), naming the target, the drive frequency, the count and
+    the mean velocity 0 mm/s. Bug: the message lost."""
+    from feeder_model.core.errors import ConveyingError
+    from feeder_model.station.settings import DriveSettings
+    empty = FeederModel(bfv_params.replace(parts_mass=0.0))
+    with pytest.raises(ConveyingError) as info:
+        FeedTable(FeederModel(bfv_params), DriveSettings(target_bowl_acceleration=1.0),
+                  PART_MASS, (0, 300))
+    assert str(info.value) == (
+        f"target_bowl_acceleration=1: the parts do not climb the track at "
+        f"{empty.natural_frequencies[2] * 0.98:.2f} Hz with 0 parts in the bowl (mean "
+        "velocity 0 mm/s); raise the target")
