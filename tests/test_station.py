@@ -569,3 +569,26 @@ def test_a_target_too_low_to_climb_is_refused_in_one_line(bfv_params):
         f"target_bowl_acceleration=1: the parts do not climb the track at "
         f"{empty.natural_frequencies[2] * 0.98:.2f} Hz with 0 parts in the bowl (mean "
         "velocity 0 mm/s); raise the target")
+
+
+def test_a_ramp_shorter_than_the_clocks_resolution_ends_instead_of_sticking(bfv_params):
+    """Found by the random-station test (a hypothesis draw, in a mutation run's stats): an
+    empty bowl, single sensor, a soft start of 0 s and a soft stop of 1e-6 s (the shortest
+    ramp), the sensor time-out at 60 s. The soft stop's 20 sub-steps of 5e-8 s at t = 60 s
+    leave 2.5e-9 of the ramp (the sub-steps' rounding: the clock's resolution there is 7e-15
+    s); its last sub-step, 2.5e-15 s, does not move the clock. Expected: the feeder stopped
+    by 60 s + 1e-6 s (within a rounding), the run going on to 240 s. Bug: a ramp event at the
+    same time for ever ("station: stuck at t = 60.000001 s on 'ramp' events")."""
+    station = {"station.part_mass": PART_MASS, "station.part_length": 0.02,
+               "station.track_length": 0.2, "station.initial_parts": 0,
+               "station.orientation_efficiency": 1.0, "station.machine_cycle_s": 3.0}
+    config = from_sections(bfv_params, station, {
+        "target_bowl_acceleration": 16.0, "track_control": "single", "sensor_position_parts": 1,
+        "soft_start_s": 0.0, "soft_stop_s": 1e-6, "sensor_timeout_s": 60.0})
+    s = Station(config)
+    s.advance_to(60.0 + 1.1e-6)
+    assert s.ramp == 0.0 and s.ramp_step_end == math.inf
+    assert [(x.time_s, x.feeder_on, x.reason) for x in s.control.switches] == [
+        (60.0, False, "sensor-timeout")]
+    s.advance_to(240.0)
+    assert s.time_s == 240.0 and s.vibrating_s == pytest.approx(60.0 + 1e-6, abs=1e-9)

@@ -277,6 +277,12 @@ class Station:
             return
         rate = 1.0 / span
         h = min(span / RAMP_STEPS, remaining / rate)
+        if self.time_s + h <= self.time_s:
+            # what is left of the ramp (rounding of its sub-steps) is shorter than the clock
+            # can tell: a sub-step would end now, again and again
+            self.ramp = self.ramp_level = target
+            self.ramp_step_end = INF
+            return
         sign = 1.0 if target > self.ramp else -1.0
         self.ramp_level = self.ramp + sign * rate * 0.5 * h
         self.ramp_step_end = self.time_s + h
