@@ -150,3 +150,38 @@ def test_batched_feed_rate_equals_convey_feeder(bfv):
     for k, rate in zip(stiffness, rates):
         expected = bfv.with_parameters(spring_stiffness=float(k)).convey(50.0, 300.0).feed_rate
         assert rate == pytest.approx(expected, rel=1e-10)
+
+
+def test_batched_feed_rate_follows_sampled_track_parameters(bfv):
+    """Three builds of the BFV with every track parameter sampled (radius 0.15-0.17 m, angle
+    2-4 deg, mu_k 0.3-0.45, mu_s 0.45-0.55, e 0.1-0.3, pitch 22-28 mm) at 50 Hz, 300 N
+    (hopping) and 30 N (sliding with stick phases, where mu_s counts): each feed rate equals FeederModel.convey of that build (the scalar reference) to 1e-10. Bugs (of the
+    mutation run): a sampled track key read under a wrong name or replaced by the base's value
+    (the build conveyed on the base track), the pitch of another build."""
+    samples = {"track_radius": np.array([0.15, 0.1605, 0.17]),
+               "track_angle_deg": np.array([2.0, 3.0, 4.0]),
+               "friction_coefficient": np.array([0.3, 0.4, 0.45]),
+               "static_friction_coefficient": np.array([0.45, 0.5, 0.55]),
+               "restitution": np.array([0.1, 0.2, 0.3]),
+               "part_pitch": np.array([0.022, 0.025, 0.028])}
+    for force in (300.0, 30.0):   # hopping; sliding with stick phases (mu_s counts)
+        rates = evaluate(bfv, samples, 50.0, force, feed_rate=True).feed_rate
+        for i, rate in enumerate(rates):
+            build = bfv.with_parameters(**{k: float(v[i]) for k, v in samples.items()})
+            assert rate == pytest.approx(build.convey(50.0, force).feed_rate, rel=1e-10), \
+                (force, i)
+        assert len(set(np.round(rates, 6))) == 3   # three different tracks, three rates
+
+
+def test_batched_feed_rate_applies_the_track_defaults_of_the_base(bfv):
+    """A base without the optional track keys (angle, static friction, restitution: the
+    solver's defaults 0 deg, mu_s = mu_k, e = 0) and a sampled spring: each feed rate equals
+    the scalar reference's, which applies those defaults. Bug: an unset key read as nothing
+    (NaN feed rates) instead of its default."""
+    base = bfv.with_parameters(track_angle_deg=None, static_friction_coefficient=None,
+                               restitution=None)
+    stiffness = np.array([340000.0, 360000.0])
+    rates = evaluate(base, {"spring_stiffness": stiffness}, 50.0, 300.0, feed_rate=True).feed_rate
+    for k, rate in zip(stiffness, rates):
+        expected = base.with_parameters(spring_stiffness=float(k)).convey(50.0, 300.0).feed_rate
+        assert rate == pytest.approx(expected, rel=1e-10)
