@@ -32,7 +32,9 @@ def random_feeders(model, n, seed):
 
 
 def assert_matches_scalar(model, samples, frequency_hz, force):
-    """Every output of evaluate() equals FeederModel.with_parameters(...).predict()."""
+    """Every output of evaluate() equals FeederModel.with_parameters(...).predict(), and is
+    finite. Bug (of batch/modal's mutation sample): the BFT's excitation lost (NaN forces,
+    every response NaN), unseen while a NaN relative error vanished in max()."""
     result = evaluate(model, samples, frequency_hz, force)
     n = len(result)
     worst = 0.0
@@ -45,6 +47,8 @@ def assert_matches_scalar(model, samples, frequency_hz, force):
         got = np.array([*result.natural_frequencies[i],
                         *(result.accelerations[k][i] for k in p.accelerations),
                         *(result.floor_forces[k][i] for k in p.floor_forces)])
+        # a NaN output would vanish in max() (nan > worst is False): checked first
+        assert np.isfinite(got).all(), (i, got)
         worst = max(worst, float(np.max(np.abs(got - expected) / np.abs(expected))))
     assert worst < RTOL
 
@@ -185,3 +189,45 @@ def test_batched_feed_rate_applies_the_track_defaults_of_the_base(bfv):
     for k, rate in zip(stiffness, rates):
         expected = base.with_parameters(spring_stiffness=float(k)).convey(50.0, 300.0).feed_rate
         assert rate == pytest.approx(expected, rel=1e-10)
+
+
+def test_a_single_feeder_gets_its_response(bfv):
+    """One sampled feeder (N = 1): its accelerations equal the scalar model's. Bug: the
+    response computed only for more than one feeder (N = 1 left as uninitialised memory)."""
+    assert_matches_scalar(bfv, {"spring_stiffness": np.array([351000.0])}, 50.0, 300.0)
+
+
+def _arrays(model, **changes):
+    """ParameterArrays of one feeder with ``changes``, past the range checks (as a caller of
+    the kernel could build them)."""
+    from feeder_model.batch.arrays import ParameterArrays, nominal_values
+    values = {**nominal_values(model.params), **{k: np.array([v]) for k, v in changes.items()}}
+    return ParameterArrays(model.params, values, 1)
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"base_inertia": -10.0}, "base_mass, base_inertia, bowl_mass, bowl_inertia: the mass matrix "
+                          "is not positive definite for some of the feeders"),
+    ({"spring_stiffness": -3.5e5}, "the parameters give a non-positive or non-finite natural "
+                                   "frequency for some of the feeders: the stiffness and mass "
+                                   "scales are too far apart"),
+], ids=["mass", "stiffness"])
+def test_the_kernels_refusals_name_the_cause(bfv, changes, message):
+    """A negative base inertia (no Cholesky factor) or a negative spring stiffness (a negative
+    eigenvalue) reaching the kernel: one line naming the cause. Bugs: the messages lost or
+    mangled."""
+    from feeder_model.batch.modal import Solution, solve_chunk
+    out = Solution.empty(1)
+    with pytest.raises(FeederConfigError) as info:
+        solve_chunk(_arrays(bfv, **changes), 0, np.array([300.0]), 2 * np.pi * 50.0, out,
+                    np.empty((13, 1)))
+    assert str(info.value) == message
+
+
+def test_an_output_without_a_response_has_no_response_columns():
+    """Solution.empty(n, response=False): the response arrays have 0 columns (the kernel then
+    skips the response). Bug: n columns (the response computed for nothing)."""
+    from feeder_model.batch.modal import Solution
+    out = Solution.empty(5, response=False)
+    assert out.response.shape == (4, 0) and out.amplitude.shape == (4, 0)
+    assert out.natural_frequencies.shape == (5, 3) and out.shapes.shape == (0, 4, 3)
