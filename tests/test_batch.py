@@ -231,3 +231,63 @@ def test_an_output_without_a_response_has_no_response_columns():
     out = Solution.empty(5, response=False)
     assert out.response.shape == (4, 0) and out.amplitude.shape == (4, 0)
     assert out.natural_frequencies.shape == (5, 3) and out.shapes.shape == (0, 4, 3)
+
+
+# ------------------------------------------------------------------ batch/arrays' survivors
+def _refused(samples):
+    from feeder_model.batch.arrays import parameter_arrays
+    with pytest.raises(FeederConfigError) as info:
+        parameter_arrays(feeder_model.load("bfv").params, samples)
+    return str(info.value)
+
+
+def test_sampled_ranges_by_their_closed_and_open_ends():
+    """The documented ranges (the parameter table): base_mass [0.001, 100000] kg takes both
+    ends; friction_coefficient (0, 10] takes 10 and refuses 0; a damping ratio
+    modal_damping_j [0.001, 0.999] takes 0.999 and refuses 1; spring_count [1, 100] refuses
+    2.5 as not an integer. Bugs: a closed end made open or an open one closed, the damping
+    keys' range not found, the count's kind ("integers") lost from the message."""
+    from feeder_model.batch.arrays import parameter_arrays
+    base = feeder_model.load("bfv").params
+    arrays = parameter_arrays(base, {"base_mass": np.array([0.001, 1e5]),
+                                     "friction_coefficient": np.array([0.1, 10.0]),
+                                     "modal_damping_2": np.array([0.001, 0.999])})
+    assert arrays.size == 2 and arrays.full("spring_stiffness").tolist() == [350000.0] * 2
+    assert _refused({"friction_coefficient": np.array([0.5, 0.0])}) == (
+        "friction_coefficient=0.0: 1 of 2 sampled values outside the physical range (0, 10]")
+    assert _refused({"modal_damping_2": np.array([1.0])}) == (
+        "modal_damping_2=1.0: 1 of 1 sampled values outside the physical range [0.001, 0.999]")
+    assert _refused({"spring_count": np.array([2.0, 2.5, 3.5])}) == (
+        "spring_count=2.5: 2 of 3 sampled integers outside the physical range [1, 100]")
+
+
+@pytest.mark.parametrize("key, bad, good", [("spring_angle_deg", 89.0, 88.9),
+                                            ("spring_angle_deg", 91.0, 91.1),
+                                            ("spring_twist_deg", 89.0, 88.9),
+                                            ("spring_twist_deg", -89.0, -88.9)])
+def test_angles_within_a_degree_of_90_are_refused_with_the_margin_itself(key, bad, good):
+    """A spring angle or twist within 1 deg of 90 deg (the singular cos, margin included) is
+    outside the physical range; 0.1 deg farther is not. Bugs: the margin's edge accepted,
+    one of the two angle keys left unchecked (the twist's 89 deg is inside its [-89, 89])."""
+    from feeder_model.batch.arrays import outside_physical_range
+    assert outside_physical_range(key, np.array([bad, good])).tolist() == [True, False]
+
+
+def test_batch_shape_errors_are_one_line_naming_the_key():
+    """modal_damping as one key, architecture varied, two lengths: one line each. Bugs: the
+    messages lost (None) or the damping keys' list mangled."""
+    assert _refused({"modal_damping": np.array([0.01])}) == (
+        "modal_damping: vary the ratio of each mode as modal_damping_1, modal_damping_2, "
+        "modal_damping_3")
+    assert _refused({"architecture": np.array([1.0])}) == (
+        "architecture: cannot vary across a batch of feeders")
+    assert _refused({"base_mass": np.array([39.0, 40.0]),
+                     "bowl_mass": np.array([24.0])}) == "bowl_mass: 1 samples, the others have 2"
+
+
+def test_no_sample_is_one_feeder():
+    """No sampled key: one feeder, the base. Bug: an empty batch of 2."""
+    from feeder_model.batch.arrays import parameter_arrays
+    base = feeder_model.load("bfv").params
+    assert parameter_arrays(base, {}).size == 1
+    assert len(evaluate(base, {}, 50.0, 300.0)) == 1
