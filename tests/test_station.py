@@ -545,8 +545,11 @@ def test_the_table_grid_and_its_interpolation(shared_table, bfv_params):
     parts: their mean); a ramp above 1 is the full drive; the feed rate is the velocity over
     the part pitch (25 mm). Bugs: the grid drawn between the wrong ends, the first interval
     clamped to its lower node, the ramp clipped at 2, the pitch multiplied."""
+    from feeder_model.station.settings import DriveSettings
+    own = FeedTable(FeederModel(bfv_params), DriveSettings(target_bowl_acceleration=16.0),
+                    PART_MASS, (0, 300))     # built here: the module's table is shared
+    assert own.counts.tolist() == [0.0, 60.0, 120.0, 180.0, 240.0, 300.0]
     table = shared_table
-    assert table.counts.tolist() == [0.0, 60.0, 120.0, 180.0, 240.0, 300.0]
     v0, v60 = (reference_velocity(bfv_params, n, 16.0) for n in (0, 60))
     assert table.velocity_at(0, 1.0) == pytest.approx(v0, rel=1e-12)
     assert table.velocity_at(30, 1.0) == pytest.approx(0.5 * (v0 + v60), rel=1e-12)
@@ -592,3 +595,18 @@ def test_a_ramp_shorter_than_the_clocks_resolution_ends_instead_of_sticking(bfv_
         (60.0, False, "sensor-timeout")]
     s.advance_to(240.0)
     assert s.time_s == 240.0 and s.vibrating_s == pytest.approx(60.0 + 1e-6, abs=1e-9)
+
+
+def test_a_target_that_conveys_only_at_full_drive_is_accepted(bfv_params):
+    """The parts start to climb at about 1.646 m/s^2 with an empty bowl (the conveying
+    solver's threshold, bisected; 1.577 m/s^2 with 300 parts). A target of 1.68 m/s^2 conveys
+    at full drive, not at 95 % of it (1.596 m/s^2): the table is built (it needs the parts
+    to climb at full drive only); 1.60 m/s^2 is refused. Bug: the check made on the ramp's
+    last point but one (the table refused for a drive that conveys)."""
+    from feeder_model.core.errors import ConveyingError
+    from feeder_model.station.settings import DriveSettings
+    model = FeederModel(bfv_params)
+    table = FeedTable(model, DriveSettings(target_bowl_acceleration=1.68), PART_MASS, (0, 300))
+    assert table.velocity_at(0, 1.0) > 0.0 and table.velocity_at(0, 0.95) == 0.0
+    with pytest.raises(ConveyingError):
+        FeedTable(model, DriveSettings(target_bowl_acceleration=1.60), PART_MASS, (0, 300))
