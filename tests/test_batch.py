@@ -291,3 +291,22 @@ def test_no_sample_is_one_feeder():
     base = feeder_model.load("bfv").params
     assert parameter_arrays(base, {}).size == 1
     assert len(evaluate(base, {}, 50.0, 300.0)) == 1
+
+
+def test_batched_feed_rate_passes_its_cycle_limit_on(bfv):
+    """feed_rates(..., max_cycles=5) (a study's cap on the periods simulated per build): each
+    build's rate equals convey_feeder's with the same cap (the scalar reference), which at
+    300 N differs from the uncapped rate. Bug: the cap not passed to the solver (every build
+    simulated up to the default)."""
+    from feeder_model.batch.arrays import parameter_arrays
+    from feeder_model.batch.feed import feed_rates
+    from feeder_model.conveying.solver import convey_feeder
+    stiffness = np.array([350000.0, 330000.0])
+    samples = {"spring_stiffness": stiffness}
+    response = evaluate(bfv, samples, 50.0, 300.0).response
+    rates = feed_rates(parameter_arrays(bfv.params, samples), 50.0, response, max_cycles=5)
+    for k, rate in zip(stiffness, rates):
+        build = bfv.with_parameters(spring_stiffness=float(k))
+        capped = convey_feeder(build, 50.0, 300.0, max_cycles=5).feed_rate
+        assert rate == pytest.approx(capped, rel=1e-10)
+        assert abs(capped - convey_feeder(build, 50.0, 300.0).feed_rate) > 1.0
