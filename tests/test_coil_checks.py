@@ -68,3 +68,22 @@ def test_the_time_constant_is_inductance_over_resistance():
     gap = params.air_gap
     assert coil.time_constant(gap) == pytest.approx(
         coil.inductance(gap) / params.coil_resistance, rel=1e-15)
+
+
+def test_eq19_at_a_closed_gap_and_a_negative_gap_refused():
+    """eq. 19 at u = 0 (the armature on the pole: the iron path alone, a/mu_r) is finite,
+    F = N^2 S mu0 V^2 / (2 R^2 (a/mu_r)^2) (the printed formula by hand); a negative gap is one
+    line naming air_gap_m, its value and the unit. Bugs: the closed gap refused (<= 0), the
+    key or the unit mangled in the message."""
+    from feeder_model.electromagnet.coil import MU0, eq19_force
+    p = feeder_model.load("bfv").params
+    iron = p.iron_path_length / p.iron_relative_permeability
+    expected = (p.coil_turns ** 2 * p.pole_area * MU0 * 100.0 ** 2
+                / (2.0 * p.coil_resistance ** 2 * iron ** 2))
+    assert eq19_force(p, 100.0, air_gap_m=0.0) == pytest.approx(expected, rel=1e-12)
+    with pytest.raises(DriveCommandError) as info:
+        eq19_force(p, 100.0, air_gap_m=-0.001)
+    assert str(info.value) == "air_gap_m=-0.001: must be >= 0 m"
+    with pytest.raises(DriveCommandError) as info:
+        eq19_force(p, 100.0, air_gap_m="1 mm")
+    assert str(info.value) == "air_gap_m='1 mm': must be a number (m)"
