@@ -310,3 +310,41 @@ def test_batched_feed_rate_passes_its_cycle_limit_on(bfv):
         capped = convey_feeder(build, 50.0, 300.0, max_cycles=5).feed_rate
         assert rate == pytest.approx(capped, rel=1e-10)
         assert abs(capped - convey_feeder(build, 50.0, 300.0).feed_rate) > 1.0
+
+
+# ------------------------------------------------------------------ batch/predict's survivors
+def test_each_feeder_at_its_own_force_and_in_small_chunks(bfv):
+    """Five builds (springs 330-370 kN/m) each at its own magnet force (100-300 N), given as
+    an array or as a sampled magnet_force, solved two feeders a chunk: every output equals the
+    scalar model's for that build at that force. Bugs: an array of forces read as one force
+    (or as nothing), the sampled magnet_force key not read, a chunk's outputs written from
+    the start of the arrays (only the first chunk right)."""
+    stiffness = np.linspace(330000.0, 370000.0, 5)
+    forces = np.linspace(100.0, 300.0, 5)
+    samples = {"spring_stiffness": stiffness}
+    by_array = evaluate(bfv, samples, 50.0, forces, chunk=2)
+    by_sample = evaluate(bfv, {**samples, "magnet_force": forces}, 50.0, chunk=2)
+    for i, (k, force) in enumerate(zip(stiffness, forces)):
+        expected = bfv.with_parameters(spring_stiffness=float(k)).predict(50.0, float(force))
+        for result in (by_array, by_sample):
+            got = [result.accelerations[key][i] for key in expected.accelerations]
+            assert got == pytest.approx(list(expected.acceleration), rel=1e-9), i
+
+
+@pytest.mark.parametrize("bad, message", [(-5.0, "magnet_force_n=-5.0: must be positive or 0 "
+                                                 "(drive off)"),
+                                          (np.nan, "magnet_force_n=nan: must be finite")])
+def test_a_bad_force_in_an_array_of_forces_is_named(bfv, bad, message):
+    """An array of forces with one negative or NaN value: the error of that value (one line).
+    Bugs: only values both non-finite and negative caught, the value not passed on."""
+    from feeder_model.core.errors import DriveCommandError
+    with pytest.raises(DriveCommandError) as info:
+        evaluate(bfv, {"spring_stiffness": np.array([3.4e5, 3.5e5, 3.6e5])}, 50.0,
+                 np.array([100.0, bad, 200.0]))
+    assert str(info.value) == message
+
+
+def test_evaluate_computes_no_feed_rate_unless_asked(bfv):
+    """evaluate() without feed_rate=True: no feed rate (None; conveying is the slow part).
+    Bug: the default turned on."""
+    assert evaluate(bfv, {"spring_stiffness": np.array([3.5e5])}, 50.0, 300.0).feed_rate is None
