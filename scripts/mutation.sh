@@ -138,7 +138,7 @@ for m in "${modules[@]}"; do
   case "$m" in
     control/controller|control/stream_lockin|control/voltage_drive|control/virtual_supply|\
     control/track_drive|control/raw_link|control/stream_health|control/station_feeder|\
-    core/typed_settings|station/track_control|electromagnet/*) ;;
+    core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*) ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
