@@ -268,9 +268,9 @@ def shared_table(bfv_params):
                      PART_MASS, (0, 300))
 
 
-@pytest.mark.slow
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
+@pytest.mark.slow
 @given(data=st.data())
 def test_no_part_is_created_or_lost_over_random_stations(bfv_params, shared_table, data):
     """Over random stations (every mode, random delays, time-outs, hopper, machine stops):
@@ -315,3 +315,299 @@ def test_no_part_is_created_or_lost_over_random_stations(bfv_params, shared_tabl
     assert list(result.to_dict()) == list(KPI_KEYS)
     assert result.max_queue_parts <= result.capacity_parts
     assert result.parts_delivered <= result.machine_demand_parts   # floor(R / c) + 1 starts
+
+
+# --------------------------------------------------------------------------- next-event helpers
+# Issue 25, item 3: the station's next-event time helpers, by hand. "No event" is +inf (a time
+# never reached); 0 would be an event now, every step, and a stuck loop. A 0.2 m track of 20 mm
+# parts (10 places), the sensors at the middle of a part's place: slot n at
+# 0.2 - (n - 0.5) 0.02 m from the tooling's exit (slot 4: 0.13 m, slot 8: 0.05 m).
+
+def edge_station(shared_table, bfv_params, mode="single", sees=True):
+    station = {"part_mass": PART_MASS, "part_length": 0.02, "track_length": 0.2,
+               "initial_parts": 300, "orientation_efficiency": 1.0, "machine_cycle_s": 3.0,
+               "sensor_sees_passing_parts": sees}
+    control = {"target_bowl_acceleration": 16.0, "track_control": mode,
+               "sensor_position_parts": 4, "sensor_min_parts": 4, "sensor_max_parts": 8}
+    config = from_sections(bfv_params, {f"station.{k}": v for k, v in station.items()},
+                           {k: v for k, v in control.items()
+                            if mode != "off" or k in ("target_bowl_acceleration",
+                                                      "track_control")})
+    s = Station(config, feed_table=shared_table)
+    s.odometer_m = 1.0
+    return s
+
+
+def place(station, *fronts_m):
+    """Moving parts with their fronts at ``fronts_m`` from the tooling's exit, oldest (the
+    farthest along) first."""
+    station.moving.clear()
+    station.moving.extend(station.odometer_m - x for x in sorted(fronts_m, reverse=True))
+
+
+def test_sensor_edge_times_by_hand(shared_table, bfv_params):
+    """At 0.04 m/s: a part with its front at 0.05 m reaches the slot-4 sensor (0.13 m) in
+    (0.13 - 0.05) / 0.04 = 2 s; one under it (front 0.14 m) uncovers it when its back passes,
+    in (0.13 + 0.02 - 0.14) / 0.04 = 0.25 s; one past it (front 0.16 m) makes no edge. Bugs:
+    the part's length left out of the uncovering, the nearest edge not the minimum, a part
+    past the sensor counted."""
+    s = edge_station(shared_table, bfv_params)
+    place(s, 0.05)
+    assert s._sensor_edge_in(0.04) == pytest.approx(2.0, rel=1e-12)
+    place(s, 0.05, 0.14)
+    assert s._sensor_edge_in(0.04) == pytest.approx(0.25, rel=1e-12)
+    place(s, 0.05, 0.16)
+    assert s._sensor_edge_in(0.04) == pytest.approx(2.0, rel=1e-12)
+    # min_max: the part at 0.03 m reaches the slot-8 sensor (0.05 m) first, in 0.5 s
+    s = edge_station(shared_table, bfv_params, "min_max")
+    place(s, 0.03)
+    assert s._sensor_edge_in(0.04) == pytest.approx(0.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("case", ["standing", "no-part", "all-past", "blind", "no-sensor",
+                                  "queue-covers"])
+def test_no_sensor_edge_is_an_infinite_time(shared_table, bfv_params, case):
+    """No edge to come is +inf, never 0 or a finite time: the track standing (v = 0, and a
+    part in front of the sensor), no moving part, every part past the sensor, a sensor that
+    sees only the standing queue, track control off (no sensor), the sensor covered by the
+    queue (4 parts standing). Bugs: "no event" returned as 0 (an event at every step: the
+    station stuck at one time), a division by the standing track's zero speed, a sensor under
+    the queue timed as if free."""
+    mode = "off" if case == "no-sensor" else "single"
+    s = edge_station(shared_table, bfv_params, mode, sees=case != "blind")
+    place(s, 0.05)
+    v = 0.04
+    if case == "standing":
+        v = 0.0
+    elif case == "no-part":
+        place(s)
+    elif case == "all-past":
+        place(s, 0.16, 0.18)
+    elif case == "queue-covers":
+        s.queue = 4
+    assert s._sensor_edge_in(v) == math.inf
+
+
+def test_a_held_drive_has_no_ramp_event(shared_table, bfv_params):
+    """At full drive (a finished soft start) or with the feeder off at rest, no ramp sub-step
+    is pending: its end is +inf; a soft start from rest ends its first sub-step after
+    soft_start_s / 20. Bugs: a finished ramp's end set to now or 0 (a ramp event at every
+    step), the ramp's sub-step not a twentieth."""
+    s = edge_station(shared_table, bfv_params, "off")
+    d = s.config.drive
+    assert s.ramp == 0.0 and s.feeder_on
+    assert s.ramp_step_end == pytest.approx(d.soft_start_s / 20, rel=1e-12)
+    s.drive_at(1.0)
+    assert s.ramp_step_end == math.inf and s.ramp == 1.0
+    s.drive_at(0.0)
+    s.command_feeder(False)
+    assert s.ramp_step_end == math.inf and s.ramp == 0.0
+
+
+def test_a_machine_that_never_stops_has_no_stop_event(shared_table, bfv_params):
+    """machine_mtbf_s = 0 (no stops): the next stop and the repair are +inf. Bug: 0 for "none"
+    (the machine stopped at the start)."""
+    s = edge_station(shared_table, bfv_params, "off")
+    assert s.next_stop_s == math.inf and s.repair_s == math.inf
+    s.advance_to(100.0)
+    assert s.machine_up and s.next_stop_s == math.inf
+
+
+# --------------------------------------------------------------------------- the event loop
+# Survivors of station/simulation's mutation sample (issue 25, item 3), by hand.
+
+def plain_station(shared_table, bfv_params, control="default", **drive):
+    """Track control off, no machine stops (running and, once the soft start has begun,
+    vibrating all the time), 1 s samples; ``control=None``: the feeder commanded from
+    outside."""
+    station = {"part_mass": PART_MASS, "part_length": 0.02, "track_length": 0.2,
+               "initial_parts": 300, "orientation_efficiency": 1.0, "machine_cycle_s": 3.0}
+    config = from_sections(bfv_params, {f"station.{k}": v for k, v in station.items()},
+                           {"target_bowl_acceleration": 16.0, "track_control": "off", **drive})
+    return Station(config, feed_table=shared_table, control=control)
+
+
+def test_an_advance_that_ends_between_events_runs_the_clock_to_its_end(shared_table,
+                                                                        bfv_params):
+    """advance_to(10.25) (between the samples at 10 and 11 s, the machine never stopping):
+    the station's time, its running and vibrating times are 10.25 s; a second call within the
+    same quiet span (10.5 s) adds the 0.25 s; a call to exactly the next sample's time (11 s)
+    records that sample. Bugs: the last stretch before the end not advanced (or by end + t),
+    an event due exactly at the end left for the next call."""
+    s = plain_station(shared_table, bfv_params)
+    s.advance_to(10.25)
+    assert (s.time_s, s.running_s, s.vibrating_s) == pytest.approx((10.25, 10.25, 10.25),
+                                                                   rel=1e-12)
+    s.advance_to(10.5)
+    assert (s.time_s, s.running_s) == pytest.approx((10.5, 10.5), rel=1e-12)
+    s.advance_to(11.0)
+    assert s._samples["time_s"][-1] == 11.0 and len(s._samples["time_s"]) == 12
+
+
+def test_a_run_records_the_sample_at_its_end(shared_table, bfv_params):
+    """A 10 s run with 1 s samples has the 11 samples 0, 1, ..., 10 s. Bug: the event due at
+    the run's end not processed (the last sample missing)."""
+    s = plain_station(shared_table, bfv_params)
+    s.advance_to(10.0)
+    assert s.result().series.time_s.tolist() == [float(k) for k in range(11)]
+
+
+def test_soft_start_and_stop_sub_steps_run_at_their_midpoint_level(shared_table, bfv_params):
+    """Soft start over 2 s from rest: the first of the 20 sub-steps lasts 0.1 s at the level
+    of its midpoint, 0.5 x 0.1 / 2 = 0.025; at full drive, a soft stop over 1 s: 0.05 s at
+    1 - 0.5 x 0.05 / 1 = 0.975. Bugs: the rate multiplied by the span instead of its inverse,
+    the stop's sub-step level above the drive (the ramp's direction lost)."""
+    s = plain_station(shared_table, bfv_params, soft_start_s=2.0, soft_stop_s=1.0)
+    assert s.ramp_level == pytest.approx(0.025, rel=1e-12)
+    assert s.ramp_step_end == pytest.approx(0.1, rel=1e-12)
+    s.advance_to(3.0)
+    assert s.ramp == s.ramp_level == 1.0 and s.ramp_step_end == math.inf
+    s.command_feeder(False)
+    assert s.ramp_level == pytest.approx(0.975, rel=1e-12)
+    assert s.ramp_step_end == pytest.approx(3.05, rel=1e-12)
+
+
+def test_a_drive_set_from_outside_switches_the_feeder_with_its_amplitude(shared_table,
+                                                                        bfv_params):
+    """drive_at (a controller's feeder): a positive fraction is a feeder on, 0 a feeder off,
+    in the state and in the recorded series. Bug: the on/off state not set (None)."""
+    s = plain_station(shared_table, bfv_params, control=None)
+    s.drive_at(0.5)
+    assert s.feeder_on is True and s.ramp == 0.5
+    s.advance_to(1.0)
+    s.drive_at(0.0)
+    assert s.feeder_on is False
+    s.advance_to(2.0)
+    assert s.result().series.feeder_on.tolist() == [True, True, False]
+
+
+def test_the_starved_machine_is_recorded_in_the_series(shared_table, bfv_params):
+    """At 0 s the track is empty and the machine waits: the first sample says starved (True,
+    a boolean series). Bug: the series filled with None."""
+    s = plain_station(shared_table, bfv_params)
+    s.advance_to(2.0)
+    starved = s.result().series.machine_starved
+    assert starved.dtype == bool and starved[0]
+
+
+def test_progress_is_reported_a_hundred_times_to_the_end(bfv_params):
+    """simulate_station(progress=...): 100 calls, at duration k / 100 for k = 1 ... 100. Bug: a
+    call at 0 s first (101 calls)."""
+    station = {"station.part_mass": PART_MASS, "station.part_length": 0.02,
+               "station.track_length": 0.2, "station.initial_parts": 10,
+               "station.orientation_efficiency": 1.0, "station.machine_cycle_s": 3.0}
+    config = from_sections(bfv_params, station, {"target_bowl_acceleration": 16.0,
+                                                 "track_control": "off"})
+    calls = []
+    simulate_station(config, 20.0, progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(20.0 * k / 100, 20.0) for k in range(1, 101)]
+
+
+# --------------------------------------------------------------------------- the feed table
+# Survivors of station/feed's mutation sample (issue 25, item 3).
+
+def test_the_held_drive_is_at_the_mode_nearest_the_bands_centre(bfv_params):
+    """A band holding two of the BFV's modes, 13-90 Hz (f2 = 14.14, f3 = 52.03 Hz; centre
+    51.5 Hz): the drive is held at f3 (1 - 0.02), its force for 16 m/s^2 (below max_force),
+    and it reports the model's parts mass and the acceleration it gives (16 m/s^2, hand:
+    force x the bowl's response per newton). Bugs: the centre as (lo - hi) / 2 or the
+    distance as f + centre (the lowest mode taken), the drive's parts mass or acceleration
+    not filled in."""
+    from feeder_model.station.feed import held_drive
+    from feeder_model.station.settings import DriveSettings
+    model = FeederModel(bfv_params)
+    f2, f3 = model.natural_frequencies[1:]
+    assert 13.0 < f2 < f3 < 90.0 and abs(f3 - 51.5) < abs(f2 - 51.5)
+    held = held_drive(model, DriveSettings(target_bowl_acceleration=16.0,
+                                           frequency_band=(13.0, 90.0)))
+    assert held.frequency_hz == pytest.approx(f3 * 0.98, rel=1e-12)
+    per_newton = model.predict(f3 * 0.98, 1.0).acceleration[3]
+    assert held.magnet_force_n == pytest.approx(16.0 / per_newton, rel=1e-12)
+    assert held.bowl_vertical == pytest.approx(16.0, rel=1e-12)
+    assert held.parts_mass == bfv_params.parts_mass
+
+
+def test_no_mode_in_the_band_names_the_models_modes(bfv_params):
+    """frequency_band 20-30 Hz holds none of the BFV's modes: the error names the band, the
+    parts mass and the modes to 2 decimals. Bug: the modes' list lost from the message."""
+    from feeder_model.core.errors import FeederConfigError
+    from feeder_model.station.feed import held_drive
+    from feeder_model.station.settings import DriveSettings
+    with pytest.raises(FeederConfigError) as info:
+        held_drive(FeederModel(bfv_params), DriveSettings(frequency_band=(20.0, 30.0)))
+    assert str(info.value) == ("frequency_band=[20.0, 30.0]: no natural frequency of the feeder "
+                               "at parts_mass 5.1 kg in it (natural frequencies 8.05, 14.14, "
+                               "52.03 Hz)")
+
+
+def test_the_table_grid_and_its_interpolation(shared_table, bfv_params):
+    """The table over 0-300 parts has the counts 0, 60, ..., 300 (6 points); between two of
+    them the velocity is the straight line between the solver's values at the nodes (30
+    parts: their mean); a ramp above 1 is the full drive; the feed rate is the velocity over
+    the part pitch (25 mm). Bugs: the grid drawn between the wrong ends, the first interval
+    clamped to its lower node, the ramp clipped at 2, the pitch multiplied."""
+    from feeder_model.station.settings import DriveSettings
+    own = FeedTable(FeederModel(bfv_params), DriveSettings(target_bowl_acceleration=16.0),
+                    PART_MASS, (0, 300))     # built here: the module's table is shared
+    assert own.counts.tolist() == [0.0, 60.0, 120.0, 180.0, 240.0, 300.0]
+    table = shared_table
+    v0, v60 = (reference_velocity(bfv_params, n, 16.0) for n in (0, 60))
+    assert table.velocity_at(0, 1.0) == pytest.approx(v0, rel=1e-12)
+    assert table.velocity_at(30, 1.0) == pytest.approx(0.5 * (v0 + v60), rel=1e-12)
+    assert table.velocity_at(30, 1.5) == table.velocity_at(30, 1.0)
+    assert table.feed_rate_at(30, 1.0) == pytest.approx(0.5 * (v0 + v60) / 0.025, rel=1e-12)
+
+
+def test_a_target_too_low_to_climb_is_refused_in_one_line(bfv_params):
+    """target_bowl_acceleration 1 m/s^2: the track's acceleration stays far below what
+    friction holds (mu g), the parts rest: the table refuses it at its first count (0 parts,
+    the empty bowl's f3 x 0.98, hand), naming the target, the drive frequency, the count and
+    the mean velocity 0 mm/s. Bug: the message lost."""
+    from feeder_model.core.errors import ConveyingError
+    from feeder_model.station.settings import DriveSettings
+    empty = FeederModel(bfv_params.replace(parts_mass=0.0))
+    with pytest.raises(ConveyingError) as info:
+        FeedTable(FeederModel(bfv_params), DriveSettings(target_bowl_acceleration=1.0),
+                  PART_MASS, (0, 300))
+    assert str(info.value) == (
+        f"target_bowl_acceleration=1: the parts do not climb the track at "
+        f"{empty.natural_frequencies[2] * 0.98:.2f} Hz with 0 parts in the bowl (mean "
+        "velocity 0 mm/s); raise the target")
+
+
+def test_a_ramp_shorter_than_the_clocks_resolution_ends_instead_of_sticking(bfv_params):
+    """Found by the random-station test (a hypothesis draw, in a mutation run's stats): an
+    empty bowl, single sensor, a soft start of 0 s and a soft stop of 1e-6 s (the shortest
+    ramp), the sensor time-out at 60 s. The soft stop's 20 sub-steps of 5e-8 s at t = 60 s
+    leave 2.5e-9 of the ramp (the sub-steps' rounding: the clock's resolution there is 7e-15
+    s); its last sub-step, 2.5e-15 s, does not move the clock. Expected: the feeder stopped
+    by 60 s + 1e-6 s (within a rounding), the run going on to 240 s. Bug: a ramp event at the
+    same time for ever ("station: stuck at t = 60.000001 s on 'ramp' events")."""
+    station = {"station.part_mass": PART_MASS, "station.part_length": 0.02,
+               "station.track_length": 0.2, "station.initial_parts": 0,
+               "station.orientation_efficiency": 1.0, "station.machine_cycle_s": 3.0}
+    config = from_sections(bfv_params, station, {
+        "target_bowl_acceleration": 16.0, "track_control": "single", "sensor_position_parts": 1,
+        "soft_start_s": 0.0, "soft_stop_s": 1e-6, "sensor_timeout_s": 60.0})
+    s = Station(config)
+    s.advance_to(60.0 + 1.1e-6)
+    assert s.ramp == 0.0 and s.ramp_step_end == math.inf
+    assert [(x.time_s, x.feeder_on, x.reason) for x in s.control.switches] == [
+        (60.0, False, "sensor-timeout")]
+    s.advance_to(240.0)
+    assert s.time_s == 240.0 and s.vibrating_s == pytest.approx(60.0 + 1e-6, abs=1e-9)
+
+
+def test_a_target_that_conveys_only_at_full_drive_is_accepted(bfv_params):
+    """The parts start to climb at about 1.646 m/s^2 with an empty bowl (the conveying
+    solver's threshold, bisected; 1.577 m/s^2 with 300 parts). A target of 1.68 m/s^2 conveys
+    at full drive, not at 95 % of it (1.596 m/s^2): the table is built (it needs the parts
+    to climb at full drive only); 1.60 m/s^2 is refused. Bug: the check made on the ramp's
+    last point but one (the table refused for a drive that conveys)."""
+    from feeder_model.core.errors import ConveyingError
+    from feeder_model.station.settings import DriveSettings
+    model = FeederModel(bfv_params)
+    table = FeedTable(model, DriveSettings(target_bowl_acceleration=1.68), PART_MASS, (0, 300))
+    assert table.velocity_at(0, 1.0) > 0.0 and table.velocity_at(0, 0.95) == 0.0
+    with pytest.raises(ConveyingError):
+        FeedTable(model, DriveSettings(target_bowl_acceleration=1.60), PART_MASS, (0, 300))
