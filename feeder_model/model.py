@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Mapping, Optional
 
 import numpy as np
@@ -23,14 +22,9 @@ from feeder_model.core.modal import ModalBasis, compute_modal_basis
 from feeder_model.core.outputs import (ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry,
                                        Prediction, Sweep)
 from feeder_model.core.parameters import FeederParameters
+from feeder_model.core.response import TWO_PI, ScalarResponse, blocked_response
 from feeder_model.files.config_files import PathLike, load_parameters
 
-TWO_PI = 2.0 * math.pi
-#: Points per block of a sweep: the block's temporaries (~1.4 MB) stay in a 2 MB L2 cache, so
-#: a sweep reads the frequencies and writes its outputs once instead of streaming ~20
-#: temporary arrays of the full length through memory (4096-16384 measure the same).
-SWEEP_BLOCK = 8192
-_new_object = object.__new__
 
 
 class FeederModel:
@@ -61,21 +55,12 @@ class FeederModel:
         )
         self.natural_frequencies: tuple = tuple(float(f) for f in
                                                 self.basis.natural_frequencies_hz)
-        # Plain-Python copies of the modal data for the scalar fast path of predict(), in one
-        # flat tuple that predict() unpacks in one step: omega_n^2 (3), 2 zeta omega_n (3), the
-        # modal gain row by row (4 x 3), then the output geometry (5).
-        wn = [float(w) for w in self.basis.omega_n]
-        wn2 = [w * w for w in wn]
-        two_zeta_wn = [2.0 * float(z) * w for z, w in zip(self.basis.damping, wn)]
-        gain = [float(g) for row in self.basis.modal_gain for g in row]
-        g = self.geometry
-        self._scalar = (*wn2, *two_zeta_wn, *gain, g.base_sensor_radius, g.bowl_sensor_radius,
-                        g.vertical_mount_stiffness, g.tangential_mount_stiffness,
-                        g.torsional_mount_stiffness)
-        # The same as arrays for the blocked sweep: columns (3, 1) and the gain (4, 3).
-        self._wn2_column = np.array(wn2)[:, None]
-        self._minus_two_zeta_wn_column = -np.array(two_zeta_wn)[:, None]
-        self._gain_matrix = np.ascontiguousarray(self.basis.modal_gain, dtype=float)
+        # The fast paths of the modal response (core/response.py): plain Python for one
+        # drive, blocked numpy for a sweep.
+        basis = self.basis
+        self._scalar = ScalarResponse(basis.modal_gain, basis.omega_n, basis.damping,
+                                      self.geometry, self.natural_frequencies)
+        self._predict_checked = self._scalar.prediction
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -143,42 +128,7 @@ class FeederModel:
             force = magnet_force
         else:
             force = check_magnet_force(magnet_force)
-        (wn2_0, wn2_1, wn2_2, c0, c1, c2, g00, g01, g02, g10, g11, g12, g20, g21, g22,
-         g30, g31, g32, base_radius, bowl_radius, k_vertical, k_tangential,
-         k_torsional) = self._scalar
-        omega = TWO_PI * f
-        w2 = omega * omega
-        # Modal superposition (eq. 6) in plain Python, unrolled: 3 modes x 4 coordinates. The
-        # force multiplies each finished sum (as in sweep), so the response is linear in the
-        # force to the last bit even where the modal terms cancel (e.g. theta_b near 0 Hz).
-        i0 = 1.0 / complex(wn2_0 - w2, c0 * omega)
-        i1 = 1.0 / complex(wn2_1 - w2, c1 * omega)
-        i2 = 1.0 / complex(wn2_2 - w2, c2 * omega)
-        zb = force * (g00 * i0 + g01 * i1 + g02 * i2)
-        theta_b = force * (g10 * i0 + g11 * i1 + g12 * i2)
-        zp = force * (g20 * i0 + g21 * i1 + g22 * i2)
-        theta_p = force * (g30 * i0 + g31 * i1 + g32 * i2)
-        # The outputs of OutputGeometry.accelerations and .floor_forces (the reference), each
-        # |.| taken once; tests/test_phases_and_outputs.py holds this copy to it (1e-12).
-        abs_zb = abs(zb)
-        abs_theta_b = abs(theta_b)
-        base_angular = w2 * abs_theta_b
-        bowl_angular = w2 * abs(theta_p)
-        # A frozen dataclass's __init__ sets each field through object.__setattr__ (about a
-        # third of the cost of a prediction); Prediction has no __post_init__, so filling the
-        # instance dict directly builds the same object.
-        prediction = _new_object(Prediction)
-        prediction.__dict__.update(
-            frequency_hz=f,
-            magnet_force_n=force,
-            natural_frequencies_hz=self.natural_frequencies,
-            response=(zb, theta_b, zp, theta_p),
-            acceleration=(w2 * abs_zb, base_angular * base_radius, base_angular,
-                          w2 * abs(zp), bowl_angular * bowl_radius, bowl_angular),
-            floor_force=(k_vertical * abs_zb, k_tangential * abs_theta_b,
-                         k_torsional * abs_theta_b),
-        )
-        return prediction
+        return self._predict_checked(f, force)
 
     def response(self, frequencies_hz, magnet_force: Optional[float] = None) -> np.ndarray:
         """Complex amplitudes of (zb, theta_b, zp, theta_p), shape (4, N) (m, rad)."""
@@ -188,8 +138,9 @@ class FeederModel:
     def sweep(self, frequencies_hz, magnet_force: Optional[float] = None) -> Sweep:
         """Every quantity of :meth:`predict` over an array of drive frequencies (Hz).
 
-        Vectorized and blocked: per block of :data:`SWEEP_BLOCK` points, ``1/D`` in real
-        arithmetic and one real (4, 3) x (3, 2 n) product for the coordinates.
+        Vectorized and blocked (:func:`~feeder_model.core.response.blocked_response`): per
+        block of :data:`~feeder_model.core.response.SWEEP_BLOCK` points, ``1/D`` in real
+        arithmetic and one real (4, n_modes) x (n_modes, 2 n) product for the coordinates.
         """
         f = check_frequencies(frequencies_hz)
         force = self._force(magnet_force)
@@ -206,72 +157,10 @@ class FeederModel:
         )
 
     def _blocked(self, f: np.ndarray, force: float, outputs) -> np.ndarray:
-        """The response ``force * gain @ (1 / D)`` of checked frequencies, block by block.
-
-        ``1 / D_j = (Re D_j - i Im D_j) / |D_j|^2`` is computed in float64, written as the
-        interleaved complex array ``inverse``, whose float view (3, 2 n) times the real gain
-        (4, 3) is the interleaved complex response. With ``outputs`` (the acceleration and
-        floor-force dicts of preallocated arrays) the amplitudes and outputs of
-        :class:`OutputGeometry` are filled too, in the same block, from the same ``|.|``
-        (held to OutputGeometry, the reference, by tests/test_phases_and_outputs.py).
-        """
-        n = f.shape[0]
-        block = min(n, SWEEP_BLOCK)
-        response = np.empty((4, n), dtype=complex)
-        response_flat = response.view(np.float64)  # (4, 2 n): re, im interleaved
-        wn2, minus_c, gain = self._wn2_column, self._minus_two_zeta_wn_column, self._gain_matrix
-        omega = np.empty(block)
-        w2 = np.empty(block)
-        re = np.empty((3, block))
-        im = np.empty((3, block))
-        scratch = np.empty((3, block))
-        scratch2 = np.empty((3, block))
-        inverse = np.empty((3, block), dtype=complex)
-        amplitude = np.empty((4, block))
-        if outputs is not None:
-            acceleration, floor_force = outputs
-            base_vertical, base_tangential, base_angular, bowl_vertical, bowl_tangential, \
-                bowl_angular = (acceleration[key] for key in ACCELERATION_KEYS)
-            force_vertical, force_tangential, torque = (floor_force[key]
-                                                        for key in FLOOR_FORCE_KEYS)
-            g = self.geometry
-            base_radius, bowl_radius = g.base_sensor_radius, g.bowl_sensor_radius
-            k_vertical, k_tangential = g.vertical_mount_stiffness, g.tangential_mount_stiffness
-            k_torsional = g.torsional_mount_stiffness
-        multiply = np.multiply
-        for start in range(0, n, block):
-            stop = min(start + block, n)
-            if stop - start < block:  # the last, shorter block
-                m = stop - start
-                omega, w2 = omega[:m], w2[:m]
-                re, im, scratch, scratch2 = re[:, :m], im[:, :m], scratch[:, :m], scratch2[:, :m]
-                inverse, amplitude = inverse[:, :m], amplitude[:, :m]
-            multiply(f[start:stop], TWO_PI, out=omega)
-            multiply(omega, omega, out=w2)
-            np.subtract(wn2, w2, out=re)            # Re D_j = omega_j^2 - omega^2
-            multiply(minus_c, omega, out=im)        # -Im D_j = -2 zeta_j omega_j omega
-            np.square(re, out=scratch)
-            np.add(scratch, np.square(im, out=scratch2), out=scratch)
-            np.reciprocal(scratch, out=scratch)     # 1 / |D_j|^2
-            multiply(re, scratch, out=inverse.real)
-            multiply(im, scratch, out=inverse.imag)
-            block_flat = response_flat[:, 2 * start:2 * stop]
-            np.matmul(gain, inverse.view(np.float64), out=block_flat)
-            multiply(block_flat, force, out=block_flat)
-            if outputs is None:
-                continue
-            np.abs(response[:, start:stop], out=amplitude)
-            zb, theta_b, zp, theta_p = amplitude
-            multiply(zb, w2, out=base_vertical[start:stop])
-            multiply(theta_b, w2, out=base_angular[start:stop])
-            multiply(base_angular[start:stop], base_radius, out=base_tangential[start:stop])
-            multiply(zp, w2, out=bowl_vertical[start:stop])
-            multiply(theta_p, w2, out=bowl_angular[start:stop])
-            multiply(bowl_angular[start:stop], bowl_radius, out=bowl_tangential[start:stop])
-            multiply(zb, k_vertical, out=force_vertical[start:stop])
-            multiply(theta_b, k_tangential, out=force_tangential[start:stop])
-            multiply(theta_b, k_torsional, out=torque[start:stop])
-        return response
+        """The response of checked frequencies (core/response.py's blocked path)."""
+        basis = self.basis
+        return blocked_response(f, force, basis.modal_gain, basis.omega_n, basis.damping,
+                                self.geometry, outputs)
 
     # ------------------------------------------------------------------ time domain
     def simulate(self, duration_s: float, sample_rate_hz: float, frequency_hz=None,

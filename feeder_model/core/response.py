@@ -1,0 +1,233 @@
+"""The steady-state modal response, in one place: the reference and its fast paths side by side.
+
+At a drive ``omega`` (rad/s) and a magnet force ``F`` (N) the coordinates
+``q = (zb, theta_b, zp, theta_p)`` are the modal superposition of eq. (6),
+
+    q = F sum_j g_j / D_j,    D_j = omega_j^2 - omega^2 + 2 i zeta_j omega_j omega,
+
+with ``g_j`` the column j of ``ModalBasis.modal_gain`` (the mode
+shape times its participation over its modal mass). The force multiplies each finished sum,
+so the response is linear in the force to the last bit. Every path but the batch kernel
+takes any number of modes.
+
+The paths (docs/speed.md has them as a table):
+
+- :func:`modal_response`, the reference (numpy, broadcast): the tests, any array call;
+- :class:`ScalarResponse`, plain Python (~2 us, three modes unrolled): ``FeederModel.predict``;
+- :func:`blocked_response`, numpy in blocks of :data:`SWEEP_BLOCK` points:
+  ``FeederModel.response`` and ``sweep``;
+- ``feeder_model.batch.kernel`` (numba; the rigid 3-DOF feeder's closed-form eigensolution):
+  the batch of N feeders at one drive.
+
+``tests/test_response_paths.py`` holds the fast paths to the reference (and
+``tests/test_batch.py`` the batch kernel to the scalar model). The outputs (accelerations,
+floor forces) are :class:`~feeder_model.core.outputs.OutputGeometry`'s formulas, which the fast
+paths apply to the same ``|q|`` in line.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from feeder_model.core.outputs import ACCELERATION_KEYS, FLOOR_FORCE_KEYS, OutputGeometry, Prediction
+
+TWO_PI = 2.0 * math.pi
+#: Points per block of a sweep: the block's temporaries (~1.4 MB) stay in a 2 MB L2 cache, so
+#: a sweep reads the frequencies and writes its outputs once instead of streaming ~20
+#: temporary arrays of the full length through memory (4096-16384 measure the same).
+SWEEP_BLOCK = 8192
+_new_object = object.__new__
+
+
+def modal_response(modal_gain, omega_n, damping, omega, force):
+    """The reference: ``F sum_j g_j / D_j(omega)``.
+
+    Parameters
+    ----------
+    modal_gain : array_like, shape (n_coordinates, n_modes)
+        Response per newton and per unit ``1/D_j`` (m/N rad^2/s^2, ...).
+    omega_n, damping : array_like, shape (n_modes,)
+        Undamped natural angular frequencies (rad/s) and modal damping ratios.
+    omega : array_like
+        Drive angular frequencies (rad/s), any shape.
+    force : float
+        Magnet force amplitude (N).
+
+    Returns
+    -------
+    ndarray, complex, shape ``(n_coordinates,) + omega.shape``
+    """
+    omega = np.asarray(omega, dtype=float)
+    wn = np.asarray(omega_n, dtype=float)
+    d = (wn ** 2 - omega[..., None] ** 2
+         + 2j * np.asarray(damping, dtype=float) * wn * omega[..., None])
+    return force * np.moveaxis((1.0 / d) @ np.asarray(modal_gain, dtype=float).T, -1, 0)
+
+
+class ScalarResponse:
+    """The prediction at one drive in plain Python: a few microseconds, no numpy call.
+
+    Parameters
+    ----------
+    modal_gain : ndarray, shape (4, n_modes)
+    omega_n, damping : ndarray, shape (n_modes,)
+    geometry : OutputGeometry
+    natural_frequencies_hz : tuple of float
+        Carried into each :class:`~feeder_model.core.outputs.Prediction`.
+    """
+
+    def __init__(self, modal_gain, omega_n, damping, geometry: OutputGeometry,
+                 natural_frequencies_hz: tuple):
+        wn = [float(w) for w in omega_n]
+        self.natural_frequencies_hz = natural_frequencies_hz
+        self._wn2 = [w * w for w in wn]
+        self._two_zeta_wn = [2.0 * float(z) * w for z, w in zip(damping, wn)]
+        self._gain_rows = [[float(g) for g in row] for row in np.asarray(modal_gain)]
+        g = geometry
+        self._geometry = (g.base_sensor_radius, g.bowl_sensor_radius, g.vertical_mount_stiffness,
+                          g.tangential_mount_stiffness, g.torsional_mount_stiffness)
+        # Three modes (the rigid feeder): the same sums unrolled, in one flat tuple that
+        # _three_modes unpacks in one step.
+        self._flat = ((*self._wn2, *self._two_zeta_wn,
+                       *(g for row in self._gain_rows for g in row), *self._geometry)
+                      if len(wn) == 3 else None)
+        self.prediction = self._three_modes if len(wn) == 3 else self._any_modes
+
+    def coordinates(self, frequency_hz: float, force: float) -> tuple:
+        """``(zb, theta_b, zp, theta_p)`` (complex; m, rad) at a checked drive, any modes."""
+        omega = TWO_PI * frequency_hz
+        w2 = omega * omega
+        inverse = [1.0 / complex(wn2 - w2, c * omega)
+                   for wn2, c in zip(self._wn2, self._two_zeta_wn)]
+        return tuple(force * sum(g * i for g, i in zip(row, inverse))
+                     for row in self._gain_rows)
+
+    def _any_modes(self, frequency_hz: float, force: float) -> Prediction:
+        """The prediction at a checked drive (Hz, N), for any number of modes."""
+        return self._build(frequency_hz, force, self.coordinates(frequency_hz, force))
+
+    def _three_modes(self, f: float, force: float) -> Prediction:
+        """The prediction at a checked drive (Hz, N) of a three-mode feeder, unrolled: 3 modes
+        x 4 coordinates, the same sums in the same order as :meth:`coordinates`."""
+        (wn2_0, wn2_1, wn2_2, c0, c1, c2, g00, g01, g02, g10, g11, g12, g20, g21, g22,
+         g30, g31, g32, base_radius, bowl_radius, k_vertical, k_tangential,
+         k_torsional) = self._flat
+        omega = TWO_PI * f
+        w2 = omega * omega
+        i0 = 1.0 / complex(wn2_0 - w2, c0 * omega)
+        i1 = 1.0 / complex(wn2_1 - w2, c1 * omega)
+        i2 = 1.0 / complex(wn2_2 - w2, c2 * omega)
+        zb = force * (g00 * i0 + g01 * i1 + g02 * i2)
+        theta_b = force * (g10 * i0 + g11 * i1 + g12 * i2)
+        zp = force * (g20 * i0 + g21 * i1 + g22 * i2)
+        theta_p = force * (g30 * i0 + g31 * i1 + g32 * i2)
+        abs_zb = abs(zb)
+        abs_theta_b = abs(theta_b)
+        base_angular = w2 * abs_theta_b
+        bowl_angular = w2 * abs(theta_p)
+        # A frozen dataclass's __init__ sets each field through object.__setattr__ (about a
+        # third of the cost of a prediction); Prediction has no __post_init__, so filling the
+        # instance dict directly builds the same object.
+        prediction = _new_object(Prediction)
+        prediction.__dict__.update(
+            frequency_hz=f,
+            magnet_force_n=force,
+            natural_frequencies_hz=self.natural_frequencies_hz,
+            response=(zb, theta_b, zp, theta_p),
+            acceleration=(w2 * abs_zb, base_angular * base_radius, base_angular,
+                          w2 * abs(zp), bowl_angular * bowl_radius, bowl_angular),
+            floor_force=(k_vertical * abs_zb, k_tangential * abs_theta_b,
+                         k_torsional * abs_theta_b),
+        )
+        return prediction
+
+    def _build(self, f, force, coordinates) -> Prediction:
+        zb, theta_b, zp, theta_p = coordinates
+        base_radius, bowl_radius, k_vertical, k_tangential, k_torsional = self._geometry
+        w2 = (TWO_PI * f) ** 2
+        abs_zb, abs_theta_b = abs(zb), abs(theta_b)
+        base_angular, bowl_angular = w2 * abs_theta_b, w2 * abs(theta_p)
+        prediction = _new_object(Prediction)
+        prediction.__dict__.update(
+            frequency_hz=f, magnet_force_n=force,
+            natural_frequencies_hz=self.natural_frequencies_hz,
+            response=(zb, theta_b, zp, theta_p),
+            acceleration=(w2 * abs_zb, base_angular * base_radius, base_angular,
+                          w2 * abs(zp), bowl_angular * bowl_radius, bowl_angular),
+            floor_force=(k_vertical * abs_zb, k_tangential * abs_theta_b,
+                         k_torsional * abs_theta_b))
+        return prediction
+
+
+def blocked_response(f: np.ndarray, force: float, modal_gain, omega_n, damping,
+                     geometry: OutputGeometry, outputs=None) -> np.ndarray:
+    """The response of checked frequencies (Hz), block by block: shape (4, N), complex.
+
+    Per block of :data:`SWEEP_BLOCK` points, ``1 / D_j = (Re D_j - i Im D_j) / |D_j|^2`` in
+    float64, written as the interleaved complex array ``inverse``, whose float view
+    (n_modes, 2 n) times the real gain (4, n_modes) is the interleaved complex response. With
+    ``outputs`` (the acceleration and floor-force dicts of preallocated arrays, keyed as
+    :data:`~feeder_model.core.outputs.ACCELERATION_KEYS` and ``FLOOR_FORCE_KEYS``) the outputs
+    of :class:`~feeder_model.core.outputs.OutputGeometry` are filled too, in the same block,
+    from the same ``|q|``.
+    """
+    wn = np.asarray(omega_n, dtype=float)
+    modes = wn.shape[0]
+    wn2 = (wn * wn)[:, None]
+    minus_c = -(2.0 * np.asarray(damping, dtype=float) * wn)[:, None]
+    gain = np.ascontiguousarray(modal_gain, dtype=float)
+    n = f.shape[0]
+    block = min(n, SWEEP_BLOCK)
+    response = np.empty((gain.shape[0], n), dtype=complex)
+    response_flat = response.view(np.float64)  # (4, 2 n): re, im interleaved
+    omega, w2 = np.empty(block), np.empty(block)
+    re, im = np.empty((modes, block)), np.empty((modes, block))
+    scratch, scratch2 = np.empty((modes, block)), np.empty((modes, block))
+    inverse = np.empty((modes, block), dtype=complex)
+    amplitude = np.empty((gain.shape[0], block))
+    multiply = np.multiply
+    for start in range(0, n, block):
+        stop = min(start + block, n)
+        if stop - start < block:  # the last, shorter block
+            m = stop - start
+            omega, w2 = omega[:m], w2[:m]
+            re, im, scratch, scratch2 = re[:, :m], im[:, :m], scratch[:, :m], scratch2[:, :m]
+            inverse, amplitude = inverse[:, :m], amplitude[:, :m]
+        multiply(f[start:stop], TWO_PI, out=omega)
+        multiply(omega, omega, out=w2)
+        np.subtract(wn2, w2, out=re)            # Re D_j = omega_j^2 - omega^2
+        multiply(minus_c, omega, out=im)        # -Im D_j = -2 zeta_j omega_j omega
+        np.square(re, out=scratch)
+        np.add(scratch, np.square(im, out=scratch2), out=scratch)
+        np.reciprocal(scratch, out=scratch)     # 1 / |D_j|^2
+        multiply(re, scratch, out=inverse.real)
+        multiply(im, scratch, out=inverse.imag)
+        block_flat = response_flat[:, 2 * start:2 * stop]
+        np.matmul(gain, inverse.view(np.float64), out=block_flat)
+        multiply(block_flat, force, out=block_flat)
+        if outputs is not None:
+            np.abs(response[:, start:stop], out=amplitude)
+            _fill_outputs(outputs, geometry, amplitude, w2, start, stop)
+    return response
+
+
+def _fill_outputs(outputs, g: OutputGeometry, amplitude, w2, start, stop) -> None:
+    """:class:`OutputGeometry`'s accelerations and floor forces of one block, in place."""
+    acceleration, floor_force = outputs
+    base_vertical, base_tangential, base_angular, bowl_vertical, bowl_tangential, \
+        bowl_angular = (acceleration[key][start:stop] for key in ACCELERATION_KEYS)
+    force_vertical, force_tangential, torque = (floor_force[key][start:stop]
+                                                for key in FLOOR_FORCE_KEYS)
+    multiply = np.multiply
+    zb, theta_b, zp, theta_p = amplitude
+    multiply(zb, w2, out=base_vertical)
+    multiply(theta_b, w2, out=base_angular)
+    multiply(base_angular, g.base_sensor_radius, out=base_tangential)
+    multiply(zp, w2, out=bowl_vertical)
+    multiply(theta_p, w2, out=bowl_angular)
+    multiply(bowl_angular, g.bowl_sensor_radius, out=bowl_tangential)
+    multiply(zb, g.vertical_mount_stiffness, out=force_vertical)
+    multiply(theta_b, g.tangential_mount_stiffness, out=force_tangential)
+    multiply(theta_b, g.torsional_mount_stiffness, out=torque)

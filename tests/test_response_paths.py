@@ -1,0 +1,104 @@
+"""The modal response's paths (core/response.py, issue 26 item 3) against an independent direct
+solve and against each other, for the presets and for systems of any number of modes (the
+flexible bowl adds modes)."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import feeder_model
+from feeder_model.core.outputs import OutputGeometry
+from feeder_model.core.response import (SWEEP_BLOCK, TWO_PI, ScalarResponse, blocked_response,
+                                        modal_response)
+
+GEOMETRY = OutputGeometry(0.2, 0.3, 1e5, 2e4, 5e3)
+
+
+def random_system(modes, seed):
+    """A damped system of ``modes`` DOF with modal damping, its modal data and a direct
+    solver: (K - w^2 M + i w C) q = Q with C = M Psi diag(2 zeta w_n) Psi^T M (Psi
+    mass-normalised), the classical construction of a modally damped system."""
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(modes, modes))
+    mass = a @ a.T + modes * np.eye(modes)
+    b = rng.normal(size=(modes, modes))
+    stiffness = 1e4 * (b @ b.T + modes * np.eye(modes))
+    q = rng.normal(size=modes)
+    w2, psi = scipy.linalg.eigh(stiffness, mass)          # psi^T M psi = I
+    wn, zeta = np.sqrt(w2), rng.uniform(0.005, 0.05, modes)
+    damping = mass @ psi @ np.diag(2.0 * zeta * wn) @ psi.T @ mass
+    # four observed coordinates, as the feeder's (zb, theta_b, zp, theta_p): rows of psi
+    rows = np.resize(np.arange(modes), 4)
+    gain = psi[rows] * (psi.T @ q)
+
+    def direct(omega, force):
+        out = np.empty((4, omega.size), dtype=complex)
+        for k, w in enumerate(omega):
+            x = np.linalg.solve(stiffness - w * w * mass + 1j * w * damping, force * q)
+            out[:, k] = x[rows]
+        return out
+
+    return gain, wn, zeta, direct
+
+
+@pytest.mark.parametrize("modes", [1, 2, 3, 5, 12])
+def test_every_path_is_the_direct_solve_for_any_number_of_modes(modes):
+    """Catches a path that assumes three modes (a hard-coded (3, n) buffer, an unrolled sum
+    applied to five modes), a wrong sign of the damping term, or the force applied twice: the
+    reference, the scalar path and the blocked path against (K - w^2 M + i w C)^-1 Q."""
+    gain, wn, zeta, direct = random_system(modes, seed=modes)
+    f = np.concatenate([wn / TWO_PI * s for s in (0.3, 0.999, 1.0, 1.02, 2.5)])
+    expected = direct(TWO_PI * f, 3.5)
+    reference = modal_response(gain, wn, zeta, TWO_PI * f, 3.5)
+    np.testing.assert_allclose(reference, expected, rtol=1e-9, atol=1e-12 * abs(expected).max())
+    scalar = ScalarResponse(gain, wn, zeta, GEOMETRY, ())
+    by_point = np.array([scalar.prediction(float(x), 3.5).response for x in f]).T
+    np.testing.assert_allclose(by_point, reference, rtol=1e-12, atol=1e-15 * abs(expected).max())
+    blocked = blocked_response(f, 3.5, gain, wn, zeta, GEOMETRY)
+    np.testing.assert_allclose(blocked, reference, rtol=1e-12, atol=1e-15 * abs(expected).max())
+
+
+def test_the_three_mode_unrolling_is_the_general_loop_bit_for_bit(bfv):
+    """Catches an index mix-up in the unrolled sums (g01 for g10, i1 for i2): the same sums in
+    the same order must give the very same floats as the loop over any number of modes."""
+    scalar = bfv._scalar
+    assert scalar.prediction == scalar._three_modes
+    for f in (0.5, 8.05, 14.14, 49.0, 52.03, 400.0):
+        unrolled = scalar._three_modes(f, 92.0)
+        general = scalar._any_modes(f, 92.0)
+        assert unrolled.response == general.response
+        assert unrolled.acceleration == general.acceleration
+        assert unrolled.floor_force == general.floor_force
+
+
+def test_the_blocked_sweep_across_a_block_boundary_is_the_reference(bfv):
+    """Catches the last, shorter block's views (a stale tail or a shifted start) and the
+    outputs filled from the wrong block: SWEEP_BLOCK + 3 points against the reference."""
+    f = np.linspace(1.0, 120.0, SWEEP_BLOCK + 3)
+    basis = bfv.basis
+    reference = modal_response(basis.modal_gain, basis.omega_n, basis.damping, TWO_PI * f, 92.0)
+    sweep = bfv.sweep(f, 92.0)
+    np.testing.assert_allclose(sweep.response, reference, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(sweep.acceleration["bowl_vertical"],
+                               (TWO_PI * f) ** 2 * abs(reference[2]), rtol=1e-12)
+    np.testing.assert_allclose(sweep.floor_force["vertical"],
+                               bfv.geometry.vertical_mount_stiffness * abs(reference[0]),
+                               rtol=1e-12)
+
+
+def test_predict_is_the_sweep_at_each_point(bft):
+    """Catches the facade's two paths drifting apart (the one-drive path and the sweep give
+    the same numbers to rounding)."""
+    f = np.array([10.0, 49.3, 51.1, 99.0])
+    sweep = bft.sweep(f, 50.0)
+    for k, x in enumerate(f):
+        p = bft.predict(float(x), 50.0)
+        np.testing.assert_allclose(p.response, sweep.response[:, k], rtol=1e-13)
+        assert p.accelerations["bowl_vertical"] == pytest.approx(
+            sweep.acceleration["bowl_vertical"][k], rel=1e-13)
+
+
+def test_the_model_modes_come_from_the_modal_basis():
+    """Catches the scalar path built from other modal data than the model's basis."""
+    model = feeder_model.load("bfv")
+    assert model._scalar.natural_frequencies_hz == model.natural_frequencies
