@@ -46,9 +46,10 @@ def modal_response(modal_gain, omega_n, damping, omega, force):
 
     Parameters
     ----------
-    modal_gain : array_like, shape (n_coordinates, n_modes)
-        Response per newton and per unit ``1/D_j`` (m/N rad^2/s^2, ...).
-    omega_n, damping : array_like, shape (n_modes,)
+    modal_gain : array_like, shape (c, m)
+        Response of the ``c`` coordinates per newton and per unit ``1/D_j`` of the ``m``
+        modes (m/N rad^2/s^2, ...).
+    omega_n, damping : array_like, shape (m,)
         Undamped natural angular frequencies (rad/s) and modal damping ratios.
     omega : array_like
         Drive angular frequencies (rad/s), any shape.
@@ -57,7 +58,7 @@ def modal_response(modal_gain, omega_n, damping, omega, force):
 
     Returns
     -------
-    ndarray, complex, shape ``(n_coordinates,) + omega.shape``
+    ndarray, complex, shape ``(c,) + omega.shape``
     """
     omega = np.asarray(omega, dtype=float)
     wn = np.asarray(omega_n, dtype=float)
@@ -71,8 +72,9 @@ class ScalarResponse:
 
     Parameters
     ----------
-    modal_gain : ndarray, shape (4, n_modes)
-    omega_n, damping : ndarray, shape (n_modes,)
+    modal_gain : ndarray, shape (4, m)
+        Per mode (``m`` modes), as :func:`modal_response`'s.
+    omega_n, damping : ndarray, shape (m,)
     geometry : OutputGeometry
     natural_frequencies_hz : tuple of float
         Carried into each :class:`~feeder_model.core.outputs.Prediction`.
