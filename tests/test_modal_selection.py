@@ -149,3 +149,72 @@ def test_a_model_mode_outside_the_band_is_not_reported_missing():
                                        [8.0, 14.0, 52.0])
     assert [(n, c.frequency_hz) for n, c in selected] == [(3, 52.2)]
     assert missing == ()
+
+
+def test_lscf_fits_receptances_each_channel_scaled_to_one_in_the_band():
+    """Catches one scale over all channels (a large channel outweighs the others: mode 1's
+    damping 10-17 % low) and the accelerance fitted instead of -H / omega^2, by hand: two
+    channels 1000x apart, each scaled to its largest receptance inside the band."""
+    from feeder_model.measurement.modal import lscf_weighting
+    f = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    accelerance = np.array([[5.0, 1.0, 2.0, 9.0, 1.0], [5e3, 1e3, 2e3, 9e3, 1e3]], dtype=complex)
+    weighted = lscf_weighting(f, accelerance, (1.0, 3.0))
+    omega2 = (2 * math.pi * f[1:]) ** 2
+    receptance = -accelerance[0, 1:] / omega2          # -H / omega^2; 0 at 0 Hz
+    largest = np.max(np.abs(receptance[:3]))          # the band 1-3 Hz: lines 1, 2, 3
+    np.testing.assert_allclose(weighted[0, 1:], receptance / largest, rtol=1e-12)
+    np.testing.assert_allclose(weighted[1], weighted[0], rtol=1e-12)   # scaled alike
+    assert weighted[0, 0] == 0.0
+
+
+def test_a_band_outside_the_lines_names_the_last_line():
+    """Catches the message quoting another line than the record's last (the user reads the
+    record's span from it) and a message naming --band the user never gave."""
+    from feeder_model.measurement.errors import MeasurementError
+    from feeder_model.measurement.modal import _check_band
+    lines = np.arange(0.0, 100.5, 0.5)                  # 0-100 Hz, 0.5 Hz apart
+    with pytest.raises(MeasurementError) as given:
+        _check_band(lines, (50.0, 150.0), "rec.csv", True)
+    assert str(given.value) == ("--band=50,150: must lie within the measured lines 0-100 Hz "
+                                "and span at least 10 of them (0.5 Hz apart)")
+    with pytest.raises(MeasurementError) as default:
+        _check_band(lines, (50.0, 150.0), "rec.csv", False)
+    assert str(default.value).startswith("rec.csv: record too short: its lines are 0.5 Hz ")
+
+
+def single_mode_accelerance(f_hz, fn_hz=20.0, zeta=0.02):
+    """An independent one-DOF accelerance -w^2 / (wn^2 - w^2 + 2 i zeta wn w) per unit modal
+    mass: the closed form the identification must give back."""
+    w, wn = 2 * math.pi * f_hz, 2 * math.pi * fn_hz
+    return -w ** 2 / (wn ** 2 - w ** 2 + 2j * zeta * wn * w)
+
+
+def test_a_single_mode_comes_back_with_its_fit_inside_the_band():
+    """Catches the fitted synthesis returned over every line instead of the analysis band's
+    (the figure would draw the fit where nothing was fitted), and a resolved mode given a
+    reason other than the empty one (the CLI prints the reason of an unresolved mode):
+    20 Hz, 2 % damping, closed form, back within 1e-6 and the fit on the 5-50 Hz lines only."""
+    from feeder_model.measurement.modal import identify_modes
+    f = np.arange(0.0, 100.0001, 0.125)
+    h = single_mode_accelerance(f)
+    fit = identify_modes(f, {"bowl_vertical": h, "base_vertical": 0.5 * h}, {}, (5.0, 50.0),
+                         source="syn.csv")
+    (mode,) = fit.modes
+    assert mode.natural_frequency_hz == pytest.approx(20.0, rel=1e-6)
+    assert mode.damping_ratio == pytest.approx(0.02, rel=1e-5)
+    assert mode.resolved and mode.reason == ""
+    lines = fit.fitted_frequency_hz            # the fitted lines: 5 Hz up to the band's top
+    assert lines.ndim == 1 and lines[0] == 5.0 and 49.875 <= lines[-1] <= 50.0
+    np.testing.assert_allclose(np.diff(lines), 0.125)
+    assert fit.fitted["bowl_vertical"].shape == lines.shape
+
+
+def test_a_record_too_short_for_the_default_band_names_the_record():
+    """Catches identify_modes passing its arguments to the band check out of place (the
+    record's name lost, the --band message given for a band the user never chose)."""
+    from feeder_model.measurement.errors import MeasurementError
+    from feeder_model.measurement.modal import identify_modes
+    f = np.arange(0.0, 5.0, 0.125)
+    with pytest.raises(MeasurementError, match=r"^syn\.csv: record too short"):
+        identify_modes(f, {"bowl_vertical": single_mode_accelerance(f)}, {}, (0.5, 1.0),
+                       source="syn.csv", band_given=False)
