@@ -17,6 +17,7 @@ import pytest
 from ros_support import RosHarness, ScriptProcess, next_domain_id  # noqa: I100 (skips without rclpy)
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from geometry_msgs.msg import AccelStamped  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Header  # noqa: E402
@@ -27,6 +28,28 @@ NS = "/line1/feeder_a"
 RATE = 500.0
 QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE,
                  history=HistoryPolicy.KEEP_LAST)
+
+
+def record_accelerometer(node):
+    """Subscribe ``node`` to the accelerometer node's own diagnostics (level, message,
+    key/values) and to its bowl measurement (stamp s, vertical m/s^2); the two lists fill as
+    the harness spins."""
+    diagnostics, measured = [], []
+
+    def on_diag(msg):
+        for status in msg.status:
+            if status.name.endswith(": accelerometer"):
+                level = status.level
+                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
+                diagnostics.append((level, status.message,
+                                    {kv.key: kv.value for kv in status.values}))
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
+    node.create_subscription(AccelStamped, f"{NS}/measurement/bowl_acceleration",
+                             lambda m: measured.append((m.header.stamp.sec
+                                                        + 1e-9 * m.header.stamp.nanosec,
+                                                        m.accel.linear.z)), QOS)
+    return diagnostics, measured
 
 
 class Stream:
@@ -85,17 +108,8 @@ def test_stale_warning_and_counts_over_dds():
     domain = next_domain_id()
     harness = RosHarness(domain_id=domain)
     node = harness.client("stream_source")
-    diagnostics = []
 
-    def on_diag(msg):
-        for status in msg.status:
-            if status.name.endswith(": accelerometer"):
-                level = status.level
-                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
-                diagnostics.append((level, status.message,
-                                    {kv.key: kv.value for kv in status.values}))
-
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
+    diagnostics, _ = record_accelerometer(node)
     accel = ScriptProcess(domain, "feeder_accelerometer_node",
                           ["--ros-args", "-r", f"__ns:={NS}", "-p", f"nominal_rate:={RATE}",
                            "-p", "stale_after_s:=0.1"], merge_stderr=True)
@@ -161,26 +175,12 @@ def test_bad_samples_stamps_and_commands_are_named_and_the_stream_goes_on():
     again once the events are 5 s old. Before: the NaN made the outputs NaN at OK, the stamp
     1000 s ahead stopped every later output ("stale: no sample"), the negative one left
     dropped at 3.29e12, the bad commands were dropped without a diagnostic."""
-    from geometry_msgs.msg import AccelStamped
     from std_msgs.msg import Float64
     domain = next_domain_id()
     harness = RosHarness(domain_id=domain)
     node = harness.client("bad_stream_source")
-    diagnostics, outputs = [], []
 
-    def on_diag(msg):
-        for status in msg.status:
-            if status.name.endswith(": accelerometer"):
-                level = status.level
-                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
-                diagnostics.append((level, status.message,
-                                    {kv.key: kv.value for kv in status.values}))
-
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
-    node.create_subscription(AccelStamped, f"{NS}/measurement/bowl_acceleration",
-                             lambda m: outputs.append((m.header.stamp.sec
-                                                       + 1e-9 * m.header.stamp.nanosec,
-                                                       m.accel.linear.z)), QOS)
+    diagnostics, outputs = record_accelerometer(node)
     frequency = node.create_publisher(Float64, f"{NS}/drive/frequency", QOS)
     accel = ScriptProcess(domain, "feeder_accelerometer_node",
                           ["--ros-args", "-r", f"__ns:={NS}", "-p", f"nominal_rate:={RATE}",
@@ -283,25 +283,11 @@ def test_a_time_base_that_jumps_back_is_re_synced_over_dds():
     re-sync, publishes the tone again (within 0.1 %) stamped on the new time base, and is OK
     again. Before: stale for the whole phase (every sample older than the newest's window,
     the next output instant 100 s ahead)."""
-    from geometry_msgs.msg import AccelStamped
     domain = next_domain_id()
     harness = RosHarness(domain_id=domain)
     node = harness.client("restarting_stream_source")
-    diagnostics, outputs = [], []
 
-    def on_diag(msg):
-        for status in msg.status:
-            if status.name.endswith(": accelerometer"):
-                level = status.level
-                level = int.from_bytes(level, "little") if isinstance(level, bytes) else level
-                diagnostics.append((level, status.message,
-                                    {kv.key: kv.value for kv in status.values}))
-
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, QOS)
-    node.create_subscription(AccelStamped, f"{NS}/measurement/bowl_acceleration",
-                             lambda m: outputs.append((m.header.stamp.sec
-                                                       + 1e-9 * m.header.stamp.nanosec,
-                                                       m.accel.linear.z)), QOS)
+    diagnostics, outputs = record_accelerometer(node)
     accel = ScriptProcess(domain, "feeder_accelerometer_node",
                           ["--ros-args", "-r", f"__ns:={NS}", "-p", f"nominal_rate:={RATE}",
                            "-p", "stale_after_s:=0.1", "-p", "use_sim_time:=true"],
