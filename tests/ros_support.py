@@ -69,15 +69,44 @@ _block = None
 _holders = []
 
 
+def _domains_of_live_processes() -> set:
+    """The ROS domain IDs in the environment of every other live process of this user: the
+    nodes a test started (and their children: a line's feeders, a demo's node) carry
+    ROS_DOMAIN_ID from the test, and live on when a test or its fixture did not reap them, or
+    while they are still shutting down; bookkeeping of what the tests started misses those."""
+    held = set()
+    me = os.getpid()
+    for entry in os.scandir("/proc"):
+        if not entry.name.isdigit() or int(entry.name) == me:
+            continue
+        try:
+            with open(f"/proc/{entry.name}/environ", "rb") as handle:
+                environ = handle.read()
+        except OSError:  # gone meanwhile, or not ours
+            continue
+        for item in environ.split(b"\0"):
+            if item.startswith(b"ROS_DOMAIN_ID="):
+                value = item[len(b"ROS_DOMAIN_ID="):]
+                if value.isdigit():
+                    held.add(int(value))
+                break
+    return held
+
+
 def _busy_domains() -> set:
-    return {holder.domain_id for holder in _holders if holder.holds_domain()}
+    busy = {holder.domain_id for holder in _holders if holder.holds_domain()}
+    if os.path.isdir("/proc"):
+        busy |= _domains_of_live_processes()
+    return busy
 
 
 def next_domain_id() -> int:
     """A ROS domain ID for one test: the next of this process's block (see above) that nothing
-    of this process still holds. A domain still held would put the earlier test's nodes on
-    the new test's graph, under the same names (a node answering the new test's commands with
-    its own parameters); if every ID of the block is held, the next one regardless."""
+    still holds: no open context of this process, no live process with it in its environment
+    (a node an earlier test started, or its children). A domain still held would put the
+    earlier test's nodes on the new test's graph, under the same names (a node answering the
+    new test's commands with its own parameters: the flood test saw answers that were not its
+    node's); if every ID of the block is held, the next one regardless."""
     global _block
     if _block is None:
         ids, handle = _claim_block()

@@ -173,6 +173,11 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
     newest = model.predict(47.25)
     try:
         base = attacker.handshake(46.0)  # (not 47.25: the newest must be distinct)
+        # one node answers on this domain: a second one (an earlier test's, not reaped) would
+        # answer the newest with its own model and the wait below would time out unexplained
+        publishers = attacker.node.get_publishers_info_by_topic(
+            f"{NS}/prediction/bowl_acceleration")
+        assert len(publishers) == 1, [(p.node_namespace, p.node_name) for p in publishers]
         values = flood_values(20000) + [47.25]  # the newest command is valid and distinct
         start = time.monotonic()
         msg = Float64()
@@ -184,7 +189,9 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
         assert attacker.ros.spin_until(
             lambda: attacker.bowl.messages
             and attacker.bowl.last.accel.linear.z == newest.accelerations["bowl_vertical"],
-            120.0), len(attacker.bowl)
+            120.0), (len(attacker.bowl), newest.accelerations["bowl_vertical"],
+                     [m.accel.linear.z for m in attacker.bowl.messages[-3:]],
+                     attacker.counters(), node.proc.poll())
         handled_s = time.monotonic() - start
         assert attacker.wait_predictions(len(attacker.bowl))
         attacker.ros.spin_for(0.3)
