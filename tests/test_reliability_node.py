@@ -23,6 +23,9 @@ pytestmark = pytest.mark.ros
 NS = "/attack/feeder"
 DEEP = QoSProfile(depth=200000, history=HistoryPolicy.KEEP_LAST,
                   reliability=ReliabilityPolicy.RELIABLE)
+#: A commander's writer as docs/reliability.md asks for one: reliable, the newest 100.
+SETPOINTS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                       reliability=ReliabilityPolicy.RELIABLE)
 ERROR = DiagnosticStatus.ERROR[0] if isinstance(DiagnosticStatus.ERROR, bytes) else DiagnosticStatus.ERROR
 INVALID = [math.nan, math.inf, -math.inf, 0.0, -0.0, -49.0, -1e308, 1e308, 5e-324, 2.2e-308,
            1e5]
@@ -57,13 +60,13 @@ class Attacker:
                                    and self.amplitude.get_subscription_count() >= 1
                                    and len(self.diagnostics) >= 1, 30.0)
 
-    def handshake(self, frequency_hz):
+    def handshake(self, frequency_hz, publisher=None):
         """Send one valid command and wait for its four predictions and a diagnostic counting
         it, then forget them: the graph shows this writer matched once this side discovered
         the node's reader, not once the node's reader matched this writer (a flood sent before
         that is never heard: 0 predictions in 120 s under load). Returns the (accepted,
         rejected) counters then, the baseline of what follows."""
-        self.frequency.publish(Float64(data=frequency_hz))
+        (publisher or self.frequency).publish(Float64(data=frequency_hz))
         assert self.wait_predictions(1, 60.0), "the node never answered the handshake"
         assert self.ros.spin_until(lambda: self.counters()[0] >= 1, 30.0)
         for recorder in (self.bowl, self.base, self.force, self.response):
@@ -157,9 +160,18 @@ def stamp_ns(msg):
 
 
 def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
-    """A burst from a reliable deep writer: the node survives, every output is finite, the
+    """A burst from a reliable set-point writer (KEEP_LAST with the commands' own depth, as
+    docs/reliability.md asks of a commander): the node survives, every output is finite, the
     newest command is answered after at most a queue depth of stale ones (set-point
     semantics), the ERROR reports are rate-limited and the counters exact.
+
+    The writer's depth is the commands' depth, not a deep one: a reliable writer delivers in
+    order, so once the transport loses part of a burst (a busy machine: the reader's receive
+    thread descheduled) the newest waits until every lost sample the writer still keeps is
+    repaired, a few hundred per heartbeat. A writer keeping all 20001 then takes minutes
+    (seen: 81 of them delivered in 120 s, the newest never, under load; 1 s idle), one that
+    keeps the newest 100 skips the rest with a GAP. No reader QoS on the node's side changes
+    that; the writer's does.
 
     Bugs caught: KEEP_ALL commands (the newest answered seconds late, after thousands of stale
     ones), one ERROR diagnostic per garbage command on the shared /diagnostics, counters that
@@ -172,7 +184,8 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
     model = feeder_model.load("bfv")
     newest = model.predict(47.25)
     try:
-        base = attacker.handshake(46.0)  # (not 47.25: the newest must be distinct)
+        setpoints = attacker.node.create_publisher(Float64, f"{NS}/drive/frequency", SETPOINTS)
+        base = attacker.handshake(46.0, setpoints)  # (not 47.25: the newest must be distinct)
         # one node answers on this domain: a second one (an earlier test's, not reaped) would
         # answer the newest with its own model and the wait below would time out unexplained
         publishers = attacker.node.get_publishers_info_by_topic(
@@ -183,7 +196,7 @@ def test_flood_of_20000_mixed_commands_answers_the_newest_at_once(capsys):
         msg = Float64()
         for value in values:  # full speed: no pause between commands
             msg.data = value
-            attacker.frequency.publish(msg)
+            setpoints.publish(msg)
         sent_ns = time.time_ns()  # after the newest was sent: a late reading only spares stamps
         sent_s = time.monotonic() - start
         assert attacker.ros.spin_until(
