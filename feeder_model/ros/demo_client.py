@@ -28,7 +28,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from std_msgs.msg import Float64, Float64MultiArray
 
 from feeder_model.core.constants import STANDARD_GRAVITY
-from feeder_model.ros.interface import LATCHED_QOS
+from feeder_model.ros.interface import LATCHED_QOS, shutdown
 
 LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 NODE_NAME = "feeder_model_node"
@@ -272,7 +272,7 @@ def main(argv=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
-        rclpy.try_shutdown()
+        shutdown()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -32,6 +32,7 @@ import functools
 import time
 from typing import Callable, Optional
 
+import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
@@ -434,3 +435,14 @@ class FeederInterface:
         now = self._now()
         self._publish_status(self.service.status(now.nanoseconds * 1e-9,
                                                  inactive=not self.active), now)
+
+
+def shutdown() -> None:
+    """``rclpy.try_shutdown()``, where a signal that shuts the context down between its check
+    and its call (rcl: "rcl_shutdown already called on the given context", seen once in a
+    node stopped by SIGINT) is the clean end it is, not an exit status 1 with a traceback."""
+    try:
+        rclpy.try_shutdown()
+    except Exception:  # noqa: BLE001 - rclpy's RCLError
+        if rclpy.ok():
+            raise

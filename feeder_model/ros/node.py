@@ -34,7 +34,7 @@ from feeder_model.core.parameters import parameters_from_mapping
 from feeder_model.files.config_files import DEFAULT_NODE_NAME
 from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
-from feeder_model.ros.interface import FeederInterface
+from feeder_model.ros.interface import FeederInterface, shutdown
 from feeder_model.service import FeederService
 
 #: main() wakes at least this often to check for shutdown (s): SIGTERM is served within it.
@@ -245,8 +245,9 @@ def run_node(factory, name: str, args=None) -> int:
     finally:
         for node in nodes:
             node.destroy_node()
-        rclpy.try_shutdown()
+        shutdown()
     return status
+
 
 
 def main(args=None) -> int:
