@@ -13,8 +13,7 @@ import argparse
 import sys
 import textwrap
 
-from feeder_model.analysis.errors import AnalysisError
-from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_config_file_arguments,
+from feeder_model.cli.common import (analysis_error, PROG, Command, add_config_arguments, add_config_file_arguments,
                                      add_json_argument, check_output_path,
                                      format_table, model_from_args, print_json)
 from feeder_model.core.errors import FeederConfigError
@@ -131,7 +130,7 @@ def run_validate(args) -> int:
     report = validate()
     files = {}
     if args.figures and not args.out:
-        raise AnalysisError("validate: --figures needs --out DIR for the Markdown")
+        raise analysis_error("validate: --figures needs --out DIR for the Markdown")
     if args.out:
         files = {k: str(v) for k, v in report.write(args.out, args.figures).items()}
     if args.json:
@@ -196,11 +195,11 @@ def run_compare(args) -> int:
     model = model_from_args(args, {})
     if args.paper_study:
         if args.overrides or args.scales or args.frequency is not None or args.amplitude:
-            raise AnalysisError("--paper-study: the study defines the changes and the drive "
+            raise analysis_error("--paper-study: the study defines the changes and the drive "
                                 "(49 Hz); do not combine it with --set, --scale, --frequency "
                                 "or --amplitude")
         if model.params != load("bfv").params:
-            raise AnalysisError(f"--paper-study {args.paper_study}: the paper's design studies "
+            raise analysis_error(f"--paper-study {args.paper_study}: the paper's design studies "
                                 f"are on its BFV; CONFIG must be the bfv preset (got "
                                 f"{args.config!r}, which differs); use --set/--scale for "
                                 "what-ifs on other feeders")
@@ -220,7 +219,7 @@ def run_compare(args) -> int:
             print(textwrap.fill(note, 100, initial_indent="- ", subsequent_indent="  "))
         return 0
     if args.frequency is None:
-        raise AnalysisError("compare: --frequency HZ is required (or use --paper-study)")
+        raise analysis_error("compare: --frequency HZ is required (or use --paper-study)")
     comparison = compare_changes(model, args.frequency, parse_overrides(args.overrides),
                                  parse_scales(args.scales), args.amplitude)
     if args.json:
@@ -263,11 +262,11 @@ def run_sensitivity(args) -> int:
     for option, value in (("--spec", args.spec), ("--workers", args.workers),
                           ("--scheduler", args.scheduler), ("--seed", args.seed)):
         if value is not None:
-            raise AnalysisError(f"{option}: only with --global")
+            raise analysis_error(f"{option}: only with --global")
     if args.feed_rate is not None:
-        raise AnalysisError(f"--{'' if args.feed_rate else 'no-'}feed-rate: only with --global")
+        raise analysis_error(f"--{'' if args.feed_rate else 'no-'}feed-rate: only with --global")
     if args.frequency is None:
-        raise AnalysisError("--frequency: required (the drive frequency, Hz) unless --global")
+        raise analysis_error("--frequency: required (the drive frequency, Hz) unless --global")
     from feeder_model.analysis.local_sensitivity import OUTPUTS, SHORT_LABELS, sensitivity
     model = model_from_args(args)
     result = sensitivity(model, args.frequency, args.amplitude, step=args.step)
@@ -290,7 +289,7 @@ def run_tune_by_voltage(args) -> int:
     """``feeder-model tune --by-voltage``: the supply voltage and frequency for the target."""
     from feeder_model.analysis.voltage_tuning import DEFAULT_HAMMERING_MARGIN, tune_voltage
     if args.target_feed_rate is not None:
-        raise AnalysisError("--by-voltage: tunes an acceleration target "
+        raise analysis_error("--by-voltage: tunes an acceleration target "
                             "(--target-bowl-accel), not --target-feed-rate")
     model = model_from_args(args)
     result = tune_voltage(model, args.band, target=args.target_bowl_accel,
@@ -420,13 +419,13 @@ def check_tune_options(args) -> None:
     if not args.by_voltage:
         given = [flag for dest, flag in VOLTAGE_ONLY_OPTIONS if getattr(args, dest) is not None]
         if given:
-            raise AnalysisError(f"{', '.join(given)}: need{'s' if len(given) == 1 else ''} "
+            raise analysis_error(f"{', '.join(given)}: need{'s' if len(given) == 1 else ''} "
                                 "--by-voltage (the supply of the tuning by voltage)")
         return
     given = [flag for dest, flag, default in _force_only_options()
              if getattr(args, dest) != default]
     if given:
-        raise AnalysisError(f"--by-voltage: {', '.join(given)} appl"
+        raise analysis_error(f"--by-voltage: {', '.join(given)} appl"
                             f"{'ies' if len(given) == 1 else 'y'} to the force tuning only")
 
 
@@ -455,7 +454,7 @@ def run_tune(args) -> int:
         warn_band_validity(args, float(args.band[1]))
         return status
     if (args.max_throw, args.frequency_points, args.force_points) != (None, None, None):
-        raise AnalysisError("--max-throw, --frequency-points and --force-points need "
+        raise analysis_error("--max-throw, --frequency-points and --force-points need "
                             "--target-feed-rate")
     model = model_from_args(args)
     result = tune(model, args.band, target=args.target_bowl_accel, quantity=args.quantity,
@@ -554,7 +553,7 @@ def run_calibrate(args) -> int:
     if args.bowl_modes is not None:
         return _calibrate_bowl(args)
     if args.measured is None:
-        raise AnalysisError("--measured: required (a measured-data file), or --bowl-modes HZ ...")
+        raise analysis_error("--measured: required (a measured-data file), or --bowl-modes HZ ...")
     model = model_from_args(args)
     observations = read_measured(args.measured)
     fit = tuple(args.fit) if args.fit else DEFAULT_FIT

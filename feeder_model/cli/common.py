@@ -122,6 +122,22 @@ def model_from_args(args: argparse.Namespace,
     return FeederModel(parameters_from_file(read_config(args), overrides, "--set"))
 
 
+def analysis_error(message: str) -> FeederModelError:
+    """An :class:`~feeder_model.analysis.errors.AnalysisError` with ``message``, for a command's
+    own argument checks. Imported when raised: a command module that imported it at the top
+    would load the analysis toolkit (scipy.optimize, the face's every module) into every
+    ``feeder-model`` run, ``predict`` included (0.5-1 s of each start-up)."""
+    from feeder_model.analysis.errors import AnalysisError
+    return AnalysisError(message)
+
+
+def measurement_error(message: str) -> FeederModelError:
+    """A :class:`~feeder_model.measurement.errors.MeasurementError` with ``message``, imported
+    when raised (see :func:`analysis_error`: the measurement face loads scipy.signal)."""
+    from feeder_model.measurement.errors import MeasurementError
+    return MeasurementError(message)
+
+
 def check_output_path(option: str, path: Optional[str]) -> None:
     """Refuse an output path that cannot be written, before any computing (one line naming
     the option, the path and the reason). None: no output asked for.

@@ -14,8 +14,7 @@ import argparse
 import math
 import sys
 
-from feeder_model.cli.common import PROG, Command, add_json_argument, format_table, print_json
-from feeder_model.measurement.errors import MeasurementError
+from feeder_model.cli.common import measurement_error, PROG, Command, add_json_argument, format_table, print_json
 
 RESPONSE_HELP = ("QUANTITY=CHANNEL (repeatable): QUANTITY one of base_vertical, bowl_vertical, "
                  "base_tangential, bowl_tangential; CHANNEL a CSV column name, a UFF record's "
@@ -62,10 +61,10 @@ def parse_responses(texts) -> dict:
         quantity, sep, channel = text.partition("=")
         quantity, channel = quantity.strip(), channel.strip()
         if not sep or not quantity or not channel:
-            raise MeasurementError(f"--response {text!r}: expected QUANTITY=CHANNEL, e.g. "
+            raise measurement_error(f"--response {text!r}: expected QUANTITY=CHANNEL, e.g. "
                                    "bowl_vertical=bowl_acc")
         if quantity in responses:
-            raise MeasurementError(f"--response {quantity}: given twice")
+            raise measurement_error(f"--response {quantity}: given twice")
         responses[quantity] = channel
     return responses
 

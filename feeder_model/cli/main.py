@@ -87,8 +87,18 @@ def commands() -> tuple:
     return tuple(found.values())
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand of :func:`commands`."""
+def build_parser(only: Optional[str] = None) -> argparse.ArgumentParser:
+    """The argument parser with every subcommand of :func:`commands`.
+
+    Parameters
+    ----------
+    only : str, optional
+        A command's name: only that subcommand gets its arguments, the others their name and
+        help (what ``feeder-model --help`` lists). Some commands' arguments import their
+        toolkit for the defaults they show (``tune``: the analysis toolkit, scipy.optimize);
+        a run of one command need not pay for every other's (``main`` passes the command
+        it runs).
+    """
     parser = _Parser(prog=PROG, description="Elastodynamic model of vibratory bowl feeders "
                                             "(Mucchi, Di Gregorio, Dalpiaz 2013).")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -96,14 +106,17 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for command in commands():
         sub_parser = sub.add_parser(command.name, help=command.help, description=command.help)
-        command.add_arguments(sub_parser)
+        if only is None or command.name == only:
+            command.add_arguments(sub_parser)
         sub_parser.set_defaults(_run=command.run)
     return parser
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``feeder-model`` console script; returns the exit status."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    names = {command.name for command in commands()}
+    parser = build_parser(only=argv[0] if argv and argv[0] in names else None)
     args = parser.parse_args(argv)
     try:
         return args._run(args)

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import textwrap
 
-from feeder_model.analysis.errors import AnalysisError
-from feeder_model.cli.common import format_table, model_from_args, print_json
+from feeder_model.cli.common import analysis_error, format_table, model_from_args, print_json
 
 EPILOG = """
     With --target-feed-rate PARTS_PER_MIN (instead of --target-bowl-accel): the drive
@@ -55,7 +54,7 @@ def run_tune_feed_rate(args) -> int:
         ("--max-load-effect", args.max_load_effect is not None),
         ("--plot", args.plot is not None)) if used]
     if unused:
-        raise AnalysisError(f"--target-feed-rate: {', '.join(unused)} apply to the acceleration "
+        raise analysis_error(f"--target-feed-rate: {', '.join(unused)} apply to the acceleration "
                             "target only")
     model = model_from_args(args)
     r = tune_feed_rate(
