@@ -66,3 +66,39 @@ def test_python_dash_m_lists_every_subcommand():
     assert proc.returncode == 0, proc.stderr
     for name in EXPECTED_COMMANDS:
         assert f"    {name}" in proc.stdout, name
+
+
+HEAVY_TOOLKITS = ("feeder_model.analysis", "feeder_model.measurement", "feeder_model.studies",
+                  "scipy.optimize", "scipy.signal", "matplotlib")
+
+
+def test_a_predict_run_loads_no_other_commands_toolkit():
+    """``feeder-model predict`` in a fresh interpreter loads neither the analysis toolkit nor
+    lab identification, tolerance studies or matplotlib (each CLI run paid ~1 s of CPU for
+    them: a command module importing an error class from a package's face, ``tune``'s
+    arguments importing the tuner for their defaults). Bugs: a module-level import of
+    ``feeder_model.analysis.errors`` or ``feeder_model.measurement.errors`` in a command
+    module, every subcommand's arguments built for a run of one."""
+    code = ("import contextlib, importlib, io, sys\n"
+            "main = importlib.import_module('feeder_model.cli.main').main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    status = main(['predict', 'bfv', '--frequency', '50'])\n"
+            f"heavy = {HEAVY_TOOLKITS!r}\n"
+            "print(status, sorted(m for m in sys.modules if m.startswith(heavy)))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split(None, 1) == ["0", "[]\n"]
+
+
+def test_the_command_run_gets_its_own_arguments_and_help_lists_all(capsys):
+    """A run of ``tune`` still parses tune's own options with their documented defaults, and
+    ``--help`` still lists every command. Bugs: the selected command built without its
+    arguments, the others dropped from the list."""
+    parser = CLI_MAIN.build_parser(only="tune")
+    args = parser.parse_args(["tune", "bfv", "--band", "45", "55"])
+    assert args.band == [45.0, 55.0] and args.command == "tune"
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--help"])
+    listed = capsys.readouterr().out
+    assert all(f"    {name}" in listed for name in EXPECTED_COMMANDS)

@@ -13,8 +13,8 @@ import argparse
 import sys
 import textwrap
 
-from feeder_model.cli.common import (analysis_error, PROG, Command, add_config_arguments, add_config_file_arguments,
-                                     add_json_argument, check_output_path,
+from feeder_model.cli.common import (PROG, Command, add_config_arguments, add_config_file_arguments,
+                                     add_json_argument, analysis_error, check_output_path,
                                      format_table, model_from_args, print_json)
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.monitoring import validity_note

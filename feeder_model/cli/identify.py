@@ -14,7 +14,8 @@ import argparse
 import math
 import sys
 
-from feeder_model.cli.common import measurement_error, PROG, Command, add_json_argument, format_table, print_json
+from feeder_model.cli.common import (PROG, Command, add_json_argument, format_table,
+                                     measurement_error, print_json)
 
 RESPONSE_HELP = ("QUANTITY=CHANNEL (repeatable): QUANTITY one of base_vertical, bowl_vertical, "
                  "base_tangential, bowl_tangential; CHANNEL a CSV column name, a UFF record's "
