@@ -93,7 +93,8 @@ def test_no_radius_no_rotation_ratio(bfv):
     (dict(responses={}), r"^--response: give at least one QUANTITY=CHANNEL$"),
     (dict(responses={"bowl_radial": "pz"}),
      r"^--response bowl_radial=\.\.\.: unknown quantity 'bowl_radial' \(expected one of "
-     r"base_vertical, bowl_vertical, base_tangential, bowl_tangential\)$"),
+     r"base_vertical, bowl_vertical, base_tangential, bowl_tangential, rim_vertical, "
+     r"rim_tangential, rim_radial\)$"),
     (dict(base_sensor_radius=0.0), r"^--base-sensor-radius=0\.0: must be a positive radius "
                                    r"\(m\)$"),
     (dict(bowl_sensor_radius=-0.2), r"^--bowl-sensor-radius=-0\.2: must be a positive "

@@ -514,11 +514,12 @@ def _calibrate_arguments(parser):
     add_config_arguments(parser)
     parser.add_argument("--measured", metavar="FILE",
                         help="measured data (YAML, format below); required unless --bowl-modes")
-    parser.add_argument("--bowl-modes", type=float, nargs="+", metavar="HZ", default=None,
+    parser.add_argument("--bowl-modes", type=float, nargs="*", metavar="HZ", default=None,
                         help="measured modes of the flexible bowl (Hz, e.g. Table 1's modes "
-                             "4-6, or identify's above 100 Hz): fit the bowl's "
-                             "bowl_plate_thickness and bowl_wall_thickness (--fit: also "
-                             "bowl_youngs_modulus, bowl_wall_height, bowl_radius) to them")
+                             "4-6), or none with --measured: the file's bowl_modes_hz "
+                             "(identify --config of a flexible feeder writes them): fit the "
+                             "bowl's bowl_plate_thickness and bowl_wall_thickness (--fit: "
+                             "also bowl_youngs_modulus, bowl_wall_height, bowl_radius) to them")
     parser.add_argument("--fit", nargs="+", action="extend", metavar="KEY",
                         help=f"parameters to fit (default: {' '.join(DEFAULT_FIT)})")
     parser.add_argument("--prior-width", type=float, default=DEFAULT_PRIOR_WIDTH,
@@ -615,12 +616,13 @@ def _calibrate_bowl(args) -> int:
     from feeder_model.files.params_writer import node_settings, render_params_file, write_text
     if args.out:
         check_output_path("--out", args.out)
+    measured = _bowl_modes_of(args)
     model = model_from_args(args)
     keys = tuple(args.fit) if args.fit else DEFAULT_BOWL_FIT
-    fit = fit_bowl(model.params, args.bowl_modes, keys,
-                   max_evaluations=min(args.max_evaluations, 200))
+    fit = fit_bowl(model.params, measured, keys, max_evaluations=min(args.max_evaluations, 200))
+    source = f" ({args.measured})" if args.measured else ""
     header = [f"Calibrated by feeder-model calibrate: {args.config}'s bowl fitted to its modes "
-              f"{', '.join(f'{f:g}' for f in fit.measured_hz)} Hz",
+              f"{', '.join(f'{f:g}' for f in fit.measured_hz)} Hz{source}",
               f"Fitted: {', '.join(keys)}; residuals "
               f"{', '.join(f'{r:+.3g}' for r in fit.residuals_hz)} Hz"]
     text = render_params_file(fit.params, header, node_settings(args.config, args.node))
@@ -636,12 +638,29 @@ def _calibrate_bowl(args) -> int:
     print()
     print(format_table(["mode", "n", "measured [Hz]", "initial model", "fitted model",
                         "residual [Hz]"],
-                       [[j + 1, n, x, a, b, b - x] for j, (n, x, a, b) in enumerate(zip(
-                           fit.harmonics, fit.measured_hz, fit.model_start_hz,
-                           fit.model_fitted_hz))]))
+                       [[j, n, x, a, b, b - x] for j, n, x, a, b in zip(
+                           fit.mode_numbers, fit.harmonics, fit.measured_hz,
+                           fit.model_start_hz, fit.model_fitted_hz)]))
     print()
     print(f"wrote params file: {files['params']}" if files else text, end="\n" if files else "")
     return 0
+
+
+def _bowl_modes_of(args) -> list:
+    """The measured bowl modes: ``--bowl-modes HZ ...``, or the ``--measured`` file's
+    ``bowl_modes_hz`` for a bare ``--bowl-modes``."""
+    from feeder_model.files.measured_reader import read_bowl_modes
+    if args.bowl_modes and args.measured:
+        raise AnalysisError(f"--bowl-modes {' '.join(f'{f:g}' for f in args.bowl_modes)}: give "
+                            "the bowl modes either as numbers or from --measured FILE "
+                            "(its bowl_modes_hz), not both")
+    if args.bowl_modes:
+        return list(args.bowl_modes)
+    if not args.measured:
+        raise AnalysisError("--bowl-modes: give the measured bowl modes (Hz), or --measured "
+                            "FILE with bowl_modes_hz (feeder-model identify --config of a "
+                            "flexible feeder writes them)")
+    return list(read_bowl_modes(args.measured))
 
 
 def _unconverged(result) -> int:

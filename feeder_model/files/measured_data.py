@@ -16,7 +16,10 @@ import yaml
 from feeder_model.core.errors import FeederConfigError
 
 #: Top-level keys of a measured-data file.
-TOP_KEYS = ("natural_frequencies_hz", "frequency_sigma_hz", "mode_ratios", "accelerations")
+TOP_KEYS = ("natural_frequencies_hz", "frequency_sigma_hz", "mode_ratios", "accelerations",
+            "bowl_modes_hz")
+#: The key of the flexible bowl's modes (``calibrate --bowl-modes`` reads it).
+BOWL_MODES_KEY = "bowl_modes_hz"
 #: Keys of one ``mode_ratios`` entry.
 RATIO_ITEM_KEYS = ("mode", "ratio", "value", "sigma")
 #: Keys of one ``accelerations`` entry.
@@ -42,7 +45,8 @@ def _clean(value):
 
 def measured_document(natural_frequencies_hz: Sequence[Optional[float]],
                       frequency_sigma_hz: Optional[Sequence[Optional[float]]] = None,
-                      mode_ratios: Sequence[dict] = ()) -> dict:
+                      mode_ratios: Sequence[dict] = (),
+                      bowl_modes_hz: Sequence[Optional[float]] = ()) -> dict:
     """The mapping of a measured-data file.
 
     Parameters
@@ -53,6 +57,9 @@ def measured_document(natural_frequencies_hz: Sequence[Optional[float]],
         Standard uncertainty of each frequency (Hz); None entries take the reader's default.
     mode_ratios : sequence of dict
         Entries with the keys of :data:`RATIO_ITEM_KEYS` (``sigma`` optional).
+    bowl_modes_hz : sequence of float or None
+        The flexible bowl's modes (Hz), numbered as the model's bowl modes (None where one
+        was not found); written only when one is given.
 
     Returns
     -------
@@ -77,6 +84,9 @@ def measured_document(natural_frequencies_hz: Sequence[Optional[float]],
         ratios.append(entry)
     if ratios:
         document["mode_ratios"] = ratios
+    bowl = [_clean(f) for f in bowl_modes_hz]
+    if any(f is not None for f in bowl):
+        document[BOWL_MODES_KEY] = bowl
     return document
 
 

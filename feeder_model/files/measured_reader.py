@@ -24,6 +24,11 @@ accelerations zero-to-peak unless given as ``value_pp``::
         magnet_force: 325.0         # optional (N); default the parameter file's
         sigma: 2.0                  # optional, in the same unit; default 10 % of the value
 
+    # Optional modes of a flexible bowl (Hz), numbered as the model's bowl modes ascending
+    # (feeder-model bowl CONFIG lists them); null skips a mode. Written by identify --config
+    # of a flexible feeder; read only by calibrate --bowl-modes (the bowl's fit).
+    bowl_modes_hz: [120.6, 136.8, 179.3]
+
 Each observation enters the least squares as ``(model - measured) / sigma``; each is given
 once (two ``mode 3 zp/zb`` entries, or two accelerations of one quantity at one frequency and
 force, are refused). Any problem is a
@@ -41,8 +46,8 @@ from feeder_model.core.constants import STANDARD_GRAVITY
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.outputs import ACCELERATION_KEYS, ACCELERATION_UNITS
 from feeder_model.files.config_files import read_yaml
-from feeder_model.files.measured_data import (ACCELERATION_ITEM_KEYS, RATIO_ITEM_KEYS,
-                                              RATIO_UNITS, RATIOS, TOP_KEYS)
+from feeder_model.files.measured_data import (ACCELERATION_ITEM_KEYS, BOWL_MODES_KEY,
+                                              RATIO_ITEM_KEYS, RATIO_UNITS, RATIOS, TOP_KEYS)
 
 DEFAULT_FREQUENCY_SIGMA = 0.01
 DEFAULT_RATIO_SIGMA = 0.05
@@ -134,6 +139,7 @@ def parse_measured(document, source: str = "measured data") -> tuple:
         raise FeederConfigError(f"{source}: expected a mapping with natural_frequencies_hz, "
                                 f"mode_ratios and/or accelerations, got {type(document).__name__}")
     _unknown(source, "", document, TOP_KEYS)
+    bowl = _bowl_modes(source, document)
     observations = _frequencies(source, document)
     seen = {}   # one identity per observation, over the ratios and the accelerations
     for i, item in enumerate(document.get("mode_ratios") or []):
@@ -142,9 +148,53 @@ def parse_measured(document, source: str = "measured data") -> tuple:
     for i, item in enumerate(document.get("accelerations") or []):
         observations.append(_acceleration(source, f"accelerations[{i}]", item, seen, units))
     if not observations:
+        extra = (f" ({BOWL_MODES_KEY} is fitted by calibrate --bowl-modes, the bowl's fit)"
+                 if bowl else "")
         raise FeederConfigError(f"{source}: no observations: give natural_frequencies_hz, "
-                                "mode_ratios or accelerations")
+                                f"mode_ratios or accelerations{extra}")
     return tuple(observations)
+
+
+def _bowl_modes(source, document) -> tuple:
+    """The ``bowl_modes_hz`` entry: positive frequencies or null, the given ones ascending."""
+    if document.get(BOWL_MODES_KEY) is None:
+        return ()
+    modes = document[BOWL_MODES_KEY]
+    if not isinstance(modes, list) or not modes:
+        raise FeederConfigError(f"{source}: {BOWL_MODES_KEY}: must be a list of frequencies "
+                                "(Hz) of the bowl modes 1, 2, ... (null skips a mode)")
+    values = tuple(None if f is None else _number(source, f"{BOWL_MODES_KEY}[{j}]", f)
+                   for j, f in enumerate(modes))
+    given = [f for f in values if f is not None]
+    if given != sorted(given):
+        raise FeederConfigError(f"{source}: {BOWL_MODES_KEY}={modes!r}: must ascend in "
+                                "frequency (the model's bowl modes are numbered so)")
+    return values
+
+
+def read_bowl_modes(path) -> tuple:
+    """The bowl modes of a measured-data file (Hz, numbered; None skips one), for
+    ``calibrate --bowl-modes``.
+
+    Raises
+    ------
+    FeederConfigError
+        For a missing or malformed file, or one without bowl modes, naming the key.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FeederConfigError(f"{path}: no such measured-data file")
+    document = read_yaml(path, nulls=True)
+    if not isinstance(document, dict):
+        raise FeederConfigError(f"{path}: expected a mapping with {BOWL_MODES_KEY}")
+    _unknown(str(path), "", document, TOP_KEYS)
+    modes = _bowl_modes(str(path), document)
+    if not any(f is not None for f in modes):
+        raise FeederConfigError(
+            f"{path}: {BOWL_MODES_KEY}: not in the file, no bowl modes to fit (identify "
+            "writes them with --config of a flexible feeder, e.g. bfv_flexible, on a record "
+            "that reaches the bowl's band; or give them: --bowl-modes 110 125 163)")
+    return modes
 
 
 def _frequencies(source, document) -> list:

@@ -21,14 +21,17 @@ from typing import Mapping, Optional, Sequence
 import numpy as np
 
 from feeder_model.files.measured_data import RATIO_UNITS, measured_document
+from feeder_model.measurement.bowl_modes import BowlIdentification, identify_bowl
 from feeder_model.measurement.errors import MeasurementError
 from feeder_model.measurement.frf_estimation import estimate_h1
 from feeder_model.measurement.modal_fit import (MAX_MODES, StabilisationDiagram, identify_modes,
                                             mode_ratio)
 from feeder_model.measurement.records import FrfRecord, TimeRecord
 
-#: The response quantities identify accepts (acceleration keys of ``predict``).
-RESPONSE_QUANTITIES = ("base_vertical", "bowl_vertical", "base_tangential", "bowl_tangential")
+#: The response quantities identify accepts (acceleration keys of ``predict``; the rim's are
+#: a flexible bowl's, on the top of its wall: they see the bowl modes the support does not).
+RESPONSE_QUANTITIES = ("base_vertical", "bowl_vertical", "base_tangential", "bowl_tangential",
+                       "rim_vertical", "rim_tangential", "rim_radial")
 #: Widest default analysis band (Hz); see :func:`identify`.
 DEFAULT_BAND_HZ = (2.0, 100.0)
 
@@ -67,6 +70,9 @@ class Identification:
         One line per model mode looked for (``--config``) and not found.
     stabilisation : StabilisationDiagram
         The LSCF poles of every model order and their stability.
+    bowl : BowlIdentification or None
+        The flexible bowl's modes, when they were looked for (a model's bowl modes or a
+        bowl band given): :mod:`feeder_model.measurement.bowl_modes`.
     """
 
     source: str
@@ -87,6 +93,13 @@ class Identification:
     fitted: dict
     missing: tuple = ()
     stabilisation: Optional[StabilisationDiagram] = None
+    bowl: Optional[BowlIdentification] = None
+
+    @property
+    def bowl_modes_hz(self) -> list:
+        """The resolved bowl modes by the model's bowl-mode number (Hz, None where not found;
+        empty when none were found or looked for)."""
+        return [] if self.bowl is None else self.bowl.frequencies_hz
 
     def coherence_at_modes(self) -> list:
         """Per mode 1-3: ``{quantity: coherence}`` at its natural frequency, None if unresolved."""
@@ -98,7 +111,8 @@ class Identification:
 
     def measured_document(self) -> dict:
         """The measured-data mapping (``feeder-model calibrate``'s file)."""
-        return measured_document(self.natural_frequencies_hz, mode_ratios=self.mode_ratios)
+        return measured_document(self.natural_frequencies_hz, mode_ratios=self.mode_ratios,
+                                 bowl_modes_hz=self.bowl_modes_hz)
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI units)."""
@@ -121,6 +135,8 @@ class Identification:
             "segment_s": self.segment_s, "averages": self.averages,
             "modes": modes, "missing": list(self.missing),
             "model_orders": None if self.stabilisation is None else self.stabilisation.orders,
+            "bowl_modes_hz": self.bowl_modes_hz,
+            "bowl": None if self.bowl is None else self.bowl.to_dict(),
         }
 
 
@@ -157,7 +173,9 @@ def identify(record, excitation: str, responses: Mapping[str, str],
              band_hz: Optional[Sequence[float]] = None, segment_s: Optional[float] = None,
              nominal_frequencies_hz: Optional[Sequence[float]] = None,
              base_sensor_radius: Optional[float] = None,
-             bowl_sensor_radius: Optional[float] = None) -> Identification:
+             bowl_sensor_radius: Optional[float] = None,
+             bowl_frequencies_hz: Optional[Sequence[float]] = None,
+             bowl_band_hz: Optional[Sequence[float]] = None) -> Identification:
     """Identify the modes of a feeder from one excitation and its responses.
 
     Parameters
@@ -181,6 +199,14 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         from mode 1).
     base_sensor_radius, bowl_sensor_radius : float, optional
         Radii of the tangential sensors (m), for the ratios with rotations.
+    bowl_frequencies_hz : sequence of float, optional
+        A flexible bowl's modes (Hz, ascending: the model's ``bowl_modes``): the bowl's band
+        is searched too and the modes found are numbered by these
+        (:func:`~feeder_model.measurement.bowl_modes.identify_bowl`).
+    bowl_band_hz : (float, float), optional
+        The bowl's band (Hz); default
+        :func:`~feeder_model.measurement.bowl_modes.bowl_band`. Given without
+        ``bowl_frequencies_hz``, every stable mode in it is a bowl mode, numbered ascending.
 
     Raises
     ------
@@ -236,11 +262,15 @@ def identify(record, excitation: str, responses: Mapping[str, str],
             frequencies[number - 1] = mode.natural_frequency_hz
             damping[number - 1] = mode.damping_ratio
     ratios = _ratios(modes, numbers, set(responses), base_sensor_radius, bowl_sensor_radius)
+    bowl = None
+    if bowl_frequencies_hz is not None or bowl_band_hz is not None:
+        bowl = identify_bowl(frequency, frfs, coherence, excited, record.source,
+                             bowl_frequencies_hz, bowl_band_hz)
     return Identification(
         source=record.source, excitation=str(excitation), responses=dict(responses),
         band_hz=band, frequency_hz=frequency, frfs=frfs, coherence=coherence,
         segment_s=segment, averages=averages, modes=tuple(modes), mode_numbers=numbers,
         natural_frequencies_hz=tuple(frequencies), damping_ratios=tuple(damping),
         mode_ratios=ratios, fitted_frequency_hz=fit.fitted_frequency_hz, fitted=fit.fitted,
-        missing=fit.missing, stabilisation=fit.stabilisation)
+        missing=fit.missing, stabilisation=fit.stabilisation, bowl=bowl)
 

@@ -395,7 +395,7 @@ def _mode(column, number, constants, names, frequency_hz, frfs, coherence, df):
 def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: tuple,
                    source: str = "record",
                    nominal_frequencies_hz: Optional[Sequence[float]] = None,
-                   band_given: bool = True) -> ModalFit:
+                   band_given: bool = True, select=None) -> ModalFit:
     """Modes of FRFs of one excitation (see the module docstring), ascending in frequency.
 
     Parameters
@@ -415,6 +415,10 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
     band_given : bool
         Whether the user chose ``band`` (``--band``), for the message of a band the lines do
         not resolve.
+    select : callable, optional
+        ``select(columns, band, nominal) -> (selected, missing)`` in place of
+        :func:`select_columns` (the bowl modes' numbering,
+        :func:`feeder_model.measurement.bowl_modes.select_scaled`).
 
     Returns
     -------
@@ -429,7 +433,8 @@ def identify_modes(frequency_hz: np.ndarray, frfs: dict, coherence: dict, band: 
     names = list(frfs)
     model = _lscf(frequency_hz, frfs, names, band, source)
     diagram = stabilisation(model.all_poles, band)
-    selected, missing = select_columns(stable_columns(diagram), band, nominal_frequencies_hz)
+    selected, missing = (select or select_columns)(stable_columns(diagram), band,
+                                                   nominal_frequencies_hz)
     if not selected:
         detail = f" ({'; '.join(missing)})" if missing else ""
         raise MeasurementError(f"{source}: no stable pole between {band[0]:g} and "
