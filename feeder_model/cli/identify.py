@@ -3,8 +3,10 @@
 
 Reads an impact series or a drive sweep (CSV, UFF dataset 58, ROS 2 bag) or measured FRFs
 (UFF), estimates H1 FRFs with coherence, identifies the modes (sdypy-EMA's LSCF with a
-stabilisation check, then LSFD) and writes, on request, the measured-data file and a figure
-of the stabilisation diagram and the measured and fitted FRFs.
+stabilisation check, then LSFD), with ``--config`` of a flexible feeder its bowl modes too
+(100-500 Hz, numbered as the model's: ``bowl_modes_hz``, which ``calibrate --bowl-modes``
+fits), and writes, on request, the measured-data file and a figure of the stabilisation
+diagram and the measured and fitted FRFs.
 Parse, call, print: the work is in :mod:`feeder_model.measurement`.
 """
 

@@ -3,7 +3,8 @@ estimation with coherence, modal identification (sdypy-EMA's LSCF/LSFD) and the
 measured-data file of ``feeder-model calibrate``. No ROS here (the bags are read as files).
 
 The modules are :mod:`.frf_estimation` (H1), :mod:`.modal_fit` (LSCF/LSFD, the stabilisation
-diagram) and :mod:`.identification` (:func:`identify`); their old spellings
+diagram), :mod:`.bowl_modes` (a flexible bowl's modes above the feeder's band) and
+:mod:`.identification` (:func:`identify`); their old spellings
 ``feeder_model.measurement.frf``, ``.modal`` and ``.identify`` are the same modules under their
 old names (``.identify`` through ``sys.modules``: the face's ``identify`` is the function).
 """
