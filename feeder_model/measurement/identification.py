@@ -169,6 +169,47 @@ def _ratios(modes, numbers, available, base_radius, bowl_radius):
     return tuple(out)
 
 
+def _check_inputs(responses, base_sensor_radius, bowl_sensor_radius) -> None:
+    """One line for no response, an unknown quantity or a bad sensor radius."""
+    if not responses:
+        raise MeasurementError("--response: give at least one QUANTITY=CHANNEL")
+    for quantity in responses:
+        if quantity not in RESPONSE_QUANTITIES:
+            raise MeasurementError(f"--response {quantity}=...: unknown quantity {quantity!r} "
+                                   f"(expected one of {', '.join(RESPONSE_QUANTITIES)})")
+    for name, radius in (("--base-sensor-radius", base_sensor_radius),
+                         ("--bowl-sensor-radius", bowl_sensor_radius)):
+        if radius is not None and not (np.isfinite(radius) and radius > 0):
+            raise MeasurementError(f"{name}={radius!r}: must be a positive radius (m)")
+
+
+def _frfs(record, excitation, responses, segment_s) -> tuple:
+    """``(lines, frfs, coherence, segment, averages, excited band)`` of a record: the file's
+    FRFs, or H1 estimates of a time record (excited band at most 0.4 x its sample rate)."""
+    if isinstance(record, FrfRecord):
+        if str(excitation) != record.reference:
+            raise MeasurementError(f"{record.source}: --excitation {excitation!r}: the FRFs "
+                                   f"are referred to node {record.reference!r}")
+        frequency = np.asarray(record.frequency_hz, dtype=float)
+        frfs = {q: record.frf(c) for q, c in responses.items()}
+        coherence = {q: record.coherence[c] for q, c in responses.items()
+                     if c in record.coherence}
+        segment, averages = None, None
+        excited = (float(frequency[0]), float(frequency[-1]))
+    elif isinstance(record, TimeRecord):
+        force = record.channel(excitation, "excitation", "force")
+        signals = {q: record.channel(c, "response", "acceleration")
+                   for q, c in responses.items()}
+        estimate = estimate_h1(force, signals, record.sample_rate_hz, segment_s, record.source)
+        frequency, frfs, coherence = estimate.frequency_hz, estimate.frfs, estimate.coherence
+        segment, averages = estimate.segment_s, estimate.averages
+        low, high = estimate.excited_band()
+        excited = (low, min(high, 0.4 * record.sample_rate_hz))
+    else:
+        raise TypeError(f"identify: expected a TimeRecord or FrfRecord, got {record!r}")
+    return frequency, frfs, coherence, segment, averages, excited
+
+
 def identify(record, excitation: str, responses: Mapping[str, str],
              band_hz: Optional[Sequence[float]] = None, segment_s: Optional[float] = None,
              nominal_frequencies_hz: Optional[Sequence[float]] = None,
@@ -214,37 +255,9 @@ def identify(record, excitation: str, responses: Mapping[str, str],
         For an unknown quantity or channel, a record too short for the segment, or a record
         that resolves no mode.
     """
-    if not responses:
-        raise MeasurementError("--response: give at least one QUANTITY=CHANNEL")
-    for quantity in responses:
-        if quantity not in RESPONSE_QUANTITIES:
-            raise MeasurementError(f"--response {quantity}=...: unknown quantity {quantity!r} "
-                                   f"(expected one of {', '.join(RESPONSE_QUANTITIES)})")
-    for name, radius in (("--base-sensor-radius", base_sensor_radius),
-                         ("--bowl-sensor-radius", bowl_sensor_radius)):
-        if radius is not None and not (np.isfinite(radius) and radius > 0):
-            raise MeasurementError(f"{name}={radius!r}: must be a positive radius (m)")
-    if isinstance(record, FrfRecord):
-        if str(excitation) != record.reference:
-            raise MeasurementError(f"{record.source}: --excitation {excitation!r}: the FRFs "
-                                   f"are referred to node {record.reference!r}")
-        frequency = np.asarray(record.frequency_hz, dtype=float)
-        frfs = {q: record.frf(c) for q, c in responses.items()}
-        coherence = {q: record.coherence[c] for q, c in responses.items()
-                     if c in record.coherence}
-        segment, averages = None, None
-        excited = (float(frequency[0]), float(frequency[-1]))
-    elif isinstance(record, TimeRecord):
-        force = record.channel(excitation, "excitation", "force")
-        signals = {q: record.channel(c, "response", "acceleration")
-                   for q, c in responses.items()}
-        estimate = estimate_h1(force, signals, record.sample_rate_hz, segment_s, record.source)
-        frequency, frfs, coherence = estimate.frequency_hz, estimate.frfs, estimate.coherence
-        segment, averages = estimate.segment_s, estimate.averages
-        low, high = estimate.excited_band()
-        excited = (low, min(high, 0.4 * record.sample_rate_hz))
-    else:
-        raise TypeError(f"identify: expected a TimeRecord or FrfRecord, got {record!r}")
+    _check_inputs(responses, base_sensor_radius, bowl_sensor_radius)
+    frequency, frfs, coherence, segment, averages, excited = _frfs(record, excitation,
+                                                                   responses, segment_s)
     if band_hz is None:
         band = (max(DEFAULT_BAND_HZ[0], excited[0]), min(DEFAULT_BAND_HZ[1], excited[1]))
     else:
