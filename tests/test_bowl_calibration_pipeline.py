@@ -247,3 +247,19 @@ def test_bowl_modes_as_numbers_and_from_a_file_is_one_line(tmp_path, capsys):
                  "--bowl-modes", "110"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "either as numbers or from --measured" in err[0]
+
+
+def test_a_record_too_slow_for_the_bowl_band_says_so_and_keeps_the_feeder_modes():
+    """A 200 Hz record excites up to 80 Hz (0.4 x the rate), below bfv_flexible's bowl band
+    (from 88 Hz): the bowl modes are not searched, one line says why and that none are
+    written, instead of an error that loses the feeder's modes (or a fit on the noise above
+    the band). Catches the bowl band not clipped at the excited top."""
+    from feeder_model.measurement.bowl_modes import identify_bowl
+    lines = np.arange(0.0, 100.0, 0.1)
+    frfs = {"rim_vertical": np.ones(lines.size, dtype=complex)}
+    found = identify_bowl(lines, frfs, {}, (2.0, 80.0), "slow.csv",
+                          [109.99, 124.96, 162.99])
+    assert found.band_hz is None and found.modes == () and found.frequencies_hz == []
+    assert found.missing == ("bowl modes: not searched: the record excites up to 80 Hz "
+                             "(0.4 x the sample rate at most), below the bowl band from "
+                             "87.99 Hz: sample faster or hit with a harder tip",)
