@@ -650,13 +650,13 @@ def _bowl_modes_of(args) -> list:
     ``bowl_modes_hz`` for a bare ``--bowl-modes``."""
     from feeder_model.files.measured_reader import read_bowl_modes
     if args.bowl_modes and args.measured:
-        raise AnalysisError(f"--bowl-modes {' '.join(f'{f:g}' for f in args.bowl_modes)}: give "
+        raise analysis_error(f"--bowl-modes {' '.join(f'{f:g}' for f in args.bowl_modes)}: give "
                             "the bowl modes either as numbers or from --measured FILE "
                             "(its bowl_modes_hz), not both")
     if args.bowl_modes:
         return list(args.bowl_modes)
     if not args.measured:
-        raise AnalysisError("--bowl-modes: give the measured bowl modes (Hz), or --measured "
+        raise analysis_error("--bowl-modes: give the measured bowl modes (Hz), or --measured "
                             "FILE with bowl_modes_hz (feeder-model identify --config of a "
                             "flexible feeder writes them)")
     return list(read_bowl_modes(args.measured))
