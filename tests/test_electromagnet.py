@@ -491,3 +491,18 @@ def test_a_thyristor_run_from_rest_matches_the_reference(bfv, angle):
     assert np.max(np.abs(result.air_gap - gap)) < 1e-5 * bfv.params.air_gap
     assert np.max(np.abs(result.current - current)) < 1e-5 * current.max()
     assert np.max(np.abs(result.drive_force - force)) < 1e-5 * force.max()
+
+
+@pytest.mark.parametrize("waveform", ["half_wave", "full_wave"])
+def test_a_zero_voltage_supply_is_a_feeder_at_rest(bfv, waveform):
+    """0 V (a voltage controller's command after a soft stop, at any firing angle): no
+    current, no force, no power, the gap at its rest value. Bug: no conducting step left the
+    energy integral a maximum over an empty array (ValueError: a line whose controller
+    commanded 0 V lost its thread)."""
+    rest_gap = bfv.params.air_gap
+    for angle in (0.0, 90.0):
+        result = bfv.supply_steady_state(49.43, 0.0, waveform=waveform, firing_angle_deg=angle)
+        assert (result.current_peak_a, result.force_peak_n, result.electrical_power_w,
+                result.copper_loss_w, result.equivalent_magnet_force_n) == (0, 0, 0, 0, 0)
+        assert result.min_air_gap_m == pytest.approx(rest_gap, rel=1e-12)
+        assert not result.hammering

@@ -384,6 +384,8 @@ def period_energies(coil: Coil, voltage: np.ndarray, gap: np.ndarray, step_s: fl
     """
     ends = conduction_fractions(coil, voltage, gap, step_s, flux, rectified)
     on = ends > 0.0
+    if not on.any():  # no step conducts (0 V, a firing angle of 180 deg): no current, no work
+        return 0.0, 0.0
     beta, v0, v1 = (x[on] for x in step_coefficients(coil, voltage, gap))
     ends, flux = ends[on], flux[on]
     substeps = int(min(256, max(1, math.ceil(float(np.max(beta)) * step_s
