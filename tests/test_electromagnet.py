@@ -500,7 +500,7 @@ def test_a_zero_voltage_supply_is_a_feeder_at_rest(bfv, waveform):
     energy integral a maximum over an empty array (ValueError: a line whose controller
     commanded 0 V lost its thread)."""
     rest_gap = bfv.params.air_gap
-    for angle in (0.0, 90.0):
+    for angle in (0.0, 90.0) if waveform == "half_wave" else (0.0,):  # (full wave: no thyristor)
         result = bfv.supply_steady_state(49.43, 0.0, waveform=waveform, firing_angle_deg=angle)
         assert (result.current_peak_a, result.force_peak_n, result.electrical_power_w,
                 result.copper_loss_w, result.equivalent_magnet_force_n) == (0, 0, 0, 0, 0)
