@@ -7,6 +7,7 @@ import json
 import random
 import socket
 import statistics
+import threading
 import time
 
 import pytest
@@ -386,3 +387,39 @@ def test_sigterm_ends_the_view_cleanly_with_its_recording_finished(tmp_path):
     with path.open("rb") as stream:
         summary = make_reader(stream).get_summary()
     assert summary is not None and summary.statistics.message_count > 0
+
+
+def test_stop_ends_a_line_that_is_far_behind_within_an_update(monkeypatch):
+    """Catches a stop that waits for the line to catch up first (LiveView.stop() took ~20 s in
+    a fixture teardown on a loaded machine): at 1000 x real time with a step slowed down, the
+    line is hundreds of seconds of line time behind when stop() is called; the line's thread
+    must have ended when stop() returns (its join, not a sleep) after at most one update
+    period (0.1 s) of line time more; the runner that caught up first went on to the end of
+    its catch-up (2.8 s of line time more here, each second of it a 20-minute backlog at
+    this speed: the teardown's ~20 s under load)."""
+    from feeder_model.view.feeder_run import FeederRun
+    step = FeederRun.step
+
+    def slow_step(self):
+        step(self)
+        time.sleep(0.002)
+    monkeypatch.setattr(FeederRun, "step", slow_step)
+    line = ServedLine(FAULTS, speed=1000.0)
+    started, far = time.monotonic(), threading.Event()
+    forward = line.runner.on_snapshot
+
+    def record(snapshot):
+        forward(snapshot)
+        if snapshot.stamp_s >= 0.5:
+            far.set()
+    line.runner.on_snapshot = record
+    line.view.start()
+    try:
+        assert far.wait(120.0), "the line never made 0.5 s of line time"
+    finally:
+        behind = (time.monotonic() - started) * 1000.0 - line.runner.time_s
+        at_stop = line.runner.time_s
+        line.view.stop()
+    assert behind > 50.0                                   # the premise: far behind
+    assert not line.runner.running
+    assert line.runner.time_s - at_stop <= 0.1 + 0.02      # one update, a step of slack

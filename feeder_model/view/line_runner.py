@@ -111,13 +111,21 @@ class LineRunner:
 
     # ------------------------------------------------------------------ stepping
     def advance_to(self, line_s: float) -> None:
-        """Step every feeder up to ``line_s`` (s) and publish the updates due on the way."""
+        """Step every feeder up to ``line_s`` (s) and publish the updates due on the way.
+
+        :meth:`LineRunner.stop` ends it at the next measurement step (one period of a
+        feeder's line time), however far ``line_s`` is ahead: a line that has fallen behind
+        (a loaded machine, a high ``speed``) would otherwise catch up on all of it before it
+        stopped.
+        """
         self._apply_commands()
         next_update = (self.updates + 1) * self.update_period_s
-        while True:
+        while not self._stop.is_set():
             until = min(line_s, next_update)
             for feeder in self.feeders:
                 while feeder.time_s < until - 1e-9:
+                    if self._stop.is_set():      # a long update period: stop mid-way
+                        return
                     feeder.step()
             self.time_s = until
             if until < next_update - 1e-9:
