@@ -395,8 +395,7 @@ def test_stop_ends_a_line_that_is_far_behind_within_an_update(monkeypatch):
     line is hundreds of seconds of line time behind when stop() is called; the line's thread
     must have ended when stop() returns (its join, not a sleep) after at most one update
     period (0.1 s) of line time more; the runner that caught up first went on to the end of
-    its catch-up (2.8 s of line time more here, each second of it a 20-minute backlog at
-    this speed: the teardown's ~20 s under load)."""
+    its catch-up (2.8 s of line time more here; on a loaded machine, the teardown's ~20 s)."""
     from feeder_model.view.feeder_run import FeederRun
     step = FeederRun.step
 
