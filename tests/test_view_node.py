@@ -58,8 +58,8 @@ def _status(name, level, message, **values):
 def test_the_topics_of_a_feeder_become_its_view_channels_and_reset_reaches_the_graph():
     """Catches the node serving other values than the topics carry (drive, feed rate), a
     level or state not from its namespace's diagnostics (another feeder's ERROR leaking in),
-    reset_timeout not reaching NS/track_control/reset, and soft_stop silently accepted where
-    the ROS side has no topic for it."""
+    reset_timeout not reaching NS/track_control/reset, and soft_stop reported accepted where
+    no controller serves NS/track_control/soft_stop."""
     ros = RosHarness()
     try:
         view = ros.add(FeederViewNode(context=ros.context, parameter_overrides=[
@@ -123,7 +123,8 @@ def test_the_topics_of_a_feeder_become_its_view_channels_and_reset_reaches_the_g
     assert amplitude == {"data": 100.0}
     assert [(r["command"], r["accepted"]) for r in results] == [("reset_timeout", True),
                                                                 ("soft_stop", False)]
-    assert "no topic" in results[1]["reason"]
+    # no controller in this graph: nothing serves NS/track_control/soft_stop
+    assert results[1]["reason"] == f"no controller serves {NS}/track_control/soft_stop"
 
 
 def test_killing_the_view_loses_no_command_of_the_feeder():
@@ -169,3 +170,133 @@ def test_killing_the_view_loses_no_command_of_the_feeder():
             view.kill()
         ros.close()
         model.stop()
+
+
+#: The loop of the commands test: the BFV's sim and controller in NS, a short search.
+LOOP = """\
+/**/feeder_sim_node:
+  ros__parameters:
+    measurement_rate: 50.0
+    sample_rate: 1000.0
+    raw_rate: 1000.0
+    real_time_factor: 2.0
+/**/feeder_controller_node:
+  ros__parameters:
+    target_bowl_acceleration: 10.0
+    frequency_band: [49.0, 55.0]
+    search_rate: 5.0
+    soft_start_s: 0.5
+    soft_stop_s: 0.3
+    loss_timeout_s: 5.0
+"""
+
+
+class ControllerLog:
+    """The controller's diagnostics (state, values) and its drive/amplitude commands."""
+
+    def __init__(self, node):
+        self.statuses, self.forces = [], []
+        self.zeros, self.zero = 0, threading.Event()    # ten 0 N commands came (0.5 s)
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
+        node.create_subscription(Float64, f"{NS}/drive/amplitude", self._on_force, 100)
+
+    def _on_force(self, msg):
+        self.forces.append(msg.data)
+        if msg.data == 0.0:
+            self.zeros += 1
+            if self.zeros >= 10:
+                self.zero.set()
+
+    def _on_diag(self, msg):
+        for s in msg.status:
+            if s.name.startswith(f"{NS}/feeder_controller_node"):
+                self.statuses.append({kv.key: kv.value for kv in s.values})
+
+    def state(self):
+        return self.statuses[-1].get("state") if self.statuses else None
+
+
+def test_the_pages_soft_stop_and_restart_reach_the_controller_only_with_allow_commands(
+        tmp_path):
+    """Catches feeder_view_node not forwarding soft_stop/restart to the controller's
+    track_control services (the target and the force staying up), a restart that does not
+    give the target back or searches again, a view without allow_commands whose client
+    message still reaches the controller (its operator counters move), and results not
+    reported on NS/view/command_result. The BFV's sim, its controller and two views (one with
+    allow_commands, one without) in one graph; the controller's own diagnostics and
+    drive/amplitude are the judge."""
+    import feeder_model
+    from feeder_model.control.controller import Controller
+    from feeder_model.files.config_files import resolve_config
+    from feeder_model.ros.controller_node import FeederControllerNode
+    from feeder_model.ros.sim_node import FeederSimNode
+    loop = tmp_path / "loop.yaml"
+    loop.write_text(LOOP)
+    files = [str(resolve_config("bfv")), str(loop)]
+    ros = RosHarness(args=["--ros-args", *sum((["--params-file", f] for f in files), [])])
+    try:
+        ros.add(FeederSimNode(context=ros.context, params_files=files, namespace=NS))
+        ctl = ros.add(FeederControllerNode(context=ros.context, params_files=files,
+                                           namespace=NS))
+        ctl.controller = Controller(feeder_model.load("bfv"), ctl.settings)
+        views = [ros.add(FeederViewNode(context=ros.context, namespace=where,
+                                        parameter_overrides=[
+            Parameter("namespaces", value=[NS]), Parameter("ws_port", value=0),
+            Parameter("allow_commands", value=allow)]))
+            for where, allow in (("/closed", False), ("/open", True))]
+        log = ControllerLog(ros.client())
+        assert ros.spin_until(lambda: log.state() == "tracking", 180.0), log.state()
+        topics = [f"{NS}/view/status", f"{NS}/view/command_result"]
+
+        async def command(view, name, until, timeout=90.0):
+            client = await ViewClient.connect(f"ws://127.0.0.1:{view.server.port}")
+            assert await client.wait(lambda: set(topics) <= set(client.channels), 30.0)
+            await client.subscribe(topics)
+            await client.advertise(7, f"{NS}/view/command")
+            await client.wait(lambda: False, 0.3)
+            await client.publish(7, {"command": name})
+            reached = await client.wait(lambda: until(client), timeout)
+            got = (reached, client.last(topics[0]), client.last(topics[1]),
+                   client.info["capabilities"])
+            await client.close()
+            return got
+
+        def counted(client):     # 30 status updates (3 s) after the command
+            return len(client.messages.get(topics[0], ())) >= 30
+
+        def status_is(*states, target=None):
+            def until(client):
+                last = client.last(topics[0]) or {}
+                return last.get("state") in states and (
+                    target is None or last.get("target_acceleration_m_s2") == target)
+            return until
+        with Spinning(ros):
+            _, refused, no_result, caps = asyncio.run(command(views[0], "soft_stop", counted))
+            untouched = list(log.forces)
+            stopped = asyncio.run(command(views[1], "soft_stop",
+                                          status_is("stopped", target=0.0)))
+            assert log.zero.wait(60.0), log.forces[-5:]
+            stop_forces = list(log.forces[len(untouched):])
+            restarted = asyncio.run(command(views[1], "restart",
+                                            status_is("tracking", target=10.0)))
+        counters = log.statuses[-1]
+        states = [s.get("state") for s in log.statuses]
+    finally:
+        ros.close()
+    # without allow_commands: no clientPublish, no result, the controller untouched
+    assert "clientPublish" not in caps and no_result is None
+    assert refused["state"] == "tracking" and refused["target_acceleration_m_s2"] == 10.0
+    reached, status, result, _ = stopped
+    assert reached, status
+    assert result == {"command": "soft_stop", "accepted": True,
+                      "reason": "soft stop over 0.3 s at the frequency in force"}
+    assert min(untouched[-20:]) > 0.0                     # driving before the stop
+    held = stop_forces[stop_forces.index(0.0):]           # from the ramp's end on: 0 N
+    assert len(held) >= 10 and held == [0.0] * len(held)
+    reached, status, result, _ = restarted
+    assert reached, status
+    assert result["command"] == "restart" and result["accepted"]
+    assert result["reason"] == "soft start at the tracked operating point"
+    assert counters["operator_soft_stops"] == counters["operator_restarts"] == "1"
+    after_stop = states[states.index("stopped"):]
+    assert "searching" not in after_stop                  # restart at the operating point

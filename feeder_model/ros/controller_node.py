@@ -34,7 +34,10 @@ The node only wires: the prediction node's services are
 :mod:`feeder_model.ros.controller_publish`'s.
 
 With ``track_control`` (``single``, ``min_max``) it switches the feeder off and on from the
-outlet track's part sensors (:mod:`feeder_model.ros.controller_track`).
+outlet track's part sensors (:mod:`feeder_model.ros.controller_track`). With any
+``track_control`` an operator soft-stops and restarts the feeder through the services
+``track_control/soft_stop`` and ``track_control/restart`` (std_srvs/Trigger), the enable
+input of a maker's controller.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Track control in ``feeder_controller_node``: its parameters, the sensor topics, the reset.
+"""Track control in ``feeder_controller_node``: its parameters, the sensor topics, the reset,
+the operator's soft stop and restart.
 
 With ``track_control`` ``single`` or ``min_max`` (the keys of
 :data:`~feeder_model.station.settings.TRACK_CONTROL_KEYS` in the ``feeder_controller_node``
@@ -19,6 +20,23 @@ publisher, a PLC bridge's):
     parts have stood at the (max) sensor for ``off_delay_s``, timed from their arrival: then it
     stays off until the sensor clears), as the reset input of a maker's controller.
 
+Services (relative to the namespace; std_srvs/Trigger, with ``track_control`` ``off`` too):
+
+``track_control/soft_stop``
+    The operator's stop: the force ramps to 0 over ``soft_stop_s`` at the frequency in force
+    and is held there, as the track control's off (a controller still searching finishes its
+    search first); ``success`` false if the operator holds the feeder already.
+``track_control/restart``
+    The operator's release: a soft start at the tracked operating point (no new search), or,
+    under track control, what the sensors say; ``success`` false if not held.
+
+They are a maker's controller's enable input (the "halt" contact of a CUH SDVC31, the
+enable of a RNA ESG): the hold lies over the track control's own command, whose sensors and
+timers run on underneath. Both answer with one line saying what they did, logged; the
+diagnostics count them (``operator_soft_stops``, ``operator_restarts``), and while held
+``track_control_state`` is ``operator-stop`` (unless a time-out is latched). With
+``output: voltage`` both are refused (the voltage drive has no soft stop here).
+
 The sensor edges are stamped with the node's clock (the feeder's time under
 ``use_sim_time``) when they arrive. A real sensor on a PLC bridge plugs in unchanged:
 publish its input on ``station/track_sensor`` on every change, and periodically.
@@ -38,14 +56,18 @@ from typing import Callable, Optional
 
 from rcl_interfaces.msg import ParameterDescriptor
 
-from feeder_model.control.track_drive import TrackDrive
+from feeder_model.control.track_drive import DRIVING, RUNNING, TrackDrive
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.status import Level, Status
 from feeder_model.ros.sim_station import SENSOR_QOS, SENSOR_TOPICS
 from feeder_model.station.settings import (CONTROLLER_SECTION, TRACK_CONTROL_KEYS,
                                            ControlSettings, DriveSettings, control_settings)
+from feeder_model.view.operator import OperatorTrack
 
 RESET_TOPIC = "track_control/reset"
+#: The operator's services (std_srvs/Trigger), relative to the namespace.
+SOFT_STOP_SERVICE = "track_control/soft_stop"
+RESTART_SERVICE = "track_control/restart"
 #: Default of ``sensor_silence_s`` (s): three periods of the sim's sensor topics at its
 #: default ``station.sample_period_s`` of 1 s.
 SENSOR_SILENCE_S = 3.0
@@ -130,13 +152,16 @@ class TrackControlFrontEnd:
                  on_change: Callable[[], None]):
         from rclpy.clock import Clock, ClockType
         from std_msgs.msg import Bool, Empty
+        from std_srvs.srv import Trigger
         self.node = node
         self.silence_s = silence_s
         self._on_change = on_change
         self._control, self._soft_stop_s = control, soft_stop_s
         self._last_now = -math.inf
         start = self._now()
-        self.drive = TrackDrive(control.track, soft_stop_s, start)
+        self.drive = self._new_drive(start, held=False)
+        #: The operator's soft stops and restarts accepted so far.
+        self.operator_stops = self.operator_restarts = 0
         names = self.drive.track.sensor_names
         self.topics = {name: SENSOR_TOPICS[name] for name in names}
         self._heard: dict = {name: None for name in names}
@@ -148,6 +173,10 @@ class TrackControlFrontEnd:
                                      lambda msg, name=name: self.on_sensor(name, msg.data),
                                      SENSOR_QOS)
         node.create_subscription(Empty, RESET_TOPIC, self.on_reset, SENSOR_QOS)
+        node.create_service(Trigger, SOFT_STOP_SERVICE, self.on_soft_stop)
+        node.create_service(Trigger, RESTART_SERVICE, self.on_restart)
+        if control.track.mode == "off":
+            return
         node.create_timer(CHECK_PERIOD_S, self.check,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         node.get_logger().info(
@@ -165,11 +194,18 @@ class TrackControlFrontEnd:
             self.node.get_logger().warn(
                 f"track control: the clock went back from {self._last_now:.3f} s to "
                 f"{now:.3f} s (a restarted feeder): restarting track control")
-            self.drive = TrackDrive(self._control.track, self._soft_stop_s, now)
+            self.drive = self._new_drive(now, self.drive.track.held)
             self._heard = {name: None for name in self._heard}
             self._since_s = now
         self._last_now = now
         return now
+
+    def _new_drive(self, now_s: float, held: bool) -> TrackDrive:
+        """A track drive whose command the operator can hold (:class:`OperatorTrack`)."""
+        drive = TrackDrive(self._control.track, self._soft_stop_s, now_s)
+        drive.track = OperatorTrack(drive.track)
+        drive.track.held = held
+        return drive
 
     # ------------------------------------------------------------------ inputs
     def on_sensor(self, name: str, covered) -> None:
@@ -189,6 +225,53 @@ class TrackControlFrontEnd:
                     "the feeder stays off (parts at the sensor past the off-delay) until the "
                     "sensor clears"))
         self._changed()
+
+    def on_soft_stop(self, _request, response):
+        """``track_control/soft_stop`` (std_srvs/Trigger): the operator holds the feeder."""
+        op = self.drive.track
+        refused = self._refusal()
+        if refused is None and op.held:
+            refused = "already stopped by the operator"
+        if refused is None:
+            op.held = True
+            self.operator_stops += 1
+            response.message = (f"soft stop over {self._soft_stop_s:g} s at the frequency in "
+                                "force" + ("" if self._driving() else "; it begins once the "
+                                           "controller has an operating point"))
+        return self._answer(SOFT_STOP_SERVICE, response, refused)
+
+    def on_restart(self, _request, response):
+        """``track_control/restart`` (std_srvs/Trigger): the operator releases the feeder."""
+        op = self.drive.track
+        refused = self._refusal()
+        if refused is None and not op.held:
+            refused = "not stopped by the operator"
+        if refused is None:
+            op.held = False
+            self.operator_restarts += 1
+            response.message = ("soft start at the tracked operating point" if op.feeder_on
+                                else f"released; track control holds the feeder ({op.state})")
+        return self._answer(RESTART_SERVICE, response, refused)
+
+    def _refusal(self) -> Optional[str]:
+        settings = getattr(self.node, "settings", None)
+        if settings is not None and settings.output == "voltage":
+            return "output voltage: the voltage drive has no soft stop here"
+        return None
+
+    def _driving(self) -> bool:
+        controller = getattr(self.node, "controller", None)
+        return controller is not None and controller.state in DRIVING
+
+    def _answer(self, service: str, response, refused: Optional[str]):
+        response.success = refused is None
+        if refused is not None:
+            response.message = refused
+        self.node.get_logger().warn(f"{service}: " + ("accepted" if response.success
+                                                       else "refused")
+                                    + f" ({response.message})")
+        self._changed()
+        return response
 
     def check(self) -> None:
         """The timers due now and the sensors' silence (a steady timer)."""
@@ -223,8 +306,9 @@ class TrackControlFrontEnd:
         return command
 
     def status(self, controller_status: Status) -> Status:
-        """The controller's status with the track control's; a silent sensor is a WARN."""
-        status = self.drive.status(controller_status, self._now())
+        """The controller's status with the track control's and the operator's; a silent
+        sensor is a WARN."""
+        status = self._operator_status(controller_status)
         silent = [self.topics[name] for name, quiet in self.silent.items() if quiet]
         if not silent:
             return status
@@ -234,15 +318,34 @@ class TrackControlFrontEnd:
                       status.values + (("sensor_silent", ", ".join(silent)),))
 
 
-def attach_track_control(node, on_change: Callable[[], None]
-                         ) -> Optional[TrackControlFrontEnd]:
-    """Declare the track-control parameters on a controller node; its front end, or None with
-    ``track_control`` off (the parameters are declared either way)."""
+    def _operator_status(self, controller_status: Status) -> Status:
+        drive, op = self.drive, self.drive.track
+        counts = (("operator_soft_stops", str(self.operator_stops)),
+                  ("operator_restarts", str(self.operator_restarts)))
+        if op.settings.mode == "off" and not op.held and drive.phase == RUNNING:
+            # no track control, no operator stop: the controller's own status
+            return Status(controller_status.level, controller_status.message,
+                          controller_status.values + counts)
+        status = drive.status(controller_status, self._now())
+        values = dict(status.values)
+        message = status.message
+        if op.held and not op.error:
+            if values.get("state") in ("stopping", "stopped"):
+                message = (f"{values['state']} by the operator ({SOFT_STOP_SERVICE}) at "
+                           f"{values.get('drive_frequency_hz', '?')} Hz; {RESTART_SERVICE} "
+                           "soft-starts there")
+            elif drive.phase == RUNNING:
+                message = (f"{message}; soft stop by the operator pending: it begins once "
+                           "the controller has an operating point")
+        return Status(status.level, message, tuple(values.items()) + counts)
+
+
+def attach_track_control(node, on_change: Callable[[], None]) -> TrackControlFrontEnd:
+    """Declare the track-control parameters on a controller node; its front end (with
+    ``track_control`` off too: the operator's soft stop and restart; no sensors then)."""
     control, soft_stop_s, silence_s = declare_track_control(node)
-    if control.track.mode == "off":
-        return None
     return TrackControlFrontEnd(node, control, soft_stop_s, silence_s, on_change)
 
 
-__all__ = ["RESET_TOPIC", "TRACK_CONTROL_PARAMETERS", "TrackControlFrontEnd",
+__all__ = ["RESET_TOPIC", "RESTART_SERVICE", "SOFT_STOP_SERVICE", "TRACK_CONTROL_PARAMETERS", "TrackControlFrontEnd",
            "attach_track_control", "declare_track_control"]

@@ -14,14 +14,19 @@ protocol with the channels of ``feeder-model view`` (:mod:`feeder_model.view.cha
 ``update_rate`` times a second. It only listens: a view that stops or is killed leaves the
 feeders, controllers and stations as they were.
 
-Commands (``allow_commands``): ``reset_timeout`` publishes ``NS/track_control/reset``
-(std_msgs/Empty), the track control's reset; ``soft_stop`` and ``restart`` have no topic on
-the ROS side (the track control switches the feeder from its sensors) and are refused,
-saying so.
+Commands (``allow_commands``), each logged, its result on ``NS/view/command_result`` as the
+embedded view's: ``soft_stop`` and ``restart`` call the controller's services
+``NS/track_control/soft_stop`` and ``NS/track_control/restart`` (std_srvs/Trigger; the
+result is the controller's answer, refused if no controller serves them or it does not
+answer within :data:`ANSWER_TIMEOUT_S`), ``reset_timeout`` publishes ``NS/track_control/reset``
+(std_msgs/Empty), the track control's reset. Without ``allow_commands`` the live server takes
+no client message at all. The commands go to the graph from the node's executor (a guard
+condition), never from the live server's thread.
 """
 
 from __future__ import annotations
 
+import queue
 import re
 import sys
 import time
@@ -36,6 +41,10 @@ from feeder_model.view.topic_feeder import TopicFeeder
 
 NAME = "feeder_view_node"
 NAMESPACE = re.compile(r"^(/[A-Za-z][A-Za-z0-9_]*)+$")
+#: The page's commands that are the controller's services (std_srvs/Trigger).
+SERVICES = {"soft_stop": "track_control/soft_stop", "restart": "track_control/restart"}
+#: Wall seconds a controller's service has to answer before the command is reported refused.
+ANSWER_TIMEOUT_S = 10.0
 #: The station/counts fields (feeder_model.ros.sim_station.SNAPSHOT_FIELDS).
 DEFAULTS = {"namespaces": [""], "host": "127.0.0.1", "ws_port": 8765, "allow_commands": False,
             "update_rate": 10.0, "record": ""}
@@ -43,7 +52,8 @@ DESCRIPTIONS = {
     "namespaces": "the feeders to view: their namespaces (/line1/feeder_a, ...)",
     "host": "address of the live server (127.0.0.1: this machine only)",
     "ws_port": "port of the live server (Foxglove WebSocket; 0: a free one)",
-    "allow_commands": "accept commands from clients (reset_timeout)",
+    "allow_commands": "accept commands from clients (soft_stop, restart, reset_timeout: "
+                      "the controller's track_control services and reset topic)",
     "update_rate": "Hz, updates of every channel",
     "record": "an MCAP file to write the channels to ('' : none)",
 }
@@ -85,7 +95,10 @@ class FeederViewNode(Node):
         if not p["update_rate"] > 0.0:
             raise FeederConfigError(f"update_rate={p['update_rate']!r}: must be positive (Hz)")
         self.feeders = {ns: TopicFeeder(ns) for ns in names}
-        self._reset_pubs = {}
+        self._reset_pubs, self._track_services = {}, {}
+        self._commands: queue.SimpleQueue = queue.SimpleQueue()
+        self._pending: list = []     # (future, namespace, command, origin, deadline wall s)
+        self._wake = self.create_guard_condition(self._take_commands)
         try:
             self.server = LiveServer([(ns, True, False) for ns in names], p["host"],
                                      int(p["ws_port"]), bool(p["allow_commands"]),
@@ -98,6 +111,7 @@ class FeederViewNode(Node):
         from diagnostic_msgs.msg import DiagnosticArray
         self.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 100)
         self.create_timer(1.0 / p["update_rate"], self.publish)
+        self.create_timer(1.0, self._answers)   # service calls that never answer
         self.get_logger().info(f"live view of {', '.join(names)} on "
                                f"ws://{p['host']}:{self.server.port}"
                                + ("" if p["allow_commands"] else " (commands off)"))
@@ -132,6 +146,9 @@ class FeederViewNode(Node):
         self.create_subscription(UInt64MultiArray, f"{ns}/station/counts",
                                  lambda m: feeder.on_counts(_counts(m), time.time()), 10)
         self._reset_pubs[ns] = self.create_publisher(Empty, f"{ns}/track_control/reset", 10)
+        from std_srvs.srv import Trigger
+        self._track_services[ns] = {command: self.create_client(Trigger, f"{ns}/{name}")
+                              for command, name in SERVICES.items()}
 
     def on_diagnostics(self, msg) -> None:
         now = time.time()
@@ -149,17 +166,60 @@ class FeederViewNode(Node):
         self.server.offer(LineSnapshot(stamp, wall, tuple(
             f.snapshot(stamp, wall) for f in self.feeders.values())))
 
+    # ------------------------------------------------------------------ commands
     def _command(self, namespace: str, command: str, origin: str) -> None:
-        """A client's command (the server's thread): reset_timeout goes to the graph."""
+        """A client's command (the live server's thread): handed to the executor."""
+        self._commands.put((namespace, command, origin))
+        self._wake.trigger()
+
+    def _take_commands(self) -> None:
+        """The queued commands, in the executor: to the controller's services or the reset
+        topic; the answers of earlier service calls that are due."""
         from std_msgs.msg import Empty
-        if command == "reset_timeout":
-            self._reset_pubs[namespace].publish(Empty())
-            result = CommandResult(namespace, command, True, "track_control/reset published")
-        else:
-            result = CommandResult(namespace, command, False,
-                                   f"{command}: no topic for it on the ROS side (the track "
-                                   "control switches the feeder); reset_timeout only")
-        self.get_logger().warn(f"{origin}: {command} on {namespace}: "
+        from std_srvs.srv import Trigger
+        while True:
+            try:
+                namespace, command, origin = self._commands.get_nowait()
+            except queue.Empty:
+                break
+            if command == "reset_timeout":
+                self._reset_pubs[namespace].publish(Empty())
+                self._report(origin, CommandResult(namespace, command, True,
+                                                   "track_control/reset published"))
+                continue
+            client = self._track_services[namespace].get(command)
+            if client is None:
+                self._report(origin, CommandResult(namespace, command, False,
+                                                   f"unknown command {command!r}"))
+            elif not client.service_is_ready():
+                self._report(origin, CommandResult(
+                    namespace, command, False, f"no controller serves {client.srv_name}"))
+            else:
+                future = client.call_async(Trigger.Request())
+                self._pending.append((future, namespace, command, origin,
+                                      time.monotonic() + ANSWER_TIMEOUT_S))
+                future.add_done_callback(lambda _f: self._wake.trigger())
+        self._answers()
+
+    def _answers(self) -> None:
+        """Report the service calls answered (or past their time) and forget them."""
+        now, pending = time.monotonic(), []
+        for future, namespace, command, origin, deadline in self._pending:
+            if future.done() and future.exception() is None:
+                answer = future.result()
+                self._report(origin, CommandResult(namespace, command, bool(answer.success),
+                                                   answer.message))
+            elif future.done() or now > deadline:
+                self._report(origin, CommandResult(
+                    namespace, command, False, f"{self._track_services[namespace][command].srv_name}"
+                    f": no answer within {ANSWER_TIMEOUT_S:g} s"))
+                future.cancel()
+            else:
+                pending.append((future, namespace, command, origin, deadline))
+        self._pending = pending
+
+    def _report(self, origin: str, result: CommandResult) -> None:
+        self.get_logger().warn(f"{origin}: {result.command} on {result.namespace}: "
                                + ("accepted" if result.accepted else "refused")
                                + f" ({result.reason})")
         self.server.command_result(result)
