@@ -422,3 +422,43 @@ def test_stop_ends_a_line_that_is_far_behind_within_an_update(monkeypatch):
     assert behind > 50.0                                   # the premise: far behind
     assert not line.runner.running
     assert line.runner.time_s - at_stop <= 0.1 + 0.02      # one update, a step of slack
+
+
+HAMMERING = FAULTS.with_name("view_hammering.yaml")
+
+
+def test_a_feeder_driven_into_strikes_shows_a_strike_alarm_and_error_within_2_s():
+    """Catches the virtual feeder's strikes (the armature on its stop: ERROR for 1 s after
+    each) not reaching the feeder's status as alarms.strike and level 2 (ERROR), reaching it
+    late (more than 2 s of line time after the first contact), or a strike alarm that is on
+    regardless (during the resonance search at 20 N, far from the stop).
+    tests/view_hammering.yaml: a voltage-driven BFV whose controller has no hammering margin
+    to speak of; the first contact is the line's own (the virtual feeder's first_contact_s,
+    ~7.08 s). The prediction's own hammering check may raise the alarm a little earlier."""
+    ns = "/faults/hammering"
+    topic = f"{ns}/view/status"
+
+    async def check(line):
+        plant = line.runner.by_namespace[ns].plant
+        client = await ViewClient.connect(line.url)
+        await client.wait(lambda: topic in client.channels, 30.0)
+        await client.subscribe([topic])
+
+        def past_first_contact():
+            contact = plant.first_contact_s
+            last = client.last(topic) or {}
+            return contact is not None and last.get("stamp_s", 0.0) >= contact + 2.0
+        assert await client.wait(past_first_contact, 300.0), client.last(topic)
+        await client.close()
+        return [m for _, _, m in client.messages[topic]], plant.first_contact_s
+    with ServedLine(HAMMERING, speed=4.0) as line:
+        statuses, first_contact_s = run(check(line))
+    window = [m for m in statuses if first_contact_s <= m["stamp_s"] <= first_contact_s + 2.0]
+    alarm = next((m for m in window if m["alarms"]["strike"] and m["level"] == 2), None)
+    print(f"first contact {first_contact_s:.3f} s; strike alarm and ERROR at "
+          f"{alarm and alarm['stamp_s']} s of line time; first strike alarm at "
+          f"{next(m['stamp_s'] for m in statuses if m['alarms']['strike'])} s")
+    assert alarm is not None, window[:3]
+    assert "strikes" in alarm["message"] or "hammering" in alarm["message"]
+    searching = [m for m in statuses if m["state"] == "searching"]
+    assert searching and not any(m["alarms"]["strike"] for m in searching)
