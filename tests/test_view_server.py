@@ -434,7 +434,7 @@ def test_a_feeder_driven_into_strikes_shows_a_strike_alarm_and_error_within_2_s(
     regardless (during the resonance search at 20 N, far from the stop).
     tests/view_hammering.yaml: a voltage-driven BFV whose controller has no hammering margin
     to speak of; the first contact is the line's own (the virtual feeder's first_contact_s,
-    ~7.08 s). The prediction's own hammering check may raise the alarm a little earlier."""
+    ~3.41 s). The prediction's own hammering check may raise the alarm a little earlier."""
     ns = "/faults/hammering"
     topic = f"{ns}/view/status"
 

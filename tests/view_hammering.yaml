@@ -3,11 +3,12 @@
 # a hammering margin of 1 um (practically none: the default is 10 % of the air gap), a target
 # of 80 m/s^2 far beyond what the air gap allows, and its limits opened (max_voltage 800 V on a
 # 325 V feeder, max_force 5 kN). The gap limit keeps the model's *steady* least gap 1 um off
-# the stop, which any transient crosses: the armature first strikes its stop at 7.08 s of
-# line time, as the drive reaches ~498 V at the end of the soft start, and on and off after
+# the stop, which any transient crosses: the armature first strikes its stop at 3.41 s of
+# line time, as the drive nears the gap limit (~500 V) in the soft start, and on and off after
 # (ERROR "armature strikes its stop" / "hammering: at ... V").
 # Its own file, not tests/view_faults.yaml: the coils' live supply and the controller's
-# steady-state checks cost ~1 CPU s per line second, five times the two faults feeders.
+# steady-state checks cost 0.34 CPU s per line second, six times the two faults feeders
+# together (0.054 CPU s).
 /faults/hammering/feeder_model_node:
   ros__parameters:
     architecture: vertical
@@ -59,6 +60,6 @@
     max_voltage: 800.0
     max_force: 5000.0
     hammering_margin: 0.000001
-    frequency_band: [49.0, 55.0]
-    search_rate: 2.0
+    frequency_band: [50.5, 53.5]
+    search_rate: 3.0
     soft_start_s: 0.5
