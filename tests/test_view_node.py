@@ -300,3 +300,51 @@ def test_the_pages_soft_stop_and_restart_reach_the_controller_only_with_allow_co
     assert counters["operator_soft_stops"] == counters["operator_restarts"] == "1"
     after_stop = states[states.index("stopped"):]
     assert "searching" not in after_stop                  # restart at the operating point
+
+
+def test_the_controllers_soft_stop_and_restart_answer_what_they_did():
+    """The controller's services alone (no sim; track_control off, the controller waiting for
+    measurements): a soft stop is accepted once (a second one is refused: already held), a
+    restart only while held, each counted in the diagnostics' operator_soft_stops and
+    operator_restarts; with output voltage both are refused. Bugs: a second soft stop counted
+    twice, a restart of a feeder nobody stopped accepted (the page shows a success that did
+    nothing), the voltage drive's missing soft stop claimed."""
+    import feeder_model
+    from std_srvs.srv import Trigger
+    from feeder_model.control.controller import Controller
+    from feeder_model.ros.controller_node import FeederControllerNode
+    answers = {}
+    for output in ("force", "voltage"):
+        ros = RosHarness()
+        try:
+            ctl = ros.add(FeederControllerNode(
+                context=ros.context, params_files=[], namespace=NS,
+                parameter_overrides=[Parameter("output", value=output)]))
+            if output == "force":
+                ctl.controller = Controller(feeder_model.load("bfv"), ctl.settings)
+            node = ros.client()
+            clients = {name: node.create_client(Trigger, f"{NS}/track_control/{name}")
+                       for name in ("soft_stop", "restart")}
+            assert ros.spin_until(lambda: all(c.service_is_ready()
+                                              for c in clients.values()), 30.0)
+            got = []
+            for name in ("restart", "soft_stop", "soft_stop", "restart", "restart"):
+                future = clients[name].call_async(Trigger.Request())
+                assert ros.spin_until(future.done, 30.0)
+                got.append((name, future.result().success, future.result().message))
+            answers[output] = got
+            if output == "force":
+                values = dict(ctl._status().values)
+                counts = (values["operator_soft_stops"], values["operator_restarts"])
+        finally:
+            ros.close()
+    assert [(n, ok) for n, ok, _ in answers["force"]] == [
+        ("restart", False), ("soft_stop", True), ("soft_stop", False), ("restart", True),
+        ("restart", False)]
+    assert answers["force"][0][2] == "not stopped by the operator"
+    assert answers["force"][2][2] == "already stopped by the operator"
+    assert answers["force"][1][2] == ("soft stop over 1 s at the frequency in force; it "
+                                      "begins once the controller has an operating point")
+    assert counts == ("1", "1")
+    assert all(not ok and message.startswith("output voltage")
+               for _, ok, message in answers["voltage"])
