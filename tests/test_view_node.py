@@ -145,15 +145,6 @@ def test_killing_the_view_loses_no_command_of_the_feeder():
         bowl = Recorder(node, AccelStamped, f"{NS}/prediction/bowl_acceleration", 1000)
         diag = Recorder(node, DiagnosticArray, "/diagnostics", 100)
         assert ros.spin_until(lambda: freq.get_subscription_count() >= 2, 60.0)  # model, view
-        sent = 0
-        for i in range(300):
-            if i == 150:
-                view.send_signal(signal.SIGKILL)
-            freq.publish(Float64(data=48.0 + 0.01 * (i % 100)))
-            sent += 1
-            ros.spin_for(0.01)
-        assert view.wait(30.0) == -signal.SIGKILL
-        assert ros.spin_until(lambda: len(bowl) >= sent, 60.0)
 
         def accepted():
             for msg in diag.messages:
@@ -162,8 +153,27 @@ def test_killing_the_view_loses_no_command_of_the_feeder():
                         values = {kv.key: kv.value for kv in s.values}
                         if "commands_accepted" in values:
                             yield int(values["commands_accepted"])
-        assert ros.spin_until(lambda: max(accepted(), default=0) >= sent, 30.0)
-        assert max(accepted()) == sent
+        # the handshake: this side sees the node's reader before the node's reader has matched
+        # this writer, and commands sent in between are never heard (volatile): repeat one
+        # until it is answered and counted, then count from there
+        while not bowl.messages:
+            freq.publish(Float64(data=47.5))
+            ros.spin_until(lambda: bool(bowl.messages), 0.5)
+            assert model.alive()
+        assert ros.spin_until(lambda: max(accepted(), default=0) >= 1, 30.0)
+        ros.spin_for(0.3)
+        base, answered = max(accepted()), len(bowl)
+        sent = 0
+        for i in range(300):
+            if i == 150:
+                view.send_signal(signal.SIGKILL)
+            freq.publish(Float64(data=48.0 + 0.01 * (i % 100)))
+            sent += 1
+            ros.spin_for(0.01)
+        assert view.wait(30.0) == -signal.SIGKILL
+        assert ros.spin_until(lambda: len(bowl) - answered >= sent, 60.0)
+        assert ros.spin_until(lambda: max(accepted(), default=0) - base >= sent, 30.0)
+        assert max(accepted()) - base == sent
         assert model.alive()
     finally:
         if view.poll() is None:

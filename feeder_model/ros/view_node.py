@@ -40,6 +40,8 @@ from feeder_model.view.operator import CommandResult
 from feeder_model.view.topic_feeder import TopicFeeder
 
 NAME = "feeder_view_node"
+#: How often the executor takes the commands the live server queued, and service answers (s).
+COMMAND_POLL_S = 0.05
 NAMESPACE = re.compile(r"^(/[A-Za-z][A-Za-z0-9_]*)+$")
 #: The page's commands that are the controller's services (std_srvs/Trigger).
 SERVICES = {"soft_stop": "track_control/soft_stop", "restart": "track_control/restart"}
@@ -98,7 +100,9 @@ class FeederViewNode(Node):
         self._reset_pubs, self._track_services = {}, {}
         self._commands: queue.SimpleQueue = queue.SimpleQueue()
         self._pending: list = []     # (future, namespace, command, origin, deadline wall s)
-        self._wake = self.create_guard_condition(self._take_commands)
+        # the live server's thread queues the page's commands; the executor takes them on a
+        # timer (the EventsExecutor the nodes spin on has no guard conditions)
+        self.create_timer(COMMAND_POLL_S, self._take_commands)
         try:
             self.server = LiveServer([(ns, True, False) for ns in names], p["host"],
                                      int(p["ws_port"]), bool(p["allow_commands"]),
@@ -111,7 +115,6 @@ class FeederViewNode(Node):
         from diagnostic_msgs.msg import DiagnosticArray
         self.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 100)
         self.create_timer(1.0 / p["update_rate"], self.publish)
-        self.create_timer(1.0, self._answers)   # service calls that never answer
         self.get_logger().info(f"live view of {', '.join(names)} on "
                                f"ws://{p['host']}:{self.server.port}"
                                + ("" if p["allow_commands"] else " (commands off)"))
@@ -170,7 +173,6 @@ class FeederViewNode(Node):
     def _command(self, namespace: str, command: str, origin: str) -> None:
         """A client's command (the live server's thread): handed to the executor."""
         self._commands.put((namespace, command, origin))
-        self._wake.trigger()
 
     def _take_commands(self) -> None:
         """The queued commands, in the executor: to the controller's services or the reset
@@ -198,7 +200,6 @@ class FeederViewNode(Node):
                 future = client.call_async(Trigger.Request())
                 self._pending.append((future, namespace, command, origin,
                                       time.monotonic() + ANSWER_TIMEOUT_S))
-                future.add_done_callback(lambda _f: self._wake.trigger())
         self._answers()
 
     def _answers(self) -> None:
