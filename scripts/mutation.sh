@@ -88,6 +88,13 @@ declare -A TESTS=(
   [batch/chunk_solver]="tests/test_batch.py"
   [batch/feed]="tests/test_batch.py"
   [batch/predict]="tests/test_batch.py"
+  # issue 25, new modules (mutb)
+  [assembly/oee]="tests/test_assembly.py tests/test_assembly_cli.py"
+  [assembly/machine]="tests/test_assembly.py tests/test_assembly_cli.py"
+  [assembly/feeders]="tests/test_assembly.py tests/test_assembly_cli.py"
+  [assembly/orientation]="tests/test_assembly_orientation.py tests/test_assembly_cli.py"
+  [assembly/shift]="tests/test_assembly.py tests/test_assembly_cli.py"
+  [assembly/assembly_file]="tests/test_assembly.py tests/test_assembly_cli.py tests/test_assembly_orientation.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -134,7 +141,10 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        measurement/records
        studies/distributions studies/sampling studies/evaluation studies/montecarlo
        studies/sobol studies/spec studies/reports studies/retune studies/execution
-       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict)
+       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
+       # issue 25, new modules (mutb)
+       assembly/oee assembly/machine assembly/feeders assembly/orientation assembly/shift
+       assembly/assembly_file)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -167,9 +177,13 @@ for m in "${modules[@]}"; do
     sensing/stream_lockin|control/voltage_drive|plant/virtual_supply|\
     control/track_drive|plant/raw_link|sensing/stream_health|plant/station_feeder|\
     core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*) ;;
-    *) "$venv/bin/python" - "$work/tests" <<'PY'
+    *) fixtures="bfv|bft|feeders|run"
+       # the assembly tests read the example file and build its conveying tables in module
+       # fixtures (assembly_file's and feeders' own functions): function-scoped there too
+       case "$m" in assembly/*) fixtures="$fixtures|example|tables" ;; esac
+       "$venv/bin/python" - "$work/tests" "$fixtures" <<'PY'
 import pathlib, re, sys
-pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
+pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:' + sys.argv[2] + r')\()')
 for path in pathlib.Path(sys.argv[1]).glob("*.py"):
     text = path.read_text(encoding="utf-8")
     new = pattern.sub(r"@pytest.fixture\n\1", text)
