@@ -95,6 +95,19 @@ declare -A TESTS=(
   [assembly/orientation]="tests/test_assembly_orientation.py tests/test_assembly_cli.py"
   [assembly/shift]="tests/test_assembly.py tests/test_assembly_cli.py"
   [assembly/assembly_file]="tests/test_assembly.py tests/test_assembly_cli.py tests/test_assembly_orientation.py"
+  [files/measured_data]="tests/test_mutation_files.py tests/test_identify.py tests/test_analysis_calibration.py"
+  [files/measured_reader]="tests/test_mutation_files.py tests/test_analysis_calibration.py tests/test_config_files.py tests/test_identify.py"
+  [files/params_writer]="tests/test_mutation_files.py tests/test_analysis_calibration.py tests/test_config_files.py tests/test_service.py"
+  [files/config_files]="tests/test_mutation_files.py tests/test_config_files.py tests/test_parameters.py"
+  [files/rcl_yaml]="tests/test_mutation_files.py tests/test_config_files.py tests/test_parameters.py"
+  [files/bags]="tests/test_bags.py tests/test_mutation_readers.py"
+  [service/checks]="tests/test_status_checks.py tests/test_service.py"
+  [service/feeder_service]="tests/test_service.py tests/test_electromagnet_service.py"
+  [control/supply_check]="tests/test_voltage_drive.py"
+  [control/settings]="tests/test_controller_parts.py tests/test_voltage_drive.py"
+  [control/output]="tests/test_controller_parts.py tests/test_voltage_drive.py"
+  [control/model_terms]="tests/test_controller_parts.py"
+  [conveying/maps]="tests/test_convey_cli.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -125,6 +138,23 @@ declare -A SELECT=(
   [studies/reports]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
+  # issue 25, new modules (mutb)
+  [assembly/oee]="not json_holds_the_issue_s_keys"
+  [assembly/machine]="not json_holds_the_issue_s_keys"
+  [assembly/feeders]="not json_holds_the_issue_s_keys"
+  [assembly/orientation]="not json_holds_the_issue_s_keys"
+  [assembly/shift]="not json_holds_the_issue_s_keys"
+  [assembly/assembly_file]="not json_holds_the_issue_s_keys"
+  [files/measured_data]="not impact_series_csv_gives_back and not identify_then_calibrate_recovers and not slow_sweep_uff_time and not short_bag_resolves and not imu_bag_with_a_force_topic and not missing_channel_is_one_line_naming and not measured_file_is_plain_yaml and not the_plot_is_a_png"
+  [files/measured_reader]="not impact_series_csv_gives_back and not identify_then_calibrate_recovers and not slow_sweep_uff_time and not short_bag_resolves and not imu_bag_with_a_force_topic and not missing_channel_is_one_line_naming and not measured_file_is_plain_yaml and not the_plot_is_a_png and not calibrate_out_applies_in_any_namespace"
+  [files/params_writer]="not calibrate_out_applies_in_any_namespace and not chaotic_part_motion"
+  [files/config_files]="not calibrate_out_applies_in_any_namespace"
+  [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
+  [service/checks]="not chaotic_part_motion"
+  [service/feeder_service]="not chaotic_part_motion"
+  [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/settings]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/output]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -144,7 +174,9 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
        # issue 25, new modules (mutb)
        assembly/oee assembly/machine assembly/feeders assembly/orientation assembly/shift
-       assembly/assembly_file)
+       assembly/assembly_file files/measured_data files/measured_reader files/params_writer
+       files/config_files files/rcl_yaml files/bags service/checks service/feeder_service
+       control/supply_check control/settings control/output control/model_terms conveying/maps)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -176,7 +208,8 @@ for m in "${modules[@]}"; do
     control/load_estimator|control/inputs|control/states|\
     sensing/stream_lockin|control/voltage_drive|plant/virtual_supply|\
     control/track_drive|plant/raw_link|sensing/stream_health|plant/station_feeder|\
-    core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*) ;;
+    core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*|\
+    control/supply_check|control/settings|control/output|control/model_terms) ;;
     *) fixtures="bfv|bft|feeders|run"
        # the assembly tests read the example file and build its conveying tables in module
        # fixtures (assembly_file's and feeders' own functions): function-scoped there too
