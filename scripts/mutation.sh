@@ -212,8 +212,8 @@ for m in "${modules[@]}"; do
     control/supply_check|control/settings|control/output|control/model_terms) ;;
     *) fixtures="bfv|bft|feeders|run"
        # the assembly tests read the example file and build its conveying tables in module
-       # fixtures (assembly_file's and feeders' own functions): function-scoped there too
-       case "$m" in assembly/*) fixtures="$fixtures|example|tables" ;; esac
+       # fixtures (assembly_file's and feeders' own functions): function-scoped for those two
+       case "$m" in assembly/feeders|assembly/assembly_file) fixtures="$fixtures|example|tables" ;; esac
        "$venv/bin/python" - "$work/tests" "$fixtures" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:' + sys.argv[2] + r')\()')
