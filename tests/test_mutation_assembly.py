@@ -156,3 +156,217 @@ def test_a_span_under_way_counts_up_to_the_time_asked_and_in_full_once_committed
     assert (ledger.total["production"], ledger.total["breakdown"]) == (10.0, 5.0)
     assert ledger.current == ()
     assert ledger.totals_at(20.0)["breakdown"] == 5.0
+
+
+# ----------------------------------------------------------------------------- the machine
+from feeder_model.assembly.assembly_file import MachineSettings  # noqa: E402
+from feeder_model.assembly.feeders import PacedSupply  # noqa: E402
+from feeder_model.assembly.machine import AssemblyMachine  # noqa: E402
+from feeder_model.assembly.shift import (AssemblyResult, StationReport, machine_result,  # noqa: E402
+                                         oee_factors, oee_status, simulate_assembly,
+                                         station_seeds)
+from feeder_model.core.errors import FeederConfigError  # noqa: E402
+from feeder_model.core.status import Level  # noqa: E402
+
+
+def run_paced(machine, supplies, duration_s, seed=0, steps=1):
+    m = AssemblyMachine(machine, supplies, seed)
+    for k in range(1, steps + 1):
+        m.run_until(duration_s * k / steps)
+    return m, machine_result(m)
+
+
+def test_a_paced_single_server_machine_by_hand():
+    """Catches the wait for a part booked to production or not at all, a cycle counted before
+    it ends, or a part arriving exactly at the horizon lost: one part every 4 s into a buffer
+    of 1, a 2 s cycle, no failures (a D/D/1 queue): by 100 s the machine has done the 24
+    cycles of the parts of 4 ... 96 s, 48 s of production and 52 s starved; utilisation
+    T_c x rate = 0.5 as the horizon grows."""
+    m, r = run_paced(MachineSettings(cycle_s=2.0), [PacedSupply("s", 0.25, 1)], 100.0)
+    assert (r.cycles, r.assembled, r.rejected, r.failures) == (24, 24, 0, 0)
+    assert r.elements.production == pytest.approx(48.0, abs=1e-9)
+    assert r.elements.starved["s"] == pytest.approx(52.0, abs=1e-9)
+    assert r.elements.breakdown == 0.0 and r.elements.jam("s") == 0.0
+    assert r.oee.availability == pytest.approx(0.48, abs=1e-12)
+    assert r.oee.performance == pytest.approx(1.0, abs=1e-12)
+    # in 25 steps: the same run (the machine's clock is the horizon, not the step)
+    m25, r25 = run_paced(MachineSettings(cycle_s=2.0), [PacedSupply("s", 0.25, 1)], 100.0,
+                         steps=25)
+    assert (r25.cycles, r25.elements.production) == (24, pytest.approx(48.0, abs=1e-9))
+    assert m25.time_s == 100.0
+    m25.run_until(50.0)               # a time already passed: nothing happens
+    assert machine_result(m25).cycles == 24
+
+
+def test_the_machine_waits_for_the_part_that_came_last_and_books_it_there():
+    """Catches the wait booked to the first station short of a part instead of the one the
+    cycle waited for: a 0.5 parts/s and a 0.25 parts/s supply, a 1 s cycle: every wait is
+    for the slow one (100 s: 24 cycles, 76 s starved on "slow", 0 on "fast")."""
+    fast, slow = PacedSupply("fast", 0.5, 10), PacedSupply("slow", 0.25, 10)
+    _, r = run_paced(MachineSettings(cycle_s=1.0), [fast, slow], 100.0)
+    assert r.cycles == 24
+    assert r.elements.starved["slow"] == pytest.approx(76.0, abs=1e-9)
+    assert r.elements.starved["fast"] == 0.0
+
+
+def test_a_cycle_under_way_at_the_end_is_in_the_machine_and_its_time_booked():
+    """Catches the part of an unfinished cycle lost from the conservation (in_machine) or its
+    production time booked in full: an ample supply, 3 s cycles, stopped at 10 s: 3 cycles
+    done, the fourth 1 s in, 4 parts picked."""
+    supply = PacedSupply("s", math.inf, 1)
+    m, r = run_paced(MachineSettings(cycle_s=3.0), [supply], 10.0)
+    assert r.cycles == 3 and m.in_cycle
+    assert r.elements.production == pytest.approx(10.0, abs=1e-9)
+    assert r.stations[0].parts["in_machine"] == 1 and supply.delivered == 4
+    assert r.elements.booked == pytest.approx(r.elements.planned, abs=1e-9)
+
+
+def test_every_pick_jammed_gives_groover_s_tp_with_the_clearing_mean():
+    """Catches the pick jam's clearing drawn with another mean, booked as production or not
+    booked at all: q = 1 (every pick jams), T_d = 1 s, T_c = 2 s: Groover's
+    T_p = T_c + q T_d = 3 s, the jam 1/3 of the planned time (exponential clearing times:
+    within 4 sd of their mean over ~6600 cycles)."""
+    supply = PacedSupply("s", math.inf, 1, pick_jam_probability=1.0, pick_jam_clear_s=1.0)
+    _, r = run_paced(MachineSettings(cycle_s=2.0), [supply], 20000.0, seed=11)
+    n = r.stations[0].pick_jams
+    assert n == r.cycles + r.stations[0].parts["in_machine"]      # one jam per pick
+    jam = r.elements.jam_pick["s"]
+    assert abs(jam / n - 1.0) < 4.0 / math.sqrt(n), jam / n
+    assert r.elements.planned / r.cycles == pytest.approx(3.0, rel=4.0 / math.sqrt(n))
+    # a zero clearing time: every pick jams, no time lost
+    zero = PacedSupply("z", math.inf, 1, pick_jam_probability=1.0, pick_jam_clear_s=0.0)
+    _, rz = run_paced(MachineSettings(cycle_s=2.0), [zero], 100.0)
+    # (picks at 0, 2, ..., 98 s; the cycle ending at the horizon, 100 s, ends in the next run)
+    assert rz.cycles == 49 and rz.elements.jam_pick["z"] == 0.0
+    assert rz.stations[0].pick_jams == 50
+
+
+def test_the_reject_share_is_the_scrap_fraction_and_the_quality_rate():
+    """Catches rejects drawn with the wrong probability (1 - share, or every cycle), or the
+    scrap counted as good: reject share 0.1 over 20000 cycles: Q = 0.9 within 4 sd of a
+    binomial; a share of 0 rejects nothing."""
+    _, r = run_paced(MachineSettings(cycle_s=1.0, reject_share=0.1),
+                     [PacedSupply("s", math.inf, 1)], 20000.0, seed=5)
+    n = r.cycles
+    assert n == 19999                 # the cycle ending at the horizon ends in the next run
+    assert abs(r.rejected - 0.1 * n) < 4.0 * math.sqrt(n * 0.1 * 0.9)
+    assert r.assembled + r.rejected == n
+    assert r.oee.quality == pytest.approx(r.assembled / n, rel=1e-15)
+    _, r0 = run_paced(MachineSettings(cycle_s=1.0), [PacedSupply("s", math.inf, 1)], 100.0)
+    assert r0.rejected == 0 and r0.oee.quality == 1.0
+
+
+def test_failures_with_a_zero_repair_time_count_but_lose_no_time():
+    """Catches a zero MTTR drawn as a division by zero, or the failure clock not restarted
+    after a repair (one failure only): MTBF 10 s of operating time over 10000 s: about 1000
+    failures (Poisson, 4 sd), no breakdown time; without an MTBF no failure at all."""
+    _, r = run_paced(MachineSettings(cycle_s=1.0, mtbf_s=10.0, mttr_s=0.0),
+                     [PacedSupply("s", math.inf, 1)], 10000.0, seed=2)
+    assert abs(r.failures - 1000) < 4.0 * math.sqrt(1000)
+    assert r.elements.breakdown == 0.0 and r.cycles == 9999   # the last ends at the horizon
+    _, r0 = run_paced(MachineSettings(cycle_s=1.0), [PacedSupply("s", math.inf, 1)], 1000.0)
+    assert r0.failures == 0
+
+
+def test_a_breakdown_inside_a_cycle_resumes_the_cycle_where_it_stopped():
+    """Catches a cycle restarted from the start after a repair (production time lost) or a
+    breakdown's repair booked as production: with MTBF 3 s and MTTR 5 s on a 2 s cycle,
+    production is exactly 2 s per cycle completed plus the cycle under way, and the planned
+    time splits into production and breakdown only."""
+    _, r = run_paced(MachineSettings(cycle_s=2.0, mtbf_s=3.0, mttr_s=5.0),
+                     [PacedSupply("s", math.inf, 1)], 5000.0, seed=4)
+    e = r.elements
+    assert 0.0 <= e.production - 2.0 * r.cycles < 2.0
+    assert e.production + e.breakdown == pytest.approx(5000.0, abs=1e-9)
+    # renewal-reward: A = MTBF / (MTBF + MTTR) = 3 / 8, within 4 sd (delta method)
+    n = r.failures
+    sd = math.sqrt(2.0) * 3.0 * 5.0 / (8.0 ** 2 * math.sqrt(n))
+    assert abs(r.oee.availability - 3.0 / 8.0) < 4.0 * sd
+
+
+def test_each_station_draws_its_pick_jams_from_its_own_stream():
+    """Catches the stations' pick jams drawn from one shared stream or seeded alike (two equal
+    stations then jam in the same cycles): two stations with q = 0.5 jam together in about a
+    quarter of the cycles, not half."""
+    supplies = [PacedSupply(n, math.inf, 1, pick_jam_probability=0.5, pick_jam_clear_s=0.0)
+                for n in ("a", "b")]
+    m = AssemblyMachine(MachineSettings(cycle_s=1.0), supplies, seed=3)
+    both = 0
+    for k in range(1, 2001):
+        before = [s.pick_jams for s in supplies]
+        m.run_until(float(k))
+        both += all(s.pick_jams > b for s, b in zip(supplies, before))
+    assert abs(both - 500) < 4.0 * math.sqrt(2000 * 0.25 * 0.75), both
+
+
+def test_station_seeds_are_one_seed_s_and_all_different():
+    """Catches the station seeds drawn from the global random state or all equal."""
+    a, b = station_seeds(7, 3), station_seeds(7, 3)
+    assert a == b and len(a[1]) == 3
+    assert len({a[0], *a[1]}) == 4
+    assert station_seeds(8, 3) != a
+
+
+@pytest.mark.parametrize("duration", [0.0, -1.0, math.nan, math.inf, "60"])
+def test_a_bad_duration_is_refused_in_one_line(duration):
+    """Catches a zero, negative, non-finite or text duration run (an empty or endless run)."""
+    with pytest.raises(FeederConfigError, match=r"--duration=.*positive, finite"):
+        simulate_assembly(None, duration)
+
+
+def hand_result(production=80.0):
+    e = TimeElements(100.0, production, 12.0, 0.0, starved={"a": 3.0, "b": 1.0},
+                     jam_track={"a": 2.0, "b": 0.0}, jam_pick={"a": 0.0, "b": 2.0})
+    stations = (StationReport("a", 0.6, 0.5, 30.0, 1, 0, 2, {"initial": 5}),
+                StationReport("b", 1.0, 1.0, 12.0, 0, 3, 0, {"initial": 6}))
+    return AssemblyResult(2.0, 36, 35, 1, 4, e, Oee.from_elements(e, 2.0, 36, 35), stations)
+
+
+def test_the_json_s_station_figures_by_hand():
+    """Catches the oriented rate or supply ratio computed without theta or the cycle (parts
+    per minute against parts per cycle), a station's availability from another station's
+    losses, or the machine's jam without the pick jams: station a, theta 0.6 x 30 parts/min
+    = 18 parts/min, x 2 s / 60 s = 0.6 of the demand; A_a = 1 - 5 / 100."""
+    d = hand_result().to_dict()
+    m, a, b = d["machine"], d["stations"]["a"], d["stations"]["b"]
+    assert (m["cycles"], m["assembled"], m["rejected"], m["failures"]) == (36, 35, 1, 4)
+    assert m["oee"] == pytest.approx(0.7, rel=1e-14) and m["largest_loss"] == "breakdown"
+    assert m["time_s"] == {"planned": 100.0, "production": 80.0, "breakdown": 12.0,
+                           "blocked": 0.0, "starved": {"a": 3.0, "b": 1.0},
+                           "jam": {"a": 2.0, "b": 2.0}}
+    assert a["oriented_rate_parts_per_min"] == pytest.approx(18.0, rel=1e-15)
+    assert a["supply_ratio"] == pytest.approx(0.6, rel=1e-15)
+    assert b["supply_ratio"] == pytest.approx(0.4, rel=1e-15)
+    assert (a["theta"], a["theta_typed"], a["feed_rate_parts_per_min"]) == (0.6, 0.5, 30.0)
+    assert (a["track_jams"], a["pick_jams"], a["sensor_timeouts"]) == (1, 0, 2)
+    assert a["availability"] == pytest.approx(0.95, rel=1e-15)
+    assert b["availability"] == pytest.approx(0.97, rel=1e-15)
+    assert b["time_s"] == {"starved": 1.0, "jam_track": 0.0, "jam_pick": 2.0}
+    assert a["parts"] == {"initial": 5}
+    empty = AssemblyResult(2.0, 0, 0, 0, 0, TimeElements(0.0, 0.0, 0.0, 0.0, {"a": 0.0},
+                                                         {"a": 0.0}, {"a": 0.0}),
+                           Oee(0.0, 0.0, 0.0), ())
+    assert empty.station_availability("a") == 0.0
+
+
+def test_the_oee_diagnostic_warns_below_its_threshold_and_names_the_largest_loss():
+    """Catches the threshold's comparison turned (a warning at a good OEE), the largest loss's
+    share of the wrong total, or a key/value missing or under another name: OEE 70 % warns
+    below 0.75, not below 0.7 (strict) nor 0.5; the largest loss 12 % breakdowns."""
+    r = hand_result()
+    assert oee_factors(r) == pytest.approx((0.8, 0.9, 35 / 36, 0.7), rel=1e-14)
+    warn = oee_status(r, 0.75)
+    assert warn.level == Level.WARN
+    assert warn.message == ("OEE below 75 %: OEE 70.0 % (A 80.0 %, P 90.0 %, Q 97.2 %); "
+                            "largest loss breakdown: 12.0 % of the planned time")
+    assert oee_status(r, 0.5).level == Level.OK
+    assert oee_status(r, 0.7 - 1e-12).level == Level.OK
+    assert oee_status(r, 0.5).message.startswith("OEE 70.0 %")
+    values = dict(warn.values)
+    assert values["availability"] == "0.8" and values["oee"] == "0.7"
+    assert (values["cycles"], values["assembled"], values["rejected"], values["failures"]) \
+        == ("36", "35", "1", "4")
+    assert values["largest_loss"] == "breakdown"
+    assert (values["planned_s"], values["production_s"], values["breakdown_s"],
+            values["blocked_s"]) == ("100", "80", "12", "0")
+    assert (values["starved_s.a"], values["jam_s.b"]) == ("3", "2")
