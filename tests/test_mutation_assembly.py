@@ -370,3 +370,120 @@ def test_the_oee_diagnostic_warns_below_its_threshold_and_names_the_largest_loss
     assert (values["planned_s"], values["production_s"], values["breakdown_s"],
             values["blocked_s"]) == ("100", "80", "12", "0")
     assert (values["starved_s.a"], values["jam_s.b"]) == ("3", "2")
+
+
+# ----------------------------------------------------------------------------- orientation
+from feeder_model.assembly.orientation import orientation_from_mapping  # noqa: E402
+
+
+def test_the_orientation_table_by_hand():
+    """Catches a row's action text or pass probability taken from another pose, or a reorient
+    with several targets printed without its probabilities: flat passes (1), side turns flat
+    with 1/3, itself with 1/3 and edge with 1/3 (P(passed) = 1/2), edge is rejected (0)."""
+    o = orientation_from_mapping(
+        {"poses": {"flat": 0.5, "side": 0.3, "edge": 0.2},
+         "tooling": {"flat": "pass", "edge": "reject",
+                     "side": {"reorient": {"flat": 0.25, "side": 0.5, "edge": 0.25}}}}, "o")
+    rows = o.table()
+    assert [r[:3] for r in rows] == [("flat", 0.5, "pass"),
+                                     ("side", 0.3, "reorient: flat 0.25, side 0.5, edge 0.25"),
+                                     ("edge", 0.2, "reject")]
+    # side: x = 1/4 + x / 2 -> x = 1/2
+    assert [r[3] for r in rows] == pytest.approx([1.0, 0.5, 0.0], abs=1e-15)
+    assert o.names == ("flat", "side", "edge")
+    p, q, r = o.matrices()
+    assert p.tolist() == [0.5, 0.3, 0.2]
+    assert q.tolist() == [[0, 0, 0], [0.25, 0.5, 0.25], [0, 0, 0]]
+    assert r.tolist() == [[1, 0], [0, 0], [0, 1]]
+
+
+def test_a_reorient_listing_one_target_twice_adds_the_probabilities():
+    """Catches a repeated reorient target overwriting instead of adding (the matrix's row
+    then short of 1): YAML has no duplicate keys, but an orientation built in Python can
+    list ``(("flat", 0.5), ("flat", 0.5))``: Q[side, flat] = 1, theta = 1."""
+    from feeder_model.assembly.orientation import Orientation
+    o = Orientation((("flat", 0.5), ("side", 0.5)),
+                    (("flat", "pass"), ("side", (("flat", 0.5), ("flat", 0.5)))))
+    assert o.matrices()[1][1, 0] == 1.0
+    assert o.theta == pytest.approx(1.0, abs=1e-15)
+
+
+def test_pose_probabilities_may_miss_one_by_rounding_only():
+    """Catches the sum's tolerance dropped (three thirds typed as 0.333333333333 refused... or
+    typed decimals 0.1 + 0.2 + 0.7 refused) or widened (0.999 accepted)."""
+    ok = orientation_from_mapping({"poses": {"a": 0.1, "b": 0.2, "c": 0.7},
+                                   "tooling": {"a": "pass", "b": "reject", "c": "reject"}}, "o")
+    assert ok.theta == pytest.approx(0.1, abs=1e-15)
+    near = {"a": 0.5, "b": 0.5 - 5e-10}
+    assert orientation_from_mapping({"poses": near, "tooling": {"a": "pass", "b": "pass"}},
+                                    "o").theta == pytest.approx(1.0, abs=1e-9)
+    with pytest.raises(FeederConfigError, match=r"sum to 0\.999, must sum to 1"):
+        orientation_from_mapping({"poses": {"a": 0.5, "b": 0.499},
+                                  "tooling": {"a": "pass", "b": "pass"}}, "o")
+    with pytest.raises(FeederConfigError, match=r"sum to 0\.99, must sum to 1"):
+        orientation_from_mapping({"poses": {"a": 0.5, "b": 0.5},
+                                  "tooling": {"a": "pass", "b": {"reorient": {"a": 0.99}}}},
+                                 "o")
+
+
+@pytest.mark.parametrize("orientation, message", [
+    ([1, 2], "o=[1, 2]: must be a mapping with poses and tooling"),
+    ({"tooling": {}}, "o.poses: missing"),
+    ({"poses": {"a": 1.0}}, "o.tooling: missing"),
+    ({"poses": {}, "tooling": {}}, "o.poses={}: must be a mapping pose: probability"),
+    ({"poses": [0.5, 0.5], "tooling": {}}, "o.poses=[0.5, 0.5]: must be a mapping"),
+    ({"poses": {"a": 1.5, "b": -0.5}, "tooling": {}},
+     "o.poses.a=1.5: must be a probability in [0, 1]"),
+    ({"poses": {"a": 0.5, "b": -0.0001}, "tooling": {}},
+     "o.poses.b=-0.0001: must be a probability in [0, 1]"),
+    ({"poses": {"a": "1", "b": 0.0}, "tooling": {}},
+     "o.poses.a='1': must be a probability in [0, 1]"),
+    ({"poses": {"a": 1.0}, "tooling": ["pass"]},
+     "o.tooling=['pass']: must be a mapping pose: action"),
+    ({"poses": {"a": 1.0}, "tooling": {"a": "pass", "z": "pass"}},
+     "o.tooling.z: unknown pose (poses: a)"),
+    ({"poses": {"a": 0.5, "b": 0.5}, "tooling": {"a": "pass", "b": {"reorient": {}}}},
+     "o.tooling.b.reorient={}: must be a pose or a mapping pose: probability"),
+    ({"poses": {"a": 0.5, "b": 0.5}, "tooling": {"a": "pass", "b": {"reorient": 3}}},
+     "o.tooling.b.reorient=3: must be a pose or a mapping pose: probability"),
+    ({"poses": {"a": 0.5, "b": 0.5}, "tooling": {"a": "pass", "b": {"reorient": {"a": 1.2}}}},
+     "o.tooling.b.reorient.a=1.2: must be a probability in [0, 1]"),
+    ({"poses": {"a": 0.5, "b": 0.5}, "tooling": {"a": "pass", "b": {"reorient": {"a": -0.2,
+                                                                                "b": 1.2}}}},
+     "o.tooling.b.reorient.a=-0.2: must be a probability in [0, 1]"),
+    ({"poses": {"a": 0.5, "b": 0.5},
+      "tooling": {"a": "pass", "b": {"reorient": "a", "x": 1}}},
+     "must be pass, reject or {reorient: POSE}"),
+    ({"poses": {"a": 0.5, "b": 0.5}, "tooling": {"a": "reject", "b": {"reorient": "a"}}},
+     "passes no part (theta = 0)"),
+])
+def test_every_bad_orientation_is_one_line_naming_its_key(orientation, message):
+    """Catches a bad orientation (not a mapping, a probability outside [0, 1] or not a
+    number, an empty or unknown reorient, a tooling for an unknown pose, extra keys beside
+    reorient) accepted into a theta outside [0, 1], or refused without its key."""
+    with pytest.raises(FeederConfigError) as info:
+        orientation_from_mapping(orientation, "o")
+    assert message in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_a_probability_of_exactly_0_or_1_is_a_probability():
+    """Catches the probability range's ends excluded ([0, 1] taken as open)."""
+    o = orientation_from_mapping({"poses": {"a": 1.0, "b": 0.0},
+                                  "tooling": {"a": {"reorient": {"b": 1.0, "a": 0.0}},
+                                              "b": "pass"}}, "o")
+    assert o.theta == pytest.approx(1.0, abs=1e-15)
+
+
+def test_a_trapped_pose_is_found_through_a_chain_of_reorients():
+    """Catches the trapped-pose search stopping after one step (a pose two reorients from an
+    exit taken as trapped) or not following reorients at all: c -> b -> a -> pass is fine;
+    d <-> e (never leaving) is named."""
+    ok = orientation_from_mapping({"poses": {"a": 0.25, "b": 0.25, "c": 0.5},
+                                   "tooling": {"a": "pass", "b": {"reorient": "a"},
+                                               "c": {"reorient": "b"}}}, "o")
+    assert ok.theta == pytest.approx(1.0, abs=1e-15)
+    with pytest.raises(FeederConfigError, match=r"o\.tooling: d -> e: a loop"):
+        orientation_from_mapping({"poses": {"a": 0.5, "d": 0.25, "e": 0.25},
+                                  "tooling": {"a": "pass", "d": {"reorient": "e"},
+                                              "e": {"reorient": "d"}}}, "o")
