@@ -3,6 +3,7 @@ and factors (A = APT / PBT, P = PRI x PQ / APT, Q = GQ / PQ), Nakajima's six big
 single-server machine's throughput. Written for the survivors of scripts/mutation.sh (issue 25);
 each test names the bug it catches."""
 
+import dataclasses
 import math
 
 import pytest
@@ -487,3 +488,177 @@ def test_a_trapped_pose_is_found_through_a_chain_of_reorients():
         orientation_from_mapping({"poses": {"a": 0.5, "d": 0.25, "e": 0.25},
                                   "tooling": {"a": "pass", "d": {"reorient": "e"},
                                               "e": {"reorient": "d"}}}, "o")
+
+
+# ----------------------------------------------------------------------------- the file
+from feeder_model.assembly.assembly_file import (AssemblySettings, Jams,  # noqa: E402
+                                                 assembly_from_mapping, read_assembly)
+from feeder_model.files.config_files import resolve_config  # noqa: E402
+
+CONFIG = resolve_config("assembly_example").parent
+STATION = "assembly_housings_example.yaml"
+
+
+def mapping(machine=None, stations=None):
+    machine = {"cycle_s": 2.0} if machine is None else machine
+    stations = [{"name": "a", "config": STATION}] if stations is None else stations
+    return {"assembly": {"machine": machine, "stations": stations}}
+
+
+@pytest.mark.parametrize("machine, message", [
+    ({}, "assembly.machine.cycle_s: missing"),
+    ({"cycle_s": -2.0}, "assembly.machine.cycle_s=-2.0: must be positive"),
+    ({"cycle_s": 2.0, "mtbf_s": -1.0}, "assembly.machine.mtbf_s=-1.0: must be >= 0"),
+    ({"cycle_s": 2.0, "mtbf_s": 60.0}, "assembly.machine.mttr_s=0.0: must be positive with "
+     "mtbf_s > 0"),
+    ({"cycle_s": 2.0, "reject_share": -0.01}, "assembly.machine.reject_share=-0.01: must be in "
+     "[0, 1)"),
+    ({"cycle_s": 2.0, "reject_share": 1.0}, "assembly.machine.reject_share=1.0: must be in "
+     "[0, 1)"),
+    ({"cycle_s": "fast"}, "assembly.machine.cycle_s"),
+])
+def test_bad_machine_settings_are_one_line(machine, message):
+    """Catches a machine without a cycle, with a negative time, breakdowns without a repair
+    time (a failure never repaired) or a reject share outside [0, 1) reaching the run."""
+    with pytest.raises(FeederConfigError) as info:
+        assembly_from_mapping(mapping(machine), CONFIG)
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_the_range_ends_of_the_machine_and_jams_are_accepted():
+    """Catches the ends of the ranges moved: a zero MTBF and MTTR (no breakdowns), a zero
+    reject share and zero jam probabilities and clearing times are valid."""
+    s = assembly_from_mapping(mapping({"cycle_s": 2.0, "mtbf_s": 0.0, "mttr_s": 0.0,
+                                       "reject_share": 0.0},
+                                      [{"name": "a", "config": STATION,
+                                        "track_jam_probability": 0.0, "track_jam_clear_s": 0.0,
+                                        "pick_jam_probability": 0.0, "pick_jam_clear_s": 0.0}]),
+                              CONFIG, "src")
+    assert s.machine == MachineSettings(2.0, 0.0, 0.0, 0.0)
+    assert s.stations[0].jams == Jams(0.0, 0.0, 0.0, 0.0)
+    assert s.source == "src"
+    # MTTR without MTBF is allowed (it is never used)
+    assert assembly_from_mapping(mapping({"cycle_s": 2.0, "mttr_s": 5.0}), CONFIG).machine \
+        .mttr_s == 5.0
+
+
+@pytest.mark.parametrize("jams, message", [
+    ({"pick_jam_probability": -0.1}, "(a).pick_jam_probability=-0.1: must be in [0, 1)"),
+    ({"pick_jam_probability": 1.0}, "(a).pick_jam_probability=1.0: must be in [0, 1)"),
+    ({"pick_jam_clear_s": -1.0}, "(a).pick_jam_clear_s=-1.0: must be >= 0"),
+    ({"track_jam_probability": -0.5}, "(a).track_jam_probability=-0.5: must be in [0, 1)"),
+    ({"track_jam_clear_s": "long"}, "assembly.stations[0] (a).track_jam_clear_s"),
+])
+def test_bad_jams_are_one_line_naming_the_station(jams, message):
+    """Catches a negative or certain jam probability (a machine jammed on every part) or a
+    negative clearing time reaching the run, or a message without its station."""
+    with pytest.raises(FeederConfigError) as info:
+        assembly_from_mapping(mapping(stations=[{"name": "a", "config": STATION, **jams}]),
+                              CONFIG)
+    text = str(info.value)
+    assert message in text and "\n" not in text
+    assert text.startswith("assembly.stations[0] (a)."), text
+
+
+def test_jams_read_into_their_own_fields():
+    """Catches a jam key read into another field (the track's probability as the pick's)."""
+    s = assembly_from_mapping(mapping(stations=[{
+        "name": "a", "config": STATION, "track_jam_probability": 0.01,
+        "track_jam_clear_s": 2.0, "pick_jam_probability": 0.02, "pick_jam_clear_s": 3.0}]),
+        CONFIG)
+    assert s.stations[0].jams == Jams(0.01, 2.0, 0.02, 3.0)
+    assert s.stations[0].name == "a"
+    assert s.stations[0].source == str(CONFIG / STATION)
+    assert s.stations[0].orientation is None
+    assert s.stations[0].theta == s.stations[0].theta_typed == 0.5    # the file's own
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"assembly": {}, "other": 1}, "['assembly', 'other']: the file must hold one mapping, "
+     "assembly:"),
+    ([1], "[1]: the file must hold one mapping, assembly:"),
+    ({"assembly": [1]}, "assembly=[1]: must be a mapping (machine, stations)"),
+    ({"assembly": {"machine": {"cycle_s": 2.0}, "stations": [], "line": 1}},
+     "line: unknown setting"),
+    ({"assembly": {"stations": []}}, "assembly.machine=None: must be a mapping (cycle_s"),
+    ({"assembly": {"machine": {"cycle_s": 2.0}}}, "assembly.stations=None: must be a list of "
+     "one station or more"),
+    ({"assembly": {"machine": {"cycle_s": 2.0}, "stations": []}},
+     "assembly.stations=[]: must be a list"),
+    ({"assembly": {"machine": {"cycle_s": 2.0}, "stations": {"a": 1}}},
+     "assembly.stations={'a': 1}: must be a list"),
+    (mapping(stations=["a"]), "assembly.stations[0]='a': must be a mapping (name, config, ...)"),
+    (mapping(stations=[{"config": STATION}]), "assembly.stations[0].name: missing"),
+    (mapping(stations=[{"name": "a"}]), "assembly.stations[0].config: missing"),
+    (mapping(stations=[{"name": "", "config": STATION}]),
+     "assembly.stations[0].name='': must be a non-empty string"),
+    (mapping(stations=[{"name": 3, "config": STATION}]),
+     "assembly.stations[0].name=3: must be a non-empty string"),
+    (mapping(stations=[{"name": "a", "config": 5}]),
+     "assembly.stations[0].config=5: must be a non-empty string"),
+    (mapping(stations=[{"name": "a", "config": STATION, "jam": 1}]),
+     "assembly.stations[0] (a): jam: unknown setting"),
+    (mapping(stations=[{"name": "a", "config": STATION}, {"name": "a", "config": STATION}]),
+     "assembly.stations[1].name='a': a station name twice (names must be unique)"),
+    (mapping(stations=[{"name": "a", "config": "nothing.yaml"}]),
+     "assembly.stations[0] (a).config='nothing.yaml': no such file"),
+])
+def test_every_bad_assembly_mapping_is_one_line(data, message):
+    """Catches a malformed file (extra root keys, a station list empty or not a list, a
+    station without its name or file, an unknown station key, a name twice) reaching the
+    run, or refused with a message that does not name the key."""
+    with pytest.raises(FeederConfigError) as info:
+        assembly_from_mapping(data, CONFIG)
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_station_file_is_found_relative_to_the_assembly_file_or_absolute(tmp_path):
+    """Catches a relative station path taken against the working directory, or an absolute
+    one joined to the folder."""
+    absolute = str(CONFIG / STATION)
+    s = assembly_from_mapping(mapping(stations=[{"name": "a", "config": absolute}]), tmp_path)
+    assert s.stations[0].source == absolute
+    with pytest.raises(FeederConfigError, match="no such file"):
+        assembly_from_mapping(mapping(), tmp_path)
+
+
+def test_a_checked_settings_object_refuses_a_name_twice():
+    """Catches AssemblySettings.check letting two stations of one name through (their
+    results would overwrite each other) or not checking the machine and jams."""
+    spec = assembly_from_mapping(mapping(), CONFIG).stations[0]
+    with pytest.raises(FeederConfigError, match=r"stations\[1\]\.name='a': a station name "
+                                                r"twice"):
+        AssemblySettings(MachineSettings(2.0), (spec, spec)).check()
+    bad = dataclasses.replace(spec, jams=Jams(pick_jam_probability=2.0))
+    with pytest.raises(FeederConfigError, match=r"stations\[0\] \(a\)\.pick_jam_probability"):
+        AssemblySettings(MachineSettings(2.0), (bad,)).check()
+    with pytest.raises(FeederConfigError, match="cycle_s: missing"):
+        AssemblySettings(MachineSettings(), (spec,)).check()
+
+
+def test_the_pose_statistics_replace_the_typed_theta():
+    """Catches the station running with its typed orientation_efficiency despite pose
+    statistics, or the typed one lost for the comparison: poses a 0.3 pass, b 0.7 reject
+    give theta 0.3 where the file typed 0.5."""
+    s = assembly_from_mapping(mapping(stations=[{
+        "name": "a", "config": STATION,
+        "orientation": {"poses": {"a": 0.3, "b": 0.7}, "tooling": {"a": "pass", "b": "reject"}}}]),
+        CONFIG)
+    spec = s.stations[0]
+    assert spec.theta == pytest.approx(0.3, abs=1e-15) and spec.theta_typed == 0.5
+    assert spec.orientation.names == ("a", "b")
+    with pytest.raises(FeederConfigError, match=r"assembly\.stations\[0\] \(a\)\.orientation"
+                                                r"\.poses"):
+        assembly_from_mapping(mapping(stations=[{"name": "a", "config": STATION,
+                                                 "orientation": {"poses": {}, "tooling": {}}}]),
+                              CONFIG)
+
+
+def test_read_assembly_names_the_file_in_its_errors(tmp_path):
+    """Catches an error of the file's contents raised without the file's path."""
+    path = tmp_path / "a.yaml"
+    path.write_text("assembly: {machine: {cycle_s: -1.0}, stations: []}\n", encoding="utf-8")
+    with pytest.raises(FeederConfigError) as info:
+        read_assembly(str(path))
+    assert str(info.value) == f"{path}: assembly.machine.cycle_s=-1.0: must be positive"
+    assert read_assembly("assembly_example").source == str(resolve_config("assembly_example"))
