@@ -38,6 +38,11 @@ def test_a_run_with_nothing_produced_has_zero_factors_not_a_division_error():
     assert Oee.from_elements(idle, 2.0, 0, 0) == Oee(0.0, 0.0, 0.0)
     # one cycle produced, none good: quality 0, performance PRI x PQ / APT
     assert Oee.from_elements(TimeElements(10.0, 4.0, 6.0, 0.0), 2.0, 1, 0) == Oee(0.4, 0.5, 0.0)
+    # under a second of planned and production time: still A = APT / PBT, P = PRI PQ / APT
+    short = Oee.from_elements(TimeElements(0.8, 0.5, 0.3, 0.0), 0.25, 2, 2)
+    assert short == Oee(0.625, 1.0, 1.0)
+    one = Oee.from_elements(TimeElements(1.0, 1.0, 0.0, 0.0), 0.5, 2, 1)
+    assert one == Oee(1.0, 1.0, 0.5)
 
 
 def test_the_six_big_losses_by_hand_sum_with_the_fully_productive_time_to_the_plan():
@@ -128,17 +133,21 @@ def test_the_ledger_books_each_second_once_in_total_and_in_its_bucket():
 
 def test_a_span_starting_in_a_later_bucket_books_there():
     """Catches the buckets before a span's start not created (the span booked in the first
-    bucket) or a start exactly on a bucket's edge booked into the bucket before: [20, 25] in
-    10 s buckets is all in bucket 2; [0.3, 0.5] in 0.1 s buckets is bucket 3 and 4, though
-    0.3 / 0.1 rounds to 2.9999999999999996."""
+    bucket), a bucket's bookings overwritten by a second span in it, or a start on a bucket's
+    edge put in the bucket before, where the division rounds down: 43 x 0.1 / 0.1 gives
+    42.99999999999999, yet 43 x 0.1 is bucket 43's start (a span there booked in bucket 42 is
+    of length 0 and the booking never ends)."""
     ledger = Ledger((), bucket_s=10.0)
-    ledger.book("production", 20.0, 25.0)
-    assert [b["production"] for b in ledger.buckets] == [0.0, 0.0, 5.0]
+    ledger.book("production", 20.0, 23.0)
+    ledger.book("production", 24.0, 25.0)
+    assert [b["production"] for b in ledger.buckets] == [0.0, 0.0, 4.0]
     fine = Ledger((), bucket_s=0.1)
-    fine.book("production", 0.3, 0.5)
+    start = 43 * 0.1
+    assert int(start / 0.1) == 42               # the rounding the guard is there for
+    fine.book("production", start, start + 0.05)
     booked = [b["production"] for b in fine.buckets]
-    assert sum(booked) == pytest.approx(0.2, abs=1e-15)
-    assert booked[:2] == [0.0, 0.0] and max(booked[2:3] + [0.0]) < 1e-15
+    assert len(booked) == 44 and booked[43] == pytest.approx(0.05, abs=1e-15)
+    assert sum(booked[:43]) == 0.0
 
 
 def test_a_span_under_way_counts_up_to_the_time_asked_and_in_full_once_committed():
