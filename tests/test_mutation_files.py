@@ -107,3 +107,256 @@ def test_a_file_that_cannot_be_written_is_one_line_naming_it(tmp_path):
     good = write_text(str(tmp_path / "ok.yaml"), "m\u00b2\n")
     assert good == tmp_path / "ok.yaml"
     assert good.read_bytes() == "m\u00b2\n".encode("utf-8")
+
+
+# ------------------------------------------------------------------- measured data (writer)
+from feeder_model.files.measured_data import measured_document, write_measured  # noqa: E402
+from feeder_model.files.measured_reader import (Observation, parse_measured,  # noqa: E402
+                                                read_measured)
+
+
+def test_the_measured_document_keeps_only_the_format_s_keys_as_plain_floats():
+    """Catches numpy scalars or non-finite values written into the file (YAML then holds
+    ``!!python/object`` or ``.nan`` that calibrate refuses), a sigma list of only None
+    written, a ratio's sigma dropped or a mode written as a float."""
+    import numpy as np
+    doc = measured_document([np.float64(7.7), None, np.inf], frequency_sigma_hz=[None, None,
+                                                                                 None],
+                            mode_ratios=[{"mode": np.int64(3), "ratio": "zp/zb",
+                                          "value": np.float64(-1.16), "sigma": 0.06},
+                                         {"mode": 2, "ratio": "theta_b/zb", "value": 0.5}])
+    assert doc == {"natural_frequencies_hz": [7.7, None, None],
+                   "mode_ratios": [{"mode": 3, "ratio": "zp/zb", "value": -1.16, "sigma": 0.06},
+                                   {"mode": 2, "ratio": "theta_b/zb", "value": 0.5}]}
+    assert type(doc["natural_frequencies_hz"][0]) is float
+    assert type(doc["mode_ratios"][0]["mode"]) is int
+    assert type(doc["mode_ratios"][0]["value"]) is float
+    with_sigma = measured_document([7.7, 15.3], frequency_sigma_hz=[0.1, None])
+    assert with_sigma == {"natural_frequencies_hz": [7.7, 15.3],
+                          "frequency_sigma_hz": [0.1, None]}
+    assert measured_document([7.7]) == {"natural_frequencies_hz": [7.7]}
+
+
+@pytest.mark.parametrize("item", [{"mode": 3, "ratio": "zp/zx", "value": 1.0},
+                                  {"mode": 3, "ratio": "zp/zb", "value": 1.0, "unit": "-"},
+                                  {"mode": 3, "value": 1.0}])
+def test_a_ratio_outside_the_format_is_refused_when_writing(item):
+    """Catches a writer producing a file its own reader refuses (an unknown ratio or key)."""
+    with pytest.raises(FeederConfigError, match="not a key or ratio of the measured-data "
+                                                "format"):
+        measured_document([7.7], mode_ratios=[item])
+
+
+def test_the_written_file_is_yaml_with_its_comment_that_the_reader_reads_back(tmp_path):
+    """Catches the comment lines written without ``#`` (the YAML then broken), the keys
+    sorted out of the format's order, or a file the reader does not read back to the same
+    observations (the identify -> calibrate round trip)."""
+    doc = measured_document([7.7, 15.3, 50.1], frequency_sigma_hz=[0.1, 0.2, 0.3],
+                            mode_ratios=[{"mode": 3, "ratio": "zp/zb", "value": -1.16,
+                                          "sigma": 0.06}])
+    path = write_measured(tmp_path / "m.yaml", doc, comment="identified\n\nby a test")
+    text = path.read_text(encoding="utf-8")
+    assert text.startswith("# identified\n#\n# by a test\nnatural_frequencies_hz: [7.7, 15.3, "
+                           "50.1]\nfrequency_sigma_hz: [0.1, 0.2, 0.3]\nmode_ratios:\n")
+    obs = read_measured(path)
+    assert [(o.kind, o.value, o.sigma) for o in obs] == [
+        ("frequency", 7.7, 0.1), ("frequency", 15.3, 0.2), ("frequency", 50.1, 0.3),
+        ("ratio", -1.16, 0.06)]
+    plain = write_measured(str(tmp_path / "p.yaml"), {"natural_frequencies_hz": [7.7]})
+    assert plain.read_text(encoding="utf-8") == "natural_frequencies_hz: [7.7]\n"
+    with pytest.raises(FeederConfigError) as info:
+        write_measured(tmp_path / "no" / "m.yaml", doc)
+    assert str(info.value) == (f"--out={str(tmp_path / 'no' / 'm.yaml')!r}: cannot write: "
+                               "No such file or directory")
+
+
+# ------------------------------------------------------------------- measured data (reader)
+DOC_EXAMPLE = """\
+natural_frequencies_hz: [7.7, 15.3, 50.1]
+frequency_sigma_hz: 0.2
+mode_ratios:
+  - mode: 3
+    ratio: zp/zb
+    value: -1.16
+    sigma: 0.06
+accelerations:
+  - frequency_hz: 49.0
+    quantity: bowl_vertical
+    value: 21.0
+    unit: m/s^2
+    magnet_force: 325.0
+    sigma: 2.0
+"""
+
+
+def test_the_format_s_own_example_reads_as_documented(tmp_path):
+    """Catches a sigma given as one number not applied to each frequency, a ratio's or
+    acceleration's fields read into another, or labels and units off: the module's own
+    example, observation by observation."""
+    path = tmp_path / "m.yaml"
+    path.write_text(DOC_EXAMPLE, encoding="utf-8")
+    obs = read_measured(path)
+    assert obs == (
+        Observation("frequency", "natural_frequency_1", "Hz", 7.7, 0.2, mode=1),
+        Observation("frequency", "natural_frequency_2", "Hz", 15.3, 0.2, mode=2),
+        Observation("frequency", "natural_frequency_3", "Hz", 50.1, 0.2, mode=3),
+        Observation("ratio", "mode3 zp/zb", "-", -1.16, 0.06, mode=3, ratio="zp/zb"),
+        Observation("acceleration", "bowl_vertical at 49 Hz", "m/s^2", 21.0, 2.0,
+                    frequency_hz=49.0, magnet_force=325.0, quantity="bowl_vertical"))
+    assert obs[3].to_dict() == {"kind": "ratio", "label": "mode3 zp/zb", "unit": "-",
+                                "value": -1.16, "sigma": 0.06, "mode": 3, "ratio": "zp/zb"}
+
+
+def test_the_default_sigmas_are_the_documented_shares():
+    """Catches a default uncertainty other than the documented 1 % of a frequency, 5 % of a
+    ratio's magnitude (a negative ratio's sigma must be positive) and 10 % of an
+    acceleration; a null frequency skips its mode (numbering kept)."""
+    obs = parse_measured({"natural_frequencies_hz": [None, 15.0, 50.0],
+                          "mode_ratios": [{"mode": 3, "ratio": "theta_p/zb", "value": -2.0}],
+                          "accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_angular",
+                                             "value": 4.0}]})
+    assert [(o.label, o.sigma) for o in obs] == [
+        ("natural_frequency_2", pytest.approx(0.15, rel=1e-15)),
+        ("natural_frequency_3", pytest.approx(0.5, rel=1e-15)),
+        ("mode3 theta_p/zb", pytest.approx(0.1, rel=1e-15)),
+        ("bowl_angular at 49 Hz", pytest.approx(0.4, rel=1e-15))]
+    assert obs[2].unit == "rad/m" and obs[3].unit == "rad/s^2"
+    assert obs[3].magnet_force is None
+    sig = parse_measured({"natural_frequencies_hz": [7.0, 14.0],
+                          "frequency_sigma_hz": [0.3, None]})
+    assert [o.sigma for o in sig] == [0.3, pytest.approx(0.14, rel=1e-15)]
+
+
+def test_peak_to_peak_and_g_are_converted_to_si_zero_to_peak():
+    """Catches value_pp not halved, g not converted with the standard gravity 9.80665 m/s^2
+    (ISO 80000-3), or the sigma left in g: 2 g peak-to-peak = 9.80665 m/s^2 zero-to-peak,
+    sigma 0.1 g = 0.980665 m/s^2."""
+    (obs,) = parse_measured({"accelerations": [{"frequency_hz": 50.0, "quantity":
+                                                "bowl_tangential", "value_pp": 2.0,
+                                                "unit": "g", "sigma": 0.1}]})
+    assert obs.value == pytest.approx(9.80665, rel=1e-15)
+    assert obs.sigma == pytest.approx(0.980665, rel=1e-15)
+    assert obs.unit == "m/s^2"
+    (pp,) = parse_measured({"accelerations": [{"frequency_hz": 50.0, "quantity":
+                                               "base_vertical", "value_pp": 3.0}]})
+    assert pp.value == 1.5 and pp.sigma == pytest.approx(0.15, rel=1e-15)
+
+
+@pytest.mark.parametrize("document, message", [
+    ([7.7], "m: expected a mapping with natural_frequencies_hz, mode_ratios and/or "
+     "accelerations, got list"),
+    ({"natural_frequency_hz": [7.7]}, "m: .natural_frequency_hz: unknown key (allowed: "
+     "natural_frequencies_hz, frequency_sigma_hz, mode_ratios, accelerations)"),
+    ({}, "m: no observations: give natural_frequencies_hz, mode_ratios or accelerations"),
+    ({"mode_ratios": [], "accelerations": None}, "m: no observations"),
+    ({"frequency_sigma_hz": 0.2}, "m: frequency_sigma_hz: given without natural_frequencies_hz"),
+    ({"natural_frequencies_hz": 7.7}, "m: natural_frequencies_hz: must be a list of 1-3"),
+    ({"natural_frequencies_hz": []}, "m: natural_frequencies_hz: must be a list of 1-3"),
+    ({"natural_frequencies_hz": [1.0, 2.0, 3.0, 4.0]}, "must be a list of 1-3"),
+    ({"natural_frequencies_hz": [7.7, 15.0], "frequency_sigma_hz": [0.1]},
+     "m: frequency_sigma_hz: needs one value per frequency (2)"),
+    ({"natural_frequencies_hz": [7.7, 0.0]}, "m: natural_frequencies_hz[1]=0.0: must be "
+     "positive"),
+    ({"natural_frequencies_hz": [7.7, True]}, "m: natural_frequencies_hz[1]=True: must be a "
+     "finite number"),
+    ({"natural_frequencies_hz": ["7.7"]}, "natural_frequencies_hz[0]='7.7': must be a finite"),
+    ({"natural_frequencies_hz": [math.nan]}, "natural_frequencies_hz[0]=nan: must be a finite"),
+    ({"natural_frequencies_hz": [7.7], "frequency_sigma_hz": -0.1},
+     "m: frequency_sigma_hz[0]=-0.1: must be positive"),
+    ({"natural_frequencies_hz": [15.0, 7.7]}, "m: natural_frequencies_hz=[15.0, 7.7]: mode 2 "
+     "(7.7 Hz) is below mode 1 (15 Hz): give them in ascending order"),
+    ({"natural_frequencies_hz": [15.0, None, 7.7]}, "mode 3 (7.7 Hz) is below mode 1 (15 Hz)"),
+    ({"mode_ratios": [3]}, "m: mode_ratios[0]: each entry must be a mapping, got int"),
+    ({"mode_ratios": [{"mode": 3, "ratio": "zp/zb", "value": 1.0, "unit": "-"}]},
+     "m: mode_ratios[0].unit: unknown key (allowed: mode, ratio, value, sigma)"),
+    ({"mode_ratios": [{"mode": 4, "ratio": "zp/zb", "value": 1.0}]},
+     "m: mode_ratios[0].mode=4: must be 1, 2 or 3"),
+    ({"mode_ratios": [{"mode": True, "ratio": "zp/zb", "value": 1.0}]},
+     "m: mode_ratios[0].mode=True: must be 1, 2 or 3"),
+    ({"mode_ratios": [{"mode": 3, "ratio": "zb/zp", "value": 1.0}]},
+     "m: mode_ratios[0].ratio='zb/zp': must be one of zp/zb, theta_b/zb, theta_p/zb, "
+     "theta_p/theta_b"),
+    ({"mode_ratios": [{"mode": 3, "ratio": "zp/zb"}]}, "m: mode_ratios[0].value: missing"),
+    ({"mode_ratios": [{"mode": 3, "ratio": "zp/zb", "value": 0.0}]},
+     "m: mode_ratios[0].value=0.0: must be nonzero"),
+    ({"mode_ratios": [{"mode": 3, "ratio": "zp/zb", "value": 1.0, "sigma": 0.0}]},
+     "m: mode_ratios[0].sigma=0.0: must be positive"),
+    ({"mode_ratios": [{"mode": 3, "ratio": "zp/zb", "value": 1.0},
+                      {"mode": 3, "ratio": "zp/zb", "value": 1.1}]},
+     "m: mode_ratios[1]: mode 3 zp/zb is given twice (also mode_ratios[0]): give each "
+     "observation once"),
+    ({"accelerations": ["a"]}, "m: accelerations[0]: each entry must be a mapping, got str"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0,
+                         "phase": 0}]}, "m: accelerations[0].phase: unknown key"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_up", "value": 1.0}]},
+     "m: accelerations[0].quantity='bowl_up': must be one of base_vertical, base_tangential, "
+     "base_angular, bowl_vertical, bowl_tangential, bowl_angular"),
+    ({"accelerations": [{"quantity": "bowl_vertical", "value": 1.0}]},
+     "m: accelerations[0].frequency_hz: missing"),
+    ({"accelerations": [{"frequency_hz": -49.0, "quantity": "bowl_vertical", "value": 1.0}]},
+     "m: accelerations[0].frequency_hz=-49.0: must be positive"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical"}]},
+     "m: accelerations[0]: give exactly one of value (zero-to-peak) and value_pp"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0,
+                         "value_pp": 2.0}]}, "give exactly one of value"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": -1.0}]},
+     "m: accelerations[0].value=-1.0: must be positive"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value_pp": 0}]},
+     "m: accelerations[0].value_pp=0: must be positive"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0,
+                         "unit": "V"}]},
+     "m: accelerations[0].unit='V': must be one of g, m/s^2 for bowl_vertical"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_angular", "value": 1.0,
+                         "unit": "g"}]},
+     "m: accelerations[0].unit='g': must be one of rad/s^2 for bowl_angular"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0,
+                         "sigma": -1.0}]}, "m: accelerations[0].sigma=-1.0: must be positive"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0,
+                         "magnet_force": 0.0}]},
+     "m: accelerations[0].magnet_force=0.0: must be positive"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0,
+                         "magnet_force": 300.0},
+                        {"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 2.0,
+                         "magnet_force": 300.0}]},
+     "m: accelerations[1]: bowl_vertical at 49 Hz, 300 N is given twice (also "
+     "accelerations[0])"),
+    ({"accelerations": [{"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 1.0},
+                        {"frequency_hz": 49.0, "quantity": "bowl_vertical", "value": 2.0}]},
+     "m: accelerations[1]: bowl_vertical at 49 Hz is given twice"),
+])
+def test_every_bad_measured_entry_is_one_line_naming_the_key(document, message):
+    """Catches a bad entry (a wrong type, range, unit, a duplicate, frequencies out of the
+    model's mode order) reaching the fit, or refused without its key and reason."""
+    with pytest.raises(FeederConfigError) as info:
+        parse_measured(document, "m")
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_two_accelerations_that_differ_in_force_or_frequency_are_two_observations():
+    """Catches the duplicate check keyed too coarsely (one quantity at two forces or two
+    frequencies refused)."""
+    base = {"quantity": "bowl_vertical", "value": 1.0}
+    obs = parse_measured({"accelerations": [{"frequency_hz": 49.0, "magnet_force": 300.0,
+                                             **base},
+                                            {"frequency_hz": 49.0, "magnet_force": 310.0,
+                                             **base},
+                                            {"frequency_hz": 50.0, "magnet_force": 300.0,
+                                             **base},
+                                            {"frequency_hz": 49.0, **base}]})
+    assert len(obs) == 4
+    assert obs[3].label == "bowl_vertical at 49 Hz" and obs[0].magnet_force == 300.0
+
+
+def test_a_missing_or_empty_measured_file_is_one_line(tmp_path):
+    """Catches a missing file or an empty one raising a traceback (or read as no data)."""
+    with pytest.raises(FeederConfigError, match=r"no such measured-data file"):
+        read_measured(tmp_path / "none.yaml")
+    empty = tmp_path / "e.yaml"
+    empty.write_text("# nothing\n", encoding="utf-8")
+    with pytest.raises(FeederConfigError) as info:
+        read_measured(empty)
+    assert str(info.value) == f"{empty}: the file is empty"
+    nulls = tmp_path / "n.yaml"
+    nulls.write_text("natural_frequencies_hz: [~, 35e0, null]\n", encoding="utf-8")
+    (obs,) = read_measured(nulls)
+    assert (obs.mode, obs.value) == (2, 35.0)     # 35e0 a number as in a params file
