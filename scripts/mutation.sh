@@ -104,9 +104,9 @@ declare -A TESTS=(
   [service/checks]="tests/test_status_checks.py tests/test_service.py"
   [service/feeder_service]="tests/test_service.py tests/test_electromagnet_service.py"
   [control/supply_check]="tests/test_voltage_drive.py"
-  [control/settings]="tests/test_controller_parts.py tests/test_voltage_drive.py"
-  [control/output]="tests/test_controller_parts.py tests/test_voltage_drive.py"
-  [control/model_terms]="tests/test_controller_parts.py"
+  [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py tests/test_voltage_drive.py"
+  [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py tests/test_voltage_drive.py"
+  [control/model_terms]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [conveying/maps]="tests/test_convey_cli.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
@@ -153,8 +153,8 @@ declare -A SELECT=(
   [service/checks]="not chaotic_part_motion"
   [service/feeder_service]="not chaotic_part_motion"
   [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
-  [control/settings]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
-  [control/output]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/settings]="tests/test_mutation_control.py not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/output]="tests/test_mutation_control.py not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track

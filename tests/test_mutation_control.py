@@ -1,0 +1,196 @@
+"""The controller's settings, force output and model terms against their documented rules and
+the harmonic response's closed forms. Written for the survivors of scripts/mutation.sh
+(issue 25); each test names the bug it catches."""
+
+import cmath
+import math
+
+import pytest
+
+import feeder_model
+from feeder_model.control.model_terms import (acceleration_phase_deg, gain, mode_tau_s,
+                                              nearest_mode, phase_at, phase_slope)
+from feeder_model.control.output import Command, ForceOutput
+from feeder_model.control.settings import RUNTIME_SETTINGS, ControllerSettings
+from feeder_model.core.errors import FeederConfigError
+
+
+@pytest.fixture(scope="module")
+def bfv():
+    return feeder_model.load("bfv")
+
+
+# ----------------------------------------------------------------------------- settings
+POSITIVE = ("target_bowl_acceleration", "max_force", "search_force", "search_rate",
+            "command_rate", "amplitude_ki", "frequency_bandwidth", "loss_timeout_s",
+            "ramp_down_s", "estimate_tau_s", "estimate_period_s", "search_margin",
+            "clock_timeout_s", "model_timeout_s", "max_relative_noise", "estimate_max_error")
+NON_NEGATIVE = ("soft_start_s", "amplitude_kp", "limit_hold_s", "search_settle_s",
+                "parameter_step")
+
+
+@pytest.mark.parametrize("name", POSITIVE)
+def test_a_setting_that_must_be_positive_refuses_zero_and_names_itself(name):
+    """Catches one of the positive settings left out of the check (a zero command rate or
+    timeout reaching the loop: a division by zero or a controller that never waits)."""
+    changes = {name: 0.0}
+    if name == "max_force":
+        changes["search_force"] = 0.0      # else search_force > max_force is found first
+    with pytest.raises(FeederConfigError) as info:
+        ControllerSettings(**changes).check()
+    assert str(info.value).startswith(f"{name}=0.0: must be positive")
+
+
+@pytest.mark.parametrize("name", NON_NEGATIVE)
+def test_a_setting_that_may_be_zero_refuses_a_negative_value_only(name):
+    """Catches a setting that may be zero (no soft start, a pure I loop) refused at 0, or a
+    negative one let through."""
+    ControllerSettings(**{name: 0.0}).check()
+    with pytest.raises(FeederConfigError, match=rf"^{name}=-1\.0: must be >= 0$"):
+        ControllerSettings(**{name: -1.0}).check()
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"frequency_band": (0.0, 60.0)}, "frequency_band=[0.0, 60.0]: must be 0 < min < max (Hz)"),
+    ({"frequency_band": (60.0, 60.0)}, "frequency_band=[60.0, 60.0]: must be 0 < min < max"),
+    ({"frequency_band": (60.0, 40.0)}, "frequency_band=[60.0, 40.0]: must be 0 < min < max"),
+    ({"resonance_offset": 0.5}, "resonance_offset=0.5: must be in [0, 0.5)"),
+    ({"resonance_offset": -0.01}, "resonance_offset=-0.01: must be in [0, 0.5)"),
+    ({"max_searches": 0}, "max_searches=0: must be >= 1"),
+    ({"search_force": 150.0, "max_force": 100.0}, "search_force=150.0: above max_force (100 N)"),
+    ({"output": "current"}, "output='current': must be one of force, voltage"),
+    ({"max_voltage": -1.0}, "max_voltage=-1.0: must be in [0, 100000] V (0: supply_voltage)"),
+    ({"max_voltage": 1.5e5}, "max_voltage=150000.0: must be in [0, 100000] V"),
+    ({"max_current": -0.1}, "max_current=-0.1: must be >= 0 A RMS (0: no limit)"),
+    ({"max_current": math.inf}, "max_current=inf: must be >= 0 A RMS"),
+    ({"max_current": math.nan}, "max_current=nan: must be >= 0 A RMS"),
+    ({"hammering_margin": -1e-4}, "hammering_margin=-0.0001: must be in [0, 0.05] m"),
+    ({"hammering_margin": 0.051}, "hammering_margin=0.051: must be in [0, 0.05] m"),
+    ({"firing_angle_deg": 180.0}, "firing_angle_deg=180.0: must be in [0, 180) deg"),
+])
+def test_every_bad_controller_setting_is_one_line(changes, message):
+    """Catches a band that is empty or reversed, an offset that puts the drive past half the
+    resonance's distance, no searches, a search above the force limit, an unknown output,
+    or a voltage output's limit outside its range reaching the controller."""
+    with pytest.raises(FeederConfigError) as info:
+        ControllerSettings(**changes).check()
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_the_ends_of_the_ranges_are_valid_settings():
+    """Catches a range's closed end refused: offset 0, one search, search force equal to the
+    force limit, a 0 V (the supply's) or 1e5 V limit, no current limit, margins 0 and 5 cm,
+    the firing angle 0 and the voltage output."""
+    ControllerSettings(resonance_offset=0.0, max_searches=1, search_force=100.0,
+                       max_force=100.0, max_voltage=0.0, max_current=0.0, hammering_margin=0.0,
+                       firing_angle_deg=0.0).check()
+    ControllerSettings(output="voltage", max_voltage=1e5, hammering_margin=0.05,
+                       resonance_offset=0.499, frequency_band=(1e-3, 2e-3)).check()
+
+
+def test_from_mapping_reads_typed_values_and_refuses_unknown_keys():
+    """Catches the params file's section not checked after reading (a bad value accepted
+    from the file) or typos accepted."""
+    s = ControllerSettings.from_mapping({"target_bowl_acceleration": 12.0,
+                                         "frequency_band": [40.0, 60.0], "max_searches": 2})
+    assert (s.target_bowl_acceleration, tuple(s.frequency_band), s.max_searches) == \
+        (12.0, (40.0, 60.0), 2)
+    with pytest.raises(FeederConfigError, match="max_force=-1.0: must be positive"):
+        ControllerSettings.from_mapping({"max_force": -1.0})
+    with pytest.raises(FeederConfigError, match="max_forse"):
+        ControllerSettings.from_mapping({"max_forse": 1.0})
+
+
+def test_only_the_runtime_settings_change_while_running_and_are_checked():
+    """Catches a setting outside RUNTIME_SETTINGS changed while running (the band, which the
+    search used), or a runtime change not checked (a negative target accepted)."""
+    assert RUNTIME_SETTINGS == ("target_bowl_acceleration", "max_force", "max_voltage",
+                                "max_current")
+    s = ControllerSettings()
+    changed = s.runtime_change(target_bowl_acceleration=15.0, max_force=120.0)
+    assert (changed.target_bowl_acceleration, changed.max_force) == (15.0, 120.0)
+    assert s.target_bowl_acceleration == 10.0          # frozen: the old one unchanged
+    with pytest.raises(FeederConfigError) as info:
+        s.runtime_change(frequency_band=(40.0, 60.0))
+    assert str(info.value) == ("frequency_band: cannot change while the controller runs (only "
+                               "target_bowl_acceleration, max_force, max_voltage, max_current)")
+    with pytest.raises(FeederConfigError, match="target_bowl_acceleration=-1.0: must be "
+                                                "positive"):
+        s.runtime_change(target_bowl_acceleration=-1.0)
+    assert s.replace(search_rate=2.0).search_rate == 2.0
+
+
+# ----------------------------------------------------------------------------- force output
+def test_the_force_output_passes_the_controller_s_commands_through_unchanged():
+    """Catches the force drive's output altering what the loop asks for: the phase, the
+    force limit (max_force), the command and the status values go through as they are; at
+    the limit it adds no text of its own (None: the force limit's)."""
+    out = ForceOutput(ControllerSettings(max_force=123.0))
+    assert out.measured_phase(None, 50.0, -75.0) == -75.0
+    assert out.force_limit(None, 50.0, 49.0) == 123.0
+    command = Command(49.5, 80.0)
+    assert out.command(None, command) is command and out.command(None, None) is None
+    assert command.frequency_hz == 49.5 and command.magnet_force_n == 80.0
+    assert out.limited_text(None, 9.0, 123.0, 49.5) is None
+    values = [("a", "1")]
+    assert out.status_values(values, True) is values and out.status_values(values, False) == \
+        [("a", "1")]
+
+
+# ----------------------------------------------------------------------------- model terms
+def test_the_gain_is_omega_squared_times_the_bowl_s_vertical_displacement(bfv):
+    """Catches the gain read off another output (the base's, or the bowl's displacement) or
+    at another force: a harmonic motion's acceleration is omega^2 times its displacement,
+    per newton of force."""
+    for f in (20.0, 49.0, 60.0):
+        z = bfv.predict(f, 1.0).response[2]
+        assert gain(bfv, f) == pytest.approx((2 * math.pi * f) ** 2 * abs(z), rel=1e-9)
+    assert gain(bfv, 49) == gain(bfv, 49.0)
+
+
+def test_the_acceleration_phase_is_the_displacement_s_plus_180_deg(bfv):
+    """Catches the 180 deg of a = -omega^2 x dropped, the phase in radians, or taken from
+    another output: the phase of -z (a = -omega^2 z), wrapped into [-180, 180]."""
+    for f in (3.0, 20.0, 49.0, 60.0):
+        p = bfv.predict(f, 1.0)
+        expected = math.degrees(cmath.phase(-p.response[2]))
+        got = acceleration_phase_deg(p)
+        assert math.isclose(math.cos(math.radians(got - expected)), 1.0, abs_tol=1e-12)
+        assert -180.0 <= got <= 180.0
+        assert phase_at(bfv, f) == pytest.approx(got, abs=1e-12)
+
+
+def test_the_phase_slope_is_the_derivative_of_the_phase(bfv):
+    """Catches the central difference's step or its denominator wrong (a slope off by a
+    factor) or its sign: against a difference of 1e-6 of the frequency either side,
+    unwrapped by hand; below the resonance of mode 3 the phase falls with frequency."""
+    for f in (30.0, 48.0, 55.0):
+        h = 1e-6 * f
+        d = phase_at(bfv, f + h) - phase_at(bfv, f - h)
+        d = (d + 180.0) % 360.0 - 180.0
+        assert phase_slope(bfv, f) == pytest.approx(d / (2 * h), rel=2e-3)
+    assert phase_slope(bfv, 48.0) < 0.0
+
+
+def test_a_mode_s_time_constant_is_one_over_zeta_omega(bfv):
+    """Catches the envelope's time constant computed with f_n instead of omega_n, without the
+    damping, or for another mode: tau = 1 / (zeta_i 2 pi f_i) for each mode."""
+    for i in range(3):
+        zeta = float(bfv.basis.damping[i])
+        f = float(bfv.natural_frequencies[i])
+        assert mode_tau_s(bfv, i) == pytest.approx(1.0 / (zeta * 2 * math.pi * f), rel=1e-12)
+    taus = [mode_tau_s(bfv, i) for i in range(3)]
+    assert len(set(taus)) == 3
+
+
+def test_the_nearest_mode_is_the_one_of_least_distance(bfv):
+    """Catches the nearest mode taken by the largest distance or the first below: each
+    natural frequency is its own nearest, a point just past the midpoint of two goes to the
+    farther one."""
+    fn = [float(x) for x in bfv.natural_frequencies]
+    for i, f in enumerate(fn):
+        assert nearest_mode(bfv, f) == i
+    mid = 0.5 * (fn[0] + fn[1])
+    assert nearest_mode(bfv, mid - 0.01) == 0 and nearest_mode(bfv, mid + 0.01) == 1
+    assert nearest_mode(bfv, 1e4) == 2 and nearest_mode(bfv, 0.0) == 0
+    assert type(nearest_mode(bfv, 10.0)) is int
