@@ -153,8 +153,8 @@ declare -A SELECT=(
   [service/checks]="not chaotic_part_motion"
   [service/feeder_service]="not chaotic_part_motion"
   [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
-  [control/settings]="tests/test_mutation_control.py not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
-  [control/output]="tests/test_mutation_control.py not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/settings]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/output]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
