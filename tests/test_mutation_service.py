@@ -1,0 +1,124 @@
+"""The service's status checks (feeder_model.service.checks) one by one, against the model's
+own numbers worked by hand: the relative distance to the nearest mode, the acceleration's
+line, the stale timer. Written for the survivors of scripts/mutation.sh (issue 25); each test
+names the bug it catches."""
+
+import pytest
+
+import feeder_model
+from feeder_model.core.node_settings import NodeSettings
+from feeder_model.core.status import Level
+from feeder_model.service import FeederService
+from feeder_model.service import checks
+
+
+@pytest.fixture()
+def service():
+    return FeederService(feeder_model.load("bfv"), NodeSettings(stale_timeout=1.0))
+
+
+def test_identity_names_the_feeder_and_counts_commands(service):
+    """Catches the counters swapped or not counted, or the natural frequencies printed with
+    another precision than 4 digits (the BFV's 8.05, 14.14, 52.03 Hz)."""
+    service.frequency_command(49.0, 0.0)
+    service.frequency_command(-1.0, 0.1)
+    service.amplitude_command(200.0, 0.2)
+    values = dict(checks.identity(service, 0.3).values)
+    fn = service.model.natural_frequencies
+    assert values["natural_frequencies_hz"] == ", ".join(f"{f:.4g}" for f in fn)
+    assert [round(float(f), 2) for f in fn] == [8.05, 14.14, 52.03]
+    assert values["architecture"] == "vertical"
+    assert (values["commands_accepted"], values["commands_rejected"]) == ("2", "1")
+    assert values["rigid_body_limit_hz"] == f"{service.model.validity_limit_hz:g}"
+    assert checks.identity(service, 0.3).level == Level.OK
+
+
+def test_drive_waits_for_a_frequency_then_reports_the_bowl_s_acceleration(service):
+    """Catches the waiting line naming another topic, the acceleration's line showing another
+    output, or the nearest mode and its relative distance (f / f_n - 1, signed) wrong:
+    at 49 Hz the nearest mode is 3 (52.03 Hz), 5.8 % below it."""
+    waiting = checks.drive(service, 0.0)
+    assert (waiting.level, waiting.message) == (Level.OK, "waiting for drive/frequency")
+    assert checks.FREQUENCY_TOPIC == "drive/frequency"
+    service.frequency_command(49.0, 0.0)
+    p = service.prediction
+    found = checks.drive(service, 0.1)
+    acc = p.accelerations["bowl_vertical"]
+    assert found.message == f"bowl {acc:.3g} m/s^2 vertical at 49 Hz"
+    values = dict(found.values)
+    f3 = float(service.model.natural_frequencies[2])
+    assert values["nearest_mode"] == "3"
+    assert values["resonance_distance"] == f"{49.0 / f3 - 1.0:+.4f}"
+    assert float(values["resonance_distance"]) == pytest.approx(-0.0582, abs=1e-4)
+    assert values["drive_frequency_hz"] == "49"
+    assert values["magnet_force_n"] == f"{p.magnet_force_n:.6g}"
+    assert values["bowl_vertical_acceleration_m_s2"] == f"{acc:.6g}"
+    assert values["bowl_tangential_acceleration_m_s2"] == \
+        f"{p.accelerations['bowl_tangential']:.6g}"
+    assert values["base_vertical_acceleration_m_s2"] == f"{p.accelerations['base_vertical']:.6g}"
+    assert values["floor_force_vertical_n"] == f"{p.floor_forces['vertical']:.6g}"
+    assert values["floor_force_tangential_n"] == f"{p.floor_forces['tangential']:.6g}"
+    assert [k for k, _ in found.values][:2] == ["drive_frequency_hz", "magnet_force_n"]
+    service.amplitude_command(0.0, 0.2)
+    assert checks.drive(service, 0.3).message == "drive off (magnet force 0 N) at 49 Hz: no " \
+                                                 "motion"
+
+
+def test_the_operating_point_warns_within_the_band_of_a_mode_only(service):
+    """Catches the resonance band's comparison turned (a warning far from every mode, none at
+    one) or its percentage without the 100: the default band is 2 %; 51.5 Hz is 1.02 % below
+    mode 3 (52.03 Hz), 49 Hz 5.8 %; above the rigid-body limit the validity warning comes
+    first."""
+    assert checks.operating_point(service, 0.0) is None            # no prediction yet
+    service.frequency_command(49.0, 0.0)
+    assert checks.operating_point(service, 0.1) is None
+    service.frequency_command(51.5, 0.2)
+    found = checks.operating_point(service, 0.3)
+    f3 = float(service.model.natural_frequencies[2])
+    assert found.level == Level.WARN
+    assert found.message == (f"drive 51.5 Hz within {100 * abs(51.5 / f3 - 1):.2f} % of mode 3 "
+                             f"({f3:.2f} Hz): fragile operating point")
+    assert "within 1.02 % of mode 3 (52.03 Hz)" in found.message
+    above = service.model.validity_limit_hz * 1.2
+    service.frequency_command(above, 0.4)
+    warn = checks.operating_point(service, 0.5)
+    assert warn.level == Level.WARN and warn.message.startswith(f"drive {above:g} Hz is above")
+
+
+def test_staleness_warns_only_after_the_timeout_and_never_without_one(service):
+    """Catches the stale timer measured from the wrong time, the comparison made inclusive
+    (a command exactly one timeout ago is not stale), or a zero timeout warning at once."""
+    assert checks.staleness(service, 5.0) is None                  # no command yet
+    service.frequency_command(49.0, 10.0)
+    fresh = checks.staleness(service, 10.5)
+    assert fresh.level == Level.OK and fresh.values == (("seconds_since_last_command",
+                                                          "0.500"),)
+    assert checks.staleness(service, 11.0).level == Level.OK
+    stale = checks.staleness(service, 12.25)
+    assert stale.level == Level.WARN
+    assert stale.message == "stale: no drive command for 2.2 s (stale_timeout 1 s)"
+    assert stale.values == (("seconds_since_last_command", "2.250"),)
+    never = FeederService(feeder_model.load("bfv"))
+    never.frequency_command(49.0, 0.0)
+    assert checks.staleness(never, 1e6) is None
+
+
+def test_a_rejected_command_overrides_every_other_reason(service):
+    """Catches a rejection appended to the other lines (or lost), or not naming the command."""
+    assert checks.rejection(service, 0.0) is None
+    service.frequency_command(49.0, 0.0)
+    service.frequency_command(-5.0, 0.1)
+    found = checks.rejection(service, 0.2)
+    assert found.level == Level.ERROR and found.overrides
+    assert found.message == f"rejected {service.last_rejection}"
+    assert found.values == (("last_rejection", service.last_rejection),)
+    assert "-5" in service.last_rejection
+    assert [c.__name__ for c in checks.STATUS_CHECKS] == [
+        "identity", "drive", "operating_point", "supply", "conveying", "staleness", "rejection"]
+
+
+def test_a_force_drive_has_no_supply_finding(service):
+    """Catches the coil's check run without a voltage drive (values of no supply)."""
+    assert checks.supply(service, 0.0) is None
+    service.frequency_command(49.0, 0.0)
+    assert checks.supply(service, 0.1) is None
