@@ -92,9 +92,9 @@ declare -A TESTS=(
   [assembly/oee]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py"
   [assembly/machine]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py"
   [assembly/feeders]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py"
-  [assembly/orientation]="tests/test_mutation_assembly.py tests/test_assembly_orientation.py tests/test_assembly_cli.py"
+  [assembly/orientation]="tests/test_mutation_assembly.py tests/test_assembly_orientation.py"
   [assembly/shift]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py"
-  [assembly/assembly_file]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py tests/test_assembly_orientation.py"
+  [assembly/assembly_file]="tests/test_mutation_assembly.py tests/test_assembly_cli.py"
   [files/measured_data]="tests/test_mutation_files.py tests/test_identify.py tests/test_analysis_calibration.py"
   [files/measured_reader]="tests/test_mutation_files.py tests/test_analysis_calibration.py tests/test_config_files.py tests/test_identify.py"
   [files/params_writer]="tests/test_mutation_files.py tests/test_analysis_calibration.py tests/test_config_files.py tests/test_service.py"
@@ -212,8 +212,8 @@ for m in "${modules[@]}"; do
     control/supply_check|control/settings|control/output|control/model_terms) ;;
     *) fixtures="bfv|bft|feeders|run"
        # the assembly tests read the example file and build its conveying tables in module
-       # fixtures (assembly_file's and feeders' own functions): function-scoped for those two
-       case "$m" in assembly/feeders|assembly/assembly_file) fixtures="$fixtures|example|tables" ;; esac
+       # fixtures (feeders' own functions): function-scoped for feeders
+       case "$m" in assembly/feeders) fixtures="$fixtures|example|tables" ;; esac
        "$venv/bin/python" - "$work/tests" "$fixtures" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:' + sys.argv[2] + r')\()')
