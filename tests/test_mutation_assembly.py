@@ -671,3 +671,61 @@ def test_read_assembly_names_the_file_in_its_errors(tmp_path):
         read_assembly(str(path))
     assert str(info.value) == f"{path}: assembly.machine.cycle_s=-1.0: must be positive"
     assert read_assembly("assembly_example").source == str(resolve_config("assembly_example"))
+
+
+# ----------------------------------------------------------------------------- the supplies
+from feeder_model.assembly.feeders import FedStation  # noqa: E402
+
+
+def test_a_paced_supply_fills_its_buffer_at_its_rate_and_overflows_beyond_it():
+    """Catches arrivals counted at the wrong times (one period late or early), the buffer's
+    capacity exceeded, or overflowing parts lost from the count: one part every 2 s into a
+    buffer of 3 holding 1 at the start; by 10 s five parts came, two fitted, three fell
+    back; the next arrives at 12 s."""
+    s = PacedSupply("s", 0.5, capacity_parts=3, initial_parts=1)
+    assert (s.queue, s.initial, s.period_s) == (1, 1, 2.0)
+    s.sync(1.999)
+    assert s.queue == 1 and s.arrivals == 0
+    s.sync(2.0)
+    assert s.queue == 2 and s.arrivals == 1
+    s.sync(10.0)
+    assert (s.queue, s.arrivals, s.overflow, s.fallen_back) == (3, 2, 3, 3)
+    assert s.time_s == 10.0 and s.has_part
+    s.sync(5.0)                               # the past: nothing changes
+    assert s.time_s == 10.0 and s.arrivals == 2
+    assert s.next_part(11.0) is None and s.time_s == 11.0
+    s.pick()
+    s.pick()
+    s.pick()
+    assert not s.has_part and s.delivered == 3
+    assert s.next_part(100.0) == 12.0 and s.queue == 1
+    assert s.parts() == {"initial": 1, "refilled": 3, "picked": 3, "on_track": 1,
+                         "in_bowl": 0, "in_jam": 0}
+    assert s.feed_rate_parts_per_min == 30.0 and s.theta == 1.0
+    assert s.jam_split(1.0, 4.0) == [(False, 1.0, 4.0)]
+    assert PacedSupply("x", 1.0, 2, initial_parts=5).queue == 2     # capped at the capacity
+
+
+def test_an_ample_supply_is_always_full():
+    """Catches an infinite rate (period 0) treated as no supply at all."""
+    s = PacedSupply("s", math.inf, capacity_parts=2)
+    assert s.period_s == 0.0
+    assert s.next_part(10.0) == 0.0 and s.queue == 2
+    s.pick()
+    s.sync(0.0)
+    assert s.queue == 2 and s.arrivals == 3
+    assert s.jams.pick_jam_probability == 0.0
+
+
+def test_a_jam_split_of_a_span_without_jams_is_one_piece():
+    """Catches the span before the first jam or after the last one lost, or a span with no jam
+    at all returning nothing (its wait then never booked)."""
+    st = FedStation.__new__(FedStation)
+    st.jam_spans = []
+    assert st.jam_split(1.0, 2.0) == [(False, 1.0, 2.0)]
+    st.jam_spans = [[5.0, 6.0]]
+    assert st.jam_split(1.0, 2.0) == [(False, 1.0, 2.0)]
+    assert st.jam_split(6.0, 8.0) == [(False, 6.0, 8.0)]
+    assert st.jam_split(4.0, 5.0) == [(False, 4.0, 5.0)]
+    assert st.jam_split(5.0, 6.0) == [(True, 5.0, 6.0)]
+    assert st.jam_split(5.5, 7.0) == [(True, 5.5, 6.0), (False, 6.0, 7.0)]
