@@ -729,3 +729,26 @@ def test_a_jam_split_of_a_span_without_jams_is_one_piece():
     assert st.jam_split(4.0, 5.0) == [(False, 4.0, 5.0)]
     assert st.jam_split(5.0, 6.0) == [(True, 5.0, 6.0)]
     assert st.jam_split(5.5, 7.0) == [(True, 5.5, 6.0), (False, 6.0, 7.0)]
+
+
+def test_a_wait_for_parts_arriving_together_is_booked_once_to_the_first_station():
+    """Catches a tie between stations whose parts arrive at the same instant booked to another
+    station than the first in the file's order (the machine's tie rule: the wait goes to one
+    station, the earliest listed), or booked twice: two supplies of one part every 4 s and a
+    1 s cycle: by 100 s, 24 cycles and 76 s of waiting, all booked to "a"."""
+    a, b = PacedSupply("a", 0.25, 10), PacedSupply("b", 0.25, 10)
+    _, r = run_paced(MachineSettings(cycle_s=1.0), [a, b], 100.0)
+    assert r.cycles == 24
+    assert r.elements.starved == {"a": pytest.approx(76.0, abs=1e-9), "b": 0.0}
+    _, r2 = run_paced(MachineSettings(cycle_s=1.0), [PacedSupply("b", 0.25, 10),
+                                                     PacedSupply("a", 0.25, 10)], 100.0)
+    assert r2.elements.starved == {"b": pytest.approx(76.0, abs=1e-9), "a": 0.0}
+
+
+def test_running_to_the_time_already_reached_is_a_no_op():
+    """Catches run_until at the machine's own time passed on to SimPy (which refuses an
+    ``until`` that is not in the future) or booking the time twice."""
+    m, r = run_paced(MachineSettings(cycle_s=2.0), [PacedSupply("s", 0.25, 1)], 100.0)
+    m.run_until(100.0)
+    again = machine_result(m)
+    assert again.cycles == r.cycles and again.elements == r.elements
