@@ -360,3 +360,18 @@ def test_a_missing_or_empty_measured_file_is_one_line(tmp_path):
     nulls.write_text("natural_frequencies_hz: [~, 35e0, null]\n", encoding="utf-8")
     (obs,) = read_measured(nulls)
     assert (obs.mode, obs.value) == (2, 35.0)     # 35e0 a number as in a params file
+
+
+def test_node_settings_are_those_of_the_node_asked_for(tmp_path):
+    """Catches the ``--node`` option dropped when the settings are carried over (a file with
+    two feeder nodes then gives nothing, or the other node's frame id): the ROS 2 params
+    layout keys each node's section by its fully qualified name."""
+    params = feeder_model.load("bfv").params
+    text = (render_params_file(params, settings={"frame_id": "a"},
+                               node_name="/line/feeder_a")
+            + render_params_file(params, settings={"frame_id": "b"},
+                                 node_name="/line/feeder_b"))
+    path = tmp_path / "two.yaml"
+    path.write_text(text, encoding="utf-8")
+    assert node_settings(str(path), "/line/feeder_b") == {"frame_id": "b"}
+    assert node_settings(str(path), "/line/feeder_a") == {"frame_id": "a"}
