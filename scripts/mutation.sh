@@ -139,6 +139,8 @@ declare -A SELECT=(
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   # issue 25, new modules (mutb)
+  # (each leaves out the tests marked slow in its files: the CLI's JSON-and-chart run, the
+  # calibrate run, the chaotic-motion service run, the voltage drive's long simulations)
   [assembly/oee]="not json_holds_the_issue_s_keys"
   [assembly/machine]="not json_holds_the_issue_s_keys"
   [assembly/feeders]="not json_holds_the_issue_s_keys"
