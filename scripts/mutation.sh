@@ -88,6 +88,26 @@ declare -A TESTS=(
   [batch/chunk_solver]="tests/test_batch.py"
   [batch/feed]="tests/test_batch.py"
   [batch/predict]="tests/test_batch.py"
+  # issue 25, new modules (mutb)
+  [assembly/oee]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py"
+  [assembly/machine]="tests/test_mutation_assembly.py tests/test_assembly.py tests/test_assembly_cli.py"
+  [assembly/feeders]="tests/test_mutation_assembly.py tests/test_assembly.py"
+  [assembly/orientation]="tests/test_mutation_assembly.py tests/test_assembly_orientation.py"
+  [assembly/shift]="tests/test_mutation_assembly.py tests/test_assembly.py"
+  [assembly/assembly_file]="tests/test_mutation_assembly.py tests/test_assembly_cli.py"
+  [files/measured_data]="tests/test_mutation_files.py"
+  [files/measured_reader]="tests/test_mutation_files.py tests/test_config_files.py"
+  [files/params_writer]="tests/test_mutation_files.py"
+  [files/config_files]="tests/test_mutation_files.py tests/test_config_files.py"
+  [files/rcl_yaml]="tests/test_mutation_files.py tests/test_config_files.py"
+  [files/bags]="tests/test_bags.py tests/test_mutation_readers.py"
+  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py"
+  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py"
+  [control/supply_check]="tests/test_voltage_drive.py"
+  [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py"
+  [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py"
+  [control/model_terms]="tests/test_mutation_control.py tests/test_controller_parts.py"
+  [conveying/maps]="tests/test_convey_cli.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -118,6 +138,20 @@ declare -A SELECT=(
   [studies/reports]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
+  # issue 25, new modules (mutb)
+  # (each leaves out the tests marked slow in its files: the CLI's JSON-and-chart run, the
+  # calibrate run, the chaotic-motion service run, the voltage drive's long simulations)
+  [assembly/oee]="not json_holds_the_issue_s_keys"
+  [assembly/machine]="not json_holds_the_issue_s_keys"
+  [assembly/feeders]="not json_holds_the_issue_s_keys"
+  [assembly/orientation]="not json_holds_the_issue_s_keys"
+  [assembly/shift]="not json_holds_the_issue_s_keys"
+  [assembly/assembly_file]="not json_holds_the_issue_s_keys"
+  [files/config_files]="not calibrate_out_applies_in_any_namespace"
+  [files/measured_reader]="not calibrate_out_applies_in_any_namespace"
+  [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
+  [service/feeder_service]="not chaotic_part_motion"
+  [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -134,7 +168,12 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        measurement/records
        studies/distributions studies/sampling studies/evaluation studies/montecarlo
        studies/sobol studies/spec studies/reports studies/retune studies/execution
-       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict)
+       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
+       # issue 25, new modules (mutb)
+       assembly/oee assembly/machine assembly/feeders assembly/orientation assembly/shift
+       assembly/assembly_file files/measured_data files/measured_reader files/params_writer
+       files/config_files files/rcl_yaml files/bags service/checks service/feeder_service
+       control/supply_check control/settings control/output control/model_terms conveying/maps)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -166,10 +205,15 @@ for m in "${modules[@]}"; do
     control/load_estimator|control/inputs|control/states|\
     sensing/stream_lockin|control/voltage_drive|plant/virtual_supply|\
     control/track_drive|plant/raw_link|sensing/stream_health|plant/station_feeder|\
-    core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*) ;;
-    *) "$venv/bin/python" - "$work/tests" <<'PY'
+    core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*|\
+    control/supply_check|control/settings|control/output|control/model_terms) ;;
+    *) fixtures="bfv|bft|feeders|run"
+       # the assembly tests read the example file and build its conveying tables in module
+       # fixtures (feeders' own functions): function-scoped for feeders
+       case "$m" in assembly/feeders) fixtures="$fixtures|example|tables" ;; esac
+       "$venv/bin/python" - "$work/tests" "$fixtures" <<'PY'
 import pathlib, re, sys
-pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
+pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:' + sys.argv[2] + r')\()')
 for path in pathlib.Path(sys.argv[1]).glob("*.py"):
     text = path.read_text(encoding="utf-8")
     new = pattern.sub(r"@pytest.fixture\n\1", text)
