@@ -246,7 +246,7 @@ def test_peak_to_peak_and_g_are_converted_to_si_zero_to_peak():
     ([7.7], "m: expected a mapping with natural_frequencies_hz, mode_ratios and/or "
      "accelerations, got list"),
     ({"natural_frequency_hz": [7.7]}, "m: .natural_frequency_hz: unknown key (allowed: "
-     "natural_frequencies_hz, frequency_sigma_hz, mode_ratios, accelerations)"),
+     "natural_frequencies_hz, frequency_sigma_hz, mode_ratios, accelerations, bowl_modes_hz)"),
     ({}, "m: no observations: give natural_frequencies_hz, mode_ratios or accelerations"),
     ({"mode_ratios": [], "accelerations": None}, "m: no observations"),
     ({"frequency_sigma_hz": 0.2}, "m: frequency_sigma_hz: given without natural_frequencies_hz"),
