@@ -30,12 +30,12 @@ from __future__ import annotations
 
 import functools
 import math
+import operator
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
-from feeder_model.core.errors import SimulationError
 from feeder_model.electromagnet.coil import coil_from_parameters
 
 TWO_PI = 2.0 * math.pi
@@ -53,12 +53,16 @@ class SupplyRun:
     Attributes
     ----------
     time_s : ndarray
-    modal : ndarray, shape (6, n)
-        ``eta_0..2`` then ``eta_0..2'`` (mass-normalized modal coordinates).
+    modal : ndarray, shape (2 k, n)
+        ``eta_1..k`` then ``eta_1..k'`` (mass-normalized modal coordinates of the integrated
+        modes, :class:`CoilModes`: the rigid feeder's three, or a flexible feeder's up to
+        :func:`coil_band_hz`).
     flux_linkage_wb, current_a, voltage_v, force_n, air_gap_m : ndarray
         One coil and one magnet.
     first_contact_s : float or None
         The armature reaching the stop (the run ends there), None without contact.
+    modes : CoilModes
+        The modes integrated (and those taken quasi-statically).
     """
 
     time_s: np.ndarray
@@ -69,57 +73,109 @@ class SupplyRun:
     force_n: np.ndarray
     air_gap_m: np.ndarray
     first_contact_s: Optional[float]
+    modes: "CoilModes" = None
 
 
-def modal_data(model):
-    """``(phi, b, omega_n, zeta)``: mass-normalized modes (3, 3), modal force per newton.
+#: The coil's time domain integrates a flexible feeder's modes up to this frequency (Hz), and
+#: not above the reduced bowl's validity limit; the modes above it (the bowl's kHz modes) are
+#: taken quasi-statically (their static response to the force, in the gap and the outputs).
+#: 2 kHz is the 40th harmonic of a 50 Hz supply: the coil's force has little content there,
+#: and a mode at a few kHz would shrink the RK4 step (1/20 of its period) tenfold.
+COIL_BAND_HZ = 2000.0
 
-    Raises
-    ------
-    SimulationError
-        For a feeder with a flexible bowl: the coil's time domain is written for the rigid
-        feeder's three modes (the coil's periodic steady state, ``supply_steady_state``, and
-        the force-driven time domain take any number of modes).
+
+@dataclass(frozen=True, eq=False)
+class CoilModes:
+    """The mechanics of the coil's time domain: the modes it integrates, and the rest.
+
+    Attributes
+    ----------
+    phi : ndarray, shape (c, k)
+        The integrated modes, mass-normalized, in the model's coordinates (c = 3, or 3 + m
+        with a flexible bowl).
+    b : ndarray, shape (k,)
+        Modal force per newton of one magnet, ``phi^T Q``.
+    omega_n, zeta : ndarray, shape (k,)
+        Their natural frequencies (rad/s) and damping ratios.
+    closure : ndarray, shape (k,)
+        The magnet's gap closure per unit modal coordinate (m): the magnets act between the
+        base and the support, so only the rigid coordinates ``(zb, theta_b, zp)`` close it.
+    static_closure : float
+        Gap closure per newton of one magnet of the modes taken quasi-statically (m/N).
+    kept, dropped : ndarray of int
+        Indices into the model's modes: integrated, and taken quasi-statically.
     """
+
+    phi: np.ndarray
+    b: np.ndarray
+    omega_n: np.ndarray
+    zeta: np.ndarray
+    closure: np.ndarray
+    static_closure: float
+    kept: np.ndarray
+    dropped: np.ndarray
+
+
+def coil_band_hz(model) -> float:
+    """The highest mode the coil's time domain integrates (Hz): every mode of a rigid feeder;
+    with a flexible bowl :data:`COIL_BAND_HZ`, at most the reduced model's validity limit."""
+    if model.basis.flexible is None:
+        return math.inf
+    return min(COIL_BAND_HZ, float(model.validity_limit_hz))
+
+
+def modal_data(model) -> CoilModes:
+    """The :class:`CoilModes` of a model: its modes up to :func:`coil_band_hz` (the three
+    lowest always), mass-normalized, with the force and gap terms of the module docstring."""
     basis = model.basis
-    if basis.flexible is not None:
-        raise SimulationError(
-            "bowl_radius: the coil's time domain (simulate with supply_voltage) takes the "
-            "rigid feeder's three modes; with a flexible bowl use supply_steady_state, or "
-            "simulate with a force waveform (half_wave)")
-    phi = basis.mode_shapes[:3] / np.sqrt(basis.modal_masses)
-    b = phi.T @ basis.excitation
-    return phi, b, np.asarray(basis.omega_n, float), np.asarray(basis.damping, float)
+    shapes = basis.coordinate_shapes / np.sqrt(basis.modal_masses)
+    wn = np.asarray(basis.omega_n, dtype=float)
+    zeta = np.asarray(basis.damping, dtype=float)
+    excitation = np.asarray(basis.excitation, dtype=float)
+    b_all = shapes.T @ excitation
+    closure_all = (excitation[:3] / model.params.magnet_count) @ shapes[:3]
+    frequencies = wn / TWO_PI
+    kept_mask = frequencies <= coil_band_hz(model)
+    kept_mask[np.argsort(frequencies)[:3]] = True
+    kept, dropped = np.flatnonzero(kept_mask), np.flatnonzero(~kept_mask)
+    static = float(np.sum(closure_all[dropped] * b_all[dropped] / wn[dropped] ** 2))
+    return CoilModes(phi=shapes[:, kept], b=b_all[kept], omega_n=wn[kept], zeta=zeta[kept],
+                     closure=closure_all[kept], static_closure=static, kept=kept,
+                     dropped=dropped)
 
 
-def closure_rows(model):
-    """``(c0, c1, c2, b)``: the gap's closure per modal coordinate, ``closure = c . eta``
-    (m per unit eta, the magnet's line of action over ``n_e``), and the modal force per
-    newton ``b``."""
-    _, b, _, _ = modal_data(model)
-    n_e = model.params.magnet_count
-    c0, c1, c2 = (float(x) / n_e for x in b)
-    return c0, c1, c2, b
-
-
-def max_step_s(model, coil, max_frequency_hz: float) -> float:
+def max_step_s(modes: CoilModes, coil, max_frequency_hz: float) -> float:
     """The largest integration step (s): 1/:data:`STEPS_PER_PERIOD` of the supply period,
-    1/20 of the fastest mode's period and half the coil's shortest time constant."""
-    _, _, wn, _ = modal_data(model)
+    1/20 of the fastest integrated mode's period and half the coil's shortest time
+    constant."""
     beta_max = coil.resistance_ohm * (coil.iron_length_m + 2.0 * coil.air_gap_m) / coil.k
-    return min(1.0 / (STEPS_PER_PERIOD * max_frequency_hz), TWO_PI / float(wn[-1]) / 20.0,
-               0.5 / beta_max)
+    return min(1.0 / (STEPS_PER_PERIOD * max_frequency_hz),
+               TWO_PI / float(np.max(modes.omega_n)) / 20.0, 0.5 / beta_max)
 
 
-def rk4_kernel(model, coil):
+def gap_function(modes: CoilModes, coil):
+    """``gap(state) -> m``: the magnet's gap of a kernel state (``eta``, ``eta'``,
+    ``lambda``)."""
+    gap0, inv_2k = coil.air_gap_m, 0.5 / coil.k
+    if len(modes.b) == 3 and not modes.dropped.size:
+        c0, c1, c2 = (float(x) for x in modes.closure)
+        return lambda st: gap0 - (c0 * st[0] + c1 * st[1] + c2 * st[2])
+    c, k, s = modes.closure.tolist(), len(modes.b), modes.static_closure
+    return lambda st: gap0 - sum(map(operator.mul, c, st[:k])) - s * st[-1] * st[-1] * inv_2k
+
+
+def rk4_kernel(modes: CoilModes, coil):
     """One classical RK4 step of the coupled system (the module docstring's equations).
 
     Returns ``step(state, dt, v_start, v_mid, v_end, on) -> state``: ``state`` the list
-    ``eta_0..2, eta_0..2', lambda``, the voltage at the step's start, middle and end (V),
-    ``on`` whether the coil conducts (off: the flux linkage holds)."""
-    _, b, wn, zeta = modal_data(model)
-    b0, b1, b2 = (float(x) for x in b)
-    c0, c1, c2, _ = closure_rows(model)
+    ``eta_1..k, eta_1..k', lambda``, the voltage at the step's start, middle and end (V),
+    ``on`` whether the coil conducts (off: the flux linkage holds). Three modes (the rigid
+    feeder) take an unrolled kernel; any other number :func:`_rk4_kernel_any`."""
+    if len(modes.b) != 3 or modes.dropped.size:
+        return _rk4_kernel_any(modes, coil)
+    b0, b1, b2 = (float(x) for x in modes.b)
+    c0, c1, c2 = (float(x) for x in modes.closure)
+    wn, zeta = modes.omega_n, modes.zeta
     w0, w1, w2 = (float(x) ** 2 for x in wn)
     d0, d1, d2 = (2.0 * float(z) * float(w) for z, w in zip(zeta, wn))
     k, resistance = coil.k, coil.resistance_ohm
@@ -162,6 +218,49 @@ def rk4_kernel(model, coil):
     return step
 
 
+def _rk4_kernel_any(modes: CoilModes, coil):
+    """:func:`rk4_kernel` for any number k of modal coordinates (lists of floats), the
+    dropped modes' static closure ``s F`` in the gap."""
+    b = modes.b.tolist()
+    c = modes.closure.tolist()
+    w2 = (modes.omega_n ** 2).tolist()
+    d = (2.0 * modes.zeta * modes.omega_n).tolist()
+    s = modes.static_closure
+    k_modes = len(b)
+    k, resistance = coil.k, coil.resistance_ohm
+    ell, gap0, stop = coil.iron_length_m, coil.air_gap_m, coil.gap_stop_m
+    inv_2k, r_k = 0.5 / k, resistance / k
+    mul = operator.mul
+    terms = list(zip(b, d, w2))
+
+    def rates(e, v, lam, volt, on):
+        """Accelerations of the modal coordinates and the flux linkage's rate."""
+        force = lam * lam * inv_2k
+        gap = gap0 - sum(map(mul, c, e)) - s * force
+        dl = (volt - r_k * (ell + (gap if gap > stop else stop)) * lam) if on else 0.0
+        return [bj * force - dj * vj - wj * ej
+                for (bj, dj, wj), ej, vj in zip(terms, e, v)], dl
+
+    def step(state, dt, va, vm, vb, on):
+        e, v, lam = state[:k_modes], state[k_modes:2 * k_modes], state[-1]
+        half = 0.5 * dt
+        p, pl = rates(e, v, lam, va, on)
+        u = [vj + half * aj for vj, aj in zip(v, p)]
+        q, ql = rates([ej + half * vj for ej, vj in zip(e, v)], u, lam + half * pl, vm, on)
+        x = [vj + half * aj for vj, aj in zip(v, q)]
+        r, rl = rates([ej + half * uj for ej, uj in zip(e, u)], x, lam + half * ql, vm, on)
+        y = [vj + dt * aj for vj, aj in zip(v, r)]
+        z, zl = rates([ej + dt * xj for ej, xj in zip(e, x)], y, lam + dt * rl, vb, on)
+        sixth = dt / 6.0
+        return ([ej + sixth * (vj + 2.0 * (uj + xj) + yj)
+                 for ej, vj, uj, xj, yj in zip(e, v, u, x, y)]
+                + [vj + sixth * (pj + 2.0 * (qj + rj) + zj)
+                   for vj, pj, qj, rj, zj in zip(v, p, q, r, z)]
+                + [lam + sixth * (pl + 2.0 * (ql + rl) + zl)])
+
+    return step
+
+
 def grid_stepper(kernel, phase, envelope, h: float):
     """``rk4(state, m, s0, s1, on)``: the kernel's step from fraction ``s0`` to ``s1`` of
     step ``m`` of a grid of spacing ``h`` (s) with the supply's ``phase`` (rad) and
@@ -198,16 +297,16 @@ def supply_step(rk4, state, m: int, phase, on: bool, next_fire: float, rectified
         s = (next_fire - phase[m]) / (phase[m + 1] - phase[m])
         next_fire += TWO_PI
         state = rk4(state, m, 0.0, s, on)
-        state[6] = max(state[6], 0.0)
+        state[-1] = max(state[-1], 0.0)
         state = rk4(state, m, s, 1.0, True)
         on = fired = True
     else:
         state = rk4(state, m, 0.0, 1.0, on)
-    if rectified and on and state[6] <= 0.0:
+    if rectified and on and state[-1] <= 0.0:
         # Extinct, or (the step of a firing at a zero crossing of V) a rounding below zero:
         # the diode passes no negative current either way. The coil fired in this step stays
         # on: the next step's flux from zero decides.
-        state[6] = 0.0
+        state[-1] = 0.0
         on = fired
     return state, on, next_fire
 
@@ -223,7 +322,9 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     ``tolerance_m`` of the steady state's ``least_gap_m``.
     """
     coil = coil_from_parameters(model.params)
-    c0, c1, c2, _ = closure_rows(model)
+    modes = modal_data(model)
+    size = len(modes.b)
+    gap_of = gap_function(modes, coil)
     k = coil.k
     ell, gap0, stop = coil.iron_length_m, coil.air_gap_m, coil.gap_stop_m
     inv_2k = 0.5 / k
@@ -233,7 +334,7 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     total = int(math.floor(duration_s * sample_rate_hz * (1.0 + 1e-12))) + 1
     h_out = 1.0 / sample_rate_hz
     f_max = float(program.schedule.max_frequency_hz)
-    h_max = max_step_s(model, coil, f_max)
+    h_max = max_step_s(modes, coil, f_max)
     sub = max(1, int(math.ceil(h_out / h_max)))
     h = h_out / sub
     steps = (total - 1) * sub
@@ -241,10 +342,10 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     phase = program.phase_at(grid).tolist()
     envelope = program.envelope_at(grid).tolist()
 
-    rk4 = grid_stepper(rk4_kernel(model, coil), phase, envelope, h)
-    state = [0.0] * 7
+    rk4 = grid_stepper(rk4_kernel(modes, coil), phase, envelope, h)
+    state = [0.0] * (2 * size + 1)
     on = (not rectified) or (firing_angle_deg == 0.0 and envelope[0] * math.cos(phase[0]) > 0.0)
-    out = np.zeros((7, total))
+    out = np.zeros((2 * size + 1, total))
     first_contact = None
     count = total
     gap_prev = gap0
@@ -253,7 +354,7 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
     next_fire = fire + TWO_PI * (math.floor((phase[0] - fire) / TWO_PI) + 1)
     for m in range(steps):
         state, on, next_fire = supply_step(rk4, state, m, phase, on, next_fire, rectified)
-        gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
+        gap = gap_of(state)
         if gap <= stop:
             first_contact = (m + (gap_prev - stop) / (gap_prev - gap)) * h
             if stop_at_contact:
@@ -275,15 +376,15 @@ def run_from_rest(model, duration_s: float, sample_rate_hz: float, program, wave
                     break
     out = out[:, :count]
     time = np.arange(count) * h_out
-    eta = out[:3]
-    lam = out[6]
-    gap = gap0 - (np.array([c0, c1, c2]) @ eta)
+    lam = out[-1]
+    force = lam * lam * inv_2k
+    gap = gap0 - modes.closure @ out[:size] - modes.static_closure * force
     current = lam * (ell + np.maximum(gap, stop)) / k
     sample_phase = program.phase_at(time)
     volt = program.envelope_at(time) * np.cos(sample_phase)
-    return SupplyRun(time_s=time, modal=out[:6], flux_linkage_wb=lam, current_a=current,
-                     voltage_v=volt, force_n=lam * lam * inv_2k, air_gap_m=gap,
-                     first_contact_s=first_contact)
+    return SupplyRun(time_s=time, modal=out[:2 * size], flux_linkage_wb=lam,
+                     current_a=current, voltage_v=volt, force_n=force, air_gap_m=gap,
+                     first_contact_s=first_contact, modes=modes)
 
 
 def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, waveform: str,
@@ -296,7 +397,9 @@ def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, w
     ``steady_min_gap`` (the steady state's) for 1.5 periods of the slowest mode.
     """
     from feeder_model.dynamics.waveforms import drive_program
-    _, _, wn, zeta = modal_data(model)
+    basis = model.basis
+    wn = np.asarray(basis.omega_n, dtype=float)
+    zeta = np.asarray(basis.damping, dtype=float)
     duration = max(20.0 / frequency_hz, DECAY_TIMES * float(np.max(1.0 / (zeta * wn))))
     program = drive_program("sine", frequency_hz, supply_voltage)
     rate = STEPS_PER_PERIOD * frequency_hz
@@ -308,6 +411,31 @@ def first_contact_from_rest(model, frequency_hz: float, supply_voltage: float, w
         settled = (steady_min_gap, tolerance, periods)
     return run_from_rest(model, duration, rate, program, waveform, firing_angle_deg,
                          settled_gap=settled).first_contact_s
+
+
+def modal_parts(model, modes: CoilModes, modal: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """The rows :meth:`~feeder_model.dynamics.time_domain.ModalIntegrator.outputs` takes
+    (``Re y_j, Im y_j`` of every mode of the model, then the force) from the integrated
+    modes' ``eta, eta'`` (``modal``, 2 k rows) and the force of one magnet (N): the modes
+    taken quasi-statically at ``eta_j = b_j F / omega_j^2``, ``eta_j' = 0`` (so their
+    accelerations are zero and their displacements static)."""
+    basis = model.basis
+    wn = np.asarray(basis.omega_n, dtype=float)
+    zeta = np.asarray(basis.damping, dtype=float)
+    count, n = wn.shape[0], force.shape[0]
+    k = len(modes.b)
+    eta, eta_dot = np.zeros((count, n)), np.zeros((count, n))
+    eta[modes.kept], eta_dot[modes.kept] = modal[:k], modal[k:2 * k]
+    if modes.dropped.size:
+        shapes = basis.coordinate_shapes / np.sqrt(basis.modal_masses)
+        b = shapes.T[modes.dropped] @ np.asarray(basis.excitation, dtype=float)
+        eta[modes.dropped] = (b / wn[modes.dropped] ** 2)[:, None] * force[None, :]
+    wd = wn * np.sqrt(1.0 - zeta * zeta)
+    p = -zeta * wn + 1j * wd
+    y = (eta_dot - np.conj(p)[:, None] * eta) / (2j * wd)[:, None]
+    parts = np.empty((2 * count + 1, n))
+    parts[0:2 * count:2], parts[1:2 * count:2], parts[2 * count] = y.real, y.imag, force
+    return parts
 
 
 @functools.lru_cache(maxsize=None)
@@ -422,18 +550,12 @@ def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_h
     run = run_from_rest(model, duration, rate, program, waveform, alpha)
     if progress is not None:
         progress(len(run.time_s), total)
-    phi, _, wn, zeta = modal_data(model)
-    wd = wn * np.sqrt(1.0 - zeta * zeta)
-    p = -zeta * wn + 1j * wd
-    eta, eta_dot = run.modal[:3], run.modal[3:]
-    y = (eta_dot - np.conj(p)[:, None] * eta) / (2j * wd)[:, None]
-    parts = np.empty((7, len(run.time_s)))
-    parts[0:6:2], parts[1:6:2], parts[6] = y.real, y.imag, run.force_n
-    rows = ModalIntegrator(model, rate).outputs(parts)
+    integrator = ModalIntegrator(model, rate)
+    rows = integrator.outputs(modal_parts(model, run.modes, run.modal, run.force_n))
     time = run.time_s
     return _signals_from_rows(
         time, rows, run.force_n, program.frequency_at(time), program.envelope_at(time),
-        cls=_supply_result_class(), sample_rate_hz=rate, waveform=waveform,
+        cls=_supply_result_class(), output_rows=integrator.output_rows, sample_rate_hz=rate, waveform=waveform,
         ramp_s=program.ramp_s, program=program,
         natural_frequencies_hz=tuple(model.natural_frequencies),
         supply_voltage=run.voltage_v, current=run.current_a, air_gap=run.air_gap_m,
@@ -520,7 +642,7 @@ class SupplyStepper:
         self._phase = 0.0
         self._next_fire = self._fire + TWO_PI * (math.floor(-self._fire / TWO_PI) + 1)
         self._index = 0
-        self._state = [0.0] * 7
+        self._state = None
         self._on = (not self._rectified) or self.firing_angle_deg == 0.0
         self._in_contact = False
         #: Strikes of the armature on its stop so far (contacts after a separation).
@@ -534,18 +656,18 @@ class SupplyStepper:
         from feeder_model.dynamics.time_domain import ModalIntegrator
         self._model = model
         self._coil = coil = coil_from_parameters(model.params)
-        self._kernel = rk4_kernel(model, coil)
-        phi, b, wn, zeta = modal_data(model)
-        c0, c1, c2, _ = closure_rows(model)
-        self._c = (c0, c1, c2)
-        self._b = tuple(float(x) for x in b)
-        self._cb = c0 * self._b[0] + c1 * self._b[1] + c2 * self._b[2]
-        self._phi = phi
-        self._phi_t_mass = phi.T @ model.basis.mass
-        wd = wn * np.sqrt(1.0 - zeta * zeta)
-        self._p_conj = np.conj(-zeta * wn + 1j * wd)
-        self._two_i_wd = 2j * wd
+        self._modes = modes = modal_data(model)
+        self._kernel = rk4_kernel(modes, coil)
+        self._gap_of = gap_function(modes, coil)
+        self._size = size = len(modes.b)
+        self._c = modes.closure.tolist()
+        self._b = modes.b.tolist()
+        self._cb = float(modes.closure @ modes.b)
+        self._phi = modes.phi
+        self._phi_t_mass = modes.phi.T @ model.basis.mass
         self._outputs = ModalIntegrator(model, self._rate)
+        if self._state is None:
+            self._state = [0.0] * (2 * size + 1)
 
     @property
     def model(self):
@@ -554,12 +676,17 @@ class SupplyStepper:
 
     def set_model(self, model) -> None:
         """Swap the model (e.g. a new parts mass); ``q``, ``q'`` and the flux carry over."""
-        eta = np.array(self._state[0:3])
-        eta_dot = np.array(self._state[3:6])
+        size = self._size
+        eta = np.array(self._state[:size])
+        eta_dot = np.array(self._state[size:2 * size])
         q, q_dot = self._phi @ eta, self._phi @ eta_dot
+        flux = self._state[-1]
+        from feeder_model.dynamics.time_domain import _fit
         self._load(model)
-        self._state[0:3] = (self._phi_t_mass @ q).tolist()
-        self._state[3:6] = (self._phi_t_mass @ q_dot).tolist()
+        rows = self._phi.shape[0]
+        q, q_dot = _fit(q, rows), _fit(q_dot, rows)
+        self._state = ((self._phi_t_mass @ q).tolist() + (self._phi_t_mass @ q_dot).tolist()
+                       + [flux])
 
     # ------------------------------------------------------------------ properties
     @property
@@ -588,14 +715,12 @@ class SupplyStepper:
     @property
     def magnet_force_n(self) -> float:
         """Force of one magnet at the current sample (N)."""
-        return self._state[6] ** 2 * 0.5 / self._coil.k
+        return self._state[-1] ** 2 * 0.5 / self._coil.k
 
     @property
     def air_gap_m(self) -> float:
         """Gap at the current sample (m)."""
-        c0, c1, c2 = self._c
-        st = self._state
-        return self._coil.air_gap_m - (c0 * st[0] + c1 * st[1] + c2 * st[2])
+        return self._gap_of(self._state)
 
     # ------------------------------------------------------------------ stepping
     def advance(self, n_samples: int, frequency_hz: Optional[float] = None,
@@ -628,7 +753,7 @@ class SupplyStepper:
         u0 = self._voltage
         u1 = u0 if supply_voltage is None else check_supply_voltage(supply_voltage)
         coil = self._coil
-        sub = max(1, int(math.ceil((1.0 / self._rate) / max_step_s(self._model, coil,
+        sub = max(1, int(math.ceil((1.0 / self._rate) / max_step_s(self._modes, coil,
                                                                       max(f0, f1)))))
         steps = n * sub
         h = 1.0 / (self._rate * sub)
@@ -639,18 +764,18 @@ class SupplyStepper:
         phase = phase_grid.tolist()
         envelope = (u0 + (u1 - u0) * frac).tolist()
         gap0, stop = coil.air_gap_m, coil.gap_stop_m
-        c0, c1, c2 = self._c
+        gap_of = self._gap_of
         release = stop + 1e-9 * gap0
         rectified = self._rectified
         state, on, next_fire = self._state, self._on, self._next_fire
         t_start = self._index / self._rate
-        out = np.empty((7, n))
+        out = np.empty((len(state), n))
 
         rk4 = grid_stepper(self._kernel, phase, envelope, h)
-        gap_prev = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
+        gap_prev = gap_of(state)
         for m in range(steps):
             state, on, next_fire = supply_step(rk4, state, m, phase, on, next_fire, rectified)
-            gap = gap0 - (c0 * state[0] + c1 * state[1] + c2 * state[2])
+            gap = gap_of(state)
             if gap < stop:
                 self._strike(state, gap, gap_prev, t_start, m, h)
                 gap = stop
@@ -672,18 +797,15 @@ class SupplyStepper:
         ``b`` (the impulse's direction), the closing rate ``c . eta'`` removed; the first
         strike of a contact counted, the first contact's time interpolated in step ``m``
         (``h`` s long, from ``t_start`` s)."""
-        c0, c1, c2 = self._c
-        b0, b1, b2 = self._b
+        c, b, k = self._c, self._b, self._size
         cb, stop = self._cb, self._coil.gap_stop_m
         shift = (gap - stop) / cb
-        state[0] += b0 * shift
-        state[1] += b1 * shift
-        state[2] += b2 * shift
-        closing = c0 * state[3] + c1 * state[4] + c2 * state[5]
+        for j in range(k):
+            state[j] += b[j] * shift
+        closing = sum(c[j] * state[k + j] for j in range(k))
         if closing > 0.0:
-            state[3] -= b0 * closing / cb
-            state[4] -= b1 * closing / cb
-            state[5] -= b2 * closing / cb
+            for j in range(k):
+                state[k + j] -= b[j] * closing / cb
         if not self._in_contact:
             self._in_contact = True
             self.strikes += 1
@@ -693,22 +815,21 @@ class SupplyStepper:
 
     def _signals(self, out: np.ndarray, t_start: float, f0: float, f1: float,
                  frac: np.ndarray, samples: np.ndarray, env: np.ndarray):
-        """The signals of the samples ``out`` (7 x n: the modal state and the flux linkage)
+        """The signals of the samples ``out`` (2 k + 1 x n: the modal state and the flux)
         of a step that began at ``t_start`` s: the supply's phase ``samples``, envelope
         ``env`` and fraction ``frac`` of the ramp at each sample."""
         from feeder_model.dynamics.time_domain import _signals_from_rows
         coil, stop = self._coil, self._coil.gap_stop_m
         n = out.shape[1]
         time = t_start + np.arange(1, n + 1) / self._rate
-        eta, eta_dot, lam = out[:3], out[3:6], out[6]
-        gap = coil.air_gap_m - (np.array(self._c) @ eta)
-        current = lam * (coil.iron_length_m + np.maximum(gap, stop)) / coil.k
+        modes, lam = self._modes, out[-1]
         force = lam * lam * (0.5 / coil.k)
-        y = (eta_dot - self._p_conj[:, None] * eta) / self._two_i_wd[:, None]
-        parts = np.empty((7, n))
-        parts[0:6:2], parts[1:6:2], parts[6] = y.real, y.imag, force
-        rows = self._outputs.outputs(parts)
+        gap = (coil.air_gap_m - modes.closure @ out[:self._size]
+               - modes.static_closure * force)
+        current = lam * (coil.iron_length_m + np.maximum(gap, stop)) / coil.k
+        rows = self._outputs.outputs(modal_parts(self._model, modes, out[:-1], force))
         return _signals_from_rows(
             time, rows, force, f0 + (f1 - f0) * frac, env,
-            cls=_supply_signals_class(), phase_rad=samples,
+            cls=_supply_signals_class(), output_rows=self._outputs.output_rows,
+            phase_rad=samples,
             supply_voltage=env * np.cos(samples), current=current, air_gap=gap)
