@@ -552,13 +552,14 @@ def test_start_up_rings_the_coupled_bowl_mode():
 
 def test_validity_limit_moves_to_the_reduced_models_own(lumped_everywhere, capsys):
     """Bug caught: the rigid 100 Hz warning kept for a flexible bowl (which models its modes),
-    or no limit at all. The reduced model is trusted to its highest kept clamped mode over 1.5
-    (the lumped bowl's torsion mode 300 Hz: 200 Hz)."""
+    or no limit at all. The reduced model is trusted to its highest kept clamped mode over 4
+    (core.coupling.REDUCTION_MARGIN, measured in tests/test_bowl_validity.py; the lumped
+    bowl's torsion mode 300 Hz: 75 Hz)."""
     from feeder_model.cli import main
     model = FeederModel(_params(), bowl=lumped_everywhere)
-    assert model.validity_limit_hz == pytest.approx(300.0 / 1.5)
-    assert main(["predict", "bfv", *_set_arguments(), "--frequency", "150"]) == 0
-    assert "warning" not in capsys.readouterr().err       # above 100 Hz, below the limit
-    assert main(["predict", "bfv", *_set_arguments(), "--frequency", "250"]) == 0
-    err = capsys.readouterr().err
-    assert "above the reduced flexible bowl's validity limit 200 Hz" in err
+    assert model.validity_limit_hz == pytest.approx(300.0 / 4.0)
+    assert main(["predict", "bfv", *_set_arguments(), "--frequency", "60"]) == 0
+    assert "warning" not in capsys.readouterr().err       # below the limit
+    assert main(["predict", "bfv", *_set_arguments(), "--frequency", "90"]) == 0
+    err = capsys.readouterr().err       # below the rigid 100 Hz, above the reduced bowl's
+    assert "above the reduced flexible bowl's validity limit 75 Hz" in err

@@ -44,9 +44,15 @@ from feeder_model.core.parameters import FeederParameters
 
 #: Modes of the 3-DOF feeder in the coupled model ("feeder" kind).
 FEEDER_MODES = 3
-#: The reduced model is trusted up to its highest kept fixed-interface mode over this factor
-#: (the usual Craig-Bampton rule: keep the clamped modes to 1.5 times the band of interest).
-REDUCTION_MARGIN = 1.5
+#: The reduced model is trusted up to its highest kept fixed-interface mode over this factor.
+#: Measured (``scripts/bowl_validity.py``, docs/bowl.md "validity limit"): the presets' rim
+#: response per newton first departs by 1 % from the unreduced FE bowl on the feeder at
+#: 1955 Hz (BFV, highest kept mode 5994 Hz: a ratio of 3.07) and 1411 Hz (BFT, 4998 Hz: 3.54),
+#: while the default mesh keeps the clamped n = 0 frequencies within 1 % of a finer mesh up to
+#: ~8 kHz (the reduction, not the mesh, binds). 4 puts the limit below both departures
+#: (BFV 1498 Hz, BFT 1249 Hz). The textbook 1.5 (keep modes to 1.5 x the band) gave 3-4 kHz,
+#: where the reduced rim response is already 5-20 % off.
+REDUCTION_MARGIN = 4.0
 
 
 def _readonly(array) -> np.ndarray:

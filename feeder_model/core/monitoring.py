@@ -44,13 +44,13 @@ def validity_note(rigid_body_limit_hz: float, frequency_hz: float,
     The paper's modal tests (Fig. 4) show the bowl's own flexible modes above ~100 Hz; the
     rigid model has none, so its predictions there are not to be trusted. With a flexible bowl
     (``flexible``) the limit is the reduced bowl's own (its highest kept clamped mode over
-    1.5, :func:`feeder_model.core.coupling.validity_limit`).
+    ``REDUCTION_MARGIN``, :func:`feeder_model.core.coupling.validity_limit`).
     """
     if frequency_hz <= rigid_body_limit_hz:
         return None
     if flexible:
         return (f"{frequency_hz:g} Hz is above the reduced flexible bowl's validity limit "
-                f"{rigid_body_limit_hz:g} Hz (its highest kept mode / 1.5; raise "
+                f"{rigid_body_limit_hz:g} Hz (its highest kept mode / 4; raise "
                 "bowl_mode_count): the prediction is not trusted")
     return (f"{frequency_hz:g} Hz is above the rigid-body validity limit {rigid_body_limit_hz:g} "
             "Hz (rigid_body_limit_hz): the bowl's own modes are not modelled, the prediction "
