@@ -149,7 +149,7 @@ def plot_modes(model, modes: list, path: str, *, clamped: bool) -> None:
     (:func:`feeder_model.bowl.plots.plot_mode_shapes`: one panel per mode, the meridian's
     deformation revolved with its harmonic; the three feeder modes, which carry the bowl
     rigidly, are left out)."""
-    from feeder_model.bowl.plots import plot_mode_shapes
+    from feeder_model.bowl.plots import mode_title, plot_mode_shapes
     bowl = reduced_bowl_of(model.params)
     pairs = [(m, field) for m, field in mode_fields(model, modes, clamped=clamped)
              if m.kind == "bowl"]   # the feeder modes carry the bowl rigidly
@@ -157,7 +157,8 @@ def plot_modes(model, modes: list, path: str, *, clamped: bool) -> None:
         raise FeederConfigError(f"--plot: no bowl mode up to the frequency asked for to draw "
                                 f"({len(modes)} listed)")
     shapes = np.stack([field for _, field in pairs], axis=2)
-    titles = [f"{m.frequency_hz:.1f} Hz, n = {m.harmonic}"
-              + (f" ({m.kind})" if m.harmonic == 0 else " (x2)") for m, _ in pairs]
+    titles = [mode_title(m.frequency_hz, m.harmonic, clamped=clamped,
+                         detail=m.family if m.harmonic == 0 else "")
+              for m, _ in pairs]
     plot_mode_shapes(bowl.meridian_points_m, shapes, [m.harmonic for m, _ in pairs], titles,
                      path)

@@ -54,6 +54,33 @@ def revolved_shape(points_m: np.ndarray, shape: np.ndarray, harmonic: int, scale
     return r * np.cos(angle), r * np.sin(angle), z0 + scale * du_z, magnitude
 
 
+def mode_title(frequency_hz: float, harmonic: int, *, clamped: bool, detail: str = "") -> str:
+    """A panel's title: whose shape it is, the frequency and the harmonic n.
+
+    Parameters
+    ----------
+    frequency_hz : float
+        Natural frequency (Hz).
+    harmonic : int
+        Circumferential wave number n.
+    clamped : bool
+        True: a mode of the clamped bowl (hub held fixed, a fixed-interface mode); False: a
+        mode of the coupled feeder (its n >= 1 modes keep their clamped shapes and
+        frequencies: the 3-DOF support does not couple them).
+    detail : str
+        Appended in parentheses (e.g. the n = 0 family), with "x2" for a pair (n >= 1).
+
+    Returns
+    -------
+    str
+        Two lines, e.g. ``"clamped bowl (fixed-interface)\n154.0 Hz, n = 0 (bending)"``.
+    """
+    whose = "clamped bowl (fixed-interface)" if clamped else "coupled feeder"
+    notes = [text for text in (detail, "x2" if harmonic else "") if text]
+    tail = f" ({', '.join(notes)})" if notes else ""
+    return f"{whose}\n{frequency_hz:.1f} Hz, n = {harmonic}{tail}"
+
+
 def plot_mode_shapes(points_m: np.ndarray, shapes: np.ndarray, harmonics: Sequence[int],
                      titles: Sequence[str], path: Union[str, Path], *, columns: int = 3) -> Path:
     """Write the figure of several mode shapes, one 3-D panel each.
@@ -67,7 +94,7 @@ def plot_mode_shapes(points_m: np.ndarray, shapes: np.ndarray, harmonics: Sequen
     harmonics : sequence of int
         Circumferential wave number of each mode.
     titles : sequence of str
-        One title per panel (e.g. ``"127.3 Hz, n = 0"``).
+        One title per panel (:func:`mode_title`).
     path : str or pathlib.Path
         Output PNG.
     columns : int
@@ -139,7 +166,7 @@ def plot_bowl_modes(bowl, path: Union[str, Path], *, max_frequency_hz: float = 5
     if not chosen:
         chosen = [0] if bowl.clamped_modes else []
     modes = [bowl.clamped_modes[j] for j in chosen]
-    titles = [f"{m.frequency_hz:.1f} Hz, n = {m.harmonic}"
-              + (f" ({m.family})" if m.harmonic == 0 else " (x2)") for m in modes]
+    titles = [mode_title(m.frequency_hz, m.harmonic, clamped=True,
+                         detail=m.family if m.harmonic == 0 else "") for m in modes]
     return plot_mode_shapes(bowl.meridian_points_m, bowl.clamped_shapes[:, :, chosen],
                             [m.harmonic for m in modes], titles, path)
