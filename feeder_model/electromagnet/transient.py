@@ -1,14 +1,22 @@
 """The feeder fed by a supply voltage from rest: the coupled coil and mechanics in time.
 
-State: the three mass-normalized modal coordinates ``eta_j`` and their rates (the mechanics
+State: the mass-normalized modal coordinates ``eta_j`` and their rates (the mechanics
 ``M q'' + C q' + K q = Q F`` of :mod:`feeder_model.dynamics.time_domain`, decoupled) and the
 flux linkage ``lambda`` of one coil (every coil sees the same voltage and gap):
 
     eta_j'' + 2 zeta_j w_j eta_j' + w_j^2 eta_j = b_j F,    F = lambda^2 / (2 k),
-    d lambda / dt = V(t) - R (a/mu_r + u) lambda / k,       u = air_gap - (b / n_e) . eta.
+    d lambda / dt = V(t) - R (a/mu_r + u) lambda / k,       u = air_gap - c . eta - s F,
 
-Classical fourth-order Runge-Kutta in plain floats, with a step below 1/100 of the supply
-period, 1/5 of the fastest mode's period and half the coil's time constant. The supply
+``c_j`` the closure of mode j along the magnet's line of action (``Q`` of the rigid
+coordinates over ``n_e``: a flexible bowl's coordinates have zeros in ``Q`` and do not close
+the gap). The rigid feeder's three modes are all integrated (``s = 0``); with a flexible bowl
+the modes up to :data:`COIL_BAND_HZ` and the validity limit (:class:`CoilModes`), the faster
+ones taken quasi-statically, ``eta_j = b_j F / w_j^2`` (``s`` their static closure per
+newton; in the outputs their displacements are static, their accelerations zero).
+
+Classical fourth-order Runge-Kutta in plain floats (the three modes unrolled; any number in
+lists), with a step below 1/:data:`STEPS_PER_PERIOD` of the supply period, 1/20 of the
+fastest integrated mode's period and half the coil's time constant. The supply
 ``V = A(t) cos(phi(t))`` takes the soft start and schedules of
 :mod:`feeder_model.dynamics.waveforms` (the envelope is a voltage here). Half-wave: the coil
 starts conducting at the firing phase (``alpha`` after the rising zero crossing, located
