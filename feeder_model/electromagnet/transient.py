@@ -178,7 +178,7 @@ def rk4_kernel(modes: CoilModes, coil):
     Returns ``step(state, dt, v_start, v_mid, v_end, on) -> state``: ``state`` the list
     ``eta_1..k, eta_1..k', lambda``, the voltage at the step's start, middle and end (V),
     ``on`` whether the coil conducts (off: the flux linkage holds). Three modes (the rigid
-    feeder) take an unrolled kernel; any other number :func:`_rk4_kernel_any`."""
+    feeder) take an unrolled kernel; any other number ``_rk4_kernel_any``."""
     if len(modes.b) != 3 or modes.dropped.size:
         return _rk4_kernel_any(modes, coil)
     b0, b1, b2 = (float(x) for x in modes.b)
