@@ -79,9 +79,9 @@ def test_a_stiff_bowl_gives_the_rigid_feeders_coil_run():
     output of the coil-driven run equals the rigid bfv's within 1e-4 of its peak; the rim's
     vertical acceleration is the support's within 1e-3 (it keeps its quasi-static bending
     over the support, Gamma (f / f_bowl)^2 <= (100 / 5150)^2 = 4e-4 at the half-wave's
-    100 Hz line: measured 1.3e-4, physics, not error). The RK4 step is the same (the three feeder modes,
-    200 steps a period) and its error (~1e-7) is far below the coupled model's own distance
-    from the rigid one ((f / f_bowl)^2 ~ 1e-4 of the bowl's share)."""
+    100 Hz line: measured 1.3e-4, physics, not error). Both runs take the same RK4 step (the
+    three feeder modes, 200 steps a period: error below 1e-6 of the amplitudes), so the
+    tolerance measures the coupled model's own distance from the rigid one."""
     rigid = feeder_model.load("bfv")
     params = feeder_model.load("bfv_flexible").params
     stiff = feeder_model.FeederModel(params.replace(

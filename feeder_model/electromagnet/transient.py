@@ -563,7 +563,8 @@ def simulate_supply(model, duration_s: float, sample_rate_hz: float, frequency_h
     time = run.time_s
     return _signals_from_rows(
         time, rows, run.force_n, program.frequency_at(time), program.envelope_at(time),
-        cls=_supply_result_class(), output_rows=integrator.output_rows, sample_rate_hz=rate, waveform=waveform,
+        cls=_supply_result_class(), output_rows=integrator.output_rows,
+        sample_rate_hz=rate, waveform=waveform,
         ramp_s=program.ramp_s, program=program,
         natural_frequencies_hz=tuple(model.natural_frequencies),
         supply_voltage=run.voltage_v, current=run.current_a, air_gap=run.air_gap_m,
