@@ -73,7 +73,8 @@ def mode_title(frequency_hz: float, harmonic: int, *, clamped: bool, detail: str
     Returns
     -------
     str
-        Two lines, e.g. ``"clamped bowl (fixed-interface)\n154.0 Hz, n = 0 (bending)"``.
+        Two lines: whose shape it is ("clamped bowl (fixed-interface)" or "coupled
+        feeder"), then e.g. ``154.0 Hz, n = 0 (bending)``.
     """
     whose = "clamped bowl (fixed-interface)" if clamped else "coupled feeder"
     notes = [text for text in (detail, "x2" if harmonic else "") if text]
