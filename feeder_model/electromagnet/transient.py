@@ -61,9 +61,9 @@ class SupplyRun:
     Attributes
     ----------
     time_s : ndarray
-    modal : ndarray, shape (2 k, n)
-        ``eta_1..k`` then ``eta_1..k'`` (mass-normalized modal coordinates of the integrated
-        modes, :class:`CoilModes`: the rigid feeder's three, or a flexible feeder's up to
+    modal : ndarray
+        ``2 k`` rows: ``eta_1..k`` then ``eta_1..k'`` (mass-normalized modal coordinates of
+        the integrated modes, :class:`CoilModes`: the rigid feeder's three, or a flexible feeder's up to
         :func:`coil_band_hz`).
     flux_linkage_wb, current_a, voltage_v, force_n, air_gap_m : ndarray
         One coil and one magnet.
