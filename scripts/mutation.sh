@@ -88,6 +88,19 @@ declare -A TESTS=(
   [batch/chunk_solver]="tests/test_batch.py"
   [batch/feed]="tests/test_batch.py"
   [batch/predict]="tests/test_batch.py"
+  # issue 25, new modules (mutc)
+  [analysis/calibration]="tests/test_analysis_calibration.py tests/test_analysis_cli.py"
+  [analysis/tuning]="tests/test_analysis_tuning.py tests/test_analysis_cli.py"
+  [analysis/feed_tuning]="tests/test_feed_tuning.py"
+  [analysis/voltage_tuning]="tests/test_electromagnet_cli.py"
+  [analysis/validation]="tests/test_analysis_validation.py"
+  [analysis/sweep]="tests/test_analysis_sweep.py tests/test_analysis_cli.py"
+  [analysis/local_sensitivity]="tests/test_analysis_sensitivity.py tests/test_analysis_cli.py"
+  [analysis/design_studies]="tests/test_analysis_compare.py tests/test_analysis_cli.py"
+  [analysis/comparison]="tests/test_analysis_compare.py tests/test_analysis_cli.py"
+  [analysis/impact]="tests/test_analysis_calibration.py tests/test_analysis_cli.py"
+  [analysis/inertance]="tests/test_analysis_validation.py"
+  [analysis/quantities]="tests/test_analysis_compare.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -118,6 +131,17 @@ declare -A SELECT=(
   [studies/reports]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
+  # issue 25, new modules (mutc): the in-process CLI tests of tests/test_analysis_cli.py but the
+  # validation report and the figures (9-18 s each, matplotlib); tests/test_feed_tuning.py's CLI
+  # test runs a subprocess (6 s, which mutmut's trampoline does not reach)
+  [analysis/calibration]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/tuning]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/sweep]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/local_sensitivity]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/design_studies]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/comparison]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/impact]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/feed_tuning]="not cli_json_keys_units_and_values"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -134,7 +158,11 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        measurement/records
        studies/distributions studies/sampling studies/evaluation studies/montecarlo
        studies/sobol studies/spec studies/reports studies/retune studies/execution
-       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict)
+       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
+       # issue 25, new modules (mutc)
+       analysis/calibration analysis/tuning analysis/feed_tuning analysis/voltage_tuning
+       analysis/validation analysis/sweep analysis/local_sensitivity analysis/design_studies
+       analysis/comparison analysis/impact analysis/inertance analysis/quantities)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -167,6 +195,13 @@ for m in "${modules[@]}"; do
     sensing/stream_lockin|control/voltage_drive|plant/virtual_supply|\
     control/track_drive|plant/raw_link|sensing/stream_health|plant/station_feeder|\
     core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*) ;;
+    # issue 25, new modules (mutc): the model fixtures call no analysis code (kept shared); the
+    # sensitivity tests' `results` (0.05 s) is made function-scoped. test_feed_tuning.py's
+    # `tuned` (2 s) and test_analysis_validation.py's `report` (4 s) stay module-scoped: a
+    # mutant they reach is run against the first test using them only (a survivor may be a
+    # kill the mapping missed: read them with that in mind)
+    analysis/*) sed -i 's/^@pytest.fixture(scope="module")$/@pytest.fixture/' \
+                  "$work/tests/test_analysis_sensitivity.py" ;;
     *) "$venv/bin/python" - "$work/tests" <<'PY'
 import pathlib, re, sys
 pattern = re.compile(r'@pytest\.fixture\(scope="(?:session|module)"\)\n(def (?:bfv|bft|feeders|run)\()')
