@@ -99,8 +99,8 @@ declare -A TESTS=(
   [analysis/design_studies]="tests/test_analysis_compare.py tests/test_analysis_cli.py"
   [analysis/comparison]="tests/test_analysis_compare.py tests/test_analysis_cli.py"
   [analysis/impact]="tests/test_analysis_calibration.py tests/test_analysis_cli.py"
-  [analysis/inertance]="tests/test_analysis_validation.py"
-  [analysis/quantities]="tests/test_analysis_compare.py"
+  [analysis/inertance]="tests/test_analysis_validation.py tests/test_mutation_analysis.py"
+  [analysis/quantities]="tests/test_analysis_compare.py tests/test_mutation_analysis.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
