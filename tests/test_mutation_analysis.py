@@ -115,3 +115,93 @@ def test_operating_point_scalars_and_json_carry_the_drive(bfv):
         reference.accelerations["bowl_vertical"], rel=1e-12)
     assert data["floor_force"]["vertical"] == pytest.approx(
         reference.floor_forces["vertical"], rel=1e-12)
+
+
+# --------------------------------------------------------------------------- calibration
+def test_bounds_are_the_physical_range_in_log_space():
+    """The search range of a fitted parameter is its physical range (the spring stiffness:
+    1 N/m to 1e10 N/m), a factor 1e6 below the start where the range's low end is 0 (the
+    parts mass), just above that for an open low end (the coil resistance, ``> 0``), and a
+    spring angle stays on its side of 90 deg by the singular margin (1 deg). Catches the 0 low
+    end taken as it is (log 0), the open end moved by a factor 2 and the angle's edge on the
+    wrong side of 90 deg."""
+    from feeder_model.analysis.calibration import _bounds
+    assert _bounds("spring_stiffness", 3.5e5) == pytest.approx((0.0, math.log(1e10)), abs=1e-12)
+    assert _bounds("parts_mass", 2.0) == pytest.approx((math.log(2e-6), math.log(1e5)),
+                                                       abs=1e-12)
+    low, _ = _bounds("coil_resistance", 2.0)
+    assert math.exp(low) > 2e-6 and low == pytest.approx(math.log(2e-6), abs=1e-9)
+    assert _bounds("spring_angle_deg", 105.0) == pytest.approx(
+        (math.log(91.0 + 1e-6), math.log(179.0)), abs=1e-12)
+    assert _bounds("spring_angle_deg", 75.0) == pytest.approx(
+        (0.0, math.log(89.0 - 1e-6)), abs=1e-12)
+
+
+def _log_jacobian(model, keys, h=1e-4):
+    """d ln f_j / d ln p_k of the three natural frequencies, by central differences."""
+    columns = []
+    for key in keys:
+        value = getattr(model.params, key)
+        up = model.with_parameters(**{key: value * math.exp(h)}).natural_frequencies
+        down = model.with_parameters(**{key: value * math.exp(-h)}).natural_frequencies
+        columns.append([(math.log(u) - math.log(d)) / (2 * h) for u, d in zip(up, down)])
+    return np.array(columns).T
+
+
+def test_the_weakest_combination_is_the_direction_three_frequencies_cannot_see(bfv):
+    """Three natural frequencies and four fitted parameters: the data leave one direction of
+    ``ln p`` undetermined, the null space of the (3 x 4) data Jacobian. The reported weakest
+    combination is that unit vector: orthogonal to every row of a Jacobian computed here by
+    central differences. Catches the reduced SVD (three right singular vectors only: the
+    weakest *determined* one reported) and the last row replaced by the second last."""
+    from feeder_model.analysis import parse_measured
+    from feeder_model.analysis.calibration import calibrate
+    result = calibrate(bfv, parse_measured({"natural_frequencies_hz": [7.7, 15.3, 50.1]}))
+    keys = [p.name for p in result.parameters]
+    w = np.array([result.weakest_combination[k] for k in keys])
+    assert np.linalg.norm(w) == pytest.approx(1.0, rel=1e-9)
+    jac = _log_jacobian(result.model, keys)
+    rows = jac / np.linalg.norm(jac, axis=1, keepdims=True)
+    assert np.max(np.abs(rows @ w)) < 1e-3
+    assert result.determined == 3
+
+
+def test_the_uncertainty_of_one_spring_fit_is_sigma_over_the_slope(bfv):
+    """One parameter, one frequency, no prior: the 1-sigma of ``ln k`` is
+    ``sigma / |d f_3 / d ln k|`` (the slope by central differences; for a spring-only change
+    ``d f / d ln k = f / 2`` times the springs' share of mode 3's strain energy), reported as
+    the relative ``expm1`` of it; a sigma of 1e6 Hz (log sd far above 20) is reported as None,
+    not as an overflow. Catches the None cut-off dropped and the uncertainty of another
+    scale."""
+    from feeder_model.analysis import parse_measured
+    from feeder_model.analysis.calibration import calibrate
+    for sigma in (0.5, 1e6):
+        obs = parse_measured({"natural_frequencies_hz": [None, None, 52.5],
+                              "frequency_sigma_hz": [None, None, sigma]})
+        result = calibrate(bfv, obs, fit=["spring_stiffness"], prior_width=None)
+        (p,) = result.parameters
+        slope = _log_jacobian(result.model, ["spring_stiffness"])[2, 0] * \
+            result.model.natural_frequencies[2]
+        assert 0.3 * result.model.natural_frequencies[2] < slope < \
+            0.5 * result.model.natural_frequencies[2]   # at most f/2 (Rayleigh)
+        if sigma < 1:
+            assert p.uncertainty == pytest.approx(math.expm1(sigma / slope), rel=1e-3)
+        else:
+            assert p.uncertainty is None
+
+
+def test_the_json_of_a_fit_names_bounds_and_the_weakest_combination(bfv):
+    """The documented keys of ``calibrate --json``: each fitted parameter's ``bounds`` (its
+    physical range: the spring stiffness 1 N/m to 1e10 N/m) and the result's
+    ``weakest_combination`` (a unit vector by parameter name). Catches either key renamed."""
+    from feeder_model.analysis import parse_measured
+    from feeder_model.analysis.calibration import calibrate
+    result = calibrate(bfv, parse_measured({"natural_frequencies_hz": [7.7, 15.3, 50.1]}))
+    data = result.to_dict()
+    spring = next(p for p in data["fitted"] if p["name"] == "spring_stiffness")
+    assert spring["bounds"] == pytest.approx([1.0, 1e10])
+    weakest = data["weakest_combination"]
+    assert set(weakest) == set(
+        ("mount_stiffness_vertical", "mount_stiffness_horizontal", "spring_stiffness",
+         "bowl_mass"))
+    assert math.fsum(v * v for v in weakest.values()) == pytest.approx(1.0, rel=1e-9)
