@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from feeder_model.core import paper
-from feeder_model.core.constants import STANDARD_GRAVITY
+from feeder_model.core.errors import FeederConfigError
 from feeder_model.analysis import frf_sum, operating_point, point_inertance
 from feeder_model.analysis.inertance import point_map
 from feeder_model.analysis.quantities import SCALAR_UNITS
@@ -205,3 +205,93 @@ def test_the_json_of_a_fit_names_bounds_and_the_weakest_combination(bfv):
         ("mount_stiffness_vertical", "mount_stiffness_horizontal", "spring_stiffness",
          "bowl_mass"))
     assert math.fsum(v * v for v in weakest.values()) == pytest.approx(1.0, rel=1e-9)
+
+
+# --------------------------------------------------------------------------- impact
+def test_impact_statistics_of_three_tests_are_the_sample_ones():
+    """Three specimens: the stiffness is the mean of ``m (2 pi f)^2``, the std the *sample*
+    standard deviation (``statistics.stdev``, n - 1) and the spread ``(max - min) / mean``; the
+    JSON carries them under their documented keys. Catches the population std (n), a
+    one-test std that is not 0, and the JSON keys mixed up."""
+    import statistics
+    from feeder_model.analysis import impact_stiffness
+    masses, freqs = [10.0, 20.0, 30.0], [21.0, 15.2, 12.1]
+    ks = [m * (2 * math.pi * f) ** 2 for m, f in zip(masses, freqs)]
+    r = impact_stiffness(masses, freqs, "vertical", "t.yaml: ")
+    assert r.stiffness == pytest.approx(statistics.mean(ks), rel=1e-12)
+    assert r.std == pytest.approx(statistics.stdev(ks), rel=1e-12)
+    assert r.spread == pytest.approx((max(ks) - min(ks)) / statistics.mean(ks), rel=1e-12)
+    data = r.to_dict()
+    assert data["stiffness_n_per_m"] == pytest.approx(statistics.mean(ks), rel=1e-12)
+    assert data["std_n_per_m"] == pytest.approx(statistics.stdev(ks), rel=1e-12)
+    assert data["spread"] == pytest.approx(r.spread, rel=1e-12)
+    assert data["direction"] == "vertical" and data["parameter"] == "mount_stiffness_vertical"
+    assert [t["stiffness_n_per_m"] for t in data["tests"]] == pytest.approx(ks, rel=1e-12)
+    assert [t["mass_kg"] for t in data["tests"]] == masses
+    assert [t["frequency_hz"] for t in data["tests"]] == freqs
+    assert data["warning"] == r.warning
+    one = impact_stiffness([10.0], [20.0])
+    assert one.std == 0.0 and one.spread == 0.0 and one.warning is None and one.parameter is None
+
+
+def test_impact_spread_warning_sits_at_ten_percent():
+    """Two tests whose stiffnesses differ by 9.9 % (of their mean) pass quietly, by 10.1 % the
+    warning names the disagreement in whole percent. Catches the threshold moved or inverted
+    and a warning for a single test."""
+    from feeder_model.analysis import impact_stiffness
+
+    def with_spread(s):   # k2 / k1 = (1 + s/2) / (1 - s/2): spread exactly s
+        ratio = (1 + s / 2) / (1 - s / 2)
+        return impact_stiffness([10.0, 10.0], [20.0, 20.0 * math.sqrt(ratio)])
+    assert with_spread(0.099).warning is None
+    warning = with_spread(0.101).warning
+    assert warning.startswith("the tests disagree by 10 % (max - min over mean): the mount may "
+                              "be nonlinear")
+
+
+@pytest.mark.parametrize("masses, freqs, direction, message", [
+    ([10.0], [20.0, 21.0], None, "t.yaml: impact tests: give one --mass and one --frequency "
+     "per test (got 1 masses, 2 frequencies)"),
+    ([10.0], [20.0], "up", "t.yaml: direction='up': must be vertical or horizontal"),
+    ([10.0, 0.0], [20.0, 21.0], None, "t.yaml: mass[1]=0.0: must be a finite positive number"),
+    ([True], [20.0], None, "t.yaml: mass[0]=True: must be a finite positive number"),
+    ([10.0], [float("nan")], None, "t.yaml: frequency_hz[0]=nan: must be a finite positive "
+     "number"),
+])
+def test_impact_bad_input_is_one_line_naming_the_source_and_key(masses, freqs, direction,
+                                                                message):
+    """Each refusal is one line: the source, the key with its index and value, the reason.
+    Catches the source prefix dropped, a zero or a boolean mass accepted, and the counts in
+    the length message swapped."""
+    from feeder_model.analysis import impact_stiffness
+    with pytest.raises(FeederConfigError) as info:
+        impact_stiffness(masses, freqs, direction, "t.yaml: ")
+    assert str(info.value) == message
+
+
+def test_impact_file_messages_name_the_file_and_the_key(tmp_path):
+    """The tests file's refusals quote the file and the key exactly (an unknown key, an
+    entry that is not exactly {mass, frequency_hz}, a missing file); a file without a
+    direction gives no parameter name. Catches the messages' keys or texts changed."""
+    from feeder_model.analysis.impact import read_impact_file
+    path = tmp_path / "t.yaml"
+    cases = [
+        ("tests: [{mass: 1, frequency_hz: 2}]\nunits: SI\nzeta: 1\n",
+         f"{path}: units: unknown key (allowed: direction, tests)"),
+        ("tests: [{mass: 1, frequency_hz: 2}, {mass: 1}]\n",
+         f"{path}: tests[1]: must be a mapping with exactly mass (kg) and frequency_hz (Hz)"),
+        ("[1, 2]\n", f"{path}: tests: missing (a list of {{mass, frequency_hz}})"),
+        ("tests: {mass: 1}\n", f"{path}: tests: must be a non-empty list"),
+    ]
+    for content, message in cases:
+        path.write_text(content)
+        with pytest.raises(FeederConfigError) as info:
+            read_impact_file(path)
+        assert str(info.value) == message
+    path.write_text("tests: [{mass: 10.0, frequency_hz: 20.0}]\n")
+    result = read_impact_file(path)
+    assert result.direction is None and result.parameter is None
+    assert result.stiffness == pytest.approx(10.0 * (2 * math.pi * 20.0) ** 2, rel=1e-12)
+    with pytest.raises(FeederConfigError) as info:
+        read_impact_file(tmp_path / "none.yaml")
+    assert str(info.value) == f"{tmp_path / 'none.yaml'}: no such impact-tests file"
