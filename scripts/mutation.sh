@@ -11,6 +11,7 @@
 #                                        (MUTATION_SEED, default 17): for the modules whose every
 #                                        mutant takes seconds of closed-loop tests (hours in all);
 #                                        the score line then gives the sample's Wilson 95 % interval
+#   MUTATION_TIMEOUT_MULTIPLIER=20 ...   the timeout's factor (default 4; see below)
 #   MUTATION_NAMES=FILE scripts/mutation.sh MODULE
 #                                        only the mutants named in FILE, one a line (a sample's
 #                                        survivors again, once tests for them are written)
@@ -220,7 +221,10 @@ PY
     echo "only_mutate = feeder_model/$m.py"
     # a mutant gets (its tests' CPU time + 1 s) x 8 of CPU time before it counts as a timeout
     # (mutmut's default x 30 spent minutes on every endless loop a mutant makes)
-    echo "timeout_multiplier = 4.0"
+    # (MUTATION_TIMEOUT_MULTIPLIER: mutmut 3.10 also stops a mutant after half that CPU limit
+    # of wall time, which a nice-19 run on a loaded machine reaches without any endless loop:
+    # re-run such "timeouts" by name with a larger multiplier before counting them as caught)
+    echo "timeout_multiplier = ${MUTATION_TIMEOUT_MULTIPLIER:-4.0}"
     # the scratch copy sits in the repository: a commit made while it runs must not make a
     # later mutmut call of this module forget its stats
     echo "use_git_change_detection = false"
