@@ -295,3 +295,72 @@ def test_impact_file_messages_name_the_file_and_the_key(tmp_path):
     with pytest.raises(FeederConfigError) as info:
         read_impact_file(tmp_path / "none.yaml")
     assert str(info.value) == f"{tmp_path / 'none.yaml'}: no such impact-tests file"
+
+
+# --------------------------------------------------------------------------- tuning
+def test_tuning_json_names_the_target_unit_and_the_load_change(bfv):
+    """``tune --json``: an angular target is in rad/s^2, a vertical one in m/s^2, and the
+    robustness check's parts-mass change is under ``load_change``. Catches the unit table
+    lost and the key renamed."""
+    from feeder_model.analysis import tune
+    angular = tune(bfv, (45.0, 55.0), target=300.0, quantity="bowl_angular", points=101,
+                   load_change=0.25).to_dict()
+    assert angular["target_unit"] == "rad/s^2" and angular["load_change"] == 0.25
+    vertical = tune(bfv, (45.0, 55.0), points=101).to_dict()
+    assert vertical["target_unit"] == "m/s^2" and vertical["load_change"] == 0.5
+
+
+def test_the_other_objectives_alternative_is_the_least_floor_force(bfv):
+    """Tuned for the least magnet force, the alternative "least floor force" is the least
+    floor force of the allowed band (a brute-force sweep of the same constraints), and the
+    curves hold the floor force per target over the band. Catches the alternative computed
+    with the magnet-force cost (the other objective's name mistyped) and the curve's key
+    renamed."""
+    from feeder_model.analysis import tune
+    target, margin = 10.0, 0.03
+    r = tune(bfv, (44.0, 56.0), target=target, objective="magnet-force", min_margin=margin)
+    alternative = r.alternatives["least floor force"]
+    f = np.linspace(44.0, 56.0, 20001)
+    s = bfv.sweep(f, 1.0)
+    force = target / s.acceleration["bowl_vertical"]
+    total = force * np.hypot(s.floor_force["vertical"], s.floor_force["tangential"])
+    fn = np.array(bfv.natural_frequencies)
+    ok = np.min(np.abs(f[:, None] - fn) / fn, axis=1) >= margin
+    assert alternative.floor_force_total == pytest.approx(np.min(total[ok]), rel=1e-6)
+    assert alternative.floor_force_total < r.best.floor_force_total
+    grid = r.curves["frequency_hz"]
+    s = bfv.sweep(grid, 1.0)
+    expected = target / s.acceleration["bowl_vertical"] * np.hypot(
+        s.floor_force["vertical"], s.floor_force["tangential"])
+    np.testing.assert_allclose(r.curves["floor_total"], expected, rtol=1e-9)
+
+
+def test_a_bad_target_is_refused_in_one_line():
+    """The message of a non-positive target, whole. Catches its text changed."""
+    from feeder_model.analysis import AnalysisError, tune
+    import feeder_model
+    with pytest.raises(AnalysisError) as info:
+        tune(feeder_model.load("bfv"), (45.0, 55.0), target=-1.0)
+    assert str(info.value) == ("target=-1.0: the target acceleration must be a finite positive "
+                               "number (zero-to-peak)")
+
+
+def test_the_explanation_quotes_the_margin_in_percent_and_the_trade_off(bfv):
+    """The explanation's first line gives the tuned drive's distance to its nearest mode in
+    percent (``100 |f - f_j| / f_j``, computed here from the natural frequencies) and the last
+    line the trade-off advice, word for word. Catches the percentage mis-scaled and the
+    advice's text changed."""
+    from feeder_model.analysis import tune
+    r = tune(bfv, (45.0, 55.0), points=101)
+    b = r.best
+    fn = bfv.natural_frequencies[b.nearest_mode - 1]
+    percent = 100 * abs(b.frequency_hz - fn) / fn
+    assert f"tangential; {percent:.1f} % from mode {b.nearest_mode} ({fn:.2f} Hz)." in \
+        r.explanation[0]
+    assert r.explanation[-1] == (
+        "Trade-off: nearer to a resonance the magnets need less force for the same bowl "
+        "acceleration, but the acceleration then depends strongly on the load (a change of "
+        "parts mass shifts the mode); the floor force per unit of bowl acceleration is set by "
+        "the base's mass, inertia and mounts at the drive frequency and falls as the frequency "
+        "rises. Raise --min-margin for a drive that tolerates load changes, lower it (or "
+        "choose --objective magnet-force) to save magnet force.")
