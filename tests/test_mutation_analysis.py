@@ -364,3 +364,39 @@ def test_the_explanation_quotes_the_margin_in_percent_and_the_trade_off(bfv):
         "the base's mass, inertia and mounts at the drive frequency and falls as the frequency "
         "rises. Raise --min-margin for a drive that tolerates load changes, lower it (or "
         "choose --objective magnet-force) to save magnet force.")
+
+
+# --------------------------------------------------------------------------- feed_tuning
+def test_feed_tuning_json_floor_forces_are_the_force_times_the_unit_response(bfv):
+    """``tune --target-feed-rate --json`` in-process (the CLI test runs a subprocess): the
+    tuned drive's ``floor_force_n`` is its force times the floor force per newton of
+    ``predict`` (the model is linear in the force), and a grid frequency that no force of its
+    scan reaches has ``floor_force_n`` null while a reached one has both components. Catches
+    the JSON keys renamed and the null of an unreachable candidate lost."""
+    from feeder_model.analysis import tune_feed_rate
+    r = tune_feed_rate(bfv, 30.0, (45.0, 51.0), points=5, force_points=9, max_force=400.0,
+                       refine=False, verify_step=0.0)
+    data = r.to_dict()
+    unit = bfv.predict(r.frequency_hz, 1.0).floor_forces
+    assert data["floor_force_n"]["vertical"] == pytest.approx(
+        r.magnet_force_n * unit["vertical"], rel=1e-9)
+    assert data["floor_force_n"]["tangential"] == pytest.approx(
+        r.magnet_force_n * unit["tangential"], rel=1e-9)
+    rows = data["candidates"]
+    reached = [c for c in rows if c["magnet_force_n"] is not None]
+    missed = [c for c in rows if c["magnet_force_n"] is None]
+    assert reached and missed
+    assert all(c["floor_force_n"] is None for c in missed)
+    for c in reached:
+        unit = bfv.predict(c["frequency_hz"], 1.0).floor_forces
+        assert c["floor_force_n"]["vertical"] == pytest.approx(
+            c["magnet_force_n"] * unit["vertical"], rel=1e-9)
+
+
+def test_feed_tuning_refuses_a_zero_force_limit_in_one_line(bfv):
+    """The message of a non-positive force limit, whole. Catches it lost."""
+    from feeder_model.analysis import tune_feed_rate
+    from feeder_model.core.errors import DriveCommandError
+    with pytest.raises(DriveCommandError) as info:
+        tune_feed_rate(bfv, 100.0, (45.0, 51.0), max_force=0.0)
+    assert str(info.value) == "max_force=0.0: must be a finite positive force (N)"
