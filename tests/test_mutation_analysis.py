@@ -400,3 +400,19 @@ def test_feed_tuning_refuses_a_zero_force_limit_in_one_line(bfv):
     with pytest.raises(DriveCommandError) as info:
         tune_feed_rate(bfv, 100.0, (45.0, 51.0), max_force=0.0)
     assert str(info.value) == "max_force=0.0: must be a finite positive force (N)"
+
+
+# --------------------------------------------------------------------------- voltage_tuning
+def test_voltage_tuning_hammering_margin_range_and_table_frequency(bfv):
+    """``hammering_margin`` is a fraction in [0, 1): 1.5 is refused in one line, 0 (no margin
+    beyond the stop) is accepted; the table's row is the mains frequency asked for. Catches
+    the range test with ``or``, 0 refused, and the row's frequency lost."""
+    from feeder_model.analysis import AnalysisError
+    from feeder_model.analysis.voltage_tuning import tune_voltage
+    with pytest.raises(AnalysisError) as info:
+        tune_voltage(bfv, (50.0, 50.0), target=5.0, hammering_margin=1.5)
+    assert str(info.value) == "hammering_margin=1.5: must be in [0, 1)"
+    r = tune_voltage(bfv, (50.0, 50.0), target=5.0, hammering_margin=0.0)
+    assert [p.frequency_hz for p in r.table] == [50.0] and r.best.frequency_hz == 50.0
+    assert bfv.supply_steady_state(50.0, r.best.supply_voltage_v).accelerations[
+        "bowl_vertical"] == pytest.approx(5.0, rel=1e-3)
