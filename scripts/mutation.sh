@@ -11,6 +11,7 @@
 #                                        (MUTATION_SEED, default 17): for the modules whose every
 #                                        mutant takes seconds of closed-loop tests (hours in all);
 #                                        the score line then gives the sample's Wilson 95 % interval
+#   MUTATION_TIMEOUT_MULTIPLIER=20 ...   the timeout's factor (default 4; see below)
 #   MUTATION_NAMES=FILE scripts/mutation.sh MODULE
 #                                        only the mutants named in FILE, one a line (a sample's
 #                                        survivors again, once tests for them are written)
@@ -108,6 +109,19 @@ declare -A TESTS=(
   [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/model_terms]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [conveying/maps]="tests/test_convey_cli.py"
+  # issue 25, new modules (mutc)
+  [analysis/calibration]="tests/test_analysis_calibration.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/tuning]="tests/test_analysis_tuning.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/feed_tuning]="tests/test_feed_tuning.py tests/test_mutation_analysis.py"
+  [analysis/voltage_tuning]="tests/test_electromagnet_cli.py tests/test_mutation_analysis.py"
+  [analysis/validation]="tests/test_analysis_validation.py tests/test_mutation_analysis.py"
+  [analysis/sweep]="tests/test_analysis_sweep.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/local_sensitivity]="tests/test_analysis_sensitivity.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/design_studies]="tests/test_analysis_compare.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/comparison]="tests/test_analysis_compare.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/impact]="tests/test_analysis_calibration.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
+  [analysis/inertance]="tests/test_analysis_validation.py tests/test_mutation_analysis.py"
+  [analysis/quantities]="tests/test_analysis_compare.py tests/test_mutation_analysis.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -152,6 +166,17 @@ declare -A SELECT=(
   [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
   [service/feeder_service]="not chaotic_part_motion"
   [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  # issue 25, new modules (mutc): the in-process CLI tests of tests/test_analysis_cli.py but the
+  # validation report and the figures (9-18 s each, matplotlib); tests/test_feed_tuning.py's CLI
+  # test runs a subprocess (6 s, which mutmut's trampoline does not reach)
+  [analysis/calibration]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/tuning]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/sweep]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/local_sensitivity]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/design_studies]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/comparison]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/impact]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
+  [analysis/feed_tuning]="not cli_json_keys_units_and_values"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -173,7 +198,11 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        assembly/oee assembly/machine assembly/feeders assembly/orientation assembly/shift
        assembly/assembly_file files/measured_data files/measured_reader files/params_writer
        files/config_files files/rcl_yaml files/bags service/checks service/feeder_service
-       control/supply_check control/settings control/output control/model_terms conveying/maps)
+       control/supply_check control/settings control/output control/model_terms conveying/maps
+       # issue 25, new modules (mutc)
+       analysis/calibration analysis/tuning analysis/feed_tuning analysis/voltage_tuning
+       analysis/validation analysis/sweep analysis/local_sensitivity analysis/design_studies
+       analysis/comparison analysis/impact analysis/inertance analysis/quantities)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -207,6 +236,13 @@ for m in "${modules[@]}"; do
     control/track_drive|plant/raw_link|sensing/stream_health|plant/station_feeder|\
     core/typed_settings|station/track_control|electromagnet/*|measurement/*|studies/*|\
     control/supply_check|control/settings|control/output|control/model_terms) ;;
+    # issue 25, new modules (mutc): the model fixtures call no analysis code (kept shared); the
+    # sensitivity tests' `results` (0.05 s) is made function-scoped. test_feed_tuning.py's
+    # `tuned` (2 s) and test_analysis_validation.py's `report` (4 s) stay module-scoped: a
+    # mutant they reach is run against the first test using them only (a survivor may be a
+    # kill the mapping missed: read them with that in mind)
+    analysis/*) sed -i 's/^@pytest.fixture(scope="module")$/@pytest.fixture/' \
+                  "$work/tests/test_analysis_sensitivity.py" ;;
     *) fixtures="bfv|bft|feeders|run"
        # the assembly tests read the example file and build its conveying tables in module
        # fixtures (feeders' own functions): function-scoped for feeders
@@ -229,7 +265,10 @@ PY
     echo "only_mutate = feeder_model/$m.py"
     # a mutant gets (its tests' CPU time + 1 s) x 8 of CPU time before it counts as a timeout
     # (mutmut's default x 30 spent minutes on every endless loop a mutant makes)
-    echo "timeout_multiplier = 4.0"
+    # (MUTATION_TIMEOUT_MULTIPLIER: mutmut 3.10 also stops a mutant after half that CPU limit
+    # of wall time, which a nice-19 run on a loaded machine reaches without any endless loop:
+    # re-run such "timeouts" by name with a larger multiplier before counting them as caught)
+    echo "timeout_multiplier = ${MUTATION_TIMEOUT_MULTIPLIER:-4.0}"
     # the scratch copy sits in the repository: a commit made while it runs must not make a
     # later mutmut call of this module forget its stats
     echo "use_git_change_detection = false"

@@ -1,0 +1,418 @@
+"""The analysis toolkit (feeder_model/analysis): the tests written for its mutation samples
+(docs/mutation_testing.md, issue 25).
+
+References: the paper's tables (feeder_model.core.paper: Table 4's frequencies, Table 5's mode
+shapes), closed forms (the quasi-static compliance of a base on its mounts, a single-DOF
+resonance, the sensitivity of a natural frequency ``df/dk = f / (2 k)`` to a spring-only change),
+and hand computations of the documented JSON keys.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from feeder_model.core import paper
+from feeder_model.core.errors import FeederConfigError
+from feeder_model.analysis import frf_sum, operating_point, point_inertance
+from feeder_model.analysis.inertance import point_map
+from feeder_model.analysis.quantities import SCALAR_UNITS
+
+
+# --------------------------------------------------------------------------- inertance
+def test_quasi_static_point_compliance_is_the_mounts_alone(bfv):
+    """At 0.01 Hz a force on the base or the bowl moves the whole feeder on its mounts with
+    the springs unloaded: the base's vertical point compliance is ``1 / (n_m k_mv)``, the
+    base's tangential one (a torque ``F r_m`` on ``n_m k_mh r_m^2``) ``1 / (n_m k_mh)``, and the
+    bowl's tangential point (at ``r_p``) follows the base's twist, ``(r_p / r_m) / (n_m k_mh)``.
+    Catches a wrong radius in the point map (``r_p`` for ``r_m`` or a dropped radius), a
+    vertical row scaled, and the inertance's ``-omega^2`` with another power or sign."""
+    p = bfv.params
+    f = 0.01
+    compliance = (point_inertance(bfv, [f])[0] / -(2 * math.pi * f) ** 2).real
+    kv, kh = p.mount_count * p.mount_stiffness_vertical, p.mount_count * p.mount_stiffness_horizontal
+    assert compliance[0, 0] == pytest.approx(1 / kv, rel=1e-4)
+    assert compliance[0, 2] == pytest.approx(1 / kv, rel=1e-4)  # the bowl rides along
+    assert compliance[1, 1] == pytest.approx(1 / kh, rel=1e-4)
+    assert compliance[1, 3] == pytest.approx(p.spring_radius / p.mount_radius / kh, rel=1e-4)
+    assert abs(compliance[0, 1]) < 1e-8 / kv  # no vertical-tangential coupling at the base
+
+
+def test_point_map_gives_the_point_motions_of_the_paper_mode_shapes(bfv):
+    """Each mode ``(zb, theta_b, zp)`` mapped to the four points is ``(zb, r_m theta_b, zp,
+    r_p theta_p)`` with the mode's own twist ``theta_p`` (Table 5 to 2 %). Catches the radii of
+    the map swapped or dropped and the dependent twist row left out."""
+    p = bfv.params
+    table5 = np.array(paper.TABLE5_MODE_SHAPES["bfv"], dtype=float)  # rows zb, tb, zp, tp
+    for j in range(3):
+        shape = bfv.mode_shapes[:, j]
+        points = point_map(bfv) @ shape[:3]
+        expected = np.array([1.0, p.mount_radius * table5[1, j], table5[2, j],
+                             p.spring_radius * table5[3, j]])
+        np.testing.assert_allclose(points, expected, rtol=0.02, atol=1e-3)
+
+
+def test_the_modulus_sum_adds_the_sixteen_moduli_in_g_per_newton(bfv):
+    """The default FRF-sum at 20 Hz is the sum of the 16 moduli over g (9.80665 m/s^2).
+    Catches the modulus taken after the sum (the complex kind) and another unit."""
+    inertance = point_inertance(bfv, [20.0])[0]
+    expected = sum(abs(inertance[i, j]) for i in range(4) for j in range(4)) / 9.80665
+    assert frf_sum(bfv, [20.0])[0] == pytest.approx(expected, rel=1e-12)
+    assert frf_sum(bfv, [20.0])[0] > frf_sum(bfv, [20.0], kind="complex")[0]
+
+
+# --------------------------------------------------------------------------- quantities
+def test_operating_point_holds_table5_mode3_and_its_ratios(bfv, bft):
+    """Mode 3 normalized to zb = 1 is Table 5's (BFV: theta_b 28.4 rad/m, zp -1.16, theta_p
+    -22.2 rad/m; BFT: -20.5, -3.14, 61.9) and the ratios are zp/zb and
+    theta_p/theta_b of it. Catches another mode's column, a ratio of the wrong entries and the
+    flat names mapped to the wrong entries."""
+    for model, name, f in ((bfv, "bfv", 49.0), (bft, "bft", 49.3)):
+        table = paper.TABLE5_MODE_SHAPES[name]
+        zb, tb, zp, tp = (row[2] for row in table)
+        point = operating_point(model, f)
+        np.testing.assert_allclose(point.mode3_shape, (zb, tb, zp, tp), rtol=0.02)
+        ratios = point.mode3_ratios
+        assert ratios["zp/zb"] == pytest.approx(zp / zb, rel=0.02)
+        assert ratios["theta_p/theta_b"] == pytest.approx(tp / tb, rel=0.02)
+        scalars = point.scalars()
+        assert set(scalars) == set(SCALAR_UNITS)
+        assert scalars["mode3_theta_b"] == pytest.approx(tb, rel=0.02)
+        assert scalars["mode3_zp"] == pytest.approx(zp, rel=0.02)
+        assert scalars["mode3_theta_p"] == pytest.approx(tp, rel=0.02)
+        assert scalars["mode3_zp_over_zb"] == pytest.approx(zp / zb, rel=0.02)
+        assert scalars["mode3_theta_p_over_theta_b"] == pytest.approx(tp / tb, rel=0.02)
+        for j, fn in enumerate(paper.TABLE4_NUMERICAL_HZ[name]):
+            assert scalars[f"natural_frequency_{j + 1}"] == pytest.approx(fn, abs=0.1)
+
+
+def test_operating_point_scalars_and_json_carry_the_drive(bfv):
+    """At 49 Hz and 100 N the accelerations and floor forces are the prediction's, under
+    ``acceleration_*`` / ``floor_force_*``, and the JSON names the drive and mode 3 by
+    coordinate. Catches the drive's force or frequency dropped (the model's default used) and
+    the JSON's keys mixed up."""
+    point = operating_point(bfv, 49.0, 100.0)
+    reference = bfv.predict(49.0, 100.0)
+    assert point.frequency_hz == 49.0 and point.magnet_force_n == 100.0
+    scalars = point.scalars()
+    for k, v in reference.accelerations.items():
+        assert scalars[f"acceleration_{k}"] == pytest.approx(v, rel=1e-12)
+    for k, v in reference.floor_forces.items():
+        assert scalars[f"floor_force_{k}"] == pytest.approx(v, rel=1e-12)
+    # the response is linear in the force: half the force, half the acceleration
+    half = operating_point(bfv, 49.0, 50.0)
+    assert half.acceleration["bowl_vertical"] == pytest.approx(
+        0.5 * point.acceleration["bowl_vertical"], rel=1e-12)
+    data = point.to_dict()
+    assert data["frequency_hz"] == 49.0 and data["magnet_force_n"] == 100.0
+    assert data["mode3_shape"]["zp"] == pytest.approx(-1.16, rel=0.02)
+    assert data["mode3_shape"]["theta_p"] == pytest.approx(-22.2, rel=0.02)
+    assert data["mode3_ratios"] == point.mode3_ratios
+    assert data["natural_frequencies_hz"] == pytest.approx([8.0, 14.1, 52.0], abs=0.1)
+    assert data["acceleration"]["bowl_vertical"] == pytest.approx(
+        reference.accelerations["bowl_vertical"], rel=1e-12)
+    assert data["floor_force"]["vertical"] == pytest.approx(
+        reference.floor_forces["vertical"], rel=1e-12)
+
+
+# --------------------------------------------------------------------------- calibration
+def test_bounds_are_the_physical_range_in_log_space():
+    """The search range of a fitted parameter is its physical range (the spring stiffness:
+    1 N/m to 1e10 N/m), a factor 1e6 below the start where the range's low end is 0 (the
+    parts mass), just above that for an open low end (the coil resistance, ``> 0``), and a
+    spring angle stays on its side of 90 deg by the singular margin (1 deg). Catches the 0 low
+    end taken as it is (log 0), the open end moved by a factor 2 and the angle's edge on the
+    wrong side of 90 deg."""
+    from feeder_model.analysis.calibration import _bounds
+    assert _bounds("spring_stiffness", 3.5e5) == pytest.approx((0.0, math.log(1e10)), abs=1e-12)
+    assert _bounds("parts_mass", 2.0) == pytest.approx((math.log(2e-6), math.log(1e5)),
+                                                       abs=1e-12)
+    low, _ = _bounds("coil_resistance", 2.0)
+    assert math.exp(low) > 2e-6 and low == pytest.approx(math.log(2e-6), abs=1e-9)
+    assert _bounds("spring_angle_deg", 105.0) == pytest.approx(
+        (math.log(91.0 + 1e-6), math.log(179.0)), abs=1e-12)
+    assert _bounds("spring_angle_deg", 75.0) == pytest.approx(
+        (0.0, math.log(89.0 - 1e-6)), abs=1e-12)
+
+
+def _log_jacobian(model, keys, h=1e-4):
+    """d ln f_j / d ln p_k of the three natural frequencies, by central differences."""
+    columns = []
+    for key in keys:
+        value = getattr(model.params, key)
+        up = model.with_parameters(**{key: value * math.exp(h)}).natural_frequencies
+        down = model.with_parameters(**{key: value * math.exp(-h)}).natural_frequencies
+        columns.append([(math.log(u) - math.log(d)) / (2 * h) for u, d in zip(up, down)])
+    return np.array(columns).T
+
+
+def test_the_weakest_combination_is_the_direction_three_frequencies_cannot_see(bfv):
+    """Three natural frequencies and four fitted parameters: the data leave one direction of
+    ``ln p`` undetermined, the null space of the (3 x 4) data Jacobian. The reported weakest
+    combination is that unit vector: orthogonal to every row of a Jacobian computed here by
+    central differences. Catches the reduced SVD (three right singular vectors only: the
+    weakest *determined* one reported) and the last row replaced by the second last."""
+    from feeder_model.analysis import parse_measured
+    from feeder_model.analysis.calibration import calibrate
+    result = calibrate(bfv, parse_measured({"natural_frequencies_hz": [7.7, 15.3, 50.1]}))
+    keys = [p.name for p in result.parameters]
+    w = np.array([result.weakest_combination[k] for k in keys])
+    assert np.linalg.norm(w) == pytest.approx(1.0, rel=1e-9)
+    jac = _log_jacobian(result.model, keys)
+    rows = jac / np.linalg.norm(jac, axis=1, keepdims=True)
+    assert np.max(np.abs(rows @ w)) < 1e-3
+    assert result.determined == 3
+
+
+def test_the_uncertainty_of_one_spring_fit_is_sigma_over_the_slope(bfv):
+    """One parameter, one frequency, no prior: the 1-sigma of ``ln k`` is
+    ``sigma / |d f_3 / d ln k|`` (the slope by central differences; for a spring-only change
+    ``d f / d ln k = f / 2`` times the springs' share of mode 3's strain energy), reported as
+    the relative ``expm1`` of it; a sigma of 1e6 Hz (log sd far above 20) is reported as None,
+    not as an overflow. Catches the None cut-off dropped and the uncertainty of another
+    scale."""
+    from feeder_model.analysis import parse_measured
+    from feeder_model.analysis.calibration import calibrate
+    for sigma in (0.5, 1e6):
+        obs = parse_measured({"natural_frequencies_hz": [None, None, 52.5],
+                              "frequency_sigma_hz": [None, None, sigma]})
+        result = calibrate(bfv, obs, fit=["spring_stiffness"], prior_width=None)
+        (p,) = result.parameters
+        slope = _log_jacobian(result.model, ["spring_stiffness"])[2, 0] * \
+            result.model.natural_frequencies[2]
+        assert 0.3 * result.model.natural_frequencies[2] < slope < \
+            0.5 * result.model.natural_frequencies[2]   # at most f/2 (Rayleigh)
+        if sigma < 1:
+            assert p.uncertainty == pytest.approx(math.expm1(sigma / slope), rel=1e-3)
+        else:
+            assert p.uncertainty is None
+
+
+def test_the_json_of_a_fit_names_bounds_and_the_weakest_combination(bfv):
+    """The documented keys of ``calibrate --json``: each fitted parameter's ``bounds`` (its
+    physical range: the spring stiffness 1 N/m to 1e10 N/m) and the result's
+    ``weakest_combination`` (a unit vector by parameter name). Catches either key renamed."""
+    from feeder_model.analysis import parse_measured
+    from feeder_model.analysis.calibration import calibrate
+    result = calibrate(bfv, parse_measured({"natural_frequencies_hz": [7.7, 15.3, 50.1]}))
+    data = result.to_dict()
+    spring = next(p for p in data["fitted"] if p["name"] == "spring_stiffness")
+    assert spring["bounds"] == pytest.approx([1.0, 1e10])
+    weakest = data["weakest_combination"]
+    assert set(weakest) == set(
+        ("mount_stiffness_vertical", "mount_stiffness_horizontal", "spring_stiffness",
+         "bowl_mass"))
+    assert math.fsum(v * v for v in weakest.values()) == pytest.approx(1.0, rel=1e-9)
+
+
+# --------------------------------------------------------------------------- impact
+def test_impact_statistics_of_three_tests_are_the_sample_ones():
+    """Three specimens: the stiffness is the mean of ``m (2 pi f)^2``, the std the *sample*
+    standard deviation (``statistics.stdev``, n - 1) and the spread ``(max - min) / mean``; the
+    JSON carries them under their documented keys. Catches the population std (n), a
+    one-test std that is not 0, and the JSON keys mixed up."""
+    import statistics
+    from feeder_model.analysis import impact_stiffness
+    masses, freqs = [10.0, 20.0, 30.0], [21.0, 15.2, 12.1]
+    ks = [m * (2 * math.pi * f) ** 2 for m, f in zip(masses, freqs)]
+    r = impact_stiffness(masses, freqs, "vertical", "t.yaml: ")
+    assert r.stiffness == pytest.approx(statistics.mean(ks), rel=1e-12)
+    assert r.std == pytest.approx(statistics.stdev(ks), rel=1e-12)
+    assert r.spread == pytest.approx((max(ks) - min(ks)) / statistics.mean(ks), rel=1e-12)
+    data = r.to_dict()
+    assert data["stiffness_n_per_m"] == pytest.approx(statistics.mean(ks), rel=1e-12)
+    assert data["std_n_per_m"] == pytest.approx(statistics.stdev(ks), rel=1e-12)
+    assert data["spread"] == pytest.approx(r.spread, rel=1e-12)
+    assert data["direction"] == "vertical" and data["parameter"] == "mount_stiffness_vertical"
+    assert [t["stiffness_n_per_m"] for t in data["tests"]] == pytest.approx(ks, rel=1e-12)
+    assert [t["mass_kg"] for t in data["tests"]] == masses
+    assert [t["frequency_hz"] for t in data["tests"]] == freqs
+    assert data["warning"] == r.warning
+    one = impact_stiffness([10.0], [20.0])
+    assert one.std == 0.0 and one.spread == 0.0 and one.warning is None and one.parameter is None
+
+
+def test_impact_spread_warning_sits_at_ten_percent():
+    """Two tests whose stiffnesses differ by 9.9 % (of their mean) pass quietly, by 10.1 % the
+    warning names the disagreement in whole percent. Catches the threshold moved or inverted
+    and a warning for a single test."""
+    from feeder_model.analysis import impact_stiffness
+
+    def with_spread(s):   # k2 / k1 = (1 + s/2) / (1 - s/2): spread exactly s
+        ratio = (1 + s / 2) / (1 - s / 2)
+        return impact_stiffness([10.0, 10.0], [20.0, 20.0 * math.sqrt(ratio)])
+    assert with_spread(0.099).warning is None
+    warning = with_spread(0.101).warning
+    assert warning.startswith("the tests disagree by 10 % (max - min over mean): the mount may "
+                              "be nonlinear")
+
+
+@pytest.mark.parametrize("masses, freqs, direction, message", [
+    ([10.0], [20.0, 21.0], None, "t.yaml: impact tests: give one --mass and one --frequency "
+     "per test (got 1 masses, 2 frequencies)"),
+    ([10.0], [20.0], "up", "t.yaml: direction='up': must be vertical or horizontal"),
+    ([10.0, 0.0], [20.0, 21.0], None, "t.yaml: mass[1]=0.0: must be a finite positive number"),
+    ([True], [20.0], None, "t.yaml: mass[0]=True: must be a finite positive number"),
+    ([10.0], [float("nan")], None, "t.yaml: frequency_hz[0]=nan: must be a finite positive "
+     "number"),
+])
+def test_impact_bad_input_is_one_line_naming_the_source_and_key(masses, freqs, direction,
+                                                                message):
+    """Each refusal is one line: the source, the key with its index and value, the reason.
+    Catches the source prefix dropped, a zero or a boolean mass accepted, and the counts in
+    the length message swapped."""
+    from feeder_model.analysis import impact_stiffness
+    with pytest.raises(FeederConfigError) as info:
+        impact_stiffness(masses, freqs, direction, "t.yaml: ")
+    assert str(info.value) == message
+
+
+def test_impact_file_messages_name_the_file_and_the_key(tmp_path):
+    """The tests file's refusals quote the file and the key exactly (an unknown key, an
+    entry that is not exactly {mass, frequency_hz}, a missing file); a file without a
+    direction gives no parameter name. Catches the messages' keys or texts changed."""
+    from feeder_model.analysis.impact import read_impact_file
+    path = tmp_path / "t.yaml"
+    cases = [
+        ("tests: [{mass: 1, frequency_hz: 2}]\nunits: SI\nzeta: 1\n",
+         f"{path}: units: unknown key (allowed: direction, tests)"),
+        ("tests: [{mass: 1, frequency_hz: 2}, {mass: 1}]\n",
+         f"{path}: tests[1]: must be a mapping with exactly mass (kg) and frequency_hz (Hz)"),
+        ("[1, 2]\n", f"{path}: tests: missing (a list of {{mass, frequency_hz}})"),
+        ("tests: {mass: 1}\n", f"{path}: tests: must be a non-empty list"),
+    ]
+    for content, message in cases:
+        path.write_text(content)
+        with pytest.raises(FeederConfigError) as info:
+            read_impact_file(path)
+        assert str(info.value) == message
+    path.write_text("tests: [{mass: 10.0, frequency_hz: 20.0}]\n")
+    result = read_impact_file(path)
+    assert result.direction is None and result.parameter is None
+    assert result.stiffness == pytest.approx(10.0 * (2 * math.pi * 20.0) ** 2, rel=1e-12)
+    with pytest.raises(FeederConfigError) as info:
+        read_impact_file(tmp_path / "none.yaml")
+    assert str(info.value) == f"{tmp_path / 'none.yaml'}: no such impact-tests file"
+
+
+# --------------------------------------------------------------------------- tuning
+def test_tuning_json_names_the_target_unit_and_the_load_change(bfv):
+    """``tune --json``: an angular target is in rad/s^2, a vertical one in m/s^2, and the
+    robustness check's parts-mass change is under ``load_change``. Catches the unit table
+    lost and the key renamed."""
+    from feeder_model.analysis import tune
+    angular = tune(bfv, (45.0, 55.0), target=300.0, quantity="bowl_angular", points=101,
+                   load_change=0.25).to_dict()
+    assert angular["target_unit"] == "rad/s^2" and angular["load_change"] == 0.25
+    vertical = tune(bfv, (45.0, 55.0), points=101).to_dict()
+    assert vertical["target_unit"] == "m/s^2" and vertical["load_change"] == 0.5
+
+
+def test_the_other_objectives_alternative_is_the_least_floor_force(bfv):
+    """Tuned for the least magnet force, the alternative "least floor force" is the least
+    floor force of the allowed band (a brute-force sweep of the same constraints), and the
+    curves hold the floor force per target over the band. Catches the alternative computed
+    with the magnet-force cost (the other objective's name mistyped) and the curve's key
+    renamed."""
+    from feeder_model.analysis import tune
+    target, margin = 10.0, 0.03
+    r = tune(bfv, (44.0, 56.0), target=target, objective="magnet-force", min_margin=margin)
+    alternative = r.alternatives["least floor force"]
+    f = np.linspace(44.0, 56.0, 20001)
+    s = bfv.sweep(f, 1.0)
+    force = target / s.acceleration["bowl_vertical"]
+    total = force * np.hypot(s.floor_force["vertical"], s.floor_force["tangential"])
+    fn = np.array(bfv.natural_frequencies)
+    ok = np.min(np.abs(f[:, None] - fn) / fn, axis=1) >= margin
+    assert alternative.floor_force_total == pytest.approx(np.min(total[ok]), rel=1e-6)
+    assert alternative.floor_force_total < r.best.floor_force_total
+    grid = r.curves["frequency_hz"]
+    s = bfv.sweep(grid, 1.0)
+    expected = target / s.acceleration["bowl_vertical"] * np.hypot(
+        s.floor_force["vertical"], s.floor_force["tangential"])
+    np.testing.assert_allclose(r.curves["floor_total"], expected, rtol=1e-9)
+
+
+def test_a_bad_target_is_refused_in_one_line():
+    """The message of a non-positive target, whole. Catches its text changed."""
+    from feeder_model.analysis import AnalysisError, tune
+    import feeder_model
+    with pytest.raises(AnalysisError) as info:
+        tune(feeder_model.load("bfv"), (45.0, 55.0), target=-1.0)
+    assert str(info.value) == ("target=-1.0: the target acceleration must be a finite positive "
+                               "number (zero-to-peak)")
+
+
+def test_the_explanation_quotes_the_margin_in_percent_and_the_trade_off(bfv):
+    """The explanation's first line gives the tuned drive's distance to its nearest mode in
+    percent (``100 |f - f_j| / f_j``, computed here from the natural frequencies) and the last
+    line the trade-off advice, word for word. Catches the percentage mis-scaled and the
+    advice's text changed."""
+    from feeder_model.analysis import tune
+    r = tune(bfv, (45.0, 55.0), points=101)
+    b = r.best
+    fn = bfv.natural_frequencies[b.nearest_mode - 1]
+    percent = 100 * abs(b.frequency_hz - fn) / fn
+    assert f"tangential; {percent:.1f} % from mode {b.nearest_mode} ({fn:.2f} Hz)." in \
+        r.explanation[0]
+    assert r.explanation[-1] == (
+        "Trade-off: nearer to a resonance the magnets need less force for the same bowl "
+        "acceleration, but the acceleration then depends strongly on the load (a change of "
+        "parts mass shifts the mode); the floor force per unit of bowl acceleration is set by "
+        "the base's mass, inertia and mounts at the drive frequency and falls as the frequency "
+        "rises. Raise --min-margin for a drive that tolerates load changes, lower it (or "
+        "choose --objective magnet-force) to save magnet force.")
+
+
+# --------------------------------------------------------------------------- feed_tuning
+def test_feed_tuning_json_floor_forces_are_the_force_times_the_unit_response(bfv):
+    """``tune --target-feed-rate --json`` in-process (the CLI test runs a subprocess): the
+    tuned drive's ``floor_force_n`` is its force times the floor force per newton of
+    ``predict`` (the model is linear in the force), and a grid frequency that no force of its
+    scan reaches has ``floor_force_n`` null while a reached one has both components. Catches
+    the JSON keys renamed and the null of an unreachable candidate lost."""
+    from feeder_model.analysis import tune_feed_rate
+    r = tune_feed_rate(bfv, 30.0, (45.0, 51.0), points=5, force_points=9, max_force=400.0,
+                       refine=False, verify_step=0.0)
+    data = r.to_dict()
+    unit = bfv.predict(r.frequency_hz, 1.0).floor_forces
+    assert data["floor_force_n"]["vertical"] == pytest.approx(
+        r.magnet_force_n * unit["vertical"], rel=1e-9)
+    assert data["floor_force_n"]["tangential"] == pytest.approx(
+        r.magnet_force_n * unit["tangential"], rel=1e-9)
+    rows = data["candidates"]
+    reached = [c for c in rows if c["magnet_force_n"] is not None]
+    missed = [c for c in rows if c["magnet_force_n"] is None]
+    assert reached and missed
+    assert all(c["floor_force_n"] is None for c in missed)
+    for c in reached:
+        unit = bfv.predict(c["frequency_hz"], 1.0).floor_forces
+        assert c["floor_force_n"]["vertical"] == pytest.approx(
+            c["magnet_force_n"] * unit["vertical"], rel=1e-9)
+
+
+def test_feed_tuning_refuses_a_zero_force_limit_in_one_line(bfv):
+    """The message of a non-positive force limit, whole. Catches it lost."""
+    from feeder_model.analysis import tune_feed_rate
+    from feeder_model.core.errors import DriveCommandError
+    with pytest.raises(DriveCommandError) as info:
+        tune_feed_rate(bfv, 100.0, (45.0, 51.0), max_force=0.0)
+    assert str(info.value) == "max_force=0.0: must be a finite positive force (N)"
+
+
+# --------------------------------------------------------------------------- voltage_tuning
+def test_voltage_tuning_hammering_margin_range_and_table_frequency(bfv):
+    """``hammering_margin`` is a fraction in [0, 1): 1.5 is refused in one line, 0 (no margin
+    beyond the stop) is accepted; the table's row is the mains frequency asked for. Catches
+    the range test with ``or``, 0 refused, and the row's frequency lost."""
+    from feeder_model.analysis import AnalysisError
+    from feeder_model.analysis.voltage_tuning import tune_voltage
+    with pytest.raises(AnalysisError) as info:
+        tune_voltage(bfv, (50.0, 50.0), target=5.0, hammering_margin=1.5)
+    assert str(info.value) == "hammering_margin=1.5: must be in [0, 1)"
+    r = tune_voltage(bfv, (50.0, 50.0), target=5.0, hammering_margin=0.0)
+    assert [p.frequency_hz for p in r.table] == [50.0] and r.best.frequency_hz == 50.0
+    assert bfv.supply_steady_state(50.0, r.best.supply_voltage_v).accelerations[
+        "bowl_vertical"] == pytest.approx(5.0, rel=1e-3)
