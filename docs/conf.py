@@ -1,7 +1,7 @@
 """Sphinx configuration of the feeder_model documentation site (MyST Markdown pages).
 
 Build: ``.venv/bin/sphinx-build -W --keep-going -n -b html docs build/html`` (the test
-suite builds it the same way, tests/test_docs.py). The API reference is generated from the
+suite builds it the same way with ``-D html_theme=basic``, tests/test_docs.py says why). The API reference is generated from the
 docstrings by autodoc + napoleon (numpy style): one page per module, written to
 docs/generated/ when the build starts (``_write_api_pages``; docs/api.md is its root).
 """

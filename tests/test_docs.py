@@ -30,18 +30,24 @@ else:
     pytest.importorskip("myst_parser", reason="the docs extra is not installed")
 
 
-def sphinx_build(source: Path, out: Path, env=None):
-    """``sphinx-build -W --keep-going -n -b html`` as docs/development.md says to run it."""
+def sphinx_build(source: Path, out: Path, env=None, theme=None):
+    """``sphinx-build -W --keep-going -n -b html`` as docs/development.md says to run it;
+    ``theme`` overrides ``html_theme`` (``-D``)."""
+    override = ["-D", f"html_theme={theme}"] if theme else []
     return subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-n", "-q",
-                           "-b", "html", "-d", str(out / ".doctrees"), str(source),
+                           "-b", "html", *override, "-d", str(out / ".doctrees"), str(source),
                            str(out / "html")],
                           capture_output=True, text=True, timeout=600, env=env)
 
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
+    """The whole site, built with Sphinx's ``basic`` theme: every warning (-W -n) comes from
+    reading and resolving, which no theme changes, while Furo's navigation (the whole site in
+    every page's sidebar, rebuilt per page: quadratic in the pages) was 101 s of a 170 s
+    profiled build, 45 s in all with ``basic``. Furo itself renders the planted site below."""
     out = tmp_path_factory.mktemp("site")
-    result = sphinx_build(DOCS, out)
+    result = sphinx_build(DOCS, out, theme="basic")
     return result, out / "html"
 
 
@@ -122,6 +128,10 @@ def test_planted_errors_fail_the_build(tmp_path):
     assert "no-such-label" in log, log
     assert "no_such_figure.png" in log, log
     assert re.search(r"planted_module\.broken.*(Inline emphasis|emphasis)", log, re.S), log
+    # the published theme renders a page of this conf.py (the whole site is checked with
+    # `basic`, see the site fixture): a conf.py option Furo rejects would fail here
+    page = (tmp_path / "out" / "html" / "index.html").read_text(encoding="utf-8")
+    assert "furo" in page and "Planted" in page
 
 
 def heading_anchors(page: Path) -> set:
