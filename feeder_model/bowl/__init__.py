@@ -20,11 +20,11 @@ from feeder_model.bowl.build import clamped_modes, full_bowl, reduced_bowl
 from feeder_model.bowl.cache import BowlCacheWarning, default_cache_dir
 from feeder_model.bowl.geometry import DEFAULT_MODE_COUNT, BowlGeometry
 from feeder_model.bowl.mesh import DEFAULT_MESH, MeshSettings
-from feeder_model.bowl.plots import plot_bowl_modes, plot_mode_shapes
+from feeder_model.bowl.plots import mode_title, plot_bowl_modes, plot_mode_shapes
 from feeder_model.bowl.results import BowlMode, ReducedBowl
 
 __all__ = [
     "BowlCacheWarning", "BowlGeometry", "BowlMode", "DEFAULT_MESH", "DEFAULT_MODE_COUNT",
     "MeshSettings", "ReducedBowl", "clamped_modes", "default_cache_dir", "full_bowl",
-    "plot_bowl_modes", "plot_mode_shapes", "reduced_bowl",
+    "mode_title", "plot_bowl_modes", "plot_mode_shapes", "reduced_bowl",
 ]
