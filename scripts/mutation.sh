@@ -88,6 +88,22 @@ declare -A TESTS=(
   [batch/chunk_solver]="tests/test_batch.py"
   [batch/feed]="tests/test_batch.py"
   [batch/predict]="tests/test_batch.py"
+  # issue 25, new modules (muta)
+  [bowl/reduction]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/fe]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/geometry]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/modes]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/mesh]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/results]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/recovery]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/build]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/cache]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [core/coupling]="tests/test_bowl_coupling.py"
+  [core/response]="tests/test_response_paths.py tests/test_bowl_coupling.py tests/test_model_physics.py"
+  [model_bowl]="tests/test_bowl_coupling.py"
+  [batch/flexible]="tests/test_bowl_coupling.py"
+  [model]="tests/test_model_physics.py tests/test_model_paper.py tests/test_phases_and_outputs.py"
+  [core/status]="tests/test_status_checks.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -118,6 +134,11 @@ declare -A SELECT=(
   [studies/reports]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
+  # issue 25, new modules (muta): the FE tests marked slow (-k matches markers) left out
+  [core/coupling]="not slow"
+  [core/response]="not slow"
+  [model_bowl]="not slow"
+  [batch/flexible]="not slow"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -134,7 +155,11 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        measurement/records
        studies/distributions studies/sampling studies/evaluation studies/montecarlo
        studies/sobol studies/spec studies/reports studies/retune studies/execution
-       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict)
+       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
+       # issue 25, new modules (muta)
+       bowl/reduction bowl/fe bowl/geometry bowl/modes bowl/mesh bowl/results bowl/recovery
+       bowl/build bowl/cache core/coupling core/response model_bowl batch/flexible model
+       core/status)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -177,6 +202,45 @@ for path in pathlib.Path(sys.argv[1]).glob("*.py"):
         path.write_text(new, encoding="utf-8")
 PY
     ;;
+  esac
+  # issue 25, new modules (muta): the FE bowl's caches must not hand a mutant the unmutated
+  # build nor keep a test that reads a cached bowl from being tied to the FE functions. The disk
+  # cache's key is the bowl's parameters, the mesh and FORMAT_VERSION, not the code, and mutmut
+  # forks every mutant from the process that ran the stats: in the scratch copy every test gets
+  # a folder of its own (conftest's session folder, test_bowl_fe's shared_cache and
+  # test_bowl_coupling's fe fixture made function-scoped) and model_bowl's in-process
+  # lru_caches are cleared before each test.
+  case "$m" in
+    bowl/*|model_bowl|batch/flexible|core/coupling|core/response|model)
+      "$venv/bin/python" - "$work/tests" <<'PY'
+import pathlib, sys
+tests = pathlib.Path(sys.argv[1])
+edits = {
+    "conftest.py": ('@pytest.fixture(autouse=True, scope="session")\ndef _bowl_cache_dir(',
+                    '@pytest.fixture(autouse=True)\ndef _bowl_cache_dir('),
+    "test_bowl_fe.py": ('@pytest.fixture(scope="module")\ndef shared_cache(',
+                        '@pytest.fixture\ndef shared_cache('),
+    "test_bowl_coupling.py": ('@pytest.fixture(scope="module")\ndef fe(', '@pytest.fixture\ndef fe('),
+}
+for name, (old, new) in edits.items():
+    path = tests / name
+    text = path.read_text(encoding="utf-8")
+    if old not in text:
+        sys.exit(f"mutation.sh: {name} no longer holds {old!r}: update the scratch rewrite")
+    path.write_text(text.replace(old, new), encoding="utf-8")
+with open(tests / "conftest.py", "a", encoding="utf-8") as stream:
+    stream.write("""
+
+@pytest.fixture(autouse=True)
+def _no_bowl_in_memory():
+    \"\"\"mutation.sh: model_bowl's reduced bowls are not kept from one test to the next.\"\"\"
+    import feeder_model.model_bowl as model_bowl
+    for name in ("_reduced", "_full"):
+        getattr(getattr(model_bowl, name), "cache_clear", lambda: None)()
+    yield
+""")
+PY
+      ;;
   esac
   {
     echo

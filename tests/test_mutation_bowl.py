@@ -1,0 +1,127 @@
+"""The FE bowl against invariants no code of feeder_model.bowl computes (issue 25, mutation).
+
+The references: the unconstrained finite-element problem of harmonic n = 0 (its free-free
+spectrum, solved here densely with scipy), the rigid-body fields of a free solid (zero strain
+energy), the symmetry and definiteness every mass and stiffness matrix has, and Rayleigh's
+principle (a reduced basis never lowers a frequency).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from feeder_model.bowl import BowlGeometry, MeshSettings
+
+STEEL = dict(youngs_modulus_pa=210e9, poisson_ratio=0.3, density_kg_m3=7850.0)
+LEAN = MeshSettings(layers=1, length_ratio=4.0)
+
+
+def small(**changes) -> BowlGeometry:
+    """A small thick bowl (a cheap build: a few hundred DOFs on the lean mesh)."""
+    values = dict(hub_radius_m=0.04, radius_m=0.12, plate_thickness_m=0.008, wall_height_m=0.05,
+                  wall_thickness_m=0.005, track_mass_kg=0.5, mode_count=4, **STEEL)
+    values.update(changes)
+    return BowlGeometry(**values)
+
+
+def free_free_hz(geometry: BowlGeometry, count: int, *, rigid_hub: bool = True) -> np.ndarray:
+    """The unsupported bowl's n = 0 frequencies (Hz), the two rigid-body zeros included, from
+    the FE matrices (dense eigh). ``rigid_hub``: the hub face moves as one rigid body (every
+    hub node's U_r = 0, U_z = z, U_theta = r theta), the physics the reduction keeps; else the
+    free solid, every DOF free."""
+    from feeder_model.bowl.modes import bowl_section
+    section = bowl_section(geometry, LEAN)
+    system = section.system(0)
+    k, m = system.stiffness.toarray(), system.mass.toarray()
+    if rigid_hub:
+        basis = section.basis
+        hub = section.hub_dofs
+        others = np.setdiff1d(np.arange(basis.N), hub)
+        ur, ut, uz = (np.asarray(d) for d in basis.split_indices())
+        c = np.zeros((basis.N, 2 + len(others)))
+        c[np.intersect1d(hub, uz), 0] = 1.0
+        c[np.intersect1d(hub, ut), 1] = basis.doflocs[0, np.intersect1d(hub, ut)]
+        c[others, 2 + np.arange(len(others))] = 1.0
+        k, m = c.T @ k @ c, c.T @ m @ c
+    values = linalg.eigh(k, m, eigvals_only=True, subset_by_index=[0, count - 1])
+    return np.sqrt(np.abs(values)) / (2 * math.pi)
+
+
+def reduced_free_free_hz(bowl) -> np.ndarray:
+    """The free-free frequencies (Hz) of a reduced bowl's (M, K), hub free."""
+    values = linalg.eigh(bowl.stiffness, bowl.mass, eigvals_only=True)
+    return np.sqrt(np.abs(values)) / (2 * math.pi)
+
+
+@pytest.fixture
+def builds(tmp_path):
+    """The full and the 4-mode reduced model of ``small()`` on the lean mesh, own cache."""
+    from feeder_model.bowl import full_bowl, reduced_bowl
+    geometry = small()
+    return (full_bowl(geometry, cache_dir=tmp_path, settings=LEAN),
+            reduced_bowl(geometry, cache_dir=tmp_path, settings=LEAN))
+
+
+def test_the_rigid_body_fields_strain_nothing():
+    """Catches a strain term that does not vanish for a rigid motion (e_tt = u_r / r with a
+    wrong sign or weight, the shear e_rt = du_t/dr - u_t/r with the 1/r term lost or doubled,
+    a stiffness that mixes U_theta into the bending family): the free bowl's stiffness times
+    the axial translation (U_z = 1) and the rotation about the axis (U_theta = r) is zero, and
+    the first two free-free frequencies are zero."""
+    from feeder_model.bowl.modes import bowl_section
+    section = bowl_section(small(), LEAN)
+    k = section.system(0).stiffness.toarray()
+    ur, ut, uz = (np.asarray(d) for d in section.basis.split_indices())
+    rigid = np.zeros((k.shape[0], 2))
+    rigid[uz, 0] = 1.0
+    rigid[ut, 1] = section.basis.doflocs[0, ut]
+    scale = np.abs(k).max() * np.abs(rigid).max(axis=0)
+    assert np.abs(k @ rigid).max(axis=0) / scale == pytest.approx([0.0, 0.0], abs=1e-9)
+    freqs = free_free_hz(small(), 4, rigid_hub=False)
+    assert freqs[:2] == pytest.approx([0.0, 0.0], abs=1e-3 * freqs[2])
+    assert freqs[2] > 100.0
+
+
+def test_the_full_model_has_the_free_bowls_spectrum(builds):
+    """Catches a wrong coupling block T' M Phi (a transposed or lost term, the rigid field of
+    the wrong DOFs), modal stiffnesses not omega^2 (2 pi f without the square, f for omega),
+    modes not mass-normalized, or a clamped mode dropped: with every clamped n = 0 mode kept
+    (a complete basis), the unreduced model's free-free frequencies are the unconstrained FE
+    solid's with its hub face moving rigidly, to round-off, two rigid-body zeros first."""
+    full, _ = builds
+    exact = free_free_hz(small(), 8)
+    got = reduced_free_free_hz(full)[:8]
+    assert got[:2] == pytest.approx([0.0, 0.0], abs=1e-4 * exact[2])
+    assert got[2:] == pytest.approx(exact[2:], rel=1e-7)
+
+
+def test_the_reduced_model_bounds_the_free_bowl_from_above(builds):
+    """Catches a reduction that is not a Rayleigh-Ritz projection of the FE solid (a coupling
+    block scaled, the rigid fields wrong, the kept modes not the lowest): with 4 clamped modes
+    kept, each free-free frequency is at or above the exact one (Rayleigh) and the first
+    elastic one within 1 %."""
+    _, reduced = builds
+    exact = free_free_hz(small(), 6)
+    got = reduced_free_free_hz(reduced)
+    assert len(got) == 6
+    assert np.all(got[2:] >= exact[2:] * (1 - 1e-9))
+    assert got[2] == pytest.approx(exact[2], rel=0.01)
+
+
+def test_the_reduced_matrices_are_symmetric_and_definite(builds):
+    """Catches an unsymmetric mass (the symmetrization dropped after a coupling block written
+    on one side only), a negative modal stiffness or a stiffness on the interface (rigid motion
+    must cost nothing): M symmetric positive definite; K symmetric, zero on the hub's rows and
+    columns, (2 pi f_j)^2 on the diagonal."""
+    for bowl in builds:
+        assert np.array_equal(bowl.mass, bowl.mass.T)
+        assert np.all(linalg.eigvalsh(bowl.mass) > 0.0)
+        assert np.array_equal(bowl.stiffness, bowl.stiffness.T)
+        assert not bowl.stiffness[:2].any() and not bowl.stiffness[:, :2].any()
+        assert np.diag(bowl.stiffness)[2:] == pytest.approx(
+            (2 * math.pi * bowl.frequencies_hz) ** 2, rel=1e-12)
+        assert np.all(np.diff(bowl.frequencies_hz) >= 0.0)
