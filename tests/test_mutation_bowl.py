@@ -125,3 +125,92 @@ def test_the_reduced_matrices_are_symmetric_and_definite(builds):
         assert np.diag(bowl.stiffness)[2:] == pytest.approx(
             (2 * math.pi * bowl.frequencies_hz) ** 2, rel=1e-12)
         assert np.all(np.diff(bowl.frequencies_hz) >= 0.0)
+
+
+# --- the geometry's checks: every refusal's line, every range's closed ends --------------------
+
+def _refusal(**changes) -> str:
+    from feeder_model.core.errors import FeederConfigError
+    with pytest.raises(FeederConfigError) as error:
+        small(**changes)
+    return str(error.value)
+
+
+@pytest.mark.parametrize("changes, line", [
+    (dict(radius_m=10.5), "bowl_radius=10.5: must be > 0 and <= 10.0 m"),
+    (dict(hub_radius_m=0.0), "bowl_hub_radius=0.0: must be > 0 and <= 10.0 m"),
+    (dict(plate_thickness_m=0.0), "bowl_plate_thickness=0.0: must be > 0 and <= 10.0 m"),
+    (dict(wall_height_m=-0.01), "bowl_wall_height=-0.01: must be >= 0 and <= 10.0 m"),
+    (dict(wall_thickness_m=10.5), "bowl_wall_thickness=10.5: must be >= 0 and <= 10.0 m"),
+    (dict(youngs_modulus_pa=9.9e5), "bowl_youngs_modulus=990000.0: must be in [1e6, 1e15] Pa"),
+    (dict(poisson_ratio=-0.1), "bowl_poisson_ratio=-0.1: must be in [0, 0.5)"),
+    (dict(density_kg_m3=99.0), "bowl_density=99.0: must be in [100, 30000] kg/m^3"),
+    (dict(density_kg_m3=30001.0), "bowl_density=30001.0: must be in [100, 30000] kg/m^3"),
+    (dict(damping_ratio=1.0), "bowl_damping=1.0: must be in (0, 1)"),
+    (dict(mode_count=201), "bowl_mode_count=201: must be in [1, 200]"),
+    (dict(mode_count=2.0), "bowl_mode_count=2.0: must be an integer"),
+    (dict(mode_count=True), "bowl_mode_count=True: must be an integer"),
+    (dict(track_mass_kg=1000.5), "bowl_track_mass=1000.5: must be in [0, 1000] kg"),
+    (dict(track_mass_kg=True), "bowl_track_mass=True: must be a finite number"),
+    (dict(radius_m="0.12"), "bowl_radius='0.12': must be a finite number"),
+    (dict(youngs_modulus_pa=math.inf), "bowl_youngs_modulus=inf: must be a finite number"),
+    (dict(hub_radius_m=0.12), "bowl_hub_radius=0.12: must be smaller than bowl_radius=0.12 m"),
+    (dict(hub_radius_m=0.1, plate_thickness_m=0.02),
+     "bowl_plate_thickness=0.02: must be smaller than the plate's width bowl_radius - "
+     "bowl_hub_radius (0.02 m)"),
+    (dict(wall_height_m=0.0, wall_thickness_m=0.005, track_mass_kg=0.0),
+     "bowl_wall_thickness=0.005: given with bowl_wall_height=0 (no wall): set it to 0 or give "
+     "a wall height"),
+    (dict(wall_height_m=0.0, wall_thickness_m=0.0),
+     "bowl_track_mass=0.5: needs a wall (bowl_wall_height > 0) to carry the track"),
+    (dict(wall_thickness_m=0.0),
+     "bowl_wall_thickness=0.0: required (> 0) when bowl_wall_height=0.05 m > 0"),
+    (dict(wall_thickness_m=0.12),
+     "bowl_wall_thickness=0.12: thicker than the bowl radius bowl_radius=0.12 m"),
+    (dict(wall_thickness_m=0.146),
+     "bowl_wall_thickness=0.146: thicker than the bowl radius bowl_radius=0.12 m"),
+    (dict(hub_radius_m=0.0625, radius_m=0.125, wall_thickness_m=0.03125,
+          plate_thickness_m=0.046875),
+     "bowl_wall_thickness=0.03125: leaves no plate between the hub and the wall's inner face "
+     "(bowl_radius - bowl_wall_thickness/2 - bowl_hub_radius must exceed "
+     "bowl_plate_thickness=0.046875 m)"),
+    (dict(wall_height_m=0.008),
+     "bowl_wall_height=0.008: must exceed bowl_plate_thickness=0.008 m (or be 0: no wall)"),
+])
+def test_each_impossible_bowl_is_refused_in_its_own_line(changes, line):
+    """Catches a check with the wrong bound or an open end where the range is closed, a
+    message that names the wrong key (the ``bowl_*`` spelling: ``_pa``, ``_kg``, ``_m``
+    stripped, density and damping renamed) or loses its reason or value, a bool taken as a
+    number, and the first failing check not the one reported."""
+    assert _refusal(**changes) == line
+
+
+@pytest.mark.parametrize("changes", [
+    dict(radius_m=10.0, wall_height_m=10.0), dict(youngs_modulus_pa=1e6),
+    dict(youngs_modulus_pa=1e15), dict(poisson_ratio=0.0), dict(density_kg_m3=100.0),
+    dict(density_kg_m3=30000.0), dict(damping_ratio=0.999), dict(mode_count=1),
+    dict(mode_count=200), dict(track_mass_kg=0.0), dict(track_mass_kg=1000.0),
+    dict(wall_height_m=0.0, wall_thickness_m=0.0, track_mass_kg=0.0),
+])
+def test_the_ranges_ends_are_accepted(changes):
+    """Catches a closed range end made open (``<=`` as ``<``): each end of the documented
+    ranges builds a valid geometry (the 10 m radius and wall, E = 1e6 and 1e15 Pa, nu = 0,
+    rho = 100 and 30000, mode counts 1 and 200, a track of 0 and 1000 kg, no wall at all)."""
+    g = small(**changes)
+    assert all(getattr(g, k) == v for k, v in changes.items())
+
+
+def test_the_derived_dimensions_follow_the_section():
+    """Catches the plate's outer radius taken at the wall's mid-surface or outer face (the
+    plate ends at the wall's inner face, radius - t/2; without a wall at the radius), and the
+    rim not at the wall's top."""
+    g = small()
+    assert g.has_wall and g.plate_outer_radius_m == pytest.approx(0.12 - 0.0025, abs=1e-15)
+    assert g.rim_height_m == 0.05
+    flat = small(wall_height_m=0.0, wall_thickness_m=0.0, track_mass_kg=0.0)
+    assert not flat.has_wall and flat.plate_outer_radius_m == 0.12 and flat.rim_height_m == 0.0
+    assert set(g.to_dict()) == {"hub_radius_m", "radius_m", "plate_thickness_m",
+                                "wall_height_m", "wall_thickness_m", "youngs_modulus_pa",
+                                "poisson_ratio", "density_kg_m3", "damping_ratio",
+                                "mode_count", "track_mass_kg"}
+    assert g.to_dict()["track_mass_kg"] == 0.5
