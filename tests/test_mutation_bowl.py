@@ -214,3 +214,87 @@ def test_the_derived_dimensions_follow_the_section():
                                 "poisson_ratio", "density_kg_m3", "damping_ratio",
                                 "mode_count", "track_mass_kg"}
     assert g.to_dict()["track_mass_kg"] == 0.5
+
+
+# --- the mesh: its grading, the track's mass, the clamped face -----------------------------------
+
+def feeder_bowl(**changes) -> BowlGeometry:
+    """A steel bowl of a feeder's size (0.22 m radius, 6 mm plate, 3 mm wall 0.12 m high)."""
+    values = dict(hub_radius_m=0.05, radius_m=0.22, plate_thickness_m=0.006,
+                  wall_height_m=0.12, wall_thickness_m=0.003, track_mass_kg=2.0, **STEEL)
+    values.update(changes)
+    return BowlGeometry(**values)
+
+
+def _lines(meshed):
+    r, z = meshed.mesh.p
+    return np.unique(np.round(r, 12)), np.unique(np.round(z, 12))
+
+
+def test_the_plate_is_graded_to_the_hub_and_the_corner():
+    """Catches the grading lost or reversed (the first element at the hub, the last at the
+    corner not corner_ratio x the thinner thickness = 0.5 x 3 mm), a growth ratio other than
+    1.5, a middle element longer than length_ratio x h = 18 mm or one more than needed, or lines that do not end on the
+    hub and the wall's inner face: on the feeder bowl with the default mesh."""
+    from feeder_model.bowl.mesh import DEFAULT_MESH, bowl_mesh
+    g = feeder_bowl()
+    r, z = _lines(bowl_mesh(g, DEFAULT_MESH))
+    inner = g.radius_m - 0.5 * g.wall_thickness_m
+    plate = r[r <= inner + 1e-12]
+    steps = np.diff(plate)
+    assert plate[0] == pytest.approx(0.05, abs=1e-12) and plate[-1] == pytest.approx(inner,
+                                                                                      abs=1e-12)
+    assert steps[0] == pytest.approx(0.0015, rel=1e-9) and steps[-1] == pytest.approx(0.0015,
+                                                                                      rel=1e-9)
+    assert steps[1] / steps[0] == pytest.approx(1.5) and steps[-2] / steps[-1] == pytest.approx(1.5)
+    assert steps.max() <= 0.018 * (1 + 1e-9)
+    assert len(steps) == 7 + 4 + 7    # two ramps 1.5 mm .. 17.1 mm, 72.0 mm in four steps between
+    wall = r[r > inner + 1e-12]
+    assert wall == pytest.approx([0.22, 0.2215], abs=1e-12)        # 2 layers through t
+    plate_z = z[z <= 0.003 + 1e-12]
+    assert plate_z == pytest.approx([-0.003, 0.0, 0.003], abs=1e-12)
+    wall_z = np.diff(z[z >= 0.003 - 1e-12])
+    assert wall_z[0] == pytest.approx(0.0015, rel=1e-9)            # graded at the corner only
+    assert z[-1] == pytest.approx(0.12, abs=1e-12) and wall_z[-1] > 0.0015 * 1.5
+
+
+def test_the_element_cap_and_a_flat_plate():
+    """Catches the cap on the elements along the plate ignored (a thin, wide bowl must stay
+    small), and a plate without a wall graded at its free edge: with at most 6 along, the
+    plate's lines fall back to 6 equal elements; a flat plate is graded at the hub only."""
+    from feeder_model.bowl.mesh import MeshSettings, bowl_mesh
+    g = feeder_bowl()
+    r, _ = _lines(bowl_mesh(g, MeshSettings(max_elements_along=6)))
+    plate = r[r <= 0.2185 + 1e-12]
+    assert np.diff(plate) == pytest.approx(np.full(6, (0.2185 - 0.05) / 6), rel=1e-9)
+    flat = feeder_bowl(wall_height_m=0.0, wall_thickness_m=0.0, track_mass_kg=0.0)
+    r, z = _lines(bowl_mesh(flat, MeshSettings()))
+    steps = np.diff(r)
+    assert r[0] == pytest.approx(0.05) and r[-1] == pytest.approx(0.22)
+    assert steps[0] == pytest.approx(0.5 * 0.006, rel=1e-9)        # the thinner is the plate
+    assert steps[-1] > 1.5 * steps[0]
+    assert z == pytest.approx([-0.003, 0.0, 0.003], abs=1e-12)
+
+
+def test_the_track_is_smeared_over_the_wall_and_the_hub_face_is_clamped():
+    """Catches the track's mass put on the plate, spread over a wrong volume (the wall from
+    the plate's mid-surface instead of its bottom), or added to every element; and the
+    clamped facets not exactly the hub face (r = hub radius, through the plate's thickness):
+    the density per element is rho on the plate and rho + m_track / (2 pi R t (H + h/2)) in
+    the wall; the hub facets' lengths add up to the plate's thickness."""
+    from feeder_model.bowl.mesh import MeshSettings, bowl_mesh, wall_volume_m3
+    g = feeder_bowl()
+    meshed = bowl_mesh(g, MeshSettings())
+    volume = 2 * math.pi * 0.22 * 0.003 * (0.12 + 0.003)
+    assert wall_volume_m3(g) == pytest.approx(volume, rel=1e-12)
+    assert wall_volume_m3(feeder_bowl(wall_height_m=0.0, wall_thickness_m=0.0,
+                                      track_mass_kg=0.0)) == 0.0
+    centres = meshed.mesh.p[:, meshed.mesh.t].mean(axis=1)
+    in_wall = centres[0] > 0.2185
+    assert set(meshed.density_kg_m3[~in_wall]) == {7850.0}
+    assert meshed.density_kg_m3[in_wall] == pytest.approx(7850.0 + 2.0 / volume, rel=1e-12)
+    ends = meshed.mesh.p[:, meshed.mesh.facets[:, meshed.hub_facets]]
+    assert np.all(np.abs(ends[0] - 0.05) < 1e-12)
+    assert np.sum(np.abs(ends[1, 1] - ends[1, 0])) == pytest.approx(0.006, rel=1e-12)
+    # no element of the bowl's inside above the plate is left in the mesh
+    assert not np.any((centres[1] > 0.003) & ~in_wall)
