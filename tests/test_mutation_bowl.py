@@ -298,3 +298,61 @@ def test_the_track_is_smeared_over_the_wall_and_the_hub_face_is_clamped():
     assert np.sum(np.abs(ends[1, 1] - ends[1, 0])) == pytest.approx(0.006, rel=1e-12)
     # no element of the bowl's inside above the plate is left in the mesh
     assert not np.any((centres[1] > 0.003) & ~in_wall)
+
+
+# --- the harmonics' matrices: rigid motions of the 3-D solid in harmonic n = 1 --------------------
+
+def _harmonic_fields(n: int, geometry: BowlGeometry = None):
+    """(K, M, basis, total mass) of harmonic n of a bowl, through harmonic_matrices."""
+    from feeder_model.bowl.fe import harmonic_matrices, section_basis
+    from feeder_model.bowl.mesh import bowl_mesh
+    meshed = bowl_mesh(geometry or small(), LEAN)
+    basis = section_basis(meshed.mesh)
+    k, m = harmonic_matrices(basis, n, 210e9, 0.3, meshed.density_kg_m3)
+    return k.tocsr(), m.tocsr(), basis
+
+
+def test_harmonic_one_carries_the_sideways_translation_and_the_rocking():
+    """Catches a wrong n-term of the strains (e_tt = (U_r + n U_theta)/r, g_rt = dU_theta/dr -
+    (U_theta + n U_r)/r, g_tz = dU_theta/dz - n U_z/r: a sign, a lost n or 1/r), K1 not
+    symmetrized, or the theta integral of n >= 1 not pi: the sideways translation of the whole
+    bowl (U_r = 1, U_theta = -1 in n = 1) and its rocking about a horizontal axis (U_r = z,
+    U_theta = -z, U_z = -r) strain nothing, and the translation's kinetic mass is the bowl's
+    mass (that of the axial translation in n = 0)."""
+    k1, m1, basis = _harmonic_fields(1)
+    k0, m0, _ = _harmonic_fields(0)
+    ur, ut, uz = (np.asarray(d) for d in basis.split_indices())
+    r, z = basis.doflocs
+    shift = np.zeros(basis.N)
+    shift[ur], shift[ut] = 1.0, -1.0
+    rock = np.zeros(basis.N)
+    rock[ur], rock[ut], rock[uz] = z[ur], -z[ut], -r[uz]
+    axial = np.zeros(basis.N)
+    axial[uz] = 1.0
+    scale = abs(k1).max()
+    assert np.abs(k1 @ shift).max() / scale < 1e-9
+    assert np.abs(k1 @ rock).max() / (scale * np.abs(rock).max()) < 1e-9
+    mass = axial @ m0 @ axial
+    assert shift @ m1 @ shift == pytest.approx(mass, rel=1e-12)
+    # and a field that is not rigid does strain: U_r = 1 alone in n = 1 (a sideways shear)
+    alone = np.zeros(basis.N)
+    alone[ur] = 1.0
+    assert alone @ k1 @ alone > 1e-3 * scale
+    assert alone @ m1 @ alone == pytest.approx(mass / 2, rel=1e-12)
+
+
+def test_harmonic_two_has_half_the_mass_of_a_uniform_field_and_grows_with_n():
+    """Catches the theta integral of n >= 2 taken as 2 pi (the n = 0 value), and the n^2 term
+    of the stiffness lost or taken as n: a uniform U_z in n = 2 has half the bowl's mass
+    (int cos^2 2 theta = pi), and its strain energy is the n^2 part alone (U_z = 1 has no
+    gradient: only g_tz = -n U_z / r strains, so E(n) / E(1) = n^2 x pi / pi)."""
+    k1, m1, basis = _harmonic_fields(1)
+    k2, m2, _ = _harmonic_fields(2)
+    k0, m0, _ = _harmonic_fields(0)
+    uz = np.asarray(basis.split_indices()[2])
+    field = np.zeros(basis.N)
+    field[uz] = 1.0
+    assert field @ m2 @ field == pytest.approx(0.5 * (field @ m0 @ field), rel=1e-12)
+    assert field @ k0 @ field == pytest.approx(0.0, abs=1e-9 * abs(k0).max())
+    assert field @ k2 @ field == pytest.approx(4.0 * (field @ k1 @ field), rel=1e-9)
+    assert field @ k1 @ field > 0.0
