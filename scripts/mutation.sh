@@ -104,6 +104,9 @@ declare -A TESTS=(
   [batch/flexible]="tests/test_bowl_coupling.py"
   [model]="tests/test_model_physics.py tests/test_model_paper.py tests/test_phases_and_outputs.py"
   [core/status]="tests/test_status_checks.py"
+  [core/monitoring]="tests/test_mutation_core.py"
+  [core/node_settings]="tests/test_mutation_core.py"
+  [core/old_spellings]="tests/test_mutation_core.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -139,6 +142,9 @@ declare -A SELECT=(
   [core/response]="not slow"
   [model_bowl]="not slow"
   [batch/flexible]="not slow"
+  # the geometry's checks and the tests that read its derived dimensions (every FE test builds a
+  # BowlGeometry, so each mutant would rerun all of them: minutes per mutant)
+  [bowl/geometry]="refused or accepted or derived or bad_geometry or graded or element_cap or smeared or interface_block or the_full_model"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -159,7 +165,7 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        # issue 25, new modules (muta)
        bowl/reduction bowl/fe bowl/geometry bowl/modes bowl/mesh bowl/results bowl/recovery
        bowl/build bowl/cache core/coupling core/response model_bowl batch/flexible model
-       core/status)
+       core/status core/monitoring core/node_settings core/old_spellings)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
