@@ -356,3 +356,44 @@ def test_harmonic_two_has_half_the_mass_of_a_uniform_field_and_grows_with_n():
     assert field @ k0 @ field == pytest.approx(0.0, abs=1e-9 * abs(k0).max())
     assert field @ k2 @ field == pytest.approx(4.0 * (field @ k1 @ field), rel=1e-9)
     assert field @ k1 @ field > 0.0
+
+
+# --- the clamped spectrum against every harmonic's dense eigenproblem -----------------------------
+
+def brute_force_spectrum(geometry: BowlGeometry, limit_hz: float) -> list:
+    """Every clamped mode below ``limit_hz`` as (frequency, n, multiplicity, family), from the
+    dense generalized eigenproblem of every family of every harmonic n = 0..40 (the small
+    bowl's lowest n = 40 mode is near 90 kHz: nothing above n = 40 is below 40 kHz)."""
+    from feeder_model.bowl.modes import bowl_section
+    section = bowl_section(geometry, LEAN)
+    found = []
+    for n in range(41):
+        system = section.system(n)
+        for family, dofs in system.free.items():
+            k = system.stiffness[dofs][:, dofs].toarray()
+            m = system.mass[dofs][:, dofs].toarray()
+            freqs = np.sqrt(np.abs(linalg.eigh(k, m, eigvals_only=True))) / (2 * math.pi)
+            found += [(f, n, 1 if n == 0 else 2, family) for f in freqs if f <= limit_hz]
+    return sorted(found)
+
+
+def test_the_clamped_spectrum_is_every_harmonics_modes_below_the_limit(tmp_path):
+    """Catches the harmonic search stopping early (before the harmonics' lowest modes pass the
+    limit), a family whose modes beyond the first 8 are lost (the doubling search for all
+    modes below a limit), a mode at the limit dropped, a pair's multiplicity, the spectrum not
+    sorted, and clamped_modes' branches above and below 2 kHz (the reduced bowl's list, or a
+    search of its own): against the dense eigenproblem of every harmonic up to n = 40, on the
+    small bowl up to 40 kHz (more than 8 modes of n = 1) and 1.5 kHz (602, 739, 793,
+    1453 Hz: n = 1, 2, 0, 3)."""
+    from feeder_model.bowl import clamped_modes
+    g = small()
+    exact = brute_force_spectrum(g, 40000.0)
+    assert sum(1 for e in exact if e[1] == 1) > 8
+    got = clamped_modes(g, 40000.0, settings=LEAN, cache_dir=tmp_path)
+    assert [(m.harmonic, m.multiplicity, m.family) for m in got] == [e[1:] for e in exact]
+    assert [m.frequency_hz for m in got] == pytest.approx([e[0] for e in exact], rel=1e-7)
+    low = clamped_modes(g, 1500.0, settings=LEAN, cache_dir=tmp_path)
+    assert [(m.harmonic, m.family) for m in low] == [(1, "coupled"), (2, "coupled"),
+                                                     (0, "bending"), (3, "coupled")]
+    assert [m.frequency_hz for m in low] == pytest.approx([e[0] for e in exact[:4]], rel=1e-7)
+    assert clamped_modes(g, low[1].frequency_hz, settings=LEAN, cache_dir=tmp_path) == low[:2]
