@@ -397,3 +397,112 @@ def test_the_clamped_spectrum_is_every_harmonics_modes_below_the_limit(tmp_path)
                                                      (0, "bending"), (3, "coupled")]
     assert [m.frequency_hz for m in low] == pytest.approx([e[0] for e in exact[:4]], rel=1e-7)
     assert clamped_modes(g, low[1].frequency_hz, settings=LEAN, cache_dir=tmp_path) == low[:2]
+
+
+# --- the cache: its key, its folder, its refusals ----------------------------------------------------
+
+def _count_builds(monkeypatch) -> list:
+    from feeder_model.bowl import reduction
+    builds, original = [], reduction.build_reduced
+    monkeypatch.setattr(reduction, "build_reduced",
+                        lambda *a, **k: builds.append(k.get("full")) or original(*a, **k))
+    return builds
+
+
+def test_the_full_models_key_ignores_the_kept_mode_count(tmp_path, monkeypatch):
+    """Catches the unreduced model rebuilt for every ``mode_count`` (it keeps every mode: the
+    count does not enter it), a reduced model served for a full one or the other way round
+    (the flag not in the key), and two mode counts of the reduced model sharing a file."""
+    from feeder_model.bowl import full_bowl, reduced_bowl
+    builds = _count_builds(monkeypatch)
+    full_bowl(small(mode_count=4), cache_dir=tmp_path, settings=LEAN)
+    again = full_bowl(small(mode_count=6), cache_dir=tmp_path, settings=LEAN)
+    assert builds == [True]
+    four = reduced_bowl(small(mode_count=4), cache_dir=tmp_path, settings=LEAN)
+    six = reduced_bowl(small(mode_count=6), cache_dir=tmp_path, settings=LEAN)
+    assert builds == [True, False, False]
+    assert (four.size, six.size) == (6, 8) and again.size > 8
+    names = sorted(p.name for p in tmp_path.glob("bowl-*.npz"))
+    assert len(names) == 3 and all(len(n) == len("bowl-.npz") + 40 for n in names)
+
+
+def test_the_cache_key_is_the_sha256_of_the_documented_parameters():
+    """Catches a key that leaves out the mesh settings, the flag or the format version, or
+    keeps the damping ratio (a damping study would rebuild every time): the key is the
+    SHA-256 of the JSON of exactly those, written out here."""
+    import hashlib
+    import json
+    from feeder_model.bowl.cache import FORMAT_VERSION, cache_key
+    g = small()
+    params = {k: v for k, v in g.to_dict().items() if k != "damping_ratio"}
+    text = json.dumps({"bowl": params, "mesh": LEAN.to_dict(), "full": False,
+                       "format": FORMAT_VERSION}, sort_keys=True)
+    assert cache_key(g, LEAN, False) == hashlib.sha256(text.encode()).hexdigest()
+    params.pop("mode_count")
+    text = json.dumps({"bowl": params, "mesh": LEAN.to_dict(), "full": True,
+                       "format": FORMAT_VERSION}, sort_keys=True)
+    assert cache_key(g, LEAN, True) == hashlib.sha256(text.encode()).hexdigest()
+    assert LEAN.to_dict() == {"layers": 1, "length_ratio": 4.0, "max_elements_along": 60,
+                              "grading": 1.5, "corner_ratio": 0.5}
+
+
+def test_an_empty_cache_variable_falls_back_to_xdg_then_home(tmp_path, monkeypatch):
+    """Catches an empty FEEDER_MODEL_CACHE_DIR taken as the current folder, and the home
+    fallback's path."""
+    from feeder_model.bowl.cache import default_cache_dir
+    monkeypatch.setenv("FEEDER_MODEL_CACHE_DIR", "")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert default_cache_dir() == tmp_path / "feeder_model" / "bowl"
+    monkeypatch.setenv("XDG_CACHE_HOME", "")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert default_cache_dir() == tmp_path / "home" / ".cache" / "feeder_model" / "bowl"
+
+
+def test_an_unwritable_cache_warns_once_and_still_gives_the_bowl(tmp_path):
+    """Catches a read-only cache folder crashing the model, or failing silently: one
+    BowlCacheWarning line naming the folder and 'not writable', and the bowl built."""
+    from feeder_model.bowl import BowlCacheWarning, reduced_bowl
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    with pytest.warns(BowlCacheWarning) as caught:
+        bowl = reduced_bowl(small(), cache_dir=blocker / "cache", settings=LEAN)
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    assert message.startswith(f"bowl cache {blocker / 'cache'}: not writable (")
+    assert message.endswith("); the bowl is rebuilt on every run") and "\n" not in message
+    assert bowl.size == 6
+
+
+def test_a_file_of_inconsistent_sizes_is_rebuilt(tmp_path):
+    """Catches a cached file with the right key but matrices of another size trusted (a
+    truncated write, a hand-edited file): one warning naming the reason, and a clean build."""
+    from feeder_model.bowl import BowlCacheWarning, reduced_bowl
+    clean = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    (path,) = tmp_path.glob("bowl-*.npz")
+    with np.load(path) as data:
+        arrays = {name: data[name] for name in data.files}
+    for name, broken in (("frequencies_hz", arrays["frequencies_hz"][:-1]),
+                         ("stiffness", arrays["stiffness"][:-1])):
+        np.savez(path, **{**arrays, name: broken})
+        with pytest.warns(BowlCacheWarning) as caught:
+            again = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+        assert str(caught[0].message) == (f"bowl cache {path}: unreadable or mismatched "
+                                          "(inconsistent matrix sizes); rebuilding it")
+        assert np.array_equal(again.stiffness, clean.stiffness)
+
+
+def test_a_read_bowl_has_the_built_ones_types(tmp_path):
+    """Catches the cached modes' fields or the rim height read back as numpy scalars or
+    strings of another type (a JSON report then fails on them), and the polar inertia or
+    mass read from the wrong entry."""
+    from feeder_model.bowl import reduced_bowl
+    built = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    read = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    for mode in read.clamped_modes:
+        assert [type(v) for v in vars(mode).values()] == [float, int, int, str]
+    assert read.clamped_modes == built.clamped_modes
+    assert type(read.lines.rim_height_m) is float and read.lines.rim_height_m == 0.05
+    assert (type(read.mass_kg), type(read.polar_inertia_kg_m2)) == (float, float)
+    assert (read.mass_kg, read.polar_inertia_kg_m2) == (built.mass_kg, built.polar_inertia_kg_m2)
+    assert list(read.family) == list(built.family)
+
