@@ -15,6 +15,7 @@ import pytest
 from scipy import linalg
 
 from feeder_model.bowl import BowlGeometry, MeshSettings
+from feeder_model.core.errors import FeederConfigError
 
 STEEL = dict(youngs_modulus_pa=210e9, poisson_ratio=0.3, density_kg_m3=7850.0)
 LEAN = MeshSettings(layers=1, length_ratio=4.0)
@@ -506,3 +507,93 @@ def test_a_read_bowl_has_the_built_ones_types(tmp_path):
     assert (read.mass_kg, read.polar_inertia_kg_m2) == (built.mass_kg, built.polar_inertia_kg_m2)
     assert list(read.family) == list(built.family)
 
+
+
+# --- the results and the output recovery ---------------------------------------------------------
+
+def test_the_meridian_runs_from_the_hub_along_the_plate_then_up_the_wall(builds):
+    """Catches the meridian's points out of order (the plate by r, then the wall by z), the
+    wall's nodes at or below the plate counted twice, points off the mid-surfaces, and the
+    rigid columns of the shapes wrong (U_z = 1 for z_hub, U_theta = r for theta_hub)."""
+    _, reduced = builds
+    points = reduced.meridian_points_m
+    shapes = reduced.meridian_displacement()
+    assert shapes.shape == (3, len(points), reduced.size)
+    plate = points[:, 1] == 0.0
+    assert points[0] == pytest.approx([0.04, 0.0], abs=1e-12)
+    assert points[-1] == pytest.approx([0.12, 0.05], abs=1e-12)
+    assert np.all(np.diff(points[plate, 0]) > 0) and points[plate, 0].max() == pytest.approx(0.12)
+    wall = ~plate
+    assert np.all(np.abs(points[wall, 0] - 0.12) < 1e-12) and np.all(np.diff(points[wall, 1]) > 0)
+    assert np.all(plate[:wall.argmax()]) and np.all(wall[wall.argmax():])
+    assert shapes[:, :, 0] == pytest.approx(np.r_[[np.zeros(len(points))], [np.zeros(len(points))],
+                                                  [np.ones(len(points))]], abs=1e-12)
+    assert shapes[1, :, 1] == pytest.approx(points[:, 0], abs=1e-12)
+    assert not shapes[0, :, 1].any() and not shapes[2, :, 1].any()
+
+
+def test_a_flat_bowls_rim_is_the_plates_edge(tmp_path):
+    """Catches a flat bowl (no wall) read at a node other than the plate's outer edge, a
+    height above its plate accepted, and the range's message: the rim is the plate's last
+    meridian point; 0 (and 'rim') are the only heights."""
+    from feeder_model.bowl import reduced_bowl
+    flat = reduced_bowl(small(wall_height_m=0.0, wall_thickness_m=0.0, track_mass_kg=0.0),
+                        cache_dir=tmp_path, settings=LEAN)
+    points = flat.meridian_points_m
+    assert points[-1] == pytest.approx([0.12, 0.0]) and np.all(points[:, 1] == 0.0)
+    edge = flat.meridian_displacement()[:, -1, :]
+    assert flat.displacement("rim") == pytest.approx(edge[::-1], abs=1e-15)
+    assert flat.displacement(0.0) == pytest.approx(edge[::-1], abs=1e-15)
+    with pytest.raises(FeederConfigError) as error:
+        flat.displacement(0.001)
+    assert str(error.value) == "point=0.001: must be 'rim' or a height on the wall, 0 to 0.0 m"
+
+
+def test_the_wall_reads_its_ends_and_refuses_what_is_not_a_height(builds):
+    """Catches the tolerance at the wall's ends lost (the rim's height computed as a sum
+    slightly above the rim refused), a non-finite height or another word accepted, and the
+    rows not (vertical, tangential, radial) of the wall's top node."""
+    _, reduced = builds
+    lines = reduced.lines
+    top = lines.wall[:, -1, :]
+    assert reduced.displacement(0.05 + 1e-13) == pytest.approx(top[::-1], rel=1e-9, abs=1e-15)
+    assert reduced.displacement(-1e-13).shape == (3, reduced.size)
+    for point in (math.nan, math.inf, "RIM", 0.05 + 1e-9, -1e-9):
+        with pytest.raises(FeederConfigError) as error:
+            reduced.displacement(point)
+        assert str(error.value) == (f"point={point!r}: must be 'rim' or a height on the wall, "
+                                    "0 to 0.05 m")
+
+
+def test_the_wall_between_nodes_is_the_elements_quadratic(builds):
+    """Catches the interpolation's weights (Lagrange on three nodes of one element edge), an
+    edge chosen one node off (a start at a mid node) and the last element's edge: a field
+    quadratic in z along the wall (U_r = z^2 on every wall node) read back exactly at
+    heights inside each element and at the top."""
+    from feeder_model.bowl.recovery import SectionLines
+    _, reduced = builds
+    z = reduced.lines.wall_z_m
+    field = np.zeros((3, len(z), 1))
+    field[0, :, 0] = (z - 0.01) ** 2
+    lines = SectionLines(z, field, reduced.lines.meridian_points, reduced.lines.meridian, 0.05)
+    for height in np.r_[np.linspace(0.0, z[-1], 23), z[z >= 0.0]]:
+        assert lines.wall_displacement(height)[2, 0] == pytest.approx((height - 0.01) ** 2,
+                                                                      rel=1e-9, abs=1e-15)
+    piecewise = np.zeros((3, len(z), 1))
+    piecewise[1, 4:, 0] = 1.0               # 0 to node 3, 1 from vertex node 4 on
+    lines = SectionLines(z, piecewise, reduced.lines.meridian_points, reduced.lines.meridian,
+                         0.05)
+    for height in (0.5 * (z[4] + z[5]), 0.5 * (z[5] + z[6]), z[6]):
+        assert lines.wall_displacement(height)[1, 0] == pytest.approx(1.0, rel=1e-12)
+    assert lines.wall_displacement(0.5 * z[2])[1, 0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_a_mode_and_a_reduced_bowl_say_what_they_are(builds):
+    """Catches a mode's JSON with a key misspelt or a value swapped, and the reduced bowl's
+    size not 2 + the kept modes."""
+    from feeder_model.bowl.results import BowlMode
+    assert BowlMode(52.5, 2, 2, "coupled").to_dict() == {
+        "frequency_hz": 52.5, "harmonic": 2, "multiplicity": 2, "family": "coupled"}
+    full, reduced = builds
+    assert reduced.size == 2 + 4 == reduced.mass.shape[0]
+    assert full.size == 2 + len(full.frequencies_hz)
