@@ -597,3 +597,13 @@ def test_a_mode_and_a_reduced_bowl_say_what_they_are(builds):
     full, reduced = builds
     assert reduced.size == 2 + 4 == reduced.mass.shape[0]
     assert full.size == 2 + len(full.frequencies_hz)
+
+
+@pytest.mark.parametrize("limit", [0.0, -5.0, 1e6 * (1 + 1e-9), math.nan, "500", None])
+def test_the_clamped_list_refuses_a_limit_that_is_not_a_frequency(limit):
+    """Catches a zero, negative, absurd (above 1 MHz) or non-numeric limit reaching the
+    eigen-solvers (an empty list, an endless harmonic search or a TypeError)."""
+    from feeder_model.bowl import clamped_modes
+    with pytest.raises(FeederConfigError) as error:
+        clamped_modes(small(), limit, settings=LEAN)
+    assert str(error.value) == f"max_frequency_hz={limit!r}: must be > 0 and <= 1e6 Hz"
