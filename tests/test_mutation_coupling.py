@@ -85,3 +85,69 @@ def test_a_mode_entrys_json_has_its_four_keys():
     assert entry.to_dict() == {"frequency_hz": 52.0, "harmonic": 0, "multiplicity": 1,
                                "kind": "bowl"}
     assert ModeEntry(1.0, 2, 2, "bowl").family == ""
+
+
+# --- model_bowl: the parameters' bowl, the mode listing ------------------------------------------
+
+def _bowl_params(**changes):
+    import feeder_model
+    from test_bowl_coupling import BOWL_GROUP
+    return feeder_model.load("bfv").params.replace(**{**BOWL_GROUP, **changes})
+
+
+def test_the_bowl_geometry_is_the_parameters_bowl_group():
+    """Catches a bowl_* parameter mapped to the wrong field of the FE bowl (a radius for the
+    hub's, the wall's thickness kept without a wall, the damping, mode count or track mass
+    not passed on)."""
+    from feeder_model.model_bowl import bowl_geometry
+    g = bowl_geometry(_bowl_params(bowl_damping=0.03, bowl_mode_count=5, bowl_track_mass=1.5))
+    assert g.to_dict() == {
+        "hub_radius_m": 0.05, "radius_m": 0.2, "plate_thickness_m": 0.005,
+        "wall_height_m": 0.1, "wall_thickness_m": 0.004, "youngs_modulus_pa": 7e10,
+        "poisson_ratio": 0.33, "density_kg_m3": 2700.0, "damping_ratio": 0.03,
+        "mode_count": 5, "track_mass_kg": 1.5}
+    flat = bowl_geometry(_bowl_params(bowl_wall_height=0.0, bowl_wall_thickness=None))
+    assert (flat.wall_height_m, flat.wall_thickness_m, flat.track_mass_kg) == (0.0, 0.0, 0.0)
+    assert (flat.damping_ratio, flat.mode_count) == (0.02, 8)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, math.inf, True, "500"])
+def test_the_listings_limit_must_be_a_positive_frequency(value):
+    """Catches a zero, negative, non-finite, boolean or text limit listing nothing (or
+    everything) instead of one line naming it."""
+    from feeder_model.model_bowl import _check_max_frequency
+    with pytest.raises(FeederConfigError) as error:
+        _check_max_frequency(value)
+    assert str(error.value) == (f"max_frequency_hz={value!r}: must be a positive, finite "
+                                "frequency (Hz)")
+    assert _check_max_frequency(200) == 200.0 and type(_check_max_frequency(200)) is float
+
+
+def test_the_listing_merges_the_coupled_modes_with_the_bowls_higher_harmonics(monkeypatch):
+    """Catches the n >= 1 clamped modes left out of (or n = 0 clamped modes put into) the
+    coupled listing, the listing unsorted, a mode at the limit dropped, and the bowl modes'
+    family taken from the wrong clamped mode (the lumped bowl's bending ring is q1, its
+    torsion ring q2: the family of the mode with most of its strain energy)."""
+    from test_bowl_coupling import LumpedBowl
+    from feeder_model import model_bowl
+    from feeder_model.model import FeederModel
+    params = _bowl_params()
+    lumped = LumpedBowl()
+    clamped = [ModeEntry(95.0, 2, 2, "bowl", "coupled"), ModeEntry(130.0, 0, 1, "bowl", "bending"),
+               ModeEntry(150.0, 1, 2, "bowl", "coupled")]
+    monkeypatch.setattr(model_bowl, "reduced_bowl_of", lambda p: lumped)
+    monkeypatch.setattr(model_bowl, "clamped_entries",
+                        lambda p, top: [m for m in clamped if m.frequency_hz <= top])
+    model = FeederModel(params, bowl=lumped)
+    coupled = [float(f) for f in model.natural_frequencies]
+    listing = model_bowl.bowl_modes(model, clamped=False, reduced=True, max_frequency_hz=400.0)
+    assert [m.frequency_hz for m in listing] == pytest.approx(sorted(coupled + [95.0, 150.0]))
+    assert [m.kind for m in listing if m.harmonic == 0] == ["feeder"] * 3 + ["bowl"] * 2
+    bowl = [m for m in listing if m.harmonic == 0 and m.kind == "bowl"]
+    assert [m.family for m in bowl] == ["bending", "torsion"]
+    assert all(m.family == "" for m in listing if m.kind == "feeder")
+    at_limit = model_bowl.bowl_modes(model, clamped=False, reduced=True,
+                                     max_frequency_hz=coupled[3])
+    assert at_limit[-1].frequency_hz == pytest.approx(coupled[3]) and len(at_limit) == 5
+    assert model_bowl.bowl_modes(model, clamped=True, reduced=True,
+                                 max_frequency_hz=140.0) == clamped[:2]
