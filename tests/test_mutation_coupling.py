@@ -151,3 +151,44 @@ def test_the_listing_merges_the_coupled_modes_with_the_bowls_higher_harmonics(mo
     assert at_limit[-1].frequency_hz == pytest.approx(coupled[3]) and len(at_limit) == 5
     assert model_bowl.bowl_modes(model, clamped=True, reduced=True,
                                  max_frequency_hz=140.0) == clamped[:2]
+
+
+# --- batch/flexible: each sampled feeder is its own coupled model ----------------------------------
+
+def test_a_flexible_batch_is_each_feeders_model_field_by_field(monkeypatch):
+    """Catches a sampled modal damping put on the wrong mode, a count sampled as a float
+    (spring_count 3.0 must be the int 3), the force of another feeder, the floor forces, the
+    support's response, the mode shapes or the feed rate of another feeder or left unset:
+    each field against the single feeder's own coupled model (the lumped bowl of
+    tests/test_bowl_coupling.py for the FE bowl)."""
+    from test_bowl_coupling import LumpedBowl
+    from feeder_model import model_bowl
+    from feeder_model.batch import evaluate
+    from feeder_model.model import FeederModel
+    lumped = LumpedBowl()
+    monkeypatch.setattr(model_bowl, "reduced_bowl_of", lambda p: lumped)
+    params = _bowl_params()
+    samples = {"spring_stiffness": np.array([3.0e5, 4.0e5]),
+               "modal_damping_2": np.array([0.01, 0.05]), "spring_count": np.array([3.0, 4.0])}
+    forces = np.array([80.0, 120.0])
+    result = evaluate(params, samples, 49.0, forces, mode_shapes=True, feed_rate=True)
+    for i in range(2):
+        damping = list(params.modal_damping)
+        damping[1] = samples["modal_damping_2"][i]
+        one = params.replace(spring_stiffness=samples["spring_stiffness"][i],
+                             spring_count=int(samples["spring_count"][i]), modal_damping=damping)
+        model = FeederModel(one, bowl=lumped)
+        feeder = [j for j, kind in enumerate(model.basis.flexible.kinds) if kind == "feeder"]
+        p = model.predict(49.0, forces[i])
+        assert result.natural_frequencies[i] == pytest.approx(
+            np.asarray(model.natural_frequencies)[feeder], rel=1e-12)
+        for key, value in p.accelerations.items():
+            assert result.accelerations[key][i] == pytest.approx(value, rel=1e-12), key
+        for key, value in p.floor_forces.items():
+            assert result.floor_forces[key][i] == pytest.approx(value, rel=1e-12), key
+        assert result.response[:, i] == pytest.approx(p.response, rel=1e-12)
+        assert result.mode_shapes[i] == pytest.approx(model.mode_shapes[:, feeder], rel=1e-12)
+        rate = model.convey(49.0, forces[i]).feed_rate
+        assert result.feed_rate[i] == pytest.approx(np.nan if rate is None else rate,
+                                                    rel=1e-12, nan_ok=True)
+    assert np.all(np.isfinite(result.feed_rate)) and result.feed_rate[0] != result.feed_rate[1]
