@@ -145,7 +145,7 @@ declare -A SELECT=(
   # the geometry's checks and the tests that read its derived dimensions (every FE test builds a
   # BowlGeometry, so each mutant would rerun all of them: minutes per mutant)
   [bowl/geometry]="refused or accepted or derived or bad_geometry or graded or element_cap or smeared or interface_block or the_full_model"
-  [bowl/modes]="clamped_spectrum or kirchhoff or nafems or the_full_model or bounds or only_axisymmetric or symmetric or rigid_body or harmonic"
+  [bowl/modes]="positive_peak or clamped_spectrum or kirchhoff or nafems or the_full_model or bounds or only_axisymmetric or symmetric or rigid_body or harmonic"
   [bowl/mesh]="graded or element_cap or smeared or interface_block or kirchhoff or the_full_model"
   [bowl/results]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
   [bowl/recovery]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"

@@ -607,3 +607,25 @@ def test_the_clamped_list_refuses_a_limit_that_is_not_a_frequency(limit):
     with pytest.raises(FeederConfigError) as error:
         clamped_modes(small(), limit, settings=LEAN)
     assert str(error.value) == f"max_frequency_hz={limit!r}: must be > 0 and <= 1e6 Hz"
+
+
+def test_the_clamped_shapes_are_mass_normalized_eigenvectors_with_a_positive_peak():
+    """Catches shapes not mass-normalized (phi' M phi = 1), the normalization by the wrong
+    norm, a sign left to the solver (the cache and the figures need one sign: the largest
+    entry positive), frequencies not sqrt(lambda) / 2 pi, and the modes of the sparse branch
+    (eigsh) out of order: K phi = (2 pi f)^2 M phi for the lowest 6 of each family."""
+    from feeder_model.bowl.modes import bowl_section, family_modes
+    section = bowl_section(small(), LEAN)
+    for n in (0, 1):
+        system = section.system(n)
+        for family, dofs in system.free.items():
+            k = system.stiffness[dofs][:, dofs].toarray()
+            m = system.mass[dofs][:, dofs].toarray()
+            freqs, shapes = family_modes(system, family, count=6)
+            exact = np.sqrt(linalg.eigh(k, m, eigvals_only=True, subset_by_index=[0, 5]))
+            assert freqs == pytest.approx(exact / (2 * math.pi), rel=1e-9)
+            assert shapes.T @ m @ shapes == pytest.approx(np.eye(6), abs=1e-9)
+            residual = k @ shapes - m @ shapes * (2 * math.pi * freqs) ** 2
+            assert np.abs(residual).max() < 1e-6 * np.abs(k @ shapes).max()
+            peaks = shapes[np.abs(shapes).argmax(axis=0), np.arange(6)]
+            assert np.all(peaks > 0.0)
