@@ -159,6 +159,10 @@ def _refusal(**changes) -> str:
     (dict(hub_radius_m=0.1, plate_thickness_m=0.02),
      "bowl_plate_thickness=0.02: must be smaller than the plate's width bowl_radius - "
      "bowl_hub_radius (0.02 m)"),
+    (dict(hub_radius_m=0.0625, radius_m=0.125, plate_thickness_m=0.0625, wall_height_m=0.0,
+          wall_thickness_m=0.0, track_mass_kg=0.0),
+     "bowl_plate_thickness=0.0625: must be smaller than the plate's width bowl_radius - "
+     "bowl_hub_radius (0.0625 m)"),
     (dict(wall_height_m=0.0, wall_thickness_m=0.005, track_mass_kg=0.0),
      "bowl_wall_thickness=0.005: given with bowl_wall_height=0 (no wall): set it to 0 or give "
      "a wall height"),
