@@ -30,6 +30,8 @@ def test_the_nearest_mode_is_nearest_in_relative_terms():
     assert (margin.mode, margin.natural_frequency_hz) == (3, 52.0)
     assert margin.relative_distance == pytest.approx(0.01, rel=1e-9)
     tie = resonance_margin([10.0, 30.0], 15.0)        # 0.5 from both: the first is kept
+    # 20 Hz is 1.0 above the 10 Hz mode and 0.8 below the 100 Hz one
+    assert resonance_margin([10.0, 100.0], 20.0) == ResonanceMargin(2, 100.0, -0.8)
     assert tie.mode == 1
 
 
