@@ -122,6 +122,25 @@ declare -A TESTS=(
   [analysis/impact]="tests/test_analysis_calibration.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
   [analysis/inertance]="tests/test_analysis_validation.py tests/test_mutation_analysis.py"
   [analysis/quantities]="tests/test_analysis_compare.py tests/test_mutation_analysis.py"
+  # issue 25, new modules (muta)
+  [bowl/reduction]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/fe]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/geometry]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/modes]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/mesh]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/results]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/recovery]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/build]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [bowl/cache]="tests/test_bowl_fe.py tests/test_mutation_bowl.py"
+  [core/coupling]="tests/test_bowl_coupling.py tests/test_mutation_coupling.py"
+  [core/response]="tests/test_response_paths.py tests/test_bowl_coupling.py tests/test_model_physics.py"
+  [model_bowl]="tests/test_bowl_coupling.py tests/test_mutation_coupling.py"
+  [batch/flexible]="tests/test_bowl_coupling.py tests/test_mutation_coupling.py"
+  [model]="tests/test_model_physics.py tests/test_model_paper.py tests/test_phases_and_outputs.py"
+  [core/status]="tests/test_status_checks.py"
+  [core/monitoring]="tests/test_mutation_core.py"
+  [core/node_settings]="tests/test_mutation_core.py"
+  [core/old_spellings]="tests/test_mutation_core.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -177,6 +196,20 @@ declare -A SELECT=(
   [analysis/comparison]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
   [analysis/impact]="not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and not sweep_json_csv_and_plot and not every_command_has_help"
   [analysis/feed_tuning]="not cli_json_keys_units_and_values"
+  # issue 25, new modules (muta): the FE tests marked slow (-k matches markers) left out
+  [core/coupling]="not slow"
+  [core/response]="not slow"
+  [model_bowl]="not slow"
+  [batch/flexible]="not slow"
+  # the geometry's checks and the tests that read its derived dimensions (every FE test builds a
+  # BowlGeometry, so each mutant would rerun all of them: minutes per mutant)
+  [bowl/geometry]="refused or accepted or derived or bad_geometry or graded or element_cap or smeared or interface_block or the_full_model"
+  [bowl/modes]="positive_peak or clamped_spectrum or kirchhoff or nafems or the_full_model or bounds or only_axisymmetric or symmetric or rigid_body or harmonic"
+  [bowl/mesh]="graded or element_cap or smeared or interface_block or kirchhoff or the_full_model"
+  [bowl/results]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
+  [bowl/recovery]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
+  [bowl/build]="clamped or not_a_frequency or cache or key or the_full_model or interface_block"
+  [bowl/cache]="cache or key or unwritable or inconsistent or types or mismatched or changed_parameter"
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -202,7 +235,11 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        # issue 25, new modules (mutc)
        analysis/calibration analysis/tuning analysis/feed_tuning analysis/voltage_tuning
        analysis/validation analysis/sweep analysis/local_sensitivity analysis/design_studies
-       analysis/comparison analysis/impact analysis/inertance analysis/quantities)
+       analysis/comparison analysis/impact analysis/inertance analysis/quantities
+       # issue 25, new modules (muta)
+       bowl/reduction bowl/fe bowl/geometry bowl/modes bowl/mesh bowl/results bowl/recovery
+       bowl/build bowl/cache core/coupling core/response model_bowl batch/flexible model
+       core/status core/monitoring core/node_settings core/old_spellings)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -257,6 +294,45 @@ for path in pathlib.Path(sys.argv[1]).glob("*.py"):
         path.write_text(new, encoding="utf-8")
 PY
     ;;
+  esac
+  # issue 25, new modules (muta): the FE bowl's caches must not hand a mutant the unmutated
+  # build nor keep a test that reads a cached bowl from being tied to the FE functions. The disk
+  # cache's key is the bowl's parameters, the mesh and FORMAT_VERSION, not the code, and mutmut
+  # forks every mutant from the process that ran the stats: in the scratch copy every test gets
+  # a folder of its own (conftest's session folder, test_bowl_fe's shared_cache and
+  # test_bowl_coupling's fe fixture made function-scoped) and model_bowl's in-process
+  # lru_caches are cleared before each test.
+  case "$m" in
+    bowl/*|model_bowl|batch/flexible|core/coupling|core/response|model)
+      "$venv/bin/python" - "$work/tests" <<'PY'
+import pathlib, sys
+tests = pathlib.Path(sys.argv[1])
+edits = {
+    "conftest.py": ('@pytest.fixture(autouse=True, scope="session")\ndef _bowl_cache_dir(',
+                    '@pytest.fixture(autouse=True)\ndef _bowl_cache_dir('),
+    "test_bowl_fe.py": ('@pytest.fixture(scope="module")\ndef shared_cache(',
+                        '@pytest.fixture\ndef shared_cache('),
+    "test_bowl_coupling.py": ('@pytest.fixture(scope="module")\ndef fe(', '@pytest.fixture\ndef fe('),
+}
+for name, (old, new) in edits.items():
+    path = tests / name
+    text = path.read_text(encoding="utf-8")
+    if old not in text:
+        sys.exit(f"mutation.sh: {name} no longer holds {old!r}: update the scratch rewrite")
+    path.write_text(text.replace(old, new), encoding="utf-8")
+with open(tests / "conftest.py", "a", encoding="utf-8") as stream:
+    stream.write("""
+
+@pytest.fixture(autouse=True)
+def _no_bowl_in_memory():
+    \"\"\"mutation.sh: model_bowl's reduced bowls are not kept from one test to the next.\"\"\"
+    import feeder_model.model_bowl as model_bowl
+    for name in ("_reduced", "_full"):
+        getattr(getattr(model_bowl, name), "cache_clear", lambda: None)()
+    yield
+""")
+PY
+      ;;
   esac
   {
     echo

@@ -1,0 +1,194 @@
+"""core/coupling's helpers by hand (issue 25, mutation): the hub map of eq. (4), the strain
+energy classification, the damping per kind, the eigenproblem's refusals and the reduced
+model's validity limit, each against a value worked out in the test."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from feeder_model.core.coupling import (ModeEntry, classify, hub_map, modal_damping_of,
+                                        solve_coupled, support_observation, validity_limit)
+from feeder_model.core.errors import FeederConfigError
+
+
+def test_the_hub_follows_the_support_as_eq_4_says():
+    """Catches the hub's twist built with a sign of eq. (4) wrong (theta_p = theta_b +
+    a (zb - zp)), the hub's axial motion taken from zb, or a modal coordinate shifted: the
+    coupled vector (zb, theta_b, zp, q1, q2) = (1, 2, 3, 4, 5) with a = 0.5 puts the hub at
+    z = 3, theta = 2 + 0.5 (1 - 3) = 1, and the support's theta_p at 1 too."""
+    r = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    assert hub_map(0.5, 2) @ r == pytest.approx([3.0, 1.0, 4.0, 5.0])
+    assert support_observation(0.5, 2) @ r == pytest.approx([1.0, 2.0, 3.0, 1.0])
+    assert hub_map(0.5, 0).shape == (2, 3)
+
+
+def test_the_three_modes_least_strained_in_the_bowl_are_the_feeders():
+    """Catches the share computed over the wrong coordinates (the bowl's are q, from index 3),
+    the share not normalised by the mode's whole strain energy, more or fewer than three
+    feeder modes, or the largest shares taken: K = diag(1, 1, 1, 4, 9) and five unit modes
+    with known shares."""
+    k = np.diag([1.0, 1.0, 1.0, 4.0, 9.0])
+    shapes = np.array([[1.0, 0.0, 0.0, 0.0, 1.0],
+                       [0.0, 1.0, 0.0, 0.0, 0.0],
+                       [0.0, 0.0, 1.0, 0.0, 0.0],
+                       [0.0, 0.0, 1.0, 1.0, 0.0],
+                       [1.0, 0.0, 0.0, 0.0, 1.0]])
+    kinds, share = classify(shapes, k)
+    # mode 0: (zb, q2) -> 9 / (1 + 9); mode 1: theta_b only -> 0; mode 2: zp, q1 -> 4 / 5;
+    # mode 3: q1 only -> 1; mode 4: zb, q2 -> 0.9
+    assert share == pytest.approx([0.9, 0.0, 0.8, 1.0, 0.9])
+    assert kinds == ("feeder", "feeder", "feeder", "bowl", "bowl")
+
+
+def test_the_feeder_modes_take_modal_damping_in_order_and_the_bowls_theirs():
+    """Catches the feeder modes' damping taken out of order or from the wrong list, and the
+    bowl's modes given a feeder ratio."""
+    params = SimpleNamespace(modal_damping=(0.01, 0.02, 0.03), bowl_damping_ratio=0.05)
+    kinds = ("bowl", "feeder", "feeder", "bowl", "feeder")
+    assert modal_damping_of(kinds, params) == pytest.approx([0.05, 0.01, 0.02, 0.05, 0.03])
+
+
+def test_the_eigenproblems_refusals_are_one_line():
+    """Catches a negative stiffness eigenvalue (an unstable coupled feeder) returned as a NaN
+    frequency, and an indefinite mass matrix's LinAlgError escaping as a traceback."""
+    omega, shapes = solve_coupled(np.diag([1.0, 4.0]), np.diag([4.0, 4.0]))
+    assert omega == pytest.approx([1.0, 2.0])
+    with pytest.raises(FeederConfigError) as error:
+        solve_coupled(np.eye(2), np.diag([-1.0, 4.0]))
+    assert str(error.value) == (
+        "the feeder with its flexible bowl gives a non-positive or non-finite natural "
+        "frequency (omega^2 = [-1.0, 4.0] rad^2/s^2): bowl_youngs_modulus and the feeder's "
+        "stiffnesses are too far apart")
+    with pytest.raises(FeederConfigError, match=r"non-positive or non-finite"):
+        solve_coupled(np.eye(2), np.diag([0.0, 4.0]))
+    with pytest.raises(FeederConfigError) as error:
+        solve_coupled(np.diag([1.0, -1.0]), np.eye(2))
+    assert str(error.value).startswith("the coupled eigenproblem K psi = w^2 M psi failed: ")
+    assert "\n" not in str(error.value)
+
+
+def test_the_validity_limit_is_the_highest_kept_mode_over_one_and_a_half():
+    """Catches the limit taken from the lowest kept mode, another margin than 1.5, and a bowl
+    without kept modes given a limit of 0 (every drive flagged) instead of none."""
+    assert validity_limit(SimpleNamespace(frequencies_hz=[300.0, 120.0, 600.0])) == 400.0
+    assert validity_limit(SimpleNamespace(frequencies_hz=[])) == math.inf
+
+
+def test_a_mode_entrys_json_has_its_four_keys():
+    """Catches a key misspelt or a value swapped in ``feeder-model bowl``'s JSON, and the
+    family (not part of the JSON) leaking into it."""
+    entry = ModeEntry(52.0, 0, 1, "bowl", "bending")
+    assert entry.to_dict() == {"frequency_hz": 52.0, "harmonic": 0, "multiplicity": 1,
+                               "kind": "bowl"}
+    assert ModeEntry(1.0, 2, 2, "bowl").family == ""
+
+
+# --- model_bowl: the parameters' bowl, the mode listing ------------------------------------------
+
+def _bowl_params(**changes):
+    import feeder_model
+    from test_bowl_coupling import BOWL_GROUP
+    return feeder_model.load("bfv").params.replace(**{**BOWL_GROUP, **changes})
+
+
+def test_the_bowl_geometry_is_the_parameters_bowl_group():
+    """Catches a bowl_* parameter mapped to the wrong field of the FE bowl (a radius for the
+    hub's, the wall's thickness kept without a wall, the damping, mode count or track mass
+    not passed on)."""
+    from feeder_model.model_bowl import bowl_geometry
+    g = bowl_geometry(_bowl_params(bowl_damping=0.03, bowl_mode_count=5, bowl_track_mass=1.5))
+    assert g.to_dict() == {
+        "hub_radius_m": 0.05, "radius_m": 0.2, "plate_thickness_m": 0.005,
+        "wall_height_m": 0.1, "wall_thickness_m": 0.004, "youngs_modulus_pa": 7e10,
+        "poisson_ratio": 0.33, "density_kg_m3": 2700.0, "damping_ratio": 0.03,
+        "mode_count": 5, "track_mass_kg": 1.5}
+    flat = bowl_geometry(_bowl_params(bowl_wall_height=0.0, bowl_wall_thickness=None))
+    assert (flat.wall_height_m, flat.wall_thickness_m, flat.track_mass_kg) == (0.0, 0.0, 0.0)
+    assert (flat.damping_ratio, flat.mode_count) == (0.02, 8)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, math.inf, True, "500"])
+def test_the_listings_limit_must_be_a_positive_frequency(value):
+    """Catches a zero, negative, non-finite, boolean or text limit listing nothing (or
+    everything) instead of one line naming it."""
+    from feeder_model.model_bowl import _check_max_frequency
+    with pytest.raises(FeederConfigError) as error:
+        _check_max_frequency(value)
+    assert str(error.value) == (f"max_frequency_hz={value!r}: must be a positive, finite "
+                                "frequency (Hz)")
+    assert _check_max_frequency(200) == 200.0 and type(_check_max_frequency(200)) is float
+
+
+def test_the_listing_merges_the_coupled_modes_with_the_bowls_higher_harmonics(monkeypatch):
+    """Catches the n >= 1 clamped modes left out of (or n = 0 clamped modes put into) the
+    coupled listing, the listing unsorted, a mode at the limit dropped, and the bowl modes'
+    family taken from the wrong clamped mode (the lumped bowl's bending ring is q1, its
+    torsion ring q2: the family of the mode with most of its strain energy)."""
+    from test_bowl_coupling import LumpedBowl
+    from feeder_model import model_bowl
+    from feeder_model.model import FeederModel
+    params = _bowl_params()
+    lumped = LumpedBowl()
+    clamped = [ModeEntry(95.0, 2, 2, "bowl", "coupled"), ModeEntry(130.0, 0, 1, "bowl", "bending"),
+               ModeEntry(150.0, 1, 2, "bowl", "coupled")]
+    monkeypatch.setattr(model_bowl, "reduced_bowl_of", lambda p: lumped)
+    monkeypatch.setattr(model_bowl, "clamped_entries",
+                        lambda p, top: [m for m in clamped if m.frequency_hz <= top])
+    model = FeederModel(params, bowl=lumped)
+    coupled = [float(f) for f in model.natural_frequencies]
+    listing = model_bowl.bowl_modes(model, clamped=False, reduced=True, max_frequency_hz=400.0)
+    assert [m.frequency_hz for m in listing] == pytest.approx(sorted(coupled + [95.0, 150.0]))
+    assert [m.kind for m in listing if m.harmonic == 0] == ["feeder"] * 3 + ["bowl"] * 2
+    bowl = [m for m in listing if m.harmonic == 0 and m.kind == "bowl"]
+    assert [m.family for m in bowl] == ["bending", "torsion"]
+    assert all(m.family == "" for m in listing if m.kind == "feeder")
+    at_limit = model_bowl.bowl_modes(model, clamped=False, reduced=True,
+                                     max_frequency_hz=coupled[3])
+    assert at_limit[-1].frequency_hz == pytest.approx(coupled[3]) and len(at_limit) == 5
+    assert model_bowl.bowl_modes(model, clamped=True, reduced=True,
+                                 max_frequency_hz=140.0) == clamped[:2]
+
+
+# --- batch/flexible: each sampled feeder is its own coupled model ----------------------------------
+
+def test_a_flexible_batch_is_each_feeders_model_field_by_field(monkeypatch):
+    """Catches a sampled modal damping put on the wrong mode, a count sampled as a float
+    (spring_count 3.0 must be the int 3), the force of another feeder, the floor forces, the
+    support's response, the mode shapes or the feed rate of another feeder or left unset:
+    each field against the single feeder's own coupled model (the lumped bowl of
+    tests/test_bowl_coupling.py for the FE bowl)."""
+    from test_bowl_coupling import LumpedBowl
+    from feeder_model import model_bowl
+    from feeder_model.batch import evaluate
+    from feeder_model.model import FeederModel
+    lumped = LumpedBowl()
+    monkeypatch.setattr(model_bowl, "reduced_bowl_of", lambda p: lumped)
+    params = _bowl_params()
+    samples = {"spring_stiffness": np.array([3.0e5, 4.0e5]),
+               "modal_damping_2": np.array([0.01, 0.05]), "spring_count": np.array([3.0, 4.0])}
+    forces = np.array([80.0, 120.0])
+    result = evaluate(params, samples, 49.0, forces, mode_shapes=True, feed_rate=True)
+    for i in range(2):
+        damping = list(params.modal_damping)
+        damping[1] = samples["modal_damping_2"][i]
+        one = params.replace(spring_stiffness=samples["spring_stiffness"][i],
+                             spring_count=int(samples["spring_count"][i]), modal_damping=damping)
+        model = FeederModel(one, bowl=lumped)
+        feeder = [j for j, kind in enumerate(model.basis.flexible.kinds) if kind == "feeder"]
+        p = model.predict(49.0, forces[i])
+        assert result.natural_frequencies[i] == pytest.approx(
+            np.asarray(model.natural_frequencies)[feeder], rel=1e-12)
+        for key, value in p.accelerations.items():
+            assert result.accelerations[key][i] == pytest.approx(value, rel=1e-12), key
+        for key, value in p.floor_forces.items():
+            assert result.floor_forces[key][i] == pytest.approx(value, rel=1e-12), key
+        assert result.response[:, i] == pytest.approx(p.response, rel=1e-12)
+        assert result.mode_shapes[i] == pytest.approx(model.mode_shapes[:, feeder], rel=1e-12)
+        rate = model.convey(49.0, forces[i]).feed_rate
+        assert result.feed_rate[i] == pytest.approx(np.nan if rate is None else rate,
+                                                    rel=1e-12, nan_ok=True)
+    assert np.all(np.isfinite(result.feed_rate)) and result.feed_rate[0] != result.feed_rate[1]
