@@ -56,7 +56,7 @@ def test_the_validity_note_starts_above_the_limit_and_names_the_model():
         "bowl's own modes are not modelled, the prediction is not trusted")
     assert validity_note(333.3, 400.0, flexible=True) == (
         "400 Hz is above the reduced flexible bowl's validity limit 333.3 Hz (its highest "
-        "kept mode / 1.5; raise bowl_mode_count): the prediction is not trusted")
+        "kept mode / 4; raise bowl_mode_count): the prediction is not trusted")
     assert validity_note(100.0, 150.0, False) == validity_note(100.0, 150.0)
 
 

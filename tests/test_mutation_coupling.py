@@ -71,10 +71,12 @@ def test_the_eigenproblems_refusals_are_one_line():
     assert "\n" not in str(error.value)
 
 
-def test_the_validity_limit_is_the_highest_kept_mode_over_one_and_a_half():
-    """Catches the limit taken from the lowest kept mode, another margin than 1.5, and a bowl
-    without kept modes given a limit of 0 (every drive flagged) instead of none."""
-    assert validity_limit(SimpleNamespace(frequencies_hz=[300.0, 120.0, 600.0])) == 400.0
+def test_the_validity_limit_is_the_highest_kept_mode_over_four():
+    """Catches the limit taken from the lowest kept mode, another margin than the measured 4
+    (docs/bowl.md: the reduced rim leaves the full model's response by 1 % near a third of the
+    highest kept mode), and a bowl without kept modes given a limit of 0 (every drive
+    flagged) instead of none."""
+    assert validity_limit(SimpleNamespace(frequencies_hz=[300.0, 120.0, 600.0])) == 150.0
     assert validity_limit(SimpleNamespace(frequencies_hz=[])) == math.inf
 
 
