@@ -93,3 +93,101 @@ def test_one_amplitude_plot_per_feeder_against_its_target_and_a_queue_gauge_per_
     indicators = [c for i, c in configs.items() if i.startswith("Indicator!")]
     assert len(indicators) == len(SPECS)
     assert all([r["rawValue"] for r in c["rules"]] == ["0", "1", "2", "3"] for c in indicators)
+
+
+# Lichtblick 1.10's panel registry (packages/suite-base/src/panels/index.ts): the panel
+# types a layout file may name; any other id prefix shows "Unknown panel type".
+LICHTBLICK_PANEL_TYPES = {
+    "3D", "DiagnosticStatusPanel", "DiagnosticSummary", "Image", "Indicator", "Gauge",
+    "Teleop", "map", "Parameters", "Plot", "Publish", "CallService", "RawMessages", "RosOut",
+    "StateTransitions", "Table", "TopicGraph", "SourceInfo", "GlobalVariableSliderPanel",
+    "NodePlayground", "Tab", "PlaybackPerformance"}
+_SCALARS = {"boolean", "string", "number", "integer"}
+
+
+def lichtblick_schema_errors(schema, key="root"):
+    """Where the apps' JSON-schema reader refuses a schema: the rules of Lichtblick 1.10's
+    ``parseJsonSchema`` (packages/mcap-support/src/parseJsonSchema.ts; Foxglove's is the
+    same code): an object at every level, and each property either a ``oneOf`` of numeric
+    ``const`` or one ``type`` string of boolean, string (no content encoding but base64),
+    number, integer, object (recursed) or array of those. ``anyOf``, ``type`` lists and
+    ``null`` throw, and the app drops the whole channel."""
+    if schema.get("type") != "object":
+        return [f"{key}: type {schema.get('type')!r}, not object"]
+    errors = []
+    for name, field in (schema.get("properties") or {}).items():
+        where = f"{key}.{name}"
+        if isinstance(field.get("oneOf"), list):
+            if not all(isinstance(a.get("const"), (int, float)) for a in field["oneOf"]):
+                errors.append(f"{where}: oneOf without numeric const")
+            continue
+        kind = field.get("type")
+        if kind == "object":
+            errors += lichtblick_schema_errors(field, where)
+        elif kind == "array":
+            item = field.get("items") or {}
+            if item.get("type") == "object":
+                errors += lichtblick_schema_errors(item, where + "[]")
+            elif item.get("type") not in _SCALARS or "contentEncoding" in item:
+                errors.append(f"{where}[]: item type {item.get('type')!r}")
+        elif kind not in _SCALARS or field.get("contentEncoding") not in (None, "base64"):
+            errors.append(f"{where}: type {kind!r}")
+    return errors
+
+
+def advertised_schemas():
+    """Every schema the live server advertises: each kind of feeder's channels (station,
+    force and voltage drive, flexible bowl) and the line's."""
+    out = {}
+    for station, voltage, flexible in ((True, False, True), (True, True, False)):
+        for t, c in channels_for("/ns", station, voltage, flexible):
+            out[t] = c.schema
+    out.update({"/line/view/status": schemas.LINE_STATUS, "/diagnostics":
+                schemas.DIAGNOSTIC_ARRAY, "/ns/view/command_result": schemas.COMMAND_RESULT})
+    return out
+
+
+def test_every_advertised_schema_is_one_lichtblick_can_read():
+    """Catches the bug seen in Lichtblick 1.10.8 on the live server: nullable fields written
+    as ``anyOf: [{type: number}, {type: null}]`` made the app refuse NS/view/status ("Failed
+    to parse channel schema": Unsupported type undefined for bowl_acceleration_m_s2), so
+    every panel of the layout stayed empty."""
+    found = advertised_schemas()
+    assert len(found) >= 20
+    for topic_name, schema in found.items():
+        assert lichtblick_schema_errors(schema) == [], topic_name
+    # the reader's rules themselves: the old nullable shape is refused
+    old = {"type": "object", "properties": {"x": {"anyOf": [{"type": "number"},
+                                                             {"type": "null"}]}}}
+    assert lichtblick_schema_errors(old) == ["root.x: type None"]
+
+
+def resolve(schema, fields):
+    """The schema of the field chain ``fields`` inside ``schema``, or None (no such field)."""
+    for name in fields:
+        schema = (schema.get("properties") or {}).get(name)
+        if schema is None:
+            return None
+    return schema
+
+
+def test_every_message_path_resolves_to_a_scalar_in_its_channel_schema(layout):
+    """Catches a path the app would mark 'not found' (a field at the wrong depth, a
+    topic the server does not advertise) or one ending on an object, which a plot,
+    gauge or indicator cannot show."""
+    found = advertised_schemas()
+    for config in layout["configById"].values():
+        for path in paths(config):
+            topic_name, *fields = path.split(".")
+            generic = re.sub(r"^/line\d/feeder_[a-z]", "/ns", topic_name)
+            assert generic in found, path
+            field = resolve(found[generic], fields)
+            assert field is not None and field.get("type") in _SCALARS, path
+
+
+def test_every_panel_type_is_one_lichtblick_registers(layout):
+    """Catches a panel id whose type the app does not know (the SDK's
+    ``DiagnosticsSummary`` for Lichtblick's ``DiagnosticSummary``): it shows 'Unknown panel
+    type' instead of the panel."""
+    types = {i.split("!")[0] for i in layout["configById"]}
+    assert types <= LICHTBLICK_PANEL_TYPES, types - LICHTBLICK_PANEL_TYPES

@@ -12,8 +12,15 @@ BOOLEAN = {"type": "boolean"}
 
 
 def nullable(schema: dict) -> dict:
-    """``schema`` or null (a value the feeder does not have)."""
-    return {"anyOf": [schema, {"type": "null"}]}
+    """``schema`` for a value that may be null (a value the feeder does not have).
+
+    Declared by the value's own ``type`` with ``"nullable": true`` (OpenAPI's keyword; JSON
+    Schema validators ignore it), not as ``anyOf: [schema, null]`` or ``type: [.., "null"]``:
+    Lichtblick's and Foxglove's JSON-schema reader (``parseJsonSchema``) takes one ``type``
+    string per field and refuses the whole channel otherwise ("Failed to parse channel
+    schema"), which left every panel on ``NS/view/status`` empty.
+    """
+    return {**schema, "nullable": True}
 
 
 def obj(properties: dict, title: str = "", description: str = "") -> dict:
