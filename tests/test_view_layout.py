@@ -3,7 +3,9 @@
 playbackConfig) and every panel reading a channel and field the server really has."""
 
 import json
+import os
 import re
+from pathlib import Path
 
 import pytest
 
@@ -191,3 +193,49 @@ def test_every_panel_type_is_one_lichtblick_registers(layout):
     type' instead of the panel."""
     types = {i.split("!")[0] for i in layout["configById"]}
     assert types <= LICHTBLICK_PANEL_TYPES, types - LICHTBLICK_PANEL_TYPES
+
+
+LICHTBLICK_WEB = os.environ.get("FEEDER_MODEL_LICHTBLICK_WEB", "")
+LEVEL_NAMES = ("OK", "WARN", "ERROR", "STALE")
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+@pytest.mark.skipif(not LICHTBLICK_WEB, reason=(
+    "opt-in: runs the real Lichtblick app; set FEEDER_MODEL_LICHTBLICK_WEB to its web build "
+    "(scripts/lichtblick_screenshot.sh builds it into its cache, ~15 min once)"))
+def test_lichtblick_imports_the_layout_and_shows_the_live_line(tmp_path):
+    """The real app (Lichtblick's web build in Debian's chromium) on the live server with the
+    generated layout imported through its Import layout button. Catches what only the app
+    shows: a channel schema it refuses ("Failed to parse channel schema"), a panel type it
+    does not know, a layout file it does not import, and an indicator left on its fallback
+    (no status reached it): each feeder's indicator must show the level the line has."""
+    from feeder_model.view.line_file import read_line as read
+    from feeder_model.view.live import LiveView
+    driver = _load_script("lichtblick_view")
+    if not Path(driver.CHROMIUM).is_file():
+        pytest.skip("needs Debian's chromium at /usr/bin/chromium (scripts/setup_browser.sh)")
+    path = tmp_path / "line_layout.json"
+    write_layout(path, SPECS)
+    view = LiveView(read("line_example"), "127.0.0.1", 0, False).start()
+    try:
+        report = driver.run(Path(LICHTBLICK_WEB), view.ws_url, path, tmp_path / "app.png",
+                            settle_s=5.0)
+        levels = {ns: LEVEL_NAMES[int(f.snapshot().level)]
+                  for ns, f in view.runner.by_namespace.items()}
+    finally:
+        view.stop()
+    assert report.problems == []
+    said = " ".join(text for _, text in report.console)
+    for refusal in ("Failed to parse channel schema", "Unknown panel type", "not a valid layout"):
+        assert refusal not in said
+    assert report.indicators == {ns: f"{ns} {levels[ns]}" for ns in levels}
+
+
+def _load_script(name):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        name, Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
