@@ -39,8 +39,26 @@ fetch_source() {
 
 patch_source() {
   # The archive has Git LFS pointers instead of yarn's plugins (none is needed to build) and
-  # of the fonts (the app falls back to the browser's); yarn itself comes from the npm registry
-  # (the repository expects corepack); the build skips the full type check (minutes of CPU).
+  # of the app's fonts (Inter, IBM Plex Mono: the app waits for them and stays blank when they
+  # do not load; the same fonts come from the npm registry's fontsource packages); yarn itself
+  # comes from the npm registry (the repository expects corepack); the build skips the full
+  # type check (minutes of CPU).
+  local fonts=$cache/fonts assets=$src/packages/suite-base/src/styles/assets
+  mkdir -p "$fonts"
+  (cd "$fonts" && npm pack --silent @fontsource/inter@5.3.0 @fontsource/ibm-plex-mono@5.3.0 \
+     >/dev/null && for f in *.tgz; do mkdir -p "${f%.tgz}" && tar -xzf "$f" -C "${f%.tgz}"; done)
+  local inter=$fonts/fontsource-inter-5.3.0/package/files/inter-latin
+  local plex=$fonts/fontsource-ibm-plex-mono-5.3.0/package/files/ibm-plex-mono-latin
+  cp "$inter-400-normal.woff2" "$assets/Inter-Regular.woff2"
+  cp "$inter-400-italic.woff2" "$assets/Inter-Italic.woff2"
+  cp "$inter-500-normal.woff2" "$assets/Inter-Medium.woff2"
+  cp "$inter-500-italic.woff2" "$assets/Inter-MediumItalic.woff2"
+  cp "$inter-600-normal.woff2" "$assets/Inter-SemiBold.woff2"
+  cp "$inter-600-italic.woff2" "$assets/Inter-SemiBoldItalic.woff2"
+  cp "$plex-400-normal.woff2" "$assets/PlexMono.woff2"
+  cp "$plex-400-italic.woff2" "$assets/PlexMono-Italic.woff2"
+  cp "$plex-700-normal.woff2" "$assets/PlexMono-Bold.woff2"
+  cp "$plex-700-italic.woff2" "$assets/PlexMono-BoldItalic.woff2"
   "$python" - "$src" "$cache" <<'EOF'
 import re, sys
 from pathlib import Path

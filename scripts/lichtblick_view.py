@@ -5,7 +5,7 @@ Run by scripts/lichtblick_screenshot.sh (which builds the pinned Lichtblick web 
 the opt-in test in tests/test_view_layout.py. Steps: serve the web build on loopback, open
 it in Debian's Chromium (headless, Playwright) with the live server as its data source
 (``?ds=foxglove-websocket&ds.url=WS``), import the layout file through the app's own
-*Layouts* > *Import layout* button (the File System Access picker answered with the file),
+left sidebar's *Layouts* > *Import layout* (the File System Access picker answered with the file),
 wait until every feeder's indicator shows a diagnostics level and the plots have drawn, and
 write the screenshot. It returns what the app said: its console errors and warnings and the
 problems it lists for the connection (e.g. a channel schema it cannot parse).
@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+import re
 import sys
 import threading
 import time
@@ -70,22 +71,84 @@ def serve(web_dir: Path) -> tuple:
     return server, f"http://127.0.0.1:{server.server_address[1]}/"
 
 
+class SubprotocolBridge:
+    """A loopback relay that takes the app's ``foxglove.websocket.v1`` connections and
+    passes every frame both ways to the live server on ``foxglove.sdk.v1``.
+
+    Lichtblick 1.10 (its ``@foxglove/ws-protocol`` 0.7 client; 0.8.0, the newest, too) offers
+    only ``foxglove.websocket.v1``; foxglove-sdk 0.30's server accepts only
+    ``foxglove.sdk.v1`` and answers the app with HTTP 400 ("Connection failed"). The frames
+    themselves are the same protocol: the relay changes nothing in them.
+    """
+
+    def __init__(self, upstream: str):
+        import asyncio
+        self.upstream, self.url = upstream, None
+        self._loop = asyncio.new_event_loop()
+        threading.Thread(target=self._loop.run_forever, daemon=True).start()
+        asyncio.run_coroutine_threadsafe(self._start(), self._loop).result(timeout=30)
+
+    async def _start(self):
+        import websockets
+        self._server = await websockets.serve(
+            self._relay, "127.0.0.1", 0, subprotocols=["foxglove.websocket.v1"],
+            max_size=None, compression=None)
+        self.url = f"ws://127.0.0.1:{self._server.sockets[0].getsockname()[1]}"
+
+    async def _relay(self, client):
+        import asyncio
+        import websockets
+        async with websockets.connect(self.upstream, subprotocols=["foxglove.sdk.v1"],
+                                      max_size=None, compression=None) as server:
+            async def pump(source, sink):
+                async for frame in source:
+                    await sink.send(frame)
+            tasks = [asyncio.ensure_future(pump(client, server)),
+                     asyncio.ensure_future(pump(server, client))]
+            await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+            for task in tasks:
+                task.cancel()
+
+    def close(self):
+        import asyncio
+
+        async def stop():
+            self._server.close()
+        asyncio.run_coroutine_threadsafe(stop(), self._loop).result(timeout=30)
+        self._loop.call_soon_threadsafe(self._loop.stop)
+
+
 def _import_layout(page, timeout_ms: int):
-    """The app's Layouts panel, then its Import layout button."""
-    page.get_by_role("button", name="Import layout").or_(
-        page.get_by_text("Import from file…")).first.click(timeout=timeout_ms)
+    """The left sidebar's Layouts tab, its Import from file… (Lichtblick 1.10's
+    LayoutBrowser: the layout is saved under the file's name and selected). The app menu's
+    View > Import layout from file… does nothing in the web app: its ``setCurrentLayout`` is
+    a no-op there."""
+    if page.get_by_role("tab", name="Layouts").count() == 0:
+        page.get_by_role("button", name="Show left sidebar").click(timeout=timeout_ms)
+    page.get_by_role("tab", name="Layouts").click(timeout=timeout_ms)
+    page.get_by_text("Import from file").click(timeout=timeout_ms)
 
 
-def _open_layouts(page, timeout_ms: int):
-    layouts = page.get_by_role("tab", name="Layouts").or_(
-        page.get_by_role("button", name="Layouts")).or_(page.get_by_title("Layouts"))
-    layouts.first.click(timeout=timeout_ms)
+def _problems(page, timeout_ms: int) -> list:
+    """The problems the app lists for its data source (left sidebar, Problems tab)."""
+    page.get_by_role("button", name="Show left sidebar").or_(
+        page.get_by_role("button", name="Hide left sidebar")).first.click(timeout=timeout_ms)
+    if page.get_by_role("button", name="Show left sidebar").count():
+        page.get_by_role("button", name="Show left sidebar").click(timeout=timeout_ms)
+    page.get_by_role("tab", name="Problems").click(timeout=timeout_ms)
+    page.wait_for_timeout(1000)
+    return page.evaluate("""() => Array.from(document.querySelectorAll(
+        '.MuiAccordionSummary-root[title]'), e => e.getAttribute('title'))""")
 
 
-def _problems(page) -> list:
-    texts = page.evaluate("""() => Array.from(document.querySelectorAll(
-        '[data-testid="problems-list"] li, [data-testid="problem"]'), e => e.innerText)""")
-    return [t for t in texts if t.strip()]
+def _indicator(page, ns: str, timeout_ms: int) -> str:
+    """The label a feeder's indicator shows ("" while it has no status)."""
+    label = page.get_by_text(re.compile(f"^{re.escape(ns)} (OK|WARN|ERROR|STALE)$"))
+    try:
+        label.first.wait_for(timeout=timeout_ms)
+    except Exception:   # playwright's TimeoutError: the app never showed a level
+        return ""
+    return label.first.inner_text()
 
 
 def layout_feeders(layout: dict) -> list:
@@ -94,11 +157,14 @@ def layout_feeders(layout: dict) -> list:
             if i.startswith("Indicator!")]
 
 
-def run(web_dir: Path, ws_url: str, layout_path: Path, out_png: Path, settle_s: float = 20.0, timeout_s: float = 180.0) -> AppReport:
+def run(web_dir: Path, ws_url: str, layout_path: Path, out_png: Path, settle_s: float = 20.0, timeout_s: float = 180.0,
+        bridge_subprotocol: bool = True) -> AppReport:
     """Import ``layout_path`` into Lichtblick on ``ws_url``; write ``out_png``."""
     from playwright.sync_api import sync_playwright
     report = AppReport()
     server, base = serve(web_dir)
+    bridge = SubprotocolBridge(ws_url) if bridge_subprotocol else None
+    app_ws = bridge.url if bridge else ws_url
     timeout_ms = int(timeout_s * 1000)
     try:
         with sync_playwright() as p:
@@ -111,24 +177,26 @@ def run(web_dir: Path, ws_url: str, layout_path: Path, out_png: Path, settle_s: 
             text = Path(layout_path).read_text(encoding="utf-8")
             feeders = layout_feeders(json.loads(text))
             page.add_init_script(PICKER % (json.dumps(text), json.dumps(Path(layout_path).name)))
-            page.goto(f"{base}?ds=foxglove-websocket&ds.url={quote(ws_url, safe='')}",
+            page.goto(f"{base}?ds=foxglove-websocket&ds.url={quote(app_ws, safe='')}",
                       timeout=timeout_ms)
-            _open_layouts(page, timeout_ms)
-            _import_layout(page, timeout_ms)
-            page.keyboard.press("Escape")
+            page.get_by_test_id("AppMenuButton").wait_for(timeout=timeout_ms)
+            try:
+                _import_layout(page, timeout_ms)
+            except Exception:
+                page.screenshot(path=str(out_png) + ".failed.png")   # what the app showed
+                raise
             for ns in feeders:
-                label = page.get_by_text(f"{ns} OK").or_(page.get_by_text(f"{ns} WARN")).or_(
-                    page.get_by_text(f"{ns} ERROR"))
-                label.first.wait_for(timeout=timeout_ms)
-                report.indicators[ns] = label.first.inner_text()
+                report.indicators[ns] = _indicator(page, ns, timeout_ms)
             deadline = time.monotonic() + settle_s   # the plots' traces grow for a while
             while time.monotonic() < deadline:
                 page.wait_for_timeout(500)
             page.screenshot(path=str(out_png))
-            report.problems = _problems(page)
+            report.problems = _problems(page, timeout_ms)
             browser.close()
     finally:
         server.shutdown()
+        if bridge:
+            bridge.close()
     return report
 
 
@@ -138,9 +206,15 @@ def main(argv=None) -> int:
     parser.add_argument("ws_url")
     parser.add_argument("layout", type=Path)
     parser.add_argument("out", type=Path)
-    parser.add_argument("--settle", type=float, default=20.0)
+    parser.add_argument("--settle", type=float, default=20.0,
+                        help="seconds the plots draw before the screenshot")
+    parser.add_argument("--no-bridge", action="store_true",
+                        help="connect the app to WS_URL itself (no subprotocol relay)")
+    parser.add_argument("--timeout", type=float, default=180.0,
+                        help="seconds to wait for the app and each feeder's indicator")
     args = parser.parse_args(argv)
-    report = run(args.web_dir, args.ws_url, args.layout, args.out, args.settle)
+    report = run(args.web_dir, args.ws_url, args.layout, args.out, args.settle, args.timeout,
+                 not args.no_bridge)
     print(json.dumps({"console": report.console, "problems": report.problems,
                       "indicators": report.indicators}, indent=1))
     return 0

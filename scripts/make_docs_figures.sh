@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate the analysis figures in docs/img/ (station_bfv.png: docs/station.md;
-# assembly_losses.png: docs/assembly.md; view_page.png: docs/view_page.md) and the validation report docs/validation.md
+# assembly_losses.png: docs/assembly.md; view_page.png: docs/view_page.md;
+# view_layout_lichtblick.png: docs/view.md) and the validation report docs/validation.md
 # (the README's "Design and analysis toolkit" section shows them). Uses .venv (scripts/setup_venv.sh).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -17,4 +18,7 @@ fm assembly assembly_example --duration 28800 --plot docs/img/assembly_losses.pn
 # the line status page as the browser test sees it (docs/view_page.md; needs Debian's chromium)
 FEEDER_MODEL_DOCS_SCREENSHOTS=1 "$root/.venv/bin/python" -m pytest -p no:cacheprovider -q \
     tests/test_view_page.py -k screenshot > /dev/null
+# the generated Foxglove layout in Lichtblick (docs/view.md; builds the pinned web app once)
+PYTHON="$root/.venv/bin/python" bash scripts/lichtblick_screenshot.sh docs/img/view_layout_lichtblick.png \
+    > /dev/null
 ls -l docs/img docs/validation.md
