@@ -50,12 +50,16 @@ class AppReport:
     problems : list
         The texts of the connection's problems the app lists (its *Problems* panel).
     indicators : dict
-        Each feeder indicator's label as the app shows it (``/line1/feeder_a OK``).
+        Each feeder indicator's label as the app shows it (``/line1/feeder_a OK``), read
+        after the screenshot.
+    indicators_at : float
+        ``time.monotonic()`` when they were read.
     """
 
     console: list = field(default_factory=list)
     problems: list = field(default_factory=list)
     indicators: dict = field(default_factory=dict)
+    indicators_at: float = 0.0
 
 
 class _Quiet(SimpleHTTPRequestHandler):
@@ -191,6 +195,8 @@ def run(web_dir: Path, ws_url: str, layout_path: Path, out_png: Path, settle_s: 
             while time.monotonic() < deadline:
                 page.wait_for_timeout(500)
             page.screenshot(path=str(out_png))
+            report.indicators_at = time.monotonic()
+            report.indicators = {ns: _indicator(page, ns, timeout_ms) for ns in feeders}
             report.problems = _problems(page, timeout_ms)
             browser.close()
     finally:

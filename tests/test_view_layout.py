@@ -5,6 +5,9 @@ playbackConfig) and every panel reading a channel and field the server really ha
 import json
 import os
 import re
+import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -218,18 +221,32 @@ def test_lichtblick_imports_the_layout_and_shows_the_live_line(tmp_path):
     path = tmp_path / "line_layout.json"
     write_layout(path, SPECS)
     view = LiveView(read("line_example"), "127.0.0.1", 0, False).start()
+    samples, done = [], threading.Event()
+
+    def sample():   # the line's own levels, every 0.1 s of wall time
+        while not done.wait(0.1):
+            samples.append((time.monotonic(), {ns: LEVEL_NAMES[int(f.snapshot().level)]
+                                               for ns, f in view.runner.by_namespace.items()}))
+    sampler = threading.Thread(target=sample, daemon=True)
+    sampler.start()
     try:
         report = driver.run(Path(LICHTBLICK_WEB), view.ws_url, path, tmp_path / "app.png",
                             settle_s=5.0)
-        levels = {ns: LEVEL_NAMES[int(f.snapshot().level)]
-                  for ns, f in view.runner.by_namespace.items()}
     finally:
+        done.set()
+        sampler.join()
         view.stop()
     assert report.problems == []
     said = " ".join(text for _, text in report.console)
     for refusal in ("Failed to parse channel schema", "Unknown panel type", "not a valid layout"):
         assert refusal not in said
-    assert report.indicators == {ns: f"{ns} {levels[ns]}" for ns in levels}
+    assert set(report.indicators) == {s.namespace for s in SPECS}
+    # a feeder whose level held within 1 s of the app's reading shows that level
+    near = [lv for t, lv in samples if abs(t - report.indicators_at) <= 1.0]
+    steady = {ns: near[0][ns] for ns in report.indicators if len({lv[ns] for lv in near}) == 1}
+    assert len(steady) >= 3
+    assert {ns: report.indicators[ns] for ns in steady} == {
+        ns: f"{ns} {level}" for ns, level in steady.items()}
 
 
 def _load_script(name):
@@ -237,5 +254,6 @@ def _load_script(name):
     spec = importlib.util.spec_from_file_location(
         name, Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module   # its dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
