@@ -88,6 +88,17 @@ declare -A TESTS=(
   [batch/chunk_solver]="tests/test_batch.py"
   [batch/feed]="tests/test_batch.py"
   [batch/predict]="tests/test_batch.py"
+  # issue 25, new modules (mutd)
+  [view/snapshot]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/channels]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/schemas]="tests/test_mutation_view.py tests/test_view_layout.py"
+  [view/line_file]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/feeder_run]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/operator]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/topic_feeder]="tests/test_mutation_view.py"
+  [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py"
+  [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -118,6 +129,7 @@ declare -A SELECT=(
   [studies/reports]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
+  # issue 25, new modules (mutd)
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -134,7 +146,10 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        measurement/records
        studies/distributions studies/sampling studies/evaluation studies/montecarlo
        studies/sobol studies/spec studies/reports studies/retune studies/execution
-       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict)
+       batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
+       # issue 25, new modules (mutd)
+       view/snapshot view/channels view/schemas view/line_file view/feeder_run view/operator
+       view/topic_feeder view/layout view/line_runner view/page_server)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
