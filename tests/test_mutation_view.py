@@ -164,3 +164,287 @@ def test_a_latched_sensor_time_out_is_its_alarm():
     run = _stub_run()
     run.operator.error = True
     assert snapshot_of(run, 0.0).alarms["sensor_timeout"] is True
+
+
+# ---------------------------------------------------------------------- the channels
+def _snapshot(**changes):
+    """A FeederSnapshot with every field distinct (a force feeder with a station)."""
+    values = dict(
+        namespace="/line1/feeder_a", stamp_s=12.25, wall_s=1.7e9, frequency_hz=51.25,
+        magnet_force_n=40.0, supply_voltage_v=None, measured_vertical_m_s2=15.5,
+        measured_tangential_m_s2=4.25, measured_vertical_phase_deg=-88.5,
+        predicted_m_s2={"bowl_vertical": 16.0, "bowl_tangential": 4.5, "bowl_angular": 30.0},
+        floor_force={"vertical": 120.0, "tangential": 35.0, "torque": 6.5},
+        feed_rate_parts_per_min=12.5, regime="hopping", coil_current_rms_a=None,
+        least_air_gap_m=None, strikes=None, state="tracking", controller_state="starting",
+        target_acceleration_m_s2=16.0, parts_mass_estimate_kg=2.5, parts_mass_error_kg=0.125,
+        parts_mass_kg=2.75, track_state="feeding", level=1, message="warned",
+        station={"queue_parts": 9, "queue_capacity_parts": 25, "parts_on_track": 11,
+                 "parts_in_bowl": 310, "parts_in_hopper": 1000, "parts_added": 4,
+                 "parts_delivered": 33, "machine_starved": True,
+                 "sensors": {"full": True, "low": False}},
+        alarms={"strike": False, "starved": True, "sensor_timeout": False},
+        counters={"ticks": 250, "commands_sent": 20, "operator_commands": {"soft_stop": 1}})
+    values.update(changes)
+    return FeederSnapshot(**values)
+
+
+def _build(name, snapshot, station=True, voltage=False, flexible=False):
+    channels = dict(C.channels_for(snapshot.namespace, station, voltage, flexible))
+    return channels[f"{snapshot.namespace}/{name}"].build(snapshot)
+
+
+_TYPES = {"object": dict, "array": list, "string": str, "boolean": bool,
+          "null": type(None)}
+
+
+def _validate(schema, message, where="$"):
+    """``message`` against its JSON schema, by JSON Schema 2020-12's rules for the keywords
+    the view's schemas use (type, properties, required, additionalProperties, items, enum,
+    anyOf): the encoding the server advertises. A bool is no number or integer there."""
+    if "anyOf" in schema:
+        errors = []
+        for option in schema["anyOf"]:
+            try:
+                _validate(option, message, where)
+                return
+            except AssertionError as exc:
+                errors.append(str(exc))
+        raise AssertionError(f"{where}: no anyOf matches ({errors})")
+    kind = schema.get("type")
+    if kind in ("number", "integer"):
+        assert isinstance(message, (int, float)) and not isinstance(message, bool), where
+        if kind == "integer":
+            assert float(message).is_integer(), where
+    elif kind is not None:
+        assert isinstance(message, _TYPES[kind]), f"{where}: {message!r} is not {kind}"
+    if "enum" in schema:
+        assert message in schema["enum"], where
+    if kind == "object":
+        assert set(schema.get("required", ())) <= set(message), f"{where}: missing keys"
+        props = schema.get("properties", {})
+        for key, value in message.items():
+            if key in props:
+                _validate(props[key], value, f"{where}.{key}")
+            elif "additionalProperties" in schema:
+                _validate(schema["additionalProperties"], value, f"{where}.{key}")
+    if kind == "array":
+        for i, item in enumerate(message):
+            _validate(schema["items"], item, f"{where}[{i}]")
+
+
+HEADER = {"stamp": {"sec": 12, "nanosec": 250_000_000}, "frame_id": "line1_feeder_a"}
+
+
+def test_a_stamp_is_builtin_interfaces_time_seconds_and_nanoseconds():
+    """Catches the seconds rounded instead of floored (a negative or a .5 stamp a second
+    off), the nanoseconds not scaled by 1e9, or a stamp whose fraction rounds up to a whole
+    second given as that second plus 0 ns one second early (1.9999999999 s is 2 s, 0 ns)."""
+    assert C._stamp(12.25) == {"sec": 12, "nanosec": 250_000_000}
+    assert C._stamp(0.5) == {"sec": 0, "nanosec": 500_000_000}
+    assert C._stamp(-0.25) == {"sec": -1, "nanosec": 750_000_000}
+    assert C._stamp(3.000000001) == {"sec": 3, "nanosec": 1}
+    assert C._stamp(1.9999999999) == {"sec": 2, "nanosec": 0}
+    assert C._stamp(7.0) == {"sec": 7, "nanosec": 0}
+
+
+def test_the_status_message_is_the_contracts_and_validates_against_its_schema():
+    """Catches a status key filled from the wrong field (the target for the measurement,
+    the delivered count for the queue), a missing station read as zeros instead of null, or
+    a message its own advertised schema refuses."""
+    s = _snapshot()
+    message = _build("view/status", s)
+    assert message == {
+        "stamp_s": 12.25, "wall_time_s": 1.7e9, "feeder": "/line1/feeder_a",
+        "state": "tracking", "level": 1, "message": "warned", "bowl_acceleration_m_s2": 15.5,
+        "target_acceleration_m_s2": 16.0, "frequency_hz": 51.25,
+        "feed_rate_parts_per_min": 12.5, "queue_parts": 9, "queue_capacity_parts": 25,
+        "parts_delivered": 33,
+        "alarms": {"strike": False, "starved": True, "sensor_timeout": False}}
+    _validate(S.VIEW_STATUS, message)
+    bare = C.status_message(_snapshot(station=None, measured_vertical_m_s2=None))
+    assert (bare["queue_parts"], bare["queue_capacity_parts"], bare["parts_delivered"],
+            bare["bowl_acceleration_m_s2"]) == (None, None, None, None)
+    _validate(S.VIEW_STATUS, bare)
+
+
+def test_the_acceleration_channels_are_accel_stamped_with_z_vertical_and_y_tangential():
+    """Catches the prediction's or measurement's axes swapped (REP-103 here: z vertical, y
+    tangential, the bowl's twist about z), the frame not the namespace's, or a message the
+    geometry_msgs/AccelStamped schema refuses."""
+    s = _snapshot()
+    predicted = _build("prediction/bowl_acceleration", s)
+    assert predicted == {"header": HEADER, "accel": {
+        "linear": {"x": 0.0, "y": 4.5, "z": 16.0}, "angular": {"x": 0.0, "y": 0.0, "z": 30.0}}}
+    _validate(S.ACCEL_STAMPED, predicted)
+    measured = _build("measurement/bowl_acceleration", s)
+    assert measured == {"header": HEADER, "accel": {
+        "linear": {"x": 0.0, "y": 4.25, "z": 15.5}, "angular": {"x": 0.0, "y": 0.0, "z": 0.0}}}
+    _validate(S.ACCEL_STAMPED, measured)
+    no_tangential = C._measured(_snapshot(measured_tangential_m_s2=None))
+    assert no_tangential["accel"]["linear"] == {"x": 0.0, "y": 0.0, "z": 15.5}
+    assert C._measured(_snapshot(measured_vertical_m_s2=None)) is None
+    assert C._predicted_accel(_snapshot(predicted_m_s2={})) is None
+
+
+def test_the_floor_force_is_a_wrench_and_the_phase_a_vector():
+    """Catches the floor force's components swapped (z vertical, y tangential, torque about
+    z) or the phase put on another axis than the vertical's z."""
+    s = _snapshot()
+    floor = _build("prediction/floor_force", s)
+    assert floor == {"header": HEADER, "wrench": {
+        "force": {"x": 0.0, "y": 35.0, "z": 120.0}, "torque": {"x": 0.0, "y": 0.0, "z": 6.5}}}
+    _validate(S.WRENCH_STAMPED, floor)
+    phase = _build("measurement/bowl_phase", s)
+    assert phase == {"header": HEADER, "vector": {"x": 0.0, "y": 0.0, "z": -88.5}}
+    _validate(S.VECTOR3_STAMPED, phase)
+    assert C._floor(_snapshot(floor_force={})) is None
+    assert C._phase(_snapshot(measured_vertical_phase_deg=None)) is None
+
+
+def test_the_rim_is_x_radial_y_tangential_z_vertical():
+    """Catches the rim's axes swapped against feeder_model_node's rim_acceleration."""
+    s = _snapshot(predicted_m_s2={"bowl_vertical": 1.0, "bowl_tangential": 1.0,
+                                  "bowl_angular": 1.0, "rim_vertical": 3.0,
+                                  "rim_tangential": 2.0, "rim_radial": 1.0})
+    rim = _build("prediction/rim_acceleration", s, flexible=True)
+    assert rim == {"header": HEADER, "accel": {"linear": {"x": 1.0, "y": 2.0, "z": 3.0},
+                                               "angular": {"x": 0.0, "y": 0.0, "z": 0.0}}}
+    assert C._rim(_snapshot()) is None
+
+
+def test_the_scalar_channels_are_std_msgs_with_their_values():
+    """Catches a Float64/UInt64/Bool channel carrying another field's value, or a value the
+    feeder does not have sent as a message instead of none."""
+    s = _snapshot()
+    expected = {"drive/frequency": 51.25, "drive/amplitude": 40.0,
+                "prediction/feed_rate": 12.5, "estimate/parts_mass": 2.5,
+                "station/queue_length": 9, "station/parts_delivered": 33,
+                "station/machine_starved": True}
+    for name, value in expected.items():
+        assert _build(name, s) == {"data": value}, name
+    assert _build("prediction/feed_rate", _snapshot(feed_rate_parts_per_min=None)) is None
+    assert C._station_value("queue_parts")(_snapshot(station=None)) is None
+    volt = _snapshot(supply_voltage_v=230.0, coil_current_rms_a=1.5, least_air_gap_m=0.001,
+                     strikes=2)
+    assert _build("drive/voltage", volt, voltage=True) == {"data": 230.0}
+    assert _build("measurement/coil_current", volt, voltage=True) == {"data": 1.5}
+    assert _build("drive/voltage", _snapshot(), voltage=True) is None
+    assert _build("view/coil", volt, voltage=True) == {
+        "stamp_s": 12.25, "coil_current_rms_a": 1.5, "least_air_gap_m": 0.001, "strikes": 2}
+    _validate(S.COIL, _build("view/coil", volt, voltage=True))
+    assert _build("view/coil", _snapshot(), voltage=True) is None
+
+
+def test_the_feed_controller_counts_and_counters_messages():
+    """Catches a view message with a field from the wrong snapshot value (the truth for the
+    estimate, the capacity for the queue, the hopper for the bowl) or one its schema
+    refuses."""
+    s = _snapshot()
+    feed = _build("view/feed", s)
+    assert feed == {"stamp_s": 12.25, "feed_rate_parts_per_min": 12.5, "regime": "hopping"}
+    _validate(S.FEED, feed)
+    controller = _build("view/controller", s)
+    assert controller == {
+        "stamp_s": 12.25, "state": "tracking", "controller_state": "starting",
+        "track_state": "feeding", "target_acceleration_m_s2": 16.0, "frequency_hz": 51.25,
+        "magnet_force_n": 40.0, "parts_mass_estimate_kg": 2.5, "parts_mass_error_kg": 0.125,
+        "parts_mass_kg": 2.75}
+    _validate(S.CONTROLLER, controller)
+    counts = _build("station/counts", s)
+    assert counts == {"stamp_s": 12.25, "queue_length": 9, "queue_capacity": 25,
+                      "parts_on_track": 11, "parts_in_bowl": 310, "parts_added": 4,
+                      "parts_delivered": 33, "parts_in_hopper": 1000, "machine_starved": True,
+                      "sensors": {"full": True, "low": False}}
+    _validate(S.STATION_COUNTS, counts)
+    assert C._counts(_snapshot(station=None)) is None
+    counters = _build("view/counters", s)
+    assert counters == {"stamp_s": 12.25, "ticks": 250, "commands_sent": 20,
+                        "operator_commands": {"soft_stop": 1}}
+
+
+def test_the_diagnostic_status_is_the_ros_nodes_key_value_list():
+    """Catches a diagnostic value formatted otherwise than the node's (6 significant digits,
+    the feed rate's 4), a nested counter flattened into a value, the name or hardware id not
+    the namespace's, or a message diagnostic_msgs' schema refuses."""
+    s = _snapshot(frequency_hz=51.2345678, magnet_force_n=40.123456, feed_rate_parts_per_min=
+                  12.34567)
+    d = _build("view/diagnostics", s)
+    assert d == {"level": 1, "name": "/line1/feeder_a: feeder", "message": "warned",
+                 "hardware_id": "/line1/feeder_a", "values": [
+                     {"key": "state", "value": "tracking"},
+                     {"key": "track_state", "value": "feeding"},
+                     {"key": "drive_frequency_hz", "value": "51.2346"},
+                     {"key": "magnet_force_n", "value": "40.1235"},
+                     {"key": "feed_rate_parts_per_min", "value": "12.35"},
+                     {"key": "regime", "value": "hopping"},
+                     {"key": "ticks", "value": "250"},
+                     {"key": "commands_sent", "value": "20"}]}
+    _validate(S.DIAGNOSTIC_STATUS, d)
+    none = C.diagnostic_status(_snapshot(feed_rate_parts_per_min=None, regime=None))
+    assert {v["key"]: v["value"] for v in none["values"]}["feed_rate_parts_per_min"] == ""
+    assert {v["key"]: v["value"] for v in none["values"]}["regime"] == ""
+    array = C.diagnostics(3.5, [s, _snapshot(namespace="/b")])
+    assert array["header"] == {"stamp": {"sec": 3, "nanosec": 500_000_000}, "frame_id": ""}
+    assert [st["hardware_id"] for st in array["status"]] == ["/line1/feeder_a", "/b"]
+    _validate(S.DIAGNOSTIC_ARRAY, array)
+
+
+def test_which_feeders_get_which_channels():
+    """Catches a station channel on a feeder without a station, the force amplitude on a
+    voltage feeder (or the voltage on a force feeder), the rim on a rigid bowl, or a topic
+    joined with a doubled or missing slash."""
+    names = {"view/status", "drive/frequency", "prediction/bowl_acceleration",
+             "prediction/floor_force", "prediction/feed_rate", "view/feed",
+             "measurement/bowl_acceleration", "measurement/bowl_phase", "estimate/parts_mass",
+             "view/controller", "view/counters", "view/diagnostics"}
+    station = {"station/queue_length", "station/parts_delivered", "station/machine_starved",
+               "station/counts"}
+    voltage = {"drive/voltage", "measurement/coil_current", "view/coil"}
+
+    def got(*args, **kw):
+        return {t for t, _ in C.channels_for("/ns/", *args, **kw)}
+    assert got(False, False) == {f"/ns/{n}" for n in names | {"drive/amplitude"}}
+    assert got(True, False) == {f"/ns/{n}" for n in names | station | {"drive/amplitude"}}
+    assert got(False, True) == {f"/ns/{n}" for n in names | voltage}
+    assert got(False, False, True) == {f"/ns/{n}" for n in
+                                       names | {"drive/amplitude", "prediction/rim_acceleration"}}
+    assert C.topic("/line1/feeder_a", "view/status") == "/line1/feeder_a/view/status"
+    for _, channel in C.channels_for("/ns", True, False, True):
+        assert channel.schema["type"] == "object" and channel.schema["title"]
+
+
+def test_the_line_status_sums_the_feeders():
+    """Catches the line's feed rate or deliveries not summed over the feeders (a feeder
+    without a rate counted as NaN, one without a station counted), or the worst level taken
+    as the first's or the best's."""
+    a = _snapshot(feed_rate_parts_per_min=12.5, level=0)
+    b = _snapshot(namespace="/b", feed_rate_parts_per_min=None, station=None, level=2)
+    c = _snapshot(namespace="/c", feed_rate_parts_per_min=7.25, level=1,
+                  station={**_snapshot().station, "parts_delivered": 7})
+    line = C.line_status(4.0, 1.7e9, [a, b, c])
+    assert line == {"stamp_s": 4.0, "wall_time_s": 1.7e9,
+                    "feeders": ["/line1/feeder_a", "/b", "/c"],
+                    "feed_rate_parts_per_min": 19.75, "parts_delivered": 40, "worst_level": 2}
+    _validate(S.LINE_STATUS, line)
+    assert C.line_status(0.0, 0.0, [])["worst_level"] == 0
+
+
+def test_the_schema_helpers_build_json_schema_2020_12_objects():
+    """Catches an object schema that does not require every property (a message missing a
+    key would validate), a title or description dropped or put under another key, a nullable
+    that is not 'that schema or null', or a description that replaces the type."""
+    assert S.obj({"a": S.NUMBER, "b": S.STRING}, "T/msg/X", "one line") == {
+        "type": "object", "properties": {"a": {"type": "number"}, "b": {"type": "string"}},
+        "required": ["a", "b"], "title": "T/msg/X", "description": "one line"}
+    assert S.obj({"a": S.BOOLEAN}) == {"type": "object", "properties": {
+        "a": {"type": "boolean"}}, "required": ["a"]}
+    assert S.nullable(S.INTEGER) == {"anyOf": [{"type": "integer"}, {"type": "null"}]}
+    assert S.described(S.NUMBER, "m/s^2") == {"type": "number", "description": "m/s^2"}
+    assert S.NUMBER == {"type": "number"}                 # described() copies, never edits
+    _validate(S.FLOAT64, {"data": 1.5})
+    for bad in ({"data": "1.5"}, {"data": True}, {}):     # the validator refuses these
+        with pytest.raises(AssertionError):
+            _validate(S.FLOAT64, bad)
+    with pytest.raises(AssertionError):
+        _validate(S.VIEW_STATUS["properties"]["level"], 4)

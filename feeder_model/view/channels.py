@@ -47,8 +47,13 @@ class ChannelDef:
 
 
 def _stamp(stamp_s: float) -> dict:
+    """``builtin_interfaces/Time`` of ``stamp_s`` (s): whole seconds (floored) and 0 to
+    999 999 999 ns; a fraction that rounds to a whole second carries into the seconds."""
     sec = math.floor(stamp_s)
-    return {"sec": int(sec), "nanosec": int(round((stamp_s - sec) * 1e9)) % 1_000_000_000}
+    nanosec = int(round((stamp_s - sec) * 1e9))
+    if nanosec >= 1_000_000_000:
+        sec, nanosec = sec + 1, nanosec - 1_000_000_000
+    return {"sec": int(sec), "nanosec": nanosec}
 
 
 def _header(s: FeederSnapshot) -> dict:
