@@ -448,3 +448,321 @@ def test_the_schema_helpers_build_json_schema_2020_12_objects():
             _validate(S.FLOAT64, bad)
     with pytest.raises(AssertionError):
         _validate(S.VIEW_STATUS["properties"]["level"], 4)
+
+
+# ---------------------------------------------------------------------- a feeder's topics
+NS = "/line1/feeder_a"
+
+
+def _heard_feeder(wall_s=100.0):
+    """A TopicFeeder that heard one message of each kind at ``wall_s``."""
+    f = TopicFeeder(NS)
+    for name, value in (("drive/frequency", 51.25), ("drive/amplitude", 40.0),
+                        ("drive/voltage", 182.5), ("prediction/feed_rate", 12.5),
+                        ("measurement/coil_current", 1.625), ("estimate/parts_mass", 2.5)):
+        f.on_value(name, value, wall_s)
+    f.on_vector("measurement/bowl_acceleration", {"y": 4.25, "z": 15.5}, wall_s)
+    f.on_vector("prediction/bowl_acceleration", {"y": 4.5, "z": 16.0, "angular_z": 30.0},
+                wall_s)
+    f.on_vector("prediction/floor_force", {"y": 35.0, "z": 120.0, "torque_z": 6.5}, wall_s)
+    f.on_vector("measurement/bowl_phase", {"z": -88.5}, wall_s)
+    f.on_status(f"{NS}/feeder_controller_node: controller", 1, "force-limited",
+                {"state": "tracking", "target_bowl_acceleration_m_s2": "16.0",
+                 "track_control_state": "feeding"}, wall_s)
+    f.on_status(f"{NS}/feeder_model_node: prediction", 0, "ok", {"regime": "hopping"}, wall_s)
+    return f
+
+
+def test_the_topics_of_a_feeder_become_its_snapshot():
+    """Catches a topic's value put into another snapshot field (tangential for vertical, the
+    estimate for the truth), the prediction's or floor's axes swapped, the worst status not
+    the one reported, or the counters not counting every message."""
+    s = _heard_feeder().snapshot(7.5, 101.0)
+    assert (s.namespace, s.stamp_s, s.wall_s) == (NS, 7.5, 101.0)
+    assert (s.frequency_hz, s.magnet_force_n, s.supply_voltage_v) == (51.25, 40.0, 182.5)
+    assert (s.measured_vertical_m_s2, s.measured_tangential_m_s2,
+            s.measured_vertical_phase_deg) == (15.5, 4.25, -88.5)
+    assert s.predicted_m_s2 == {"bowl_vertical": 16.0, "bowl_tangential": 4.5,
+                                "bowl_angular": 30.0}
+    assert s.floor_force == {"vertical": 120.0, "tangential": 35.0, "torque": 6.5}
+    assert s.feed_rate_parts_per_min == 12.5 and s.regime is None
+    assert s.coil_current_rms_a == 1.625
+    assert (s.least_air_gap_m, s.strikes, s.parts_mass_error_kg) == (None, None, None)
+    assert math.isnan(s.parts_mass_kg)
+    assert s.state == s.controller_state == "tracking"
+    assert s.target_acceleration_m_s2 == 16.0
+    assert s.parts_mass_estimate_kg == 2.5
+    assert s.track_state == "feeding"
+    assert (s.level, s.message) == (1, "force-limited")
+    assert s.station is None
+    assert s.alarms == {"strike": False, "starved": False, "sensor_timeout": False}
+    assert s.counters == {"messages": 12}
+
+
+def test_nothing_heard_is_stale_and_unknown():
+    """Catches a feeder that never reported shown OK, or its missing values shown as
+    numbers other than the defaults (0 Hz, 0 N, NaN estimate), or the default angular and
+    torque components not 0 when a vector lacks them."""
+    f = TopicFeeder(NS)
+    s = f.snapshot(0.0, 50.0)
+    assert s.level == 3 and s.message == f"no diagnostics from the namespace for {STALE_S:g} s"
+    assert (s.frequency_hz, s.magnet_force_n) == (0.0, 0.0)
+    assert math.isnan(s.parts_mass_estimate_kg)
+    assert s.state == "unknown" and s.track_state == "off"
+    assert s.target_acceleration_m_s2 == 0.0
+    assert s.predicted_m_s2 == {} and s.floor_force == {}
+    assert (s.measured_vertical_m_s2, s.supply_voltage_v, s.feed_rate_parts_per_min) == \
+        (None, None, None)
+    assert s.counters == {"messages": 0} and f.heard_s == -math.inf
+    f.on_vector("prediction/bowl_acceleration", {"y": 1.0, "z": 2.0}, 1.0)
+    f.on_vector("prediction/floor_force", {"y": 3.0, "z": 4.0}, 1.0)
+    s = f.snapshot(0.0, 1.0)
+    assert s.predicted_m_s2["bowl_angular"] == 0.0 and s.floor_force["torque"] == 0.0
+
+
+def test_a_status_older_than_stale_s_no_longer_counts():
+    """Catches the staleness window off (a status exactly STALE_S old is still fresh, one
+    older is not), the worst of the fresh statuses taken as the best or the last, or the
+    values of a stale node merged in."""
+    f = TopicFeeder(NS)
+    f.on_status(f"{NS}/a: x", 2, "old error", {"state": "lost"}, 10.0)
+    f.on_status(f"{NS}/b: y", 0, "fine", {"state": "tracking"}, 12.0)
+    f.on_status(f"{NS}/c: z", 1, "warned", {}, 12.0)
+    assert (f.snapshot(0.0, 10.0 + STALE_S).level, f.snapshot(0.0, 10.0 + STALE_S).message) \
+        == (2, "old error")
+    later = f.snapshot(0.0, 10.0 + STALE_S + 0.5)
+    assert (later.level, later.message, later.state) == (1, "warned", "tracking")
+    assert f.snapshot(0.0, 12.0 + STALE_S + 0.5).level == 3
+    assert f.heard_s == 12.0
+    f.on_value("drive/frequency", 50.0, 11.0)         # an older wall time does not go back
+    assert f.heard_s == 12.0
+
+
+def test_a_stopped_or_timed_out_feeder_has_no_target_and_its_alarms():
+    """Catches the target shown while the track control stops the feeder or a time-out is
+    latched, the time-out not raised as its alarm, or an ERROR naming strikes not raised as
+    the strike alarm (and a WARN that names them raised)."""
+    for state in ("stopping", "stopped"):
+        f = TopicFeeder(NS)
+        f.on_status(f"{NS}/c: c", 0, "ok", {"state": state,
+                                             "target_bowl_acceleration_m_s2": "16"}, 1.0)
+        assert f.snapshot(0.0, 1.0).target_acceleration_m_s2 == 0.0
+    f = TopicFeeder(NS)
+    f.on_status(f"{NS}/c: c", 2, "armature strikes its stop", {
+        "state": "tracking", "target_bowl_acceleration_m_s2": "16",
+        "track_control_state": "sensor-timeout"}, 1.0)
+    s = f.snapshot(0.0, 1.0)
+    assert s.target_acceleration_m_s2 == 0.0
+    assert s.alarms == {"strike": True, "starved": False, "sensor_timeout": True}
+    f.on_status(f"{NS}/c: c", 1, "strikes predicted", {"state": "tracking"}, 1.0)
+    assert f.snapshot(0.0, 1.0).alarms["strike"] is False
+    f.on_status(f"{NS}/c: c", 2, "lost the resonance", {"state": "tracking"}, 1.0)
+    assert f.snapshot(0.0, 1.0).alarms["strike"] is False
+    f.on_status(f"{NS}/c: c", 0, "ok", {"state": "tracking",
+                                         "target_bowl_acceleration_m_s2": "nan"}, 1.0)
+    assert f.snapshot(0.0, 1.0).target_acceleration_m_s2 == 0.0
+
+
+def test_the_station_from_its_counts_or_its_scalar_topics():
+    """Catches the station's counts mapped to other keys, the scalar topics not used when no
+    counts message came, or a starved machine not raised as the starved alarm."""
+    f = TopicFeeder(NS)
+    f.on_value("station/queue_length", 7, 1.0)
+    f.on_value("station/parts_delivered", 30, 1.0)
+    f.on_value("station/machine_starved", True, 1.0)
+    s = f.snapshot(0.0, 1.0)
+    assert s.station == {"queue_parts": 7, "queue_capacity_parts": None,
+                         "parts_on_track": None, "parts_in_bowl": None,
+                         "parts_in_hopper": None, "parts_added": None,
+                         "parts_delivered": 30, "machine_starved": True, "sensors": {}}
+    assert s.alarms["starved"] is True
+    f.on_counts({"queue_length": 9, "parts_on_track": 11, "parts_in_bowl": 310,
+                 "parts_in_hopper": 1000, "parts_added": 4, "parts_delivered": 33,
+                 "machine_starved": False}, 2.0)
+    s = f.snapshot(0.0, 2.0)
+    assert s.station == {"queue_parts": 9, "queue_capacity_parts": None,
+                         "parts_on_track": 11, "parts_in_bowl": 310, "parts_in_hopper": 1000,
+                         "parts_added": 4, "parts_delivered": 33, "machine_starved": False,
+                         "sensors": {}}
+    assert s.alarms["starved"] is False
+    only_queue = TopicFeeder(NS)
+    only_queue.on_value("station/queue_length", 3, 1.0)
+    assert only_queue.snapshot(0.0, 1.0).station["machine_starved"] is False
+
+
+def test_a_feeder_owns_only_the_statuses_of_its_own_nodes():
+    """Catches a status of a deeper or another namespace (or a name with a colon in its
+    message part) taken as this feeder's."""
+    f = TopicFeeder("/line1/feeder_a")
+    assert f.owns("/line1/feeder_a/feeder_controller_node: controller")
+    assert f.owns("/line1/feeder_a/feeder_model_node: a: b")
+    assert not f.owns("/line1/feeder_a/sub/node: x")
+    assert not f.owns("/line1/feeder_ab/node: x")
+    assert not f.owns("/line1/node: /line1/feeder_a/x")
+
+
+def test_values_that_are_not_finite_numbers_are_none():
+    """Catches a NaN, an infinity or a text value put into the snapshot as a number (JSON has
+    no NaN), or an integer count left unconverted."""
+    from feeder_model.view.topic_feeder import _float, _int
+    assert _float("2.5") == 2.5 and _float(3) == 3.0
+    assert (_float(math.nan), _float(-math.inf), _float("x"), _float(None)) == \
+        (None, None, None, None)
+    assert _int(None) is None and _int(4.0) == 4 and isinstance(_int(4.0), int)
+
+
+# ---------------------------------------------------------------------- the operator's commands
+def test_the_operator_holds_the_track_controls_command_and_nothing_else():
+    """Catches the operator's hold not switching the feeder off (or switching it on against
+    the track control), the held state hiding a latched time-out, or an attribute write that
+    lands on the wrapper instead of the track control (its timers would fork)."""
+    from feeder_model.view.operator import OperatorTrack
+    track = SimpleNamespace(feeder_on=True, state="feeding", error=False)
+    op = OperatorTrack(track)
+    assert op.feeder_on is True and op.state == "feeding" and op.held is False
+    op.held = True
+    assert op.feeder_on is False and op.state == "operator-stop"
+    assert track.__dict__.get("held") is None                 # the hold is the operator's
+    track.state = "sensor-timeout"
+    assert op.state == "sensor-timeout"
+    op.error = True                                           # written through
+    assert track.error is True and op.error is True
+    op.held = False
+    track.feeder_on = False
+    assert op.feeder_on is False and op.state == "sensor-timeout"
+
+
+def test_a_command_result_is_its_message():
+    """Catches the command_result message with a field from another attribute."""
+    from feeder_model.view.operator import COMMANDS, CommandResult
+    assert COMMANDS == ("soft_stop", "restart", "reset_timeout")
+    r = CommandResult("/ns", "restart", True, "soft start")
+    assert r.to_message() == {"command": "restart", "accepted": True, "reason": "soft start"}
+
+
+FAULTS_FILE = __import__("pathlib").Path(__file__).with_name("view_faults.yaml")
+
+
+def _fault_run(namespace="/faults/starving"):
+    from feeder_model.view.feeder_run import FeederRun
+    from feeder_model.view.line_file import read_line
+    return FeederRun(read_line(FAULTS_FILE, [namespace])[0])
+
+
+def test_operator_commands_are_counted_and_refused_with_their_reason():
+    """Catches an unknown command counted (or raising), a second soft stop accepted, a
+    restart without a stop accepted, the counts of received and accepted commands mixed up,
+    or a reason that does not say why."""
+    run = _fault_run("/faults/steady")
+    unknown = run.command("explode")
+    assert (unknown.namespace, unknown.command, unknown.accepted) == \
+        ("/faults/steady", "explode", False)
+    assert unknown.reason == "unknown command 'explode' (one of soft_stop, restart, " \
+                             "reset_timeout)"
+    first = run.command("soft_stop")
+    assert (first.command, first.accepted, first.reason) == ("soft_stop", True,
+                                                             "soft stop over 0.5 s")
+    assert run.operator.held is True and run.target_acceleration_m_s2 == 0.0
+    again = run.command("soft_stop")
+    assert (again.accepted, again.reason) == (False, "already stopped by the operator")
+    restart = run.command("restart")
+    assert (restart.accepted, restart.reason) == (True,
+                                                  "soft start at the tracked operating point")
+    assert run.operator.held is False
+    assert run.target_acceleration_m_s2 == 16.0
+    assert run.command("restart").reason == "not stopped by the operator"
+    reset = run.command("reset_timeout")
+    assert (reset.accepted, reset.reason) == (False, "no sensor time-out latched")
+    assert run.operator_commands == {"soft_stop": 2, "restart": 2, "reset_timeout": 1}
+    assert run.operator_accepted == {"soft_stop": 1, "restart": 1, "reset_timeout": 0}
+
+
+def test_a_restart_while_the_track_control_holds_the_feeder_says_so():
+    """Catches a restart under a switched-off track control reported as a soft start."""
+    run = _fault_run()
+    run.command("soft_stop")
+    run.operator._track.feeder_on = False
+    result = run.command("restart")
+    assert result.accepted
+    assert result.reason == f"released; track control holds the feeder ({run.operator.state})"
+
+
+def test_a_sensor_time_out_fault_latches_stops_and_is_reset():
+    """Catches an injected time-out that does not latch the track control's error or switch
+    the feeder off, one accepted twice or on a feeder without track control, or a reset that
+    does not clear it."""
+    run = _fault_run()
+    for _ in range(20):
+        run.step()
+    assert run.operator.feeder_on
+    result = run.inject("sensor_timeout")
+    assert (result.namespace, result.command, result.accepted, result.reason) == \
+        ("/faults/starving", "fault:sensor_timeout", True, "sensor time-out latched")
+    assert run.operator.error is True and run.operator.feeder_on is False
+    assert run.operator.state == "sensor-timeout"
+    assert run.target_acceleration_m_s2 == 0.0
+    again = run.inject("sensor_timeout")
+    assert (again.accepted, again.reason) == (False, "a time-out is latched already")
+    reset = run.command("reset_timeout")
+    assert (reset.accepted, reset.reason) == (True, "sensor time-out reset")
+    assert run.operator.error is False
+    assert run.operator_accepted["reset_timeout"] == 1
+    steady = _fault_run("/faults/steady").inject("sensor_timeout")
+    assert (steady.accepted, steady.reason) == (False, "no track control")
+
+
+def test_a_starve_fault_empties_the_bowl_and_hopper():
+    """Catches a starve that leaves parts in the bowl or the hopper, one accepted on a feeder
+    without a station, or an unknown fault applied."""
+    run = _fault_run()
+    result = run.inject("starve")
+    assert (result.command, result.accepted, result.reason) == \
+        ("fault:starve", True, "bowl and hopper emptied")
+    assert (run.station.station.bowl, run.station.station.hopper) == (0, 0)
+    steady = _fault_run("/faults/steady")
+    assert (steady.inject("starve").accepted, steady.inject("starve").reason) == \
+        (False, "no station")
+    unknown = steady.inject("flood")
+    assert (unknown.accepted, unknown.reason) == \
+        (False, "unknown fault 'flood' (one of starve, sensor_timeout)")
+
+
+def test_a_feeder_run_steps_its_plant_and_counts_its_commands():
+    """Catches a step that does not tick the plant once per measurement period, drive
+    commands not sent to both the plant and the prediction (sent != applied), or a held
+    operator stop reported without its phase and frequency."""
+    run = _fault_run("/faults/steady")
+    period = run.period_s
+    for _ in range(30):
+        run.step()
+    assert run.ticks == 30 and run.time_s == pytest.approx(30 * period)
+    assert run.commands_sent > 0 and run.commands_applied == run.commands_sent
+    assert run.service.frequency_hz == run.plant.frequency_command_hz
+    assert run.snapshot(5.0).wall_s == 5.0
+
+
+def test_an_operator_stop_of_a_driving_feeder_says_so_in_its_status():
+    """Catches a held feeder whose OK status does not say it is stopped by the operator, at
+    which frequency and that a restart soft-starts there (the page shows this line)."""
+    from feeder_model.control.track_drive import DRIVING
+    run = _fault_run("/faults/steady")
+    while run.controller.state not in DRIVING:
+        assert run.time_s < 30.0, "the controller never reached its operating point"
+        run.step()
+    run.command("soft_stop")
+    run.step()
+    assert run.drive.phase == "stopping"
+    status = run.status()
+    assert status.level == Level.OK
+    assert status.message == (f"stopping by the operator (soft_stop) at "
+                              f"{run.controller.frequency_hz:.2f} Hz; restart soft-starts there")
+    assert run.snapshot(0.0).state == "stopping"
+
+
+def test_a_starved_machine_is_a_warning_of_the_feeder():
+    """Catches the station's starved machine left out of the feeder's diagnostics."""
+    run = _fault_run()
+    run.station = SimpleNamespace(station=SimpleNamespace(machine_starved=True))
+    status = run.status()
+    assert status.level == Level.WARN
+    assert status.message == "machine starved: no part at the pick point"
