@@ -99,6 +99,8 @@ declare -A TESTS=(
   [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py"
   [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py"
   [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
+  [view/server]="tests/test_mutation_view.py"
+  [view/live]="tests/test_mutation_view.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -149,7 +151,7 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
        # issue 25, new modules (mutd)
        view/snapshot view/channels view/schemas view/line_file view/feeder_run view/operator
-       view/topic_feeder view/layout view/line_runner view/page_server)
+       view/topic_feeder view/server view/live view/layout view/line_runner view/page_server)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
