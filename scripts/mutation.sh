@@ -99,8 +99,8 @@ declare -A TESTS=(
   [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py"
   [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py"
   [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
-  [view/server]="tests/test_mutation_view.py"
-  [view/live]="tests/test_mutation_view.py"
+  [view/server]="tests/test_mutation_view_server.py"
+  [view/live]="tests/test_mutation_view_server.py tests/test_mutation_view.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
