@@ -14,6 +14,8 @@
 #   MUTATION_NAMES=FILE scripts/mutation.sh MODULE
 #                                        only the mutants named in FILE, one a line (a sample's
 #                                        survivors again, once tests for them are written)
+#   (modules in FRESH below, whose tests start a foxglove-sdk server, run each mutant in a fresh
+#   test process instead of mutmut's forked children; with MUTATION_SAMPLE or MUTATION_NAMES)
 #
 # Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
 # by git; the work tree is never modified), one test process at a time (--max-children 1: the
@@ -133,6 +135,14 @@ declare -A SELECT=(
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   # issue 25, new modules (mutd)
 )
+# modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
+# mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
+# so each mutant runs in a fresh test process of its own (seconds of imports each: sample them)
+declare -A FRESH=(
+  # issue 25, new modules (mutd)
+  [view/server]=1
+  [view/live]=1
+)
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
        conveying/fixed_step dynamics/waveforms
@@ -216,34 +226,58 @@ PY
   } >> "$work/setup.cfg"
   echo "== $m (tests: ${TESTS[$m]})" >&2
   names=()
-  if [ -n "$names_file" ]; then
-    mapfile -t names < <(grep -o "[A-Za-z0-9_.ǁ]*__mutmut_[0-9]*" "$names_file" | sort -u)
-    echo "$m: the ${#names[@]} mutants of $names_file" >&2
-  elif [ -n "$sample" ]; then
+  fresh=${FRESH[$m]:-}
+  if { [ -n "$sample" ] && [ -z "$names_file" ]; } || [ -n "$fresh" ]; then
     # generate the mutants and the stats (a filter that matches none stops mutmut there), list
     # them, draw the sample, and start again from nothing (a second call on the same mutants/
     # loses the stats' test mapping in mutmut 3.10: every mutant then reads "no tests")
     (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" \
        "mutation.sh-generate-only" >"$work/generate.log" 2>&1) || true
     (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/all.txt" 2>&1) || true
-    mapfile -t names < <("$venv/bin/python" - "$work/all.txt" "$sample" "$seed" <<'PY'
+    mapfile -t names < <("$venv/bin/python" - "$work/all.txt" "${sample:-0}" "$seed" <<'PY'
 import random, sys
 names = sorted(line.split(":", 1)[0].strip() for line in open(sys.argv[1], encoding="utf-8")
                if "__mutmut_" in line)
 if not names:
     sys.exit("mutation.sh: no mutants generated, see generate.log")
-for name in sorted(random.Random(int(sys.argv[3])).sample(names, min(int(sys.argv[2]), len(names)))):
+size = int(sys.argv[2]) or len(names)
+for name in sorted(random.Random(int(sys.argv[3])).sample(names, min(size, len(names)))):
     print(name)
 PY
 )
-    rm -rf "$work/mutants"
-    echo "$m: a sample of ${#names[@]} mutants (seed $seed)" >&2
+    [ -n "$fresh" ] || rm -rf "$work/mutants"
+    [ -n "$names_file" ] || echo "$m: a sample of ${#names[@]} mutants (seed $seed)" >&2
   fi
-  (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" "${names[@]}" \
-     >"$work/run.log" 2>&1) \
-    || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
-         exit 1; }
-  (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
+  if [ -n "$names_file" ]; then
+    mapfile -t names < <(grep -o "[A-Za-z0-9_.ǁ]*__mutmut_[0-9]*" "$names_file" | sort -u)
+    echo "$m: the ${#names[@]} mutants of $names_file" >&2
+  fi
+  if [ -n "$fresh" ]; then
+    # one fresh test process per mutant (MUTANT_UNDER_TEST selects it in mutmut's trampoline),
+    # not mutmut's forked children: see FRESH. pytest's status 1 is a kill, 0 a survivor.
+    select_args=()
+    [ -z "${SELECT[$m]:-}" ] || select_args=(-k "${SELECT[$m]}")
+    declare -A status_of=()
+    for name in "${names[@]}"; do
+      rc=0
+      (cd "$work/mutants" && MUTANT_UNDER_TEST="$name" timeout 600 "$venv/bin/python" -m pytest \
+         -x -q -p no:cacheprovider ${TESTS[$m]} "${select_args[@]}" >"$work/last.log" 2>&1) || rc=$?
+      case $rc in 0) s=survived ;; 1) s=killed ;; 124) s=timeout ;; *) s="crash ($rc)" ;; esac
+      status_of[$name]=$s
+      echo "    $name: $s" >&2
+    done
+    while IFS= read -r line; do
+      n=$(echo "$line" | sed 's/:.*//; s/^ *//')
+      [[ "$line" == *__mutmut_* ]] || continue
+      echo "    $n: ${status_of[$n]:-not checked}"
+    done < "$work/all.txt" > "$work/results.txt"
+  else
+    (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" "${names[@]}" \
+       >"$work/run.log" 2>&1) \
+      || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
+           exit 1; }
+    (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
+  fi
   "$venv/bin/python" - "$m" "$work/results.txt" "$names_file" <<'EOF'
 import collections, math, sys
 module, path, named = sys.argv[1], sys.argv[2], sys.argv[3]
