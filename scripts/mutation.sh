@@ -103,6 +103,12 @@ declare -A TESTS=(
   [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
   [view/server]="tests/test_mutation_view_server.py"
   [view/live]="tests/test_mutation_view_server.py tests/test_mutation_view.py"
+  [cli/common]="tests/test_cli.py tests/test_hardening_cli.py"
+  [cli/bowl]="tests/test_bowl_coupling.py"
+  [cli/supply]="tests/test_electromagnet_cli.py"
+  [cli/station]="tests/test_station_cli.py"
+  [cli/assembly]="tests/test_assembly_cli.py"
+  [cli/view]="tests/test_view_server.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -134,6 +140,11 @@ declare -A SELECT=(
   [studies/retune]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/execution]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   # issue 25, new modules (mutd)
+  [cli/common]="not console_entry_point and not module_entry_point and not closed_pipe"
+  [cli/bowl]="not fe_rim_moves and not fe_rigid_limit and not reduction_keeps and not harmonics_above_zero and not flexible_presets and not bowl_fit_recovers"
+  [cli/station]="not json_has_exactly_the_issue_keys"
+  [cli/assembly]="not the_json_holds"
+  [cli/view]="bad_input or host_beyond_loopback"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
@@ -142,6 +153,7 @@ declare -A FRESH=(
   # issue 25, new modules (mutd)
   [view/server]=1
   [view/live]=1
+  [cli/view]=1
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -161,7 +173,8 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        batch/arrays batch/kernel batch/chunk_solver batch/feed batch/predict
        # issue 25, new modules (mutd)
        view/snapshot view/channels view/schemas view/line_file view/feeder_run view/operator
-       view/topic_feeder view/server view/live view/layout view/line_runner view/page_server)
+       view/topic_feeder view/server view/live view/layout view/line_runner view/page_server
+       cli/common cli/bowl cli/supply cli/station cli/assembly cli/view)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
