@@ -145,10 +145,14 @@ def test_the_feed_rate_is_zero_at_zero_force_and_none_when_not_finite():
 
 def test_an_operator_stop_shows_as_stopping_then_stopped():
     """Catches the operator's hold not shown in the state (the controller's 'tracking' kept),
-    or the ramp-down shown as 'stopped' before the force is at 0."""
+    the ramp-down shown as 'stopped' before the force is at 0, or a hold during the search
+    (the drive still running) shown as 'stopped'."""
     assert snapshot_of(_stub_run(held=True, phase="stopping"), 0.0).state == "stopping"
     assert snapshot_of(_stub_run(held=True, phase="stopped"), 0.0).state == "stopped"
     assert snapshot_of(_stub_run(held=False, phase="stopping"), 0.0).state == "force-limited"
+    # held while the controller still searches: TrackDrive stops only from the operating
+    # point, the force is still on; the page must not say "stopped" (it did)
+    assert snapshot_of(_stub_run(held=True, phase="running"), 0.0).state == "force-limited"
 
 
 def test_the_state_falls_back_to_the_controllers_without_one_in_the_status():

@@ -91,8 +91,8 @@ def snapshot_of(run, wall_s: float) -> FeederSnapshot:
     rate, regime = _feed(run)      # first: the status has the conveying's warning
     status = run.status()
     state = dict(status.values).get("state", ctl.state.value)
-    if run.operator.held:
-        state = "stopped" if run.drive.phase != "stopping" else "stopping"
+    if run.operator.held and run.drive.phase in ("stopping", "stopped"):
+        state = run.drive.phase   # held during a search: the stop waits for the operating point
     station = _station(run)
     voltage = getattr(plant, "coil_current_rms_a", None) is not None
     track = run.operator
