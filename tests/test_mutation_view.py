@@ -784,3 +784,102 @@ def test_the_feeder_kinds_are_the_servers_channels_of_each_feeder():
                                    ("/line1/feeder_b", False, False, False),
                                    ("/line1/feeder_c", False, False, False),
                                    ("/line2/feeder_a", False, False, False)]
+
+
+# ---------------------------------------------------------------------- the line's clock
+def _steady_runner(**kw):
+    from feeder_model.view.line_file import read_line
+    from feeder_model.view.line_runner import LineRunner
+    return LineRunner(read_line(FAULTS_FILE, ["/faults/steady"]), **kw)
+
+
+def test_a_line_refuses_a_speed_or_update_period_that_is_not_positive():
+    """Catches a zero or negative speed (the line would never advance, or run backwards) or
+    an update period that is zero, negative or infinite accepted, or a refusal that does not
+    name the key and the value."""
+    from feeder_model.core.errors import FeederConfigError
+    from feeder_model.view.line_runner import LineRunner
+    for speed in (0.0, -1.0, math.nan):
+        with pytest.raises(FeederConfigError) as err:
+            LineRunner((), speed=speed)
+        assert str(err.value) == f"speed={speed!r}: must be positive (line s per wall s)"
+    for period in (0.0, -0.1, math.inf, math.nan):
+        with pytest.raises(FeederConfigError) as err:
+            LineRunner((), update_period_s=period)
+        assert str(err.value) == f"update_period_s={period!r}: must be a positive time (s)"
+    runner = LineRunner((), speed=3, update_period_s=0.25)
+    assert (runner.speed, runner.update_period_s) == (3.0, 0.25)
+    assert isinstance(runner.speed, float) and runner.namespaces == []
+
+
+def test_the_line_publishes_one_snapshot_per_update_period_of_line_time():
+    """Catches an update published at the wrong line time (the period's multiple), one
+    skipped or doubled when an advance ends between updates, the line's clock not at the
+    advance's end, or a snapshot without every feeder."""
+    stamps = []
+    runner = _steady_runner(speed=math.inf, update_period_s=0.1, on_snapshot=stamps.append)
+    assert runner.namespaces == ["/faults/steady"]
+    runner.advance_to(0.25)
+    assert [s.stamp_s for s in stamps] == pytest.approx([0.1, 0.2])
+    assert runner.time_s == 0.25 and runner.updates == 2
+    runner.advance_to(0.3)
+    assert [s.stamp_s for s in stamps] == pytest.approx([0.1, 0.2, 0.3])
+    assert runner.latest is stamps[-1]
+    assert [f.namespace for f in runner.latest.feeders] == ["/faults/steady"]
+    feeder = runner.feeders[0]
+    assert feeder.time_s == pytest.approx(0.3, abs=feeder.period_s)
+    assert runner.latest.feeders[0].stamp_s == feeder.time_s
+
+
+def test_faults_and_commands_queued_from_any_thread_apply_at_the_next_step():
+    """Catches a fault applied as an operator command (or a command as a fault), a command
+    applied before the line's next step, or its result not reported."""
+    results = []
+    runner = _steady_runner(speed=math.inf, on_command=results.append)
+    runner.inject("/faults/steady", "starve")
+    runner.submit("/faults/steady", "soft_stop", "client 3")
+    runner.inject("/nope", "starve")
+    assert results == []
+    runner.advance_to(0.05)
+    assert [(r.command, r.accepted) for r in results] == [
+        ("fault:starve", False), ("soft_stop", True), ("starve", False)]
+    assert results[0].reason == "no station"
+    assert results[2].reason == "no feeder '/nope' in this line"
+    assert runner.feeders[0].operator_commands["soft_stop"] == 1
+
+
+def test_the_line_in_its_thread_keeps_to_its_speed_and_stops():
+    """Catches a real-time line that runs ahead of the wall clock times its speed (or never
+    advances), a thread that does not end on stop(), or a duration not kept."""
+    import time
+    runner = _steady_runner(speed=2.0, update_period_s=0.05)
+    start = time.monotonic()
+    runner.start()
+    assert runner.running
+    while runner.time_s < 0.2:
+        assert time.monotonic() - start < 60.0, "the line does not advance"
+        time.sleep(0.01)
+        assert runner.time_s <= 2.0 * (time.monotonic() - start) + 0.05 + 1e-9
+    runner.stop()
+    assert not runner.running and runner.error is None
+    ended = _steady_runner(speed=math.inf)
+    ended.run(duration_s=0.0)
+    assert ended.time_s == 0.0                       # no time to run: no step
+    fast = _steady_runner(speed=math.inf, update_period_s=0.1)
+    fast.start(duration_s=0.5)
+    fast._thread.join(60.0)
+    assert not fast.running and fast.time_s > 0.0 and fast.error is None
+
+
+def test_an_error_in_the_lines_thread_is_kept_for_the_front_end():
+    """Catches an exception in the line's thread lost (the view would serve a frozen line
+    as if it ran)."""
+    runner = _steady_runner(speed=math.inf)
+
+    def broken():
+        raise RuntimeError("plant exploded")
+    runner.feeders[0].step = broken
+    runner.start()
+    runner._thread.join(60.0)
+    assert not runner.running
+    assert isinstance(runner.error, RuntimeError) and str(runner.error) == "plant exploded"
