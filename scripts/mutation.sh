@@ -16,6 +16,7 @@
 #                                        survivors again, once tests for them are written)
 #   (modules in FRESH below, whose tests start a foxglove-sdk server, run each mutant in a fresh
 #   test process instead of mutmut's forked children; with MUTATION_SAMPLE or MUTATION_NAMES)
+#   MUTATION_FRESH=1 does the same for any module (a forked run's timeouts checked again)
 #
 # Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
 # by git; the work tree is never modified), one test process at a time (--max-children 1: the
@@ -239,7 +240,7 @@ PY
   } >> "$work/setup.cfg"
   echo "== $m (tests: ${TESTS[$m]})" >&2
   names=()
-  fresh=${FRESH[$m]:-}
+  fresh=${FRESH[$m]:-${MUTATION_FRESH:-}}
   if { [ -n "$sample" ] && [ -z "$names_file" ]; } || [ -n "$fresh" ]; then
     # generate the mutants and the stats (a filter that matches none stops mutmut there), list
     # them, draw the sample, and start again from nothing (a second call on the same mutants/

@@ -329,6 +329,8 @@ def test_the_scalar_channels_are_std_msgs_with_their_values():
         assert _build(name, s) == {"data": value}, name
     assert _build("prediction/feed_rate", _snapshot(feed_rate_parts_per_min=None)) is None
     assert C._station_value("queue_parts")(_snapshot(station=None)) is None
+    # the channel table's builders are made at import; a new one, as a test makes it
+    assert C._station_value("parts_delivered")(_snapshot()) == {"data": 33}
     volt = _snapshot(supply_voltage_v=230.0, coil_current_rms_a=1.5, least_air_gap_m=0.001,
                      strikes=2)
     assert _build("drive/voltage", volt, voltage=True) == {"data": 230.0}
