@@ -227,6 +227,13 @@ PY
     # a mutant gets (its tests' CPU time + 1 s) x 8 of CPU time before it counts as a timeout
     # (mutmut's default x 30 spent minutes on every endless loop a mutant makes)
     echo "timeout_multiplier = 4.0"
+    # and mutmut 3.10 also stops a child after half that limit of WALL time: (t + 1) x 4 s, 4 s
+    # for a test of milliseconds, which a loaded machine exceeds (the view's first runs: 40 of
+    # 300 "timeouts" that each failed in 2 s of a fresh process). MUTATION_TIMEOUT_CONSTANT
+    # (s, mutmut's timeout_constant, default 1) widens it: 10 gives 44 s.
+    if [ -n "${MUTATION_TIMEOUT_CONSTANT:-}" ]; then
+      echo "timeout_constant = $MUTATION_TIMEOUT_CONSTANT"
+    fi
     # the scratch copy sits in the repository: a commit made while it runs must not make a
     # later mutmut call of this module forget its stats
     echo "use_git_change_detection = false"
