@@ -416,6 +416,7 @@ def test_which_feeders_get_which_channels():
     assert got(False, False, True) == {f"/ns/{n}" for n in
                                        names | {"drive/amplitude", "prediction/rim_acceleration"}}
     assert C.topic("/line1/feeder_a", "view/status") == "/line1/feeder_a/view/status"
+    assert C.topic("/line1/FEEDER_X", "view/status") == "/line1/FEEDER_X/view/status"
     for _, channel in C.channels_for("/ns", True, False, True):
         assert channel.schema["type"] == "object" and channel.schema["title"]
 
