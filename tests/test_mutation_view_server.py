@@ -207,3 +207,33 @@ def test_a_live_view_wires_the_line_to_its_server_and_names_a_busy_port():
     assert message.startswith(f"--ws-port {port} on 127.0.0.1: cannot listen: ")
     assert "\n" not in message and "FoxgloveError" not in message    # the SDK's prefix
     assert message.endswith("Address already in use (os error 98)")
+
+
+def test_a_protocol_clients_command_reaches_the_line_through_the_servers_listener():
+    """Catches the server started without its listener (or without the clientPublish
+    capability with --allow-commands): a client's advertised command channel and its
+    message would never reach the line's queue. Spoken as Foxglove does (tests/view_client.py,
+    subprotocol foxglove.sdk.v1), against the bare server."""
+    import asyncio
+    import time
+    from view_client import ViewClient
+    submitted = []
+    server = _server(allow_commands=True, submit=lambda *a: submitted.append(a))
+
+    async def talk():
+        client = await ViewClient.connect(f"ws://127.0.0.1:{server.port}")
+        assert "clientPublish" in client.info["capabilities"]
+        await client.advertise(5, "/a/view/command")
+        await client.wait(lambda: False, 0.3)          # the advertise before the data
+        await client.publish(5, {"command": "reset_timeout"})
+        deadline = time.monotonic() + 30.0
+        while not submitted and time.monotonic() < deadline:
+            await client.wait(lambda: False, 0.05)
+        await client.close()
+    try:
+        asyncio.run(talk())
+    finally:
+        server.stop()
+    assert len(submitted) == 1
+    namespace, command, origin = submitted[0]
+    assert (namespace, command) == ("/a", "reset_timeout") and origin.startswith("client ")
