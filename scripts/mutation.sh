@@ -230,7 +230,7 @@ PY
     # and mutmut 3.10 also stops a child after half that limit of WALL time: (t + 1) x 4 s, 4 s
     # for a test of milliseconds, which a loaded machine exceeds (the view's first runs: 40 of
     # 300 "timeouts" that each failed in 2 s of a fresh process). MUTATION_TIMEOUT_CONSTANT
-    # (s, mutmut's timeout_constant, default 1) widens it: 10 gives 44 s.
+    # (s, mutmut's timeout_constant, default 1) widens it: 10 gives (t + 10) x 4 s, 40 s.
     if [ -n "${MUTATION_TIMEOUT_CONSTANT:-}" ]; then
       echo "timeout_constant = $MUTATION_TIMEOUT_CONSTANT"
     fi
