@@ -15,6 +15,9 @@
 #   MUTATION_NAMES=FILE scripts/mutation.sh MODULE
 #                                        only the mutants named in FILE, one a line (a sample's
 #                                        survivors again, once tests for them are written)
+#   (modules in FRESH below, whose tests start a foxglove-sdk server, run each mutant in a fresh
+#   test process instead of mutmut's forked children; with MUTATION_SAMPLE or MUTATION_NAMES)
+#   MUTATION_FRESH=1 does the same for any module (a forked run's timeouts checked again)
 #
 # Each module runs in its own scratch copy of the tracked files (.mutation/<module>/, ignored
 # by git; the work tree is never modified), one test process at a time (--max-children 1: the
@@ -141,6 +144,25 @@ declare -A TESTS=(
   [core/monitoring]="tests/test_mutation_core.py"
   [core/node_settings]="tests/test_mutation_core.py"
   [core/old_spellings]="tests/test_mutation_core.py"
+  # issue 25, new modules (mutd)
+  [view/snapshot]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/channels]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/schemas]="tests/test_mutation_view.py tests/test_view_layout.py"
+  [view/line_file]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/feeder_run]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/operator]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/topic_feeder]="tests/test_mutation_view.py"
+  [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py"
+  [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py"
+  [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
+  [view/server]="tests/test_mutation_view_server.py"
+  [view/live]="tests/test_mutation_view_server.py tests/test_mutation_view.py"
+  [cli/common]="tests/test_cli.py tests/test_hardening_cli.py"
+  [cli/bowl]="tests/test_bowl_coupling.py"
+  [cli/supply]="tests/test_electromagnet_cli.py"
+  [cli/station]="tests/test_station_cli.py"
+  [cli/assembly]="tests/test_assembly_cli.py"
+  [cli/view]="tests/test_view_server.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -210,6 +232,21 @@ declare -A SELECT=(
   [bowl/recovery]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
   [bowl/build]="clamped or not_a_frequency or cache or key or the_full_model or interface_block"
   [bowl/cache]="cache or key or unwritable or inconsistent or types or mismatched or changed_parameter"
+  # issue 25, new modules (mutd)
+  [cli/common]="not console_entry_point and not module_entry_point and not closed_pipe"
+  [cli/bowl]="not fe_rim_moves and not fe_rigid_limit and not reduction_keeps and not harmonics_above_zero and not flexible_presets and not bowl_fit_recovers"
+  [cli/station]="not json_has_exactly_the_issue_keys"
+  [cli/assembly]="not the_json_holds"
+  [cli/view]="bad_input or host_beyond_loopback"
+)
+# modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
+# mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
+# so each mutant runs in a fresh test process of its own (seconds of imports each: sample them)
+declare -A FRESH=(
+  # issue 25, new modules (mutd)
+  [view/server]=1
+  [view/live]=1
+  [cli/view]=1
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -239,7 +276,11 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        # issue 25, new modules (muta)
        bowl/reduction bowl/fe bowl/geometry bowl/modes bowl/mesh bowl/results bowl/recovery
        bowl/build bowl/cache core/coupling core/response model_bowl batch/flexible model
-       core/status core/monitoring core/node_settings core/old_spellings)
+       core/status core/monitoring core/node_settings core/old_spellings
+       # issue 25, new modules (mutd)
+       view/snapshot view/channels view/schemas view/line_file view/feeder_run view/operator
+       view/topic_feeder view/server view/live view/layout view/line_runner view/page_server
+       cli/common cli/bowl cli/supply cli/station cli/assembly cli/view)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
@@ -345,6 +386,13 @@ PY
     # of wall time, which a nice-19 run on a loaded machine reaches without any endless loop:
     # re-run such "timeouts" by name with a larger multiplier before counting them as caught)
     echo "timeout_multiplier = ${MUTATION_TIMEOUT_MULTIPLIER:-4.0}"
+    # and mutmut 3.10 also stops a child after half that limit of WALL time: (t + 1) x 4 s, 4 s
+    # for a test of milliseconds, which a loaded machine exceeds (the view's first runs: 40 of
+    # 300 "timeouts" that each failed in 2 s of a fresh process). MUTATION_TIMEOUT_CONSTANT
+    # (s, mutmut's timeout_constant, default 1) widens it: 10 gives (t + 10) x 4 s, 40 s.
+    if [ -n "${MUTATION_TIMEOUT_CONSTANT:-}" ]; then
+      echo "timeout_constant = $MUTATION_TIMEOUT_CONSTANT"
+    fi
     # the scratch copy sits in the repository: a commit made while it runs must not make a
     # later mutmut call of this module forget its stats
     echo "use_git_change_detection = false"
@@ -358,34 +406,58 @@ PY
   } >> "$work/setup.cfg"
   echo "== $m (tests: ${TESTS[$m]})" >&2
   names=()
-  if [ -n "$names_file" ]; then
-    mapfile -t names < <(grep -o "[A-Za-z0-9_.ǁ]*__mutmut_[0-9]*" "$names_file" | sort -u)
-    echo "$m: the ${#names[@]} mutants of $names_file" >&2
-  elif [ -n "$sample" ]; then
+  fresh=${FRESH[$m]:-${MUTATION_FRESH:-}}
+  if { [ -n "$sample" ] && [ -z "$names_file" ]; } || [ -n "$fresh" ]; then
     # generate the mutants and the stats (a filter that matches none stops mutmut there), list
     # them, draw the sample, and start again from nothing (a second call on the same mutants/
     # loses the stats' test mapping in mutmut 3.10: every mutant then reads "no tests")
     (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" \
        "mutation.sh-generate-only" >"$work/generate.log" 2>&1) || true
     (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/all.txt" 2>&1) || true
-    mapfile -t names < <("$venv/bin/python" - "$work/all.txt" "$sample" "$seed" <<'PY'
+    mapfile -t names < <("$venv/bin/python" - "$work/all.txt" "${sample:-0}" "$seed" <<'PY'
 import random, sys
 names = sorted(line.split(":", 1)[0].strip() for line in open(sys.argv[1], encoding="utf-8")
                if "__mutmut_" in line)
 if not names:
     sys.exit("mutation.sh: no mutants generated, see generate.log")
-for name in sorted(random.Random(int(sys.argv[3])).sample(names, min(int(sys.argv[2]), len(names)))):
+size = int(sys.argv[2]) or len(names)
+for name in sorted(random.Random(int(sys.argv[3])).sample(names, min(size, len(names)))):
     print(name)
 PY
 )
-    rm -rf "$work/mutants"
-    echo "$m: a sample of ${#names[@]} mutants (seed $seed)" >&2
+    [ -n "$fresh" ] || rm -rf "$work/mutants"
+    [ -n "$names_file" ] || echo "$m: a sample of ${#names[@]} mutants (seed $seed)" >&2
   fi
-  (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" "${names[@]}" \
-     >"$work/run.log" 2>&1) \
-    || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
-         exit 1; }
-  (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
+  if [ -n "$names_file" ]; then
+    mapfile -t names < <(grep -o "[A-Za-z0-9_.ǁ]*__mutmut_[0-9]*" "$names_file" | sort -u)
+    echo "$m: the ${#names[@]} mutants of $names_file" >&2
+  fi
+  if [ -n "$fresh" ]; then
+    # one fresh test process per mutant (MUTANT_UNDER_TEST selects it in mutmut's trampoline),
+    # not mutmut's forked children: see FRESH. pytest's status 1 is a kill, 0 a survivor.
+    select_args=()
+    [ -z "${SELECT[$m]:-}" ] || select_args=(-k "${SELECT[$m]}")
+    declare -A status_of=()
+    for name in "${names[@]}"; do
+      rc=0
+      (cd "$work/mutants" && MUTANT_UNDER_TEST="$name" timeout 600 "$venv/bin/python" -m pytest \
+         -x -q -p no:cacheprovider ${TESTS[$m]} "${select_args[@]}" >"$work/last.log" 2>&1) || rc=$?
+      case $rc in 0) s=survived ;; 1) s=killed ;; 124) s=timeout ;; *) s="crash ($rc)" ;; esac
+      status_of[$name]=$s
+      echo "    $name: $s" >&2
+    done
+    while IFS= read -r line; do
+      n=$(echo "$line" | sed 's/:.*//; s/^ *//')
+      [[ "$line" == *__mutmut_* ]] || continue
+      echo "    $n: ${status_of[$n]:-not checked}"
+    done < "$work/all.txt" > "$work/results.txt"
+  else
+    (cd "$work" && PATH="$venv/bin:$PATH" mutmut run --max-children "$children" "${names[@]}" \
+       >"$work/run.log" 2>&1) \
+      || { echo "mutation.sh: mutmut failed on $m, see $work/run.log" >&2; tail -20 "$work/run.log" >&2;
+           exit 1; }
+    (cd "$work" && PATH="$venv/bin:$PATH" mutmut results --all true > "$work/results.txt" 2>&1 || true)
+  fi
   "$venv/bin/python" - "$m" "$work/results.txt" "$names_file" <<'EOF'
 import collections, math, sys
 module, path, named = sys.argv[1], sys.argv[2], sys.argv[3]
