@@ -205,7 +205,11 @@ _TYPES = {"object": dict, "array": list, "string": str, "boolean": bool,
 def _validate(schema, message, where="$"):
     """``message`` against its JSON schema, by JSON Schema 2020-12's rules for the keywords
     the view's schemas use (type, properties, required, additionalProperties, items, enum,
-    anyOf): the encoding the server advertises. A bool is no number or integer there."""
+    anyOf), and OpenAPI's ``nullable`` (a value of the type or null: the spelling the viewer
+    apps' schema reader takes, see feeder_model/view/schemas.nullable). A bool is no number
+    or integer there."""
+    if schema.get("nullable") is True and message is None:
+        return
     if "anyOf" in schema:
         errors = []
         for option in schema["anyOf"]:
@@ -440,13 +444,19 @@ def test_the_line_status_sums_the_feeders():
 def test_the_schema_helpers_build_json_schema_2020_12_objects():
     """Catches an object schema that does not require every property (a message missing a
     key would validate), a title or description dropped or put under another key, a nullable
-    that is not 'that schema or null', or a description that replaces the type."""
+    that is not 'that type or null' in the one-type form the viewer apps read (anyOf made
+    Lichtblick refuse the channel), or a description that replaces the type."""
     assert S.obj({"a": S.NUMBER, "b": S.STRING}, "T/msg/X", "one line") == {
         "type": "object", "properties": {"a": {"type": "number"}, "b": {"type": "string"}},
         "required": ["a", "b"], "title": "T/msg/X", "description": "one line"}
     assert S.obj({"a": S.BOOLEAN}) == {"type": "object", "properties": {
         "a": {"type": "boolean"}}, "required": ["a"]}
-    assert S.nullable(S.INTEGER) == {"anyOf": [{"type": "integer"}, {"type": "null"}]}
+    assert S.nullable(S.INTEGER) == {"type": "integer", "nullable": True}
+    _validate(S.nullable(S.INTEGER), None)
+    _validate(S.nullable(S.INTEGER), 3)
+    for bad in (None, "3"):                               # null only where it is nullable
+        with pytest.raises(AssertionError):
+            _validate(S.INTEGER if bad is None else S.nullable(S.INTEGER), bad)
     assert S.described(S.NUMBER, "m/s^2") == {"type": "number", "description": "m/s^2"}
     assert S.NUMBER == {"type": "number"}                 # described() copies, never edits
     _validate(S.FLOAT64, {"data": 1.5})
