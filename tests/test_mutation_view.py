@@ -896,3 +896,35 @@ def test_an_error_in_the_lines_thread_is_kept_for_the_front_end():
     runner._thread.join(60.0)
     assert not runner.running
     assert isinstance(runner.error, RuntimeError) and str(runner.error) == "plant exploded"
+
+
+class _CountingFeeder:
+    """A feeder of fixed period that sets the runner's stop after its ``stop_after``-th step
+    (a stop that arrives while the line is stepping its feeders)."""
+
+    def __init__(self, period_s, runner=None, stop_after=None):
+        self.time_s, self.period_s, self.steps = 0.0, period_s, 0
+        self.runner, self.stop_after = runner, stop_after
+
+    def step(self):
+        self.time_s += self.period_s
+        self.steps += 1
+        if self.runner is not None and self.steps == self.stop_after:
+            self.runner._stop.set()
+
+
+def test_a_stop_while_stepping_leaves_every_feeder_within_a_period_of_the_line():
+    """Three feeders, the second stops the line at its 7th step while the line catches up on
+    1 s at once: every feeder ends within one period of the line's time, which is that of
+    the feeder furthest behind. Bug: feeders stepped one after the other to the update's
+    end and the stop taken mid-way (the first feeder 0.02 s ahead of the line's 5.60 s in a
+    full run; the test of the abusive clients failed on it)."""
+    from feeder_model.view.line_runner import LineRunner
+    runner = LineRunner((), update_period_s=0.5)
+    runner.feeders = [_CountingFeeder(0.01), _CountingFeeder(0.01, runner, stop_after=7),
+                      _CountingFeeder(0.02)]
+    runner.advance_to(1.0)
+    times = [f.time_s for f in runner.feeders]
+    assert runner.time_s == pytest.approx(min(times))
+    assert max(times) - runner.time_s <= 0.02 + 1e-12     # the slow feeder's one period
+    assert runner.feeders[1].steps == 7 and runner.updates == 0

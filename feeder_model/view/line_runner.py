@@ -116,17 +116,17 @@ class LineRunner:
         :meth:`LineRunner.stop` ends it at the next measurement step (one period of a
         feeder's line time), however far ``line_s`` is ahead: a line that has fallen behind
         (a loaded machine, a high ``speed``) would otherwise catch up on all of it before it
-        stopped.
+        stopped. The feeders step in lock step (the one furthest behind first), so that a
+        stop leaves every feeder within one period of the line's time, which is then the
+        time of the feeder furthest behind.
         """
         self._apply_commands()
         next_update = (self.updates + 1) * self.update_period_s
         while not self._stop.is_set():
             until = min(line_s, next_update)
-            for feeder in self.feeders:
-                while feeder.time_s < until - 1e-9:
-                    if self._stop.is_set():      # a long update period: stop mid-way
-                        return
-                    feeder.step()
+            if not self._step_all_to(until):
+                self.time_s = min((f.time_s for f in self.feeders), default=self.time_s)
+                return
             self.time_s = until
             if until < next_update - 1e-9:
                 return
@@ -134,6 +134,17 @@ class LineRunner:
             self._publish()
             self._apply_commands()
             next_update = (self.updates + 1) * self.update_period_s
+
+    def _step_all_to(self, until: float) -> bool:
+        """Step the feeders, the one furthest behind first, until each is at ``until`` (s);
+        False when :meth:`LineRunner.stop` came first (between two steps)."""
+        while True:
+            behind = [f for f in self.feeders if f.time_s < until - 1e-9]
+            if not behind:
+                return True
+            if self._stop.is_set():
+                return False
+            min(behind, key=lambda f: f.time_s).step()
 
     def _publish(self) -> None:
         wall = time.time()
