@@ -51,8 +51,10 @@ def soak(request):
 # the Sphinx builds. ``./scripts/test.sh --quick`` runs ``-m "not slow and not ros"``.
 # scripts/test.sh runs the whole suite on two workers with ``--dist loadgroup``: the ``ros``
 # tests run one at a time on one worker, as they are written to pass with another process
-# keeping a core busy (docs/reliability.md), not beside a second set of nodes (tried: one DDS
-# module per worker at once made the restart and demo tests miss their deadlines); the Sphinx
+# keeping a core busy (docs/reliability.md), not beside a second set of nodes (tried twice:
+# one DDS module per worker at once made the restart and demo tests miss their deadlines;
+# two streams of DDS tests, each one at a time, made the feeder loop's amplitude and
+# load-estimate tests fail with one core kept busy); the Sphinx
 # builds write docs/generated/ and must not run twice at once; the doc examples run a page at
 # a time (a page's blocks share one namespace), and the pages that start nodes in the
 # background are ``ros``; the browser tests share one chromium.
