@@ -483,6 +483,11 @@ def test_a_best_effort_command_publisher_is_heard_with_the_documented_qos_overri
         assert_messages_equal_core(harness, feeder_model.load("bfv"), 49.0)
     finally:
         harness.close()
+    # the override stays the node's: rclpy writes it into the profile it is given, and the
+    # shared COMMAND_QOS once came out best-effort for every later node of the process (an
+    # in-process controller's drive/amplitude writer then reached no reliable reader)
+    from feeder_model.ros.interface import COMMAND_QOS
+    assert COMMAND_QOS.reliability == ReliabilityPolicy.RELIABLE
 
 
 # ----------------------------------------------------------------------------- conveying

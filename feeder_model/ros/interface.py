@@ -28,6 +28,7 @@ Topics (relative names, so ``-r __ns:=/line1/feeder_a`` and remapping work)
 from __future__ import annotations
 
 import array
+import copy
 import functools
 import time
 from typing import Callable, Optional
@@ -174,13 +175,17 @@ class FeederInterface:
                             self._coil_current_pub, self._air_gap_pub, self._rim_pub)
         self._make_messages()
         overrides = QoSOverridingOptions.with_default_policies()
+        # each subscription its own copy of the profile: rclpy writes a node's qos_overrides
+        # into the profile it is given (setattr), so the shared COMMAND_QOS would carry one
+        # node's best_effort override to every later publisher and subscription of the
+        # process (a line's other feeders, an in-process controller's drive commands)
         self._subscriptions = (
-            node.create_subscription(Float64, "drive/frequency", self.on_frequency, COMMAND_QOS,
-                                     qos_overriding_options=overrides),
-            node.create_subscription(Float64, "drive/amplitude", self.on_amplitude, COMMAND_QOS,
-                                     qos_overriding_options=overrides),
-            node.create_subscription(Float64, "drive/voltage", self.on_voltage, COMMAND_QOS,
-                                     qos_overriding_options=overrides))
+            node.create_subscription(Float64, "drive/frequency", self.on_frequency,
+                                     copy.copy(COMMAND_QOS), qos_overriding_options=overrides),
+            node.create_subscription(Float64, "drive/amplitude", self.on_amplitude,
+                                     copy.copy(COMMAND_QOS), qos_overriding_options=overrides),
+            node.create_subscription(Float64, "drive/voltage", self.on_voltage,
+                                     copy.copy(COMMAND_QOS), qos_overriding_options=overrides))
         self._publish_timer = None
         self._reset_publish_timer()
         self._diagnostics_timer = node.create_timer(DIAGNOSTICS_PERIOD_S,
