@@ -21,6 +21,7 @@ pytest.importorskip("foxglove", reason="the view extra (foxglove-sdk) is not ins
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
 from geometry_msgs.msg import AccelStamped  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Empty, Float64  # noqa: E402
 
 from feeder_model.ros.view_node import FeederViewNode  # noqa: E402
@@ -254,8 +255,16 @@ def test_the_pages_soft_stop_and_restart_reach_the_controller_only_with_allow_co
             Parameter("namespaces", value=[NS]), Parameter("ws_port", value=0),
             Parameter("allow_commands", value=allow)]))
             for where, allow in (("/closed", False), ("/open", True))]
-        log = ControllerLog(ros.client())
+        client = ros.client()
+        log = ControllerLog(client)
         assert ros.spin_until(lambda: log.state() == "tracking", 180.0), log.state()
+        # one writer of the force, the controller's, reliable: a full run once showed a
+        # best-effort writer of NS/drive/amplitude on this graph ("offering incompatible QoS",
+        # no force heard at all); name it if it comes back
+        writers = [(w.node_namespace, w.node_name, w.qos_profile.reliability)
+                   for w in client.get_publishers_info_by_topic(f"{NS}/drive/amplitude")]
+        assert [w[:2] for w in writers] == [(NS, "feeder_controller_node")], writers
+        assert writers[0][2] == ReliabilityPolicy.RELIABLE, writers
         topics = [f"{NS}/view/status", f"{NS}/view/command_result"]
 
         async def command(view, name, until, timeout=90.0):
