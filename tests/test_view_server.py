@@ -254,7 +254,9 @@ def test_clients_that_drop_flood_or_send_garbage_do_not_harm_the_line():
     assert [r[2]["accepted"] for r in results] == [True]
     for f in feeders:
         assert f.ticks == pytest.approx(f.time_s / f.period_s, abs=1e-6)
-        assert f.time_s == pytest.approx(time_s, abs=f.period_s)
+        # within one period of the line (the feeders step in lock step), its end included:
+        # 5.15 against 5.14 s is 0.010000000000000009 s in floating point
+        assert abs(f.time_s - time_s) <= f.period_s * (1.0 + 1e-9)
         assert f.commands_sent == f.commands_applied > 0
         expected = 1 if f.namespace == "/line1/feeder_c" else 0
         assert f.operator_commands["soft_stop"] == f.operator_accepted["soft_stop"] == expected
