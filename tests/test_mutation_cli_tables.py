@@ -169,3 +169,156 @@ def test_tune_feed_rate_text_of_a_hand_built_result_word_for_word(capsys, feed_r
             "resonance less force is needed, but the motion depends more on the load.")
     wrapped = textwrap.wrap(note, 100, initial_indent="- ", subsequent_indent="  ")
     assert len(wrapped) > 1 and lines[-len(wrapped):] == wrapped
+
+
+# ----------------------------------------------------------------------- tolerance, retune
+TOLERANCE_SPEC = ("parameters:\n  spring_stiffness: {uniform: {low: 330000.0, high: 370000.0}}\n"
+                  "operating_point: {frequency_hz: 50.0, magnet_force: 325}\n"
+                  "criteria: {mode3_window_hz: [50.5, 53.0], max_floor_force_n: 120.0}\n")
+
+
+@pytest.fixture
+def runner_recorder(monkeypatch):
+    """``studies.execution.runner`` replaced by one that records ``(workers, scheduler)`` and
+    runs the study in this process (the library's own in-process :class:`Runner`)."""
+    import contextlib
+    import feeder_model.studies.execution as execution
+    calls = []
+
+    @contextlib.contextmanager
+    def record(workers=None, scheduler=None):
+        calls.append((workers, scheduler))
+        yield execution.Runner()
+
+    monkeypatch.setattr(execution, "runner", record)
+    return calls
+
+
+@pytest.mark.parametrize("option, expected", [
+    (("--workers", "3"), (3, None)),
+    (("--scheduler", "tcp://127.0.0.1:8786"), (None, "tcp://127.0.0.1:8786")),
+    ((), (None, None))])
+def test_tolerance_hands_workers_and_scheduler_to_the_runner(capsys, tmp_path, runner_recorder,
+                                                             option, expected):
+    """``tolerance --workers 3`` asks the runner for a local cluster of 3 workers (the int 3),
+    ``--scheduler ADDRESS`` for that scheduler, neither for the in-process runner. Bugs:
+    ``--workers``' ``type=int`` dropped (the text "3" handed to the cluster), the worker
+    count replaced by None (the study run in one process whatever the user asked)."""
+    path = tmp_path / "tol.yaml"
+    path.write_text(TOLERANCE_SPEC, encoding="utf-8")
+    status, out, err = run_cli(capsys, "tolerance", "bfv", "--spec", str(path), "--samples",
+                               "40", "--seed", "1", *option, "--json")
+    assert (status, err) == (0, "")
+    assert runner_recorder == [expected]
+    assert type(runner_recorder[0][0]) is type(expected[0])
+
+
+def test_tolerance_writes_the_csv_and_hands_the_study_to_the_histograms(capsys, tmp_path,
+                                                                         monkeypatch):
+    """``tolerance --csv F.csv --plot F.png`` (40 builds): the CSV has one row per build
+    under its header (41 lines), the histograms get the study's result (the library's own
+    study of the same spec and seed: the same yield and percentiles), the file and the
+    feeder's name as title, and the text ends with one ``wrote KIND: PATH`` line for each.
+    Bugs: ``--csv`` renamed (the option unknown), the plot handed None or another result,
+    the files' lines left out."""
+    from feeder_model.studies import reports
+    from feeder_model.studies.montecarlo import tolerance_study
+    from feeder_model.studies.spec import load_spec
+    plotted = []
+
+    def plot(result, target, title=""):
+        plotted.append((result.to_dict(), target, title))
+        return target
+
+    monkeypatch.setattr(reports, "plot_histograms", plot)
+    path, csv, png = tmp_path / "tol.yaml", tmp_path / "b.csv", str(tmp_path / "h.png")
+    path.write_text(TOLERANCE_SPEC, encoding="utf-8")
+    status, out, err = run_cli(capsys, "tolerance", "bfv", "--spec", str(path), "--samples",
+                               "40", "--seed", "2", "--csv", str(csv), "--plot", png)
+    assert (status, err) == (0, "")
+    lines = csv.read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 41 and lines[0].startswith("spring_stiffness")
+    bfv = feeder_model.load("bfv")
+    expected = tolerance_study(bfv.params, load_spec(str(path), bfv.params), 40, 2).to_dict()
+    (result, target, title), = plotted
+    assert (target, title) == (png, "bfv")
+    assert result["yield"] == expected["yield"]
+    assert result["percentiles"] == expected["percentiles"]
+    assert out.splitlines()[-2:] == [f"wrote csv: {csv}", f"wrote plot: {png}"]
+
+
+def test_retune_table_s_header_and_the_drive_of_its_accelerations(capsys):
+    """``retune bfv --measured-f3 51 --target-f3 52 --frequency 49 --amplitude 200``: the
+    options' table under its header word for word, titled with the drive, and each option's
+    bowl accelerations the linear model's at 49 Hz and 200 N (``predict`` of the model with
+    that spring count and stiffness). Bugs: a header word or unit, ``--amplitude``'s
+    ``type=float`` dropped (the text "200" handed to the model), the drive's force or
+    frequency not used."""
+    import re
+    status, out, err = run_cli(capsys, "retune", "bfv", "--measured-f3", "51", "--target-f3",
+                               "52", "--frequency", "49", "--amplitude", "200")
+    assert (status, err) == (0, "")
+    lines = out.splitlines()
+    assert lines[1] == "options at 49 Hz, 200 N per magnet"
+    assert re.split(r"\s{2,}", lines[2].strip()) == [
+        "springs", "kind", "k_s [N/m]", "mode 3 [Hz]", "a_bowl_v [m/s^2]", "a_bowl_t [m/s^2]"]
+    bfv = feeder_model.load("bfv")
+    rows = [re.split(r"\s{2,}", line.strip()) for line in lines[4:] if line.strip()]
+    assert len(rows) == 14
+    for count, _, stiffness, _, vertical, tangential in rows:
+        p = bfv.with_parameters(spring_count=int(count),
+                                spring_stiffness=float(stiffness)).predict(49.0, 200.0)
+        # (the stiffness as printed, 6 digits: 1e-4 near the resonance)
+        assert float(vertical) == pytest.approx(p.accelerations["bowl_vertical"], rel=1e-4)
+        assert float(tangential) == pytest.approx(p.accelerations["bowl_tangential"], rel=1e-4)
+
+
+def test_global_sensitivity_of_a_tolerance_spec_sorts_each_output_by_total(capsys, tmp_path,
+                                                                      monkeypatch,
+                                                                      runner_recorder):
+    """``sensitivity bfv --global --spec F --samples 64 --seed 4 --no-feed-rate`` with the
+    Sobol study replaced by a recorder returning indices chosen here: the study gets bfv's
+    parameters, the spec, 64, the seed, the runner, ``feed=False`` and a progress callback;
+    the text names the operating point and the 64 x (d + 2) runs, and prints one table a
+    output, titled with it, under its header word for word, its parameters by decreasing
+    total index. Bugs: the rows' order (by name, by the first-order index, ascending), a
+    header word, the study's arguments dropped."""
+    import re
+    from feeder_model.studies import sobol
+    calls = []
+    indices = {"mode3_hz": {"a": {"first": 0.25, "first_conf": 0.5, "total": 0.125,
+                                  "total_conf": 0.0625},
+                            "b": {"first": 0.75, "first_conf": 0.03125, "total": 0.875,
+                                  "total_conf": 0.015625}},
+               "floor_force_n": {"b": {"first": 0.1, "first_conf": 0.2, "total": 0.3,
+                                       "total_conf": 0.4},
+                                 "a": {"first": 0.5, "first_conf": 0.6, "total": 0.7,
+                                       "total_conf": 0.8}}}
+
+    def record(*args, **kwargs):
+        calls.append((args, kwargs))
+        kwargs["progress"](1, 1)
+        return indices
+
+    monkeypatch.setattr(sobol, "global_sensitivity", record)
+    path = tmp_path / "tol.yaml"
+    path.write_text(TOLERANCE_SPEC, encoding="utf-8")
+    status, out, err = run_cli(capsys, "sensitivity", "bfv", "--global", "--spec", str(path),
+                               "--samples", "64", "--seed", "4", "--no-feed-rate")
+    assert (status, err) == (0, "")
+    (args, kwargs), = calls
+    bfv = feeder_model.load("bfv")
+    assert args[0] == bfv.params and args[2:4] == (64, 4)
+    assert args[1].operating_point.frequency_hz == 50.0
+    assert kwargs["feed"] is False and callable(kwargs["progress"])
+    lines = out.splitlines()
+    assert lines[0] == ("bfv: Sobol indices (first-order / total, 95 % confidence) at 50 Hz, "
+                        "64 x (d + 2) model runs")
+    tables = "\n".join(lines[1:]).split("\n\n")
+    assert [t.strip().splitlines()[0] for t in tables] == ["mode3_hz", "floor_force_n"]
+    cells = [[re.split(r"\s{2,}", line.strip()) for line in t.strip().splitlines()[1:]]
+             for t in tables]
+    assert cells[0][0] == ["parameter", "first", "+-", "total", "+-"]
+    assert cells[0][2:] == [["b", "0.75", "0.03125", "0.875", "0.015625"],
+                            ["a", "0.25", "0.5", "0.125", "0.0625"]]
+    assert cells[1][2:] == [["a", "0.5", "0.6", "0.7", "0.8"], ["b", "0.1", "0.2", "0.3", "0.4"]]
