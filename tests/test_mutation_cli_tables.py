@@ -322,3 +322,218 @@ def test_global_sensitivity_of_a_tolerance_spec_sorts_each_output_by_total(capsy
     assert cells[0][2:] == [["b", "0.75", "0.03125", "0.875", "0.015625"],
                             ["a", "0.25", "0.5", "0.125", "0.0625"]]
     assert cells[1][2:] == [["a", "0.5", "0.6", "0.7", "0.8"], ["b", "0.1", "0.2", "0.3", "0.4"]]
+
+
+# ----------------------------------------------------------------------- view (in process)
+class _FakeRunner:
+    error = None
+
+
+class _FakeView:
+    """Stands in for :class:`feeder_model.view.live.LiveView`: records its arguments and its
+    start and stop; no server, no line (the command's own work is what is under test)."""
+
+    made: list = []
+
+    def __init__(self, specs, host, ws_port, allow_commands, record, speed):
+        self.args = (specs, host, ws_port, allow_commands, record, speed)
+        self.ws_url = f"ws://{host}:{ws_port or 40001}"
+        self.runner, self.events = _FakeRunner(), []
+        self.server = type("S", (), {"stop": lambda _: self.events.append("server.stop")})()
+        _FakeView.made.append(self)
+
+    def start(self):
+        self.events.append("start")
+
+    def stop(self):
+        self.events.append("stop")
+
+
+class _FakePage:
+    made: list = []
+    fail = None
+
+    def __init__(self, host, port, ws_url, allow_commands):
+        self.args, self.events = (host, port, ws_url, allow_commands), []
+        _FakePage.made.append(self)
+
+    def start(self):
+        if _FakePage.fail is not None:
+            raise _FakePage.fail
+        return f"http://{self.args[0]}:{self.args[1] or 40002}/"
+
+    def stop(self):
+        self.events.append("stop")
+
+
+class _Waits:
+    """``threading`` as cli/view uses it, with an Event whose ``wait`` records its timeout
+    and returns at once."""
+
+    waits: list = []
+
+    class Event:
+        def set(self):
+            pass
+
+        def wait(self, timeout=None):
+            _Waits.waits.append(timeout)
+            return True
+
+
+@pytest.fixture
+def view_stand_ins(monkeypatch):
+    """``feeder-model view`` with its line, live view, page and layout writer replaced by
+    recorders (fake modules in ``sys.modules``: foxglove-sdk is never started) and its
+    wait by :class:`_Waits`: ``(read_line calls, write_layout calls)``."""
+    import sys
+    import types
+    import feeder_model.cli.view as view_cli
+    _FakeView.made, _FakePage.made, _FakePage.fail, _Waits.waits = [], [], None, []
+    reads, layouts = [], []
+
+    def read_line(path, namespaces):
+        reads.append((path, list(namespaces)))
+        return ("spec-a", "spec-b")
+
+    def module(name, **attrs):
+        fake = types.ModuleType(name)
+        fake.__dict__.update(attrs)
+        monkeypatch.setitem(sys.modules, name, fake)
+
+    module("feeder_model.view.line_file", read_line=read_line)
+    module("feeder_model.view.live", LiveView=_FakeView)
+    module("feeder_model.view.page_server", PageServer=_FakePage)
+    module("feeder_model.view.layout", write_layout=lambda p, s: layouts.append((p, s)))
+    monkeypatch.setattr(view_cli, "threading", _Waits)
+    return reads, layouts
+
+
+def test_view_hands_every_option_to_the_line_the_live_view_and_the_page(capsys, tmp_path,
+                                                                        view_stand_ins):
+    """``view LINE --ws-port 0 --port 8081 --feeder A --feeder B --allow-commands --record
+    R --layout L --duration 0.25 --speed 2.5``: the line read with both namespaces, the live
+    view made with the host, port 0 (a free one), the commands allowed, the recording and the
+    speed, the page with the host, its port, the live URL and the commands; the layout of the
+    line's specs written; the three lines printed word for word; the view started, waited for
+    0.25 s, stopped, the page stopped; the signal handlers put back. Bugs: an option renamed
+    (``--RECORD``, ``--SPEED``, ``XX--feederXX``, ...: the option unknown), a value dropped
+    or None (the port, the commands, the page's live URL), port 0 refused, a line of the
+    output changed, the duration's wait dropped (``and False``: until a signal), a handler
+    not restored."""
+    import signal
+    reads, layouts = view_stand_ins
+    before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    record, layout = str(tmp_path / "r.mcap"), str(tmp_path / "l.json")
+    status, out, err = run_cli(capsys, "view", "line.yaml", "--ws-port", "0", "--port", "8081",
+                               "--feeder", "/line1/feeder_a", "--feeder", "/line1/feeder_b",
+                               "--allow-commands", "--record", record, "--layout", layout,
+                               "--duration", "0.25", "--speed", "2.5")
+    assert (status, err) == (0, "")
+    assert reads == [("line.yaml", ["/line1/feeder_a", "/line1/feeder_b"])]
+    view, = _FakeView.made
+    assert view.args == (("spec-a", "spec-b"), "127.0.0.1", 0, True, record, 2.5)
+    page, = _FakePage.made
+    assert page.args == ("127.0.0.1", 8081, "ws://127.0.0.1:40001", True)
+    assert layouts == [(layout, ("spec-a", "spec-b"))]
+    assert out.splitlines() == [
+        "ws://127.0.0.1:40001  live channels (Foxglove or Lichtblick: Open connection, "
+        "Foxglove WebSocket)",
+        "http://127.0.0.1:8081/  line status page",
+        f"{layout}  Foxglove layout (Layouts, Import from file)"]
+    assert (view.events, page.events, _Waits.waits) == (["start", "stop"], ["stop"], [0.25])
+    assert {sig: signal.getsignal(sig) for sig in before} == before
+
+
+def test_view_defaults_are_loopback_8765_8080_real_time_until_a_signal(capsys, view_stand_ins):
+    """``view LINE`` alone: the line with no namespace filter, the live view on
+    127.0.0.1:8765 (Foxglove's default) without commands, recording or speed-up, the page
+    on 8080, no layout, the wait without a timeout (until Ctrl-C). Bugs: a default changed
+    or dropped, a finite wait for the infinite default."""
+    reads, layouts = view_stand_ins
+    status, out, err = run_cli(capsys, "view", "line.yaml")
+    assert (status, err) == (0, "")
+    assert reads == [("line.yaml", [])]
+    assert _FakeView.made[0].args == (("spec-a", "spec-b"), "127.0.0.1", 8765, False, None, 1.0)
+    assert _FakePage.made[0].args == ("127.0.0.1", 8080, "ws://127.0.0.1:8765", False)
+    assert layouts == [] and len(out.splitlines()) == 2
+    assert _Waits.waits == [None]
+
+
+@pytest.mark.parametrize("argv, line", [
+    (["--speed", "inf"], "feeder-model: error: --speed inf: must be a positive number"),
+    (["--speed", "-1"], "feeder-model: error: --speed -1.0: must be a positive number"),
+    (["--speed", "0"], "feeder-model: error: --speed 0.0: must be a positive number"),
+    (["--duration", "-1"], "feeder-model: error: --duration -1.0: must be a time >= 0 (s)"),
+    (["--host", "plant-pc"], "feeder-model: error: --host 'plant-pc': not an IP address "
+                             "(127.0.0.1, 0.0.0.0, ...)"),
+    (["--ws-port", "x"], "feeder-model view: error: argument --ws-port: 'x': not a port number"),
+    (["--port", "65536"], "feeder-model view: error: argument --port: 65536: a port is 0 (a "
+                          "free one) to 65535"),
+    (["--port", "-1"], "feeder-model view: error: argument --port: -1: a port is 0 (a free "
+                       "one) to 65535")])
+def test_view_bad_input_is_one_line_and_exit_2_before_any_server(capsys, view_stand_ins, argv,
+                                                                 line):
+    """A negative, zero or infinite speed, a negative duration, a host that is no IP address
+    and a port that is not one: one line naming the option, the value and the reason, exit 2,
+    no live view made. Bugs: ``and`` as ``or`` in the speed's check (an infinite or negative
+    speed accepted), the check's bound, a reason replaced by None, a port bound off by one."""
+    status = None
+    try:
+        status, out, err = run_cli(capsys, "view", "line.yaml", *argv)
+    except SystemExit as exc:
+        status = exc.code
+        out, err = capsys.readouterr()
+    assert (status, out, err) == (2, "", line + "\n")
+    assert _FakeView.made == []
+
+
+@pytest.mark.parametrize("host, warned", [("localhost", False), ("::1", False),
+                                          ("0.0.0.0", True)])
+def test_view_warns_of_a_host_beyond_loopback(capsys, view_stand_ins, host, warned):
+    """``--host 0.0.0.0`` serves with one warning line (no login); ``localhost`` and ``::1``
+    are this machine only: no warning. Bugs: the loopback test inverted, ``localhost`` sent
+    to ``ip_address`` (refused as no IP address)."""
+    status, out, err = run_cli(capsys, "view", "line.yaml", "--host", host, "--speed", "0.5")
+    assert status == 0
+    assert _FakeView.made[0].args[5] == 0.5
+    assert err == (f"feeder-model view: warning: --host {host}: the page and the live channels "
+                   "are open to other machines, with no login\n" if warned else "")
+
+
+def test_view_without_its_page_or_foxglove_or_a_free_port(capsys, monkeypatch, view_stand_ins):
+    """No status page module: one warning line and the live view alone (its URL the only
+    line); a page port in use: one line naming the port and the OS's reason, exit 2, the
+    live server stopped; no foxglove-sdk: one line naming the extra; a line stopped by an
+    error: its reason, exit 1. Bugs: a message's words, a page left None when it exists."""
+    import importlib.util
+    import sys
+    monkeypatch.setitem(sys.modules, "feeder_model.view.page_server", None)
+    status, out, err = run_cli(capsys, "view", "line.yaml", "--duration", "0")
+    assert (status, len(out.splitlines())) == (0, 1)
+    assert err == ("feeder-model view: warning: no status page in this install "
+                   "(feeder_model.view.page_server)\n")
+    page_module = type(sys)("feeder_model.view.page_server")
+    page_module.PageServer = _FakePage
+    monkeypatch.setitem(sys.modules, "feeder_model.view.page_server", page_module)
+    _FakePage.fail = OSError(98, "Address already in use")
+    status, out, err = run_cli(capsys, "view", "line.yaml", "--duration", "0")
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model: error: --port 8080 on 127.0.0.1: cannot listen: Address "
+                   "already in use\n")
+    assert _FakeView.made[-1].events == ["server.stop"]
+    _FakePage.fail = None
+    _FakeRunner.error = "feeder_a: the station raised"
+    try:
+        status, out, err = run_cli(capsys, "view", "line.yaml", "--duration", "0")
+    finally:
+        _FakeRunner.error = None
+    assert status == 1
+    assert err == "feeder-model view: error: the line stopped: feeder_a: the station raised\n"
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "foxglove" else find_spec(name, *a))
+    status, out, err = run_cli(capsys, "view", "line.yaml")
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model: error: the live view needs foxglove-sdk: pip install "
+                   "'feeder_model[view]'\n")
