@@ -163,7 +163,9 @@ declare -A TESTS=(
   [cli/supply]="tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
   [cli/station]="tests/test_station_cli.py tests/test_mutation_cli.py"
   [cli/assembly]="tests/test_assembly_cli.py tests/test_mutation_cli.py"
-  [cli/view]="tests/test_view_server.py"
+  # (fifth session, m5f: the view command in process with its line, live view and page
+  # replaced by recorders, tests/test_mutation_cli_tables.py: no server, no FRESH)
+  [cli/view]="tests/test_mutation_cli_tables.py tests/test_mutation_cli.py"
   # issue 25, new modules (mue): the CLI modules without a row; their tests call
   # feeder_model.cli.main.main(argv) in process (tests/cli_support.py), so mutmut reaches them
   [cli/main]="tests/test_cli.py tests/test_cli_package.py tests/test_mutation_cli.py"
@@ -172,8 +174,8 @@ declare -A TESTS=(
   [cli/identify]="tests/test_identify.py tests/test_identify_hardening.py tests/test_mutation_cli.py"
   [cli/convey]="tests/test_convey_cli.py tests/test_mutation_cli.py"
   [cli/analysis_commands]="tests/test_analysis_cli.py tests/test_electromagnet_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
-  [cli/tolerance_commands]="tests/test_studies_hardening.py tests/test_studies_scale.py tests/test_mutation_cli.py"
-  [cli/tune_feed]="tests/test_feed_tuning.py tests/test_mutation_cli.py"
+  [cli/tolerance_commands]="tests/test_studies_hardening.py tests/test_studies_scale.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
+  [cli/tune_feed]="tests/test_feed_tuning.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
 
   # issue 25, new modules (mub)
   [analysis/bowl_fit]="tests/test_mutation_bowl_lab.py tests/test_bowl_calibration_pipeline.py"
@@ -253,7 +255,7 @@ declare -A SELECT=(
   [cli/bowl]="not fe_rim_moves and not fe_rigid_limit and not reduction_keeps and not harmonics_above_zero and not flexible_presets and not bowl_fit_recovers"
   [cli/station]="not json_has_exactly_the_issue_keys and (station or every_option)"
   [cli/assembly]="not the_json_holds and (assembly or every_option)"
-  [cli/view]="bad_input or host_beyond_loopback"
+  [cli/view]="view or every_option"
   # issue 25, new modules (mue): the tests marked slow left out (-k matches markers), the
   # subprocess tests (mutmut's stats never see what a subprocess calls), and of
   # tests/test_mutation_cli.py only the command's own tests (-k matches the test files' names)
@@ -279,7 +281,6 @@ declare -A FRESH=(
   # issue 25, new modules (mutd)
   [view/server]=1
   [view/live]=1
-  [cli/view]=1
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track

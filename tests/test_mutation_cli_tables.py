@@ -471,7 +471,9 @@ def test_view_defaults_are_loopback_8765_8080_real_time_until_a_signal(capsys, v
     (["--port", "65536"], "feeder-model view: error: argument --port: 65536: a port is 0 (a "
                           "free one) to 65535"),
     (["--port", "-1"], "feeder-model view: error: argument --port: -1: a port is 0 (a free "
-                       "one) to 65535")])
+                       "one) to 65535")],
+    ids=["speed_inf", "speed_negative", "speed_zero", "duration_negative", "host_name",
+         "port_text", "port_65536", "port_negative"])
 def test_view_bad_input_is_one_line_and_exit_2_before_any_server(capsys, view_stand_ins, argv,
                                                                  line):
     """A negative, zero or infinite speed, a negative duration, a host that is no IP address
