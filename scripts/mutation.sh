@@ -162,7 +162,7 @@ declare -A TESTS=(
   [cli/bowl]="tests/test_bowl_coupling.py tests/test_mutation_cli.py"
   [cli/supply]="tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
   [cli/station]="tests/test_station_cli.py tests/test_mutation_cli.py"
-  [cli/assembly]="tests/test_assembly_cli.py tests/test_mutation_cli.py"
+  [cli/assembly]="tests/test_assembly_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
   # (fifth session, m5f: the view command in process with its line, live view and page
   # replaced by recorders, tests/test_mutation_cli_tables.py: no server, no FRESH)
   [cli/view]="tests/test_mutation_cli_tables.py tests/test_mutation_cli.py"

@@ -539,3 +539,28 @@ def test_view_without_its_page_or_foxglove_or_a_free_port(capsys, monkeypatch, v
     assert (status, out) == (2, "")
     assert err == ("feeder-model: error: the live view needs foxglove-sdk: pip install "
                    "'feeder_model[view]'\n")
+
+
+# ----------------------------------------------------------------------- assembly --plot
+def test_assembly_plot_draws_the_run_s_own_result(monkeypatch, capsys, tmp_path):
+    """``assembly assembly_example --duration 60 --plot F.png``: the loss chart is drawn from
+    the very result the simulation returned (the object itself), to the path given, titled
+    with the file and the seed. Bug: the chart handed None (or another run) in place of the
+    result: an AttributeError inside the figure, or a chart of something else."""
+    from feeder_model.assembly import loss_chart, shift
+    runs, plots = [], []
+    real = shift.simulate_assembly
+
+    def spy(*args, **kwargs):
+        runs.append(real(*args, **kwargs))
+        return runs[-1]
+
+    monkeypatch.setattr(shift, "simulate_assembly", spy)
+    monkeypatch.setattr(loss_chart, "plot_losses",
+                        lambda result, path, title="": plots.append((result, path, title)))
+    png = str(tmp_path / "losses.png")
+    status, _, err = run_cli(capsys, "assembly", "assembly_example", "--duration", "60",
+                             "--seed", "3", "--plot", png, "--json")
+    assert (status, err) == (0, "")
+    (result, path, title), = plots
+    assert result is runs[0] and (path, title) == (png, "assembly_example, seed 3")
