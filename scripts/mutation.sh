@@ -173,7 +173,7 @@ declare -A TESTS=(
   [cli/simulate]="tests/test_simulate_cli.py tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
   [cli/identify]="tests/test_identify.py tests/test_identify_hardening.py tests/test_mutation_cli.py"
   [cli/convey]="tests/test_convey_cli.py tests/test_mutation_cli.py"
-  [cli/analysis_commands]="tests/test_analysis_cli.py tests/test_electromagnet_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
+  [cli/analysis_commands]="tests/test_analysis_cli.py tests/test_electromagnet_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
   [cli/tolerance_commands]="tests/test_studies_hardening.py tests/test_studies_scale.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
   [cli/tune_feed]="tests/test_feed_tuning.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
 
@@ -265,7 +265,7 @@ declare -A SELECT=(
   [cli/simulate]="not slow and not tune_by_voltage and not tune_warns and (simulate or voltage_paths or every_option)"
   [cli/identify]="not slow and (identify or every_option)"
   [cli/convey]="not slow and (convey or every_option)"
-  [cli/analysis_commands]="not slow and not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and (analysis_cli or hardening or tune or every_option or impact or sensitivity or compare)"
+  [cli/analysis_commands]="not slow and not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and (analysis_cli or hardening or tune or every_option or impact or sensitivity or compare or calibrate)"
   [cli/tolerance_commands]="not slow and (studies or every_option or tolerance or retune)"
   [cli/tune_feed]="not slow and (feed or every_option)"
 

@@ -564,3 +564,93 @@ def test_assembly_plot_draws_the_run_s_own_result(monkeypatch, capsys, tmp_path)
     assert (status, err) == (0, "")
     (result, path, title), = plots
     assert result is runs[0] and (path, title) == (png, "assembly_example, seed 3")
+
+
+# ----------------------------------------------------------------------- analysis commands
+def _header_after(out, title):
+    """The header cells (split at runs of two or more spaces) of the table right under the
+    line ``title``."""
+    import re
+    lines = out.splitlines()
+    return re.split(r"\s{2,}", lines[lines.index(title) + 1].strip())
+
+
+@pytest.mark.parametrize("argv, title, header", [
+    (["tune", "bfv", "--band", "48", "50", "--target-bowl-accel", "20"],
+     "trade-off across the band",
+     ["f [Hz]", "force [N]", "floor [N]", "margin", "load effect", "allowed"]),
+    (["tune", "bfv", "--band", "48", "50", "--target-bowl-accel", "20", "--by-voltage"],
+     "bfv: target bowl_vertical = 20 m/s^2 (steady peak), half_wave supply, band 48-50 Hz",
+     ["tuned supply", "unit", "value"]),
+    (["sensitivity", "bfv", "--frequency", "49"],
+     "bfv: d ln(output) / d ln(parameter) at 49 Hz, 325 N per magnet",
+     ["parameter", "value", "unit", "f1", "f2", "f3", "a_bowl_v", "a_bowl_t", "F_floor_v",
+      "F_floor_t"]),
+    (["compare", "bfv", "--paper-study", "spring-angle"], "the paper vs the model",
+     ["paper's stated outcome", "unit", "paper", "model", "difference", "convention"]),
+    (["impact-stiffness", "--mass", "10", "--frequency", "21.35"],
+     "impact tests: k = m (2 pi f_n)^2", ["test", "mass [kg]", "f_n [Hz]", "k [N/m]"])],
+    ids=["tune", "tune_by_voltage", "sensitivity", "compare", "impact"])
+def test_tune_sensitivity_compare_impact_tables_keep_their_titles_and_headers(capsys, argv,
+                                                                             title, header):
+    """Each analysis command's table under its title, its header word for word (the units
+    in brackets, the paper's column names). Bugs: a header word or unit in capitals or
+    wrapped (``FORCE [N]``, ``VALUE``, ``DIFFERENCE``, ``XXtestXX``), a title in capitals,
+    a table printed without its rows' header."""
+    status, out, err = run_cli(capsys, *argv)
+    assert status == 0, err
+    assert _header_after(out, title) == header
+
+
+def test_tune_grid_options_without_a_feed_rate_target_are_one_line(capsys):
+    """``tune --max-throw 2`` with an acceleration target: the feed-rate search's options
+    refused in one line naming them and what they need, exit 2. Bug: the reason replaced
+    by None (``feeder-model: error: None``)."""
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "48", "50",
+                               "--target-bowl-accel", "20", "--max-throw", "2")
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model: error: --max-throw, --frequency-points and --force-points "
+                   "need --target-feed-rate\n")
+
+
+def test_calibrate_bowl_modes_given_twice_is_one_line_naming_them(capsys, tmp_path):
+    """``calibrate --bowl-modes 120 250.5 --measured F``: the modes given both ways refused
+    in one line that names the numbers given (``%g``), exit 2, before any fit. Bug: the
+    numbers' join broken (a TypeError's traceback in place of the line)."""
+    measured = tmp_path / "m.yaml"
+    measured.write_text("bowl_modes_hz: [120.0]\n", encoding="utf-8")
+    status, out, err = run_cli(capsys, "calibrate", "bfv", "--bowl-modes", "120", "250.5",
+                               "--measured", str(measured))
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model: error: --bowl-modes 120 250.5: give the bowl modes either as "
+                   "numbers or from --measured FILE (its bowl_modes_hz), not both\n")
+
+
+def test_calibrate_bowl_params_file_names_the_fit_and_its_residuals(capsys, monkeypatch):
+    """``calibrate bfv --bowl-modes 120 250`` with the bowl fit replaced by a recorder whose
+    result is built here (residuals +0.25 and -0.5 Hz): the fit gets the feeder's
+    parameters, the modes and the default keys, and the params file printed begins with
+    the two comment lines naming the file, the modes and ``residuals +0.25, -0.5 Hz``.
+    Bugs: the residuals' separator, the modes' list, the fit's keys."""
+    import types
+    from feeder_model.analysis import bowl_fit
+    bfv = feeder_model.load("bfv")
+    calls = []
+
+    def fit(params, measured, keys, max_evaluations=0):
+        calls.append((params, list(measured), tuple(keys), max_evaluations))
+        return types.SimpleNamespace(
+            measured_hz=(120.0, 250.0), residuals_hz=(0.25, -0.5), params=bfv.params,
+            evaluations=7, keys=tuple(keys), start=(1.0,) * len(keys),
+            fitted=(1.5,) * len(keys), mode_numbers=(4, 5), harmonics=(0, 2),
+            model_start_hz=(118.0, 255.0), model_fitted_hz=(120.25, 249.5))
+
+    monkeypatch.setattr(bowl_fit, "fit_bowl", fit)
+    status, out, err = run_cli(capsys, "calibrate", "bfv", "--bowl-modes", "120", "250")
+    assert (status, err) == (0, "")
+    (params, measured, keys, _), = calls
+    assert (params, measured, keys) == (bfv.params, [120.0, 250.0], bowl_fit.DEFAULT_BOWL_FIT)
+    comments = [line for line in out.splitlines() if line.startswith("#")][:2]
+    assert comments == [
+        "# Calibrated by feeder-model calibrate: bfv's bowl fitted to its modes 120, 250 Hz",
+        f"# Fitted: {', '.join(keys)}; residuals +0.25, -0.5 Hz"]
