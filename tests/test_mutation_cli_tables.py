@@ -654,3 +654,49 @@ def test_calibrate_bowl_params_file_names_the_fit_and_its_residuals(capsys, monk
     assert comments == [
         "# Calibrated by feeder-model calibrate: bfv's bowl fitted to its modes 120, 250 Hz",
         f"# Fitted: {', '.join(keys)}; residuals +0.25, -0.5 Hz"]
+
+
+def test_calibrate_text_of_a_hand_built_fit(capsys, monkeypatch, tmp_path):
+    """``calibrate bfv --measured F`` with the fit replaced by a recorder whose result is
+    built here: two parameters, one without an uncertainty (an empty cell), one at its bound
+    with 5 % (``5.0 %``, ``AT BOUND``); the residuals' row; the RMS line; and, the data
+    determining 1 of the 2 combinations, the note naming the weakest combination's large
+    terms (+0.50 ln spring_count; the 0.01 term left out), wrapped at 100 columns (this
+    note's second line is 95 columns at 100 and 101 at 101). Bugs: the empty cell printed as
+    text, the note's width, the terms' filter."""
+    import textwrap
+    import types
+    from feeder_model.analysis import calibration
+    bfv = feeder_model.load("bfv")
+
+    def parameter(name, unit, initial, fitted, uncertainty, at_bound):
+        return types.SimpleNamespace(name=name, unit=unit, initial=initial, fitted=fitted,
+                                     change=fitted / initial - 1.0, uncertainty=uncertainty,
+                                     at_bound=at_bound)
+
+    observation = types.SimpleNamespace(label="f3", unit="Hz", value=52.0)
+    result = types.SimpleNamespace(
+        success=True, message="done", rms_before=3.5, rms_after=0.25, model=bfv,
+        parameters=[parameter("spring_stiffness", "N/m", 350000.0, 357000.0, None, False),
+                    parameter("spring_count", "-", 4.0, 5.0, 0.05, True)],
+        residuals=[types.SimpleNamespace(observation=observation, initial=51.5, fitted=52.25,
+                                         relative=0.25 / 52.0, normalized=0.5)],
+        determined=1, weakest_combination={"spring_count": 0.5, "spring_stiffness": 0.01})
+    monkeypatch.setattr(calibration, "calibrate", lambda *a, **k: result)
+    measured = tmp_path / "m.yaml"
+    measured.write_text("natural_frequencies_hz: [8.0, 14.1, 52.0]\n", encoding="utf-8")
+    status, out, err = run_cli(capsys, "calibrate", "bfv", "--measured", str(measured))
+    assert (status, err) == (0, "")
+    header, rows = _columns(out, "parameter")
+    assert header == ["parameter", "unit", "initial", "fitted", "change", "+/- (1 sigma)", ""]
+    assert rows == [["spring_stiffness", "N/m", "350000", "357000", "+2.0 %", "", ""],
+                    ["spring_count", "-", "4", "5", "+25.0 %", "5.0 %", "AT BOUND"]]
+    lines = out.splitlines()
+    assert "RMS normalized residual: 3.5 -> 0.25 (converged: done)" in lines
+    note = ("Note: the data determine only 1 of the 2 fitted parameters' combinations; the "
+            "prior fixes the rest (least determined: +0.50 ln spring_count). Add observations "
+            "(mode ratios, accelerations) or fit fewer parameters.")
+    wrapped = textwrap.wrap(note, 100)
+    assert wrapped != textwrap.wrap(note, 101)
+    start = lines.index(wrapped[0])
+    assert lines[start:start + len(wrapped)] == wrapped
