@@ -700,3 +700,33 @@ def test_calibrate_text_of_a_hand_built_fit(capsys, monkeypatch, tmp_path):
     assert wrapped != textwrap.wrap(note, 101)
     start = lines.index(wrapped[0])
     assert lines[start:start + len(wrapped)] == wrapped
+
+
+def test_tune_load_change_is_the_parts_mass_change_of_its_robustness_rows(capsys):
+    """``tune bfv --band 48 50 --target-bowl-accel 20 --load-change 0.25``: the robustness
+    rows are the target's change with the parts mass 25 % up and down (and the bowl's
+    inertia by dm r_p^2, the documented rule), at the tuned drive: the model with those
+    parameters run by hand (``predict``). Bugs: ``--load-change``' ``type=float`` dropped
+    (the text "0.25" handed to the tuning), the change not passed on (the default 50 %)."""
+    import re
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "48", "50",
+                               "--target-bowl-accel", "20", "--load-change", "0.25")
+    assert (status, err) == (0, "")
+    rows = {}
+    for line in out.splitlines():
+        cells = re.split(r"\s{2,}", line.strip())
+        if len(cells) == 3:
+            rows[cells[0]] = cells[1:]
+    frequency = float(rows["drive frequency"][1])
+    force = float(rows["magnet force (one magnet)"][1])
+    bfv = feeder_model.load("bfv")
+    p = bfv.params
+    base = bfv.predict(frequency, force).accelerations["bowl_vertical"]
+    for sign in (1, -1):
+        dm = sign * 0.25 * p.parts_mass
+        loaded = bfv.with_parameters(parts_mass=p.parts_mass + dm,
+                                     bowl_inertia=p.bowl_inertia + dm * p.spring_radius ** 2)
+        change = loaded.predict(frequency, force).accelerations["bowl_vertical"] / base - 1
+        label = f"bowl_vertical, parts mass {'+' if sign > 0 else '-'}25%"
+        assert rows[label][0] == "-"
+        assert float(rows[label][1].rstrip(" %")) == pytest.approx(100 * change, abs=0.06)
