@@ -730,3 +730,40 @@ def test_tune_load_change_is_the_parts_mass_change_of_its_robustness_rows(capsys
         label = f"bowl_vertical, parts mass {'+' if sign > 0 else '-'}25%"
         assert rows[label][0] == "-"
         assert float(rows[label][1].rstrip(" %")) == pytest.approx(100 * change, abs=0.06)
+
+
+@pytest.mark.parametrize("json_output", [False, True], ids=["text", "json"])
+def test_tolerance_shows_its_progress_by_chunk_on_a_terminal(capsys, tmp_path, monkeypatch,
+                                                             json_output):
+    """``tolerance`` on a terminal: one progress bar labelled "tolerance", counted in chunks,
+    sized by the study's first report, advanced to its end (done = total), then closed;
+    with ``--json`` (output for a program) the bar is not wanted. Bugs: the progress
+    callback not handed to the study (no bar for a 10000-build study), the bar's label,
+    its unit, shown with ``--json``."""
+    import sys
+    import feeder_model.cli.tolerance_commands as tolerance_commands
+    bars = []
+
+    class Bar:
+        def __init__(self, total, label, wanted, unit="sample"):
+            self.made, self.calls, self.closed = (total, label, wanted, unit), [], False
+            bars.append(self)
+
+        def __call__(self, done, total):
+            self.calls.append((done, total))
+
+        def close(self):
+            self.closed = True
+
+    monkeypatch.setattr(tolerance_commands, "Progress", Bar)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    path = tmp_path / "tol.yaml"
+    path.write_text(TOLERANCE_SPEC, encoding="utf-8")
+    status, _, _ = run_cli(capsys, "tolerance", "bfv", "--spec", str(path), "--samples", "40",
+                           *(["--json"] if json_output else []))
+    assert status == 0
+    bar, = bars
+    total = bar.made[0]
+    assert total >= 1 and bar.made[1:] == ("tolerance", not json_output, "chunk")
+    assert bar.calls[-1] == (total, total) and all(t == total for _, t in bar.calls)
+    assert bar.closed
