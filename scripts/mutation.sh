@@ -265,7 +265,7 @@ declare -A SELECT=(
   [cli/simulate]="not slow and not tune_by_voltage and not tune_warns and (simulate or voltage_paths or every_option)"
   [cli/identify]="not slow and (identify or every_option)"
   [cli/convey]="not slow and (convey or every_option)"
-  [cli/analysis_commands]="not slow and not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and (analysis_cli or hardening or tune or every_option or impact or sensitivity or compare or calibrate)"
+  [cli/analysis_commands]="not slow and not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and (analysis_cli or hardening or tune or every_option or impact or sensitivity or compare or calibrate or option_the_run_would_ignore)"
   [cli/tolerance_commands]="not slow and (studies or every_option or tolerance or retune)"
   [cli/tune_feed]="not slow and (feed or every_option)"
 
