@@ -626,26 +626,34 @@ def test_calibrate_bowl_modes_given_twice_is_one_line_naming_them(capsys, tmp_pa
                    "numbers or from --measured FILE (its bowl_modes_hz), not both\n")
 
 
+def _bowl_fit_recorder(monkeypatch, model):
+    """``fit_bowl`` replaced by a recorder (its calls' ``(params, modes, keys, budget)``)
+    returning a fit built here: modes 120 and 250 Hz, residuals +0.25 and -0.5 Hz."""
+    import types
+    from feeder_model.analysis import bowl_fit
+    calls = []
+
+    def fit(params, measured, keys, max_evaluations=0):
+        calls.append((params, list(measured), tuple(keys), max_evaluations))
+        return types.SimpleNamespace(
+            measured_hz=(120.0, 250.0), residuals_hz=(0.25, -0.5), params=model.params,
+            evaluations=7, keys=tuple(keys), start=(1.0,) * len(keys),
+            fitted=(1.5,) * len(keys), mode_numbers=(4, 5), harmonics=(0, 2),
+            model_start_hz=(118.0, 255.0), model_fitted_hz=(120.25, 249.5))
+
+    monkeypatch.setattr(bowl_fit, "fit_bowl", fit)
+    return calls
+
+
 def test_calibrate_bowl_params_file_names_the_fit_and_its_residuals(capsys, monkeypatch):
     """``calibrate bfv --bowl-modes 120 250`` with the bowl fit replaced by a recorder whose
     result is built here (residuals +0.25 and -0.5 Hz): the fit gets the feeder's
     parameters, the modes and the default keys, and the params file printed begins with
     the two comment lines naming the file, the modes and ``residuals +0.25, -0.5 Hz``.
     Bugs: the residuals' separator, the modes' list, the fit's keys."""
-    import types
     from feeder_model.analysis import bowl_fit
     bfv = feeder_model.load("bfv")
-    calls = []
-
-    def fit(params, measured, keys, max_evaluations=0):
-        calls.append((params, list(measured), tuple(keys), max_evaluations))
-        return types.SimpleNamespace(
-            measured_hz=(120.0, 250.0), residuals_hz=(0.25, -0.5), params=bfv.params,
-            evaluations=7, keys=tuple(keys), start=(1.0,) * len(keys),
-            fitted=(1.5,) * len(keys), mode_numbers=(4, 5), harmonics=(0, 2),
-            model_start_hz=(118.0, 255.0), model_fitted_hz=(120.25, 249.5))
-
-    monkeypatch.setattr(bowl_fit, "fit_bowl", fit)
+    calls = _bowl_fit_recorder(monkeypatch, bfv)
     status, out, err = run_cli(capsys, "calibrate", "bfv", "--bowl-modes", "120", "250")
     assert (status, err) == (0, "")
     (params, measured, keys, _), = calls
@@ -767,3 +775,90 @@ def test_tolerance_shows_its_progress_by_chunk_on_a_terminal(capsys, tmp_path, m
     assert total >= 1 and bar.made[1:] == ("tolerance", not json_output, "chunk")
     assert bar.calls[-1] == (total, total) and all(t == total for _, t in bar.calls)
     assert bar.closed
+
+
+def test_calibrate_bare_bowl_modes_reads_the_measured_file_or_asks_for_it(capsys, monkeypatch,
+                                                                          tmp_path):
+    """A bare ``calibrate --bowl-modes``: with ``--measured F`` the fit gets the file's
+    ``bowl_modes_hz`` (120 and 250 Hz); without it, one line saying where the modes come
+    from, exit 2. Bug: the file's test inverted (the file refused when given, or read when
+    there is none)."""
+    bfv = feeder_model.load("bfv")
+    calls = _bowl_fit_recorder(monkeypatch, bfv)
+    measured = tmp_path / "m.yaml"
+    measured.write_text("bowl_modes_hz: [120.0, 250.0]\n", encoding="utf-8")
+    status, out, err = run_cli(capsys, "calibrate", "bfv", "--bowl-modes", "--measured",
+                               str(measured))
+    assert (status, err) == (0, "")
+    assert [c[1] for c in calls] == [[120.0, 250.0]]
+    status, out, err = run_cli(capsys, "calibrate", "bfv", "--bowl-modes")
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model: error: --bowl-modes: give the measured bowl modes (Hz), or "
+                   "--measured FILE with bowl_modes_hz (feeder-model identify --config of a "
+                   "flexible feeder writes them)\n")
+
+
+def test_compare_and_tune_shares_are_signed_from_half_a_tenth_of_a_per_cent():
+    """The tables' shares: below 5e-4 (half of the last digit shown) "0.0 %" without a sign
+    (no "-0.0 %"); from 5e-4 on signed and rounded to a tenth (5e-4 is 0.05 %: "+0.1 %").
+    Bug: the bound's ``<`` as ``<=`` (a change of exactly 0.05 % shown as none)."""
+    from feeder_model.cli.analysis_commands import _pct
+    assert [_pct(v) for v in (0.0, 4.9e-4, -4.9e-4, 5e-4, -5e-4, 0.123)] == [
+        "0.0 %", "0.0 %", "0.0 %", "+0.1 %", "-0.1 %", "+12.3 %"]
+
+
+def test_tune_text_rows_carry_their_units(capsys):
+    """``tune`` (force) and ``tune --by-voltage`` as text: each tuned row's unit word for word
+    (SI: Hz, N, m/s^2, rad/s^2, N m; the supply's V, A, m, W) and the voltage scan's header.
+    Bugs: a unit in capitals or lower case (``HZ``, ``a`` for the ampere, ``[hz]``)."""
+    import re
+
+    def units(out, header):
+        lines = out.splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith(header))
+        rows = {}
+        for line in lines[start + 2:]:
+            if not line.strip():
+                break
+            cells = re.split(r"\s{2,}", line.strip())
+            rows[cells[0]] = cells[1]
+        return rows
+
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "48", "50",
+                               "--target-bowl-accel", "20")
+    assert status == 0, err
+    assert units(out, "tuned drive") == {
+        "drive frequency": "Hz", "magnet force (one magnet)": "N",
+        "base_vertical": "m/s^2", "base_tangential": "m/s^2", "base_angular": "rad/s^2",
+        "bowl_vertical": "m/s^2", "bowl_tangential": "m/s^2", "bowl_angular": "rad/s^2",
+        "floor vertical": "N", "floor tangential": "N", "floor torque": "N m",
+        "margin to mode 3": "-", "bowl_vertical, parts mass +50%": "-",
+        "bowl_vertical, parts mass -50%": "-"}
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "48", "50",
+                               "--target-bowl-accel", "20", "--by-voltage")
+    assert status == 0, err
+    assert units(out, "tuned supply") == {
+        "supply frequency": "Hz", "supply voltage (amplitude)": "V", "coil current, RMS": "A",
+        "force at the vibration frequency": "N", "least air gap": "m",
+        "electrical power": "W"}
+    assert _header_after(out, "") == ["frequency [Hz]", "voltage [V]", "least gap [m]",
+                                      "verdict"]
+
+
+def test_sensitivity_json_is_a_success(capsys):
+    """``sensitivity bfv --frequency 49 --json``: exit 0, nothing on stderr, JSON whose
+    derivative of f3 by the spring stiffness is that of the model, d ln f3 / d ln k_s by a
+    central difference of +-1e-4 by hand. Bug: the JSON path's status 1 (a script reads a
+    failure)."""
+    import json
+    import math
+    status, out, err = run_cli(capsys, "sensitivity", "bfv", "--frequency", "49", "--json")
+    assert (status, err) == (0, "")
+    data = json.loads(out)
+    bfv = feeder_model.load("bfv")
+    k = bfv.params.spring_stiffness
+    up = bfv.with_parameters(spring_stiffness=k * (1 + 1e-4)).natural_frequencies[2]
+    down = bfv.with_parameters(spring_stiffness=k * (1 - 1e-4)).natural_frequencies[2]
+    expected = (math.log(up) - math.log(down)) / (math.log(1 + 1e-4) - math.log(1 - 1e-4))
+    entry, = [p for p in data["parameters"] if p["name"] == "spring_stiffness"]
+    assert entry["sensitivities"]["natural_frequency_3"] == pytest.approx(expected, abs=1e-4)
