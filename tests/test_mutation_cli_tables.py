@@ -862,3 +862,41 @@ def test_sensitivity_json_is_a_success(capsys):
     expected = (math.log(up) - math.log(down)) / (math.log(1 + 1e-4) - math.log(1 - 1e-4))
     entry, = [p for p in data["parameters"] if p["name"] == "spring_stiffness"]
     assert entry["sensitivities"]["natural_frequency_3"] == pytest.approx(expected, abs=1e-4)
+
+
+@pytest.mark.parametrize("duration, wanted", [("3600", False), ("3601", True)])
+def test_assembly_progress_bar_counts_seconds_past_an_hour(monkeypatch, capsys, duration,
+                                                           wanted):
+    """``assembly --duration 3601``: one progress bar over the 3601 s of planned time,
+    labelled "assembly" and counted in seconds ("s"), handed to the simulation and closed;
+    an hour or less, no bar wanted. Bugs: the bar's unit dropped (None: tqdm shows
+    "None/s" or fails on a terminal), the hour's bound, the bar not handed over or left
+    open."""
+    import feeder_model.cli.assembly as assembly_cli
+    from feeder_model.assembly import shift
+    bars, handed = [], []
+    real = shift.simulate_assembly
+
+    class Bar:
+        def __init__(self, total, label, wanted, unit="sample"):
+            self.made, self.closed = (total, label, wanted, unit), False
+            bars.append(self)
+
+        def __call__(self, done, total):
+            pass
+
+        def close(self):
+            self.closed = True
+
+    def spy(settings, duration_s, seed=0, bucket_s=0.0, progress=None, tables=None):
+        handed.append(progress)
+        return real(settings, 60.0, seed, bucket_s=bucket_s)
+
+    monkeypatch.setattr(assembly_cli, "Progress", Bar)
+    monkeypatch.setattr(shift, "simulate_assembly", spy)
+    status, _, err = run_cli(capsys, "assembly", "assembly_example", "--duration", duration,
+                             "--json")
+    assert (status, err) == (0, "")
+    bar, = bars
+    assert bar.made == (float(duration), "assembly", wanted, "s")
+    assert handed == [bar] and bar.closed
