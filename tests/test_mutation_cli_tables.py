@@ -900,3 +900,29 @@ def test_assembly_progress_bar_counts_seconds_past_an_hour(monkeypatch, capsys, 
     bar, = bars
     assert bar.made == (float(duration), "assembly", wanted, "s")
     assert handed == [bar] and bar.closed
+
+
+def test_retune_json_with_a_margin_puts_mode_3_above_the_drive(capsys):
+    """``retune bfv --measured-f3 51 --drive-frequency 50 --margin 0.05 --json``: the target
+    is the drive x (1 + 0.05) = 52.5 Hz, the inferred per-spring stiffness the one whose
+    model has mode 3 at 51 Hz (the model by hand), the drive 50 Hz at bfv's 325 N, each
+    'new' option's mode 3 on the target and its n k_s the 'new' options' common total (the
+    springs in parallel). Bugs: ``--margin``'s ``type=float`` dropped (the text "0.05"
+    handed to the retune), the JSON printed as ``null``."""
+    import json
+    status, out, err = run_cli(capsys, "retune", "bfv", "--measured-f3", "51",
+                               "--drive-frequency", "50", "--margin", "0.05", "--json")
+    assert (status, err) == (0, "")
+    data = json.loads(out)
+    assert (data["measured_f3_hz"], data["target_f3_hz"]) == (51.0, pytest.approx(52.5))
+    assert (data["drive_frequency_hz"], data["magnet_force_n"]) == (50.0, 325.0)
+    bfv = feeder_model.load("bfv")
+    k = data["spring_stiffness_inferred"]
+    assert bfv.with_parameters(spring_stiffness=k).natural_frequencies[2] == pytest.approx(
+        51.0, abs=2e-4)
+    new = [o for o in data["options"] if o["springs"] == "new"]
+    total = new[0]["spring_count"] * new[0]["spring_stiffness"]
+    assert len(new) >= 3
+    for o in new:
+        assert o["spring_count"] * o["spring_stiffness"] == pytest.approx(total, rel=1e-9)
+        assert o["mode3_hz"] == pytest.approx(52.5, rel=1e-5)
