@@ -218,9 +218,9 @@ def test_tolerance_writes_the_csv_and_hands_the_study_to_the_histograms(capsys, 
     """``tolerance --csv F.csv --plot F.png`` (40 builds): the CSV has one row per build
     under its header (41 lines), the histograms get the study's result (the library's own
     study of the same spec and seed: the same yield and percentiles), the file and the
-    feeder's name as title, and the text ends with one ``wrote KIND: PATH`` line for each.
-    Bugs: ``--csv`` renamed (the option unknown), the plot handed None or another result,
-    the files' lines left out."""
+    feeder's name as title, and the text ends with one ``wrote KIND: PATH`` line for each;
+    the percentiles' header word for word. Bugs: ``--csv`` renamed (the option unknown), the
+    plot handed None or another result, the files' lines left out, a header word."""
     from feeder_model.studies import reports
     from feeder_model.studies.montecarlo import tolerance_study
     from feeder_model.studies.spec import load_spec
@@ -245,6 +245,8 @@ def test_tolerance_writes_the_csv_and_hands_the_study_to_the_histograms(capsys, 
     assert result["yield"] == expected["yield"]
     assert result["percentiles"] == expected["percentiles"]
     assert out.splitlines()[-2:] == [f"wrote csv: {csv}", f"wrote plot: {png}"]
+    header, _ = _columns(out, "output")
+    assert header == ["output", "unit", "p5", "p50", "p95"]
 
 
 def test_retune_table_s_header_and_the_drive_of_its_accelerations(capsys):
