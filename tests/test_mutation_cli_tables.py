@@ -928,3 +928,21 @@ def test_retune_json_with_a_margin_puts_mode_3_above_the_drive(capsys):
     for o in new:
         assert o["spring_count"] * o["spring_stiffness"] == pytest.approx(total, rel=1e-9)
         assert o["mode3_hz"] == pytest.approx(52.5, rel=1e-5)
+
+
+def test_tune_feed_rate_json_is_the_hand_built_result(capsys, feed_recorder):
+    """``tune --target-feed-rate 30 --json`` with the search's result built here: the JSON
+    holds that result's numbers (47.5 Hz, 12.25 N, 30.5 parts/min, its one candidate, the
+    floor torque 1.5 N m) under the documented keys, exit 0. Bug: the JSON printed as
+    ``null`` (or another object's)."""
+    import json
+    calls, result = feed_recorder
+    result.append(_feed_tuning([_candidate(47.5, 12.25, 30.5)]))
+    status, out, err = run_cli(capsys, "tune", "bfv", "--band", "45", "55", "--target-feed-rate",
+                               "30", "--json")
+    assert (status, err) == (0, "")
+    data = json.loads(out)
+    assert (data["frequency_hz"], data["magnet_force_n"], data["feed_rate_parts_per_min"]) == (
+        47.5, 12.25, 30.5)
+    assert data["floor_torque_n_m"] == 1.5 and data["exact"] is True
+    assert [c["frequency_hz"] for c in data["candidates"]] == [47.5]
