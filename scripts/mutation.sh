@@ -166,11 +166,11 @@ declare -A TESTS=(
   [cli/view]="tests/test_view_server.py"
   # issue 25, new modules (mue): the CLI modules without a row; their tests call
   # feeder_model.cli.main.main(argv) in process (tests/cli_support.py), so mutmut reaches them
-  [cli/main]="tests/test_cli.py tests/test_cli_package.py tests/test_mutation_cli.py"
-  [cli/core_commands]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
-  [cli/simulate]="tests/test_simulate_cli.py tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
-  [cli/identify]="tests/test_identify.py tests/test_identify_hardening.py tests/test_mutation_cli.py"
-  [cli/convey]="tests/test_convey_cli.py tests/test_mutation_cli.py"
+  [cli/main]="tests/test_cli.py tests/test_cli_package.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/core_commands]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/simulate]="tests/test_simulate_cli.py tests/test_electromagnet_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/identify]="tests/test_identify.py tests/test_identify_hardening.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/convey]="tests/test_convey_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
   [cli/analysis_commands]="tests/test_analysis_cli.py tests/test_electromagnet_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
   [cli/tolerance_commands]="tests/test_studies_hardening.py tests/test_studies_scale.py tests/test_mutation_cli.py"
   [cli/tune_feed]="tests/test_feed_tuning.py tests/test_mutation_cli.py"
@@ -257,12 +257,12 @@ declare -A SELECT=(
   # issue 25, new modules (mue): the tests marked slow left out (-k matches markers), the
   # subprocess tests (mutmut's stats never see what a subprocess calls), and of
   # tests/test_mutation_cli.py only the command's own tests (-k matches the test files' names)
-  [cli/main]="not slow and not console_entry_point and not module_entry_point and not closed_pipe and not loads_no_other and (test_cli or cli_package or every_option or modes_text or predict_text or version or usage_error or run_s_bad_input or shut_pipe or tuple_of_commands)"
-  [cli/core_commands]="not console_entry_point and not module_entry_point and not closed_pipe and (test_cli or hardening or every_option or modes_text or predict_text)"
+  [cli/main]="not slow and not console_entry_point and not module_entry_point and not closed_pipe and not loads_no_other and (test_cli or cli_package or every_option or modes_text or predict_text or version or usage_error or run_s_bad_input or shut_pipe or tuple_of_commands or cli_commands)"
+  [cli/core_commands]="not console_entry_point and not module_entry_point and not closed_pipe and (test_cli or hardening or every_option or modes_text or predict_text or cli_commands)"
   [cli/supply]="supply or voltage_paths or every_option"
-  [cli/simulate]="not slow and not tune_by_voltage and not tune_warns and (simulate or voltage_paths or every_option)"
-  [cli/identify]="not slow and (identify or every_option)"
-  [cli/convey]="not slow and (convey or every_option)"
+  [cli/simulate]="not slow and not tune_by_voltage and not tune_warns and (simulate or voltage_paths or every_option or cli_commands)"
+  [cli/identify]="not slow and (identify or every_option or cli_commands)"
+  [cli/convey]="not slow and (convey or every_option or cli_commands)"
   [cli/analysis_commands]="not slow and not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and (analysis_cli or hardening or tune or every_option or impact or sensitivity or compare)"
   [cli/tolerance_commands]="not slow and (studies or every_option or tolerance or retune)"
   [cli/tune_feed]="not slow and (feed or every_option)"
