@@ -77,3 +77,53 @@ def test_help_cites_the_paper_and_each_command_describes_itself(capsys):
     paragraphs = out.split("\n\n")
     assert paragraphs[0].startswith("usage: feeder-model predict")
     assert paragraphs[1] == "steady-state response at one drive frequency"
+
+
+# ----------------------------------------------------------------------- modes, predict
+def _header(out, first):
+    """The header cells (split at runs of two or more spaces) of the table starting ``first``."""
+    import re
+    line = next(line for line in out.splitlines() if line.startswith(first))
+    return re.split(r"\s{2,}", line.strip())
+
+
+def _cells(out, label):
+    """The cells of the row whose first cell is ``label``."""
+    import re
+    line = next(line for line in out.splitlines() if line.startswith(label + "  "))
+    return re.split(r"\s{2,}", line.strip())[1:]
+
+
+def test_predict_text_heads_each_table_with_its_quantity_unit_and_amplitude(capsys):
+    """``predict bfv --frequency 49``: the three tables' columns read coordinate / unit /
+    amplitude / phase [deg], acceleration / unit / amplitude / [g] and floor force / unit /
+    amplitude (the zero-to-peak amplitudes the title announces, each with its unit). Bugs: a
+    column's header dropped, renamed or in another case."""
+    status, out, _ = run_cli(capsys, "predict", "bfv", "--frequency", "49")
+    assert status == 0
+    assert _header(out, "coordinate") == ["coordinate", "unit", "amplitude", "phase [deg]"]
+    assert _header(out, "acceleration") == ["acceleration", "unit", "amplitude", "[g]"]
+    assert _header(out, "floor force") == ["floor force", "unit", "amplitude"]
+
+
+def test_predict_of_a_flexible_bowl_gives_the_rim_in_m_s2_and_in_g(monkeypatch, capsys):
+    """A flexible bowl's rim accelerations (rim_vertical, rim_tangential, rim_radial: keys
+    outside the rigid model's unit table) are linear, m/s^2, and get their value in g (over
+    9.80665 m/s^2) like the bowl's own; the values are the coupled model's (a lumped bowl
+    in place of the FE build, as tests/test_bowl_coupling.py does). Bugs: the rim's default
+    unit misspelt or dropped (no unit, no g column for the rim)."""
+    from test_bowl_coupling import BOWL_GROUP, LumpedBowl
+    from feeder_model import model_bowl
+    bowl = LumpedBowl()
+    monkeypatch.setattr(model_bowl, "reduced_bowl_of", lambda params: bowl)
+    monkeypatch.setattr(model_bowl, "clamped_entries", lambda params, top: [])
+    settings = [t for key, value in BOWL_GROUP.items() for t in ("--set", f"{key}={value}")]
+    status, out, _ = run_cli(capsys, "predict", "bfv", *settings, "--frequency", "49")
+    assert status == 0
+    params = feeder_model.load("bfv").params.replace(**BOWL_GROUP)
+    expected = feeder_model.FeederModel(params, bowl=bowl).predict(49.0).accelerations
+    for key in ("rim_vertical", "rim_tangential"):
+        unit, amplitude, in_g = _cells(out, key)
+        assert unit == "m/s^2", key
+        assert float(amplitude) == pytest.approx(expected[key], rel=1e-5), key
+        assert float(in_g) == pytest.approx(expected[key] / 9.80665, rel=1e-5), key
