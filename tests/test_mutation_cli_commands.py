@@ -88,9 +88,10 @@ def _header(out, first):
 
 
 def _cells(out, label):
-    """The cells of the row whose first cell is ``label``."""
+    """The cells of the row whose first cell is ``label`` (split at runs of two or more
+    spaces; a number's cell is right-aligned)."""
     import re
-    line = next(line for line in out.splitlines() if line.startswith(label + "  "))
+    line = next(line for line in out.splitlines() if line.strip().startswith(label + "  "))
     return re.split(r"\s{2,}", line.strip())[1:]
 
 
@@ -127,3 +128,63 @@ def test_predict_of_a_flexible_bowl_gives_the_rim_in_m_s2_and_in_g(monkeypatch, 
         assert unit == "m/s^2", key
         assert float(amplitude) == pytest.approx(expected[key], rel=1e-5), key
         assert float(in_g) == pytest.approx(expected[key] / 9.80665, rel=1e-5), key
+
+
+# ----------------------------------------------------------------------- convey
+def test_convey_text_gives_a_unit_only_to_the_quantities_that_have_one(capsys):
+    """``convey bfv --frequency 49.5`` (hopping) and on a 30 deg track (runaway: friction
+    angle atan 0.4 = 21.8 deg): the columns quantity / value / unit; the regime, throw
+    number and flight and slide fractions are pure numbers or words (no unit cell); the
+    runaway's mean acceleration is -g (sin 30 - 0.4 cos 30) = -1.506 m/s^2 (the closed form
+    of a block sliding down a slope). Bugs: a header renamed, a unit printed for a
+    dimensionless row (a reader takes the fraction for a quantity in that unit)."""
+    import math
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "49.5")
+    assert status == 0
+    assert _header(out, "quantity") == ["quantity", "value", "unit"]
+    for label in ("throw number", "flight fraction", "slide fraction"):
+        assert len(_cells(out, label)) == 1, label
+    assert _cells(out, "regime") == ["hopping"]
+    assert _cells(out, "mean velocity")[1] == "mm/s"
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "50", "--set",
+                             "track_angle_deg=30")
+    assert status == 0
+    assert _cells(out, "regime") == ["runaway: the track is steeper than the friction angle"]
+    assert _cells(out, "feed rate") == ["none"]
+    value, unit = _cells(out, "mean acceleration")
+    expected = -9.80665 * (math.sin(math.radians(30)) - 0.4 * math.cos(math.radians(30)))
+    assert unit == "m/s^2" and float(value) == pytest.approx(expected, rel=1e-5)
+
+
+def test_convey_sweep_csv_holds_the_point_solver_s_drives(capsys, tmp_path):
+    """``convey bfv --sweep 49 50 2 --csv c.csv`` (no figure): one row a drive, the velocity
+    in m/s and the feed rate 60 v / pitch (pitch 25 mm) of ``convey`` at that one drive and
+    the preset's 325 N. Bugs: the CSV not written, written from another map, or without
+    its rows."""
+    import csv
+    path = tmp_path / "c.csv"
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--sweep", "49", "50", "2", "--csv",
+                             str(path))
+    assert status == 0
+    rows = list(csv.DictReader(path.open(encoding="utf-8")))
+    model = feeder_model.load("bfv")
+    assert [float(r["frequency [Hz]"]) for r in rows] == [49.0, 50.0]
+    for row in rows:
+        point = model.convey(float(row["frequency [Hz]"]))
+        assert float(row["magnet_force [N]"]) == 325.0
+        velocity = float(row["mean_velocity [m/s]"])
+        assert velocity == pytest.approx(point.conveying.mean_velocity, rel=1e-6)
+        assert float(row["feed_rate [parts/min]"]) == pytest.approx(60.0 * velocity / 0.025,
+                                                                    rel=1e-6)
+        assert row["regime"] == point.conveying.regime
+
+
+def test_convey_sweep_text_through_runaway_has_dashes_for_its_numbers(capsys):
+    """``convey bfv --sweep 45 46 2`` on a 24 deg track (runaway at both drives: the friction
+    angle is 21.8 deg): the force's row has "-" for the best drive, velocity and feed rate and
+    says runaway. Bug: a dash cell misprinted (a reader cannot tell "no drive" from a
+    number)."""
+    status, out, _ = run_cli(capsys, "convey", "bfv", "--sweep", "45", "46", "2", "--set",
+                             "track_angle_deg=24")
+    assert status == 0
+    assert _cells(out, "325") == ["-", "-", "-", "runaway"]
