@@ -188,3 +188,49 @@ def test_convey_sweep_text_through_runaway_has_dashes_for_its_numbers(capsys):
                              "track_angle_deg=24")
     assert status == 0
     assert _cells(out, "325") == ["-", "-", "-", "runaway"]
+
+
+# ----------------------------------------------------------------------- identify
+from test_mutation_cli import FRF_RESPONSES, frf_file  # noqa: E402,F401 (bfv's UFF 58 FRFs)
+
+
+def test_identify_bowl_band_without_a_config_takes_its_modes_as_the_bowl_s(frf_file, capsys,
+                                                                          tmp_path):
+    """``identify`` of bfv's closed-form FRFs (0-100 Hz) with ``--bowl-band 45 60`` and no
+    config: the one stable mode in the band (bfv's mode 3, 52.03 Hz, Table 4's 52.0) is a
+    bowl mode, numbered 1 in ascending order with no model to compare; the measured file's
+    comment counts it and tells ``calibrate`` to take ``--bowl-modes``; the tables' columns
+    are mode / frequency (Hz) / damping ratio / best coherence. Bugs: ``--bowl-band`` taking
+    one number (its two ends not both read), the comment's count of bowl modes, a header
+    renamed."""
+    out_file = tmp_path / "m.yaml"
+    status, out, err = run_cli(capsys, "identify", str(frf_file), "--excitation", "1",
+                               *FRF_RESPONSES, "--bowl-band", "45", "60", "--out", str(out_file))
+    assert (status, err) == (0, "")
+    assert _header(out, "mode  frequency") == ["mode", "frequency (Hz)", "damping ratio",
+                                               "best coherence"]
+    assert "Bowl modes (band 45-60 Hz)" in out.splitlines()
+    lines = out.splitlines()
+    below = lines.index(next(line for line in lines if line.startswith("bowl mode")))
+    assert _header(out, "bowl mode") == ["bowl mode", "frequency (Hz)", "damping ratio",
+                                         "resolved", "model (Hz)", "n"]
+    number, frequency, damping, resolved, model, harmonic = lines[below + 2].split()
+    f3 = feeder_model.load("bfv").natural_frequencies[2]
+    assert (number, resolved, model, harmonic) == ("1", "yes", "-", "-")
+    assert float(frequency) == pytest.approx(f3, rel=0.005)
+    comment = out_file.read_text(encoding="utf-8").splitlines()[1:3]
+    assert comment == ["# (excitation 1; 3 of 3 modes resolved; 1 bowl modes, numbered as "
+                       "ascending's bowl modes).",
+                       "# Read by: feeder-model calibrate CONFIG --measured THIS_FILE "
+                       "[--bowl-modes]"]
+
+
+def test_identify_needs_its_excitation(capsys, tmp_path):
+    """``identify`` without ``--excitation``: argparse's one line naming it, exit 2, before
+    any file is read. Bug: the option not required (the run then fails later, or reads the
+    force as a response)."""
+    status, out, err = run_cli_or_exit(capsys, "identify", str(tmp_path / "none.csv"),
+                                       "--response", "bowl_vertical=acc")
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model identify: error: the following arguments are required: "
+                   "--excitation\n")
