@@ -190,6 +190,15 @@ def test_convey_sweep_text_through_runaway_has_dashes_for_its_numbers(capsys):
     assert _cells(out, "325") == ["-", "-", "-", "runaway"]
 
 
+def test_convey_without_a_drive_names_the_two_ways_to_give_one(capsys):
+    """``convey bfv`` with neither ``--frequency`` nor ``--sweep``: one line naming the
+    option and the alternative, exit 2 (docs/input-checks.md). Bug: the message's words."""
+    status, out, err = run_cli(capsys, "convey", "bfv")
+    assert (status, out) == (2, "")
+    assert err == ("feeder-model: error: --frequency: required (or --sweep START STOP "
+                   "POINTS)\n")
+
+
 # ----------------------------------------------------------------------- identify
 from test_mutation_cli import FRF_RESPONSES, frf_file  # noqa: E402,F401 (bfv's UFF 58 FRFs)
 
@@ -234,3 +243,67 @@ def test_identify_needs_its_excitation(capsys, tmp_path):
     assert (status, out) == (2, "")
     assert err == ("feeder-model identify: error: the following arguments are required: "
                    "--excitation\n")
+
+
+# ----------------------------------------------------------------------- simulate
+def test_simulate_text_heads_its_columns_peak_steady_peak_rms_and_g(capsys):
+    """``simulate`` as text: the force drive's table reads signal / unit / peak over run /
+    steady peak / steady RMS / steady peak [g], the supply's signal / unit / peak over run /
+    steady peak (the column the peaks are read from). Bugs: a header renamed or in another
+    case."""
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--frequency", "49", "--duration",
+                             "0.05")
+    assert status == 0
+    assert _header(out, "signal") == ["signal", "unit", "peak over run", "steady peak",
+                                      "steady RMS", "steady peak [g]"]
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--frequency", "50", "--voltage",
+                             "200", "--duration", "0.05")
+    assert status == 0
+    assert _header(out, "signal") == ["signal", "unit", "peak over run", "steady peak"]
+
+
+@pytest.mark.parametrize("argv, frequency, what", [
+    (["--frequency", "120"], 120, ""),
+    (["--frequency", "60", "--voltage", "100", "--waveform", "full_wave"], 120,
+     "the bowl's vibration at twice the drive frequency, "),
+])
+def test_simulate_says_why_its_vibration_is_above_the_limit(capsys, argv, frequency, what):
+    """Above bfv's rigid-body limit (100 Hz): a 120 Hz sine gets predict's warning at 120 Hz
+    as it is; a 60 Hz full-wave supply (its force, and the bowl, at 2 x 60 = 120 Hz) gets the
+    same warning said to be of the vibration at twice the drive frequency. Bug: the
+    full-wave test inverted (the sine said to vibrate at twice its frequency, the supply's
+    warning without its reason)."""
+    status, _, predict_err = run_cli(capsys, "predict", "bfv", "--frequency", str(frequency))
+    note = predict_err.strip().split("warning: ", 1)[1]
+    assert f"{frequency} Hz is above the rigid-body validity limit 100 Hz" in note
+    status, _, err = run_cli(capsys, "simulate", "bfv", *argv, "--duration", "0.01", "--json")
+    assert status == 0
+    assert err == f"feeder-model: warning: {what}{note}\n"
+
+
+def test_simulate_csv_it_cannot_write_is_one_line_naming_the_file(tmp_path):
+    """The CSV writer on a path it cannot open (a folder): SimulationError naming ``csv``,
+    the path and the system's reason. Bug: the message lost (an empty or ``None`` error
+    line)."""
+    from feeder_model.cli.simulate import write_csv
+    from feeder_model.core.errors import SimulationError
+    run = feeder_model.load("bfv").simulate(0.01, 2000.0, 49.0)
+    with pytest.raises(SimulationError) as info:
+        write_csv(run, tmp_path)
+    assert str(info.value) == f"csv={str(tmp_path)!r}: cannot write: Is a directory"
+
+
+def test_simulate_by_voltage_text_names_the_csv_it_wrote(capsys, tmp_path):
+    """``simulate --voltage 200 --csv run.csv`` as text: the summary ends with the line
+    ``csv: <path>``, and the file has the supply's signals (supply_voltage [V], current [A],
+    air_gap [m]) with as many rows as samples (0.02 s at 12.5 kHz: 251). Bug: the outputs'
+    lines misprinted in the supply's summary."""
+    import csv
+    path = tmp_path / "run.csv"
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--frequency", "50", "--voltage",
+                             "200", "--duration", "0.02", "--csv", str(path))
+    assert status == 0
+    assert out.splitlines()[-1] == f"csv: {path}"
+    rows = list(csv.reader(path.open(encoding="utf-8")))
+    assert {"supply_voltage [V]", "current [A]", "air_gap [m]"} <= set(rows[0])
+    assert len(rows) == 1 + 251
