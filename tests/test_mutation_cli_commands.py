@@ -307,3 +307,26 @@ def test_simulate_by_voltage_text_names_the_csv_it_wrote(capsys, tmp_path):
     rows = list(csv.reader(path.open(encoding="utf-8")))
     assert {"supply_voltage [V]", "current [A]", "air_gap [m]"} <= set(rows[0])
     assert len(rows) == 1 + 251
+
+
+def test_simulate_whose_ramp_ends_on_its_last_sample_still_gives_the_settling(capsys):
+    """``simulate --duration 0.1 --ramp 0.1``: the full drive is in force at the last sample
+    (0.1 s), so the settling time is the decay's from there: the time after which a longer
+    run with the same ramp stays within 2 % of the steady state (found sample by sample in
+    the library's 1.05 s run, against the periodic steady state: 0.956 s), after the end of
+    the run. Bug: the sample at the drive's settling time left out (the run said to end with
+    the drive still changing)."""
+    import numpy as np
+    from feeder_model.dynamics.periodic import periodic_steady_state
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--frequency", "49", "--duration",
+                             "0.1", "--ramp", "0.1", "--json")
+    assert status == 0
+    data = json.loads(out)
+    model = feeder_model.load("bfv")
+    run = model.simulate(1.05, 10_000.0, 49.0, None, "sine", 0.1)
+    steady = periodic_steady_state(model, 49.0, model.params.magnet_force, "sine")
+    error = np.abs(run.acceleration["bowl_vertical"]
+                   - steady.at("acceleration", "bowl_vertical", run.time))
+    outside = np.flatnonzero(error > 0.02 * steady.peak["acceleration"]["bowl_vertical"])
+    assert data["settling_time_s"] == pytest.approx(run.time[outside[-1] + 1], abs=2e-4)
+    assert data["settled_within_run"] is False
