@@ -330,3 +330,77 @@ def test_simulate_whose_ramp_ends_on_its_last_sample_still_gives_the_settling(ca
     outside = np.flatnonzero(error > 0.02 * steady.peak["acceleration"]["bowl_vertical"])
     assert data["settling_time_s"] == pytest.approx(run.time[outside[-1] + 1], abs=2e-4)
     assert data["settled_within_run"] is False
+
+
+def test_simulate_csv_of_a_force_drive_has_every_signal_in_si_units(capsys, tmp_path):
+    """``simulate --frequency 49 --duration 0.01 --rate 5000 --csv``: the header names each
+    signal with its SI unit in brackets (coordinates m and rad, their velocities, the
+    accelerations, floor forces N and N m, the drive's force N, frequency Hz and envelope
+    N), one row a sample (51), the time column 0, 0.2 ms, ... and the drive frequency
+    49 Hz throughout; the JSON says the ramp is 0 s (switched on, the documented default).
+    Bugs: a unit misspelt in the header (``[hz]``), the ramp's default."""
+    import csv
+    path = tmp_path / "run.csv"
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--frequency", "49", "--duration",
+                             "0.01", "--rate", "5000", "--csv", str(path), "--json")
+    assert status == 0 and json.loads(out)["ramp_s"] == 0.0
+    rows = list(csv.reader(path.open(encoding="utf-8")))
+    assert rows[0] == [
+        "time [s]", "zb [m]", "theta_b [rad]", "zp [m]", "theta_p [rad]",
+        "zb_velocity [m/s]", "theta_b_velocity [rad/s]", "zp_velocity [m/s]",
+        "theta_p_velocity [rad/s]", "base_vertical [m/s^2]", "base_tangential [m/s^2]",
+        "base_angular [rad/s^2]", "bowl_vertical [m/s^2]", "bowl_tangential [m/s^2]",
+        "bowl_angular [rad/s^2]", "floor_vertical [N]", "floor_tangential [N]",
+        "floor_torque [N m]", "drive_force [N]", "drive_frequency [Hz]", "drive_envelope [N]"]
+    assert len(rows) == 1 + 51
+    assert [float(r[0]) for r in rows[1:4]] == pytest.approx([0.0, 2e-4, 4e-4], abs=1e-12)
+    assert {float(r[19]) for r in rows[1:]} == {49.0}
+
+
+def test_simulate_settled_before_its_schedule_ends_looks_back_for_the_settling(capsys,
+                                                                                tmp_path):
+    """A schedule that holds 49 Hz and 200 N from 0 to 1.2 s (two equal rows): the drive is
+    constant from the start but "settles" at the last row, by when the run from rest is
+    already within 2 % of its steady state; the settling time is then the last sample
+    outside the 2 % band: the run from rest's (the model's settling time, 0.943 s). Bugs:
+    the look-back dropped (0 s), or the second sample outside the band taken for the last
+    (0.0002 s)."""
+    path = tmp_path / "schedule.csv"
+    path.write_text("0,49,200\n1.2,49,200\n")
+    status, out, _ = run_cli(capsys, "simulate", "bfv", "--schedule", str(path), "--duration",
+                             "1.3", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert data["steady_from_s"] == 1.2
+    assert data["settling_time_s"] == pytest.approx(
+        feeder_model.load("bfv").settling_time(49.0, 200.0), abs=2e-4)
+    assert data["settled_within_run"] is True
+
+
+def test_simulate_full_wave_schedule_above_the_limit_gives_both_reasons(capsys, tmp_path):
+    """A full-wave supply on a schedule from 40 to 60 Hz: the bowl vibrates at 2 x 60 =
+    120 Hz at the schedule's top, above bfv's 100 Hz limit; the one warning gives both
+    reasons, comma-separated, then predict's note at 120 Hz. Bug: the reasons run together
+    or joined by another separator."""
+    status, _, predict_err = run_cli(capsys, "predict", "bfv", "--frequency", "120")
+    note = predict_err.strip().split("warning: ", 1)[1]
+    path = tmp_path / "schedule.csv"
+    path.write_text("0,40,100\n0.005,60,100\n")
+    status, _, err = run_cli(capsys, "simulate", "bfv", "--voltage", "100", "--waveform",
+                             "full_wave", "--schedule", str(path), "--duration", "0.01",
+                             "--json")
+    assert status == 0
+    assert err == ("feeder-model: warning: the schedule's top, the bowl's vibration at twice "
+                   f"the drive frequency, {note}\n")
+
+
+def test_simulate_at_exactly_50_samples_a_period_does_not_warn(capsys):
+    """``--rate 2000`` for a 40 Hz sine: 2000 / 40 = 50 samples a period, the rule's bound
+    itself (docs: 50 a period keeps the signals within 1e-3): no warning; 1999 Hz (49.98)
+    warns. Bug: the bound's comparison (``<=`` for ``<``)."""
+    status, _, err = run_cli(capsys, "simulate", "bfv", "--frequency", "40", "--rate", "2000",
+                             "--duration", "0.02", "--json")
+    assert (status, err) == (0, "")
+    status, _, err = run_cli(capsys, "simulate", "bfv", "--frequency", "40", "--rate", "1999",
+                             "--duration", "0.02", "--json")
+    assert status == 0 and err.startswith("feeder-model: warning: 50.0 samples a period")
