@@ -234,15 +234,19 @@ def test_identify_bowl_band_without_a_config_takes_its_modes_as_the_bowl_s(frf_f
                        "[--bowl-modes]"]
 
 
-def test_identify_needs_its_excitation(capsys, tmp_path):
-    """``identify`` without ``--excitation``: argparse's one line naming it, exit 2, before
-    any file is read. Bug: the option not required (the run then fails later, or reads the
-    force as a response)."""
-    status, out, err = run_cli_or_exit(capsys, "identify", str(tmp_path / "none.csv"),
-                                       "--response", "bowl_vertical=acc")
+@pytest.mark.parametrize("given, missing", [
+    (["--response", "bowl_vertical=acc"], "--excitation"),
+    (["--excitation", "force"], "--response"),
+])
+def test_identify_needs_its_excitation_and_a_response(capsys, tmp_path, given, missing):
+    """``identify`` without ``--excitation``, or without any ``--response``: argparse's one
+    line naming it, exit 2, before any file is read. Bugs: the option not required (the run
+    then fails later with a traceback on the missing list, or reads the force as a
+    response)."""
+    status, out, err = run_cli_or_exit(capsys, "identify", str(tmp_path / "none.csv"), *given)
     assert (status, out) == (2, "")
     assert err == ("feeder-model identify: error: the following arguments are required: "
-                   "--excitation\n")
+                   f"{missing}\n")
 
 
 # ----------------------------------------------------------------------- simulate
