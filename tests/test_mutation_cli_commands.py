@@ -136,8 +136,9 @@ def test_convey_text_gives_a_unit_only_to_the_quantities_that_have_one(capsys):
     angle atan 0.4 = 21.8 deg): the columns quantity / value / unit; the regime, throw
     number and flight and slide fractions are pure numbers or words (no unit cell); the
     runaway's mean acceleration is -g (sin 30 - 0.4 cos 30) = -1.506 m/s^2 (the closed form
-    of a block sliding down a slope). Bugs: a header renamed, a unit printed for a
-    dimensionless row (a reader takes the fraction for a quantity in that unit)."""
+    of a block sliding down a slope); the track's motion in mm and its angles in deg. Bugs: a
+    header renamed, a unit printed for a dimensionless row (a reader takes the fraction for a
+    quantity in that unit), a unit misspelt."""
     import math
     status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "49.5")
     assert status == 0
@@ -146,6 +147,10 @@ def test_convey_text_gives_a_unit_only_to_the_quantities_that_have_one(capsys):
         assert len(_cells(out, label)) == 1, label
     assert _cells(out, "regime") == ["hopping"]
     assert _cells(out, "mean velocity")[1] == "mm/s"
+    for label in ("track vertical", "track tangential"):
+        assert _cells(out, label)[1] == "mm", label
+    for label in ("phase tangential - vertical", "vibration angle"):
+        assert _cells(out, label)[1] == "deg", label
     status, out, _ = run_cli(capsys, "convey", "bfv", "--frequency", "50", "--set",
                              "track_angle_deg=30")
     assert status == 0
@@ -197,6 +202,31 @@ def test_convey_without_a_drive_names_the_two_ways_to_give_one(capsys):
     assert (status, out) == (2, "")
     assert err == ("feeder-model: error: --frequency: required (or --sweep START STOP "
                    "POINTS)\n")
+
+
+def test_convey_sweep_plot_is_asked_for_with_the_map_and_its_path(monkeypatch, capsys,
+                                                                  tmp_path):
+    """``convey bfv --sweep 49 50 2 --plot c.png``: the figure is drawn once, of the map just
+    computed (its drives 49 and 50 Hz at the preset's 325 N, the velocities convey's at each),
+    into the path given, titled with the config (a recorder in place of
+    ``conveying.maps.plot_map``: the figure itself is an excluded module). Bugs: the figure
+    not asked for, of another map, or into another path."""
+    import numpy as np
+    from feeder_model.conveying import maps
+    calls = []
+    monkeypatch.setattr(maps, "plot_map", lambda result, path, title="": calls.append(
+        (result, path, title)) or path)
+    target = tmp_path / "c.png"
+    status, _, _ = run_cli(capsys, "convey", "bfv", "--sweep", "49", "50", "2", "--plot",
+                           str(target))
+    assert status == 0 and len(calls) == 1
+    result, path, title = calls[0]
+    assert (str(path), title) == (str(target), "bfv: conveying across the band")
+    model = feeder_model.load("bfv")
+    assert list(result.frequency_hz) == [49.0, 50.0]
+    assert list(result.magnet_force_n) == [325.0]
+    np.testing.assert_allclose(result.mean_velocity[0], [model.convey(f).conveying.mean_velocity
+                                                         for f in (49.0, 50.0)], rtol=1e-9)
 
 
 # ----------------------------------------------------------------------- identify
