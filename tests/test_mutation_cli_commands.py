@@ -79,6 +79,19 @@ def test_help_cites_the_paper_and_each_command_describes_itself(capsys):
     assert paragraphs[1] == "steady-state response at one drive frequency"
 
 
+def test_help_lists_every_command_with_its_line(monkeypatch, capsys):
+    """``feeder-model --help`` lists each command with its one-line help after its name (the
+    line ``Command.help`` documents as "one line for feeder-model --help"; a wide terminal,
+    so that argparse does not wrap it). Bug: the sub-parsers added without their help (a
+    list of bare names, the help's only guide to what each command does)."""
+    monkeypatch.setenv("COLUMNS", "1000")
+    status, out, _ = run_cli_or_exit(capsys, "--help")
+    assert status == 0
+    listing = " ".join(out.split())
+    for command in CLI_MAIN.commands():
+        assert f" {command.name} {' '.join(command.help.split())}" in listing, command.name
+
+
 # ----------------------------------------------------------------------- modes, predict
 def _header(out, first):
     """The header cells (split at runs of two or more spaces) of the table starting ``first``."""
