@@ -1,5 +1,7 @@
 """Shared fixtures: the paper's two feeders, loaded from the shipped presets."""
 
+import os
+
 import pytest
 
 import feeder_model
@@ -27,9 +29,21 @@ def _bowl_cache_dir(tmp_path_factory):
     """The FE bowl's disk cache (feeder_model.bowl.cache) in a session temporary folder, never
     the user's ~/.cache; subprocesses inherit it through the environment."""
     patch = pytest.MonkeyPatch()
-    patch.setenv("FEEDER_MODEL_CACHE_DIR", str(tmp_path_factory.mktemp("feeder-model-cache")))
+    patch.setenv("FEEDER_MODEL_CACHE_DIR", str(_run_folder(tmp_path_factory, "feeder-model-cache")))
     yield
     patch.undo()
+
+
+def _run_folder(tmp_path_factory, name):
+    """A folder of this run shared by its xdist workers (each worker has its own base
+    temporary folder, under the run's one), else a session temporary folder. The bowl cache
+    writes each file atomically (feeder_model.bowl.cache), so the workers may share it: a
+    bowl built by one is read by the other instead of built twice."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        folder = tmp_path_factory.getbasetemp().parent / name
+        folder.mkdir(exist_ok=True)
+        return folder
+    return tmp_path_factory.mktemp(name)
 
 
 def pytest_addoption(parser):
@@ -91,6 +105,18 @@ def _unmarked_ros_module(item):
     return module.__name__ if uses else None
 
 
+def _uses_module_fixture(item):
+    """True when ``item`` uses a module- or class-scoped fixture: xdist would build it on each
+    worker that runs one of the module's tests (the tolerance study's three runs of 150 000
+    builds, 16 s, were built on both), so the module's tests go to one worker."""
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return False
+    return any(definition.scope in ("module", "class")
+               for name in info.names_closure
+               for definition in info.name2fixturedefs.get(name, ()))
+
+
 def pytest_collection_modifyitems(config, items):
     unmarked = sorted({name for name in map(_unmarked_ros_module, items) if name})
     if unmarked:
@@ -108,6 +134,8 @@ def pytest_collection_modifyitems(config, items):
             group = "sphinx"
         elif item.get_closest_marker("browser") is not None:
             group = "browser"    # one chromium per module, its pages reused: keep them together
+        elif _uses_module_fixture(item):
+            group = f"module:{item.module.__name__}"   # its module fixture built once
         else:
             continue
         item.add_marker(pytest.mark.xdist_group(group))

@@ -80,3 +80,45 @@ def test_the_dds_tests_run_as_two_streams_and_a_docs_page_stays_together():
     conftest.pytest_collection_modifyitems(config, items)
     assert [item.added for item in items] == [
         ["dds-a"], ["dds-a"], ["dds-b"], ["dds-b"], ["doc-page:docs/nodes.md"], ["sphinx"], []]
+
+
+def test_a_module_fixture_keeps_its_module_on_one_worker():
+    """Catches a module- or class-scoped fixture built once per worker (the tolerance study's
+    three runs of 150 000 builds were built on both workers, 16 s twice), and a session-scoped
+    one taken for it (every module shares the session's: grouping by it would put the whole
+    suite on one worker)."""
+    config = types.SimpleNamespace(pluginmanager=types.SimpleNamespace(hasplugin=lambda n: True))
+
+    def uses(scope):
+        item = GroupedItem("test_studies")
+        item._fixtureinfo = types.SimpleNamespace(
+            names_closure=["bfv", "study"],
+            name2fixturedefs={"bfv": [types.SimpleNamespace(scope="session")],
+                              "study": [types.SimpleNamespace(scope=scope)]})
+        return item
+    items = [uses("module"), uses("class"), uses("session"), uses("function"),
+             GroupedItem("test_studies")]
+    conftest.pytest_collection_modifyitems(config, items)
+    assert [item.added for item in items] == [
+        ["module:test_studies"], ["module:test_studies"], [], [], []]
+
+
+def test_the_workers_share_the_bowl_cache(tmp_path, monkeypatch):
+    """Catches the FE bowl's cache kept per xdist worker (each worker built the flexible
+    presets' bowls again, tens of seconds each), and a folder shared outside a run (a cache
+    left from an earlier run would hide a build the tests must see)."""
+    def factory(worker):
+        base = tmp_path / "pytest-7" / f"popen-{worker}"
+        base.mkdir(parents=True, exist_ok=True)
+        made = []
+        return types.SimpleNamespace(getbasetemp=lambda: base,
+                                     mktemp=lambda name: made.append(name) or base / name)
+    monkeypatch.setenv("PYTEST_XDIST_WORKER", "gw0")
+    first = conftest._run_folder(factory("gw0"), "feeder-model-cache")
+    monkeypatch.setenv("PYTEST_XDIST_WORKER", "gw1")
+    second = conftest._run_folder(factory("gw1"), "feeder-model-cache")
+    assert first == second == tmp_path / "pytest-7" / "feeder-model-cache"
+    assert first.is_dir()
+    monkeypatch.delenv("PYTEST_XDIST_WORKER")
+    alone = conftest._run_folder(factory("main"), "feeder-model-cache")
+    assert alone == tmp_path / "pytest-7" / "popen-main" / "feeder-model-cache"
