@@ -2,7 +2,7 @@
 # Set up .venv (see setup_venv.sh) and run the whole test suite: core, CLI, analysis, the ROS 2
 # node in-process and cross-process over DDS on loopback, and the colcon build/test of the
 # package. Extra arguments go to pytest (e.g. -k node, --soak).
-#   ./scripts/test.sh --quick   the developer's loop: -m "not slow and not ros" on two workers
+#   ./scripts/test.sh --quick   the developer's loop: -m "not slow and not ros and not browser" on two workers
 #                               (no DDS, nothing over ~5 s; under a minute)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -18,7 +18,7 @@ export FEEDER_MODEL_REQUIRE_ROS=${FEEDER_MODEL_REQUIRE_ROS:-1}
 quick=()
 if [ "${1:-}" = "--quick" ]; then
   shift
-  quick=(-m "not slow and not ros")
+  quick=(-m "not slow and not ros and not browser")
   [ -n "${FEEDER_MODEL_TEST_WORKERS:-}" ] || FEEDER_MODEL_TEST_WORKERS=2
 fi
 workers=${FEEDER_MODEL_TEST_WORKERS:-}

@@ -62,7 +62,8 @@ def soak(request):
 # ------------------------------------------------------------------ markers and parallel runs
 # Tests say what they need by markers (setup.cfg, --strict-markers): ``ros`` for those that talk
 # DDS (tests/ros_support.py), ``slow`` for those over ~5 s on an idle core, ``docs_build`` for
-# the Sphinx builds. ``./scripts/test.sh --quick`` runs ``-m "not slow and not ros"``.
+# the Sphinx builds, ``browser`` for Playwright's. ``./scripts/test.sh --quick`` runs
+# ``-m "not slow and not ros and not browser"``.
 # scripts/test.sh runs the whole suite on two workers with ``--dist loadgroup``: the ``ros``
 # tests run as two streams (DDS_STREAM_B below), each one test at a time on one worker, so a
 # DDS test shares the machine with at most one other set of nodes and the other worker's
