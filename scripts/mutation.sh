@@ -106,7 +106,7 @@ declare -A TESTS=(
   [files/config_files]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/rcl_yaml]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/bags]="tests/test_bags.py tests/test_mutation_readers.py"
-  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py"
+  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py tests/test_service.py"
   [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py"
   [control/supply_check]="tests/test_voltage_drive.py"
   [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py"
@@ -271,6 +271,9 @@ declare -A SELECT=(
   # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers)
   [analysis/bowl_fit]="not slow"
   [measurement/bowl_modes]="not slow"
+  # issue 25, fifth session (m5b): the service's conveying and status tests reach the checks
+  # (tests/test_service.py but its slow chaotic-motion run)
+  [service/checks]="not chaotic_part_motion"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
