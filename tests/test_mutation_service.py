@@ -122,3 +122,68 @@ def test_a_force_drive_has_no_supply_finding(service):
     assert checks.supply(service, 0.0) is None
     service.frequency_command(49.0, 0.0)
     assert checks.supply(service, 0.1) is None
+
+
+# ------------------------------------------------------------------ (m5b) the coil and the track
+# The supply and conveying checks on a stand-in service (types.SimpleNamespace): the coil's
+# steady state and the parts' feed set by hand, so that every line and value is typed here,
+# not computed by the electromagnet's transient (tests/test_electromagnet_service.py's
+# hammering test searches voltages for 40 s under load).
+from types import SimpleNamespace  # noqa: E402
+
+
+def _coil_service(gap, saturated=False, prediction=True):
+    state = SimpleNamespace(supply_voltage_v=400.0, current_rms_a=1.25, min_air_gap_m=1.5e-4,
+                            equivalent_magnet_force_n=312.5, flux_density_peak_t=1.8234,
+                            saturated=saturated)
+    params = SimpleNamespace(gap_stop_m=2e-4)
+    return SimpleNamespace(supply=state, prediction=object() if prediction else None,
+                           model=SimpleNamespace(params=params), _gap_level=lambda: gap)
+
+
+def test_the_supply_check_reports_the_coil_and_its_gap_by_hand():
+    """Catches the armature's strike not an ERROR (or a WARN within the margin an ERROR), the
+    least gap not in mm (x 1e3), the saturation reason lost or not joined with "; ", the
+    coil's values renamed or printed with another precision, and a supply reported before any
+    prediction."""
+    values = (("supply_voltage_v", "400"), ("coil_current_rms_a", "1.25"),
+              ("min_air_gap_m", "0.00015"), ("equivalent_magnet_force_n", "312.5"),
+              ("flux_density_peak_t", "1.823"))
+    ok = checks.supply(_coil_service("ok"), 0.0)
+    assert (ok.level, ok.message, ok.values, ok.overrides) == (Level.OK, "", values, False)
+    near = checks.supply(_coil_service("near"), 0.0)
+    assert (near.level, near.message) == (
+        Level.WARN, "least air gap 0.15 mm within the hammering margin of the stop")
+    strike = checks.supply(_coil_service("contact", saturated=True), 0.0)
+    assert strike.level == Level.ERROR
+    assert strike.message == ("hammering: at 400 V the armature strikes its stop (gap_stop "
+                              "0.0002 m); lower the voltage; flux density 1.82 T above "
+                              "saturation_flux_density")
+    saturated = checks.supply(_coil_service("ok", saturated=True), 0.0)
+    assert (saturated.level, saturated.message) == (
+        Level.WARN, "flux density 1.82 T above saturation_flux_density")
+    assert checks.supply(_coil_service("contact", prediction=False), 0.0) is None
+
+
+def _feed_service(feed, warning=None, same=True):
+    prediction = object()
+    return SimpleNamespace(prediction=prediction, feed=feed,
+                           _feed_of=prediction if same else object(),
+                           _conveying_warning=lambda: warning)
+
+
+def test_the_conveying_check_reports_the_feed_by_hand():
+    """Catches the feed of an earlier prediction reported, a moving part's velocity or feed
+    rate left out (or printed with another precision), the throw number's 4 digits, and a
+    conveying warning reported as OK."""
+    feed = SimpleNamespace(regime="hopping", throw_number=1.234567, runaway=False,
+                           mean_velocity=0.0123456789, feed_rate=29.62962962)
+    found = checks.conveying(_feed_service(feed), 0.0)
+    assert (found.level, found.message) == (Level.OK, "")
+    assert found.values == (("conveying_regime", "hopping"), ("throw_number", "1.235"),
+                            ("mean_part_velocity_m_s", "0.0123457"),
+                            ("feed_rate_parts_per_min", "29.6296"))
+    warned = checks.conveying(_feed_service(feed, "parts convey backwards"), 0.0)
+    assert (warned.level, warned.message) == (Level.WARN, "parts convey backwards")
+    assert checks.conveying(_feed_service(feed, same=False), 0.0) is None
+    assert checks.conveying(_feed_service(None), 0.0) is None
