@@ -187,3 +187,25 @@ def test_the_conveying_check_reports_the_feed_by_hand():
     assert (warned.level, warned.message) == (Level.WARN, "parts convey backwards")
     assert checks.conveying(_feed_service(feed, same=False), 0.0) is None
     assert checks.conveying(_feed_service(None), 0.0) is None
+
+
+def test_the_gap_level_is_measured_from_the_stop_with_the_margin_by_hand():
+    """The least gap's level under a voltage drive (FeederService._gap_level), on stand-in
+    steady states: "contact" whenever the armature strikes, "near" below gap_stop + margin,
+    the margin 10 % of air_gap (1.5 mm: 0.15 mm) when the setting is 0, else the setting.
+    With gap_stop 0.2 mm: 0.34 mm is near, 0.36 mm is not. Catches the margin measured from
+    0 (not from the stop) or subtracted, the default fraction not 0.1 (or of another length),
+    the setting ignored, the comparison turned, and a strike reported by its gap only."""
+    service = FeederService(feeder_model.load("bfv", {"gap_stop": 2e-4}))
+    assert service._gap_level() is None                                # no voltage drive
+    service.supply = SimpleNamespace(hammering=False, min_air_gap_m=3.4e-4)
+    assert service._gap_level() == "near"
+    service.supply = SimpleNamespace(hammering=False, min_air_gap_m=3.6e-4)
+    assert service._gap_level() == "ok"
+    service.supply = SimpleNamespace(hammering=True, min_air_gap_m=1e-3)
+    assert service._gap_level() == "contact"
+    service.settings = service.settings.replace(hammering_margin=1e-3)  # 0.2 + 1 mm
+    service.supply = SimpleNamespace(hammering=False, min_air_gap_m=1.19e-3)
+    assert service._gap_level() == "near"
+    service.supply = SimpleNamespace(hammering=False, min_air_gap_m=1.21e-3)
+    assert service._gap_level() == "ok"
