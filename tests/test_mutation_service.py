@@ -209,3 +209,57 @@ def test_the_gap_level_is_measured_from_the_stop_with_the_margin_by_hand():
     assert service._gap_level() == "near"
     service.supply = SimpleNamespace(hammering=False, min_air_gap_m=1.21e-3)
     assert service._gap_level() == "ok"
+
+
+def test_rejection_reports_are_one_per_tenth_of_a_second_from_the_first():
+    """At most REJECTION_REPORTS_PER_S = 10 per-command ERROR reports a second: garbage at
+    0, 0.05, 0.1, 0.15 and 0.2 s is reported at 0, 0.1 and 0.2 s (a report exactly 1 / 10 s
+    after the last one is due). Catches the first rejection not reported (the last report's
+    time not -inf), the comparison made strict (0.1 s after the last: not reported), the
+    interval 10 s for 0.1 s, and the last report's time not moved on."""
+    service = FeederService(feeder_model.load("bfv"))
+    reports = [service.frequency_command(float("nan"), t).report_rejection
+               for t in (0.0, 0.05, 0.1, 0.15, 0.2)]
+    assert reports == [True, False, True, False, True]
+    status = service.rejection_status()
+    assert (status.level, status.message) == (
+        Level.ERROR, "rejected drive/frequency: frequency_hz=nan: must be finite")
+    assert status.values == (("commands_rejected", "5"), ("commands_accepted", "0"))
+
+
+def _fed(service, **feed):
+    """The service's conveying result set by hand for its current prediction."""
+    service.feed = SimpleNamespace(**dict(dict(magnet_force_n=100.0, runaway=False,
+                                               regime="sliding", frequency_hz=45.0,
+                                               throw_number=0.8), **feed))
+    service._feed_of = service.prediction
+    return service._conveying_warning()
+
+
+def test_the_conveying_warnings_name_backwards_and_resting_parts_by_hand(service):
+    """The conveying WARN's lines for a stand-in feed: backwards (-12.3 mm/s, -29.5 parts/min),
+    at rest (by regime, or a zero mean velocity in another regime), nothing forwards, with the
+    drive off, or for the feed of an earlier prediction. Catches the velocity not in mm/s
+    (x 1e3), the backwards test turned (forwards parts warned), a zero velocity not a rest,
+    a drive-off rest warned, and a stale feed read."""
+    service.frequency_command(45.0, 0.0)
+    assert _fed(service, mean_velocity=-0.0123, feed_rate=-29.5) == (
+        "parts convey backwards, -12.3 mm/s (-29.5 parts/min) at 45 Hz")
+    assert _fed(service, regime="rest", mean_velocity=0.0, feed_rate=0.0) == (
+        "parts do not move at 45 Hz (regime rest, throw number 0.8)")
+    assert _fed(service, regime="sliding", mean_velocity=0.0, feed_rate=0.0) == (
+        "parts do not move at 45 Hz (regime rest, throw number 0.8)")
+    assert _fed(service, mean_velocity=0.0123, feed_rate=29.5) is None
+    assert _fed(service, mean_velocity=-0.0123, feed_rate=-29.5, magnet_force_n=0.0) is None
+    _fed(service, mean_velocity=-0.0123, feed_rate=-29.5)
+    service.frequency_command(46.0, 0.1)                 # a new prediction, no feed of it yet
+    assert service._conveying_warning() is None
+
+
+def test_an_inactive_node_says_so_over_every_other_reason(service):
+    """Catches the inactive line reworded, or appended to a rejection's ERROR instead of
+    replacing it (the managed node's diagnostics would read ERROR while it is inactive)."""
+    service.frequency_command(-1.0, 0.0)
+    status = service.status(0.1, inactive=True)
+    assert (status.level, status.message) == (Level.WARN,
+                                              "inactive: drive commands are not predicted")
