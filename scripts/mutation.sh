@@ -107,7 +107,7 @@ declare -A TESTS=(
   [files/rcl_yaml]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/bags]="tests/test_bags.py tests/test_mutation_readers.py"
   [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py tests/test_service.py"
-  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py"
+  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py tests/test_electromagnet_service.py"
   [control/supply_check]="tests/test_voltage_drive.py"
   [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py"
@@ -274,6 +274,9 @@ declare -A SELECT=(
   # issue 25, fifth session (m5b): the service's conveying and status tests reach the checks
   # (tests/test_service.py but its slow chaotic-motion run)
   [service/checks]="not chaotic_part_motion"
+  # and the voltage drive's service tests but the 40 s search for a hammering voltage (the gap
+  # levels are checked on stand-in steady states in tests/test_mutation_service.py)
+  [service/feeder_service]="not chaotic_part_motion and not hammering_diagnostics"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
