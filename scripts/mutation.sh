@@ -220,7 +220,6 @@ declare -A SELECT=(
   [files/config_files]="not calibrate_out_applies_in_any_namespace"
   [files/measured_reader]="not calibrate_out_applies_in_any_namespace"
   [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
-  [service/feeder_service]="not chaotic_part_motion"
   [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
   # issue 25, new modules (mutc): the in-process CLI tests of tests/test_analysis_cli.py but the
   # validation report and the figures (9-18 s each, matplotlib); tests/test_feed_tuning.py's CLI
