@@ -7,6 +7,7 @@ import pytest
 
 import feeder_model
 from feeder_model.core.node_settings import NodeSettings
+from feeder_model.core.errors import FeederModelError
 from feeder_model.core.status import Level
 from feeder_model.service import FeederService
 from feeder_model.service import checks
@@ -263,3 +264,82 @@ def test_an_inactive_node_says_so_over_every_other_reason(service):
     status = service.status(0.1, inactive=True)
     assert (status.level, status.message) == (Level.WARN,
                                               "inactive: drive commands are not predicted")
+
+
+def test_a_rejected_command_does_not_ask_for_a_status_publish(service):
+    """A rejection's ERROR goes out as the rate-limited per-command report, not as a status
+    change: 10 000 garbage commands a second must not publish 10 000 statuses. Catches
+    ``status_changed`` True on a rejection (the rate limit bypassed)."""
+    service.frequency_command(49.0, 0.0)
+    outcome = service.frequency_command(float("nan"), 0.5)
+    assert outcome.report_rejection and not outcome.status_changed
+    assert not service.amplitude_command(-1.0, 0.6).status_changed
+
+
+def test_the_conveying_level_changes_only_when_its_warning_does(service):
+    """Forward-moving parts from the start: no change to publish; a backwards feed: a change
+    once, then none while it lasts; forwards again: a change. Catches the first key differing
+    from "no warning" (a spurious publish at the first conveying) and every call reported as
+    a change."""
+    service.frequency_command(45.0, 0.0)
+    _fed(service, mean_velocity=0.0123, feed_rate=29.5)
+    assert not service.conveying_level_changed()
+    _fed(service, mean_velocity=-0.0123, feed_rate=-29.5)
+    assert service.conveying_level_changed()
+    assert not service.conveying_level_changed()
+    _fed(service, mean_velocity=0.0123, feed_rate=29.5)
+    assert service.conveying_level_changed()
+
+
+def _steady(frequency_hz, supply_voltage):
+    """A stand-in supply steady state: 0.3 N of harmonic force per volt, no strike."""
+    if supply_voltage > 400.0:
+        raise FeederModelError(f"supply_voltage={supply_voltage:g}: no steady state (stand-in)")
+    return SimpleNamespace(vibration_frequency_hz=frequency_hz, supply_voltage_v=supply_voltage,
+                           equivalent_magnet_force_n=0.3 * supply_voltage, hammering=False,
+                           min_air_gap_m=1e-3)
+
+
+def test_a_voltage_without_a_steady_state_keeps_the_last_voltage(monkeypatch):
+    """The model's steady state replaced by a stand-in (0.3 N per V; none above 400 V): 300 V
+    then 500 V: the 500 V command is rejected naming drive/voltage, the 300 V drive stays in
+    force (its 90 N prediction kept). Catches the last valid voltage forgotten (None) when
+    the new one has no steady state."""
+    service = FeederService(feeder_model.load("bfv"))
+    monkeypatch.setattr(service.model, "supply_steady_state", _steady)
+    service.frequency_command(50.0, 0.0)
+    assert service.voltage_command(300.0, 0.1).prediction.magnet_force_n == pytest.approx(90.0)
+    kept = service.prediction
+    outcome = service.voltage_command(500.0, 0.2)
+    assert outcome.rejection == "drive/voltage: supply_voltage=500: no steady state (stand-in)"
+    assert service.supply_voltage_v == 300.0 and service.prediction is kept
+
+
+def test_an_update_that_removes_the_coil_drops_the_voltage_drive(monkeypatch):
+    """Under a voltage drive, an update without the coil's parameters goes back to the
+    magnet_force drive (325 N: the BFV's 65.4 N floor force at 49 Hz) instead of asking a
+    coil-less model for a steady state; an update that keeps the coil keeps the voltage.
+    Catches the coil test inverted (the voltage kept without a coil, dropped with one)."""
+    service = FeederService(feeder_model.load("bfv"))
+    monkeypatch.setattr(service.model, "supply_steady_state", _steady)
+    service.frequency_command(49.0, 0.0)
+    service.voltage_command(300.0, 0.1)
+    mapping = dict(service.model.params.to_mapping(), base_mass=service.model.params.base_mass)
+    kept = service.prepare(feeder=mapping)
+    monkeypatch.setattr(kept.model, "supply_steady_state", _steady)
+    assert service.apply(kept).magnet_force_n == pytest.approx(90.0)
+    assert service.supply_voltage_v == 300.0
+    for key in ("coil_turns", "coil_resistance", "pole_area", "air_gap", "iron_path_length",
+                "iron_relative_permeability", "saturation_flux_density", "supply_voltage"):
+        del mapping[key]
+    prediction = service.apply(service.prepare(feeder=mapping))
+    assert service.supply_voltage_v is None and service.supply is None
+    assert prediction.magnet_force_n == 325.0
+    assert prediction.floor_forces["vertical"] == pytest.approx(65.36, abs=0.01)
+    # (m5b's fix: the update crashed with a TypeError, the level's gap test reading the new
+    # model's air_gap None with the old coil's supply state.) Before any frequency, too: the
+    # next frequency command predicts by the force instead of failing on the missing coil.
+    idle = FeederService(feeder_model.load("bfv"))
+    idle.voltage_command(300.0, 0.0)
+    assert idle.apply(idle.prepare(feeder=mapping)) is None and idle.supply_voltage_v is None
+    assert idle.frequency_command(49.0, 0.1).prediction.magnet_force_n == 325.0

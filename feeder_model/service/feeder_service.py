@@ -252,11 +252,14 @@ class FeederService:
         self.settings = update.settings
         if update.model is not None:
             self.model = update.model
+            if self.supply_voltage_v is not None and not update.model.params.has_coil:
+                # the coil is gone: back to the magnet_force drive (and no supply state of
+                # the old coil left for the level's gap test, which needs the new air_gap)
+                self.supply_voltage_v = None
+                self.supply = None
         self._level_key = self._operating_key()
         if update.model is None or self.frequency_hz is None:
             return None
-        if self.supply_voltage_v is not None and not update.model.params.has_coil:
-            self.supply_voltage_v = None  # the coil is gone: back to the magnet_force drive
         self.prediction = self._predict(update.model)
         return self.prediction
 
