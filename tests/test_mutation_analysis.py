@@ -63,6 +63,14 @@ def test_the_modulus_sum_adds_the_sixteen_moduli_in_g_per_newton(bfv):
     assert frf_sum(bfv, [20.0])[0] > frf_sum(bfv, [20.0], kind="complex")[0]
 
 
+def test_an_unknown_frf_sum_kind_is_one_line_naming_it(bfv):
+    """Bad input: one line naming the key, the value and the kinds there are (m5b, the fifth
+    session's sample). Catches the ValueError raised without its message."""
+    with pytest.raises(ValueError) as info:
+        frf_sum(bfv, [20.0], kind="other")
+    assert str(info.value) == "kind='other': must be 'modulus' or 'complex'"
+
+
 # --------------------------------------------------------------------------- quantities
 def test_operating_point_holds_table5_mode3_and_its_ratios(bfv, bft):
     """Mode 3 normalized to zb = 1 is Table 5's (BFV: theta_b 28.4 rad/m, zp -1.16, theta_p
