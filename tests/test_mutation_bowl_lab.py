@@ -280,6 +280,46 @@ def test_a_trial_outside_the_geometry_is_steered_away_from(flexible, monkeypatch
     assert fit.fitted[0] == pytest.approx(1.2 * flexible.bowl_plate_thickness, rel=1e-6)
 
 
+def test_a_trial_listing_fewer_modes_is_steered_away_from(flexible, monkeypatch):
+    """(m5b) A stand-in whose bowl lists only its two lowest modes for plates above 1.3 x the
+    start (the third moved past the list's end, as a trial's modes past 2 kHz): fitting three
+    modes, the fit still finds the 1.2 x plate. Catches the guard for a mode the trial does
+    not list dropped (an IndexError out of the fit)."""
+    from feeder_model.analysis import bowl_fit
+    full = _stand_in(flexible, [])
+
+    def short(params, settings=None, cache_dir=None):
+        modes = full(params, settings, cache_dir)
+        return modes[:2] if params.bowl_plate_thickness > 1.3 * flexible.bowl_plate_thickness \
+            else modes
+    monkeypatch.setattr(bowl_fit, "model_bowl_modes", short)
+    fit = bowl_fit.fit_bowl(flexible, list(_truth(1.2, 1.0)[:3]),
+                            keys=["bowl_plate_thickness"])
+    assert fit.fitted[0] == pytest.approx(1.2 * flexible.bowl_plate_thickness, rel=1e-6)
+
+
+def test_the_fit_s_jacobian_steps_over_a_ripple_of_the_model_s_frequencies(flexible,
+                                                                          monkeypatch):
+    """(m5b) The FE frequencies are not smooth on the scale of scipy's default difference step
+    (1.5e-8 of the log thickness): a solver's round-off, a mesh that follows the dimensions.
+    A stand-in with a ripple of 1e-7 (relative, fast in the thicknesses: 20x below the
+    reduction's own 2e-5) on its exact power law: the fit's step of 1e-3 still recovers the
+    12 % thicker plate and the 7 % thinner wall to 1e-6 (a default step differentiates the
+    ripple: 1.5 % off, residuals of Hz). Catches ``diff_step`` dropped."""
+    from feeder_model.analysis import bowl_fit
+    exact = _stand_in(flexible, [])
+
+    def rippled(params, settings=None, cache_dir=None):
+        wave = 1.0 + 1e-7 * math.sin(3e7 * (math.log(params.bowl_plate_thickness)
+                                             + math.log(params.bowl_wall_thickness)))
+        return [ModeEntry(m.frequency_hz * wave, m.harmonic, m.multiplicity, m.kind, m.family)
+                for m in exact(params, settings, cache_dir)]
+    monkeypatch.setattr(bowl_fit, "model_bowl_modes", rippled)
+    fit = bowl_fit.fit_bowl(flexible, list(_truth(1.12, 0.93)[:3]))
+    assert fit.fitted == pytest.approx((1.12 * flexible.bowl_plate_thickness,
+                                        0.93 * flexible.bowl_wall_thickness), rel=1e-6)
+
+
 @pytest.mark.parametrize("measured, message", [
     ([], "bowl modes=[]: need one or more positive, finite frequencies (Hz)"),
     ([None, None], "bowl modes=[None, None]: need one or more positive, finite frequencies "
