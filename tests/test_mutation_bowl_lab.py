@@ -281,21 +281,26 @@ def test_a_trial_outside_the_geometry_is_steered_away_from(flexible, monkeypatch
 
 
 def test_a_trial_listing_fewer_modes_is_steered_away_from(flexible, monkeypatch):
-    """(m5b) A stand-in whose bowl lists only its two lowest modes for plates above 1.3 x the
-    start (the third moved past the list's end, as a trial's modes past 2 kHz): fitting three
-    modes, the fit still finds the 1.2 x plate. Catches the guard for a mode the trial does
-    not list dropped (an IndexError out of the fit)."""
+    """(m5b) A stand-in whose bowl lists only its two lowest modes for walls thinner than the
+    start (the third moved past the list's end, as a trial's modes past 2 kHz), fitting three
+    modes of a 20 % thicker plate on the start's wall: the Jacobian's steps (towards thinner
+    walls) meet the short lists and the fit still ends within 1e-3 of the truth. Catches the
+    guard for a mode the trial does not list dropped (an IndexError out of the fit)."""
     from feeder_model.analysis import bowl_fit
     full = _stand_in(flexible, [])
+    short_lists = []
 
     def short(params, settings=None, cache_dir=None):
         modes = full(params, settings, cache_dir)
-        return modes[:2] if params.bowl_plate_thickness > 1.3 * flexible.bowl_plate_thickness \
-            else modes
+        if params.bowl_wall_thickness < 0.9999 * flexible.bowl_wall_thickness:
+            short_lists.append(params)
+            return modes[:2]
+        return modes
     monkeypatch.setattr(bowl_fit, "model_bowl_modes", short)
-    fit = bowl_fit.fit_bowl(flexible, list(_truth(1.2, 1.0)[:3]),
-                            keys=["bowl_plate_thickness"])
-    assert fit.fitted[0] == pytest.approx(1.2 * flexible.bowl_plate_thickness, rel=1e-6)
+    fit = bowl_fit.fit_bowl(flexible, list(_truth(1.2, 1.0)[:3]))
+    assert short_lists
+    assert fit.fitted == pytest.approx((1.2 * flexible.bowl_plate_thickness,
+                                        flexible.bowl_wall_thickness), rel=1e-3)
 
 
 def test_the_fit_s_jacobian_steps_over_a_ripple_of_the_model_s_frequencies(flexible,
