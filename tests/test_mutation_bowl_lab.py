@@ -420,6 +420,9 @@ def test_the_reduced_bowl_modes_are_the_unreduced_section_s_below_500_hz(flexibl
         assert [m.frequency_hz for m in modes] == sorted(m.frequency_hz for m in modes)
         assert {m.kind for m in modes} == {"bowl"}
         assert all(m.multiplicity == (2 if m.harmonic else 1) for m in modes)
+        # (m5b) the n >= 1 modes are of the coupled bending-membrane family (bowl/results.py's
+        # documented family), in the reference too: catches bowl_frequencies' family dropped
+        assert {m.family for m in modes if m.harmonic} == {"coupled"}
     assert reduced[-1].frequency_hz > 1500.0           # up to the clamped list's 2 kHz
     # HARMONICS = 4: the n = 0 modes up to 2 x 4, two of each n = 1 ... 4
     assert sum(1 for m in full if m.harmonic == 0) == 8
