@@ -267,9 +267,10 @@ declare -A SELECT=(
   [cli/tune_feed]="not slow and (feed or every_option)"
 
   # issue 25, new modules (mub): the bowl pipeline's lab record (an FE impact simulation, 40 s
-  # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers)
-  [analysis/bowl_fit]="not slow"
-  [measurement/bowl_modes]="not slow"
+  # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers; and names:
+  # test_a_record_too_slow_... is fast and not marked, so it is selected by name, m5b)
+  [analysis/bowl_fit]="not slow or record_too_slow"
+  [measurement/bowl_modes]="not slow or record_too_slow"
   # issue 25, fifth session (m5b): the service's conveying and status tests reach the checks
   # (tests/test_service.py but its slow chaotic-motion run)
   [service/checks]="not chaotic_part_motion"

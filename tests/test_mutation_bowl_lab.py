@@ -132,6 +132,12 @@ def test_identify_bowl_finds_known_poles_numbered_by_the_model():
     assert data["band_hz"] == [88.0, 400.0] and data["model_hz"] == [110.0, 126.0, 165.0]
     assert [m["mode"] for m in data["modes"]] == [1, 2, 3]
     assert data["modes"][0]["natural_frequency_hz"] == pytest.approx(120.0, rel=1e-4)
+    # (m5b) each mode's record under the keys identify's JSON reads: catches a
+    # key renamed
+    assert set(data["modes"][0]) == {"mode", "natural_frequency_hz", "damping_ratio",
+                                     "stable_orders", "resolved", "reason", "coherence"}
+    assert data["modes"][0]["resolved"] is True
+    assert data["modes"][0]["stable_orders"] == found.modes[0].stable_orders
     without = identify_bowl(f, {"rim_vertical": _accelerance(f, [poles[0], poles[2]])}, {},
                             (2.0, 400.0), "synthetic", [110.0, 126.0, 165.0])
     assert [m.number for m in without.modes] == [1, 3]
@@ -151,6 +157,47 @@ def test_a_bowl_band_outside_the_lines_names_the_bowl_band_option():
                       "synthetic", [110.0], band_hz=(600.0, 700.0))
     assert str(info.value) == ("--bowl-band=600,700: must lie within the measured lines "
                                "0-599.75 Hz and span at least 10 of them (0.25 Hz apart)")
+
+
+def test_a_band_without_poles_is_one_line_and_keeps_the_band_and_the_model():
+    """(m5b) A flat FRF (no pole) in the band 88-400 Hz: no bowl mode, one line "bowl modes:"
+    and the fit's own reason, the band and the model's modes still reported. Catches the
+    fit's reason lost and the model's modes dropped from a search that found nothing."""
+    from feeder_model.measurement.bowl_modes import identify_bowl
+    f = np.arange(0.0, 600.0, 0.25)
+    found = identify_bowl(f, {"rim_vertical": np.ones(f.size, complex)}, {}, (2.0, 400.0),
+                          "synthetic", [110.0])
+    assert found.band_hz == (88.0, 400.0) and found.nominal_hz == (110.0,)
+    assert found.modes == () and len(found.missing) == 1
+    assert found.missing[0].startswith("bowl modes: synthetic: no stable pole between 88 and "
+                                       "400 Hz")
+
+
+def test_the_stabilisation_diagram_of_the_bowl_band_is_kept():
+    """(m5b) The poles of the three-mode FRF (120, 138, 180 Hz) are in the stabilisation
+    diagram identify_bowl returns (the plot's data), each within 1e-6. Catches the diagram
+    dropped (None: ``identify --plot`` draws no bowl band)."""
+    from feeder_model.measurement.bowl_modes import identify_bowl
+    f = np.arange(0.0, 600.0, 0.25)
+    poles = [(120.0, 0.02, 1.0), (138.0, 0.02, 0.8), (180.0, 0.015, 0.6)]
+    found = identify_bowl(f, {"rim_vertical": _accelerance(f, poles)}, {}, (2.0, 400.0),
+                          "synthetic", [110.0, 126.0, 165.0])
+    diagram = found.stabilisation
+    for fn, _, _ in poles:
+        assert np.min(np.abs(diagram.frequency_hz - fn)) < 1e-6 * fn
+
+
+def test_scaled_numbering_lists_the_columns_by_frequency_when_numbers_cross():
+    """(m5b) Model modes 114.2, 120.9, 122.0 Hz, columns 115.3, 116.6, 117.3 Hz: at the factor
+    117.3 / 120.9 = 0.9702 the targets are 110.8, 117.3, 118.4 Hz; mode 1 takes 115.3 (3.9 %,
+    within 5 %), mode 2 117.3 (exact), mode 3 the one left, 116.6 (-1.5 %). The selection is
+    listed ascending in frequency (the docstring), numbers 1, 3, 2. Catches the list sorted by
+    number instead."""
+    from feeder_model.measurement.bowl_modes import select_scaled
+    selected, missing, scale = select_scaled(_columns(116.6, 117.3, 115.3), (80.0, 500.0),
+                                             [114.2, 120.9, 122.0])
+    assert scale == pytest.approx(117.3 / 120.9, rel=1e-12) and missing == ()
+    assert [(j, c.frequency_hz) for j, c in selected] == [(1, 115.3), (3, 116.6), (2, 117.3)]
 
 
 def test_frequencies_by_number_skip_unresolved_modes_and_end_at_the_last_found():
