@@ -274,8 +274,9 @@ declare -A SELECT=(
   # issue 25, fifth session (m5b): the service's conveying and status tests reach the checks
   # (tests/test_service.py but its slow chaotic-motion run)
   [service/checks]="not chaotic_part_motion"
-  # and the voltage drive's service tests but the 40 s search for a hammering voltage (the gap
-  # levels are checked on stand-in steady states in tests/test_mutation_service.py)
+  # and the voltage drive's service tests but the search for a hammering voltage (the coil's
+  # transient at up to 24 voltages: 1 s idle, 43 s under load; the gap levels are checked on
+  # stand-in steady states in tests/test_mutation_service.py)
   [service/feeder_service]="not chaotic_part_motion and not hammering_diagnostics"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
