@@ -3,11 +3,13 @@ own numbers worked by hand: the relative distance to the nearest mode, the accel
 line, the stale timer. Written for the survivors of scripts/mutation.sh (issue 25); each test
 names the bug it catches."""
 
+from types import SimpleNamespace
+
 import pytest
 
 import feeder_model
-from feeder_model.core.node_settings import NodeSettings
 from feeder_model.core.errors import FeederModelError
+from feeder_model.core.node_settings import NodeSettings
 from feeder_model.core.status import Level
 from feeder_model.service import FeederService
 from feeder_model.service import checks
@@ -130,7 +132,6 @@ def test_a_force_drive_has_no_supply_finding(service):
 # steady state and the parts' feed set by hand, so that every line and value is typed here,
 # not computed by the electromagnet's transient (tests/test_electromagnet_service.py's
 # hammering test searches voltages for 40 s under load).
-from types import SimpleNamespace  # noqa: E402
 
 
 def _coil_service(gap, saturated=False, prediction=True):
