@@ -1,7 +1,8 @@
 """The service's status checks (feeder_model.service.checks) one by one, against the model's
 own numbers worked by hand: the relative distance to the nearest mode, the acceleration's
-line, the stale timer. Written for the survivors of scripts/mutation.sh (issue 25); each test
-names the bug it catches."""
+line, the stale timer; the coil's supply state, the parts' feed and the gap level on
+stand-ins typed in the test (m5b). Written for the survivors of scripts/mutation.sh (issue
+25); each test names the bug it catches."""
 
 from types import SimpleNamespace
 
