@@ -106,8 +106,8 @@ declare -A TESTS=(
   [files/config_files]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/rcl_yaml]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/bags]="tests/test_bags.py tests/test_mutation_readers.py"
-  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py"
-  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py"
+  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py tests/test_service.py"
+  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py tests/test_electromagnet_service.py"
   [control/supply_check]="tests/test_voltage_drive.py"
   [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py"
@@ -220,7 +220,6 @@ declare -A SELECT=(
   [files/config_files]="not calibrate_out_applies_in_any_namespace"
   [files/measured_reader]="not calibrate_out_applies_in_any_namespace"
   [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
-  [service/feeder_service]="not chaotic_part_motion"
   [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
   # issue 25, new modules (mutc): the in-process CLI tests of tests/test_analysis_cli.py but the
   # validation report and the figures (9-18 s each, matplotlib); tests/test_feed_tuning.py's CLI
@@ -268,9 +267,17 @@ declare -A SELECT=(
   [cli/tune_feed]="not slow and (feed or every_option)"
 
   # issue 25, new modules (mub): the bowl pipeline's lab record (an FE impact simulation, 40 s
-  # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers)
-  [analysis/bowl_fit]="not slow"
-  [measurement/bowl_modes]="not slow"
+  # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers; and names:
+  # test_a_record_too_slow_... is fast and not marked, so it is selected by name, m5b)
+  [analysis/bowl_fit]="not slow or record_too_slow"
+  [measurement/bowl_modes]="not slow or record_too_slow"
+  # issue 25, fifth session (m5b): the service's conveying and status tests reach the checks
+  # (tests/test_service.py but its slow chaotic-motion run)
+  [service/checks]="not chaotic_part_motion"
+  # and the voltage drive's service tests but the search for a hammering voltage (the coil's
+  # transient at up to 24 voltages: 1 s idle, 43 s under load; the gap levels are checked on
+  # stand-in steady states in tests/test_mutation_service.py)
+  [service/feeder_service]="not chaotic_part_motion and not hammering_diagnostics"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
