@@ -5,6 +5,7 @@ the harmonic response's closed forms. Written for the survivors of scripts/mutat
 import cmath
 import math
 
+import numpy as np
 import pytest
 
 import feeder_model
@@ -194,3 +195,99 @@ def test_the_nearest_mode_is_the_one_of_least_distance(bfv):
     assert nearest_mode(bfv, mid - 0.01) == 0 and nearest_mode(bfv, mid + 0.01) == 1
     assert nearest_mode(bfv, 1e4) == 2 and nearest_mode(bfv, 0.0) == 0
     assert type(nearest_mode(bfv, 10.0)) is int
+
+
+# ------------------------------------------------------------------ resonance search (m5a)
+# Written for the survivors of the fifth session's sample of control/search (seed 51).
+PEAK_F0, PEAK_A, PEAK_C = 52.037, 10.0, 4.0   # a parabola A - C (f - f0)^2: Hz, m/s^2, m/s^2/Hz^2
+
+
+def _parabola(f, f0=PEAK_F0):
+    """A sweep [(f, a)] on the parabola A - C (f - f0)^2, its vertex at ``f0`` (Hz)."""
+    f = np.asarray(f, dtype=float)
+    return list(zip(f, PEAK_A - PEAK_C * (f - f0) ** 2))
+
+
+def test_five_points_within_0_3_hz_are_enough_for_the_parabola():
+    """A 0.125 Hz grid: the smoothed maximum is the grid point 52.0 Hz and exactly five points
+    (51.75 ... 52.25) lie within 0.3 Hz of it; the parabola through them is the sweep's own, its
+    vertex 52.037 Hz by hand. Bug: a fit only for more than five points (`> 5`: the grid
+    point 52.0, 0.037 Hz off)."""
+    from feeder_model.control.search import peak_frequency
+    f = 50.0 + 0.125 * np.arange(33)
+    assert np.sum(np.abs(f - 52.0) <= 0.3) == 5
+    assert peak_frequency(_parabola(f)) == pytest.approx(PEAK_F0, abs=1e-9)
+
+
+def test_a_sweep_of_five_points_is_smoothed_and_fitted():
+    """Five points 51.8 ... 52.2 Hz (a sweep of five measurements): five is enough to smooth
+    and fit, the vertex 52.037 Hz by hand. Bug: the raw maximum for sweeps of fewer than six
+    points (`< 6`: the grid point 52.0)."""
+    from feeder_model.control.search import peak_frequency
+    f = 52.0 + 0.1 * np.arange(-2, 3)
+    assert peak_frequency(_parabola(f)) == pytest.approx(PEAK_F0, abs=1e-9)
+
+
+def test_a_vertex_beyond_0_3_hz_of_the_maximum_is_no_peak_of_the_window():
+    """A sweep 50-52 Hz still rising at its end (the parabola's vertex at 52.25 Hz, beyond
+    the sweep): the largest smoothed amplitude searched is the last but k = 5 samples,
+    51.75 Hz, and the fit's vertex 0.5 Hz from it is no peak inside the 0.3 Hz window: the
+    grid point. Bug: the vertex accepted up to 1.3 Hz away (52.25 Hz, a frequency never
+    swept)."""
+    from feeder_model.control.search import peak_frequency
+    f = 50.0 + 0.05 * np.arange(41)
+    assert peak_frequency(_parabola(f, f0=52.25)) == pytest.approx(f[-6], abs=1e-12)
+
+
+def test_a_sweep_held_at_one_frequency_peaks_there_without_a_fit():
+    """Twelve measurements all at 53 Hz (a sweep held at the band's top): the peak is 53 Hz
+    and no parabola is fitted through one abscissa (numpy's RankWarning in the node's log).
+    Bug: the spread test `>= 0` (a fit of a degenerate window on every held sweep)."""
+    import warnings
+    from feeder_model.control.search import peak_frequency
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert peak_frequency([(53.0, 1.0 + 0.1 * k) for k in range(12)]) == 53.0
+
+
+def test_a_new_search_has_no_peaks_and_no_peak_amplitudes():
+    """Before any sweep the documented lists are empty (peaks, peak_amplitudes: a reader
+    gets 0 sweeps done). Bug: None for the amplitudes (a TypeError in any len())."""
+    from feeder_model.control.search import ResonanceSearch
+    search = ResonanceSearch(ControllerSettings())
+    assert search.peaks == [] and search.peak_amplitudes == []
+
+
+def test_the_measurement_at_the_end_of_the_settle_time_belongs_to_the_sweep():
+    """Band 51-53 Hz, settle 1 s, 1 Hz/s, measurements every 0.25 s, the amplitude 5 m/s^2 at
+    t = 1 s (the settle time's end, the sweep's first sample at 51 Hz) and 0 elsewhere: the
+    up-sweep's peak amplitude, the largest 5-point mean, is 5 / 5 = 1 m/s^2. Bug: the
+    settle's end excluded (`elapsed <= 0`: that sample dropped, the peak 0)."""
+    from feeder_model.control.search import ResonanceSearch
+    search = ResonanceSearch(ControllerSettings(frequency_band=(51.0, 53.0)))
+    f = search.begin(0.0)
+    for k in range(1, 13):
+        t = 0.25 * k
+        f = search.step(t, f, 5.0 if t == 1.0 else 0.0)
+    assert len(search.peaks) == 1
+    assert search.peak_amplitudes == [pytest.approx(1.0, abs=1e-12)]
+
+
+def test_peaks_exactly_two_percent_of_the_band_from_its_ends_are_at_the_edge(bfv):
+    """Search band 51-53.5 Hz (2 % of it: 0.05 Hz): both peaks at 51.05 Hz, or both at
+    53.45 Hz, are at the band's edge (the open interval), the amplitude the model's at
+    search_force there. Bug: the edge's bound included (`<=`: a peak on the edge taken for a
+    resonance)."""
+    from feeder_model.control.search import ResonanceSearch
+    search = ResonanceSearch(ControllerSettings())
+    search.band = (51.0, 53.5)
+    for p in (51.0 + 0.02 * 2.5, 53.5 - 0.02 * 2.5):
+        search.peaks = [p, p]
+        height = bfv.predict(p, 20.0).accelerations["bowl_vertical"]
+        search.peak_amplitudes = [height, height]
+        assert search.problem(bfv, None) == (f"sweep peaks {p:.3f}, {p:.3f} Hz at the band's "
+                                             "edge")
+    search.peaks = [52.0, 52.0]
+    height = bfv.predict(52.0, 20.0).accelerations["bowl_vertical"]
+    search.peak_amplitudes = [height, height]
+    assert search.problem(bfv, None) == ""
