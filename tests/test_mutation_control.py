@@ -291,3 +291,67 @@ def test_peaks_exactly_two_percent_of_the_band_from_its_ends_are_at_the_edge(bfv
     height = bfv.predict(52.0, 20.0).accelerations["bowl_vertical"]
     search.peak_amplitudes = [height, height]
     assert search.problem(bfv, None) == ""
+
+
+# ------------------------------------------------------------------ load estimator (m5a)
+# Written for the survivors of the fifth session's sample of control/load_estimator (seed 51).
+def _estimator(bfv):
+    from feeder_model.control.load_estimator import LoadEstimator
+    return LoadEstimator(ControllerSettings(estimate_load=True), bfv)
+
+
+def test_an_estimator_used_alone_averages_from_its_first_phase_and_sends_only_when_due(bfv):
+    """An estimator stepped without begin() (the part alone: tracking since -inf, its settle
+    long over) on the BFV's phase for 4.0 kg at 51 Hz (the model's own, by predict): nine
+    steps average, the tenth (ESTIMATE_FIRST_SAMPLES) gives 4.0 kg within 2 g (brentq's 1 g
+    and the 1 g model grid). The update is sent only while tracking and only for an estimate
+    made since the last search (fresh). Bugs: the constructor's begin(None) (a TypeError on
+    the first step), an update sent while not tracking or a stale one sent (`and` for the
+    second `or`)."""
+    from feeder_model.control.load_estimator import ESTIMATE_FIRST_SAMPLES
+    estimator = _estimator(bfv)
+    phase = phase_at(bfv.with_parameters(parts_mass=4.0), 51.0)
+    results = [estimator.step(0.01 * k, phase, 0.01, 51.0, 0.2, None)
+               for k in range(1, ESTIMATE_FIRST_SAMPLES + 1)]
+    assert results[:-1] == [None] * (ESTIMATE_FIRST_SAMPLES - 1)
+    assert results[-1].params.parts_mass == pytest.approx(4.0, abs=2e-3)
+    assert estimator.parts_mass == pytest.approx(4.0, abs=2e-3) and estimator.fresh
+    assert estimator.take_update(1.0, tracking=False) is None
+    estimator.fresh = False                  # a search since: nothing to send
+    assert estimator.take_update(1.0, tracking=True) is None
+    estimator.fresh = True
+    assert estimator.take_update(1.0, tracking=True) == estimator.parts_mass
+
+
+def test_a_phase_that_is_the_first_brackets_end_inverts_to_it(bfv):
+    """The phase of the BFV at 51 Hz for 6.1 kg, the end of the first bracket (guess 5.1 kg
+    + 1 kg): the residual there is exactly 0, a root on the bracket's end: 6.1 kg (within
+    brentq's 1 g and the 1 g model grid). Bug: the bracket's sign test as a quotient
+    ra / rb (a ZeroDivisionError on that root: the node's measurement callback raises)."""
+    estimator = _estimator(bfv)
+    assert estimator.parts_mass == 5.1
+    phase = phase_at(bfv.with_parameters(parts_mass=6.1), 51.0)
+    assert estimator.invert_phase(51.0, phase) == pytest.approx(6.1, abs=2e-3)
+
+
+def test_the_lagged_frequency_after_minutes_and_its_history_bounded(bfv):
+    """The ramp of test_controller_parts (0.5 Hz/s from 48 Hz, commands every 0.01 s, tau
+    0.159 s) begun at t = 100 s: the frequency the measurement reflects is still that of
+    t - (tau + 0.5 DEFAULT_PERIODS / f) (a linear ramp: exact to 1e-9 Hz), and the history
+    holds only the commands of the last lag (lag / dt + 3 entries at most). Bugs: the history
+    pruned by its frequencies instead of its times (past t = f the lag is lost; before it the
+    history grows without end)."""
+    from feeder_model.sensing.lockin import DEFAULT_PERIODS
+    estimator = _estimator(bfv)
+    tau = 0.159
+    for k in range(200):
+        t = 100.0 + 0.01 * k
+        f = 48.0 + 0.5 * (t - 100.0)
+        lagged = estimator.lagged_frequency(t, f, tau)
+        lag = tau + 0.5 * DEFAULT_PERIODS / f
+        assert len(estimator._history) <= lag / 0.01 + 3
+    assert lagged == pytest.approx(48.0 + 0.5 * (t - 100.0 - lag), abs=1e-9)
+    estimator.begin(0.0)
+    for k in range(200):
+        estimator.lagged_frequency(0.01 * k, 48.0, tau)
+    assert len(estimator._history) <= (tau + 0.5 * DEFAULT_PERIODS / 48.0) / 0.01 + 3
