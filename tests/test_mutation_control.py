@@ -355,3 +355,20 @@ def test_the_lagged_frequency_after_minutes_and_its_history_bounded(bfv):
     for k in range(200):
         estimator.lagged_frequency(0.01 * k, 48.0, tau)
     assert len(estimator._history) <= (tau + 0.5 * DEFAULT_PERIODS / 48.0) / 0.01 + 3
+
+
+# ------------------------------------------------------------------ inputs (m5a)
+def test_a_held_feeder_s_clock_is_kept_and_never_moved_back():
+    """hold() (track control holding the feeder): a first hold at 1 s sets the clock, 2 s
+    moves it on, a late 1.5 s does not move it back, and the next measurement at 2.5 s is
+    0.5 s after it (not a restart). Bugs: a first hold ignored (`and` for `or`: the clock
+    stays unknown, the next measurement a first one with dt 0), the clock moved back (the
+    next measurement's dt too long)."""
+    from feeder_model.control.inputs import MeasurementInput
+    inputs = MeasurementInput(ControllerSettings())
+    inputs.hold(1.0)
+    assert inputs.last_s == 1.0
+    inputs.hold(2.0)
+    inputs.hold(1.5)
+    assert inputs.last_s == 2.0
+    assert inputs.accept(2.5, 1.0, 0.0) == (0.5, None)
