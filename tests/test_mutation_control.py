@@ -372,3 +372,67 @@ def test_a_held_feeder_s_clock_is_kept_and_never_moved_back():
     inputs.hold(1.5)
     assert inputs.last_s == 2.0
     assert inputs.accept(2.5, 1.0, 0.0) == (0.5, None)
+
+
+# ------------------------------------------------------------------ states and texts (m5a)
+# Written for the survivors of the fifth session's sample of control/states (seed 51): the
+# diagnostics' lines are what an operator reads; each is checked whole, by hand.
+def test_the_search_and_found_lines_name_both_ends_and_both_sweeps():
+    """The search line gives the band's two ends and the force, a restart's reason only when
+    there is one; the found line the resonance, the up and the down peaks and the operating
+    point. Bugs: the band's top printed twice, a ': restarting; ' prefix with no reason,
+    the down peak printed as the up one."""
+    from feeder_model.control.states import found_text, searching_text
+    assert searching_text((49.434, 54.636), 20.0, "") == (
+        "searching the resonance 49.43-54.64 Hz at 20 N")
+    assert searching_text((49.434, 54.636), 20.0, "the clock went back") == (
+        "the clock went back: restarting; searching the resonance 49.43-54.64 Hz at 20 N")
+    assert found_text(52.0312, [52.3, 51.7], 50.99) == (
+        "resonance found at 52.031 Hz (sweeps up 52.300, down 51.700); soft start to "
+        "50.990 Hz")
+
+
+def test_the_band_line_names_the_band_and_is_empty_inside_it():
+    """An operating point of 44.1 Hz held at the band's bottom 45 Hz: the line gives the
+    wanted point, the band 45-56 Hz and the held point; inside the band ''. Bug: the band's
+    top read from a third entry (an IndexError in the status)."""
+    from feeder_model.control.states import band_text
+    assert band_text(50.0, (45.0, 56.0), 50.0) == ""
+    assert band_text(44.1, (45.0, 56.0), 45.0) == (
+        "operating point 44.100 Hz outside frequency_band 45-56 Hz: held at 45 Hz")
+
+
+def test_the_quality_line_is_for_a_noise_above_the_limit_in_per_cent():
+    """A relative noise of 0.7 (sigma 0.35 m/s^2) over max_relative_noise 0.05: '70 %' of the
+    amplitude and the limit '5 %'; a noise exactly at the limit, or not known, is no warning
+    (the setting: 'above which measurement quality is a WARN'). Bugs: the limit itself a
+    warning (`>=`), the percentage as 100 / relative (143 %) or 101 x (71 %)."""
+    from types import SimpleNamespace
+    from feeder_model.control.states import quality_text
+    noise = SimpleNamespace(relative=lambda: 0.7, sigma=0.35)
+    assert quality_text(noise, 0.05) == (
+        "measurement quality: noise 0.35 m/s^2 is 70 % of the amplitude (max_relative_noise "
+        "5 %); frequency and load estimate held")
+    assert quality_text(SimpleNamespace(relative=lambda: 0.05, sigma=0.5), 0.05) == ""
+    assert quality_text(SimpleNamespace(relative=lambda: None, sigma=None), 0.05) == ""
+
+
+def test_the_status_joins_the_warnings_and_gives_the_resonance_found(bfv):
+    """A controller tracking with a band warning and two measurements missing: WARN, the
+    state's line, the band's and 'measurements missing: 2 not finite (NaN: missing)' joined
+    by '; '; the values carry resonance_found_hz to 4 decimals. Bugs: another separator, the
+    missing count's lead garbled, the resonance's key misspelt (a dashboard reads nothing)."""
+    from feeder_model.control.controller import Controller
+    from feeder_model.control.states import State
+    from feeder_model.core.status import Level
+    ctl = Controller(bfv)
+    ctl.state, ctl.message = State.TRACKING, "tracking 10 m/s^2"
+    ctl.band_warning = "operating point 44.100 Hz outside frequency_band 45-56 Hz: held at 45 Hz"
+    ctl.input.nonfinite = 2
+    ctl.resonance_found_hz = 52.03125
+    status = ctl.status()
+    assert status.level is Level.WARN
+    assert status.message == ("tracking 10 m/s^2; operating point 44.100 Hz outside "
+                              "frequency_band 45-56 Hz: held at 45 Hz; measurements missing: "
+                              "2 not finite (NaN: missing)")
+    assert dict(status.values)["resonance_found_hz"] == "52.0312"
