@@ -112,7 +112,7 @@ declare -A TESTS=(
   [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/model_terms]="tests/test_mutation_control.py tests/test_controller_parts.py"
-  [conveying/maps]="tests/test_convey_cli.py"
+  [conveying/maps]="tests/test_convey_cli.py tests/test_mutation_conveying.py"
   # issue 25, new modules (mutc)
   [analysis/calibration]="tests/test_analysis_calibration.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
   [analysis/tuning]="tests/test_analysis_tuning.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
@@ -222,6 +222,7 @@ declare -A SELECT=(
   [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
   [service/feeder_service]="not chaotic_part_motion"
   [control/supply_check]="not slow"
+  [conveying/maps]="not slow"
   # issue 25, new modules (mutc): the in-process CLI tests of tests/test_analysis_cli.py but the
   # validation report and the figures (9-18 s each, matplotlib); tests/test_feed_tuning.py's CLI
   # test runs a subprocess (6 s, which mutmut's trampoline does not reach)

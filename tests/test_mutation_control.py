@@ -436,3 +436,13 @@ def test_the_status_joins_the_warnings_and_gives_the_resonance_found(bfv):
                               "frequency_band 45-56 Hz: held at 45 Hz; measurements missing: "
                               "2 not finite (NaN: missing)")
     assert dict(status.values)["resonance_found_hz"] == "52.0312"
+
+
+def test_an_unknown_controller_setting_names_the_node_s_section():
+    """A misspelt key in a params file: the one line names the section it belongs to,
+    feeder_controller_node, the key and the closest setting. Bug: the error naming another
+    section (the user looks for the key under the wrong node)."""
+    with pytest.raises(FeederConfigError) as info:
+        ControllerSettings.from_mapping({"max_forse": 1.0})
+    assert str(info.value) == ("feeder_controller_node: max_forse: unknown setting (did you "
+                               "mean 'max_force'?)")
