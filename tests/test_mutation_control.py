@@ -446,3 +446,121 @@ def test_an_unknown_controller_setting_names_the_node_s_section():
         ControllerSettings.from_mapping({"max_forse": 1.0})
     assert str(info.value) == ("feeder_controller_node: max_forse: unknown setting (did you "
                                "mean 'max_force'?)")
+
+
+# ------------------------------------------------------------------ the state machine (m5a)
+# Written for the survivors of the fifth session's sample of control/controller (seed 51).
+def _controller(bfv, **settings):
+    from feeder_model.control.controller import Controller
+    return Controller(bfv, ControllerSettings(**settings))
+
+
+def _quasi_static_search(ctl, bfv):
+    """Feed the model's steady bowl acceleration at search_force at each command's frequency
+    every 0.01 s until the search ends (a feeder without lag); the time (s)."""
+    from feeder_model.control.states import State
+    force = ctl.settings.search_force
+    t, command = 0.0, ctl.on_measurement(0.0, 0.0, 0.0)
+    frequency = command.frequency_hz
+    while ctl.state is State.SEARCHING and t < 60.0:
+        t += 0.01
+        a = bfv.predict(frequency, force).accelerations["bowl_vertical"]
+        command = ctl.on_measurement(t, a, 0.0)
+        frequency = command.frequency_hz if command else frequency
+    return t
+
+
+def test_a_band_without_a_mode_says_the_drive_is_off(bfv):
+    """Band 40-48 Hz (no BFV mode in it): no-resonance, and the line ends in '; drive off'
+    after the modes, each to 0.01 Hz. Bug: the drive's state missing from the operator's
+    line (the reason alone does not say the feeder stands still)."""
+    ctl = _controller(bfv, frequency_band=(40.0, 48.0))
+    ctl.on_measurement(0.0, 0.05, 0.0)
+    modes = ", ".join(f"{float(f):.2f}" for f in bfv.natural_frequencies)
+    assert ctl.status().message == ("no natural frequency of the model in frequency_band "
+                                    f"40-48 Hz (modes {modes} Hz); drive off")
+    assert ctl.force_n == 0.0
+
+
+def test_a_search_forgets_the_estimates_made_before_it(bfv):
+    """An estimate of before (fresh, 4.0 kg against 5.1 sent) and a new search: nothing is
+    sent until the tracking after it makes an estimate of its own (only estimates since the
+    last search are sent). Bug: a search that leaves the old estimate fresh (sent once the new
+    tracking starts, from before the restart)."""
+    ctl = _controller(bfv, estimate_load=True)
+    ctl.estimator.parts_mass, ctl.estimator.fresh = 4.0, True
+    ctl.on_measurement(0.0, 0.05, 0.0)
+    assert ctl.state.value == "searching"
+    assert ctl.estimator.fresh is False
+
+
+def test_an_implausible_search_is_searched_again_as_search_two(bfv):
+    """Band 51-53 Hz, a feeder that does not move (1 m/s^2 at every frequency, far below the
+    model's amplitude at 20 N): the first search is implausible and the next one is announced
+    as search 2, with the reason. Bug: the count of the search under way off by two
+    ('search 0')."""
+    ctl = _controller(bfv, frequency_band=(51.0, 53.0))
+    t = 0.0
+    ctl.on_measurement(t, 1.0, 0.0)
+    while ctl.search.failures == 0 and t < 30.0:
+        t += 0.25
+        ctl.on_measurement(t, 1.0, 0.0)
+    message = ctl.status().message
+    assert ctl.state.value == "searching" and ctl.search.failures == 1
+    assert "(again: peak amplitude 1 m/s^2 where the model gives " in message
+    assert message.endswith("; search 2)")
+
+
+def test_the_operating_point_is_the_resonance_found_less_the_offset(bfv):
+    """A quasi-static search of the BFV (default band, resonance_offset 0.02): the soft start
+    goes to f_res (1 - 0.02), inside the band, with no band warning. Bug: the offset's
+    factor 2 - offset (an operating point 96 % above the resonance, held at the band's top)."""
+    ctl = _controller(bfv)
+    _quasi_static_search(ctl, bfv)
+    assert ctl.state.value == "starting"
+    assert ctl.operating_hz == pytest.approx(ctl.resonance_found_hz * 0.98, rel=1e-12)
+    assert ctl.band_warning == ""
+
+
+def _tracking(bfv, **settings):
+    """A controller resumed at 51 Hz without a soft start (tracking from the first
+    measurement)."""
+    ctl = _controller(bfv, soft_start_s=0.0, **settings)
+    ctl.operating_hz = 51.0
+    assert ctl.resume(0.0, 0.0)
+    return ctl
+
+
+def test_a_force_held_at_its_limit_for_limit_hold_s_is_force_limited(bfv):
+    """max_force 5 N, 1 m/s^2 measured for a target of 10 (the loop wants far more): the
+    first measurement ends the (zero) soft start, the loop is at the limit from the next,
+    0.1 s; until limit_hold_s (1 s) after that tracking, from 1.1 s on force-limited, WARN,
+    holding 5 N. Bug: the state set to nothing (None) instead of force-limited (a crash in
+    the status)."""
+    from feeder_model.control.states import State
+    from feeder_model.core.status import Level
+    ctl = _tracking(bfv, max_force=5.0, search_force=5.0, frequency_bandwidth=1e-9)
+    phase = ctl.target_phase_deg()
+    for k in range(0, 11):
+        ctl.on_measurement(0.1 * k, 1.0, phase)
+    assert ctl.state is State.TRACKING and ctl.force_n == 5.0
+    ctl.on_measurement(1.1, 1.0, phase)
+    status = ctl.status()
+    assert ctl.state is State.FORCE_LIMITED and status.level is Level.WARN
+    assert status.message == ("force-limited: 10 m/s^2 needs more than max_force 5 N at "
+                              "51.00 Hz; holding 5.0 N (1.00 m/s^2)")
+
+
+def test_the_controller_takes_the_model_of_its_load_estimate(bfv):
+    """Tracking at 51 Hz (estimate_load, the frequency loop held) fed the BFV's phase for
+    4.0 kg: once the first estimate is made (after ESTIMATE_SETTLE_S and
+    ESTIMATE_FIRST_SAMPLES), the controller's model is the model for it (its parts mass the
+    estimate on the estimator's 1 g grid, 4.0 kg within 2 g), so that its feed-forward and
+    target phase follow the load. Bug: the estimate's model dropped (the controller keeps
+    the 5.1 kg model)."""
+    ctl = _tracking(bfv, estimate_load=True, frequency_bandwidth=1e-9)
+    phase = ctl.phase_at(51.0, bfv.with_parameters(parts_mass=4.0))
+    for k in range(0, 160):
+        ctl.on_measurement(0.01 * k, 10.0, phase)
+    assert ctl.parts_mass_estimate == pytest.approx(4.0, abs=2e-3)
+    assert ctl.model.params.parts_mass == round(ctl.parts_mass_estimate, 3)
