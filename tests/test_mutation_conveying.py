@@ -23,8 +23,9 @@ def bfv():
 def test_the_map_is_the_single_drive_model_at_every_grid_point(bfv):
     """A 2 x 2 grid (49-50 Hz, 200-300 N): the frequencies and forces are the linspace's
     ends, and every cell is FeederModel.convey at that drive (velocity, feed rate, throw
-    number, fractions, regime, period). Bugs: a cell of another drive (the indices swapped,
-    the force of the first row everywhere), a quantity of another key, the grid's ends off."""
+    number, fractions, regime, period, the periods integers). Bugs: a cell of another drive
+    (the indices swapped, the force of the first row everywhere), a quantity of another key,
+    the grid's ends off, the periods stored as floats (1.0 cycles in the JSON)."""
     result = conveying_map(bfv, (49.0, 50.0, 2), (200.0, 300.0, 2))
     assert list(result.frequency_hz) == [49.0, 50.0]
     assert list(result.magnet_force_n) == [200.0, 300.0]
@@ -39,6 +40,7 @@ def test_the_map_is_the_single_drive_model_at_every_grid_point(bfv):
             assert result.regime[i, j] == direct.regime
             assert result.period_cycles[i, j] == direct.period_cycles
     assert result.mean_velocity[0, 0] != result.mean_velocity[1, 0]
+    assert result.period_cycles.dtype.kind == "i"      # documented: ndarray of int
 
 
 def test_the_map_without_forces_is_at_the_parameter_magnet_force_and_nan_for_a_runaway():
