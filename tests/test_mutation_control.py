@@ -564,3 +564,30 @@ def test_the_controller_takes_the_model_of_its_load_estimate(bfv):
         ctl.on_measurement(0.01 * k, 10.0, phase)
     assert ctl.parts_mass_estimate == pytest.approx(4.0, abs=2e-3)
     assert ctl.model.params.parts_mass == round(ctl.parts_mass_estimate, 3)
+
+
+@pytest.mark.parametrize("mass", [10.0, 12.0, 20.0, 150.0])
+def test_a_load_far_from_the_last_estimate_is_still_found(bfv, mass):
+    """The BFV's phase at 51 Hz for 10 to 150 kg of parts (its own predict), the last
+    estimate 5.1 kg: inverted to that mass within 2 g (brentq's 1 g and the 1 g model grid),
+    as the docstring says (None only when no parts mass in [0, 10 x bowl mass] gives the
+    phase). Bug (found reading the survivor `abs(ra - rb) < 91`, fixed): beyond +-4 kg the
+    only bracket left was the whole range [0, 240 kg], across which the phase changes by
+    109 deg, which the 90 deg wrap guard refused: a refilled bowl's load was held at the
+    old estimate, 'no parts mass gives the phase'."""
+    estimator = _estimator(bfv)
+    assert estimator.parts_mass == 5.1
+    phase = phase_at(bfv.with_parameters(parts_mass=mass), 51.0)
+    assert estimator.invert_phase(51.0, phase) == pytest.approx(mass, abs=2e-3)
+
+
+def test_the_brackets_cover_the_range_nearest_first():
+    """From 5.1 kg in [0, 20 kg]: +-1 kg, +-4 kg, then 4 kg steps out to both ends, each end
+    reached and no bracket beyond them. Bugs: a gap between brackets (a load there never
+    found), a bracket past 0 kg or the top (a refused parts mass)."""
+    from feeder_model.control.load_estimator import brackets
+    got = list(brackets(5.1, 20.0))
+    expected = [(4.1, 6.1), (1.1, 9.1), (9.1, 13.1), (0.0, 1.1), (13.1, 17.1), (17.1, 20.0)]
+    assert len(got) == len(expected)
+    for (a, b), (ea, eb) in zip(got, expected):
+        assert (a, b) == (pytest.approx(ea, abs=1e-12), pytest.approx(eb, abs=1e-12))

@@ -157,13 +157,11 @@ class LoadEstimator:
 
     def invert_phase(self, frequency_hz: float, phase_deg: float) -> Optional[float]:
         """The parts mass (kg) for which the model's acceleration phase at ``frequency_hz`` is
-        ``phase_deg``, or None when no parts mass in [0, 10 x bowl mass] gives it."""
+        ``phase_deg``, or None when no parts mass in [0, 10 x bowl mass] gives it (searched
+        in the :func:`brackets` around the last estimate)."""
         def residual(mass):
             return wrap_deg(phase_at(self.model_for(mass), frequency_hz) - phase_deg)
-        guess = self.parts_mass
-        high = 10.0 * self.base_model.params.bowl_mass
-        for width in (1.0, 4.0, high):
-            a, b = max(0.0, guess - width), min(high, guess + width)
+        for a, b in brackets(self.parts_mass, 10.0 * self.base_model.params.bowl_mass):
             try:
                 ra, rb = residual(a), residual(b)
             except Exception:  # noqa: BLE001 - a parts mass the parameters refuse
@@ -196,3 +194,20 @@ class LoadEstimator:
             self.last_sent_s = now_s
             return self.parts_mass
         return None
+
+
+def brackets(guess: float, high: float):
+    """The parts-mass brackets (kg) a phase is inverted in, nearest first: +-1 kg and +-4 kg
+    around ``guess``, then 4 kg steps outward to 0 and ``high``. Each is small enough that a
+    root changes the phase residual by far less than 90 deg across it, while a wrap of the
+    residual jumps by nearly 360 deg: one bracket over the whole range (the BFV's phase at
+    51 Hz changes by 109 deg from 0 to 240 kg) would be refused as a wrap."""
+    for width in (1.0, 4.0):
+        yield max(0.0, guess - width), min(high, guess + width)
+    k = 1
+    while guess + 4.0 * k < high or guess - 4.0 * k > 0.0:
+        if guess + 4.0 * k < high:
+            yield guess + 4.0 * k, min(high, guess + 4.0 * (k + 1))
+        if guess - 4.0 * k > 0.0:
+            yield max(0.0, guess - 4.0 * (k + 1)), guess - 4.0 * k
+        k += 1
