@@ -591,3 +591,20 @@ def test_the_brackets_cover_the_range_nearest_first():
     assert len(got) == len(expected)
     for (a, b), (ea, eb) in zip(got, expected):
         assert (a, b) == (pytest.approx(ea, abs=1e-12), pytest.approx(eb, abs=1e-12))
+
+
+def test_a_phase_that_does_not_move_with_the_load_makes_the_error_infinite():
+    """A model whose phase does not depend on the parts mass (every parts mass the same
+    model, its displacement -1e-6 j m/N at any frequency: the phase 90 deg): the phase
+    changes by 0 deg/kg, so a load estimate is infinitely uncertain (inf: held, never sent),
+    not a division by zero. Bug: the zero-slope test against another number (`== 1.0`: a
+    ZeroDivisionError in the node's callback)."""
+    from types import SimpleNamespace
+    from feeder_model.control.load_estimator import LoadEstimator
+    model = SimpleNamespace(params=SimpleNamespace(parts_mass=1.0, bowl_mass=10.0))
+    model.with_parameters = lambda parts_mass: model
+    model.predict = lambda f, force: SimpleNamespace(response=np.array([0.0, 0.0, -1e-6j]))
+    assert phase_at(model, 50.0) == pytest.approx(90.0, abs=1e-12)
+    estimator = LoadEstimator(ControllerSettings(estimate_load=True), model)
+    estimator.freq_avg = 50.0
+    assert estimator.estimate_error(1.0, 0.01) == math.inf
