@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from feeder_model.core.coupling import (ModeEntry, classify, hub_map, modal_damping_of,
                                         solve_coupled, support_observation, validity_limit)
@@ -314,3 +315,101 @@ def test_the_clamped_listing_is_the_bowls_modes_as_entries_up_to_the_limit(monke
     assert all(type(v) in (float, int, str) for e in entries for v in vars(e).values())
     assert [type(v) for v in vars(entries[0]).values()] == [float, int, int, str, str]
     assert asked == [(model_bowl.bowl_geometry(params), 130.0)]
+
+
+# --- core/coupling: the rim's mode-acceleration recovery (m5c, fifth session) --------------------
+
+def _recovering_bowl(frequencies_hz=(900.0,)):
+    """The lumped bowl of tests/test_bowl_coupling.py with recovery data (one recovery mode at
+    900 Hz by default): ``recovery(point)`` records the point it is asked for."""
+    from dataclasses import dataclass, field
+    from test_bowl_coupling import LumpedBowl
+
+    @dataclass(frozen=True, eq=False)
+    class RecoveringBowl(LumpedBowl):
+        recovery_frequencies_hz: tuple = frequencies_hz
+        asked: list = field(default_factory=list)
+
+        def recovery(self, point):
+            self.asked.append(point)
+            static = np.array([[1e-6, 2e-6], [3e-6, -4e-6], [5e-6, 6e-6]])
+            modal = np.array([[[7.0], [8.0]], [[-9.0], [1.0]], [[2.0], [3.0]]])
+            return static, modal
+
+    return RecoveringBowl(damping_ratio=0.03)
+
+
+def test_the_hub_load_is_m_inverse_of_the_unbalanced_force_on_the_hub():
+    """Catches the hub's load of the mode-acceleration method wrong: ``load_direct`` not the
+    hub's rows of M^-1 Q (the rows of another coordinate, the sum over the hub's rows instead
+    of the modes), ``load_gain`` not -omega_j^2 g_j (a sign, omega_j or omega_j^3), or the hub
+    rows taken from the wrong coordinates. Reference: the feeder with the lumped bowl written
+    in absolute coordinates (tests/test_bowl_coupling.py's ``_absolute_model``, its own energies),
+    solved directly: r = (K - w^2 M + i w C)^-1 Q with the modal damping C = M Phi diag(2 zeta_j
+    omega_j) Phi^T M, and the hub's (zp, theta_p) rows of a = M^-1 (Q - K r); at w = 0 the load
+    vanishes (K r = Q)."""
+    from test_bowl_coupling import _absolute_model, _params
+    from feeder_model.model import FeederModel
+    bowl = _recovering_bowl()
+    params = _params()
+    model = FeederModel(params, bowl=bowl)
+    rec = model.basis.flexible.rim_recovery
+    m, k, q, b = _absolute_model(params, bowl)
+    assert rec.load_direct == pytest.approx((b @ np.linalg.solve(m, q))[2:4], rel=1e-9)
+    eigenvalues, phi = scipy.linalg.eigh(k, m)
+    omega_n = np.sqrt(eigenvalues)
+    zeta = np.asarray(model.basis.damping)
+    c = m @ phi @ np.diag(2.0 * zeta * omega_n) @ phi.T @ m
+    for w in (0.0, 2 * math.pi * 49.0, 2 * math.pi * 130.0):
+        r = np.linalg.solve(k - w ** 2 * m + 1j * w * c, q)
+        expected = (b @ np.linalg.solve(m, q - k @ r))[2:4]
+        wn = np.asarray(model.basis.omega_n)
+        inverse = 1.0 / (wn ** 2 - w ** 2 + 2j * zeta * wn * w)
+        load = rec.load_gain @ inverse + rec.load_direct
+        assert load == pytest.approx(expected, rel=1e-7, abs=1e-12 * np.abs(rec.load_direct).max())
+
+
+def test_the_recovery_takes_the_rims_data_frequencies_and_damping():
+    """Catches the recovery read at another point than the rim, its frequencies left in Hz
+    (not 2 pi f rad/s), the bowl's damping ratio not passed on, and a bowl without recovery data
+    (no ``recovery`` method, or ``recovery_frequencies_hz`` None: the full model) given a
+    recovery anyway."""
+    from test_bowl_coupling import LumpedBowl, _params
+    from feeder_model.core.coupling import rim_recovery
+    bowl = _recovering_bowl((900.0, 1500.0))
+    gain = np.arange(12.0).reshape(4, 3)
+    rec = rim_recovery(bowl, gain, (2, 3), np.array([1.0, 2.0, 3.0]))
+    assert bowl.asked == ["rim"]
+    assert rec.omega == pytest.approx([2 * math.pi * 900.0, 2 * math.pi * 1500.0], rel=1e-15)
+    assert rec.damping == 0.03 and type(rec.damping) is float
+    assert rec.load_direct == pytest.approx([6.0 + 7.0 + 8.0, 9.0 + 10.0 + 11.0])
+    assert rec.load_gain == pytest.approx(np.array([[-6.0, -28.0, -72.0], [-9.0, -40.0, -99.0]]))
+    assert rec.static[1, 1] == -4e-6 and rec.modal.shape == (3, 2, 1)
+    assert not rec.load_gain.flags.writeable and not rec.omega.flags.writeable
+    assert rim_recovery(LumpedBowl(), gain, (2, 3), np.ones(3)) is None
+    none = _recovering_bowl(None)
+    assert rim_recovery(none, gain, (2, 3), np.ones(3)) is None and none.asked == []
+
+
+def test_the_recovery_shares_are_the_residual_flexibility_plus_each_modes_dynamics():
+    """Catches S(omega) = static + sum_e modal_e / (omega_e^2 - omega^2 + 2 i zeta omega_e
+    omega) mis-built (a sign of omega^2, the damping term's factor 2 or its i, the static part
+    left out or added per mode) and the correction's contraction over the wrong index (the
+    load's axial and angular rows): one recovery mode at omega_e = 100 rad/s, zeta = 0.1, drives
+    of 0 and 50 rad/s, worked out by hand."""
+    from feeder_model.core.coupling import RimRecovery
+    static = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    modal = np.array([[[1e4], [2e4]], [[0.0], [-1e4]], [[3e4], [0.0]]])
+    rec = RimRecovery(load_gain=np.zeros((2, 1)), load_direct=np.zeros(2), static=static,
+                      modal=modal, omega=np.array([100.0]), damping=0.1)
+    # w = 0: 1 / 100^2; w = 50: 1 / (10000 - 2500 + 2i 0.1 100 50) = 1 / (7500 + 1000i)
+    d = np.array([1.0 / 1e4, 1.0 / (7500.0 + 1000.0j)])
+    s = rec.shares([0.0, 50.0])
+    assert s.shape == (3, 2, 2)
+    assert s[:, :, 0] == pytest.approx(static + modal[:, :, 0] * d[0], rel=1e-14)
+    assert s[:, :, 1] == pytest.approx(static + modal[:, :, 0] * d[1], rel=1e-14)
+    load = np.array([[1.0, 2.0], [-1.0, 0.5j]])
+    expected = np.stack([s[:, :, n] @ load[:, n] for n in range(2)], axis=1)
+    assert rec.correction(load, [0.0, 50.0]) == pytest.approx(expected, rel=1e-14)
+    # by hand: vertical at w = 0 is (1 + 1) * 1 + (2 + 2) * -1 = -2
+    assert rec.correction(load, [0.0, 50.0])[0, 0] == pytest.approx(-2.0, rel=1e-14)
