@@ -8,6 +8,7 @@ principle (a reduced basis never lowers a frequency).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -633,6 +634,45 @@ def test_the_clamped_shapes_are_mass_normalized_eigenvectors_with_a_positive_pea
             assert np.abs(residual).max() < 1e-6 * np.abs(k @ shapes).max()
             peaks = shapes[np.abs(shapes).argmax(axis=0), np.arange(6)]
             assert np.all(peaks > 0.0)
+
+
+def test_the_recovery_displacement_is_minus_each_modes_shape_times_its_hub_load():
+    """Catches the mode-acceleration shares of ReducedBowl.recovery mis-built (m5c): a
+    truncated mode e under the hub's acceleration a obeys q_e'' + .. + omega_e^2 q_e =
+    -L_e a (L_e = phi_e^T M T, ``recovery_loads``), so its share at a point is
+    S_e = -phi_e(point) L_e (the sign, the load's axial and angular columns swapped, a mode's
+    shape paired with another's load), the static part not the first two columns (the
+    residual flexibility under a unit axial and angular load), the point not passed on (the
+    rim read for a height), and a bowl without recovery data not given zeros of the
+    documented shapes. A three-node wall written by hand, U_r, U_theta, U_z per column."""
+    from feeder_model.bowl.recovery import SectionLines
+    from feeder_model.bowl.results import ReducedBowl
+    wall = np.zeros((3, 3, 4))          # (U_r, U_theta, U_z) x nodes at z = 0, 0.025, 0.05
+    wall[:, 2, :] = [[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0], [9.0, 10.0, 11.0, 12.0]]
+    wall[:, 1, :] = [[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8], [0.9, 1.0, 1.1, 1.2]]
+    lines = SectionLines(np.array([0.0, 0.025, 0.05]), wall, np.zeros((3, 2)),
+                         np.zeros((3, 3, 4)), 0.05)
+    loads = np.array([[2.0, -1.0], [0.5, 3.0]])      # (modes, 2): axial, angular
+    bowl = ReducedBowl(mass=np.eye(2), stiffness=np.zeros((2, 2)), frequencies_hz=np.zeros(0),
+                       harmonic=np.zeros(0), family=np.zeros(0), damping_ratio=0.02,
+                       mass_kg=1.0, polar_inertia_kg_m2=1.0, lines=lines,
+                       recovery_frequencies_hz=np.array([900.0, 1200.0]),
+                       recovery_loads=loads.ravel(), recovery_lines=lines)
+    static, modal = bowl.recovery("rim")
+    # rows (vertical, tangential, radial) = (U_z, U_theta, U_r) of the top node
+    assert static == pytest.approx(np.array([[9.0, 10.0], [5.0, 6.0], [1.0, 2.0]]), rel=1e-15)
+    # modal[k, c, e] = -row_k(mode e) * L_e[c]: mode 1 (column 3), mode 2 (column 4)
+    expected = np.array([[[-22.0, -6.0], [11.0, -36.0]],
+                         [[-14.0, -4.0], [7.0, -24.0]],
+                         [[-6.0, -2.0], [3.0, -12.0]]])
+    assert modal.shape == (3, 2, 2) and modal == pytest.approx(expected, rel=1e-15)
+    static_mid, modal_mid = bowl.recovery(0.025)
+    assert static_mid == pytest.approx(static / 10.0, rel=1e-12)
+    assert modal_mid == pytest.approx(expected / 10.0, rel=1e-12)
+    for bare in (dataclasses.replace(bowl, recovery_lines=None),
+                 dataclasses.replace(bowl, recovery_loads=None)):
+        static, modal = bare.recovery("rim")
+        assert np.array_equal(static, np.zeros((3, 2))) and modal.shape == (3, 2, 0)
 
 
 # --- the cache's folder, its warnings' call site and reasons (muc) -------------------------------
