@@ -514,6 +514,39 @@ def test_a_read_bowl_has_the_built_ones_types(tmp_path):
 
 
 
+def test_the_cache_reads_the_recovery_data_back_as_built(tmp_path):
+    """Catches the recovery arrays (format 2) written or read under another name, one of
+    their fields lost or swapped (the recovery lines' wall for the meridian, the loads for the
+    frequencies), the rim height read back as a numpy array (a float is documented), and a
+    full bowl (no recovery: ``recovery_lines`` None) written with recovery arrays or read
+    back with some (m5c). The reduced bowl's recovery is its next fixed-interface modes after
+    the 4 kept ones: ReducedBowl.recovery of the read bowl equals the built one's to the bit,
+    for the rim and a height on the wall."""
+    import dataclasses as dc
+    from feeder_model.bowl import full_bowl, reduced_bowl
+    from feeder_model.bowl.recovery import SectionLines
+    built = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    read = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    assert read is not built and built.recovery_lines is not None
+    assert np.array_equal(read.recovery_frequencies_hz, built.recovery_frequencies_hz)
+    assert read.recovery_frequencies_hz[0] > built.frequencies_hz[-1]
+    assert np.array_equal(read.recovery_loads, built.recovery_loads)
+    for f in dc.fields(SectionLines):
+        assert np.array_equal(getattr(read.recovery_lines, f.name),
+                              getattr(built.recovery_lines, f.name)), f.name
+    assert type(read.recovery_lines.rim_height_m) is float
+    for point in ("rim", 0.02):
+        for got, want in zip(read.recovery(point), built.recovery(point)):
+            assert np.array_equal(got, want)
+    full = full_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    again = full_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    assert full.recovery_lines is None and again.recovery_lines is None
+    assert again.recovery_frequencies_hz is None and again.recovery_loads is None
+    from feeder_model.bowl.cache import cache_key
+    with np.load(tmp_path / f"bowl-{cache_key(small(), LEAN, True)[:40]}.npz") as data:
+        assert not [name for name in data.files if name.startswith("recovery")]
+
+
 # --- the results and the output recovery ---------------------------------------------------------
 
 def test_the_meridian_runs_from_the_hub_along_the_plate_then_up_the_wall(builds):
