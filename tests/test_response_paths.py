@@ -155,3 +155,59 @@ def test_a_blocked_sweep_with_rim_rows_fills_the_rims_accelerations():
         np.testing.assert_allclose(acceleration[key][picks], w2 * abs(row), rtol=1e-9)
     np.testing.assert_allclose(acceleration["bowl_vertical"][picks], w2 * abs(expected[2]),
                                rtol=1e-9)
+
+
+def _recovery(modes, seed, extra=2):
+    """A RimRecovery of random data (``extra`` recovery modes above the system's) and the
+    rim's correction written out: u += S(w) a, S(w) = static + sum_e modal_e / (w_e^2 - w^2 +
+    2 i zeta w_e w), a = F (load_gain @ (1/D) + load_direct) (core/coupling's docstring)."""
+    from feeder_model.core.coupling import RimRecovery
+    rng = np.random.default_rng(seed)
+    recovery = RimRecovery(load_gain=rng.normal(size=(2, modes)) * 1e3,
+                           load_direct=rng.normal(size=2), static=rng.normal(size=(3, 2)) * 1e-6,
+                           modal=rng.normal(size=(3, 2, extra)) * 1e-1,
+                           omega=np.sort(rng.uniform(2e3, 5e3, extra)), damping=0.03)
+
+    def correction(omega, force, wn, zeta):
+        out = []
+        for w in omega:
+            inverse = 1.0 / (wn ** 2 - w ** 2 + 2j * zeta * wn * w)
+            load = force * (recovery.load_gain @ inverse + recovery.load_direct)
+            s = recovery.static.astype(complex)
+            for e, we in enumerate(recovery.omega):
+                s = s + recovery.modal[:, :, e] / (we ** 2 - w ** 2 + 2j * 0.03 * we * w)
+            out.append(s @ load)
+        return np.array(out).T
+
+    return recovery, correction
+
+
+def test_the_rim_recovery_is_added_on_both_paths_and_is_not_scaled_by_the_force():
+    """Catches the rim's mode-acceleration correction (m5c) left out of the one-drive path
+    or the sweep, its shares S scaled by the force along with the gain (the force enters once,
+    through the hub's load), the load's direct part or its modal part dropped, the recovery
+    modes' denominators built with a sign, factor or frequency wrong, or a row of S paired
+    with another rim row: the seven rows of a 5-mode system against the direct solve plus
+    S(w) a written out, at forces 3.5, 2.0, 2.0 and 3.5 N in turn (the scalar path's cached,
+    force-scaled gain) and over a block boundary of the sweep."""
+    gain, wn, zeta, direct = _with_rim_rows(5, seed=11)
+    recovery, correction = _recovery(5, seed=12)
+    scalar = ScalarResponse(gain, wn, zeta, GEOMETRY, (), rim_recovery=recovery)
+    for force, scale in ((3.5, 0.3), (2.0, 1.0), (2.0, 1.02), (3.5, 2.5)):
+        for f in wn[[0, 2, 4]] / TWO_PI * scale:
+            p = scalar.prediction(float(f), force)
+            expected = direct([TWO_PI * f], force)[:, 0]
+            expected[4:] += correction([TWO_PI * f], force, wn, zeta)[:, 0]
+            np.testing.assert_allclose(np.array(p.response + p.rim_response), expected,
+                                       rtol=1e-9, atol=1e-12 * abs(expected).max())
+            assert abs(expected[4:] - direct([TWO_PI * f], force)[4:, 0]).max() > \
+                1e-3 * abs(expected[4:]).max()       # the correction is not negligible here
+            np.testing.assert_allclose(p.acceleration[6:], (TWO_PI * f) ** 2 * abs(expected[4:]),
+                                       rtol=1e-9)
+    f = np.linspace(0.2, 2.0, SWEEP_BLOCK + 2) * wn[1] / TWO_PI
+    response = blocked_response(f, 3.0, gain, wn, zeta, GEOMETRY, rim_recovery=recovery)
+    picks = [0, 1, SWEEP_BLOCK - 1, SWEEP_BLOCK, SWEEP_BLOCK + 1]
+    expected = direct(TWO_PI * f[picks], 3.0)
+    expected[4:] += correction(TWO_PI * f[picks], 3.0, wn, zeta)
+    np.testing.assert_allclose(response[:, picks], expected, rtol=1e-9,
+                               atol=1e-12 * abs(expected).max())
