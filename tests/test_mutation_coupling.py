@@ -413,3 +413,59 @@ def test_the_recovery_shares_are_the_residual_flexibility_plus_each_modes_dynami
     assert rec.correction(load, [0.0, 50.0]) == pytest.approx(expected, rel=1e-14)
     # by hand: vertical at w = 0 is (1 + 1) * 1 + (2 + 2) * -1 = -2
     assert rec.correction(load, [0.0, 50.0])[0, 0] == pytest.approx(-2.0, rel=1e-14)
+
+
+# --- model_bowl: the parameters' bowl cached once, the full bowl's listing (m5c) -------------------
+
+def test_the_parameters_bowl_is_built_once_per_geometry_reduced_or_full(monkeypatch):
+    """Catches model_bowl's in-process caches keyed on anything but the bowl's geometry (two
+    feeders that differ in a spring only must share one reduction: the module's docstring),
+    the reduced and the full bowl mixed up (one built for the other, or served from the
+    other's cache), and the geometry handed to the FE bowl not the parameters' own."""
+    import feeder_model.bowl as bowl_package
+    from feeder_model import model_bowl
+    calls = []
+    monkeypatch.setattr(bowl_package, "reduced_bowl",
+                        lambda g: calls.append(("reduced", g)) or ("reduced bowl", g))
+    monkeypatch.setattr(bowl_package, "full_bowl",
+                        lambda g: calls.append(("full", g)) or ("full bowl", g))
+    model_bowl._reduced.cache_clear()
+    model_bowl._full.cache_clear()
+    try:
+        params = _bowl_params()
+        stiffer = params.replace(spring_stiffness=2.0 * params.spring_stiffness)
+        other = _bowl_params(bowl_plate_thickness=0.006)
+        g, g_other = model_bowl.bowl_geometry(params), model_bowl.bowl_geometry(other)
+        assert model_bowl.reduced_bowl_of(params) == ("reduced bowl", g)
+        assert model_bowl.reduced_bowl_of(stiffer) == ("reduced bowl", g)
+        assert model_bowl.full_bowl_of(stiffer) == ("full bowl", g)
+        assert model_bowl.full_bowl_of(params) == ("full bowl", g)
+        assert model_bowl.reduced_bowl_of(other) == ("reduced bowl", g_other)
+        assert calls == [("reduced", g), ("full", g), ("reduced", g_other)]
+    finally:
+        model_bowl._reduced.cache_clear()
+        model_bowl._full.cache_clear()
+
+
+def test_the_unreduced_listing_is_the_full_bowls_coupled_feeder(monkeypatch):
+    """Catches ``bowl_modes(reduced=False)`` listing the reduced model's modes (the model's
+    own basis) instead of the feeder coupled to the full FE bowl, or the full bowl of other
+    parameters: a full bowl stood in for by a lumped bowl of other frequencies (bending 140 Hz,
+    torsion 260 Hz), the listing's n = 0 frequencies against the feeder with that bowl in
+    absolute coordinates solved directly (tests/test_bowl_coupling.py's ``_absolute_model``)."""
+    from test_bowl_coupling import LumpedBowl, _absolute_model, _params
+    from feeder_model import model_bowl
+    from feeder_model.model import FeederModel
+    params = _params()
+    full = LumpedBowl(f_bending_hz=140.0, f_torsion_hz=260.0)
+    asked = []
+    monkeypatch.setattr(model_bowl, "full_bowl_of", lambda p: asked.append(p) or full)
+    monkeypatch.setattr(model_bowl, "clamped_entries", lambda p, top: [])
+    model = FeederModel(params, bowl=LumpedBowl())
+    m, k, _, _ = _absolute_model(params, full)
+    exact = np.sqrt(scipy.linalg.eigh(k, m, eigvals_only=True)) / (2 * math.pi)
+    listing = model_bowl.bowl_modes(model, clamped=False, reduced=False, max_frequency_hz=1e4)
+    assert [e.frequency_hz for e in listing] == pytest.approx(exact, rel=1e-9)
+    assert asked == [params]
+    reduced = model_bowl.bowl_modes(model, clamped=False, reduced=True, max_frequency_hz=1e4)
+    assert [e.frequency_hz for e in reduced] == pytest.approx(list(model.natural_frequencies))
