@@ -205,3 +205,48 @@ def test_a_rigid_models_face_says_what_it_is(bfv):
         assert str(error.value) == str(expected.value)
     # the frequencies themselves are held to the paper's Table 4 in test_model_paper.py
     assert repr(bfv) == "FeederModel(vertical, natural frequencies [8.05, 14.14, 52.03] Hz)"
+
+
+def test_a_flexible_models_rim_carries_the_truncated_modes_share_on_both_paths():
+    """Catches the facade building its fast paths without the bowl's rim recovery (m5c:
+    ``rim_recovery`` not handed to ScalarResponse or to the blocked sweep, so the rim's
+    outputs miss the truncated modes' share), the rim's gain rows not stacked under the
+    support's, or a flexible sweep without its rim rows. Reference: the feeder with a lumped
+    bowl in absolute coordinates (tests/test_bowl_coupling.py) solved directly with its modal
+    damping, r = (K - w^2 M + i w C)^-1 Q F, the rim (z_ring, R theta_ring, 0) of it, plus
+    S(w) a with the hub's load a = M^-1 (Q F - K r) on (zp, theta_p) (core/coupling's
+    docstring) and S(w) written out from the recovery's data."""
+    import numpy as np
+    import scipy.linalg
+    from test_bowl_coupling import RADIUS, _absolute_model, _params
+    from test_mutation_coupling import _recovering_bowl
+    from feeder_model.model import FeederModel
+    bowl = _recovering_bowl((700.0,))
+    params = _params()
+    model = FeederModel(params, bowl=bowl)
+    rec = model.basis.flexible.rim_recovery
+    m, k, q, b = _absolute_model(params, bowl)
+    w2, phi = scipy.linalg.eigh(k, m)
+    zeta = np.asarray(model.basis.damping)
+    c = m @ phi @ np.diag(2.0 * zeta * np.sqrt(w2)) @ phi.T @ m
+    force = 90.0
+
+    def rim(f):
+        w = 2 * math.pi * f
+        r = np.linalg.solve(k - w ** 2 * m + 1j * w * c, q * force)
+        load = (b @ np.linalg.solve(m, q * force - k @ r))[2:4]
+        s = rec.static + rec.modal[:, :, 0] / (rec.omega[0] ** 2 - w ** 2
+                                               + 2j * 0.03 * rec.omega[0] * w)
+        return np.array([r[3], RADIUS * r[4], 0.0]) + s @ load
+
+    frequencies = [49.0, 160.0, 450.0]
+    sweep = model.sweep(frequencies, force)
+    for n, f in enumerate(frequencies):
+        expected = rim(f)
+        p = model.predict(f, force)
+        assert np.array(p.rim_response) == pytest.approx(expected, rel=1e-7,
+                                                         abs=1e-9 * abs(expected).max())
+        assert sweep.rim_response[:, n] == pytest.approx(expected, rel=1e-7,
+                                                         abs=1e-9 * abs(expected).max())
+    # the share is not lost in the tolerance: the radial rim row is the recovery's alone
+    assert abs(rim(450.0)[2]) > 1e-3 * abs(rim(450.0)).max()
