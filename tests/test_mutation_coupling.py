@@ -469,3 +469,23 @@ def test_the_unreduced_listing_is_the_full_bowls_coupled_feeder(monkeypatch):
     assert asked == [params]
     reduced = model_bowl.bowl_modes(model, clamped=False, reduced=True, max_frequency_hz=1e4)
     assert [e.frequency_hz for e in reduced] == pytest.approx(list(model.natural_frequencies))
+
+
+def test_a_flexible_batch_leaves_out_the_shapes_and_feed_rate_unless_asked(monkeypatch):
+    """Catches evaluate_flexible's documented defaults changed (m5c: the feeder modes' shapes
+    and the feed rate are computed only if asked, the defaults False): a shape table or a
+    conveying run per feeder that ``natural_frequencies`` of a flexible batch never reads
+    (the conveying solver is the cost of a feed-rate batch); the fields are None."""
+    from test_bowl_coupling import LumpedBowl
+    from feeder_model import model_bowl
+    from feeder_model.batch.arrays import parameter_arrays
+    from feeder_model.batch.flexible import evaluate_flexible
+    from feeder_model.model import FeederModel
+    lumped = LumpedBowl()
+    monkeypatch.setattr(model_bowl, "reduced_bowl_of", lambda p: lumped)
+    conveyed = []
+    monkeypatch.setattr(FeederModel, "convey", lambda *args: conveyed.append(args))
+    arrays = parameter_arrays(_bowl_params(), {"spring_stiffness": np.array([3.0e5, 4.0e5])})
+    fields = evaluate_flexible(arrays, np.array([80.0, 90.0]), 49.0)
+    assert fields["mode_shapes"] is None and fields["feed_rate"] is None and conveyed == []
+    assert fields["natural_frequencies"].shape == (2, 3)
