@@ -211,7 +211,8 @@ def test_a_flexible_models_rim_carries_the_truncated_modes_share_on_both_paths()
     """Catches the facade building its fast paths without the bowl's rim recovery (m5c:
     ``rim_recovery`` not handed to ScalarResponse or to the blocked sweep, so the rim's
     outputs miss the truncated modes' share), the rim's gain rows not stacked under the
-    support's, or a flexible sweep without its rim rows. Reference: the feeder with a lumped
+    support's, or a flexible sweep without its rim rows or its support's response
+    (zb, theta_b, zp, theta_p). Reference: the feeder with a lumped
     bowl in absolute coordinates (tests/test_bowl_coupling.py) solved directly with its modal
     damping, r = (K - w^2 M + i w C)^-1 Q F, the rim (z_ring, R theta_ring, 0) of it, plus
     S(w) a with the hub's load a = M^-1 (Q F - K r) on (zp, theta_p) (core/coupling's
@@ -248,5 +249,22 @@ def test_a_flexible_models_rim_carries_the_truncated_modes_share_on_both_paths()
                                                          abs=1e-9 * abs(expected).max())
         assert sweep.rim_response[:, n] == pytest.approx(expected, rel=1e-7,
                                                          abs=1e-9 * abs(expected).max())
+        w = 2 * math.pi * f
+        support = (b @ np.linalg.solve(k - w ** 2 * m + 1j * w * c, q * force))[:4]
+        for got in (np.array(p.response), sweep.response[:, n]):
+            assert got == pytest.approx(support, rel=1e-7, abs=1e-9 * abs(support).max())
     # the share is not lost in the tolerance: the radial rim row is the recovery's alone
     assert abs(rim(450.0)[2]) > 1e-3 * abs(rim(450.0)).max()
+
+
+def test_load_hands_the_node_on_to_the_params_file(tmp_path):
+    """Catches ``feeder_model.load`` dropping its ``node`` (m5c): a params file of two feeder
+    nodes (base_mass 39 and 78 kg, tests/test_config_files.py's sections) is then refused for
+    want of a node, or read for the other node; each node asked for gives its own base mass,
+    and the overrides still apply on top."""
+    from test_config_files import FQN_A, FQN_B, bfv_section
+    path = tmp_path / "line1.yaml"
+    path.write_text(bfv_section(FQN_A) + bfv_section(FQN_B, base_mass=("39.0", "78.0")))
+    assert feeder_model.load(path, node="/line1/feeder_b").params.base_mass == 78.0
+    assert feeder_model.load(path, node=FQN_A).params.base_mass == 39.0
+    assert feeder_model.load(path, {"base_mass": 50.0}, "/line1/feeder_b").params.base_mass == 50.0
