@@ -247,7 +247,10 @@ declare -A SELECT=(
   [bowl/results]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
   [bowl/recovery]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
   [bowl/build]="clamped or not_a_frequency or cache or key or the_full_model or interface_block"
-  [bowl/cache]="cache or key or unwritable or inconsistent or types or mismatched or changed_parameter"
+  # (bowl/cache leaves out the warnings' stack-level test: mutmut's trampoline adds a frame
+  # between the caller and cached_bowl, so that test fails on the unmutated code under mutmut;
+  # a stacklevel mutant is checked by hand in a plain copy of the package)
+  [bowl/cache]="(cache or key or unwritable or inconsistent or types or mismatched or changed_parameter) and not warnings_point_at_the_call"
   # issue 25, new modules (mutd)
   [cli/common]="not console_entry_point and not module_entry_point and not closed_pipe"
   [cli/bowl]="not fe_rim_moves and not fe_rigid_limit and not reduction_keeps and not harmonics_above_zero and not flexible_presets and not bowl_fit_recovers"
