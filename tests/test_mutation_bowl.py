@@ -755,3 +755,20 @@ def test_a_cache_files_reason_is_the_errors_first_line_or_its_type():
     from feeder_model.bowl.cache import _reason
     assert _reason(ValueError("first line\nsecond line")) == "unreadable or mismatched (first line)"
     assert _reason(KeyError()) == "unreadable or mismatched (KeyError)"
+
+
+def test_a_mismatched_cache_files_warning_says_its_key_differs(tmp_path):
+    """Catches the reason of a file refused by its stored key lost (m5c: the ValueError's
+    message None, the warning then reads "(None)"): another bowl's file under this bowl's
+    name is rebuilt with one warning naming the file and that its stored key differs."""
+    from feeder_model.bowl import BowlCacheWarning, reduced_bowl
+    reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    (path,) = tmp_path.glob("bowl-*.npz")
+    reduced_bowl(small(plate_thickness_m=0.009), cache_dir=tmp_path / "other", settings=LEAN)
+    (other,) = (tmp_path / "other").glob("bowl-*.npz")
+    path.write_bytes(other.read_bytes())
+    with pytest.warns(BowlCacheWarning) as caught:
+        reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    assert [str(w.message) for w in caught] == [
+        f"bowl cache {path}: unreadable or mismatched (stored key differs from the bowl's "
+        "parameters); rebuilding it"]
