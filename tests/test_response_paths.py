@@ -211,3 +211,17 @@ def test_the_rim_recovery_is_added_on_both_paths_and_is_not_scaled_by_the_force(
     expected[4:] += correction(TWO_PI * f[picks], 3.0, wn, zeta)
     np.testing.assert_allclose(response[:, picks], expected, rtol=1e-9,
                                atol=1e-12 * abs(expected).max())
+
+
+@pytest.mark.parametrize("preset", ["bfv", "bft"])
+def test_a_prediction_carries_the_feeders_natural_frequencies(preset):
+    """Catches the one-drive path's prediction (``_three_modes``, the rigid feeder's) built
+    without the natural frequencies (m5c: None in place of the model's), which the CLI's
+    JSON and the nodes' reports print beside the response: the paper's Table 4 (numerical,
+    given to 0.1 Hz) for both presets."""
+    from feeder_model.core.paper import TABLE4_NUMERICAL_HZ
+    model = feeder_model.load(preset)
+    assert model._scalar.prediction == model._scalar._three_modes
+    p = model.predict(49.0)
+    assert p.natural_frequencies_hz == pytest.approx(TABLE4_NUMERICAL_HZ[preset], abs=0.1)
+    assert p.to_dict()["natural_frequencies_hz"] == list(model.natural_frequencies)
