@@ -772,3 +772,32 @@ def test_a_mismatched_cache_files_warning_says_its_key_differs(tmp_path):
     assert [str(w.message) for w in caught] == [
         f"bowl cache {path}: unreadable or mismatched (stored key differs from the bowl's "
         "parameters); rebuilding it"]
+
+
+def test_the_clamped_list_takes_the_cached_bowls_up_to_2_khz_and_solves_above(monkeypatch,
+                                                                               tmp_path):
+    """Catches clamped_modes' branches and bounds moved (m5c): the default limit not 500 Hz
+    (the documented default: a mode at 500.5 Hz is not listed), a limit of 0.5 Hz or of
+    exactly 1e6 Hz refused (the range is (0, 1e6] Hz), the list up to exactly
+    CLAMPED_LIST_LIMIT_HZ (2 kHz) solved again instead of read from the reduced bowl's cached
+    list, and the cache folder not handed to the reduced bowl. Stand-ins record what the
+    FE code is asked for (no build)."""
+    from feeder_model.bowl import build
+    from feeder_model.bowl import modes as bowl_modes
+    from feeder_model.bowl.results import CLAMPED_LIST_LIMIT_HZ, BowlMode
+    listed = [BowlMode(0.4, 2, 2, "coupled"), BowlMode(499.0, 0, 1, "bending"),
+              BowlMode(500.5, 3, 2, "coupled"), BowlMode(2000.0, 0, 1, "torsion")]
+    asked, solved = [], []
+    monkeypatch.setattr(build, "reduced_bowl", lambda g, cache_dir, settings: asked.append(
+        (g, cache_dir, settings)) or type("Cached", (), {"clamped_modes": listed}))
+    monkeypatch.setattr(bowl_modes, "bowl_section", lambda g, settings: ("section", g))
+    monkeypatch.setattr(bowl_modes, "clamped_spectrum", lambda section, top: solved.append(
+        (section, top)) or [(BowlMode(top, 0, 1, "bending"), None)])
+    g = small()
+    assert build.clamped_modes(g, cache_dir=tmp_path, settings=LEAN) == listed[:2]
+    assert asked == [(g, tmp_path, LEAN)]
+    assert build.clamped_modes(g, 0.5, settings=LEAN) == listed[:1]
+    assert build.clamped_modes(g, CLAMPED_LIST_LIMIT_HZ, settings=LEAN) == listed
+    assert solved == [] and len(asked) == 3
+    assert build.clamped_modes(g, 1e6, settings=LEAN) == [BowlMode(1e6, 0, 1, "bending")]
+    assert solved == [(("section", g), 1e6)]
