@@ -132,6 +132,12 @@ def test_identify_bowl_finds_known_poles_numbered_by_the_model():
     assert data["band_hz"] == [88.0, 400.0] and data["model_hz"] == [110.0, 126.0, 165.0]
     assert [m["mode"] for m in data["modes"]] == [1, 2, 3]
     assert data["modes"][0]["natural_frequency_hz"] == pytest.approx(120.0, rel=1e-4)
+    # (m5b) each mode's record under the keys identify's JSON reads: catches a
+    # key renamed
+    assert set(data["modes"][0]) == {"mode", "natural_frequency_hz", "damping_ratio",
+                                     "stable_orders", "resolved", "reason", "coherence"}
+    assert data["modes"][0]["resolved"] is True
+    assert data["modes"][0]["stable_orders"] == found.modes[0].stable_orders
     without = identify_bowl(f, {"rim_vertical": _accelerance(f, [poles[0], poles[2]])}, {},
                             (2.0, 400.0), "synthetic", [110.0, 126.0, 165.0])
     assert [m.number for m in without.modes] == [1, 3]
@@ -151,6 +157,47 @@ def test_a_bowl_band_outside_the_lines_names_the_bowl_band_option():
                       "synthetic", [110.0], band_hz=(600.0, 700.0))
     assert str(info.value) == ("--bowl-band=600,700: must lie within the measured lines "
                                "0-599.75 Hz and span at least 10 of them (0.25 Hz apart)")
+
+
+def test_a_band_without_poles_is_one_line_and_keeps_the_band_and_the_model():
+    """(m5b) A flat FRF (no pole) in the band 88-400 Hz: no bowl mode, one line "bowl modes:"
+    and the fit's own reason, the band and the model's modes still reported. Catches the
+    fit's reason lost and the model's modes dropped from a search that found nothing."""
+    from feeder_model.measurement.bowl_modes import identify_bowl
+    f = np.arange(0.0, 600.0, 0.25)
+    found = identify_bowl(f, {"rim_vertical": np.ones(f.size, complex)}, {}, (2.0, 400.0),
+                          "synthetic", [110.0])
+    assert found.band_hz == (88.0, 400.0) and found.nominal_hz == (110.0,)
+    assert found.modes == () and len(found.missing) == 1
+    assert found.missing[0].startswith("bowl modes: synthetic: no stable pole between 88 and "
+                                       "400 Hz")
+
+
+def test_the_stabilisation_diagram_of_the_bowl_band_is_kept():
+    """(m5b) The poles of the three-mode FRF (120, 138, 180 Hz) are in the stabilisation
+    diagram identify_bowl returns (the plot's data), each within 1e-6. Catches the diagram
+    dropped (None: ``identify --plot`` draws no bowl band)."""
+    from feeder_model.measurement.bowl_modes import identify_bowl
+    f = np.arange(0.0, 600.0, 0.25)
+    poles = [(120.0, 0.02, 1.0), (138.0, 0.02, 0.8), (180.0, 0.015, 0.6)]
+    found = identify_bowl(f, {"rim_vertical": _accelerance(f, poles)}, {}, (2.0, 400.0),
+                          "synthetic", [110.0, 126.0, 165.0])
+    diagram = found.stabilisation
+    for fn, _, _ in poles:
+        assert np.min(np.abs(diagram.frequency_hz - fn)) < 1e-6 * fn
+
+
+def test_scaled_numbering_lists_the_columns_by_frequency_when_numbers_cross():
+    """(m5b) Model modes 114.2, 120.9, 122.0 Hz, columns 115.3, 116.6, 117.3 Hz: at the factor
+    117.3 / 120.9 = 0.9702 the targets are 110.8, 117.3, 118.4 Hz; mode 1 takes 115.3 (3.9 %,
+    within 5 %), mode 2 117.3 (exact), mode 3 the one left, 116.6 (-1.5 %). The selection is
+    listed ascending in frequency (the docstring), numbers 1, 3, 2. Catches the list sorted by
+    number instead."""
+    from feeder_model.measurement.bowl_modes import select_scaled
+    selected, missing, scale = select_scaled(_columns(116.6, 117.3, 115.3), (80.0, 500.0),
+                                             [114.2, 120.9, 122.0])
+    assert scale == pytest.approx(117.3 / 120.9, rel=1e-12) and missing == ()
+    assert [(j, c.frequency_hz) for j, c in selected] == [(1, 115.3), (3, 116.6), (2, 117.3)]
 
 
 def test_frequencies_by_number_skip_unresolved_modes_and_end_at_the_last_found():
@@ -280,6 +327,51 @@ def test_a_trial_outside_the_geometry_is_steered_away_from(flexible, monkeypatch
     assert fit.fitted[0] == pytest.approx(1.2 * flexible.bowl_plate_thickness, rel=1e-6)
 
 
+def test_a_trial_listing_fewer_modes_is_steered_away_from(flexible, monkeypatch):
+    """(m5b) A stand-in whose bowl lists only its two lowest modes for walls thinner than the
+    start (the third moved past the list's end, as a trial's modes past 2 kHz), fitting three
+    modes of a 20 % thicker plate on the start's wall: the Jacobian's steps (towards thinner
+    walls) meet the short lists and the fit still ends within 1e-3 of the truth. Catches the
+    guard for a mode the trial does not list dropped (an IndexError out of the fit)."""
+    from feeder_model.analysis import bowl_fit
+    full = _stand_in(flexible, [])
+    short_lists = []
+
+    def short(params, settings=None, cache_dir=None):
+        modes = full(params, settings, cache_dir)
+        if params.bowl_wall_thickness < 0.9999 * flexible.bowl_wall_thickness:
+            short_lists.append(params)
+            return modes[:2]
+        return modes
+    monkeypatch.setattr(bowl_fit, "model_bowl_modes", short)
+    fit = bowl_fit.fit_bowl(flexible, list(_truth(1.2, 1.0)[:3]))
+    assert short_lists
+    assert fit.fitted == pytest.approx((1.2 * flexible.bowl_plate_thickness,
+                                        flexible.bowl_wall_thickness), rel=1e-3)
+
+
+def test_the_fit_s_jacobian_steps_over_a_ripple_of_the_model_s_frequencies(flexible,
+                                                                          monkeypatch):
+    """(m5b) The FE frequencies are not smooth on the scale of scipy's default difference step
+    (1.5e-8 of the log thickness): a solver's round-off, a mesh that follows the dimensions.
+    A stand-in with a ripple of 1e-7 (relative, fast in the thicknesses: 20x below the
+    reduction's own 2e-5) on its exact power law: the fit's step of 1e-3 still recovers the
+    12 % thicker plate and the 7 % thinner wall to 1e-6 (a default step differentiates the
+    ripple: 1.5 % off, residuals of Hz). Catches ``diff_step`` dropped."""
+    from feeder_model.analysis import bowl_fit
+    exact = _stand_in(flexible, [])
+
+    def rippled(params, settings=None, cache_dir=None):
+        wave = 1.0 + 1e-7 * math.sin(3e7 * (math.log(params.bowl_plate_thickness)
+                                             + math.log(params.bowl_wall_thickness)))
+        return [ModeEntry(m.frequency_hz * wave, m.harmonic, m.multiplicity, m.kind, m.family)
+                for m in exact(params, settings, cache_dir)]
+    monkeypatch.setattr(bowl_fit, "model_bowl_modes", rippled)
+    fit = bowl_fit.fit_bowl(flexible, list(_truth(1.12, 0.93)[:3]))
+    assert fit.fitted == pytest.approx((1.12 * flexible.bowl_plate_thickness,
+                                        0.93 * flexible.bowl_wall_thickness), rel=1e-6)
+
+
 @pytest.mark.parametrize("measured, message", [
     ([], "bowl modes=[]: need one or more positive, finite frequencies (Hz)"),
     ([None, None], "bowl modes=[None, None]: need one or more positive, finite frequencies "
@@ -375,6 +467,9 @@ def test_the_reduced_bowl_modes_are_the_unreduced_section_s_below_500_hz(flexibl
         assert [m.frequency_hz for m in modes] == sorted(m.frequency_hz for m in modes)
         assert {m.kind for m in modes} == {"bowl"}
         assert all(m.multiplicity == (2 if m.harmonic else 1) for m in modes)
+        # (m5b) the n >= 1 modes are of the coupled bending-membrane family (bowl/results.py's
+        # documented family), in the reference too: catches bowl_frequencies' family dropped
+        assert {m.family for m in modes if m.harmonic} == {"coupled"}
     assert reduced[-1].frequency_hz > 1500.0           # up to the clamped list's 2 kHz
     # HARMONICS = 4: the n = 0 modes up to 2 x 4, two of each n = 1 ... 4
     assert sum(1 for m in full if m.harmonic == 0) == 8
