@@ -50,13 +50,13 @@ declare -A TESTS=(
   [dynamics/time_domain]="tests/test_time_domain.py"
   [sensing/lockin]="tests/test_lockin.py"
   [plant/virtual_feeder]="tests/test_lockin.py tests/test_closed_loop.py"
-  [control/controller]="tests/test_controller.py tests/test_voltage_drive.py"
-  [control/search]="tests/test_controller_parts.py tests/test_controller.py"
+  [control/controller]="tests/test_controller.py tests/test_voltage_drive.py tests/test_mutation_control.py"
+  [control/search]="tests/test_controller_parts.py tests/test_controller.py tests/test_mutation_control.py"
   [control/amplitude_loop]="tests/test_controller_parts.py tests/test_controller.py"
   [control/tracker]="tests/test_controller_parts.py tests/test_controller.py"
-  [control/load_estimator]="tests/test_controller_parts.py tests/test_controller.py"
-  [control/inputs]="tests/test_controller_parts.py tests/test_controller.py"
-  [control/states]="tests/test_controller.py tests/test_voltage_drive.py"
+  [control/load_estimator]="tests/test_controller_parts.py tests/test_controller.py tests/test_mutation_control.py"
+  [control/inputs]="tests/test_controller_parts.py tests/test_controller.py tests/test_mutation_control.py"
+  [control/states]="tests/test_controller.py tests/test_voltage_drive.py tests/test_mutation_control.py"
   [control/closed_loop]="tests/test_closed_loop.py"
   [control/supervision]="tests/test_controller.py"
   [sensing/stream_lockin]="tests/test_stream_lockin.py"
@@ -106,13 +106,13 @@ declare -A TESTS=(
   [files/config_files]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/rcl_yaml]="tests/test_mutation_files.py tests/test_config_files.py"
   [files/bags]="tests/test_bags.py tests/test_mutation_readers.py"
-  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py"
-  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py"
-  [control/supply_check]="tests/test_voltage_drive.py"
+  [service/checks]="tests/test_mutation_service.py tests/test_status_checks.py tests/test_service.py"
+  [service/feeder_service]="tests/test_mutation_service.py tests/test_service.py tests/test_electromagnet_service.py"
+  [control/supply_check]="tests/test_voltage_drive.py tests/test_mutation_control.py"
   [control/settings]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/output]="tests/test_mutation_control.py tests/test_controller_parts.py"
   [control/model_terms]="tests/test_mutation_control.py tests/test_controller_parts.py"
-  [conveying/maps]="tests/test_convey_cli.py"
+  [conveying/maps]="tests/test_convey_cli.py tests/test_mutation_conveying.py"
   # issue 25, new modules (mutc)
   [analysis/calibration]="tests/test_analysis_calibration.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
   [analysis/tuning]="tests/test_analysis_tuning.py tests/test_analysis_cli.py tests/test_mutation_analysis.py"
@@ -168,11 +168,11 @@ declare -A TESTS=(
   [cli/view]="tests/test_mutation_cli_tables.py tests/test_mutation_cli.py"
   # issue 25, new modules (mue): the CLI modules without a row; their tests call
   # feeder_model.cli.main.main(argv) in process (tests/cli_support.py), so mutmut reaches them
-  [cli/main]="tests/test_cli.py tests/test_cli_package.py tests/test_mutation_cli.py"
-  [cli/core_commands]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
-  [cli/simulate]="tests/test_simulate_cli.py tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
-  [cli/identify]="tests/test_identify.py tests/test_identify_hardening.py tests/test_mutation_cli.py"
-  [cli/convey]="tests/test_convey_cli.py tests/test_mutation_cli.py"
+  [cli/main]="tests/test_cli.py tests/test_cli_package.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/core_commands]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/simulate]="tests/test_simulate_cli.py tests/test_electromagnet_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/identify]="tests/test_identify.py tests/test_identify_hardening.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
+  [cli/convey]="tests/test_convey_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
   [cli/analysis_commands]="tests/test_analysis_cli.py tests/test_electromagnet_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
   [cli/tolerance_commands]="tests/test_studies_hardening.py tests/test_studies_scale.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
   [cli/tune_feed]="tests/test_feed_tuning.py tests/test_mutation_cli.py tests/test_mutation_cli_tables.py"
@@ -195,13 +195,13 @@ declare -A SELECT=(
   [dynamics/waveforms]="not long_simulation and not settling_time_equals_simulated and not after_a_ramp"
   [control/supervision]="noise_meter or watchdog"
   [dynamics/time_domain]="not schedule_sweep_matches_ode"
-  [control/controller]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
-  [control/search]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
+  [control/controller]="not slow"
+  [control/search]="not slow"
   [control/amplitude_loop]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
   [control/tracker]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
-  [control/load_estimator]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
-  [control/inputs]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
-  [control/states]="not frequency_tracking_does_not_need_the_load_estimate and not hammering_target and not low_max_current"
+  [control/load_estimator]="not slow"
+  [control/inputs]="not slow"
+  [control/states]="not slow"
   [studies/sampling]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/evaluation]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
   [studies/montecarlo]="not yield_equals_the_exact and not same_seed_gives_the_same_json and not retune_share_equals"
@@ -222,8 +222,8 @@ declare -A SELECT=(
   [files/config_files]="not calibrate_out_applies_in_any_namespace"
   [files/measured_reader]="not calibrate_out_applies_in_any_namespace"
   [files/rcl_yaml]="not calibrate_out_applies_in_any_namespace"
-  [service/feeder_service]="not chaotic_part_motion"
-  [control/supply_check]="not live_stepper_is_the_harmonic_balance and not hammering_target_ends_gap_limited and not low_max_current_ends_current_limited"
+  [control/supply_check]="not slow"
+  [conveying/maps]="not slow"
   # issue 25, new modules (mutc): the in-process CLI tests of tests/test_analysis_cli.py but the
   # validation report and the figures (9-18 s each, matplotlib); tests/test_feed_tuning.py's CLI
   # test runs a subprocess (6 s, which mutmut's trampoline does not reach)
@@ -249,7 +249,10 @@ declare -A SELECT=(
   [bowl/results]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
   [bowl/recovery]="meridian or flat_bowls or refuses_what or quadratic or say_what or displacement or cache_hit"
   [bowl/build]="clamped or not_a_frequency or cache or key or the_full_model or interface_block"
-  [bowl/cache]="cache or key or unwritable or inconsistent or types or mismatched or changed_parameter"
+  # (bowl/cache leaves out the warnings' stack-level test: mutmut's trampoline adds a frame
+  # between the caller and cached_bowl, so that test fails on the unmutated code under mutmut;
+  # a stacklevel mutant is checked by hand in a plain copy of the package)
+  [bowl/cache]="(cache or key or unwritable or inconsistent or types or mismatched or changed_parameter) and not warnings_point_at_the_call"
   # issue 25, new modules (mutd)
   [cli/common]="not console_entry_point and not module_entry_point and not closed_pipe"
   [cli/bowl]="not fe_rim_moves and not fe_rigid_limit and not reduction_keeps and not harmonics_above_zero and not flexible_presets and not bowl_fit_recovers"
@@ -259,20 +262,28 @@ declare -A SELECT=(
   # issue 25, new modules (mue): the tests marked slow left out (-k matches markers), the
   # subprocess tests (mutmut's stats never see what a subprocess calls), and of
   # tests/test_mutation_cli.py only the command's own tests (-k matches the test files' names)
-  [cli/main]="not slow and not console_entry_point and not module_entry_point and not closed_pipe and not loads_no_other and (test_cli or cli_package or every_option or modes_text or predict_text or version or usage_error or run_s_bad_input or shut_pipe or tuple_of_commands)"
-  [cli/core_commands]="not console_entry_point and not module_entry_point and not closed_pipe and (test_cli or hardening or every_option or modes_text or predict_text)"
+  [cli/main]="not slow and not console_entry_point and not module_entry_point and not closed_pipe and not loads_no_other and (test_cli or cli_package or every_option or modes_text or predict_text or version or usage_error or run_s_bad_input or shut_pipe or tuple_of_commands or cli_commands)"
+  [cli/core_commands]="not console_entry_point and not module_entry_point and not closed_pipe and (test_cli or hardening or every_option or modes_text or predict_text or cli_commands)"
   [cli/supply]="supply or voltage_paths or every_option"
-  [cli/simulate]="not slow and not tune_by_voltage and not tune_warns and (simulate or voltage_paths or every_option)"
-  [cli/identify]="not slow and (identify or every_option)"
-  [cli/convey]="not slow and (convey or every_option)"
+  [cli/simulate]="not slow and not tune_by_voltage and not tune_warns and (simulate or voltage_paths or every_option or cli_commands)"
+  [cli/identify]="not slow and (identify or every_option or cli_commands)"
+  [cli/convey]="not slow and (convey or every_option or cli_commands)"
   [cli/analysis_commands]="not slow and not validate_writes_the_report and not matplotlib_is_imported_only_for_plots and (analysis_cli or hardening or tune or every_option or impact or sensitivity or compare or calibrate or option_the_run_would_ignore)"
   [cli/tolerance_commands]="not slow and (studies or every_option or tolerance or retune)"
   [cli/tune_feed]="not slow and (feed or every_option)"
 
   # issue 25, new modules (mub): the bowl pipeline's lab record (an FE impact simulation, 40 s
-  # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers)
-  [analysis/bowl_fit]="not slow"
-  [measurement/bowl_modes]="not slow"
+  # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers; and names:
+  # test_a_record_too_slow_... is fast and not marked, so it is selected by name, m5b)
+  [analysis/bowl_fit]="not slow or record_too_slow"
+  [measurement/bowl_modes]="not slow or record_too_slow"
+  # issue 25, fifth session (m5b): the service's conveying and status tests reach the checks
+  # (tests/test_service.py but its slow chaotic-motion run)
+  [service/checks]="not chaotic_part_motion"
+  # and the voltage drive's service tests but the search for a hammering voltage (the coil's
+  # transient at up to 24 voltages: 1 s idle, 43 s under load; the gap levels are checked on
+  # stand-in steady states in tests/test_mutation_service.py)
+  [service/feeder_service]="not chaotic_part_motion and not hammering_diagnostics"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),

@@ -8,6 +8,7 @@ principle (a reduced basis never lowers a frequency).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -513,6 +514,39 @@ def test_a_read_bowl_has_the_built_ones_types(tmp_path):
 
 
 
+def test_the_cache_reads_the_recovery_data_back_as_built(tmp_path):
+    """Catches the recovery arrays (format 2) written or read under another name, one of
+    their fields lost or swapped (the recovery lines' wall for the meridian, the loads for the
+    frequencies), the rim height read back as a numpy array (a float is documented), and a
+    full bowl (no recovery: ``recovery_lines`` None) written with recovery arrays or read
+    back with some (m5c). The reduced bowl's recovery is its next fixed-interface modes after
+    the 4 kept ones: ReducedBowl.recovery of the read bowl equals the built one's to the bit,
+    for the rim and a height on the wall."""
+    import dataclasses as dc
+    from feeder_model.bowl import full_bowl, reduced_bowl
+    from feeder_model.bowl.recovery import SectionLines
+    built = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    read = reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    assert read is not built and built.recovery_lines is not None
+    assert np.array_equal(read.recovery_frequencies_hz, built.recovery_frequencies_hz)
+    assert read.recovery_frequencies_hz[0] > built.frequencies_hz[-1]
+    assert np.array_equal(read.recovery_loads, built.recovery_loads)
+    for f in dc.fields(SectionLines):
+        assert np.array_equal(getattr(read.recovery_lines, f.name),
+                              getattr(built.recovery_lines, f.name)), f.name
+    assert type(read.recovery_lines.rim_height_m) is float
+    for point in ("rim", 0.02):
+        for got, want in zip(read.recovery(point), built.recovery(point)):
+            assert np.array_equal(got, want)
+    full = full_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    again = full_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    assert full.recovery_lines is None and again.recovery_lines is None
+    assert again.recovery_frequencies_hz is None and again.recovery_loads is None
+    from feeder_model.bowl.cache import cache_key
+    with np.load(tmp_path / f"bowl-{cache_key(small(), LEAN, True)[:40]}.npz") as data:
+        assert not [name for name in data.files if name.startswith("recovery")]
+
+
 # --- the results and the output recovery ---------------------------------------------------------
 
 def test_the_meridian_runs_from_the_hub_along_the_plate_then_up_the_wall(builds):
@@ -635,6 +669,45 @@ def test_the_clamped_shapes_are_mass_normalized_eigenvectors_with_a_positive_pea
             assert np.all(peaks > 0.0)
 
 
+def test_the_recovery_displacement_is_minus_each_modes_shape_times_its_hub_load():
+    """Catches the mode-acceleration shares of ReducedBowl.recovery mis-built (m5c): a
+    truncated mode e under the hub's acceleration a obeys q_e'' + .. + omega_e^2 q_e =
+    -L_e a (L_e = phi_e^T M T, ``recovery_loads``), so its share at a point is
+    S_e = -phi_e(point) L_e (the sign, the load's axial and angular columns swapped, a mode's
+    shape paired with another's load), the static part not the first two columns (the
+    residual flexibility under a unit axial and angular load), the point not passed on (the
+    rim read for a height), and a bowl without recovery data not given zeros of the
+    documented shapes. A three-node wall written by hand, U_r, U_theta, U_z per column."""
+    from feeder_model.bowl.recovery import SectionLines
+    from feeder_model.bowl.results import ReducedBowl
+    wall = np.zeros((3, 3, 4))          # (U_r, U_theta, U_z) x nodes at z = 0, 0.025, 0.05
+    wall[:, 2, :] = [[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0], [9.0, 10.0, 11.0, 12.0]]
+    wall[:, 1, :] = [[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8], [0.9, 1.0, 1.1, 1.2]]
+    lines = SectionLines(np.array([0.0, 0.025, 0.05]), wall, np.zeros((3, 2)),
+                         np.zeros((3, 3, 4)), 0.05)
+    loads = np.array([[2.0, -1.0], [0.5, 3.0]])      # (modes, 2): axial, angular
+    bowl = ReducedBowl(mass=np.eye(2), stiffness=np.zeros((2, 2)), frequencies_hz=np.zeros(0),
+                       harmonic=np.zeros(0), family=np.zeros(0), damping_ratio=0.02,
+                       mass_kg=1.0, polar_inertia_kg_m2=1.0, lines=lines,
+                       recovery_frequencies_hz=np.array([900.0, 1200.0]),
+                       recovery_loads=loads.ravel(), recovery_lines=lines)
+    static, modal = bowl.recovery("rim")
+    # rows (vertical, tangential, radial) = (U_z, U_theta, U_r) of the top node
+    assert static == pytest.approx(np.array([[9.0, 10.0], [5.0, 6.0], [1.0, 2.0]]), rel=1e-15)
+    # modal[k, c, e] = -row_k(mode e) * L_e[c]: mode 1 (column 3), mode 2 (column 4)
+    expected = np.array([[[-22.0, -6.0], [11.0, -36.0]],
+                         [[-14.0, -4.0], [7.0, -24.0]],
+                         [[-6.0, -2.0], [3.0, -12.0]]])
+    assert modal.shape == (3, 2, 2) and modal == pytest.approx(expected, rel=1e-15)
+    static_mid, modal_mid = bowl.recovery(0.025)
+    assert static_mid == pytest.approx(static / 10.0, rel=1e-12)
+    assert modal_mid == pytest.approx(expected / 10.0, rel=1e-12)
+    for bare in (dataclasses.replace(bowl, recovery_lines=None),
+                 dataclasses.replace(bowl, recovery_loads=None)):
+        static, modal = bare.recovery("rim")
+        assert np.array_equal(static, np.zeros((3, 2))) and modal.shape == (3, 2, 0)
+
+
 # --- the cache's folder, its warnings' call site and reasons (muc) -------------------------------
 
 def test_a_nested_cache_folder_is_made_and_reused_without_a_warning(tmp_path, monkeypatch):
@@ -682,3 +755,49 @@ def test_a_cache_files_reason_is_the_errors_first_line_or_its_type():
     from feeder_model.bowl.cache import _reason
     assert _reason(ValueError("first line\nsecond line")) == "unreadable or mismatched (first line)"
     assert _reason(KeyError()) == "unreadable or mismatched (KeyError)"
+
+
+def test_a_mismatched_cache_files_warning_says_its_key_differs(tmp_path):
+    """Catches the reason of a file refused by its stored key lost (m5c: the ValueError's
+    message None, the warning then reads "(None)"): another bowl's file under this bowl's
+    name is rebuilt with one warning naming the file and that its stored key differs."""
+    from feeder_model.bowl import BowlCacheWarning, reduced_bowl
+    reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    (path,) = tmp_path.glob("bowl-*.npz")
+    reduced_bowl(small(plate_thickness_m=0.009), cache_dir=tmp_path / "other", settings=LEAN)
+    (other,) = (tmp_path / "other").glob("bowl-*.npz")
+    path.write_bytes(other.read_bytes())
+    with pytest.warns(BowlCacheWarning) as caught:
+        reduced_bowl(small(), cache_dir=tmp_path, settings=LEAN)
+    assert [str(w.message) for w in caught] == [
+        f"bowl cache {path}: unreadable or mismatched (stored key differs from the bowl's "
+        "parameters); rebuilding it"]
+
+
+def test_the_clamped_list_takes_the_cached_bowls_up_to_2_khz_and_solves_above(monkeypatch,
+                                                                               tmp_path):
+    """Catches clamped_modes' branches and bounds moved (m5c): the default limit not 500 Hz
+    (the documented default: a mode at 500.5 Hz is not listed), a limit of 0.5 Hz or of
+    exactly 1e6 Hz refused (the range is (0, 1e6] Hz), the list up to exactly
+    CLAMPED_LIST_LIMIT_HZ (2 kHz) solved again instead of read from the reduced bowl's cached
+    list, and the cache folder not handed to the reduced bowl. Stand-ins record what the
+    FE code is asked for (no build)."""
+    from feeder_model.bowl import build
+    from feeder_model.bowl import modes as bowl_modes
+    from feeder_model.bowl.results import CLAMPED_LIST_LIMIT_HZ, BowlMode
+    listed = [BowlMode(0.4, 2, 2, "coupled"), BowlMode(499.0, 0, 1, "bending"),
+              BowlMode(500.5, 3, 2, "coupled"), BowlMode(2000.0, 0, 1, "torsion")]
+    asked, solved = [], []
+    monkeypatch.setattr(build, "reduced_bowl", lambda g, cache_dir, settings: asked.append(
+        (g, cache_dir, settings)) or type("Cached", (), {"clamped_modes": listed}))
+    monkeypatch.setattr(bowl_modes, "bowl_section", lambda g, settings: ("section", g))
+    monkeypatch.setattr(bowl_modes, "clamped_spectrum", lambda section, top: solved.append(
+        (section, top)) or [(BowlMode(top, 0, 1, "bending"), None)])
+    g = small()
+    assert build.clamped_modes(g, cache_dir=tmp_path, settings=LEAN) == listed[:2]
+    assert asked == [(g, tmp_path, LEAN)]
+    assert build.clamped_modes(g, 0.5, settings=LEAN) == listed[:1]
+    assert build.clamped_modes(g, CLAMPED_LIST_LIMIT_HZ, settings=LEAN) == listed
+    assert solved == [] and len(asked) == 3
+    assert build.clamped_modes(g, 1e6, settings=LEAN) == [BowlMode(1e6, 0, 1, "bending")]
+    assert solved == [(("section", g), 1e6)]
