@@ -155,9 +155,9 @@ declare -A TESTS=(
   [view/topic_feeder]="tests/test_mutation_view.py"
   [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py tests/test_mutation_view_line.py"
   [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py tests/test_mutation_view_line.py"
-  [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
+  [view/page_server]="tests/test_mutation_view_page_server.py tests/test_view_page_server.py"
   [view/server]="tests/test_mutation_view_server.py tests/test_mutation_view_server_parts.py"
-  [view/live]="tests/test_mutation_view_server.py tests/test_mutation_view.py"
+  [view/live]="tests/test_mutation_view_live.py tests/test_mutation_view_server.py tests/test_mutation_view.py"
   [cli/common]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
   [cli/bowl]="tests/test_bowl_coupling.py tests/test_mutation_cli.py"
   [cli/supply]="tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
@@ -178,6 +178,9 @@ declare -A TESTS=(
   # issue 25, new modules (mub)
   [analysis/bowl_fit]="tests/test_mutation_bowl_lab.py tests/test_bowl_calibration_pipeline.py"
   [measurement/bowl_modes]="tests/test_mutation_bowl_lab.py tests/test_bowl_calibration_pipeline.py"
+  # issue 25, fifth session (m5d): the subprotocol front before an independent websockets
+  # server (tests/test_mutation_view_front.py) and before the SDK's (the server tests)
+  [view/subprotocol_front]="tests/test_mutation_view_front.py tests/test_view_subprotocols.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -271,6 +274,11 @@ declare -A SELECT=(
   # at 4 kHz) and its identify/calibrate runs are marked slow (-k matches markers)
   [analysis/bowl_fit]="not slow"
   [measurement/bowl_modes]="not slow"
+  # issue 25, fifth session (m5d): the Lichtblick client's 90 s runs are marked slow
+  [view/subprotocol_front]="not slow"
+  # (FRESH: every selected test runs for every mutant) the live view's own tests and the
+  # feeder kinds of tests/test_mutation_view.py, not its other 200
+  [view/live]="test_mutation_view_live or live_view_wires or feeder_kinds"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
@@ -280,6 +288,8 @@ declare -A FRESH=(
   [view/server]=1
   [view/live]=1
   [cli/view]=1
+  # issue 25, fifth session (m5d)
+  [view/subprotocol_front]=1
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -318,7 +328,9 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        cli/main cli/core_commands cli/simulate cli/identify cli/convey cli/analysis_commands
        cli/tolerance_commands cli/tune_feed
        # issue 25, new modules (mub)
-       analysis/bowl_fit measurement/bowl_modes)
+       analysis/bowl_fit measurement/bowl_modes
+       # issue 25, fifth session (m5d)
+       view/subprotocol_front)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
