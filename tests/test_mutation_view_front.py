@@ -155,6 +155,18 @@ def test_a_switch_names_the_clients_choice_once_and_keeps_every_other_header():
         assert F.client_response(head, LICHTBLICK) == head
 
 
+def test_a_response_head_of_any_status_parses_with_or_without_a_length():
+    """parse_response reads any response head (RFC 9112 6.3: without Content-Length a 200's
+    body runs to the connection's end, here the head's own end; a 101 has none). Bugs: the
+    read to the end not given to websockets' parser (a TypeError on every answer without a
+    length), the reason phrase or a header lost."""
+    plain = F.parse_response(b"HTTP/1.1 200 OK\r\nServer: sdk\r\n\r\n")
+    assert (plain.status_code, plain.reason_phrase, bytes(plain.body)) == (200, "OK", b"")
+    assert plain.headers["Server"] == "sdk"
+    switch = F.parse_response(b"HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\n\r\n")
+    assert (switch.status_code, switch.headers["Upgrade"]) == (101, "websocket")
+
+
 # ---------------------------------------------------------------------- the front at work
 def test_a_lichtblick_client_talks_to_the_sdk_side_through_the_front_unchanged(front):
     """A foxglove.websocket.v1 client (websockets' own, which checks the accept of its key
@@ -225,15 +237,19 @@ def test_no_server_behind_closes_the_client_and_stop_frees_the_port_and_its_thre
     """With nothing listening behind the front (a stopped SDK server), a client's handshake
     ends in a closed connection with no answer, not counted, and the front still answers a
     refusal; stop() drops an open client, frees the port (a new connection is refused) and
-    ends the front's thread and loop. Bugs: the connection counted before the SDK answered,
+    ends the front's thread and loop; the front listens on the host given, in the named
+    daemon thread "feeder-view-front" (a thread dump names it; a non-daemon thread keeps
+    the front end's process alive). Bugs: the connection counted before the SDK answered,
     a front stopped by a failed upstream connection, stop() leaving the port bound or the
-    thread running."""
+    thread running, the thread's name lost."""
     holder = socket.socket()
     holder.bind(("127.0.0.1", 0))
     port = holder.getsockname()[1]
     holder.close()                                     # a port nothing listens on
     front = F.SubprotocolFront("127.0.0.1", 0, port)
     try:
+        assert front._thread.name == "feeder-view-front" and front._thread.daemon
+        assert front._server.sockets[0].getsockname()[0] == "127.0.0.1"
         assert _answer(front.port, _request(f"Sec-WebSocket-Protocol: {LICHTBLICK}")) == b""
         assert front.connections == 0
         assert _answer(front.port, _request()).startswith(b"HTTP/1.1 400 Bad Request\r\n")
