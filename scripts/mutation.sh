@@ -154,10 +154,10 @@ declare -A TESTS=(
   [view/operator]="tests/test_view_line.py tests/test_mutation_view.py"
   [view/topic_feeder]="tests/test_mutation_view.py"
   [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py tests/test_mutation_view_line.py"
-  [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py tests/test_mutation_view_line.py"
+  [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py tests/test_mutation_view_line.py tests/test_mutation_view_runner.py"
   [view/page_server]="tests/test_mutation_view_page_server.py tests/test_view_page_server.py"
-  [view/server]="tests/test_mutation_view_server.py tests/test_mutation_view_server_parts.py"
-  [view/live]="tests/test_mutation_view_live.py tests/test_mutation_view_server.py tests/test_mutation_view.py"
+  [view/server]="tests/test_mutation_view_server_parts.py tests/test_mutation_view_server.py"
+  [view/live]="tests/test_mutation_view_live.py tests/test_mutation_view.py"
   [cli/common]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
   [cli/bowl]="tests/test_bowl_coupling.py tests/test_mutation_cli.py"
   [cli/supply]="tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
@@ -276,9 +276,9 @@ declare -A SELECT=(
   [measurement/bowl_modes]="not slow"
   # issue 25, fifth session (m5d): the Lichtblick client's 90 s runs are marked slow
   [view/subprotocol_front]="not slow"
-  # (FRESH: every selected test runs for every mutant) the live view's own tests and the
-  # feeder kinds of tests/test_mutation_view.py, not its other 200
-  [view/live]="test_mutation_view_live or live_view_wires or feeder_kinds"
+  # the live view's tests against a stand-in server (no foxglove-sdk server: forked children
+  # are safe) and the feeder kinds of tests/test_mutation_view.py, not its other 200
+  [view/live]="test_mutation_view_live or feeder_kinds"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
@@ -286,7 +286,7 @@ declare -A SELECT=(
 declare -A FRESH=(
   # issue 25, new modules (mutd)
   [view/server]=1
-  [view/live]=1
+  # (view/live: fifth session (m5d), its row runs no server any more: forked)
   [cli/view]=1
   # issue 25, fifth session (m5d)
   [view/subprotocol_front]=1
