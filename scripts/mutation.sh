@@ -279,6 +279,8 @@ declare -A SELECT=(
   # the live view's tests against a stand-in server (no foxglove-sdk server: forked children
   # are safe) and the feeder kinds of tests/test_mutation_view.py, not its other 200
   [view/live]="test_mutation_view_live or feeder_kinds"
+  # the package-data test reads setup.py, which mutmut's mutants/ copy does not hold
+  [view/page_server]="not every_page_file_is_package_data"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
