@@ -174,3 +174,20 @@ def test_requests_are_logged_at_debug_with_the_client_and_a_client_error_is_not_
     messages = [r.getMessage() for r in lines]
     assert any(m.startswith("page 127.0.0.1: ") and '"GET /app.js?z HTTP/1.1" 200' in m
                for m in messages), messages
+
+
+def test_a_client_error_is_logged_at_debug_with_the_client_and_its_traceback(caplog):
+    """socketserver calls handle_error inside the failing request's ``except``: the page
+    server logs it at DEBUG (a tablet that went away is routine) as 'page client ADDRESS:
+    connection error', with the exception's traceback (anything else than a hang-up must
+    stay diagnosable). Bugs: the words changed, the traceback dropped."""
+    with PageServer(port=0) as server:
+        with caplog.at_level(logging.DEBUG, logger="feeder_model.view.page_server"):
+            try:
+                raise ConnectionResetError("peer went away")
+            except ConnectionResetError:
+                server._server.handle_error(None, ("192.0.2.7", 5000))
+    (record,) = [r for r in caplog.records if "connection error" in r.getMessage()]
+    assert record.getMessage() == "page client ('192.0.2.7', 5000): connection error"
+    assert record.levelno == logging.DEBUG
+    assert record.exc_info and record.exc_info[0] is ConnectionResetError
