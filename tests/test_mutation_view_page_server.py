@@ -191,3 +191,23 @@ def test_a_client_error_is_logged_at_debug_with_the_client_and_its_traceback(cap
     assert record.getMessage() == "page client ('192.0.2.7', 5000): connection error"
     assert record.levelno == logging.DEBUG
     assert record.exc_info and record.exc_info[0] is ConnectionResetError
+
+
+def test_the_page_is_served_from_the_servers_own_thread_and_a_stop_returns():
+    """start() hands the socket to a thread that serves it (socketserver's serve_forever):
+    a request is answered, and stop() returns (shutdown() waits for that loop to end, so a
+    thread that serves nothing makes every stop hang). Bounded here so that such a bug fails
+    the test instead of hanging the suite. Bugs: the thread started without its target."""
+    import threading
+    server = PageServer(port=0)
+    server.start()
+    answered = []
+    client = threading.Thread(target=lambda: answered.append(
+        _request(server.port, "GET", "/config.json")[0]), daemon=True)
+    client.start()
+    client.join(60.0)
+    stopper = threading.Thread(target=server.stop, daemon=True)
+    stopper.start()
+    stopper.join(60.0)
+    assert answered == [200]
+    assert not stopper.is_alive(), "stop() did not return"
