@@ -126,22 +126,22 @@ def test_a_started_view_sends_snapshots_and_results_to_the_server_and_stops_both
 
 
 @pytest.mark.parametrize("raised, reason", [
-    (RuntimeError("Failed to bind port: Address in use (os error 98)"),
-     "Address in use (os error 98)"),
-    (RuntimeError("Failed to bind port: invalid address: ::1:x"), "invalid address: ::1:x"),
+    # foxglove-sdk 0.30's own text (its bind failure of a port in use, seen in this session)
+    (RuntimeError("FoxgloveError: Failed to bind port: Address already in use (os error 98)"),
+     "Failed to bind port: Address already in use (os error 98)"),
     (RuntimeError("no colon here"), "no colon here"),
     (OSError(errno.EADDRINUSE, "ignored"), os.strerror(errno.EADDRINUSE)),
     (OSError("no errno"), "no errno"),
 ])
 def test_a_server_that_cannot_listen_is_one_line_naming_the_port_and_host(fake, raised,
                                                                           reason):
-    """foxglove-sdk's bind failure (RuntimeError "Failed to bind port: ...") and the
-    front's (OSError with an errno) become one FeederConfigError naming --ws-port, the host
-    and the reason: the SDK's text after its first ": " only, the OS's words for an errno
-    (os.strerror), the error's own text without one; the SDK's traceback chain suppressed.
-    Bugs: the reason cut at another colon (the last, the second: a reason with a colon of
-    its own loses its start) or not at all, the errno's number instead of its
-    words, an OSError without errno lost, another key or host named."""
+    """foxglove-sdk's bind failure (RuntimeError "FoxgloveError: Failed to bind port:
+    ...") and the front's (OSError with an errno) become one FeederConfigError naming
+    --ws-port, the host and the reason: the SDK's text after its first ": " (its error's
+    class name) only, the OS's words for an errno (os.strerror), the error's own text
+    without one; the SDK's traceback chain suppressed. Bugs: the reason cut at another
+    colon (the last, the second: "Failed to bind port" lost) or not at all, the errno's
+    number instead of its words, an OSError without errno lost, another key or host."""
     from feeder_model.view.live import LiveView
     fake.raises = raised
     with pytest.raises(FeederConfigError) as err:

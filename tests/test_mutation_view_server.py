@@ -239,3 +239,63 @@ def test_a_protocol_clients_command_reaches_the_line_through_the_servers_listene
     assert len(submitted) == 1
     namespace, command, origin = submitted[0]
     assert (namespace, command) == ("/a", "reset_timeout") and origin.startswith("client ")
+
+
+def test_the_server_info_names_the_line_and_json_only_when_clients_may_publish():
+    """The protocol's serverInfo (the ws-protocol spec: ``name``, ``capabilities``,
+    ``supportedEncodings``, which a server with clientPublish must send so that a client
+    knows how to encode what it publishes): the app lists the connection as
+    "feeder_model line"; with allow_commands clientPublish and JSON as the only encoding,
+    without it neither. Two servers run at once on one machine (two lines, two views): the
+    SDK's port behind the front is a free one each. Bugs: the name dropped (the SDK's
+    default shown), the encodings not given with clientPublish (the app's Publish panel
+    then has no encoding to send), the SDK's port fixed (the second view cannot start)."""
+    import asyncio
+    from view_client import ViewClient
+    commands, plain = _server(allow_commands=True), None
+    try:
+        plain = _server()
+
+        async def infos():
+            out = []
+            for server in (commands, plain):
+                client = await ViewClient.connect(f"ws://127.0.0.1:{server.port}")
+                out.append(client.info)
+                await client.close()
+            return out
+        with_commands, without = asyncio.run(infos())
+        assert commands.server.port != plain.server.port
+    finally:
+        commands.stop()
+        if plain is not None:
+            plain.stop()
+    assert with_commands["name"] == without["name"] == "feeder_model line"
+    assert "clientPublish" in with_commands["capabilities"]
+    assert with_commands["supportedEncodings"] == ["json"]
+    assert "clientPublish" not in without["capabilities"]
+    assert not without.get("supportedEncodings")
+
+
+def test_a_snapshot_that_fails_to_publish_is_logged_and_the_next_is_published(caplog):
+    """The publisher thread goes on after a snapshot it cannot publish: the failure is
+    logged at ERROR as 'publishing a snapshot failed' with its traceback (what an operator
+    greps the log for), and the next snapshot is published. Bugs: the log line's words
+    changed or empty, the loop ended by one bad snapshot."""
+    import logging
+    import time
+    from types import SimpleNamespace
+    from feeder_model.view.line_runner import LineSnapshot
+    server = _server()
+    try:
+        with caplog.at_level(logging.ERROR, logger="feeder_model.view"):
+            server.offer(SimpleNamespace(wall_s="not a time", feeders=()))
+            server.offer(LineSnapshot(1.0, 1_700_000_000.0, (_snapshot(namespace="/a"),)))
+            deadline = time.monotonic() + 30.0
+            while server.published == 0 and time.monotonic() < deadline:
+                time.sleep(0.02)
+    finally:
+        server.stop()
+    assert server.published == 1
+    failed = [r for r in caplog.records if r.name == "feeder_model.view"]
+    assert [r.getMessage() for r in failed] == ["publishing a snapshot failed"]
+    assert failed[0].levelno == logging.ERROR and failed[0].exc_info[0] is TypeError
