@@ -94,8 +94,9 @@ def test_head_gives_gets_headers_without_the_body_and_a_missing_file_is_a_404_sa
 
 def test_the_page_files_are_typed_and_index_is_the_root():
     """page_files(): every text file and script declares UTF-8 (the page's labels hold
-    non-ASCII units, m/s²) and nothing else does (an SVG icon), a file of no known type is application/octet-stream (never
-    guessed as text), the vendor folder's files are under /vendor/, and / is index.html.
+    non-ASCII units, m/s²) and nothing else does (an SVG icon), a file of no known type is
+    application/octet-stream (never guessed as text), every file of the page's folder and
+    of its vendor folder (under /vendor/) is served, and / is index.html.
     Bugs: the charset left out or added to a binary type, the vendor prefix wrong, / not
     served."""
     files = page_files()
@@ -165,7 +166,8 @@ def test_requests_are_logged_at_debug_with_the_client_and_a_client_error_is_not_
         with PageServer(port=0) as server:
             assert _request(server.port, "GET", "/app.js?z")[0] == 200
             rude = socket.create_connection(("127.0.0.1", server.port), timeout=5)
-            rude.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, b"\x01\x00\x00\x00\x00\x00\x00\x00")
+            rude.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER,
+                            b"\x01\x00\x00\x00\x00\x00\x00\x00")     # a reset
             rude.sendall(b"GET /vendor/uPlot.iife.min.js HTTP/1.0\r\n\r\n")
             rude.close()
             assert _request(server.port, "GET", "/")[0] == 200
