@@ -154,10 +154,10 @@ declare -A TESTS=(
   [view/operator]="tests/test_view_line.py tests/test_mutation_view.py"
   [view/topic_feeder]="tests/test_mutation_view.py"
   [view/layout]="tests/test_view_layout.py tests/test_mutation_view.py tests/test_mutation_view_line.py"
-  [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py tests/test_mutation_view_line.py"
-  [view/page_server]="tests/test_view_page_server.py tests/test_mutation_view.py"
-  [view/server]="tests/test_mutation_view_server.py tests/test_mutation_view_server_parts.py"
-  [view/live]="tests/test_mutation_view_server.py tests/test_mutation_view.py"
+  [view/line_runner]="tests/test_view_line.py tests/test_mutation_view.py tests/test_mutation_view_line.py tests/test_mutation_view_runner.py"
+  [view/page_server]="tests/test_mutation_view_page_server.py tests/test_view_page_server.py"
+  [view/server]="tests/test_mutation_view_server_parts.py tests/test_mutation_view_server.py"
+  [view/live]="tests/test_mutation_view_live.py tests/test_mutation_view.py"
   [cli/common]="tests/test_cli.py tests/test_hardening_cli.py tests/test_mutation_cli.py"
   [cli/bowl]="tests/test_bowl_coupling.py tests/test_mutation_cli.py"
   [cli/supply]="tests/test_electromagnet_cli.py tests/test_mutation_cli.py"
@@ -180,6 +180,9 @@ declare -A TESTS=(
   # issue 25, new modules (mub)
   [analysis/bowl_fit]="tests/test_mutation_bowl_lab.py tests/test_bowl_calibration_pipeline.py"
   [measurement/bowl_modes]="tests/test_mutation_bowl_lab.py tests/test_bowl_calibration_pipeline.py"
+  # issue 25, fifth session (m5d): the subprotocol front before an independent websockets
+  # server (tests/test_mutation_view_front.py) and before the SDK's (the server tests)
+  [view/subprotocol_front]="tests/test_mutation_view_front.py tests/test_view_subprotocols.py"
 )
 # and a pytest -k selection where a test file also holds slow tests: for dynamics/waveforms,
 # the simulations of tests/test_periodic.py (1-3 s each on an idle core, run for every mutant of
@@ -284,6 +287,13 @@ declare -A SELECT=(
   # transient at up to 24 voltages: 1 s idle, 43 s under load; the gap levels are checked on
   # stand-in steady states in tests/test_mutation_service.py)
   [service/feeder_service]="not chaotic_part_motion and not hammering_diagnostics"
+  # issue 25, fifth session (m5d): the Lichtblick client's 90 s runs are marked slow
+  [view/subprotocol_front]="not slow"
+  # the live view's tests against a stand-in server (no foxglove-sdk server: forked children
+  # are safe) and the feeder kinds of tests/test_mutation_view.py, not its other 200
+  [view/live]="test_mutation_view_live or feeder_kinds"
+  # the package-data test reads setup.py, which mutmut's mutants/ copy does not hold
+  [view/page_server]="not every_page_file_is_package_data"
 )
 # modules whose tests start a foxglove-sdk server: a test process that ran one hangs in
 # mutmut's forked children (the SDK's runtime does not survive fork: every mutant a timeout),
@@ -291,7 +301,10 @@ declare -A SELECT=(
 declare -A FRESH=(
   # issue 25, new modules (mutd)
   [view/server]=1
-  [view/live]=1
+  # (view/live: fifth session (m5d), its row runs no server any more: forked; cli/view: m5f,
+  # its tests in process with stand-ins for the server)
+  # issue 25, fifth session (m5d)
+  [view/subprotocol_front]=1
 )
 ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typed_settings
        conveying/track
@@ -330,7 +343,9 @@ ORDER=(core/outputs core/matrices core/modal core/drive core/parameters core/typ
        cli/main cli/core_commands cli/simulate cli/identify cli/convey cli/analysis_commands
        cli/tolerance_commands cli/tune_feed
        # issue 25, new modules (mub)
-       analysis/bowl_fit measurement/bowl_modes)
+       analysis/bowl_fit measurement/bowl_modes
+       # issue 25, fifth session (m5d)
+       view/subprotocol_front)
 
 if [ "${1:-}" = "--list" ]; then
   for m in "${ORDER[@]}"; do echo "$m: ${TESTS[$m]}${SELECT[$m]:+ -k '${SELECT[$m]}'}"; done
