@@ -253,6 +253,8 @@ def test_no_server_behind_closes_the_client_and_stop_frees_the_port_and_its_thre
         assert _answer(front.port, _request(f"Sec-WebSocket-Protocol: {LICHTBLICK}")) == b""
         assert front.connections == 0
         assert _answer(front.port, _request()).startswith(b"HTTP/1.1 400 Bad Request\r\n")
+        # the refused connections gone first: the idle one is then the one writer counted
+        assert _wait(lambda: len(front._writers) == 0)
         idle = socket.create_connection(("127.0.0.1", front.port), timeout=30.0)
         assert _wait(lambda: len(front._writers) == 1)
     finally:
@@ -279,3 +281,4 @@ def test_a_port_in_use_is_an_oserror_and_leaves_no_thread_behind():
         holder.close()
     assert _wait(lambda: not [t for t in threading.enumerate()
                               if t.name == "feeder-view-front" and t.ident not in before])
+
