@@ -13,6 +13,7 @@ protocol client's record).
 
 import os
 import shutil
+import time
 
 import pytest
 
@@ -221,8 +222,15 @@ def test_twenty_pages_and_a_page_that_disconnects_harm_nothing(browser, faults):
     tile(page, STARVING).locator('button[data-command="reset_timeout"]').click()
     wait_for_status(page, STARVING, "!s.alarms.sensor_timeout")
     assert line.accepted(STARVING)["reset_timeout"] == resets + 1
-    after = line.counters()
     assert line.running()
+    # the line runs on while the counters are read: a command sent but not yet applied in
+    # the line's thread is in flight, not lost (seen once as 840 of 841); a lost one leaves
+    # every later read short, so a read with none missing within the deadline shows none lost
+    deadline = time.monotonic() + 10.0
+    after = line.counters()
+    while any(a != s for _, s, a in after.values()) and time.monotonic() < deadline:
+        time.sleep(0.005)
+        after = line.counters()
     for ns, (ticks, sent, applied) in after.items():
         assert ticks > before[ns][0], f"{ns}: the line stopped stepping"
         assert applied == sent, f"{ns}: {sent - applied} drive commands lost"
