@@ -8,7 +8,6 @@ test to the functions it calls), and stops both."""
 
 import socket
 import threading
-import time
 
 import pytest
 from websockets.datastructures import Headers
@@ -17,6 +16,7 @@ from websockets.sync.client import connect
 from websockets.sync.server import serve
 
 from feeder_model.view import subprotocol_front as F
+from wait_support import wait_until
 
 LICHTBLICK = "foxglove.websocket.v1"
 #: RFC 6455 section 1.3's sample key and the accept it gives.
@@ -56,12 +56,7 @@ def front():
 
 
 def _wait(condition, timeout_s=30.0):
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
+    return wait_until(condition, timeout_s)
 
 
 def _answer(port, head: bytes) -> bytes:

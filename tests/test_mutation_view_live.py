@@ -18,6 +18,7 @@ from feeder_model.view.line_file import read_line
 pytest.importorskip("foxglove", reason="the view extra (foxglove-sdk) is not installed")
 
 from test_mutation_view_line import FAULTS_FILE  # noqa: E402,I100 - the shared line file
+from wait_support import wait_until
 
 STEADY = "/faults/steady"
 
@@ -56,12 +57,7 @@ def fake(monkeypatch):
 
 
 def _wait(condition, timeout_s=30.0):
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
+    return wait_until(condition, timeout_s)
 
 
 def test_a_live_views_defaults_are_loopback_port_8765_no_commands_real_time_at_10_hz(fake):

@@ -11,17 +11,13 @@ from feeder_model.view.line_file import read_line
 from feeder_model.view.line_runner import LineRunner
 
 from test_mutation_view_line import FAULTS_FILE  # noqa: I100 - the shared line file
+from wait_support import wait_until
 
 STEADY, STARVING = "/faults/steady", "/faults/starving"
 
 
 def _wait(condition, timeout_s=60.0):
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
+    return wait_until(condition, timeout_s)
 
 
 def test_every_feeder_of_an_update_is_stamped_with_the_updates_one_wall_time():
