@@ -65,15 +65,15 @@ setup(
     entry_points={
         "console_scripts": [
             "feeder-model = feeder_model.cli.main:main",
-            "feeder_model_node = feeder_model.ros.node:main",
+            "feeder_model_node = feeder_model.ros.executables:feeder_model_node",
             "feeder_model_demo = feeder_model.ros.demo_client:main",
-            "feeder_model_managed_node = feeder_model.ros.managed_node:main",
-            "feeder_line = feeder_model.ros.line:main",
-            "feeder_sim_node = feeder_model.ros.sim_node:main",
-            "feeder_controller_node = feeder_model.ros.controller_node:main",
-            "feeder_accelerometer_node = feeder_model.ros.accelerometer_node:main",
-            "feeder_assembly_node = feeder_model.ros.sim_assembly:main",
-            "feeder_view_node = feeder_model.ros.view_node:main",
+            "feeder_model_managed_node = feeder_model.ros.executables:feeder_model_managed_node",
+            "feeder_line = feeder_model.ros.executables:feeder_line",
+            "feeder_sim_node = feeder_model.ros.executables:feeder_sim_node",
+            "feeder_controller_node = feeder_model.ros.executables:feeder_controller_node",
+            "feeder_accelerometer_node = feeder_model.ros.executables:feeder_accelerometer_node",
+            "feeder_assembly_node = feeder_model.ros.executables:feeder_assembly_node",
+            "feeder_view_node = feeder_model.ros.executables:feeder_view_node",
         ],
     },
 )

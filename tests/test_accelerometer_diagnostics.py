@@ -161,7 +161,8 @@ def test_stale_warning_and_counts_over_dds():
         level, message, _ = next(d for d in diagnostics[mark:] if d[0] == 1)
         print(f"stopped: {message}")
         assert message.startswith("stale: no sample for ")
-        assert float(message.split()[4]) > 0.1
+        # the age is printed to three significant figures: an age just over 0.1 s reads 0.1
+        assert float(message.split()[4]) >= 0.1
         # back: OK again
         stream.skip_to_now()
         mark = len(diagnostics)

@@ -16,7 +16,7 @@ EXTERNAL = {"nav2_lifecycle_manager": {"lifecycle_manager"}}
 
 def console_scripts():
     text = (ROOT / "setup.py").read_text()
-    return set(re.findall(r'"([\w-]+) = feeder_model[\w.]*:main"', text))
+    return set(re.findall(r'"([\w-]+) = feeder_model[\w.]*:\w+"', text))
 
 
 def constants(tree):

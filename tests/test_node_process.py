@@ -3,6 +3,7 @@
 import os
 import signal
 import subprocess
+import time
 
 import pytest
 
@@ -169,6 +170,32 @@ def test_signal_exits_0_without_traceback(domain_id, sig):
     assert status == 0, err
     assert "Traceback" not in err + out
     assert seconds < 5.0
+
+
+def _maps_numpy(pid) -> bool:
+    """The process has loaded numpy's extension (so its console script is past the Ctrl-C
+    handler, which it installs before any import of numpy)."""
+    try:
+        with open(f"/proc/{pid}/maps", encoding="utf-8") as maps:
+            return "_multiarray_umath" in maps.read()
+    except OSError:
+        return False
+
+
+def test_ctrl_c_while_the_executable_still_imports_exits_0_without_traceback(domain_id):
+    """SIGINT the moment numpy is loaded: the node executable is still importing scipy, rclpy
+    and the model (about a second), far from spinning. Bug: Python's default handler raises
+    KeyboardInterrupt inside that import (exit -2, a traceback from numpy or geometry_msgs:
+    6 of 8 tries before the console scripts went through feeder_model.ros.executables), or the
+    recorded Ctrl-C is not read and the node starts and runs on (the stop times out)."""
+    node = NodeProcess(domain_id, "bft", "/line2")
+    deadline = time.monotonic() + 30.0
+    while not _maps_numpy(node.proc.pid) and node.proc.poll() is None:
+        assert time.monotonic() < deadline, "the node process never loaded numpy"
+        time.sleep(0.001)
+    status, seconds, out, err = node.stop(signal.SIGINT, timeout=30.0)
+    assert "Traceback" not in err + out and "KeyboardInterrupt" not in err + out, err + out
+    assert status == 0, err + out
 
 
 @pytest.mark.parametrize("mutation, fragment", [

@@ -35,6 +35,7 @@ from feeder_model.files.config_files import DEFAULT_NODE_NAME
 from feeder_model.model import FeederModel
 from feeder_model.ros import parameters as rp
 from feeder_model.ros.interface import FeederInterface, shutdown
+from feeder_model.ros.sigint import deferred_sigint
 from feeder_model.service import FeederService
 
 #: main() wakes at least this often to check for shutdown (s): SIGTERM is served within it.
@@ -144,9 +145,9 @@ def make_executor(context=None):
     return EventsExecutor(context=context)
 
 
-def spin(nodes, executor) -> None:
+def spin(nodes, executor, stop=None) -> None:
     """Spin ``nodes`` (one node or several) until the context shuts down (SIGTERM,
-    rclpy.shutdown()) or Ctrl-C.
+    rclpy.shutdown()), Ctrl-C, or ``stop()`` turns true.
 
     ``spin_once`` with a timeout, in a loop: rclpy 7.1.6's EventsExecutor busy-waits holding
     the GIL in ``spin()`` and in ``spin_once()`` without a timeout (no callback runs, SIGINT
@@ -154,14 +155,26 @@ def spin(nodes, executor) -> None:
     that lands inside one of the nodes' callbacks is raised here as KeyboardInterrupt once the
     callback has returned, as the SingleThreadedExecutor would, rather than logged by the
     EventsExecutor as a FATAL callback error (see
-    :func:`feeder_model.ros.interface.quiet_at_shutdown`).
+    :func:`feeder_model.ros.interface.quiet_at_shutdown`); the executables keep it out of
+    the executor altogether (:mod:`feeder_model.ros.sigint`). Every node added is removed
+    again, also when the adding is interrupted.
+
+    Parameters
+    ----------
+    nodes : rclpy.node.Node or list of them
+    executor : rclpy.executors.Executor
+    stop : callable, optional
+        Polled after each ``spin_once`` (every ``SPIN_TIMEOUT_S`` at the latest): true ends
+        the spin (the executables pass their SIGINT record).
     """
     nodes = list(nodes) if isinstance(nodes, (list, tuple)) else [nodes]
-    for node in nodes:
-        executor.add_node(node)
-        node.spun_by_main, node.interrupt_pending = True, False
+    added = []
     try:
-        while executor.context.ok():
+        for node in nodes:
+            added.append(node)
+            node.spun_by_main, node.interrupt_pending = True, False
+            executor.add_node(node)
+        while executor.context.ok() and not (stop is not None and stop()):
             try:
                 executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
             except RuntimeError:
@@ -174,7 +187,7 @@ def spin(nodes, executor) -> None:
             if any(node.interrupt_pending for node in nodes):
                 raise KeyboardInterrupt
     finally:
-        for node in nodes:
+        for node in added:
             node.spun_by_main = False
             executor.remove_node(node)
 
@@ -219,6 +232,13 @@ def run_node(factory, name: str, args=None) -> int:
     line names the parameter) or ROS cannot start (e.g. an unparsable params file). Shared
     by every node executable of the package.
     """
+    with deferred_sigint() as interrupted:
+        return _run_nodes(factory, name, args, interrupted)
+
+
+def _run_nodes(factory, name: str, args, interrupted) -> int:
+    """:func:`run_node` with Ctrl-C recorded in ``interrupted`` (see
+    :mod:`feeder_model.ros.sigint`): the nodes are built and spun unless it came."""
     try:
         rclpy.init(args=args)
     except Exception as exc:  # noqa: BLE001 - rcl errors (bad --ros-args, unparsable params file)
@@ -230,7 +250,8 @@ def run_node(factory, name: str, args=None) -> int:
     try:
         made = factory()
         nodes = list(made) if isinstance(made, (list, tuple)) else [made]
-        spin(nodes, make_executor())
+        if not interrupted:
+            spin(nodes, make_executor(), stop=lambda: bool(interrupted))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (FeederModelError, ParameterException) as exc:
