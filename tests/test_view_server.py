@@ -176,15 +176,21 @@ def test_soft_stop_brings_the_target_to_zero_and_restart_brings_it_back():
         await client.wait(lambda: {topic, result} <= set(client.channels), 30.0)
         await client.subscribe([topic, result])
         assert await _wait_state(client, topic, {"tracking"})
+        mark = len(client.messages[topic])  # a tracking status is the last before it
         await _command(client, ns, "soft_stop")
         assert await _wait_state(client, topic, {"stopped"}, 60.0)
         assert await client.wait(lambda: client.last(topic)["bowl_acceleration_m_s2"] < 0.2,
                                  60.0)
         stopped = client.last(topic)
-        # the status in force when the stop began: the last before the first held one (the
-        # tracker moves the frequency until the command arrives, which a loaded machine delays)
+        # the status in force when the stop began: the last before the first the command
+        # touched (the tracker moves the frequency until the command arrives, which a loaded
+        # machine delays). The first touched may still read tracking: the target in force is
+        # 0 from the command on, the ramp-down begins at the drive's next step (a status of
+        # that instant, taken for the running one, failed the target check once in a run)
         seen = [m for _, _, m in client.messages[topic]]
-        held = next(i for i, m in enumerate(seen) if m["state"] in ("stopping", "stopped"))
+        held = next(i for i in range(mark, len(seen))
+                    if seen[i]["state"] in ("stopping", "stopped")
+                    or seen[i]["target_acceleration_m_s2"] == 0.0)
         running = seen[held - 1]
         await _command(client, ns, "restart")
         assert await client.wait(lambda: abs(client.last(topic)["bowl_acceleration_m_s2"]
