@@ -172,6 +172,7 @@ def _faces() -> dict:
         tree = ast.parse(Path(package.__file__).read_text(encoding="utf-8"))
         imported = {alias.asname or alias.name: node.module for node in tree.body
                     if isinstance(node, ast.ImportFrom) for alias in node.names}
+        imported.update(getattr(package, "_SOURCES", {}))  # a face that loads on first use
         sources[name] = {member: imported.get(member, name) for member in package.__all__
                          if not member.startswith("__")}
 

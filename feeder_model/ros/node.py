@@ -161,7 +161,8 @@ def spin(nodes, executor, stop=None) -> None:
 
     Parameters
     ----------
-    nodes : rclpy.node.Node or list of them
+    nodes : rclpy.node.Node or list
+        One node, or a list of nodes.
     executor : rclpy.executors.Executor
     stop : callable, optional
         Polled after each ``spin_once`` (every ``SPIN_TIMEOUT_S`` at the latest): true ends
