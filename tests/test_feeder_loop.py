@@ -335,7 +335,11 @@ def test_the_controller_reports_the_measurements_it_acted_on(loop):
     periods = received * RATE
     assert np.max(np.abs(periods - np.round(periods))) < 1e-6
     assert np.all(np.diff(received) > 0.0)
-    assert meas[-1, 0] - 0.25 - 1.0 / RATE <= received[-1] <= meas[-1, 0] + 1e-9
+    # The recorder may miss the sim's last samples (in flight when the sim exits: 91.56 s
+    # reported by the controller, which got it, and 91.55 s the recorder's last, once in a
+    # loaded series run), so the report may run ahead of the recorder's last measurement
+    # by that much; never by more than the lockstep's window.
+    assert meas[-1, 0] - 0.25 - 1.0 / RATE <= received[-1] <= meas[-1, 0] + 0.25
 
 
 def test_losing_the_measurement_is_an_error_and_ramps_down(loop):
