@@ -233,9 +233,9 @@ def test_an_ill_posed_eigenproblem_is_named(monkeypatch, bfv):
     # frequencies downstream), w^2 < 1 rad^2/s^2 refused, the messages lost.
     from feeder_model.core import modal
     from feeder_model.core.errors import FeederConfigError
-    eigh = modal.symmetric_definite_eigh
+    eigh = scipy.linalg.eigh
     for scale in (-1.0, 0.0):
-        monkeypatch.setattr(modal, "symmetric_definite_eigh", lambda k, m, s=scale: eigh(s * k, m))
+        monkeypatch.setattr(scipy.linalg, "eigh", lambda k, m, s=scale: eigh(s * k, m))
         with pytest.raises(FeederConfigError) as error:
             modal.compute_modal_basis(bfv.params)
         assert str(error.value).startswith(
@@ -245,12 +245,12 @@ def test_an_ill_posed_eigenproblem_is_named(monkeypatch, bfv):
 
     def failing(k, m):
         raise np.linalg.LinAlgError("the leading minor of order 2 is not positive")
-    monkeypatch.setattr(modal, "symmetric_definite_eigh", failing)
+    monkeypatch.setattr(scipy.linalg, "eigh", failing)
     with pytest.raises(FeederConfigError) as error:
         modal.compute_modal_basis(bfv.params)
     assert str(error.value) == ("the eigenproblem K psi = w^2 M psi failed: the leading minor of "
                                 "order 2 is not positive")
-    monkeypatch.setattr(modal, "symmetric_definite_eigh", lambda k, m: eigh(1e-5 * k, m))
+    monkeypatch.setattr(scipy.linalg, "eigh", lambda k, m: eigh(1e-5 * k, m))
     soft = modal.compute_modal_basis(bfv.params)
     np.testing.assert_allclose(soft.natural_frequencies_hz,
                                np.sqrt(1e-5) * np.asarray(bfv.natural_frequencies), rtol=1e-9)

@@ -42,8 +42,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import scipy.linalg
 
-from feeder_model.core.eigen import symmetric_definite_eigh
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.matrices import (constraint_coefficient, excitation_per_newton,
                                         stiffness_matrix)
@@ -273,7 +273,7 @@ def solve_coupled(mass: np.ndarray, stiffness: np.ndarray) -> tuple:
     """``(omega_n, shapes)`` of ``K psi = omega^2 M psi``, ascending; FeederConfigError if the
     problem has a non-positive or non-finite eigenvalue."""
     try:
-        eigenvalues, vectors = symmetric_definite_eigh(stiffness, mass)
+        eigenvalues, vectors = scipy.linalg.eigh(stiffness, mass)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise FeederConfigError(f"the coupled eigenproblem K psi = w^2 M psi failed: {exc}") \
             from None

@@ -11,11 +11,11 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+import scipy.linalg
 
 from feeder_model.core.coupling import (FlexibleParts, classify, coupled_matrices,
                                         modal_damping_of, rim_recovery, solve_coupled,
                                         support_observation, validity_limit)
-from feeder_model.core.eigen import symmetric_definite_eigh
 from feeder_model.core.errors import FeederConfigError
 from feeder_model.core.matrices import (ZB, constraint_coefficient, dependent_twist_map,
                                         excitation_per_newton, mass_matrix, stiffness_matrix)
@@ -118,7 +118,7 @@ def compute_modal_basis(params: FeederParameters) -> ModalBasis:
     mass = mass_matrix(params)
     stiffness = stiffness_matrix(params)
     try:
-        eigenvalues, vectors = symmetric_definite_eigh(stiffness, mass)
+        eigenvalues, vectors = scipy.linalg.eigh(stiffness, mass)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise FeederConfigError(f"the eigenproblem K psi = w^2 M psi failed: {exc}") from None
     if not (np.all(np.isfinite(eigenvalues)) and np.all(eigenvalues > 0)
