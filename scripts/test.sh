@@ -9,7 +9,12 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv=$("$root/scripts/setup_venv.sh")
 cd "$root"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export PYTHONDONTWRITEBYTECODE=1
+# Compiled modules go to one cache in the venv, not beside the sources (a clean tree), and are
+# reused: without it every process of the suite (the two workers, ~200 node and CLI
+# processes) compiled every module it imported, the tests' collection 14 s of CPU per
+# worker instead of 5.
+unset PYTHONDONTWRITEBYTECODE
+export PYTHONPYCACHEPREFIX="$venv/pycache"
 # The node tests are part of the suite: a missing rclpy is a failure here, not a skip.
 export FEEDER_MODEL_REQUIRE_ROS=${FEEDER_MODEL_REQUIRE_ROS:-1}
 # The whole suite (no arguments) runs on two workers (pytest-xdist; the DDS tests one at a time

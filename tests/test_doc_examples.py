@@ -41,7 +41,7 @@ class Page:
         self.domain_id = domain_id
         self.env = dict(os.environ, PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}",
                         MPLBACKEND="Agg", ROS_DOMAIN_ID=str(domain_id),
-                        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONDONTWRITEBYTECODE="1")
+                        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
 
     def run_through(self, block) -> None:
         """Run every block of the page up to and including ``block`` that has not run."""
