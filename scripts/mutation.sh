@@ -166,6 +166,7 @@ declare -A TESTS=(
   # (fifth session, m5f: the view command in process with its line, live view and page
   # replaced by recorders, tests/test_mutation_cli_tables.py: no server, no FRESH)
   [cli/view]="tests/test_mutation_cli_tables.py tests/test_mutation_cli.py"
+  [ros/sigint]="tests/test_sigint.py"
   # issue 25, new modules (mue): the CLI modules without a row; their tests call
   # feeder_model.cli.main.main(argv) in process (tests/cli_support.py), so mutmut reaches them
   [cli/main]="tests/test_cli.py tests/test_cli_package.py tests/test_mutation_cli.py tests/test_mutation_cli_commands.py"
@@ -262,6 +263,7 @@ declare -A SELECT=(
   [cli/station]="not json_has_exactly_the_issue_keys and (station or every_option)"
   [cli/assembly]="not the_json_holds and (assembly or every_option)"
   [cli/view]="view or every_option"
+  [ros/sigint]="not console_script"
   # issue 25, new modules (mue): the tests marked slow left out (-k matches markers), the
   # subprocess tests (mutmut's stats never see what a subprocess calls), and of
   # tests/test_mutation_cli.py only the command's own tests (-k matches the test files' names)

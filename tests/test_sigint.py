@@ -43,6 +43,20 @@ def test_the_previous_handler_is_back_after_the_block():
     assert signal.getsignal(signal.SIGINT) is previous
 
 
+def test_a_block_within_a_block_shares_the_outer_record():
+    """The console script's block (entered before the imports) and run_node's. Bug: the inner
+    block makes a record of its own, so a Ctrl-C that came while the executable imported
+    (recorded in the outer one) is not seen by run_node: the node starts and runs on; or the
+    inner block restores a handler on leaving and the outer's Ctrl-C raises again."""
+    with deferred_sigint() as outer:
+        os.kill(os.getpid(), signal.SIGINT)
+        assert _wait_for(lambda: bool(outer))
+        with deferred_sigint() as inner:
+            assert inner is outer and bool(inner)
+        handler = signal.getsignal(signal.SIGINT)
+        assert getattr(handler, "__self__", None) is outer
+
+
 def test_outside_the_main_thread_the_handler_is_left_alone():
     """Python allows signal handlers only in the main thread. Bug: signal.signal called from
     a worker thread (ValueError: the node cannot start when run from a thread)."""
