@@ -5,7 +5,6 @@ line of tests/view_faults.yaml's feeders."""
 import logging
 import math
 import threading
-import time
 
 from feeder_model.view.line_file import read_line
 from feeder_model.view.line_runner import LineRunner

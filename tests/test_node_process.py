@@ -3,12 +3,12 @@
 import os
 import signal
 import subprocess
-import time
 
 import pytest
 
 from ros_support import (NodeProcess, Recorder, RosHarness, next_domain_id,  # noqa: I100
                          node_command)
+from wait_support import wait_until  # noqa: I100
 
 import feeder_model  # noqa: E402
 from feeder_model.files.config_files import resolve_config  # noqa: E402
@@ -189,10 +189,8 @@ def test_ctrl_c_while_the_executable_still_imports_exits_0_without_traceback(dom
     6 of 8 tries before the console scripts went through feeder_model.ros.executables), or the
     recorded Ctrl-C is not read and the node starts and runs on (the stop times out)."""
     node = NodeProcess(domain_id, "bft", "/line2")
-    deadline = time.monotonic() + 30.0
-    while not _maps_numpy(node.proc.pid) and node.proc.poll() is None:
-        assert time.monotonic() < deadline, "the node process never loaded numpy"
-        time.sleep(0.001)
+    assert wait_until(lambda: _maps_numpy(node.proc.pid) or node.proc.poll() is not None,
+                      30.0, 0.001), "the node process never loaded numpy"
     status, seconds, out, err = node.stop(signal.SIGINT, timeout=30.0)
     assert "Traceback" not in err + out and "KeyboardInterrupt" not in err + out, err + out
     assert status == 0, err + out

@@ -8,7 +8,6 @@ the signal goes to this process, the executor is a stand-in."""
 import os
 import signal
 import threading
-import time
 
 import pytest
 
@@ -16,13 +15,7 @@ pytest.importorskip("rclpy", reason="rclpy not installed (pip install -e .[ros])
 
 from feeder_model.ros.node import spin  # noqa: E402
 from feeder_model.ros.sigint import deferred_sigint  # noqa: E402
-
-
-def _wait_for(predicate, timeout_s=5.0):
-    end = time.monotonic() + timeout_s
-    while not predicate() and time.monotonic() < end:
-        time.sleep(0.001)
-    return predicate()
+from wait_support import wait_until  # noqa: E402,I100
 
 
 def test_a_sigint_in_the_block_is_recorded_not_raised():
@@ -31,7 +24,7 @@ def test_a_sigint_in_the_block_is_recorded_not_raised():
     with deferred_sigint() as interrupted:
         assert not interrupted
         os.kill(os.getpid(), signal.SIGINT)
-        assert _wait_for(lambda: bool(interrupted)), "the SIGINT was not recorded"
+        assert wait_until(lambda: bool(interrupted), 5.0, 0.001), "the SIGINT was not recorded"
 
 
 def test_the_previous_handler_is_back_after_the_block():
@@ -50,7 +43,7 @@ def test_a_block_within_a_block_shares_the_outer_record():
     inner block restores a handler on leaving and the outer's Ctrl-C raises again."""
     with deferred_sigint() as outer:
         os.kill(os.getpid(), signal.SIGINT)
-        assert _wait_for(lambda: bool(outer))
+        assert wait_until(lambda: bool(outer), 5.0, 0.001)
         with deferred_sigint() as inner:
             assert inner is outer and bool(inner)
         handler = signal.getsignal(signal.SIGINT)

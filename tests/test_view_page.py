@@ -13,11 +13,11 @@ protocol client's record).
 
 import os
 import shutil
-import time
 
 import pytest
 
 from view_page_support import FAULTS, ROOT, LiveLine, browser_or_skip, line_feeders
+from wait_support import wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -226,11 +226,13 @@ def test_twenty_pages_and_a_page_that_disconnects_harm_nothing(browser, faults):
     # the line runs on while the counters are read: a command sent but not yet applied in
     # the line's thread is in flight, not lost (seen once as 840 of 841); a lost one leaves
     # every later read short, so a read with none missing within the deadline shows none lost
-    deadline = time.monotonic() + 10.0
-    after = line.counters()
-    while any(a != s for _, s, a in after.values()) and time.monotonic() < deadline:
-        time.sleep(0.005)
-        after = line.counters()
+    reads = []
+
+    def none_in_flight():
+        reads.append(line.counters())
+        return all(applied == sent for _, sent, applied in reads[-1].values())
+    wait_until(none_in_flight, 10.0, 0.005)
+    after = reads[-1]
     for ns, (ticks, sent, applied) in after.items():
         assert ticks > before[ns][0], f"{ns}: the line stopped stepping"
         assert applied == sent, f"{ns}: {sent - applied} drive commands lost"
